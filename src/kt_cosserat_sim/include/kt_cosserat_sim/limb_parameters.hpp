@@ -1,0 +1,70 @@
+// Parameters of the tapered, four-tendon silicone limb (paper, section III-B) and of the solver.
+// All quantities in SI units (REP-103): metres, newtons, pascals, kilograms per cubic metre, radians.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <optional>
+#include <string>
+
+namespace kt_cosserat_sim {
+
+constexpr int kTendonCount = 4;
+
+// Tension T_i of each tendon, newtons; index i-1 holds tendon i.
+using Tensions = Eigen::Matrix<double, kTendonCount, 1>;
+
+struct LimbGeometry {
+  double length = 0.6;             // L, nominal (reference) length
+  double base_diameter = 0.060;    // cross-section diameter at s = 0
+  double tip_diameter = 0.020;     // cross-section diameter at s = L
+  double tendon_offset_base = 0.020;   // |r_i(0)|, radial tendon offset at the base
+  double tendon_offset_tip = 0.00325;  // |r_i(L)|, radial tendon offset at the tip disc
+  // Angle of tendon i about the rod axis, measured from body axis d1 (which is +y of limb_base at rest).
+  std::array<double, kTendonCount> tendon_angle = {0.0, 0.5 * 3.14159265358979323846, 3.14159265358979323846,
+                                                   1.5 * 3.14159265358979323846};
+};
+
+struct LimbMaterial {
+  double youngs_modulus = 70e3;  // E
+  double poisson_ratio = 0.5;    // nu; G = E / (2 (1 + nu))
+  double density = 1070.0;       // rho
+  double shearModulus() const { return youngs_modulus / (2.0 * (1.0 + poisson_ratio)); }
+};
+
+// The surrounding medium and gravity. The net distributed weight is (rho - rho_fluid) g A(s) along gravity_direction.
+struct Environment {
+  double fluid_density = 1000.0;                        // rho_fluid, fresh water
+  double gravity = 9.81;                                // g; 0 switches gravity off
+  Eigen::Vector3d gravity_direction = Eigen::Vector3d::UnitX();  // in limb_base; the limb hangs along +x
+  bool hasGravity() const { return gravity != 0.0; }
+};
+
+// Axial law of the backbone: inextensible Kirchhoff rod (epsilon_3 = 0, the paper's default) or the linear law
+// E A epsilon_3 = n_3 (paper eq. 5, whose text writes rho A by mistake).
+enum class AxialLaw { kInextensible, kExtensible };
+
+struct LimbModel {
+  LimbGeometry geometry;
+  LimbMaterial material;
+  Environment environment;
+  AxialLaw axial_law = AxialLaw::kInextensible;
+  double max_tension = 10.0;  // upper bound of a valid tendon tension, newtons
+};
+
+struct SolverOptions {
+  int nodes = 41;                 // backbone nodes from base to tip, both included
+  double tolerance = 1e-10;       // equilibrium residual (N m) at which the gravity iteration stops
+  int max_iterations = 200;       // outer (gravity) iterations of the two-stage scheme
+  // Smallest admissible stretch 1 + epsilon_3 of the extensible law; below it the linear law is out of its range.
+  double min_stretch = 0.1;
+};
+
+// Describes the first problem found, or nothing when the parameters are usable.
+std::optional<std::string> validate(const LimbModel& model);
+std::optional<std::string> validate(const SolverOptions& options);
+// Non-finite, negative or above-maximum tensions are rejected with the tendon named in the message.
+std::optional<std::string> validateTensions(const Tensions& tensions, double max_tension);
+
+}  // namespace kt_cosserat_sim

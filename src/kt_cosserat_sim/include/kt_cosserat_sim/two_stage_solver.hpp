@@ -1,0 +1,53 @@
+// The two-stage scheme of the paper (section III-A, after Renda et al. 2012).
+//
+// Stage one solves the cut equilibrium (section_equilibrium.hpp) for the strains at every grid point, tip to base,
+// with the distal load of the current shape; stage two integrates eq. 1 base to tip for R and p. Without gravity the
+// distal load is zero and one pass is exact; with gravity the load depends on the shape and the two stages are
+// iterated to a fixed point.
+//
+// Discretisation: nodes k = 0..N-1 at s_k = k h, h = L / (N - 1), plus a midpoint in each interval. The kinematics
+// g' = g xi, xi = (v, u) with v = (1 + epsilon_3) e3 and u = (1 + epsilon_3) kappa (eq. 1), is integrated over each
+// interval with the fourth-order Magnus step exp(h/6 (xi_0 + 4 xi_m + xi_1) + h^2/12 [xi_0, xi_1]), exact for a
+// constant-curvature interval; the distal weight integrals use Simpson's rule on the same points.
+#pragma once
+
+#include "kt_cosserat_sim/forward_solver.hpp"
+#include "kt_cosserat_sim/lie_group.hpp"
+#include "kt_cosserat_sim/section_equilibrium.hpp"
+#include "kt_cosserat_sim/tapered_rod.hpp"
+
+#include <vector>
+
+namespace kt_cosserat_sim {
+
+class TwoStageSolver final : public ForwardSolver {
+ public:
+  TwoStageSolver(const LimbModel& model, const SolverOptions& options);
+
+  RodSolution solve(const Tensions& tensions) override;
+  void resetWarmStart() override;
+
+ private:
+  // Everything on the fine grid of 2 (N - 1) + 1 points: nodes at even, midpoints at odd indices.
+  struct State {
+    std::vector<SectionStrain> strain;
+    std::vector<RigidTransform> pose;
+  };
+
+  State straightState() const;
+  void computeLoads(const State& state, std::vector<SectionLoad>& loads) const;
+  // Stage one; returns false and sets `solution` when a section cannot be solved.
+  bool solveStrains(const Tensions& tensions, const std::vector<SectionLoad>& loads, State& state,
+                    RodSolution& solution) const;
+  void integratePoses(State& state) const;
+  RodSolution assemble(const Tensions& tensions, const State& state, const std::vector<SectionLoad>& loads) const;
+
+  TaperedRod rod_;
+  SolverOptions options_;
+  double h_;  // node spacing
+  std::vector<CrossSection> sections_;
+  std::vector<double> weight_beyond_;  // W(s_j)
+  State warm_;
+};
+
+}  // namespace kt_cosserat_sim

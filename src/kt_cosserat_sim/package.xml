@@ -1,0 +1,25 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>kt_cosserat_sim</name>
+  <version>0.1.0</version>
+  <description>
+    Steady-state Cosserat model of the tapered four-tendon silicone limb: a ROS-free C++/Eigen library, the
+    kt_forward and kt_dataset command-line tools, and the simulated-limb node.
+  </description>
+  <maintainer email="dev@kt.local">KT developers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <build_depend>eigen</build_depend>
+  <build_export_depend>eigen</build_export_depend>
+  <depend>roscpp</depend>
+  <depend>kt_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>visualization_msgs</depend>
+  <depend>tf2_ros</depend>
+  <depend>tf2_msgs</depend>
+  <depend>urdfdom</depend>
+  <depend>hdf5</depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>gtest</test_depend>
+</package>

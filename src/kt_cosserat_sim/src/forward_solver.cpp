@@ -1,0 +1,14 @@
+#include "kt_cosserat_sim/forward_solver.hpp"
+
+#include "kt_cosserat_sim/shooting_solver.hpp"
+#include "kt_cosserat_sim/two_stage_solver.hpp"
+
+namespace kt_cosserat_sim {
+
+std::unique_ptr<ForwardSolver> makeForwardSolver(const LimbModel& model, const SolverOptions& options,
+                                                 SolverKind kind) {
+  if (kind == SolverKind::kShooting) return std::make_unique<ShootingSolver>(model, options);
+  return std::make_unique<TwoStageSolver>(model, options);
+}
+
+}  // namespace kt_cosserat_sim

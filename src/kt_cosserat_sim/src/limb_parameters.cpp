@@ -1,0 +1,89 @@
+#include "kt_cosserat_sim/limb_parameters.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace kt_cosserat_sim {
+namespace {
+
+bool positiveFinite(double value) { return std::isfinite(value) && value > 0.0; }
+
+std::string describe(const char* name, double value, const char* requirement) {
+  std::ostringstream out;
+  out << name << " = " << value << " must be " << requirement;
+  return out.str();
+}
+
+}  // namespace
+
+std::optional<std::string> validate(const LimbModel& model) {
+  const LimbGeometry& g = model.geometry;
+  const LimbMaterial& mat = model.material;
+  const Environment& env = model.environment;
+  const std::pair<const char*, double> positives[] = {
+      {"length", g.length},
+      {"base_diameter", g.base_diameter},
+      {"tip_diameter", g.tip_diameter},
+      {"youngs_modulus", mat.youngs_modulus},
+      {"density", mat.density},
+      {"max_tension", model.max_tension},
+  };
+  for (const auto& [name, value] : positives) {
+    if (!positiveFinite(value)) return describe(name, value, "positive and finite");
+  }
+  const std::pair<const char*, double> non_negatives[] = {
+      {"tendon_offset_base", g.tendon_offset_base},
+      {"tendon_offset_tip", g.tendon_offset_tip},
+      {"fluid_density", env.fluid_density},
+      {"gravity", env.gravity},
+  };
+  for (const auto& [name, value] : non_negatives) {
+    if (!std::isfinite(value) || value < 0.0) return describe(name, value, "non-negative and finite");
+  }
+  if (g.tendon_offset_base >= 0.5 * g.base_diameter) {
+    return describe("tendon_offset_base", g.tendon_offset_base, "inside the base cross-section");
+  }
+  if (g.tendon_offset_tip >= 0.5 * g.tip_diameter) {
+    return describe("tendon_offset_tip", g.tendon_offset_tip, "inside the tip cross-section");
+  }
+  for (double angle : g.tendon_angle) {
+    if (!std::isfinite(angle)) return describe("tendon_angle", angle, "finite");
+  }
+  if (!std::isfinite(mat.poisson_ratio) || mat.poisson_ratio <= -1.0 || mat.poisson_ratio > 0.5) {
+    return describe("poisson_ratio", mat.poisson_ratio, "in (-1, 0.5]");
+  }
+  if (env.hasGravity() && !(env.gravity_direction.allFinite() && env.gravity_direction.norm() > 0.0)) {
+    return std::string("gravity_direction must be a finite non-zero vector");
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> validate(const SolverOptions& options) {
+  if (options.nodes < 2) return describe("nodes", options.nodes, "at least 2");
+  if (!positiveFinite(options.tolerance)) return describe("tolerance", options.tolerance, "positive and finite");
+  if (options.max_iterations < 1) return describe("max_iterations", options.max_iterations, "at least 1");
+  if (!(options.min_stretch > 0.0 && options.min_stretch < 1.0)) {
+    return describe("min_stretch", options.min_stretch, "in (0, 1)");
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> validateTensions(const Tensions& tensions, double max_tension) {
+  for (int i = 0; i < kTendonCount; ++i) {
+    const double T = tensions(i);
+    std::ostringstream out;
+    if (!std::isfinite(T)) {
+      out << "tension of tendon " << i + 1 << " is not finite (" << T << ")";
+    } else if (T < 0.0) {
+      out << "tension of tendon " << i + 1 << " is negative (" << T << " N); tendons can only pull";
+    } else if (T > max_tension) {
+      out << "tension of tendon " << i + 1 << " is " << T << " N, above the maximum of " << max_tension << " N";
+    } else {
+      continue;
+    }
+    return out.str();
+  }
+  return std::nullopt;
+}
+
+}  // namespace kt_cosserat_sim
