@@ -42,7 +42,8 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_cosserat_model
     test/test_analytic_arc.cpp
   )
-  target_link_libraries(test_cosserat_model kt_cosserat_model)
+  # Debian's catkin_add_gtest links GTest::gtest only (no main()): gtest_main supplies it.
+  target_link_libraries(test_cosserat_model kt_cosserat_model GTest::gtest_main)
 endif()
 
 install(TARGETS kt_cosserat_model
