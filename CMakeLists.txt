@@ -1,0 +1,65 @@
+# Root of the Kinematics Transformer soft-limb workspace. It is two things at once:
+#
+#  1. The top-level CMake project of a self-contained catkin workspace (the README way, what tools/build.sh does):
+#       cmake -S <repo> -B <repo>/build -DCATKIN_DEVEL_PREFIX=<repo>/devel -DPYTHON_EXECUTABLE=/usr/bin/python3
+#     catkin_make cannot be used for this: it refuses a workspace root that holds a package.xml/CMakeLists.txt
+#     beside src/, so this file does by hand what catkin's toplevel.cmake does.
+#
+#  2. The catkin package `kt_soft_limb`, found by someone else's catkin_make when this repo is cloned into their
+#     workspace as ws/src/<repo>. Their catkin stops descending at our package.xml, so it only sees this package and
+#     add_subdirectory()s this file; we then add the packages under src/ ourselves.
+#
+# Either way, src/CMakeLists.txt calls catkin_workspace(), which orders the packages under src/ topologically (it
+# searches CMAKE_CURRENT_SOURCE_DIR, i.e. src/) and add_subdirectory()s each; then this package declares itself and
+# registers the workspace-level tests of test/.
+cmake_minimum_required(VERSION 3.16)
+project(kt_soft_limb)
+
+if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
+  # Case 1: we are the workspace. Same steps as /usr/share/catkin/cmake/toplevel.cmake: with CATKIN_TOPLEVEL set,
+  # catkinConfig.cmake includes catkin's all.cmake (devel space, setup.bash, test targets) only while
+  # CATKIN_TOPLEVEL_FIND_PACKAGE is set, here in this top scope, so every package below shares one catkin set-up.
+  set(CATKIN_TOPLEVEL TRUE)
+  set(catkin_search_path "")
+  if(NOT DEFINED CMAKE_PREFIX_PATH AND NOT "$ENV{CMAKE_PREFIX_PATH}" STREQUAL "")
+    string(REPLACE ":" ";" CMAKE_PREFIX_PATH "$ENV{CMAKE_PREFIX_PATH}")
+  endif()
+  foreach(path ${CMAKE_PREFIX_PATH})
+    if(EXISTS "${path}/.catkin")
+      list(APPEND catkin_search_path "${path}")
+    endif()
+  endforeach()
+  set(CATKIN_TOPLEVEL_FIND_PACKAGE TRUE)
+  find_package(catkin QUIET NO_POLICY_SCOPE PATHS ${catkin_search_path})
+  unset(CATKIN_TOPLEVEL_FIND_PACKAGE)
+  if(NOT catkin_FOUND)
+    message(FATAL_ERROR "find_package(catkin) failed: install the Debian packages of tools/debian-packages.txt "
+                        "(bash tools/setup.sh)")
+  endif()
+endif()
+# Case 2 needs nothing here: the outer workspace's toplevel.cmake has already set catkin up.
+
+# The packages of src/ (kt_msgs, kt_cosserat_sim, kt_bringup, ...), in dependency order.
+add_subdirectory(src)
+
+# ---- the kt_soft_limb package itself: workspace-level integration tests ----
+find_package(catkin REQUIRED)
+
+# rospack stops descending at the first package.xml, so with ROS_PACKAGE_PATH=<repo> (what catkin's devel space
+# sets) it would only see kt_soft_limb. This hook puts <repo>/src in front of ROS_PACKAGE_PATH so that rospack,
+# rosrun and roslaunch find kt_msgs, kt_cosserat_sim and kt_bringup after `source devel/setup.bash`.
+catkin_add_env_hooks(50.kt_soft_limb_package_path SHELLS sh DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/cmake/env-hooks)
+
+catkin_package()
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  include(cmake/kt_add_pyunit.cmake)
+
+  # Python unittests (stdlib + rosunit, no ROS graph): checks of the workspace scripts themselves.
+  kt_add_pyunit(test/test_workspace_scripts.py)
+
+  # Workspace-level rostests (test/*.test: launch the nodes of several packages together).
+  # Register each file here, with DEPENDENCIES on the executables it launches, e.g.
+  #   add_rostest(test/limb_sim.test DEPENDENCIES limb_sim_node)
+endif()
