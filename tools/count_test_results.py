@@ -1,0 +1,184 @@
+#!/usr/bin/python3
+"""Counts the results of every test registered in a CMake/catkin build directory.
+
+Usage: count_test_results.py BUILD_DIR [--ctest-junit FILE] [--only REGEX]
+
+The list of tests is what ctest knows (`ctest --show-only=json-v1`), not whatever XML files happen to lie around,
+so a test that was registered but left no result counts as a failure, and stale or extra files count for nothing.
+For a catkin test (catkin_add_gtest, add_rostest, kt_add_pyunit: the ctest command runs catkin's run_tests.py
+with the path of the JUnit XML the test must write) the XML is read: its testcases and its
+tests/failures/errors attributes. A plain CMake add_test() counts as one test, passed or failed as ctest ran it
+(from ctest's --output-junit file). A catkin test whose XML shows no failure while ctest saw its command fail
+(a crash after the XML was written, a node that died) counts one failure more. A registered test that ran no
+testcase at all counts as a failure too.
+
+Prints one line per registered test, the failed testcases, and ends with exactly `N passed, N failed`.
+Exit status: 0 when nothing failed and at least one testcase passed, 1 otherwise. Standard library only.
+"""
+
+import argparse
+import json
+import os
+import re
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+
+
+class Counts:
+    def __init__(self, passed=0, failed=0, skipped=0):
+        self.passed = passed
+        self.failed = failed
+        self.skipped = skipped
+        self.problems = []  # (testcase name, first line of the message)
+
+    def add(self, other):
+        self.passed += other.passed
+        self.failed += other.failed
+        self.skipped += other.skipped
+        self.problems += other.problems
+
+
+def registered_tests(build_dir):
+    """[(name, expected JUnit XML path or None)] in ctest's order."""
+    out = subprocess.run(['ctest', '--show-only=json-v1'], cwd=build_dir, check=True, stdout=subprocess.PIPE,
+                         universal_newlines=True).stdout
+    tests = []
+    for test in json.loads(out).get('tests', []):
+        command = test.get('command') or []
+        xml_path = None
+        for i, arg in enumerate(command[:-1]):
+            if os.path.basename(arg) == 'run_tests.py':
+                xml_path = command[i + 1]
+                break
+        tests.append((test['name'], xml_path))
+    return tests
+
+
+def ctest_outcomes(junit_path):
+    """{test name: True (passed) / False (failed or not run)} from ctest --output-junit; {} if there is none."""
+    if not junit_path or not os.path.isfile(junit_path):
+        return {}
+    outcomes = {}
+    try:
+        root = ET.parse(junit_path).getroot()
+    except ET.ParseError:
+        return {}
+    for case in root.iter('testcase'):
+        status = case.get('status', 'run')
+        bad = status not in ('run', 'passed') or case.find('failure') is not None or case.find('error') is not None
+        outcomes[case.get('name')] = not bad
+    return outcomes
+
+
+def _int(element, name):
+    try:
+        return int(float(element.get(name, '0')))
+    except ValueError:
+        return 0
+
+
+def _first_line(element):
+    text = element.get('message') or (element.text or '')
+    text = text.strip()
+    return text.splitlines()[0] if text else ''
+
+
+def count_junit(path):
+    """Counts one JUnit XML file (gtest's <testsuites>, rostest's / rosunit's / catkin's <testsuite>)."""
+    counts = Counts()
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError) as e:
+        counts.failed = 1
+        counts.problems.append(('(result file)', 'unreadable %s: %s' % (path, e)))
+        return counts
+
+    cases = list(root.iter('testcase'))
+    case_failed = case_skipped = 0
+    for case in cases:
+        name = '%s.%s' % (case.get('classname', ''), case.get('name', '')) if case.get('classname') else case.get(
+            'name', '?')
+        bad = case.find('failure')
+        if bad is None:
+            bad = case.find('error')
+        if bad is not None:
+            case_failed += 1
+            counts.problems.append((name, _first_line(bad)))
+        elif (case.find('skipped') is not None or case.get('status') == 'notrun' or
+              case.get('result') in ('skipped', 'suppressed')):
+            case_skipped += 1
+
+    # The top element's attributes (gtest's <testsuites>, or the single <testsuite>) are the file's own totals; trust
+    # whichever of them and the testcases says more went wrong.
+    attr_tests = _int(root, 'tests')
+    attr_failed = _int(root, 'failures') + _int(root, 'errors')
+    attr_skipped = _int(root, 'skipped') + _int(root, 'disabled')
+    tests = max(attr_tests, len(cases))
+    counts.failed = max(attr_failed, case_failed)
+    counts.skipped = min(max(attr_skipped, case_skipped), tests - counts.failed)
+    counts.passed = tests - counts.failed - counts.skipped
+    if counts.failed > case_failed:
+        counts.problems.append(('(suite)', '%d failure(s)/error(s) reported by the suite attributes'
+                                % (counts.failed - case_failed)))
+    return counts
+
+
+def count(tests, outcomes):
+    """Counts `tests` ([(ctest name, expected XML path or None)]) given ctest's `outcomes` ({name: passed?}).
+
+    Returns (total Counts, report lines)."""
+    total = Counts()
+    lines = []
+    for name, xml_path in tests:
+        ran_ok = outcomes.get(name)  # None: ctest has no record of it
+        if xml_path is None:
+            label = name
+            c = Counts(passed=1) if ran_ok else Counts(failed=1)
+            if not ran_ok:
+                c.problems.append((name, 'ctest: failed' if ran_ok is False else 'ctest: not run'))
+        else:
+            label = os.path.join(os.path.basename(os.path.dirname(xml_path)), os.path.basename(xml_path))
+            if not os.path.isfile(xml_path):
+                c = Counts(failed=1)
+                c.problems.append((name, 'no result file %s' % xml_path))
+            else:
+                c = count_junit(xml_path)
+                if c.passed + c.failed + c.skipped == 0:
+                    c.failed = 1
+                    c.problems.append((name, 'ran no testcase'))
+                if c.failed == 0 and ran_ok is False:
+                    c.failed = 1
+                    c.problems.append((name, 'its command exited non-zero (see the ctest output above)'))
+        total.add(c)
+        verdict = 'FAIL' if c.failed else 'ok  '
+        skipped = ', %d skipped' % c.skipped if c.skipped else ''
+        lines.append('%s %-60s %d passed, %d failed%s' % (verdict, label, c.passed, c.failed, skipped))
+        for case, message in c.problems:
+            lines.append('       failed: %s%s' % (case, ': ' + message if message else ''))
+    return total, lines
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('build_dir')
+    parser.add_argument('--ctest-junit', help="the file ctest's --output-junit wrote")
+    parser.add_argument('--only', metavar='REGEX', help='count only the tests whose ctest name matches (ctest -R)')
+    args = parser.parse_args(argv)
+
+    build_dir = os.path.abspath(args.build_dir)
+    tests = [t for t in registered_tests(build_dir) if args.only is None or re.search(args.only, t[0])]
+    total, lines = count(tests, ctest_outcomes(args.ctest_junit))
+    print('==== test results: %d registered test(s) in %s' % (len(tests), args.build_dir))
+    for line in lines:
+        print(line)
+    if total.skipped:
+        print('(%d testcase(s) skipped or disabled)' % total.skipped)
+    if total.passed == 0 and total.failed == 0:
+        print('no testcase ran')
+    print('%d passed, %d failed' % (total.passed, total.failed))
+    return 0 if total.failed == 0 and total.passed > 0 else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# README command (2): runs every test of the workspace.
+#
+# Installs what is missing (tools/setup.sh), builds (tools/build.sh) including the test targets, runs every test
+# registered with ctest -- catkin gtests, rostests, Python unittests and plain add_test()s -- and counts the results
+# itself from the JUnit XML files (tools/count_test_results.py): a registered test that left no result counts as a
+# failure. Ends with the line `N passed, N failed`; exits non-zero on any failure.
+#
+# Environment: KT_TEST_JOBS (default 1) tests run at once; KT_TEST_TIMEOUT (default 900) seconds per test;
+# KT_TEST_REGEX, when set, runs only the ctest tests whose name matches (ctest -R).
+set -euo pipefail
+
+repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build="$repo/build"
+export PATH="/usr/bin:$PATH"
+
+bash "$repo/tools/setup.sh"
+bash "$repo/tools/build.sh"
+# Test executables are EXCLUDE_FROM_ALL in catkin: the `tests` target builds them.
+bash "$repo/tools/build.sh" --target tests
+
+# Results of an earlier run must not count: clear them (catkin writes the XML under build/test_results/<package>/).
+results="$build/test_results"
+rm -rf "$results" "$build/ctest-junit.xml"
+mkdir -p "$results"
+# ROS logs of the rostests stay in the build folder, not in ~/.ros.
+export ROS_HOME="$build/ros_home"
+
+ctest_args=(--test-dir "$build" --output-on-failure --timeout "${KT_TEST_TIMEOUT:-900}" -j "${KT_TEST_JOBS:-1}"
+  --output-junit "$build/ctest-junit.xml")
+if [ -n "${KT_TEST_REGEX:-}" ]; then
+  ctest_args+=(-R "$KT_TEST_REGEX")
+fi
+# ctest's verdict is only one input of the count below, which decides the exit status.
+ctest "${ctest_args[@]}" || true
+
+count_args=("$build" --ctest-junit "$build/ctest-junit.xml")
+if [ -n "${KT_TEST_REGEX:-}" ]; then
+  count_args+=(--only "$KT_TEST_REGEX")
+fi
+/usr/bin/python3 "$repo/tools/count_test_results.py" "${count_args[@]}"
