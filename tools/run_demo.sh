@@ -1,0 +1,44 @@
+#!/usr/bin/env bash
+# Runs the demo of a built workspace: `roslaunch kt_bringup demo.launch` (the simulated limb driven through a
+# scripted tendon sequence; the launch file and what it records belong to kt_bringup) with its output in
+# <repo>/demo_output/ unless KT_DEMO_OUTPUT says otherwise: demo.launch takes it as the argument `output_dir` and
+# must write its results (tip positions per step at least) there. Arguments go to roslaunch (e.g. `name:=value`).
+set -euo pipefail
+
+repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+export PATH="/usr/bin:$PATH"
+if [ ! -f "$repo/devel/setup.bash" ]; then
+  echo "run_demo.sh: no $repo/devel/setup.bash: build first (bash tools/build.sh)" >&2
+  exit 1
+fi
+# catkin's setup.bash reads unset variables.
+set +u
+# shellcheck disable=SC1091
+source "$repo/devel/setup.bash"
+set -u
+if ! rospack find kt_bringup >/dev/null 2>&1; then
+  echo "run_demo.sh: package kt_bringup not found on ROS_PACKAGE_PATH ($ROS_PACKAGE_PATH)" >&2
+  exit 1
+fi
+
+out="${KT_DEMO_OUTPUT:-$repo/demo_output}"
+mkdir -p "$out"
+out=$(cd "$out" && pwd)
+# The demo's ROS logs go beside its output rather than into ~/.ros.
+export ROS_HOME="$out/ros_home"
+
+# roslaunch exits 0 even when the demo's nodes fail, so success is judged by the demo having written its output.
+started="$out/.started"
+touch "$started"
+echo "run_demo.sh: roslaunch kt_bringup demo.launch output_dir:=$out $*"
+roslaunch kt_bringup demo.launch output_dir:="$out" "$@"
+mapfile -t written < <(find "$out" -path "$ROS_HOME" -prune -o -type f -newer "$started" -print | sort)
+rm -f "$started"
+if [ "${#written[@]}" -eq 0 ]; then
+  echo "run_demo.sh: the demo wrote nothing to $out (see the roslaunch output above)" >&2
+  exit 1
+fi
+echo "run_demo.sh: the demo wrote, in $out:"
+for f in "${written[@]}"; do
+  echo "  ${f#"$out"/} ($(wc -l <"$f") lines)"
+done
