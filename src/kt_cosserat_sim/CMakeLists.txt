@@ -34,6 +34,48 @@ target_include_directories(kt_cosserat_model PUBLIC include ${EIGEN3_INCLUDE_DIR
 # ---- command-line tools ----
 
 # ---- simulated-limb node ----
+# limb_sim_node: a thin ROS adapter (src/node/limb_sim_node.cpp) over kt_cosserat_model. The message building
+# (conversions, markers), the parameters and the URDF reading are small units in kt_limb_sim_adapter, unit-tested
+# without a master; the node itself is tested by rostest (test/limb_sim_*.test).
+find_package(urdfdom REQUIRED)  # liburdfdom-dev: urdf::parseURDF, to read robot_description
+add_library(kt_limb_sim_adapter STATIC
+  src/node/limb_description.cpp
+  src/node/limb_sim_parameters.cpp
+  src/node/limb_state_conversions.cpp
+  src/node/rod_markers.cpp
+)
+target_include_directories(kt_limb_sim_adapter PUBLIC src/node ${catkin_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(kt_limb_sim_adapter PUBLIC kt_cosserat_model ${catkin_LIBRARIES} ${urdfdom_LIBRARIES})
+add_dependencies(kt_limb_sim_adapter ${catkin_EXPORTED_TARGETS})
+
+add_executable(limb_sim_node src/node/limb_sim_node.cpp)
+target_link_libraries(limb_sim_node kt_limb_sim_adapter)
+install(TARGETS limb_sim_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  # Units, no master: conversions, markers, URDF reading, parameter validation.
+  catkin_add_gtest(test_limb_sim_units
+    test/test_limb_state_conversions.cpp
+    test/test_rod_markers.cpp
+    test/test_limb_description.cpp
+    test/test_limb_sim_parameters.cpp
+  )
+  if(TARGET test_limb_sim_units)
+    target_link_libraries(test_limb_sim_units kt_limb_sim_adapter GTest::gtest_main)
+  endif()
+
+  # The node under rostest: commands in, the library's state out; NaN/negative/clamped commands; tip_pose and tf;
+  # a failed solve (extensible law under co-contraction) keeps the last good shape; the republishing rate (hztest).
+  add_executable(test_limb_sim_node EXCLUDE_FROM_ALL test/test_limb_sim_node.cpp)
+  target_link_libraries(test_limb_sim_node kt_limb_sim_adapter GTest::gtest)
+  if(TARGET tests)
+    add_dependencies(tests test_limb_sim_node)
+  endif()
+  add_rostest(test/limb_sim_node.test DEPENDENCIES limb_sim_node test_limb_sim_node)
+  add_rostest(test/limb_sim_failed_solve.test DEPENDENCIES limb_sim_node test_limb_sim_node)
+  add_rostest(test/limb_sim_rate.test DEPENDENCIES limb_sim_node)
+endif()
 
 # ---- benchmarks ----
 

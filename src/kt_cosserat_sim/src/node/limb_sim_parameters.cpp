@@ -1,0 +1,172 @@
+#include "limb_sim_parameters.hpp"
+
+#include <ros/console.h>
+#include <ros/node_handle.h>
+
+#include <cmath>
+#include <set>
+#include <sstream>
+#include <vector>
+
+namespace kt_cosserat_sim {
+namespace limb_sim {
+namespace {
+
+template <typename T>
+const char* typeName();
+template <>
+const char* typeName<double>() {
+  return "a number";
+}
+template <>
+const char* typeName<int>() {
+  return "an integer";
+}
+template <>
+const char* typeName<std::string>() {
+  return "a string";
+}
+template <>
+const char* typeName<std::vector<double>>() {
+  return "a list of numbers";
+}
+
+// Reads the keys of one private namespace, remembering which ones it asked for.
+class Reader {
+ public:
+  explicit Reader(const ros::NodeHandle& nh) : nh_(nh) {}
+
+  template <typename T>
+  void get(const std::string& key, T& value) {
+    known_.insert(nh_.resolveName(key));
+    if (!nh_.hasParam(key)) return;
+    T read{};
+    if (!nh_.getParam(key, read)) {
+      throw ParameterError("parameter " + nh_.resolveName(key) + " must be " + typeName<T>());
+    }
+    value = read;
+  }
+
+  template <std::size_t N>
+  void getArray(const std::string& key, double (&values)[N]) {
+    std::vector<double> list(values, values + N);
+    get(key, list);
+    if (list.size() != N) {
+      std::ostringstream out;
+      out << "parameter " << nh_.resolveName(key) << " must have " << N << " entries, has " << list.size();
+      throw ParameterError(out.str());
+    }
+    for (std::size_t i = 0; i < N; ++i) values[i] = list[i];
+  }
+
+  // Keys below the private namespace that nothing asked for: most likely typos.
+  std::vector<std::string> unknownKeys() const {
+    std::vector<std::string> names;
+    std::vector<std::string> unknown;
+    if (!nh_.getParamNames(names)) return unknown;
+    const std::string prefix = nh_.getNamespace() + "/";
+    for (const std::string& name : names) {
+      if (name.compare(0, prefix.size(), prefix) == 0 && known_.count(name) == 0) unknown.push_back(name);
+    }
+    return unknown;
+  }
+
+ private:
+  const ros::NodeHandle& nh_;
+  std::set<std::string> known_;
+};
+
+}  // namespace
+
+const char* toString(SolverKind kind) { return kind == SolverKind::kShooting ? "shooting" : "two_stage"; }
+const char* toString(AxialLaw law) { return law == AxialLaw::kExtensible ? "extensible" : "inextensible"; }
+
+std::optional<std::string> LimbSimParameters::validate() const {
+  if (auto problem = kt_cosserat_sim::validate(model)) return *problem;
+  if (auto problem = kt_cosserat_sim::validate(solver)) return *problem;
+  if (!std::isfinite(publish_rate) || publish_rate < 0.0) {
+    std::ostringstream out;
+    out << "publish_rate = " << publish_rate << " must be non-negative and finite (0 disables republishing)";
+    return out.str();
+  }
+  const std::pair<const char*, const std::string*> frames[] = {
+      {"world_frame", &world_frame}, {"base_frame", &base_frame}, {"tip_frame", &tip_frame}};
+  for (const auto& [name, frame] : frames) {
+    if (frame->empty()) return std::string(name) + " must not be empty";
+    if (frame->front() == '/') return std::string(name) + " = '" + *frame + "' must not start with '/' (tf2)";
+  }
+  if (world_frame == base_frame || base_frame == tip_frame || world_frame == tip_frame) {
+    return "world_frame, base_frame and tip_frame must be three different frames";
+  }
+  if (tube_sides < 3) return "markers/tube_sides = " + std::to_string(tube_sides) + " must be at least 3";
+  return std::nullopt;
+}
+
+LimbSimParameters loadFromROS(const ros::NodeHandle& private_nh) {
+  LimbSimParameters p;
+  Reader r(private_nh);
+  LimbGeometry& g = p.model.geometry;
+  r.get("geometry/length", g.length);
+  r.get("geometry/base_diameter", g.base_diameter);
+  r.get("geometry/tip_diameter", g.tip_diameter);
+  r.get("geometry/tendon_offset_base", g.tendon_offset_base);
+  r.get("geometry/tendon_offset_tip", g.tendon_offset_tip);
+  double angles[kTendonCount];
+  for (int i = 0; i < kTendonCount; ++i) angles[i] = g.tendon_angle[i];
+  r.getArray("geometry/tendon_angles", angles);
+  for (int i = 0; i < kTendonCount; ++i) g.tendon_angle[i] = angles[i];
+
+  LimbMaterial& m = p.model.material;
+  r.get("material/youngs_modulus", m.youngs_modulus);
+  r.get("material/poisson_ratio", m.poisson_ratio);
+  r.get("material/density", m.density);
+
+  Environment& e = p.model.environment;
+  r.get("environment/fluid_density", e.fluid_density);
+  r.get("environment/gravity", e.gravity);
+  double direction[3] = {e.gravity_direction.x(), e.gravity_direction.y(), e.gravity_direction.z()};
+  r.getArray("environment/gravity_direction", direction);
+  e.gravity_direction = Eigen::Vector3d(direction[0], direction[1], direction[2]);
+
+  std::string axial_law = toString(p.model.axial_law);
+  r.get("axial_law", axial_law);
+  if (axial_law == "inextensible") {
+    p.model.axial_law = AxialLaw::kInextensible;
+  } else if (axial_law == "extensible") {
+    p.model.axial_law = AxialLaw::kExtensible;
+  } else {
+    throw ParameterError("parameter " + private_nh.resolveName("axial_law") + " = '" + axial_law +
+                         "' must be 'inextensible' or 'extensible'");
+  }
+  r.get("max_tension", p.model.max_tension);
+
+  std::string method = toString(p.solver_kind);
+  r.get("solver/method", method);
+  if (method == "two_stage") {
+    p.solver_kind = SolverKind::kTwoStage;
+  } else if (method == "shooting") {
+    p.solver_kind = SolverKind::kShooting;
+  } else {
+    throw ParameterError("parameter " + private_nh.resolveName("solver/method") + " = '" + method +
+                         "' must be 'two_stage' or 'shooting'");
+  }
+  r.get("solver/nodes", p.solver.nodes);
+  r.get("solver/tolerance", p.solver.tolerance);
+  r.get("solver/max_iterations", p.solver.max_iterations);
+  r.get("solver/min_stretch", p.solver.min_stretch);
+
+  r.get("publish_rate", p.publish_rate);
+  r.get("world_frame", p.world_frame);
+  r.get("base_frame", p.base_frame);
+  r.get("tip_frame", p.tip_frame);
+  r.get("markers/tube_sides", p.tube_sides);
+
+  for (const std::string& key : r.unknownKeys()) {
+    ROS_WARN("limb_sim_node: ignoring unknown parameter %s (typo?)", key.c_str());
+  }
+  if (auto problem = p.validate()) throw ParameterError("invalid parameters: " + *problem);
+  return p;
+}
+
+}  // namespace limb_sim
+}  // namespace kt_cosserat_sim

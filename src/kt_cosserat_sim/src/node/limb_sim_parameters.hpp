@@ -1,0 +1,48 @@
+// Parameters of limb_sim_node: the limb model and solver options of the library plus the node's rates and frames.
+// Loaded once from the node's private namespace at start-up and validated as a whole (see loadFromROS).
+#pragma once
+
+#include "kt_cosserat_sim/forward_solver.hpp"
+#include "kt_cosserat_sim/limb_parameters.hpp"
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+namespace ros {
+class NodeHandle;
+}
+
+namespace kt_cosserat_sim {
+namespace limb_sim {
+
+struct LimbSimParameters {
+  LimbModel model;       // geometry, material, environment, axial law, max_tension
+  SolverOptions solver;  // nodes, tolerance, max_iterations, min_stretch
+  SolverKind solver_kind = SolverKind::kTwoStage;
+  double publish_rate = 20.0;  // Hz at which the last state is republished; 0: only on commands
+  std::string world_frame = "world";
+  std::string base_frame = "limb_base";
+  std::string tip_frame = "limb_tip";
+  int tube_sides = 16;  // vertices around the rod's marker tube
+
+  // Describes the first problem found, or nothing when the set is usable (the library's validate() included).
+  std::optional<std::string> validate() const;
+};
+
+// A parameter that is present but unusable (wrong type, unknown enum value, wrong list length).
+class ParameterError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Reads every parameter from `private_nh` (absent ones keep the defaults, which are the library's defaults and the
+// specification), warns about keys it does not know (typos), and throws ParameterError on a present parameter of
+// the wrong type or on a set that fails validate().
+LimbSimParameters loadFromROS(const ros::NodeHandle& private_nh);
+
+const char* toString(SolverKind kind);
+const char* toString(AxialLaw law);
+
+}  // namespace limb_sim
+}  // namespace kt_cosserat_sim
