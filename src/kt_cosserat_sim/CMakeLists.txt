@@ -32,6 +32,44 @@ add_library(kt_cosserat_model
 target_include_directories(kt_cosserat_model PUBLIC include ${EIGEN3_INCLUDE_DIRS})
 
 # ---- command-line tools ----
+# kt_forward (tensions on stdin, tip on stdout) and kt_dataset (the paper's dataset to HDF5), over small testable
+# units: kt_cli_tools (flags, line parsing, dataset generation, Table I) and kt_dataset_hdf5 (the HDF5 writer).
+find_package(Threads REQUIRED)
+find_package(HDF5 REQUIRED COMPONENTS C CXX)
+add_library(kt_cli_tools STATIC
+  tools/model_flags.cpp
+  tools/forward_cli.cpp
+  tools/dataset.cpp
+  tools/dataset_cli.cpp
+  tools/table_one.cpp
+)
+target_include_directories(kt_cli_tools PUBLIC tools)
+target_link_libraries(kt_cli_tools PUBLIC kt_cosserat_model Threads::Threads)
+add_library(kt_dataset_hdf5 STATIC tools/dataset_hdf5.cpp)
+target_include_directories(kt_dataset_hdf5 SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(kt_dataset_hdf5 PUBLIC ${HDF5_DEFINITIONS} ${HDF5_CXX_DEFINITIONS})
+target_link_libraries(kt_dataset_hdf5 PUBLIC kt_cli_tools ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
+
+add_executable(kt_forward tools/kt_forward.cpp)
+target_link_libraries(kt_forward kt_cli_tools)
+add_executable(kt_dataset tools/kt_dataset.cpp)
+target_link_libraries(kt_dataset kt_dataset_hdf5)
+install(TARGETS kt_forward kt_dataset RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_forward_cli test/test_forward_cli.cpp)
+  if(TARGET test_forward_cli)
+    target_link_libraries(test_forward_cli kt_cli_tools GTest::gtest_main)
+    target_compile_definitions(test_forward_cli PRIVATE KT_FORWARD_BINARY="$<TARGET_FILE:kt_forward>")
+    add_dependencies(test_forward_cli kt_forward)
+  endif()
+  catkin_add_gtest(test_dataset test/test_dataset.cpp)
+  if(TARGET test_dataset)
+    target_link_libraries(test_dataset kt_dataset_hdf5 GTest::gtest_main)
+    target_compile_definitions(test_dataset PRIVATE KT_DATASET_BINARY="$<TARGET_FILE:kt_dataset>")
+    add_dependencies(test_dataset kt_dataset)
+  endif()
+endif()
 
 # ---- simulated-limb node ----
 # limb_sim_node: a thin ROS adapter (src/node/limb_sim_node.cpp) over kt_cosserat_model. The message building

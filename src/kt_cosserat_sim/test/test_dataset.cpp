@@ -1,0 +1,369 @@
+// kt_dataset: the tension protocols, the seeded split, thread-count independence, the Table I statistics on a
+// hand-computed set, the HDF5 layout, and a small run of the built binary read back.
+#include "dataset.hpp"
+#include "dataset_cli.hpp"
+#include "dataset_hdf5.hpp"
+#include "table_one.hpp"
+
+#include <H5Cpp.h>
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <numeric>
+#include <sstream>
+
+using namespace kt_cosserat_sim;
+using namespace kt_cosserat_sim::cli;
+
+namespace {
+
+std::string temporaryDirectory() {
+  char directory[] = "/tmp/test_dataset.XXXXXX";
+  EXPECT_NE(nullptr, mkdtemp(directory));
+  return directory;
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+DatasetConfig smallConfig() {
+  DatasetConfig config;
+  config.episodes = 6;
+  config.steps = 25;
+  config.seed = 99;
+  return config;
+}
+
+template <typename T>
+bool bitwiseEqual(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+std::string stringAttribute(const H5::H5Object& object, const char* name) {
+  H5::Attribute attribute = object.openAttribute(name);
+  std::string value;
+  attribute.read(attribute.getStrType(), value);
+  return value;
+}
+
+}  // namespace
+
+// ---- random protocol ----
+
+TEST(EpisodeTensions, UniformStartsAtRestAndStaysInRange) {
+  DatasetConfig config;
+  config.steps = 200;
+  double sum = 0.0;
+  int count = 0;
+  for (int e = 0; e < 20; ++e) {
+    const auto tensions = episodeTensions(config, e);
+    ASSERT_EQ(200u, tensions.size());
+    EXPECT_EQ(Tensions::Zero(), tensions[0]);
+    for (std::size_t s = 1; s < tensions.size(); ++s) {
+      for (int i = 0; i < 4; ++i) {
+        EXPECT_GE(tensions[s](i), 0.0);
+        EXPECT_LE(tensions[s](i), 10.0);
+        sum += tensions[s](i);
+        ++count;
+      }
+    }
+  }
+  EXPECT_NEAR(5.0, sum / count, 0.15);  // 15920 draws: standard error 0.023
+  EXPECT_NE(episodeTensions(config, 0)[1], episodeTensions(config, 1)[1]);
+  EXPECT_EQ(episodeTensions(config, 3), episodeTensions(config, 3));
+}
+
+TEST(EpisodeTensions, WalkMovesInSmallStepsWithinBounds) {
+  DatasetConfig config;
+  config.mode = TensionMode::kWalk;
+  config.walk_step = 0.2;
+  const auto tensions = episodeTensions(config, 0);
+  EXPECT_EQ(Tensions::Zero(), tensions[0]);
+  double largest = 0.0;
+  for (std::size_t s = 1; s < tensions.size(); ++s) {
+    EXPECT_GE(tensions[s].minCoeff(), 0.0);
+    EXPECT_LE(tensions[s].maxCoeff(), 10.0);
+    largest = std::max(largest, (tensions[s] - tensions[s - 1]).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(largest, 6 * 0.2);
+  EXPECT_GT(largest, 0.1);
+}
+
+TEST(ReflectInto, FoldsIntoTheInterval) {
+  EXPECT_DOUBLE_EQ(3.0, reflectInto(3.0, 10.0));
+  EXPECT_DOUBLE_EQ(0.5, reflectInto(-0.5, 10.0));
+  EXPECT_DOUBLE_EQ(9.0, reflectInto(11.0, 10.0));
+  EXPECT_DOUBLE_EQ(1.0, reflectInto(21.0, 10.0));
+  EXPECT_DOUBLE_EQ(10.0, reflectInto(10.0, 10.0));
+}
+
+TEST(AssignSplit, PutsTwentyPercentInTheTestSplitBySeededShuffle) {
+  const auto split = assignSplit(1000, 0.2, 5);
+  EXPECT_EQ(200, std::accumulate(split.begin(), split.end(), 0));
+  EXPECT_EQ(split, assignSplit(1000, 0.2, 5));
+  EXPECT_NE(split, assignSplit(1000, 0.2, 6));
+  const auto small = assignSplit(5, 0.2, 5);
+  EXPECT_EQ(1, std::accumulate(small.begin(), small.end(), 0));
+  // Not simply the last episodes.
+  EXPECT_LT(std::accumulate(split.begin() + 800, split.end(), 0), 200);
+}
+
+// ---- generation ----
+
+TEST(GenerateDataset, IsIndependentOfTheThreadCount) {
+  DatasetConfig config = smallConfig();
+  config.threads = 1;
+  const Dataset one = generateDataset(config);
+  config.threads = 2;
+  const Dataset two = generateDataset(config);
+  config.threads = 4;
+  const Dataset four = generateDataset(config);
+  for (const Dataset* other : {&two, &four}) {
+    EXPECT_TRUE(bitwiseEqual(one.tensions, other->tensions));
+    EXPECT_TRUE(bitwiseEqual(one.tip_position, other->tip_position));
+    EXPECT_TRUE(bitwiseEqual(one.converged, other->converged));
+    EXPECT_TRUE(bitwiseEqual(one.iterations, other->iterations));
+    EXPECT_TRUE(bitwiseEqual(one.split, other->split));
+  }
+  config.seed = 100;
+  EXPECT_FALSE(bitwiseEqual(one.tensions, generateDataset(config).tensions));
+}
+
+TEST(GenerateDataset, FirstStepIsTheRestStateAndEveryStepIsSolved) {
+  DatasetConfig config = smallConfig();
+  const Dataset dataset = generateDataset(config);
+  EXPECT_LT((dataset.rest_tip - Eigen::Vector3d(0.6, 0, 0)).norm(), 1e-12);
+  for (int e = 0; e < dataset.episodes; ++e) {
+    EXPECT_EQ(Tensions::Zero(), dataset.tension(e, 0));
+    EXPECT_LT((dataset.tip(e, 0) - Eigen::Vector3d(0.6, 0, 0)).norm(), 1e-12);
+    for (int s = 0; s < dataset.steps; ++s) {
+      EXPECT_EQ(1, dataset.converged[dataset.stepIndex(e, s)]);
+      EXPECT_LE(dataset.tip(e, s).norm(), 0.6 + 1e-9);  // inextensible: never farther than L from the base
+    }
+  }
+  EXPECT_EQ(0u, dataset.failure_count);
+}
+
+TEST(GenerateDataset, MatchesSolvingTheEpisodeAlone) {
+  DatasetConfig config = smallConfig();
+  config.model.gravity = 0.0;
+  const Dataset dataset = generateDataset(config);
+  auto solver = makeForwardSolver(config.model.model(), config.model.solverOptions());
+  const auto tensions = episodeTensions(config, 4);
+  for (int s = 0; s < config.steps; ++s) {
+    const RodSolution solution = solver->solve(tensions[static_cast<std::size_t>(s)]);
+    EXPECT_LT((solution.tipPosition() - dataset.tip(4, s)).norm(), 1e-12);
+  }
+}
+
+TEST(GenerateDataset, RecordsStepsTheSolverCannotSolve) {
+  DatasetConfig config = smallConfig();
+  config.model.extensible = true;  // co-contraction beyond ~20 N leaves the range of the linear axial law
+  config.episodes = 2;
+  config.steps = 40;
+  const Dataset dataset = generateDataset(config);
+  std::size_t failed = 0;
+  for (std::uint8_t c : dataset.converged) failed += c ? 0 : 1;
+  EXPECT_GT(failed, 0u);
+  EXPECT_EQ(failed, dataset.failure_count);
+  ASSERT_EQ(failed, dataset.failures.size());
+  const StepFailure& first = dataset.failures.front();
+  EXPECT_EQ(0, dataset.converged[dataset.stepIndex(first.episode, first.step)]);
+  EXPECT_EQ(first.tensions, dataset.tension(first.episode, first.step));
+  EXPECT_NE(std::string::npos, first.message.find("extensible law out of range")) << first.message;
+}
+
+// ---- Table I ----
+
+TEST(TableOne, MatchesAHandComputedSet) {
+  // Rest tip (0.6, 0, 0); |p| = 0.6, 0.5, 0.8; |p - rest| = 0, 0.5, 1.0.
+  const std::vector<Eigen::Vector3d> tips = {{0.6, 0.0, 0.0}, {0.3, 0.4, 0.0}, {0.0, 0.0, 0.8}};
+  const TableOne table = computeTableOne(tips, Eigen::Vector3d(0.6, 0.0, 0.0));
+  EXPECT_EQ(3u, table.samples);
+  struct Expected {
+    double min, max, mean, std;
+  };
+  const Expected expected[] = {
+      {0.0, 0.6, 0.3, std::sqrt(0.06)},                                     // x
+      {0.0, 0.4, 0.4 / 3.0, std::sqrt(0.32 / 9.0)},                         // y
+      {0.0, 0.8, 0.8 / 3.0, std::sqrt(1.28 / 9.0)},                         // z
+      {0.5, 0.8, 1.9 / 3.0, std::sqrt((0.01 + 0.16 + 0.25) / 27.0)},        // distance from base
+      {0.0, 1.0, 0.5, std::sqrt(0.5 / 3.0)},                                // distance from rest
+  };
+  for (int c = 0; c < TableOne::kColumns; ++c) {
+    const ColumnStatistics& stats = table.columns[static_cast<std::size_t>(c)];
+    EXPECT_NEAR(expected[c].min, stats.min, 1e-15) << c;
+    EXPECT_NEAR(expected[c].max, stats.max, 1e-15) << c;
+    EXPECT_NEAR(expected[c].mean, stats.mean, 1e-15) << c;
+    EXPECT_NEAR(expected[c].std, stats.std, 1e-15) << c;
+  }
+  const std::string text = formatTableOne(table);
+  EXPECT_NE(std::string::npos,
+            text.find("| Metric | x-coord. | y-coord. | z-coord. | dist. from base | dist. from rest |"))
+      << text;
+  EXPECT_NE(std::string::npos, text.find("| Min.   |      0.0 |      0.0 |      0.0 |           500.0 |             0.0 |"))
+      << text;
+  EXPECT_NE(std::string::npos, text.find("| Max.   |    600.0 |    400.0 |    800.0 |           800.0 |          1000.0 |"))
+      << text;
+  EXPECT_NE(std::string::npos, text.find("| Mean   |    300.0 |    133.3 |    266.7 |           633.3 |           500.0 |"))
+      << text;
+  EXPECT_NE(std::string::npos, text.find("| STD    |    244.9 |    188.6 |    377.1 |           124.7 |           408.2 |"))
+      << text;
+}
+
+TEST(TableOne, UsesTheConvergedStepsOfTheChosenSplit) {
+  Dataset dataset;
+  dataset.episodes = 2;
+  dataset.steps = 2;
+  dataset.tip_position = {0.6, 0, 0, /**/ 0.1, 0.2, 0.3, /**/ 0.5, 0, 0, /**/ 0.4, 0, 0};
+  dataset.converged = {1, 0, 1, 1};
+  dataset.split = {0, 1};
+  const auto train = selectTips(dataset, SplitSelection::kTrain);
+  ASSERT_EQ(1u, train.size());
+  EXPECT_EQ(Eigen::Vector3d(0.6, 0, 0), train[0]);
+  EXPECT_EQ(2u, selectTips(dataset, SplitSelection::kTest).size());
+  EXPECT_EQ(3u, selectTips(dataset, SplitSelection::kAll).size());
+}
+
+TEST(TableOne, PrintsNoNegativeZero) {
+  const TableOne table = computeTableOne({{0.6, -1e-6, 1e-6}, {0.6, -2e-6, 0}}, Eigen::Vector3d(0.6, 0, 0));
+  EXPECT_EQ(std::string::npos, formatTableOne(table).find("-0.0")) << formatTableOne(table);
+}
+
+// ---- command line ----
+
+TEST(ParseDatasetArgs, DefaultsAndFlags) {
+  DatasetArgs args = parseDatasetArgs({});
+  ASSERT_TRUE(args.error.empty()) << args.error;
+  EXPECT_EQ(1000, args.options.config.episodes);
+  EXPECT_EQ(200, args.options.config.steps);
+  EXPECT_EQ(2, args.options.config.threads);
+  EXPECT_EQ(TensionMode::kUniform, args.options.config.mode);
+  EXPECT_DOUBLE_EQ(9.81, args.options.config.model.gravity);
+
+  args = parseDatasetArgs({"--episodes", "7", "--seed=123", "--mode", "walk", "--step", "0.25", "--threads", "3",
+                           "--out", "x.h5", "--gravity", "0", "--quiet"});
+  ASSERT_TRUE(args.error.empty()) << args.error;
+  EXPECT_EQ(7, args.options.config.episodes);
+  EXPECT_EQ(123u, args.options.config.seed);
+  EXPECT_EQ(TensionMode::kWalk, args.options.config.mode);
+  EXPECT_DOUBLE_EQ(0.25, args.options.config.walk_step);
+  EXPECT_EQ(3, args.options.config.threads);
+  EXPECT_EQ("x.h5", args.options.out);
+  EXPECT_DOUBLE_EQ(0.0, args.options.config.model.gravity);
+  EXPECT_TRUE(args.options.quiet);
+
+  EXPECT_EQ("--step applies to --mode walk only", parseDatasetArgs({"--step", "0.3"}).error);
+  EXPECT_EQ("--threads: '0' is not a positive integer", parseDatasetArgs({"--threads", "0"}).error);
+  EXPECT_EQ("--mode: 'gauss' is neither 'uniform' nor 'walk'", parseDatasetArgs({"--mode", "gauss"}).error);
+  EXPECT_EQ("--seed: '-1' is not a non-negative integer", parseDatasetArgs({"--seed", "-1"}).error);
+  EXPECT_EQ("unknown option '--episode'", parseDatasetArgs({"--episode", "3"}).error);
+}
+
+TEST(FormatProgress, ShowsCountRateAndEta) {
+  EXPECT_EQ("250/1000 episodes (25.0 %), 50.0 episodes/s, 10000 steps/s, elapsed 5.0 s, ETA 15 s",
+            formatProgress(250, 1000, 200, 5.0));
+  EXPECT_EQ("1000/1000 episodes (100.0 %), 50.0 episodes/s, 10000 steps/s, elapsed 20.0 s",
+            formatProgress(1000, 1000, 200, 20.0));
+}
+
+// ---- HDF5 ----
+
+TEST(DatasetHdf5, RoundTripsIncludingFailedSteps) {
+  DatasetConfig config = smallConfig();
+  config.episodes = 3;
+  config.steps = 4;
+  Dataset dataset = generateDataset(config);
+  dataset.converged[5] = 0;
+  for (int k = 0; k < 3; ++k) dataset.tip_position[3 * 5 + k] = std::nan("");
+  const std::string dir = temporaryDirectory();
+  const std::string path = dir + "/set.h5";
+  writeDatasetHdf5(path, dataset, config);
+  const Dataset read = readDatasetHdf5(path);
+  EXPECT_EQ(3, read.episodes);
+  EXPECT_EQ(4, read.steps);
+  EXPECT_TRUE(bitwiseEqual(dataset.tensions, read.tensions));
+  EXPECT_TRUE(bitwiseEqual(dataset.tip_position, read.tip_position));  // NaN bit patterns too
+  EXPECT_TRUE(bitwiseEqual(dataset.converged, read.converged));
+  EXPECT_TRUE(bitwiseEqual(dataset.split, read.split));
+  EXPECT_EQ(dataset.rest_tip, read.rest_tip);
+  EXPECT_EQ(1u, read.failure_count);
+  EXPECT_EQ(0, access(path.c_str(), F_OK));
+  EXPECT_NE(0, access((path + ".tmp").c_str(), F_OK));
+  std::remove(path.c_str());
+  rmdir(dir.c_str());
+}
+
+TEST(DatasetHdf5, ReportsAnUnwritablePath) {
+  DatasetConfig config = smallConfig();
+  config.episodes = 1;
+  config.steps = 1;
+  const Dataset dataset = generateDataset(config);
+  EXPECT_THROW(writeDatasetHdf5("/nonexistent-directory/set.h5", dataset, config), std::runtime_error);
+}
+
+TEST(KtDatasetBinary, SmallRunGivesAReadableFileWithTheDocumentedLayout) {
+  const std::string dir = temporaryDirectory();
+  const std::string path = dir + "/small.h5";
+  const std::string command = std::string("'") + KT_DATASET_BINARY + "' --episodes 5 --threads 2 --seed 7 --out '" +
+                              path + "' > '" + dir + "/out' 2> '" + dir + "/err'";
+  const int raw = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(raw));
+  const std::string out = readFile(dir + "/out");
+  const std::string err = readFile(dir + "/err");
+  ASSERT_EQ(0, WEXITSTATUS(raw)) << err;
+  EXPECT_NE(std::string::npos, out.find("Table I")) << out;
+  EXPECT_NE(std::string::npos, out.find("train split: 4 of 5 episodes")) << out;
+  EXPECT_NE(std::string::npos, out.find("| Mean   |")) << out;
+  EXPECT_NE(std::string::npos, err.find("5/5 episodes")) << err;  // the final progress report
+
+  const Dataset dataset = readDatasetHdf5(path);
+  EXPECT_EQ(5, dataset.episodes);
+  EXPECT_EQ(200, dataset.steps);
+  EXPECT_EQ(5u * 200u * 4u, dataset.tensions.size());
+  EXPECT_EQ(5u * 200u * 3u, dataset.tip_position.size());
+  EXPECT_EQ(1, std::accumulate(dataset.split.begin(), dataset.split.end(), 0));
+  for (int e = 0; e < 5; ++e) {
+    EXPECT_EQ(Tensions::Zero(), dataset.tension(e, 0));
+    EXPECT_LT((dataset.tip(e, 0) - Eigen::Vector3d(0.6, 0, 0)).norm(), 1e-12);
+  }
+  EXPECT_GE(*std::min_element(dataset.tensions.begin(), dataset.tensions.end()), 0.0);
+  EXPECT_LE(*std::max_element(dataset.tensions.begin(), dataset.tensions.end()), 10.0);
+  for (std::uint8_t c : dataset.converged) EXPECT_EQ(1, c);
+
+  // The same file through the plain HDF5 API, as an h5py user sees it.
+  H5::H5File file(path, H5F_ACC_RDONLY);
+  H5::DataSet tips = file.openDataSet("tip_position");
+  EXPECT_EQ(H5T_FLOAT, tips.getTypeClass());
+  EXPECT_EQ(8u, tips.getDataType().getSize());
+  EXPECT_EQ("m", stringAttribute(tips, "units"));
+  EXPECT_EQ("N", stringAttribute(file.openDataSet("tensions"), "units"));
+  EXPECT_EQ(1u, file.openDataSet("converged").getDataType().getSize());
+  const H5::Group root = file.openGroup("/");
+  EXPECT_EQ("uniform", stringAttribute(root, "mode"));
+  EXPECT_EQ("inextensible", stringAttribute(root, "axial_law"));
+  unsigned long long seed = 0;
+  root.openAttribute("seed").read(H5::PredType::NATIVE_ULLONG, &seed);
+  EXPECT_EQ(7u, seed);
+  double gravity = 0.0;
+  root.openAttribute("gravity").read(H5::PredType::NATIVE_DOUBLE, &gravity);
+  EXPECT_DOUBLE_EQ(9.81, gravity);
+  int steps = 0;
+  root.openAttribute("steps").read(H5::PredType::NATIVE_INT, &steps);
+  EXPECT_EQ(200, steps);
+  file.close();
+
+  for (const char* name : {"/small.h5", "/out", "/err"}) std::remove((dir + name).c_str());
+  rmdir(dir.c_str());
+}

@@ -1,0 +1,341 @@
+// kt_forward: argument parsing, line parsing and messages in-process, and the built binary as a subprocess
+// (exit status, order of the good lines, digits, the spec's worked examples, --gravity, --backbone).
+#include "forward_cli.hpp"
+
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace kt_cosserat_sim;
+using namespace kt_cosserat_sim::cli;
+
+namespace {
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> result;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) result.push_back(line);
+  return result;
+}
+
+Eigen::Vector3d parsePoint(const std::string& line) {
+  std::istringstream in(line);
+  Eigen::Vector3d p;
+  in >> p.x() >> p.y() >> p.z();
+  EXPECT_TRUE(in && (in >> std::ws).eof()) << "not 'x y z': '" << line << "'";
+  return p;
+}
+
+// Significant digits of a printed number: digits of the mantissa without leading zeros.
+int significantDigits(const std::string& token) {
+  const std::string mantissa = token.substr(0, token.find_first_of("eE"));
+  int digits = 0;
+  bool leading = true;
+  for (char c : mantissa) {
+    if (!std::isdigit(static_cast<unsigned char>(c))) continue;
+    if (leading && c == '0') continue;
+    leading = false;
+    ++digits;
+  }
+  return digits;
+}
+
+struct ProcessResult {
+  std::string out;
+  std::string err;
+  int status = -1;
+};
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+// Runs the built kt_forward with `args`, `input` on stdin.
+ProcessResult runBinary(const std::string& args, const std::string& input) {
+  char directory[] = "/tmp/test_forward_cli.XXXXXX";
+  EXPECT_NE(nullptr, mkdtemp(directory));
+  const std::string dir = directory;
+  {
+    std::ofstream in(dir + "/in");
+    in << input;
+  }
+  const std::string command = std::string("'") + KT_FORWARD_BINARY + "' " + args + " < '" + dir + "/in' > '" + dir +
+                              "/out' 2> '" + dir + "/err'";
+  const int raw = std::system(command.c_str());
+  ProcessResult run;
+  run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  run.out = readFile(dir + "/out");
+  run.err = readFile(dir + "/err");
+  for (const char* name : {"/in", "/out", "/err"}) std::remove((dir + name).c_str());
+  rmdir(dir.c_str());
+  return run;
+}
+
+}  // namespace
+
+// ---- line parsing ----
+
+TEST(ParseTensionLine, AcceptsFourNumbersSeparatedByBlanksAndTabs) {
+  const TensionLine line = parseTensionLine("  1 2.5\t3e-1   4 ", 10.0);
+  ASSERT_EQ(TensionLine::Kind::kTensions, line.kind) << line.problem;
+  EXPECT_EQ(Tensions(1.0, 2.5, 0.3, 4.0), line.tensions);
+}
+
+TEST(ParseTensionLine, IgnoresCarriageReturnAndTrailingComment) {
+  EXPECT_EQ(TensionLine::Kind::kTensions, parseTensionLine("1 2 3 4\r", 10.0).kind);
+  const TensionLine line = parseTensionLine("1 2 3 4 # pull all", 10.0);
+  ASSERT_EQ(TensionLine::Kind::kTensions, line.kind) << line.problem;
+  EXPECT_EQ(Tensions(1.0, 2.0, 3.0, 4.0), line.tensions);
+}
+
+TEST(ParseTensionLine, SkipsBlankAndCommentLines) {
+  for (const char* text : {"", "   ", "\t", "\r", "# a comment", "   # indented comment"}) {
+    EXPECT_EQ(TensionLine::Kind::kSkip, parseTensionLine(text, 10.0).kind) << "'" << text << "'";
+  }
+}
+
+TEST(ParseTensionLine, RejectsTheWrongNumberOfFields) {
+  TensionLine line = parseTensionLine("1 2 3", 10.0);
+  EXPECT_EQ(TensionLine::Kind::kError, line.kind);
+  EXPECT_EQ("expected 4 tensions \"T1 T2 T3 T4\", got 3 fields", line.problem);
+  line = parseTensionLine("1 2 3 4 5", 10.0);
+  EXPECT_EQ(TensionLine::Kind::kError, line.kind);
+  EXPECT_EQ("expected 4 tensions \"T1 T2 T3 T4\", got 5 fields", line.problem);
+  EXPECT_EQ("expected 4 tensions \"T1 T2 T3 T4\", got 1 field", parseTensionLine("1,2,3,4", 10.0).problem);
+}
+
+TEST(ParseTensionLine, RejectsWhatIsNotANumber) {
+  TensionLine line = parseTensionLine("1 x 3 4", 10.0);
+  EXPECT_EQ(TensionLine::Kind::kError, line.kind);
+  EXPECT_EQ("tension of tendon 2 ('x') is not a number", line.problem);
+  EXPECT_EQ("tension of tendon 4 ('4N') is not a number", parseTensionLine("1 2 3 4N", 10.0).problem);
+}
+
+TEST(ParseTensionLine, RejectsNonFiniteNegativeAndTooLargeTensions) {
+  for (const char* text : {"nan 0 0 0", "0 inf 0 0", "0 0 -inf 0", "0 0 0 1e999"}) {
+    const TensionLine line = parseTensionLine(text, 10.0);
+    EXPECT_EQ(TensionLine::Kind::kError, line.kind) << text;
+    EXPECT_NE(std::string::npos, line.problem.find("not finite")) << text << ": " << line.problem;
+  }
+  TensionLine line = parseTensionLine("0 0 -0.5 0", 10.0);
+  EXPECT_EQ(TensionLine::Kind::kError, line.kind);
+  EXPECT_NE(std::string::npos, line.problem.find("tendon 3 is negative")) << line.problem;
+  line = parseTensionLine("0 10.5 0 0", 10.0);
+  EXPECT_EQ(TensionLine::Kind::kError, line.kind);
+  EXPECT_NE(std::string::npos, line.problem.find("tendon 2 is 10.5 N, above the maximum of 10 N")) << line.problem;
+  EXPECT_EQ(TensionLine::Kind::kTensions, parseTensionLine("10 0 0 0", 10.0).kind);
+  EXPECT_EQ(TensionLine::Kind::kTensions, parseTensionLine("0 10.5 0 0", 20.0).kind);
+}
+
+// ---- arguments ----
+
+TEST(ParseForwardArgs, DefaultsFollowTheContract) {
+  const ForwardArgs args = parseForwardArgs({});
+  ASSERT_TRUE(args.error.empty()) << args.error;
+  EXPECT_DOUBLE_EQ(1000.0, args.options.model.fluid_density);
+  EXPECT_DOUBLE_EQ(9.81, args.options.model.gravity);
+  EXPECT_DOUBLE_EQ(10.0, args.options.model.max_tension);
+  EXPECT_EQ(SolverOptions{}.nodes, args.options.model.nodes);
+  EXPECT_FALSE(args.options.model.extensible);
+  EXPECT_FALSE(args.options.backbone);
+  EXPECT_FALSE(args.options.help);
+}
+
+TEST(ParseForwardArgs, ReadsEveryFlagInBothSpellings) {
+  const ForwardArgs args = parseForwardArgs({"--fluid-density", "998.2", "--gravity=0", "--nodes", "81",
+                                             "--extensible", "--backbone", "--max-tension=12.5"});
+  ASSERT_TRUE(args.error.empty()) << args.error;
+  EXPECT_DOUBLE_EQ(998.2, args.options.model.fluid_density);
+  EXPECT_DOUBLE_EQ(0.0, args.options.model.gravity);
+  EXPECT_EQ(81, args.options.model.nodes);
+  EXPECT_TRUE(args.options.model.extensible);
+  EXPECT_TRUE(args.options.backbone);
+  EXPECT_DOUBLE_EQ(12.5, args.options.model.max_tension);
+  EXPECT_EQ(AxialLaw::kExtensible, args.options.model.model().axial_law);
+  EXPECT_FALSE(args.options.model.model().environment.hasGravity());
+}
+
+TEST(ParseForwardArgs, ReportsBadFlags) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"--frobnicate"}, "unknown option '--frobnicate'"},
+      {{"stray"}, "unexpected argument 'stray'"},
+      {{"--gravity"}, "--gravity needs a value"},
+      {{"--gravity", "heavy"}, "--gravity: 'heavy' is not a finite number"},
+      {{"--gravity", "-9.81"}, "--gravity must be non-negative (0 disables gravity)"},
+      {{"--fluid-density", "nan"}, "--fluid-density: 'nan' is not a finite number"},
+      {{"--max-tension", "0"}, "--max-tension must be positive"},
+      {{"--nodes", "1"}, "--nodes: '1' is not an integer of at least 2"},
+      {{"--nodes", "4.5"}, "--nodes: '4.5' is not an integer of at least 2"},
+      {{"--backbone=yes"}, "--backbone takes no value"},
+  };
+  for (const auto& [args, message] : cases) {
+    EXPECT_EQ(message, parseForwardArgs(args).error) << args.front();
+  }
+  EXPECT_TRUE(parseForwardArgs({"--help"}).options.help);
+}
+
+// ---- output ----
+
+TEST(FormatPoint, PrintsAtLeastNineSignificantDigitsThatReadBack) {
+  const Eigen::Vector3d p(0.542219371234567, -0.186123456789012, 1.23456789012345e-5);
+  const std::string text = formatPoint(p);
+  std::istringstream in(text);
+  std::string token;
+  for (int k = 0; k < 3; ++k) {
+    ASSERT_TRUE(in >> token);
+    EXPECT_GE(significantDigits(token), 9) << token;
+    EXPECT_NEAR(p(k), std::strtod(token.c_str(), nullptr), 1e-11 * std::abs(p(k)));
+  }
+  EXPECT_FALSE(in >> token);
+}
+
+TEST(RunForward, SkipsBadLinesReportsThemAndKeepsTheOrder) {
+  ForwardOptions options;
+  options.model.gravity = 0.0;
+  std::istringstream in("0 0 0 0\n1 2 x 4\n\n# comment\n1 0 0 0\n-1 0 0 0\n0 0 0 1\n");
+  std::ostringstream out, err;
+  EXPECT_EQ(2, runForward(options, in, out, err));
+  const auto printed = lines(out.str());
+  ASSERT_EQ(3u, printed.size()) << out.str();
+  EXPECT_LT((parsePoint(printed[0]) - Eigen::Vector3d(0.6, 0, 0)).norm(), 1e-12);
+  EXPECT_GT(parsePoint(printed[1]).y(), 0.1);   // tendon 1 bends toward +y
+  EXPECT_LT(parsePoint(printed[2]).z(), -0.01);  // tendon 4 toward -z
+  EXPECT_EQ("line 2: tension of tendon 3 ('x') is not a number\n"
+            "line 6: tension of tendon 1 is negative (-1 N); tendons can only pull\n",
+            err.str());
+}
+
+TEST(RunForward, AllGoodLinesExitZero) {
+  ForwardOptions options;
+  std::istringstream in("0 0 0 0\n2 0 0 0\n");
+  std::ostringstream out, err;
+  EXPECT_EQ(0, runForward(options, in, out, err));
+  EXPECT_EQ(2u, lines(out.str()).size());
+  EXPECT_TRUE(err.str().empty()) << err.str();
+}
+
+// ---- the built binary ----
+
+TEST(KtForwardBinary, ExitsTwoAndPrintsTheGoodLinesInOrder) {
+  const ProcessResult run = runBinary("--gravity 0", "0 0 0 0\n1 2 3\n1 0 0 0\nnan 0 0 0\n0 0 11 0\n3 9 1 4\n");
+  EXPECT_EQ(2, run.status);
+  const auto printed = lines(run.out);
+  ASSERT_EQ(3u, printed.size()) << run.out;
+  EXPECT_NEAR(0.6, parsePoint(printed[0]).x(), 1e-12);
+  EXPECT_NEAR(0.542219, parsePoint(printed[1]).x(), 2e-6);
+  EXPECT_NEAR(0.148502, parsePoint(printed[2]).x(), 2e-6);
+  const auto errors = lines(run.err);
+  ASSERT_EQ(3u, errors.size()) << run.err;
+  EXPECT_EQ("line 2: expected 4 tensions \"T1 T2 T3 T4\", got 3 fields", errors[0]);
+  EXPECT_EQ(0u, errors[1].rfind("line 4: tension of tendon 1 is not finite", 0)) << errors[1];
+  EXPECT_EQ(0u, errors[2].rfind("line 5: tension of tendon 3 is 11 N, above the maximum", 0)) << errors[2];
+}
+
+TEST(KtForwardBinary, ReproducesTheWorkedExamplesOfTheSpecification) {
+  struct Example {
+    const char* flags;
+    const char* tensions;
+    Eigen::Vector3d tip;
+  };
+  const Example examples[] = {
+      {"--gravity 0", "0 0 0 0", {0.600000, 0.000000, 0.000000}},
+      {"", "0 0 0 0", {0.600000, 0.000000, 0.000000}},
+      {"--gravity 0", "1 0 0 0", {0.542219, 0.186123, 0.000000}},
+      {"--gravity 0", "3 9 1 4", {0.148502, 0.069479, 0.173676}},
+      {"", "5 0 0 0", {0.218919, 0.206481, 0.000000}},
+      {"", "3 9 1 4", {0.212507, 0.070823, 0.177037}},
+      {"--fluid-density 1000 --gravity 9.81", "3 9 1 4", {0.212507, 0.070823, 0.177037}},
+  };
+  for (const Example& example : examples) {
+    const ProcessResult run = runBinary(example.flags, std::string(example.tensions) + "\n");
+    EXPECT_EQ(0, run.status) << example.tensions << ": " << run.err;
+    const auto printed = lines(run.out);
+    ASSERT_EQ(1u, printed.size()) << run.out;
+    const Eigen::Vector3d tip = parsePoint(printed[0]);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_NEAR(example.tip(k), tip(k), 2e-6) << example.flags << " / " << example.tensions << ": " << printed[0];
+    }
+  }
+}
+
+TEST(KtForwardBinary, PrintsAtLeastNineSignificantDigits) {
+  const ProcessResult run = runBinary("", "3 9 1 4\n");
+  ASSERT_EQ(0, run.status) << run.err;
+  std::istringstream in(run.out);
+  std::string token;
+  int count = 0;
+  while (in >> token) {
+    EXPECT_GE(significantDigits(token), 9) << token;
+    ++count;
+  }
+  EXPECT_EQ(3, count);
+}
+
+TEST(KtForwardBinary, GravityZeroDiffersFromTheDefault) {
+  const ProcessResult off = runBinary("--gravity 0", "3 9 1 4\n");
+  const ProcessResult on = runBinary("", "3 9 1 4\n");
+  ASSERT_EQ(0, off.status) << off.err;
+  ASSERT_EQ(0, on.status) << on.err;
+  EXPECT_GT((parsePoint(lines(off.out).at(0)) - parsePoint(lines(on.out).at(0))).norm(), 0.01);
+}
+
+TEST(KtForwardBinary, BackbonePrintsEveryNodeThenAnEmptyLine) {
+  const ProcessResult tip = runBinary("--nodes 11", "1 0 0 0\n0 0 2 1\n");
+  const ProcessResult backbone = runBinary("--nodes 11 --backbone", "1 0 0 0\nbad\n0 0 2 1\n");
+  ASSERT_EQ(0, tip.status) << tip.err;
+  EXPECT_EQ(2, backbone.status);
+  const auto tips = lines(tip.out);
+  const auto printed = lines(backbone.out);
+  ASSERT_EQ(2u * 12u, printed.size()) << backbone.out;
+  for (int block = 0; block < 2; ++block) {
+    const std::size_t first = 12u * static_cast<std::size_t>(block);
+    EXPECT_LT(parsePoint(printed[first]).norm(), 1e-15);  // node 0: the base centre
+    for (std::size_t k = first; k < first + 11; ++k) EXPECT_FALSE(printed[k].empty());
+    EXPECT_EQ(tips.at(static_cast<std::size_t>(block)), printed[first + 10]);  // node 10: the tip
+    EXPECT_TRUE(printed[first + 11].empty());
+  }
+  EXPECT_EQ("line 2: expected 4 tensions \"T1 T2 T3 T4\", got 1 field\n", backbone.err);
+}
+
+TEST(KtForwardBinary, ReportsASolverFailureAsALineError) {
+  // 40 N of co-contraction compresses the soft tip beyond the range of the linear extensible law.
+  const ProcessResult run = runBinary("--extensible --gravity 0", "1 0 0 0\n10 10 10 10\n0 1 0 0\n");
+  EXPECT_EQ(2, run.status);
+  EXPECT_EQ(2u, lines(run.out).size()) << run.out;
+  EXPECT_EQ(0u, run.err.rfind("line 2: extensible law out of range", 0)) << run.err;
+}
+
+TEST(KtForwardBinary, RaisingMaxTensionAcceptsLargerTensions) {
+  EXPECT_EQ(2, runBinary("", "12 0 0 0\n").status);
+  const ProcessResult run = runBinary("--max-tension 15", "12 0 0 0\n");
+  EXPECT_EQ(0, run.status) << run.err;
+  EXPECT_EQ(1u, lines(run.out).size());
+}
+
+TEST(KtForwardBinary, UsageErrorsExitOneBeforeReadingInput) {
+  for (const char* flags : {"--frobnicate", "--nodes 1", "--gravity", "--gravity -1", "extra"}) {
+    const ProcessResult run = runBinary(flags, "0 0 0 0\n");
+    EXPECT_EQ(1, run.status) << flags;
+    EXPECT_TRUE(run.out.empty()) << flags;
+    EXPECT_NE(std::string::npos, run.err.find("--help")) << flags << ": " << run.err;
+  }
+  const ProcessResult help = runBinary("--help", "");
+  EXPECT_EQ(0, help.status);
+  EXPECT_EQ(0u, help.out.rfind("usage: ", 0)) << help.out;
+  for (const char* flag : {"--fluid-density", "--gravity", "--nodes", "--extensible", "--backbone", "--max-tension"}) {
+    EXPECT_NE(std::string::npos, help.out.find(flag)) << flag;
+  }
+}

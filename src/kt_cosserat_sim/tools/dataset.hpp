@@ -1,0 +1,116 @@
+// Generation of the forward-kinematics dataset of the paper (section III-B): episodes of steps, each episode starting
+// at rest, tendon tensions drawn per step, the tip recorded per step. Deterministic for a seed whatever the number
+// of threads: every episode has its own random stream (derived from the seed and the episode index) and is solved
+// from rest by one solver in order.
+#pragma once
+
+#include "model_flags.hpp"
+
+#include "kt_cosserat_sim/forward_solver.hpp"
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <functional>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace kt_cosserat_sim {
+namespace cli {
+
+enum class TensionMode {
+  kUniform,  // every tension of every step independently uniform in [0, max_tension] (the paper's protocol)
+  kWalk,     // bounded random walk: Gaussian increments of walk_step newtons, reflected into [0, max_tension]
+};
+
+const char* toString(TensionMode mode);
+
+struct DatasetConfig {
+  int episodes = 1000;
+  int steps = 200;  // per episode, the rest state (all tensions 0) included as step 0
+  std::uint64_t seed = 1;
+  TensionMode mode = TensionMode::kUniform;
+  double walk_step = 0.5;  // N, standard deviation of one walk increment
+  int threads = 2;
+  double test_fraction = 0.2;  // share of the episodes in the test split
+  ModelFlags model;            // tensions are drawn in [0, model.max_tension]
+  double progress_interval = 0.5;  // s between progress reports
+};
+
+std::optional<std::string> validate(const DatasetConfig& config);
+
+// One step that the solver did not solve (converged = false).
+struct StepFailure {
+  int episode = 0;
+  int step = 0;
+  Tensions tensions = Tensions::Zero();
+  std::string message;
+};
+
+// Row-major arrays, episode-major: element (e, s, k) of tensions is tensions[(e * steps + s) * 4 + k].
+struct Dataset {
+  int episodes = 0;
+  int steps = 0;
+  std::vector<double> tensions;       // [episodes, steps, 4], N
+  std::vector<double> tip_position;   // [episodes, steps, 3], m, limb_base; NaN where the solver gave no shape
+  std::vector<std::uint8_t> converged;  // [episodes, steps], 1 converged, 0 not
+  std::vector<std::int32_t> iterations; // [episodes, steps]
+  std::vector<double> residual;         // [episodes, steps], N m
+  std::vector<std::uint8_t> split;      // [episodes], 0 train, 1 test
+  Eigen::Vector3d rest_tip = Eigen::Vector3d::Zero();  // tip at zero tensions, m
+  std::vector<StepFailure> failures;    // ordered by episode and step; at most kMaxRecordedFailures
+  std::size_t failure_count = 0;        // all non-converged steps
+
+  static constexpr std::size_t kMaxRecordedFailures = 1000;
+
+  std::size_t stepIndex(int episode, int step) const {
+    return static_cast<std::size_t>(episode) * static_cast<std::size_t>(steps) + static_cast<std::size_t>(step);
+  }
+  Eigen::Vector3d tip(int episode, int step) const {
+    return Eigen::Vector3d::Map(&tip_position[3 * stepIndex(episode, step)]);
+  }
+  Tensions tension(int episode, int step) const { return Tensions::Map(&tensions[4 * stepIndex(episode, step)]); }
+};
+
+// The random stream of one episode: std::mt19937_64 (its output is fixed by the C++ standard) seeded from
+// (seed, episode) with SplitMix64, with uniform and Gaussian variates computed here rather than by the
+// implementation-defined <random> distributions, so that a seed gives the same data on every platform.
+class EpisodeRandom {
+ public:
+  EpisodeRandom(std::uint64_t seed, std::uint64_t stream);
+  double uniform();   // [0, 1)
+  double gaussian();  // standard normal, Box-Muller
+  std::uint64_t next() { return engine_(); }
+
+ private:
+  std::mt19937_64 engine_;
+  bool has_spare_ = false;
+  double spare_ = 0.0;
+};
+
+std::uint64_t splitMix64(std::uint64_t x);
+// x folded into [0, hi] by reflection at 0 and hi.
+double reflectInto(double x, double hi);
+
+// The tensions of every step of one episode; step 0 is the rest state (all zero).
+std::vector<Tensions> episodeTensions(const DatasetConfig& config, int episode);
+
+// Train/test assignment of each episode (0 train, 1 test): round(test_fraction * episodes) episodes chosen by a
+// Fisher-Yates shuffle seeded with `seed` are in the test split.
+std::vector<std::uint8_t> assignSplit(int episodes, double test_fraction, std::uint64_t seed);
+
+// Solves episode `episode` into `dataset` (whose arrays must be sized), starting from rest.
+void solveEpisode(ForwardSolver& solver, const DatasetConfig& config, int episode, Dataset& dataset,
+                  std::vector<StepFailure>& failures);
+
+// done episodes, total episodes, seconds since the start; called from the calling thread every
+// config.progress_interval seconds and once at the end.
+using ProgressCallback = std::function<void(int done, int total, double elapsed)>;
+
+// Generates the whole set on config.threads threads, each with its own solver. Throws std::invalid_argument for
+// an invalid configuration.
+Dataset generateDataset(const DatasetConfig& config, const ProgressCallback& progress = {});
+
+}  // namespace cli
+}  // namespace kt_cosserat_sim

@@ -1,0 +1,35 @@
+// kt_dataset: command-line front end of the dataset generator (dataset.hpp) and its HDF5 writer.
+//   kt_dataset [--episodes N] [--steps N] [--seed S] [--mode uniform|walk] [--step SIGMA] [--threads N]
+//              [--out FILE] [--quiet] [model flags as kt_forward]
+// Exit status: 0 written (also with non-converged steps, which are warned about and recorded with converged = 0),
+// 1 usage error or a failure to write the file.
+#pragma once
+
+#include "dataset.hpp"
+
+#include <string>
+#include <vector>
+
+namespace kt_cosserat_sim {
+namespace cli {
+
+struct DatasetOptions {
+  DatasetConfig config;
+  std::string out = "kt_dataset.h5";
+  bool quiet = false;
+  bool help = false;
+};
+
+struct DatasetArgs {
+  DatasetOptions options;
+  std::string error;  // non-empty: usage error, exit status 1
+};
+
+DatasetArgs parseDatasetArgs(const std::vector<std::string>& args);
+std::string datasetUsage(const std::string& program);
+
+// "120/1000 episodes (12.0 %), 45.3 episodes/s, 9060 steps/s, elapsed 2.6 s, ETA 19 s"
+std::string formatProgress(int done, int total, int steps_per_episode, double elapsed);
+
+}  // namespace cli
+}  // namespace kt_cosserat_sim

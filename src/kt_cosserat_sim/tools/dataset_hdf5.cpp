@@ -1,0 +1,162 @@
+#include "dataset_hdf5.hpp"
+
+#include <H5Cpp.h>
+
+#include <cstdio>
+#include <stdexcept>
+
+namespace kt_cosserat_sim {
+namespace cli {
+namespace {
+
+void writeString(H5::H5Object& object, const char* name, const std::string& value) {
+  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+  type.setCset(H5T_CSET_UTF8);
+  H5::Attribute attribute = object.createAttribute(name, type, H5::DataSpace(H5S_SCALAR));
+  attribute.write(type, value);
+}
+
+void writeDouble(H5::H5Object& object, const char* name, double value) {
+  H5::Attribute attribute = object.createAttribute(name, H5::PredType::IEEE_F64LE, H5::DataSpace(H5S_SCALAR));
+  attribute.write(H5::PredType::NATIVE_DOUBLE, &value);
+}
+
+void writeInt(H5::H5Object& object, const char* name, long long value) {
+  H5::Attribute attribute = object.createAttribute(name, H5::PredType::STD_I64LE, H5::DataSpace(H5S_SCALAR));
+  attribute.write(H5::PredType::NATIVE_LLONG, &value);
+}
+
+void writeUnsigned(H5::H5Object& object, const char* name, unsigned long long value) {
+  H5::Attribute attribute = object.createAttribute(name, H5::PredType::STD_U64LE, H5::DataSpace(H5S_SCALAR));
+  attribute.write(H5::PredType::NATIVE_ULLONG, &value);
+}
+
+void writeVector(H5::H5Object& object, const char* name, const Eigen::Vector3d& value) {
+  const hsize_t dims[1] = {3};
+  H5::Attribute attribute = object.createAttribute(name, H5::PredType::IEEE_F64LE, H5::DataSpace(1, dims));
+  attribute.write(H5::PredType::NATIVE_DOUBLE, value.data());
+}
+
+template <typename T>
+void writeArray(H5::H5File& file, const char* name, const std::vector<T>& data, std::vector<hsize_t> dims,
+                const H5::PredType& file_type, const H5::PredType& memory_type, const char* units,
+                const std::string& description) {
+  H5::DataSpace space(static_cast<int>(dims.size()), dims.data());
+  H5::DataSet set = file.createDataSet(name, file_type, space);
+  set.write(data.data(), memory_type);
+  writeString(set, "units", units);
+  writeString(set, "description", description);
+}
+
+template <typename T>
+std::vector<T> readArray(H5::H5File& file, const char* name, const H5::PredType& memory_type,
+                         std::vector<hsize_t>& dims) {
+  H5::DataSet set = file.openDataSet(name);
+  H5::DataSpace space = set.getSpace();
+  dims.assign(static_cast<std::size_t>(space.getSimpleExtentNdims()), 0);
+  space.getSimpleExtentDims(dims.data());
+  hsize_t count = 1;
+  for (hsize_t d : dims) count *= d;
+  std::vector<T> data(count);
+  set.read(data.data(), memory_type);
+  return data;
+}
+
+}  // namespace
+
+void writeDatasetHdf5(const std::string& path, const Dataset& dataset, const DatasetConfig& config) {
+  const std::string temporary = path + ".tmp";
+  try {
+    H5::Exception::dontPrint();
+    H5::H5File file(temporary, H5F_ACC_TRUNC);
+    const hsize_t E = static_cast<hsize_t>(dataset.episodes);
+    const hsize_t S = static_cast<hsize_t>(dataset.steps);
+    writeArray(file, "tensions", dataset.tensions, {E, S, 4}, H5::PredType::IEEE_F64LE, H5::PredType::NATIVE_DOUBLE,
+               "N", "tendon tensions T1 T2 T3 T4 of each step; step 0 is the rest state (all zero)");
+    writeArray(file, "tip_position", dataset.tip_position, {E, S, 3}, H5::PredType::IEEE_F64LE,
+               H5::PredType::NATIVE_DOUBLE, "m",
+               "tip position x y z in limb_base (backbone end p(L)); NaN where the solver returned no shape");
+    writeArray(file, "converged", dataset.converged, {E, S}, H5::PredType::STD_U8LE, H5::PredType::NATIVE_UINT8, "1",
+               "1 if the solver converged for this step, 0 if not");
+    writeArray(file, "iterations", dataset.iterations, {E, S}, H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT32,
+               "1", "solver iterations of this step");
+    writeArray(file, "residual", dataset.residual, {E, S}, H5::PredType::IEEE_F64LE, H5::PredType::NATIVE_DOUBLE,
+               "N m", "largest equilibrium (moment) residual of a cut at the end of the solve");
+    writeArray(file, "split", dataset.split, {E}, H5::PredType::STD_U8LE, H5::PredType::NATIVE_UINT8, "1",
+               "per episode: 0 train, 1 test (80/20 by a shuffle seeded with the root attribute seed)");
+
+    H5::Group root = file.openGroup("/");
+    const LimbModel model = config.model.model();
+    writeString(root, "generator", "kt_dataset (kt_cosserat_sim)");
+    writeInt(root, "format_version", kDatasetFormatVersion);
+    writeInt(root, "episodes", dataset.episodes);
+    writeInt(root, "steps", dataset.steps);
+    writeUnsigned(root, "seed", config.seed);
+    writeString(root, "mode", toString(config.mode));
+    writeDouble(root, "walk_step", config.mode == TensionMode::kWalk ? config.walk_step : 0.0);
+    writeDouble(root, "test_fraction", config.test_fraction);
+    writeString(root, "solver", "two-stage");
+    writeInt(root, "nodes", config.model.nodes);
+    writeString(root, "axial_law", config.model.extensible ? "extensible" : "inextensible");
+    writeDouble(root, "max_tension", model.max_tension);
+    writeDouble(root, "length", model.geometry.length);
+    writeDouble(root, "base_diameter", model.geometry.base_diameter);
+    writeDouble(root, "tip_diameter", model.geometry.tip_diameter);
+    writeDouble(root, "tendon_offset_base", model.geometry.tendon_offset_base);
+    writeDouble(root, "tendon_offset_tip", model.geometry.tendon_offset_tip);
+    writeDouble(root, "youngs_modulus", model.material.youngs_modulus);
+    writeDouble(root, "poisson_ratio", model.material.poisson_ratio);
+    writeDouble(root, "density", model.material.density);
+    writeDouble(root, "fluid_density", model.environment.fluid_density);
+    writeDouble(root, "gravity", model.environment.gravity);
+    writeVector(root, "gravity_direction", model.environment.gravity_direction);
+    writeVector(root, "rest_tip", dataset.rest_tip);
+    writeString(root, "frame", "limb_base");
+    writeString(root, "units",
+                "SI: tensions N, positions and lengths m, densities kg/m^3, gravity m/s^2, modulus Pa, residual N m");
+    file.close();
+  } catch (const H5::Exception& e) {
+    std::remove(temporary.c_str());
+    throw std::runtime_error("cannot write " + path + ": " + e.getDetailMsg());
+  }
+  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
+    std::remove(temporary.c_str());
+    throw std::runtime_error("cannot rename " + temporary + " to " + path);
+  }
+}
+
+Dataset readDatasetHdf5(const std::string& path) {
+  try {
+    H5::Exception::dontPrint();
+    H5::H5File file(path, H5F_ACC_RDONLY);
+    Dataset dataset;
+    std::vector<hsize_t> dims;
+    dataset.tensions = readArray<double>(file, "tensions", H5::PredType::NATIVE_DOUBLE, dims);
+    if (dims.size() != 3 || dims[2] != 4) throw std::runtime_error(path + ": /tensions is not [episodes, steps, 4]");
+    dataset.episodes = static_cast<int>(dims[0]);
+    dataset.steps = static_cast<int>(dims[1]);
+    auto expect = [&](const char* name, std::vector<hsize_t> expected) {
+      if (dims != expected) throw std::runtime_error(path + ": /" + name + " has an unexpected shape");
+    };
+    const hsize_t E = dims[0], S = dims[1];
+    dataset.tip_position = readArray<double>(file, "tip_position", H5::PredType::NATIVE_DOUBLE, dims);
+    expect("tip_position", {E, S, 3});
+    dataset.converged = readArray<std::uint8_t>(file, "converged", H5::PredType::NATIVE_UINT8, dims);
+    expect("converged", {E, S});
+    dataset.iterations = readArray<std::int32_t>(file, "iterations", H5::PredType::NATIVE_INT32, dims);
+    expect("iterations", {E, S});
+    dataset.residual = readArray<double>(file, "residual", H5::PredType::NATIVE_DOUBLE, dims);
+    expect("residual", {E, S});
+    dataset.split = readArray<std::uint8_t>(file, "split", H5::PredType::NATIVE_UINT8, dims);
+    expect("split", {E});
+    H5::Attribute rest = file.openGroup("/").openAttribute("rest_tip");
+    rest.read(H5::PredType::NATIVE_DOUBLE, dataset.rest_tip.data());
+    for (std::uint8_t c : dataset.converged) dataset.failure_count += c ? 0 : 1;
+    return dataset;
+  } catch (const H5::Exception& e) {
+    throw std::runtime_error("cannot read " + path + ": " + e.getDetailMsg());
+  }
+}
+
+}  // namespace cli
+}  // namespace kt_cosserat_sim

@@ -1,0 +1,30 @@
+// HDF5 file of a generated dataset (libhdf5's C++ API). Layout, documented for h5py/pandas users in
+// docs/dataset_format.md:
+//   /tensions      float64 [episodes, steps, 4]  N, T1..T4 of each step (step 0 = rest, all zero)
+//   /tip_position  float64 [episodes, steps, 3]  m, tip x y z in limb_base (NaN where the solver gave no shape)
+//   /converged     uint8   [episodes, steps]     1 converged, 0 not
+//   /iterations    int32   [episodes, steps]     solver iterations
+//   /residual      float64 [episodes, steps]     N m, the solver's equilibrium residual
+//   /split         uint8   [episodes]            0 train, 1 test
+// Every dataset has the string attributes "units" and "description"; the root group carries the generation
+// settings and the model parameters as attributes (see writeDatasetHdf5).
+#pragma once
+
+#include "dataset.hpp"
+
+#include <string>
+
+namespace kt_cosserat_sim {
+namespace cli {
+
+constexpr int kDatasetFormatVersion = 1;
+
+// Writes to `path` (through `path`.tmp renamed at the end, so an interrupted run leaves no half file).
+// Throws std::runtime_error on failure.
+void writeDatasetHdf5(const std::string& path, const Dataset& dataset, const DatasetConfig& config);
+
+// Reads the arrays back (not the failure messages); throws std::runtime_error on failure.
+Dataset readDatasetHdf5(const std::string& path);
+
+}  // namespace cli
+}  // namespace kt_cosserat_sim

@@ -1,0 +1,167 @@
+#include "model_flags.hpp"
+
+#include <cerrno>
+#include <climits>
+#include <cmath>
+#include <cstdlib>
+#include <sstream>
+
+namespace kt_cosserat_sim {
+namespace cli {
+
+std::optional<double> parseFiniteDouble(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const double value = std::strtod(begin, &end);
+  if (end == begin || *end != '\0' || errno == ERANGE || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
+std::optional<int> parseInt(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const long value = std::strtol(begin, &end, 10);
+  if (end == begin || *end != '\0' || errno == ERANGE || value < INT_MIN || value > INT_MAX) return std::nullopt;
+  return static_cast<int>(value);
+}
+
+std::optional<unsigned long long> parseUnsigned(const std::string& text) {
+  if (text.empty() || text[0] == '-' || text[0] == '+') return std::nullopt;
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long value = std::strtoull(begin, &end, 10);
+  if (end == begin || *end != '\0' || errno == ERANGE) return std::nullopt;
+  return value;
+}
+
+LimbModel ModelFlags::model() const {
+  LimbModel model;
+  model.environment.fluid_density = fluid_density;
+  model.environment.gravity = gravity;
+  model.axial_law = extensible ? AxialLaw::kExtensible : AxialLaw::kInextensible;
+  model.max_tension = max_tension;
+  return model;
+}
+
+SolverOptions ModelFlags::solverOptions() const {
+  SolverOptions options;
+  options.nodes = nodes;
+  return options;
+}
+
+std::optional<std::string> ModelFlags::validate() const {
+  if (auto problem = kt_cosserat_sim::validate(model())) return problem;
+  return kt_cosserat_sim::validate(solverOptions());
+}
+
+std::string ArgCursor::next() {
+  std::string arg = args_[index_++];
+  inline_value_.reset();
+  if (arg.size() > 2 && arg.compare(0, 2, "--") == 0) {
+    const auto equals = arg.find('=');
+    if (equals != std::string::npos) {
+      inline_value_ = arg.substr(equals + 1);
+      arg.resize(equals);
+    }
+  }
+  return arg;
+}
+
+std::optional<std::string> ArgCursor::value() {
+  if (inline_value_) {
+    std::optional<std::string> value = std::move(inline_value_);
+    inline_value_.reset();
+    return value;
+  }
+  if (done()) return std::nullopt;
+  return args_[index_++];
+}
+
+namespace {
+
+bool numberFlag(const std::string& flag, ArgCursor& cursor, double& target, std::string& error) {
+  const auto text = cursor.value();
+  if (!text) {
+    error = flag + " needs a value";
+    return false;
+  }
+  const auto value = parseFiniteDouble(*text);
+  if (!value) {
+    error = flag + ": '" + *text + "' is not a finite number";
+    return false;
+  }
+  target = *value;
+  return true;
+}
+
+}  // namespace
+
+FlagResult parseModelFlag(const std::string& flag, ArgCursor& cursor, ModelFlags& flags, std::string& error) {
+  struct NumberFlag {
+    const char* name;
+    double* target;
+    bool zero_allowed;
+    const char* requirement;
+  };
+  const NumberFlag numbers[] = {
+      {"--fluid-density", &flags.fluid_density, true, "must be non-negative"},
+      {"--gravity", &flags.gravity, true, "must be non-negative (0 disables gravity)"},
+      {"--max-tension", &flags.max_tension, false, "must be positive"},
+  };
+  for (const NumberFlag& number : numbers) {
+    if (flag != number.name) continue;
+    if (!numberFlag(flag, cursor, *number.target, error)) return FlagResult::kError;
+    const double value = *number.target;
+    if (value < 0.0 || (value == 0.0 && !number.zero_allowed)) {
+      error = flag + " " + number.requirement;
+      return FlagResult::kError;
+    }
+    return FlagResult::kParsed;
+  }
+  if (flag == "--nodes") {
+    const auto text = cursor.value();
+    if (!text) {
+      error = "--nodes needs a value";
+      return FlagResult::kError;
+    }
+    const auto value = parseInt(*text);
+    if (!value || *value < 2) {
+      error = "--nodes: '" + *text + "' is not an integer of at least 2";
+      return FlagResult::kError;
+    }
+    flags.nodes = *value;
+    return FlagResult::kParsed;
+  }
+  if (flag == "--extensible") {
+    if (cursor.hasInlineValue()) {
+      error = "--extensible takes no value";
+      return FlagResult::kError;
+    }
+    flags.extensible = true;
+    return FlagResult::kParsed;
+  }
+  return FlagResult::kNotAModelFlag;
+}
+
+std::string modelFlagsHelp() {
+  const ModelFlags defaults;
+  std::ostringstream out;
+  out << "  --fluid-density KG_M3  density of the surrounding fluid (default " << defaults.fluid_density
+      << "; 0 = in air)\n"
+      << "  --gravity M_S2         gravitational acceleration along +x of limb_base (default " << defaults.gravity
+      << "; 0 disables gravity)\n"
+      << "  --nodes N              backbone nodes from base to tip, both included (default " << defaults.nodes
+      << ", at least 2)\n"
+      << "  --extensible           linear extensible axial law E A eps3 = n3 (default: inextensible)\n"
+      << "  --max-tension N        largest admissible tendon tension in newtons (default " << defaults.max_tension
+      << ")\n";
+  return out.str();
+}
+
+}  // namespace cli
+}  // namespace kt_cosserat_sim

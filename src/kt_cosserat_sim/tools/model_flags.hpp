@@ -1,0 +1,61 @@
+// Flags shared by the command-line tools (kt_forward, kt_dataset): the model and solver settings a user may change,
+// and strict parsing of numbers. Everything in SI units.
+#pragma once
+
+#include "kt_cosserat_sim/limb_parameters.hpp"
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace kt_cosserat_sim {
+namespace cli {
+
+// Parses the whole of `text` as a finite decimal number (no trailing characters); nullopt otherwise.
+std::optional<double> parseFiniteDouble(const std::string& text);
+// Parses the whole of `text` as a base-10 integer that fits in an int; nullopt otherwise.
+std::optional<int> parseInt(const std::string& text);
+std::optional<unsigned long long> parseUnsigned(const std::string& text);
+
+struct ModelFlags {
+  double fluid_density = 1000.0;  // kg/m^3
+  double gravity = 9.81;          // m/s^2; 0 disables gravity
+  int nodes = SolverOptions{}.nodes;
+  bool extensible = false;
+  double max_tension = 10.0;  // N
+
+  LimbModel model() const;
+  SolverOptions solverOptions() const;
+  // The first problem of the resulting model or solver options (e.g. --nodes 1), or nothing.
+  std::optional<std::string> validate() const;
+};
+
+// Walks argv-style arguments. Supports "--flag VALUE" and "--flag=VALUE".
+class ArgCursor {
+ public:
+  explicit ArgCursor(std::vector<std::string> args) : args_(std::move(args)) {}
+  bool done() const { return index_ >= args_.size(); }
+  // The name of the next argument ("--gravity" for "--gravity=3"); advances past it.
+  std::string next();
+  bool hasInlineValue() const { return inline_value_.has_value(); }
+  // The value of the flag just returned by next(): the inline "=VALUE" or the following argument.
+  std::optional<std::string> value();
+
+ private:
+  std::vector<std::string> args_;
+  std::size_t index_ = 0;
+  std::optional<std::string> inline_value_;
+};
+
+enum class FlagResult { kNotAModelFlag, kParsed, kError };
+
+// Consumes `flag` (already returned by cursor.next()) when it is one of the model flags
+// --fluid-density, --gravity, --nodes, --extensible, --max-tension; `error` describes a bad value.
+FlagResult parseModelFlag(const std::string& flag, ArgCursor& cursor, ModelFlags& flags, std::string& error);
+
+// The help text of the model flags, one flag per line, indented by two spaces.
+std::string modelFlagsHelp();
+
+}  // namespace cli
+}  // namespace kt_cosserat_sim
