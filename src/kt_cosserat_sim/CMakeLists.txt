@@ -116,6 +116,15 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 
 # ---- benchmarks ----
+# bench_cosserat (Google Benchmark): microseconds per solve and dataset throughput. A normal target, not a test:
+#   devel/lib/kt_cosserat_sim/bench_cosserat
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(bench_cosserat bench/bench_cosserat.cpp)
+  target_link_libraries(bench_cosserat kt_cli_tools benchmark::benchmark)
+else()
+  message(STATUS "kt_cosserat_sim: Google Benchmark (libbenchmark-dev) not found, bench_cosserat not built")
+endif()
 
 # ---- tests ----
 if(CATKIN_ENABLE_TESTING)
