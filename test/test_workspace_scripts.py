@@ -52,6 +52,27 @@ ROSTEST_ERROR = """<?xml version="1.0" encoding="utf-8"?>
 </testsuite>
 """
 
+# rostest's own file: one testcase per <test> of the launch file, passed when the test node wrote results.
+ROSTEST_SUMMARY = """<?xml version="1.0" encoding="utf-8"?>
+<testsuite errors="0" failures="1" name="unittest.suite.TestSuite" tests="3" time="3.0">
+  <testcase classname="rostest.runner.RosTest" name="testlimb_state" time="1.0" />
+  <testcase classname="rostest.runner.RosTest" name="testlimb_rate" time="1.0" />
+  <testcase classname="rostest.runner.RosTest" name="testlimb_crashed" time="1.0">
+    <failure type="AssertionError">False is not true : test [limb_crashed] did not generate test results</failure>
+  </testcase>
+</testsuite>
+"""
+
+# The node of test limb_state (rosunit-limb_state.xml): 2 testcases, 1 failed.
+ROSUNIT_STATE = """<?xml version="1.0" encoding="utf-8"?>
+<testsuite errors="0" failures="1" name="unittest.suite.TestSuite" tests="2" time="0.1">
+  <testcase classname="__main__.LimbState" name="test_tip" time="0.0">
+    <failure type="AssertionError">0.5 != 0.6 : tip x</failure>
+  </testcase>
+  <testcase classname="__main__.LimbState" name="test_converged" time="0.0" />
+</testsuite>
+"""
+
 EMPTY_SUITE = """<?xml version="1.0" encoding="UTF-8"?>
 <testsuites tests="0" failures="0" disabled="0" errors="0" time="0" name="AllTests">
 </testsuites>
@@ -167,6 +188,20 @@ class Counting(unittest.TestCase):
         self.assertNotEqual(0, rc)
         self.assertIn('Arc.Tip', out)
         self.assertIn('node died', out)
+
+    def test_rostest_counts_the_testcases_of_its_test_nodes(self):
+        summary = self.fixture('summary.xml', ROSTEST_SUMMARY)
+        state = self.fixture('state.xml', ROSUNIT_STATE)
+        rate = self.fixture('rate.xml', GTEST_PASSED)  # a C++ test node (add_rostest_gtest) writes gtest XML
+        self.add_catkin_test('limb', 'cp %s {xml}; cp %s %s; cp %s %s; false' % (
+            summary, state, os.path.join(self.results, 'rosunit-limb_state.xml'),
+            rate, os.path.join(self.results, 'rosunit-limb_rate.xml')))
+        rc, last, out = self.run_counter()
+        # limb_state: 1 passed, 1 failed; limb_rate: 2 passed (1 disabled); limb_crashed: no results, 1 failed.
+        self.assertEqual('3 passed, 2 failed', last, out)
+        self.assertNotEqual(0, rc)
+        self.assertIn('tip x', out)
+        self.assertIn('did not generate test results', out)
 
     def test_a_registered_test_without_result_is_a_failure(self):
         # The XML is missing altogether (here: ctest never ran the test, as when ctest itself is interrupted).

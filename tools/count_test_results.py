@@ -7,7 +7,8 @@ The list of tests is what ctest knows (`ctest --show-only=json-v1`), not whateve
 so a test that was registered but left no result counts as a failure, and stale or extra files count for nothing.
 For a catkin test (catkin_add_gtest, add_rostest, kt_add_pyunit: the ctest command runs catkin's run_tests.py
 with the path of the JUnit XML the test must write) the XML is read: its testcases and its
-tests/failures/errors attributes. A plain CMake add_test() counts as one test, passed or failed as ctest ran it
+tests/failures/errors attributes; for a rostest, whose own file only says whether each test node ran, the
+testcases of each node's rosunit-<test-name>.xml. A plain CMake add_test() counts as one test, passed or failed as ctest ran it
 (from ctest's --output-junit file). A catkin test whose XML shows no failure while ctest saw its command fail
 (a crash after the XML was written, a node that died) counts one failure more. A registered test that ran no
 testcase at all counts as a failure too.
@@ -84,43 +85,89 @@ def _first_line(element):
     return text.splitlines()[0] if text else ''
 
 
+# rostest's own result file (rostest-<file>.xml) holds one testcase of this class per <test> of the launch file,
+# which only says whether the test node ran; the node's testcases are in rosunit-<test-name>.xml beside it.
+ROSTEST_WRAPPER = 'rostest.runner.RosTest'
+
+
+def _case_name(case):
+    if case.get('classname'):
+        return '%s.%s' % (case.get('classname'), case.get('name', ''))
+    return case.get('name', '?')
+
+
+def _bad(case):
+    bad = case.find('failure')
+    return bad if bad is not None else case.find('error')
+
+
+def _count_cases(cases, totals=None):
+    """Counts testcases; `totals`, the file's top element, adds its tests/failures/errors/skipped attributes."""
+    counts = Counts()
+    case_failed = case_skipped = 0
+    for case in cases:
+        bad = _bad(case)
+        if bad is not None:
+            case_failed += 1
+            counts.problems.append((_case_name(case), _first_line(bad)))
+        elif (case.find('skipped') is not None or case.get('status') == 'notrun' or
+              case.get('result') in ('skipped', 'suppressed')):
+            case_skipped += 1
+    tests, failed, skipped = len(cases), case_failed, case_skipped
+    if totals is not None:
+        # The top element's attributes (gtest's <testsuites>, or the single <testsuite>) are the file's own totals:
+        # trust whichever of them and the testcases says more went wrong.
+        tests = max(tests, _int(totals, 'tests'))
+        failed = max(failed, _int(totals, 'failures') + _int(totals, 'errors'))
+        skipped = max(skipped, _int(totals, 'skipped') + _int(totals, 'disabled'))
+        if failed > case_failed:
+            counts.problems.append(('(suite)', '%d failure(s)/error(s) reported by the suite attributes'
+                                    % (failed - case_failed)))
+    counts.failed = failed
+    counts.skipped = min(skipped, tests - failed)
+    counts.passed = tests - counts.failed - counts.skipped
+    return counts
+
+
+def _count_rostest_wrapper(summary_path, case):
+    """One <test> of a rostest: the testcases of its rosunit-<test-name>.xml, or the wrapper itself without one."""
+    test_name = case.get('name', '')
+    test_name = test_name[len('test'):] if test_name.startswith('test') else test_name
+    for c in ' "\'&$!`/\\':  # as rosunit.xml_results_file() names the file
+        test_name = test_name.replace(c, '_')
+    node_results = os.path.join(os.path.dirname(summary_path), 'rosunit-%s.xml' % test_name)
+    if not os.path.isfile(node_results):
+        return _count_cases([case])
+    counts = count_junit(node_results)
+    bad = _bad(case)
+    if bad is not None and counts.failed == 0:
+        counts.failed = 1
+        counts.passed = max(0, counts.passed - 1)
+        counts.problems.append((_case_name(case), _first_line(bad)))
+    return counts
+
+
 def count_junit(path):
     """Counts one JUnit XML file (gtest's <testsuites>, rostest's / rosunit's / catkin's <testsuite>)."""
-    counts = Counts()
     try:
         root = ET.parse(path).getroot()
     except (ET.ParseError, OSError) as e:
-        counts.failed = 1
+        counts = Counts(failed=1)
         counts.problems.append(('(result file)', 'unreadable %s: %s' % (path, e)))
         return counts
 
     cases = list(root.iter('testcase'))
-    case_failed = case_skipped = 0
-    for case in cases:
-        name = '%s.%s' % (case.get('classname', ''), case.get('name', '')) if case.get('classname') else case.get(
-            'name', '?')
-        bad = case.find('failure')
-        if bad is None:
-            bad = case.find('error')
-        if bad is not None:
-            case_failed += 1
-            counts.problems.append((name, _first_line(bad)))
-        elif (case.find('skipped') is not None or case.get('status') == 'notrun' or
-              case.get('result') in ('skipped', 'suppressed')):
-            case_skipped += 1
-
-    # The top element's attributes (gtest's <testsuites>, or the single <testsuite>) are the file's own totals; trust
-    # whichever of them and the testcases says more went wrong.
-    attr_tests = _int(root, 'tests')
-    attr_failed = _int(root, 'failures') + _int(root, 'errors')
-    attr_skipped = _int(root, 'skipped') + _int(root, 'disabled')
-    tests = max(attr_tests, len(cases))
-    counts.failed = max(attr_failed, case_failed)
-    counts.skipped = min(max(attr_skipped, case_skipped), tests - counts.failed)
-    counts.passed = tests - counts.failed - counts.skipped
-    if counts.failed > case_failed:
+    wrappers = [case for case in cases if case.get('classname') == ROSTEST_WRAPPER]
+    if not wrappers:
+        return _count_cases(cases, root)
+    counts = _count_cases([case for case in cases if case.get('classname') != ROSTEST_WRAPPER])
+    for case in wrappers:
+        counts.add(_count_rostest_wrapper(path, case))
+    suite_failed = _int(root, 'failures') + _int(root, 'errors')
+    if counts.failed < suite_failed:
         counts.problems.append(('(suite)', '%d failure(s)/error(s) reported by the suite attributes'
-                                % (counts.failed - case_failed)))
+                                % (suite_failed - counts.failed)))
+        counts.failed = suite_failed
     return counts
 
 
