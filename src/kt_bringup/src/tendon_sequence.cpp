@@ -1,0 +1,201 @@
+#include "tendon_sequence.hpp"
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+
+namespace kt_bringup {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string trim(const std::string& s) {
+  const auto begin = s.find_first_not_of(" \t\r\n");
+  if (begin == std::string::npos) return "";
+  const auto end = s.find_last_not_of(" \t\r\n");
+  return s.substr(begin, end - begin + 1);
+}
+
+std::vector<std::string> splitCommas(const std::string& line) {
+  std::vector<std::string> fields;
+  std::string field;
+  std::istringstream in(line);
+  while (std::getline(in, field, ',')) fields.push_back(trim(field));
+  if (!line.empty() && line.back() == ',') fields.emplace_back();
+  return fields;
+}
+
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// The whole field must be a number.
+bool parseNumber(const std::string& text, double& value) {
+  if (text.empty()) return false;
+  char* end = nullptr;
+  errno = 0;
+  value = std::strtod(text.c_str(), &end);
+  return end == text.c_str() + text.size() && errno != ERANGE;
+}
+
+// Values that print as zero print as "0", not "-0".
+double withoutNegativeZero(double value, double resolution) { return std::abs(value) < resolution ? 0.0 : value; }
+
+}  // namespace
+
+std::vector<TendonStep> parseTendonSequence(std::istream& in, const std::string& source, double max_tension) {
+  std::vector<TendonStep> steps;
+  std::string raw;
+  int line_number = 0;
+  bool seen_content = false;
+  auto fail = [&](const std::string& problem) {
+    throw SequenceError(source + ":" + std::to_string(line_number) + ": " + problem);
+  };
+  while (std::getline(in, raw)) {
+    ++line_number;
+    const std::string line = trim(raw);
+    if (line.empty() || line.front() == '#') continue;
+    const std::vector<std::string> fields = splitCommas(line);
+    if (!seen_content) {
+      seen_content = true;
+      if (fields.size() == 5 && lower(fields[0]) == "label" && lower(fields[1]) == "t1") continue;  // header
+    }
+    if (fields.size() != 5) {
+      fail("expected 5 comma-separated fields (label,T1,T2,T3,T4), got " + std::to_string(fields.size()));
+    }
+    TendonStep step;
+    step.label = fields[0];
+    step.line = line_number;
+    if (step.label.empty()) fail("empty label");
+    for (int i = 0; i < kTendonCount; ++i) {
+      double T = 0.0;
+      const std::string& text = fields[1 + i];
+      std::ostringstream problem;
+      if (!parseNumber(text, T)) {
+        problem << "T" << i + 1 << " = '" << text << "' is not a number";
+      } else if (!std::isfinite(T)) {
+        problem << "T" << i + 1 << " = " << text << " is not finite";
+      } else if (T < 0.0) {
+        problem << "T" << i + 1 << " = " << T << " N is negative; tendons can only pull";
+      } else if (T > max_tension) {
+        problem << "T" << i + 1 << " = " << T << " N is above the maximum of " << max_tension << " N";
+      }
+      if (!problem.str().empty()) fail(problem.str());
+      step.tension[i] = T;
+    }
+    steps.push_back(step);
+  }
+  if (in.bad()) throw SequenceError(source + ": read error");
+  if (steps.empty()) throw SequenceError(source + ": no steps (expected lines 'label,T1,T2,T3,T4')");
+  return steps;
+}
+
+std::vector<TendonStep> loadTendonSequence(const std::string& path, double max_tension) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) throw SequenceError(path + ": is a directory, not a sequence file");
+  std::ifstream in(path);
+  if (!in) throw SequenceError(path + ": cannot open the sequence file");
+  return parseTendonSequence(in, path, max_tension);
+}
+
+void writeTipCsv(std::ostream& out, const std::vector<TipRecord>& records) {
+  out << "step,T1_N,T2_N,T3_N,T4_N,x_m,y_m,z_m,converged,label\n";
+  char buffer[64];
+  for (const TipRecord& r : records) {
+    out << r.step;
+    out << std::setprecision(10);
+    for (double T : r.command.tension) out << ',' << T;
+    // Nanometres: finer than the solver's tolerance, and readable.
+    for (double x : r.tip) {
+      std::snprintf(buffer, sizeof buffer, ",%.9f", withoutNegativeZero(x, 5e-10));
+      out << buffer;
+    }
+    out << ',' << (r.converged ? 1 : 0) << ',' << r.command.label << '\n';
+  }
+}
+
+void writeTipCsvFile(const std::string& path, const std::vector<TipRecord>& records) {
+  const fs::path target(path);
+  std::error_code ec;
+  if (target.has_parent_path()) {
+    fs::create_directories(target.parent_path(), ec);
+    if (ec) throw std::runtime_error("cannot create " + target.parent_path().string() + ": " + ec.message());
+  }
+  const fs::path temporary = target.string() + ".tmp";
+  {
+    std::ofstream out(temporary);
+    if (!out) throw std::runtime_error("cannot write " + temporary.string());
+    writeTipCsv(out, records);
+    out.close();
+    if (!out) throw std::runtime_error("error while writing " + temporary.string());
+  }
+  fs::rename(temporary, target, ec);
+  if (ec) {
+    fs::remove(temporary, ec);
+    throw std::runtime_error("cannot move the record into place at " + target.string());
+  }
+}
+
+std::vector<TipRecord> readTipCsvFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("step,", 0) != 0) throw std::runtime_error(path + ": no header line");
+  std::vector<TipRecord> records;
+  int n = 1;
+  while (std::getline(in, line)) {
+    ++n;
+    const std::vector<std::string> f = splitCommas(line);
+    TipRecord r;
+    double v = 0.0;
+    bool ok = f.size() == 10 && parseNumber(f[0], v);
+    r.step = static_cast<int>(v);
+    for (int i = 0; ok && i < kTendonCount; ++i) ok = parseNumber(f[1 + i], r.command.tension[i]);
+    for (int i = 0; ok && i < 3; ++i) ok = parseNumber(f[5 + i], r.tip[i]);
+    ok = ok && (f[8] == "0" || f[8] == "1");
+    if (!ok) throw std::runtime_error(path + ":" + std::to_string(n) + ": malformed record line");
+    r.converged = f[8] == "1";
+    r.command.label = f[9];
+    records.push_back(r);
+  }
+  return records;
+}
+
+std::string tableHeader() {
+  char buffer[160];
+  std::snprintf(buffer, sizeof buffer, "%4s  %-18s %6s %6s %6s %6s  %10s %10s %10s  %s", "step", "label", "T1/N",
+                "T2/N", "T3/N", "T4/N", "x/mm", "y/mm", "z/mm", "converged");
+  return buffer;
+}
+
+std::string tableRow(const TipRecord& r) {
+  char buffer[200];
+  const auto& T = r.command.tension;
+  std::snprintf(buffer, sizeof buffer, "%4d  %-18.18s %6.2f %6.2f %6.2f %6.2f  %10.3f %10.3f %10.3f  %s", r.step,
+                r.command.label.c_str(), T[0], T[1], T[2], T[3], withoutNegativeZero(1e3 * r.tip[0], 5e-4),
+                withoutNegativeZero(1e3 * r.tip[1], 5e-4), withoutNegativeZero(1e3 * r.tip[2], 5e-4),
+                r.converged ? "yes" : "NO");
+  return buffer;
+}
+
+std::string resolvePath(const std::string& path) {
+  if (trim(path).empty()) throw std::runtime_error("empty path");
+  std::string expanded = path;
+  if (expanded == "~" || expanded.rfind("~/", 0) == 0) {
+    const char* home = std::getenv("HOME");
+    if (!home || !*home) throw std::runtime_error("cannot expand '~' in " + path + ": HOME is not set");
+    expanded = std::string(home) + expanded.substr(1);
+  }
+  std::error_code ec;
+  fs::path resolved = fs::weakly_canonical(fs::absolute(expanded), ec);
+  if (ec) resolved = fs::absolute(expanded).lexically_normal();
+  return resolved.string();
+}
+
+}  // namespace kt_bringup
