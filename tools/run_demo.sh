@@ -26,6 +26,11 @@ mkdir -p "$out"
 out=$(cd "$out" && pwd)
 # The demo's ROS logs go beside its output rather than into ~/.ros.
 export ROS_HOME="$out/ros_home"
+# Nodes advertise themselves under the host name, which a fresh machine does not always resolve; the demo is local.
+# (To watch it from another machine, set ROS_HOSTNAME or ROS_IP yourself.)
+if [ -z "${ROS_IP:-}" ]; then
+  export ROS_HOSTNAME="${ROS_HOSTNAME:-localhost}"
+fi
 
 # roslaunch exits 0 even when the demo's nodes fail, so success is judged by the demo having written its output.
 started="$out/.started"

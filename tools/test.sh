@@ -25,6 +25,11 @@ rm -rf "$results" "$build/ctest-junit.xml"
 mkdir -p "$results"
 # ROS logs of the rostests stay in the build folder, not in ~/.ros.
 export ROS_HOME="$build/ros_home"
+# Every test node talks to a master on this machine. ROS nodes advertise themselves under the host name, which a
+# fresh machine or container does not always resolve ("Unable to contact my own server"): use localhost.
+if [ -z "${ROS_IP:-}" ]; then
+  export ROS_HOSTNAME="${ROS_HOSTNAME:-localhost}"
+fi
 
 ctest_args=(--test-dir "$build" --output-on-failure --timeout "${KT_TEST_TIMEOUT:-900}" -j "${KT_TEST_JOBS:-1}"
   --output-junit "$build/ctest-junit.xml")
