@@ -43,3 +43,21 @@ TEST(LimbSimParameters, EnumNames) {
   EXPECT_STREQ(toString(AxialLaw::kExtensible), "extensible");
   EXPECT_STREQ(toString(AxialLaw::kInextensible), "inextensible");
 }
+
+TEST(LimbSimParameters, YamlOfTheDefaultsReadsBackAsFloats) {
+  const std::string yaml = toYaml(LimbSimParameters{});
+  EXPECT_NE(yaml.find("geometry:\n  length: 0.6\n"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("  youngs_modulus: 70000.0\n"), std::string::npos) << yaml;  // "70000" would be an int
+  EXPECT_NE(yaml.find("  tendon_angles: [0.0, 1.5707963267948966, 3.141592653589793, 4.71238898038469]\n"),
+            std::string::npos)
+      << yaml;
+  EXPECT_NE(yaml.find("  gravity_direction: [1.0, 0.0, 0.0]\n"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("axial_law: inextensible\n"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("  method: two_stage\n"), std::string::npos) << yaml;
+  // YAML 1.1 floats need a dot and a signed exponent: 1.0e-10, never 1e-10.
+  const auto tolerance = yaml.find("  tolerance: ");
+  ASSERT_NE(tolerance, std::string::npos);
+  const std::string value = yaml.substr(tolerance + 13, yaml.find('\n', tolerance) - tolerance - 13);
+  EXPECT_NE(value.find('.'), std::string::npos) << value;
+  EXPECT_EQ(std::stod(value), SolverOptions{}.tolerance);
+}

@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cmath>
 #include <exception>
+#include <iostream>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -176,6 +177,10 @@ class LimbSimNode {
 
 int main(int argc, char** argv) {
   using namespace kt_cosserat_sim::limb_sim;
+  if (argc == 2 && std::string(argv[1]) == "--print-defaults") {
+    std::cout << toYaml(LimbSimParameters{});  // a starting point for a parameter file
+    return 0;
+  }
   ros::init(argc, argv, "limb_sim_node");
   ros::NodeHandle nh;
   ros::NodeHandle private_nh("~");

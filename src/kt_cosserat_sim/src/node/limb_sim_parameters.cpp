@@ -3,6 +3,7 @@
 #include <ros/console.h>
 #include <ros/node_handle.h>
 
+#include <charconv>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -76,6 +77,18 @@ class Reader {
   std::set<std::string> known_;
 };
 
+// Shortest decimal that reads back to `value`, spelled so that YAML 1.1 (PyYAML, roslaunch) reads a float: with a
+// dot, and with the exponent's sign that std::to_chars always writes ("1.0e-09", "70000.0").
+std::string yamlNumber(double value) {
+  char buffer[64];
+  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
+  std::string text(buffer, result.ptr);
+  if (text.find_first_of(".en") == std::string::npos) return text + ".0";  // n: nan, inf
+  const auto e = text.find('e');
+  if (e != std::string::npos && text.find('.') == std::string::npos) text.insert(e, ".0");
+  return text;
+}
+
 }  // namespace
 
 const char* toString(SolverKind kind) { return kind == SolverKind::kShooting ? "shooting" : "two_stage"; }
@@ -100,6 +113,45 @@ std::optional<std::string> LimbSimParameters::validate() const {
   }
   if (tube_sides < 3) return "markers/tube_sides = " + std::to_string(tube_sides) + " must be at least 3";
   return std::nullopt;
+}
+
+std::string toYaml(const LimbSimParameters& p) {
+  std::ostringstream out;
+  const LimbGeometry& g = p.model.geometry;
+  const LimbMaterial& m = p.model.material;
+  const Environment& e = p.model.environment;
+  out << "geometry:\n"
+      << "  length: " << yamlNumber(g.length) << "\n"
+      << "  base_diameter: " << yamlNumber(g.base_diameter) << "\n"
+      << "  tip_diameter: " << yamlNumber(g.tip_diameter) << "\n"
+      << "  tendon_offset_base: " << yamlNumber(g.tendon_offset_base) << "\n"
+      << "  tendon_offset_tip: " << yamlNumber(g.tendon_offset_tip) << "\n"
+      << "  tendon_angles: [" << yamlNumber(g.tendon_angle[0]) << ", " << yamlNumber(g.tendon_angle[1]) << ", "
+      << yamlNumber(g.tendon_angle[2]) << ", " << yamlNumber(g.tendon_angle[3]) << "]\n"
+      << "material:\n"
+      << "  youngs_modulus: " << yamlNumber(m.youngs_modulus) << "\n"
+      << "  poisson_ratio: " << yamlNumber(m.poisson_ratio) << "\n"
+      << "  density: " << yamlNumber(m.density) << "\n"
+      << "environment:\n"
+      << "  fluid_density: " << yamlNumber(e.fluid_density) << "\n"
+      << "  gravity: " << yamlNumber(e.gravity) << "\n"
+      << "  gravity_direction: [" << yamlNumber(e.gravity_direction.x()) << ", " << yamlNumber(e.gravity_direction.y())
+      << ", " << yamlNumber(e.gravity_direction.z()) << "]\n"
+      << "axial_law: " << toString(p.model.axial_law) << "\n"
+      << "max_tension: " << yamlNumber(p.model.max_tension) << "\n"
+      << "solver:\n"
+      << "  method: " << toString(p.solver_kind) << "\n"
+      << "  nodes: " << p.solver.nodes << "\n"
+      << "  tolerance: " << yamlNumber(p.solver.tolerance) << "\n"
+      << "  max_iterations: " << p.solver.max_iterations << "\n"
+      << "  min_stretch: " << yamlNumber(p.solver.min_stretch) << "\n"
+      << "publish_rate: " << yamlNumber(p.publish_rate) << "\n"
+      << "world_frame: " << p.world_frame << "\n"
+      << "base_frame: " << p.base_frame << "\n"
+      << "tip_frame: " << p.tip_frame << "\n"
+      << "markers:\n"
+      << "  tube_sides: " << p.tube_sides << "\n";
+  return out.str();
 }
 
 LimbSimParameters loadFromROS(const ros::NodeHandle& private_nh) {

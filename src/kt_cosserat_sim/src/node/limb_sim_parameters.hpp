@@ -41,6 +41,10 @@ class ParameterError : public std::runtime_error {
 // the wrong type or on a set that fails validate().
 LimbSimParameters loadFromROS(const ros::NodeHandle& private_nh);
 
+// The parameter set as YAML in the layout of kt_bringup/config/limb.yaml (exact decimal values), e.g. to print the
+// defaults: `limb_sim_node --print-defaults`.
+std::string toYaml(const LimbSimParameters& parameters);
+
 const char* toString(SolverKind kind);
 const char* toString(AxialLaw law);
 
