@@ -1,7 +1,8 @@
 # Parameters of limb_sim_node (kt_cosserat_sim), loaded into its private namespace by launch/limb_sim.launch.
 # SI units throughout (REP-103). The values are the specification of the limb (issue 2, "The limb model") and equal
-# the library's defaults: a key left out keeps that default. Unknown keys are reported at start-up (typos), a key of
-# the wrong type stops the node. Numbers in exponent form need a signed exponent and a dot (7.0e+4): YAML 1.1
+# the library's defaults (test/test_limb_yaml.py checks it against `rosrun kt_cosserat_sim limb_sim_node
+# --print-defaults`): a key left out keeps that default. Unknown keys are reported at start-up (typos), a key of
+# the wrong type stops the node. Numbers in exponent form need a dot and a signed exponent (7.0e+4): YAML 1.1
 # reads 70e3 as a string.
 #
 # The mount and the nominal shape are in urdf/limb.urdf (robot_description); geometry/length must equal the URDF's
@@ -22,7 +23,7 @@ material:
   density: 1070.0            # rho, kg/m^3
 
 environment:
-  fluid_density: 1000.0      # rho_fluid of the surrounding medium, kg/m^3 (fresh water; 0 for air-free vacuum)
+  fluid_density: 1000.0      # rho_fluid of the surrounding medium, kg/m^3 (fresh water; 0: no buoyancy)
   gravity: 9.81              # g, m/s^2; 0 switches gravity (and buoyancy) off
   gravity_direction: [1.0, 0.0, 0.0]  # direction of gravity in limb_base (unit-less, normalised): the limb hangs
 
@@ -31,8 +32,8 @@ max_tension: 10.0            # largest tendon tension, N; commands above it are 
 
 solver:
   method: two_stage          # two_stage (the paper's scheme) or shooting (Rucker & Webster, verification path)
-  nodes: 41                  # backbone nodes from base to tip, both included
-  tolerance: 1.0e-10         # equilibrium residual at which the gravity iteration stops, N m
+  nodes: 25                  # backbone nodes from base to tip, both included
+  tolerance: 1.0e-9          # equilibrium residual at which the gravity iteration stops, N m
   max_iterations: 200        # outer iterations of the gravity fixed point
   min_stretch: 0.1           # smallest admissible 1 + epsilon_3 of the extensible law, dimensionless
 
