@@ -130,6 +130,10 @@ endif()
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_cosserat_model
     test/test_analytic_arc.cpp
+    test/test_equilibrium.cpp
+    test/test_extensible_law.cpp
+    test/test_solver_properties.cpp
+    test/test_worked_examples.cpp
   )
   # Debian's catkin_add_gtest links GTest::gtest only (no main()): gtest_main supplies it.
   target_link_libraries(test_cosserat_model kt_cosserat_model GTest::gtest_main)

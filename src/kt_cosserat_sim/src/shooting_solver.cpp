@@ -119,22 +119,12 @@ ShootingSolver::Unknowns ShootingSolver::shoot(const Tensions& tensions, const U
   return residual;
 }
 
-RodSolution ShootingSolver::solve(const Tensions& tensions) {
-  RodSolution solution;
-  solution.tensions = tensions;
-  if (auto problem = validateTensions(tensions, rod_.model().max_tension)) {
-    solution.status = SolveStatus::kInvalidInput;
-    solution.message = *problem;
-    return solution;
-  }
-  Unknowns x = has_warm_ ? warm_ : initialGuess(tensions);
+bool ShootingSolver::newton(const Tensions& tensions, Unknowns& x, int& iterations, double& residual) const {
   Unknowns r = shoot(tensions, x, nullptr);
-  solution.status = SolveStatus::kNotConverged;
-  for (int iteration = 1; iteration <= kMaxNewtonIterations && r.allFinite(); ++iteration) {
-    solution.iterations = iteration;
+  for (iterations = 1; iterations <= kMaxNewtonIterations && r.allFinite(); ++iterations) {
     if (r.norm() < options_.tolerance) {
-      solution.status = SolveStatus::kConverged;
-      break;
+      residual = r.norm();
+      return true;
     }
     Eigen::Matrix<double, 6, 6> J;
     for (int k = 0; k < 6; ++k) {
@@ -154,13 +144,41 @@ RodSolution ShootingSolver::solve(const Tensions& tensions) {
     x = x_trial;
     r = r_trial;
   }
-  solution.residual = r.norm();
-  if (solution.status != SolveStatus::kConverged) {
+  residual = r.norm();
+  return false;
+}
+
+RodSolution ShootingSolver::solve(const Tensions& tensions) {
+  RodSolution solution;
+  solution.tensions = tensions;
+  if (auto problem = validateTensions(tensions, rod_.model().max_tension)) {
+    solution.status = SolveStatus::kInvalidInput;
+    solution.message = *problem;
+    return solution;
+  }
+  Unknowns x = has_warm_ ? warm_ : initialGuess(tensions);
+  double residual = 0.0;
+  bool converged = newton(tensions, x, solution.iterations, residual);
+  // Strongly curled shapes can lie outside Newton's basin from the guess: continue from the rest shape along the
+  // tension ray, each stage warm-starting the next.
+  for (int stages = 4; !converged && stages <= 16; stages *= 2) {
+    x = initialGuess(Tensions::Zero());
+    converged = true;
+    for (int stage = 1; stage <= stages && converged; ++stage) {
+      int iterations = 0;
+      converged = newton(tensions * (static_cast<double>(stage) / stages), x, iterations, residual);
+      solution.iterations += iterations;
+    }
+  }
+  solution.residual = residual;
+  if (!converged) {
+    solution.status = SolveStatus::kNotConverged;
     std::ostringstream out;
-    out << "shooting did not converge (residual " << solution.residual << ")";
+    out << "shooting did not converge (residual " << residual << ")";
     solution.message = out.str();
     return solution;
   }
+  solution.status = SolveStatus::kConverged;
   Trajectory trajectory;
   shoot(tensions, x, &trajectory);
   solution.converged = true;

@@ -3,6 +3,7 @@
 #include "kt_cosserat_sim/base_frame.hpp"
 
 #include <algorithm>
+#include <Eigen/Dense>
 #include <sstream>
 #include <stdexcept>
 
@@ -52,7 +53,10 @@ TwoStageSolver::State TwoStageSolver::straightState() const {
   return state;
 }
 
-void TwoStageSolver::resetWarmStart() { warm_ = straightState(); }
+void TwoStageSolver::resetWarmStart() {
+  warm_ = straightState();
+  anderson_ = AndersonHistory{};
+}
 
 // Distal net weight of [s_j, L] and its moment about p(s_j), in the section frame:
 //   F_g(s) = W(s) g,   M_g(s) = int_s^L (p(sigma) - p(s)) x w(sigma) g dsigma = (Q(s) - W(s) p(s)) x g,
@@ -83,10 +87,16 @@ void TwoStageSolver::computeLoads(const State& state, std::vector<SectionLoad>& 
   }
 }
 
-bool TwoStageSolver::solveStrains(const Tensions& tensions, const std::vector<SectionLoad>& loads, State& state,
-                                  RodSolution& solution) const {
+bool TwoStageSolver::solveStrains(const Tensions& tensions, const std::vector<SectionLoad>& loads,
+                                  StrainGuess guess, State& state, RodSolution& solution) const {
   const LimbModel& model = rod_.model();
-  for (std::size_t j = sections_.size(); j-- > 0;) {
+  const std::size_t last = sections_.size() - 1;
+  for (std::size_t j = last + 1; j-- > 0;) {
+    if (guess == StrainGuess::kFromNeighbours && j + 2 <= last) {
+      // Linear extrapolation from the two distal points just solved: the strain varies smoothly along s.
+      state.strain[j].kappa = 2.0 * state.strain[j + 1].kappa - state.strain[j + 2].kappa;
+      state.strain[j].stretch = 2.0 * state.strain[j + 1].stretch - state.strain[j + 2].stretch;
+    }
     double residual = 0.0;
     const SectionSolveResult result = solveSectionStrain(sections_[j], tensions, loads[j], model.axial_law,
                                                          options_.min_stretch, state.strain[j], residual);
@@ -141,38 +151,12 @@ RodSolution TwoStageSolver::solve(const Tensions& tensions) {
   }
   State state = warm_;
   std::vector<SectionLoad> loads(sections_.size());
-  std::vector<SectionLoad> next_loads;
   const bool gravity = rod_.model().environment.hasGravity() && weight_beyond_.front() != 0.0;
-  if (gravity) computeLoads(state, loads);
-
-  solution.status = SolveStatus::kNotConverged;
-  for (int iteration = 1; iteration <= options_.max_iterations; ++iteration) {
-    solution.iterations = iteration;
-    solution.residual = 0.0;
-    if (!solveStrains(tensions, loads, state, solution)) return solution;
+  if (!gravity) {
+    solution.iterations = 1;
+    if (!solveStrains(tensions, loads, StrainGuess::kFromNeighbours, state, solution)) return solution;
     integratePoses(state);
-    if (!gravity) {
-      solution.status = SolveStatus::kConverged;
-      break;
-    }
-    // Equilibrium residual of the new shape: the change of the distal moment it implies.
-    computeLoads(state, next_loads);
-    double load_change = 0.0;
-    for (std::size_t j = 0; j < loads.size(); ++j) {
-      load_change = std::max(load_change, (next_loads[j].moment - loads[j].moment).norm());
-    }
-    loads.swap(next_loads);
-    solution.residual = std::max(solution.residual, load_change);
-    if (load_change < options_.tolerance) {
-      solution.status = SolveStatus::kConverged;
-      break;
-    }
-  }
-  if (solution.status != SolveStatus::kConverged) {
-    std::ostringstream out;
-    out << "gravity iteration did not converge in " << options_.max_iterations << " iterations (residual "
-        << solution.residual << " N m)";
-    solution.message = out.str();
+  } else if (!iterateGravity(tensions, state, loads, solution)) {
     return solution;
   }
   RodSolution assembled = assemble(tensions, state, loads);
@@ -180,6 +164,96 @@ RodSolution TwoStageSolver::solve(const Tensions& tensions) {
   assembled.residual = solution.residual;
   warm_ = std::move(state);
   return assembled;
+}
+
+// The fixed point loads = G(loads), G = distal loads of the shape that the loads produce (stages one and two),
+// accelerated with Anderson mixing over the last few iterates (Walker & Ni 2011): the plain iteration converges
+// linearly at a rate of about 0.4 for this limb, Anderson mixing in a few iterations.
+bool TwoStageSolver::iterateGravity(const Tensions& tensions, State& state, std::vector<SectionLoad>& loads,
+                                    RodSolution& solution) {
+  constexpr int kHistory = 5;
+  constexpr double kHistoryTensionChange = 1.0;  // N
+  const std::size_t points = sections_.size();
+  const bool extensible = rod_.model().axial_law == AxialLaw::kExtensible;
+  const Eigen::Index per_point = extensible ? 6 : 3;
+  auto pack = [&](const std::vector<SectionLoad>& l, Eigen::VectorXd& x) {
+    x.resize(per_point * points);
+    for (std::size_t j = 0; j < points; ++j) {
+      x.segment<3>(per_point * j) = l[j].moment;
+      if (extensible) x.segment<3>(per_point * j + 3) = l[j].force;
+    }
+  };
+  auto unpack = [&](const Eigen::VectorXd& x, std::vector<SectionLoad>& l) {
+    for (std::size_t j = 0; j < points; ++j) {
+      l[j].moment = x.segment<3>(per_point * j);
+      if (extensible) l[j].force = x.segment<3>(per_point * j + 3);
+    }
+  };
+  auto largestMomentChange = [&](const Eigen::VectorXd& f) {
+    double largest = 0.0;
+    for (std::size_t j = 0; j < points; ++j) largest = std::max(largest, f.segment<3>(per_point * j).norm());
+    return largest;
+  };
+
+  computeLoads(state, loads);
+  Eigen::VectorXd x, y, f, y_previous, f_previous;
+  pack(loads, x);
+  // Differences of earlier iterates approximate the Jacobian of G; along a smooth sequence of commands the previous
+  // solve's still hold, so they are kept unless the tensions jumped.
+  Eigen::MatrixXd& dF = anderson_.dF;
+  Eigen::MatrixXd& dG = anderson_.dG;
+  if (dF.rows() != x.size() || (tensions - anderson_.tensions).lpNorm<Eigen::Infinity>() > kHistoryTensionChange) {
+    dF.resize(x.size(), 0);
+    dG.resize(x.size(), 0);
+  }
+  anderson_.tensions = tensions;
+  std::vector<SectionLoad> shape_loads(points);
+  for (int iteration = 1; iteration <= options_.max_iterations; ++iteration) {
+    solution.iterations = iteration;
+    solution.residual = 0.0;
+    unpack(x, loads);
+    const StrainGuess guess = iteration == 1 ? StrainGuess::kFromNeighbours : StrainGuess::kPrevious;
+    if (!solveStrains(tensions, loads, guess, state, solution)) return false;
+    integratePoses(state);
+    computeLoads(state, shape_loads);
+    pack(shape_loads, y);
+    f = y - x;
+    // The shape is in equilibrium with `loads`; its own distal loads differ from them by the residual.
+    solution.residual = std::max(solution.residual, largestMomentChange(f));
+    if (solution.residual < options_.tolerance) {
+      loads.swap(shape_loads);
+      return true;
+    }
+    if (iteration > 1) {
+      if (dF.cols() == kHistory) {
+        dF.leftCols(kHistory - 1) = dF.rightCols(kHistory - 1).eval();
+        dG.leftCols(kHistory - 1) = dG.rightCols(kHistory - 1).eval();
+      } else {
+        dF.conservativeResize(Eigen::NoChange, dF.cols() + 1);
+        dG.conservativeResize(Eigen::NoChange, dG.cols() + 1);
+      }
+      dF.rightCols<1>() = f - f_previous;
+      dG.rightCols<1>() = y - y_previous;
+    }
+    y_previous = y;
+    f_previous = f;
+    if (dF.cols() > 0) {
+      // Least squares min |f - dF gamma| by its normal equations (at most kHistory unknowns), lightly regularised
+      // against nearly parallel columns.
+      Eigen::MatrixXd normal = dF.transpose() * dF;
+      normal.diagonal().array() += 1e-12 * normal.trace();
+      const Eigen::VectorXd gamma = normal.ldlt().solve(dF.transpose() * f);
+      x = y - dG * gamma;
+    } else {
+      x = y;
+    }
+  }
+  solution.status = SolveStatus::kNotConverged;
+  std::ostringstream out;
+  out << "gravity iteration did not converge in " << options_.max_iterations << " iterations (residual "
+      << solution.residual << " N m)";
+  solution.message = out.str();
+  return false;
 }
 
 RodSolution TwoStageSolver::assemble(const Tensions& tensions, const State& state,

@@ -32,6 +32,8 @@ class ShootingSolver final : public ForwardSolver {
   // Integrates from the base with the given n(0), u(0); returns the tip residual, fills `trajectory` when given.
   Unknowns shoot(const Tensions& tensions, const Unknowns& x, Trajectory* trajectory) const;
   Unknowns initialGuess(const Tensions& tensions) const;
+  // Damped Newton's method with a finite-difference Jacobian on the tip residual; updates x.
+  bool newton(const Tensions& tensions, Unknowns& x, int& iterations, double& residual) const;
 
   TaperedRod rod_;
   SolverOptions options_;

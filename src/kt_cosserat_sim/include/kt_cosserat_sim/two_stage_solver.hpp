@@ -16,6 +16,8 @@
 #include "kt_cosserat_sim/section_equilibrium.hpp"
 #include "kt_cosserat_sim/tapered_rod.hpp"
 
+#include <Eigen/Core>
+
 #include <vector>
 
 namespace kt_cosserat_sim {
@@ -36,9 +38,16 @@ class TwoStageSolver final : public ForwardSolver {
 
   State straightState() const;
   void computeLoads(const State& state, std::vector<SectionLoad>& loads) const;
+  // Where Newton's method at each section starts: the previous solution there, or extrapolated from the two
+  // distal sections just solved (better when the tensions changed).
+  enum class StrainGuess { kPrevious, kFromNeighbours };
+
   // Stage one; returns false and sets `solution` when a section cannot be solved.
-  bool solveStrains(const Tensions& tensions, const std::vector<SectionLoad>& loads, State& state,
+  bool solveStrains(const Tensions& tensions, const std::vector<SectionLoad>& loads, StrainGuess guess, State& state,
                     RodSolution& solution) const;
+  // Stages one and two iterated to the fixed point of the shape-dependent weight; `loads` ends as the loads of the
+  // final shape.
+  bool iterateGravity(const Tensions& tensions, State& state, std::vector<SectionLoad>& loads, RodSolution& solution);
   void integratePoses(State& state) const;
   RodSolution assemble(const Tensions& tensions, const State& state, const std::vector<SectionLoad>& loads) const;
 
@@ -48,6 +57,11 @@ class TwoStageSolver final : public ForwardSolver {
   std::vector<CrossSection> sections_;
   std::vector<double> weight_beyond_;  // W(s_j)
   State warm_;
+  struct AndersonHistory {
+    Tensions tensions = Tensions::Zero();
+    Eigen::MatrixXd dF;  // differences of the residuals G(x) - x of successive iterates
+    Eigen::MatrixXd dG;  // differences of G(x)
+  } anderson_;
 };
 
 }  // namespace kt_cosserat_sim
