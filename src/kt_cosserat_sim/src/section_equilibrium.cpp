@@ -41,7 +41,7 @@ void evaluate(const CrossSection& section, const Tensions& tensions, const Secti
     J_mm.noalias() += w * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose() - c * c.transpose());
     if (extensible) {
       g_n += T * t.z();
-      const Eigen::Vector3d Pd = inv_norm * (d - t * t.dot(d));                    // dt_i / d stretch
+      const Eigen::Vector3d Pd = inv_norm * (d - t * t.dot(d));                     // dt_i / d stretch
       const Eigen::Vector3d p = inv_norm * (Eigen::Vector3d::UnitZ() - t * t.z());  // (dt_i/dq_i)^T e3
       J_ms += T * r.cross(Pd);
       J_nm -= T * lambda * p.cross(r);
@@ -77,8 +77,8 @@ Eigen::Vector4d newtonStep(const Eigen::Vector4d& g, const Eigen::Matrix4d& J, A
 std::array<Eigen::Vector3d, kTendonCount> tendonTangents(const CrossSection& section, const SectionStrain& strain) {
   std::array<Eigen::Vector3d, kTendonCount> tangents;
   for (int i = 0; i < kTendonCount; ++i) {
-    tangents[i] = (strain.stretch * (Eigen::Vector3d::UnitZ() + strain.kappa.cross(section.r[i])) +
-                   section.dr_ds[i]).normalized();
+    tangents[i] = (strain.stretch * (Eigen::Vector3d::UnitZ() + strain.kappa.cross(section.r[i])) + section.dr_ds[i])
+                      .normalized();
   }
   return tangents;
 }

@@ -23,7 +23,6 @@ Twist twistOf(const SectionStrain& strain) {
 // [xi_a, xi_b] of se(3) in (v, w) coordinates.
 Twist bracket(const Twist& a, const Twist& b) { return {a.w.cross(b.v) - b.w.cross(a.v), a.w.cross(b.w)}; }
 
-
 }  // namespace
 
 TwoStageSolver::TwoStageSolver(const LimbModel& model, const SolverOptions& options) : rod_(model), options_(options) {
@@ -87,8 +86,8 @@ void TwoStageSolver::computeLoads(const State& state, std::vector<SectionLoad>& 
   }
 }
 
-bool TwoStageSolver::solveStrains(const Tensions& tensions, const std::vector<SectionLoad>& loads,
-                                  StrainGuess guess, State& state, RodSolution& solution) const {
+bool TwoStageSolver::solveStrains(const Tensions& tensions, const std::vector<SectionLoad>& loads, StrainGuess guess,
+                                  State& state, RodSolution& solution) const {
   const LimbModel& model = rod_.model();
   const std::size_t last = sections_.size() - 1;
   for (std::size_t j = last + 1; j-- > 0;) {
@@ -104,8 +103,8 @@ bool TwoStageSolver::solveStrains(const Tensions& tensions, const std::vector<Se
     if (result == SectionSolveResult::kStretchOutOfRange) {
       solution.status = SolveStatus::kExtensibleLawInvalid;
       std::ostringstream out;
-      out << "extensible law out of range at s = " << sections_[j].s << " m: 1 + epsilon_3 = "
-          << state.strain[j].stretch << " (minimum " << options_.min_stretch << ")";
+      out << "extensible law out of range at s = " << sections_[j].s
+          << " m: 1 + epsilon_3 = " << state.strain[j].stretch << " (minimum " << options_.min_stretch << ")";
       solution.message = out.str();
       return false;
     }

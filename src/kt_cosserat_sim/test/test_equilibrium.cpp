@@ -51,8 +51,7 @@ std::vector<CutLoad> distalWeight(const TaperedRod& rod, const RodSolution& solu
   return loads;
 }
 
-void expectCutEquilibrium(const LimbModel& model, const Tensions& T, double force_tolerance,
-                          double moment_tolerance) {
+void expectCutEquilibrium(const LimbModel& model, const Tensions& T, double force_tolerance, double moment_tolerance) {
   SolverOptions options;
   options.nodes = 161;  // fine enough for the Simpson weight integrals above
   auto solver = makeForwardSolver(model, options);

@@ -22,7 +22,7 @@ LimbModel modelWithGravity(bool gravity) {
 
 // Extreme single-tendon and co-contraction cases plus seeded uniform draws over [0, 10] N.
 std::vector<Tensions> sampleTensions(int random_count) {
-  std::vector<Tensions> samples = {Tensions(10, 0, 0, 0), Tensions(0, 10, 0, 0), Tensions(10, 10, 0, 0),
+  std::vector<Tensions> samples = {Tensions(10, 0, 0, 0),  Tensions(0, 10, 0, 0),    Tensions(10, 10, 0, 0),
                                    Tensions(10, 0, 10, 0), Tensions(10, 10, 10, 10), Tensions(10, 5, 0, 0)};
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> uniform(0.0, 10.0);
@@ -135,8 +135,8 @@ TEST(InputValidation, RejectsBadTensionsAndKeepsTheWarmStart) {
   const Eigen::Vector3d tip = solveTip(*solver, good);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   const double inf = std::numeric_limits<double>::infinity();
-  for (const Tensions& bad : {Tensions(nan, 0, 0, 0), Tensions(0, -1, 0, 0), Tensions(0, 0, 10.5, 0),
-                              Tensions(0, 0, 0, inf)}) {
+  for (const Tensions& bad :
+       {Tensions(nan, 0, 0, 0), Tensions(0, -1, 0, 0), Tensions(0, 0, 10.5, 0), Tensions(0, 0, 0, inf)}) {
     const RodSolution rejected = solver->solve(bad);
     EXPECT_EQ(SolveStatus::kInvalidInput, rejected.status);
     EXPECT_FALSE(rejected.converged);

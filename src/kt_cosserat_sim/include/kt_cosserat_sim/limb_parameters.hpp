@@ -16,9 +16,9 @@ constexpr int kTendonCount = 4;
 using Tensions = Eigen::Matrix<double, kTendonCount, 1>;
 
 struct LimbGeometry {
-  double length = 0.6;             // L, nominal (reference) length
-  double base_diameter = 0.060;    // cross-section diameter at s = 0
-  double tip_diameter = 0.020;     // cross-section diameter at s = L
+  double length = 0.6;                 // L, nominal (reference) length
+  double base_diameter = 0.060;        // cross-section diameter at s = 0
+  double tip_diameter = 0.020;         // cross-section diameter at s = L
   double tendon_offset_base = 0.020;   // |r_i(0)|, radial tendon offset at the base
   double tendon_offset_tip = 0.00325;  // |r_i(L)|, radial tendon offset at the tip disc
   // Angle of tendon i about the rod axis, measured from body axis d1 (which is +y of limb_base at rest).
@@ -35,8 +35,8 @@ struct LimbMaterial {
 
 // The surrounding medium and gravity. The net distributed weight is (rho - rho_fluid) g A(s) along gravity_direction.
 struct Environment {
-  double fluid_density = 1000.0;                        // rho_fluid, fresh water
-  double gravity = 9.81;                                // g; 0 switches gravity off
+  double fluid_density = 1000.0;                                 // rho_fluid, fresh water
+  double gravity = 9.81;                                         // g; 0 switches gravity off
   Eigen::Vector3d gravity_direction = Eigen::Vector3d::UnitX();  // in limb_base; the limb hangs along +x
   bool hasGravity() const { return gravity != 0.0; }
 };
@@ -54,9 +54,9 @@ struct LimbModel {
 };
 
 struct SolverOptions {
-  int nodes = 25;                 // backbone nodes from base to tip, both included (tip within 0.05 mm of 4x finer)
-  double tolerance = 1e-9;        // equilibrium residual (N m) at which the gravity iteration stops (tip to ~5e-9 m)
-  int max_iterations = 200;       // outer (gravity) iterations of the two-stage scheme
+  int nodes = 25;            // backbone nodes from base to tip, both included (tip within 0.05 mm of 4x finer)
+  double tolerance = 1e-9;   // equilibrium residual (N m) at which the gravity iteration stops (tip to ~5e-9 m)
+  int max_iterations = 200;  // outer (gravity) iterations of the two-stage scheme
   // Smallest admissible stretch 1 + epsilon_3 of the extensible law; below it the linear law is out of its range.
   double min_stretch = 0.1;
 };

@@ -24,7 +24,7 @@ namespace kt_cosserat_sim {
 
 struct SectionStrain {
   Eigen::Vector3d kappa = Eigen::Vector3d::Zero();  // curvature in the section frame
-  double stretch = 1.0;                              // 1 + epsilon_3
+  double stretch = 1.0;                             // 1 + epsilon_3
 };
 
 struct SectionLoad {
