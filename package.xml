@@ -16,4 +16,5 @@
   <test_depend>rosunit</test_depend>
   <test_depend>kt_msgs</test_depend>
   <test_depend>kt_cosserat_sim</test_depend>
+  <test_depend>kt_bringup</test_depend>
 </package>
