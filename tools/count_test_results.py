@@ -5,13 +5,13 @@ Usage: count_test_results.py BUILD_DIR [--ctest-junit FILE] [--only REGEX]
 
 The list of tests is what ctest knows (`ctest --show-only=json-v1`), not whatever XML files happen to lie around,
 so a test that was registered but left no result counts as a failure, and stale or extra files count for nothing.
-For a catkin test (catkin_add_gtest, add_rostest, kt_add_pyunit: the ctest command runs catkin's run_tests.py
-with the path of the JUnit XML the test must write) the XML is read: its testcases and its
-tests/failures/errors attributes; for a rostest, whose own file only says whether each test node ran, the
-testcases of each node's rosunit-<test-name>.xml. A plain CMake add_test() counts as one test, passed or failed as ctest ran it
-(from ctest's --output-junit file). A catkin test whose XML shows no failure while ctest saw its command fail
-(a crash after the XML was written, a node that died) counts one failure more. A registered test that ran no
-testcase at all counts as a failure too.
+
+- A catkin test (catkin_add_gtest, add_rostest, kt_add_pyunit: its ctest command runs catkin's run_tests.py with
+  the path of the JUnit XML the test must write): the testcases of that XML and its tests/failures/errors
+  attributes. For a rostest, whose own file only says whether each test node ran, the testcases of each node's
+  rosunit-<test-name>.xml. One failure more when the XML shows none but ctest saw the command fail (a crash after
+  the XML was written, a node that died); a failure when it ran no testcase at all.
+- A plain CMake add_test(): one test, passed or failed as ctest ran it (from ctest's --output-junit file).
 
 Prints one line per registered test, the failed testcases, and ends with exactly `N passed, N failed`.
 Exit status: 0 when nothing failed and at least one testcase passed, 1 otherwise. Standard library only.

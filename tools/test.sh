@@ -15,9 +15,8 @@ build="$repo/build"
 export PATH="/usr/bin:$PATH"
 
 bash "$repo/tools/setup.sh"
-bash "$repo/tools/build.sh"
 # Test executables are EXCLUDE_FROM_ALL in catkin: the `tests` target builds them.
-bash "$repo/tools/build.sh" --target tests
+bash "$repo/tools/build.sh" --target all tests
 
 # Results of an earlier run must not count: clear them (catkin writes the XML under build/test_results/<package>/).
 results="$build/test_results"
