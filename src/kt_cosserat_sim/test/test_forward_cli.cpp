@@ -14,6 +14,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 using namespace kt_cosserat_sim;
@@ -235,8 +236,8 @@ TEST(KtForwardBinary, ExitsTwoAndPrintsTheGoodLinesInOrder) {
   const auto printed = lines(run.out);
   ASSERT_EQ(3u, printed.size()) << run.out;
   EXPECT_NEAR(0.6, parsePoint(printed[0]).x(), 1e-12);
-  EXPECT_NEAR(0.542219, parsePoint(printed[1]).x(), 2e-6);
-  EXPECT_NEAR(0.148502, parsePoint(printed[2]).x(), 2e-6);
+  EXPECT_NEAR(0.542219, parsePoint(printed[1]).x(), 5e-5);  // the worked examples, at the default node count
+  EXPECT_NEAR(0.148502, parsePoint(printed[2]).x(), 5e-5);
   const auto errors = lines(run.err);
   ASSERT_EQ(3u, errors.size()) << run.err;
   EXPECT_EQ("line 2: expected 4 tensions \"T1 T2 T3 T4\", got 3 fields", errors[0]);
@@ -244,6 +245,9 @@ TEST(KtForwardBinary, ExitsTwoAndPrintsTheGoodLinesInOrder) {
   EXPECT_EQ(0u, errors[2].rfind("line 5: tension of tendon 3 is 11 N, above the maximum", 0)) << errors[2];
 }
 
+// The worked examples of shared/spec/limb_model_examples.md (given to 1e-6 m): to 2e-6 m on a fine grid (--nodes 97,
+// as the model's own test of them), and within the discretisation tolerance of the issue (0.05 mm of a 4x finer
+// grid) at the default node count.
 TEST(KtForwardBinary, ReproducesTheWorkedExamplesOfTheSpecification) {
   struct Example {
     const char* flags;
@@ -259,14 +263,17 @@ TEST(KtForwardBinary, ReproducesTheWorkedExamplesOfTheSpecification) {
       {"", "3 9 1 4", {0.212507, 0.070823, 0.177037}},
       {"--fluid-density 1000 --gravity 9.81", "3 9 1 4", {0.212507, 0.070823, 0.177037}},
   };
-  for (const Example& example : examples) {
-    const ProcessResult run = runBinary(example.flags, std::string(example.tensions) + "\n");
-    EXPECT_EQ(0, run.status) << example.tensions << ": " << run.err;
-    const auto printed = lines(run.out);
-    ASSERT_EQ(1u, printed.size()) << run.out;
-    const Eigen::Vector3d tip = parsePoint(printed[0]);
-    for (int k = 0; k < 3; ++k) {
-      EXPECT_NEAR(example.tip(k), tip(k), 2e-6) << example.flags << " / " << example.tensions << ": " << printed[0];
+  for (const auto& [grid, tolerance] : {std::pair<std::string, double>{" --nodes 97", 2e-6}, {"", 5e-5}}) {
+    for (const Example& example : examples) {
+      const std::string flags = example.flags + grid;
+      const ProcessResult run = runBinary(flags, std::string(example.tensions) + "\n");
+      EXPECT_EQ(0, run.status) << flags << " / " << example.tensions << ": " << run.err;
+      const auto printed = lines(run.out);
+      ASSERT_EQ(1u, printed.size()) << run.out;
+      const Eigen::Vector3d tip = parsePoint(printed[0]);
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_NEAR(example.tip(k), tip(k), tolerance) << flags << " / " << example.tensions << ": " << printed[0];
+      }
     }
   }
 }
