@@ -80,9 +80,11 @@ def _int(element, name):
 
 
 def _first_line(element):
-    text = element.get('message') or (element.text or '')
-    text = text.strip()
-    return text.splitlines()[0] if text else ''
+    """The start of a failure's message; gtest's begins with a bare `file:line`, so that one keeps its next line."""
+    lines = (element.get('message') or element.text or '').strip().splitlines()
+    if len(lines) > 1 and re.match(r'^\S+:\d+$', lines[0]):
+        return '%s: %s' % (lines[0], lines[1].strip())
+    return lines[0] if lines else ''
 
 
 # rostest's own result file (rostest-<file>.xml) holds one testcase of this class per <test> of the launch file,
