@@ -64,7 +64,8 @@ void runSolves(benchmark::State& state, SolverKind kind, bool gravity, bool cold
     if (++k == inputs.size()) k = 0;
   }
   state.counters["not_converged"] = static_cast<double>(failures);
-  state.counters["iterations"] = benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kAvgIterations);
+  state.counters["iterations"] =
+      benchmark::Counter(static_cast<double>(iterations), benchmark::Counter::kAvgIterations);
 }
 
 const std::vector<Tensions>& uniform() {
@@ -76,12 +77,18 @@ const std::vector<Tensions>& walk() {
   return inputs;
 }
 
-void BM_TwoStage_NoGravity(benchmark::State& state) { runSolves(state, SolverKind::kTwoStage, false, false, uniform()); }
-void BM_TwoStage_GravityCold(benchmark::State& state) { runSolves(state, SolverKind::kTwoStage, true, true, uniform()); }
+void BM_TwoStage_NoGravity(benchmark::State& state) {
+  runSolves(state, SolverKind::kTwoStage, false, false, uniform());
+}
+void BM_TwoStage_GravityCold(benchmark::State& state) {
+  runSolves(state, SolverKind::kTwoStage, true, true, uniform());
+}
 void BM_TwoStage_GravityWarmRandom(benchmark::State& state) {
   runSolves(state, SolverKind::kTwoStage, true, false, uniform());
 }
-void BM_TwoStage_GravityWarmWalk(benchmark::State& state) { runSolves(state, SolverKind::kTwoStage, true, false, walk()); }
+void BM_TwoStage_GravityWarmWalk(benchmark::State& state) {
+  runSolves(state, SolverKind::kTwoStage, true, false, walk());
+}
 void BM_Shooting_NoGravityCold(benchmark::State& state) {
   runSolves(state, SolverKind::kShooting, false, true, uniform());
 }

@@ -5,8 +5,8 @@
 #include "dataset_hdf5.hpp"
 #include "table_one.hpp"
 
-#include <H5Cpp.h>
 #include <gtest/gtest.h>
+#include <H5Cpp.h>
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -195,11 +195,11 @@ TEST(TableOne, MatchesAHandComputedSet) {
     double min, max, mean, std;
   };
   const Expected expected[] = {
-      {0.0, 0.6, 0.3, std::sqrt(0.06)},                                     // x
-      {0.0, 0.4, 0.4 / 3.0, std::sqrt(0.32 / 9.0)},                         // y
-      {0.0, 0.8, 0.8 / 3.0, std::sqrt(1.28 / 9.0)},                         // z
-      {0.5, 0.8, 1.9 / 3.0, std::sqrt((0.01 + 0.16 + 0.25) / 27.0)},        // distance from base
-      {0.0, 1.0, 0.5, std::sqrt(0.5 / 3.0)},                                // distance from rest
+      {0.0, 0.6, 0.3, std::sqrt(0.06)},                               // x
+      {0.0, 0.4, 0.4 / 3.0, std::sqrt(0.32 / 9.0)},                   // y
+      {0.0, 0.8, 0.8 / 3.0, std::sqrt(1.28 / 9.0)},                   // z
+      {0.5, 0.8, 1.9 / 3.0, std::sqrt((0.01 + 0.16 + 0.25) / 27.0)},  // distance from base
+      {0.0, 1.0, 0.5, std::sqrt(0.5 / 3.0)},                          // distance from rest
   };
   for (int c = 0; c < TableOne::kColumns; ++c) {
     const ColumnStatistics& stats = table.columns[static_cast<std::size_t>(c)];
@@ -212,13 +212,17 @@ TEST(TableOne, MatchesAHandComputedSet) {
   EXPECT_NE(std::string::npos,
             text.find("| Metric | x-coord. | y-coord. | z-coord. | dist. from base | dist. from rest |"))
       << text;
-  EXPECT_NE(std::string::npos, text.find("| Min.   |      0.0 |      0.0 |      0.0 |           500.0 |             0.0 |"))
+  EXPECT_NE(std::string::npos,
+            text.find("| Min.   |      0.0 |      0.0 |      0.0 |           500.0 |             0.0 |"))
       << text;
-  EXPECT_NE(std::string::npos, text.find("| Max.   |    600.0 |    400.0 |    800.0 |           800.0 |          1000.0 |"))
+  EXPECT_NE(std::string::npos,
+            text.find("| Max.   |    600.0 |    400.0 |    800.0 |           800.0 |          1000.0 |"))
       << text;
-  EXPECT_NE(std::string::npos, text.find("| Mean   |    300.0 |    133.3 |    266.7 |           633.3 |           500.0 |"))
+  EXPECT_NE(std::string::npos,
+            text.find("| Mean   |    300.0 |    133.3 |    266.7 |           633.3 |           500.0 |"))
       << text;
-  EXPECT_NE(std::string::npos, text.find("| STD    |    244.9 |    188.6 |    377.1 |           124.7 |           408.2 |"))
+  EXPECT_NE(std::string::npos,
+            text.find("| STD    |    244.9 |    188.6 |    377.1 |           124.7 |           408.2 |"))
       << text;
 }
 

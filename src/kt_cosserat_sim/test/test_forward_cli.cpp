@@ -156,8 +156,8 @@ TEST(ParseForwardArgs, DefaultsFollowTheContract) {
 }
 
 TEST(ParseForwardArgs, ReadsEveryFlagInBothSpellings) {
-  const ForwardArgs args = parseForwardArgs({"--fluid-density", "998.2", "--gravity=0", "--nodes", "81",
-                                             "--extensible", "--backbone", "--max-tension=12.5"});
+  const ForwardArgs args = parseForwardArgs(
+      {"--fluid-density", "998.2", "--gravity=0", "--nodes", "81", "--extensible", "--backbone", "--max-tension=12.5"});
   ASSERT_TRUE(args.error.empty()) << args.error;
   EXPECT_DOUBLE_EQ(998.2, args.options.model.fluid_density);
   EXPECT_DOUBLE_EQ(0.0, args.options.model.gravity);
@@ -212,11 +212,12 @@ TEST(RunForward, SkipsBadLinesReportsThemAndKeepsTheOrder) {
   const auto printed = lines(out.str());
   ASSERT_EQ(3u, printed.size()) << out.str();
   EXPECT_LT((parsePoint(printed[0]) - Eigen::Vector3d(0.6, 0, 0)).norm(), 1e-12);
-  EXPECT_GT(parsePoint(printed[1]).y(), 0.1);   // tendon 1 bends toward +y
+  EXPECT_GT(parsePoint(printed[1]).y(), 0.1);    // tendon 1 bends toward +y
   EXPECT_LT(parsePoint(printed[2]).z(), -0.01);  // tendon 4 toward -z
-  EXPECT_EQ("line 2: tension of tendon 3 ('x') is not a number\n"
-            "line 6: tension of tendon 1 is negative (-1 N); tendons can only pull\n",
-            err.str());
+  EXPECT_EQ(
+      "line 2: tension of tendon 3 ('x') is not a number\n"
+      "line 6: tension of tendon 1 is negative (-1 N); tendons can only pull\n",
+      err.str());
 }
 
 TEST(RunForward, AllGoodLinesExitZero) {

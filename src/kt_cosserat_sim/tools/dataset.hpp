@@ -33,8 +33,8 @@ struct DatasetConfig {
   TensionMode mode = TensionMode::kUniform;
   double walk_step = 0.5;  // N, standard deviation of one walk increment
   int threads = 2;
-  double test_fraction = 0.2;  // share of the episodes in the test split
-  ModelFlags model;            // tensions are drawn in [0, model.max_tension]
+  double test_fraction = 0.2;      // share of the episodes in the test split
+  ModelFlags model;                // tensions are drawn in [0, model.max_tension]
   double progress_interval = 0.5;  // s between progress reports
 };
 
@@ -52,15 +52,15 @@ struct StepFailure {
 struct Dataset {
   int episodes = 0;
   int steps = 0;
-  std::vector<double> tensions;       // [episodes, steps, 4], N
-  std::vector<double> tip_position;   // [episodes, steps, 3], m, limb_base; NaN where the solver gave no shape
-  std::vector<std::uint8_t> converged;  // [episodes, steps], 1 converged, 0 not
-  std::vector<std::int32_t> iterations; // [episodes, steps]
-  std::vector<double> residual;         // [episodes, steps], N m
-  std::vector<std::uint8_t> split;      // [episodes], 0 train, 1 test
+  std::vector<double> tensions;          // [episodes, steps, 4], N
+  std::vector<double> tip_position;      // [episodes, steps, 3], m, limb_base; NaN where the solver gave no shape
+  std::vector<std::uint8_t> converged;   // [episodes, steps], 1 converged, 0 not
+  std::vector<std::int32_t> iterations;  // [episodes, steps]
+  std::vector<double> residual;          // [episodes, steps], N m
+  std::vector<std::uint8_t> split;       // [episodes], 0 train, 1 test
   Eigen::Vector3d rest_tip = Eigen::Vector3d::Zero();  // tip at zero tensions, m
-  std::vector<StepFailure> failures;    // ordered by episode and step; at most kMaxRecordedFailures
-  std::size_t failure_count = 0;        // all non-converged steps
+  std::vector<StepFailure> failures;                   // ordered by episode and step; at most kMaxRecordedFailures
+  std::size_t failure_count = 0;                       // all non-converged steps
 
   static constexpr std::size_t kMaxRecordedFailures = 1000;
 

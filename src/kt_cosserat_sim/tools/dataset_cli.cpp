@@ -125,8 +125,7 @@ std::string datasetUsage(const std::string& program) {
       << ")\n"
       << "  --out FILE             output HDF5 file (default " << defaults.out << ")\n"
       << "  --quiet                no progress on stderr\n"
-      << modelFlagsHelp()
-      << "  --help                 print this help and exit\n"
+      << modelFlagsHelp() << "  --help                 print this help and exit\n"
       << "\n"
       << "Steps the solver does not solve are recorded with converged = 0 and counted in a warning.\n"
       << "exit status: 0 written, 1 usage error or the file could not be written.\n";
@@ -136,9 +135,9 @@ std::string datasetUsage(const std::string& program) {
 std::string formatProgress(int done, int total, int steps_per_episode, double elapsed) {
   const double rate = elapsed > 0.0 ? done / elapsed : 0.0;
   char buffer[256];
-  int used = std::snprintf(buffer, sizeof buffer, "%d/%d episodes (%.1f %%), %.1f episodes/s, %.0f steps/s, elapsed %.1f s",
-                           done, total, total > 0 ? 100.0 * done / total : 100.0, rate, rate * steps_per_episode,
-                           elapsed);
+  int used =
+      std::snprintf(buffer, sizeof buffer, "%d/%d episodes (%.1f %%), %.1f episodes/s, %.0f steps/s, elapsed %.1f s",
+                    done, total, total > 0 ? 100.0 * done / total : 100.0, rate, rate * steps_per_episode, elapsed);
   if (done < total && rate > 0.0 && used > 0 && used < static_cast<int>(sizeof buffer)) {
     std::snprintf(buffer + used, sizeof buffer - static_cast<std::size_t>(used), ", ETA %.0f s",
                   std::ceil((total - done) / rate));

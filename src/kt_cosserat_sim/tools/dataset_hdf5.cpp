@@ -78,10 +78,10 @@ void writeDatasetHdf5(const std::string& path, const Dataset& dataset, const Dat
                "tip position x y z in limb_base (backbone end p(L)); NaN where the solver returned no shape");
     writeArray(file, "converged", dataset.converged, {E, S}, H5::PredType::STD_U8LE, H5::PredType::NATIVE_UINT8, "1",
                "1 if the solver converged for this step, 0 if not");
-    writeArray(file, "iterations", dataset.iterations, {E, S}, H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT32,
-               "1", "solver iterations of this step");
-    writeArray(file, "residual", dataset.residual, {E, S}, H5::PredType::IEEE_F64LE, H5::PredType::NATIVE_DOUBLE,
-               "N m", "largest equilibrium (moment) residual of a cut at the end of the solve");
+    writeArray(file, "iterations", dataset.iterations, {E, S}, H5::PredType::STD_I32LE, H5::PredType::NATIVE_INT32, "1",
+               "solver iterations of this step");
+    writeArray(file, "residual", dataset.residual, {E, S}, H5::PredType::IEEE_F64LE, H5::PredType::NATIVE_DOUBLE, "N m",
+               "largest equilibrium (moment) residual of a cut at the end of the solve");
     writeArray(file, "split", dataset.split, {E}, H5::PredType::STD_U8LE, H5::PredType::NATIVE_UINT8, "1",
                "per episode: 0 train, 1 test (80/20 by a shuffle seeded with the root attribute seed)");
 

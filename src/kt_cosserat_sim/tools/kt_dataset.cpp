@@ -58,8 +58,7 @@ int main(int argc, char** argv) {
       for (std::size_t i = 0; i < shown; ++i) {
         const cli::StepFailure& f = dataset.failures[i];
         std::fprintf(stderr, "%s:   episode %d step %d tensions %.17g %.17g %.17g %.17g N: %s\n", program.c_str(),
-                     f.episode, f.step, f.tensions(0), f.tensions(1), f.tensions(2), f.tensions(3),
-                     f.message.c_str());
+                     f.episode, f.step, f.tensions(0), f.tensions(1), f.tensions(2), f.tensions(3), f.message.c_str());
       }
       if (dataset.failure_count > shown) std::fprintf(stderr, "%s:   ...\n", program.c_str());
     }
