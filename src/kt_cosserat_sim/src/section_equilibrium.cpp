@@ -120,7 +120,11 @@ SectionSolveResult solveSectionStrain(const CrossSection& section, const Tension
     J = J_trial;
   }
   residual = g.head<3>().norm();
-  if (law == AxialLaw::kExtensible && strain.stretch <= stretch_floor) return SectionSolveResult::kStretchOutOfRange;
+  if (law == AxialLaw::kExtensible && strain.stretch <= stretch_floor) {
+    // Report the stretch the linear law asks for at this iterate, 1 + n_3 / (E A), not the clamped iterate.
+    strain.stretch -= g(3) / section.EA;
+    return SectionSolveResult::kStretchOutOfRange;
+  }
   return SectionSolveResult::kNotConverged;
 }
 

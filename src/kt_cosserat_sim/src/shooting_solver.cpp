@@ -12,8 +12,8 @@
 namespace kt_cosserat_sim {
 namespace {
 
-constexpr int kMaxNewtonIterations = 60;
-constexpr double kMomentScale = 10.0;  // 1/m: weighs moment residuals (N m) against force residuals (N)
+constexpr int kMaxNewtonIterations = 25;  // Newton converges in 4-6 from a good start
+constexpr double kMomentScale = 10.0;     // 1/m: weighs moment residuals (N m) against force residuals (N)
 
 struct RodState {
   Eigen::Vector3d p;
@@ -156,9 +156,17 @@ RodSolution ShootingSolver::solve(const Tensions& tensions) {
     solution.message = *problem;
     return solution;
   }
+  // After a large change of the tensions the previous base state can lie outside Newton's basin: fall back to the
+  // straight-rod guess before the continuation below.
   Unknowns x = has_warm_ ? warm_ : initialGuess(tensions);
   double residual = 0.0;
   bool converged = newton(tensions, x, solution.iterations, residual);
+  if (!converged && has_warm_) {
+    int iterations = 0;
+    x = initialGuess(tensions);
+    converged = newton(tensions, x, iterations, residual);
+    solution.iterations += iterations;
+  }
   // Strongly curled shapes can lie outside Newton's basin from the guess: continue from the rest shape along the
   // tension ray, each stage warm-starting the next.
   for (int stages = 4; !converged && stages <= 16; stages *= 2) {

@@ -38,7 +38,8 @@ enum class SectionSolveResult { kConverged, kNotConverged, kStretchOutOfRange };
 std::array<Eigen::Vector3d, kTendonCount> tendonTangents(const CrossSection& section, const SectionStrain& strain);
 
 // Newton's method on the cut equilibrium, starting from `strain` (the warm start) and overwriting it.
-// `residual` receives the final moment imbalance (N m).
+// `residual` receives the final moment imbalance (N m). On kStretchOutOfRange, strain.stretch is the stretch
+// 1 + n_3 / (E A) that the linear law would require.
 SectionSolveResult solveSectionStrain(const CrossSection& section, const Tensions& tensions, const SectionLoad& load,
                                       AxialLaw law, double min_stretch, SectionStrain& strain, double& residual);
 

@@ -57,6 +57,7 @@ class TwoStageSolver final : public ForwardSolver {
   std::vector<CrossSection> sections_;
   std::vector<double> weight_beyond_;  // W(s_j)
   State warm_;
+  Tensions warm_tensions_ = Tensions::Zero();  // the tensions warm_ was solved for
   struct AndersonHistory {
     Tensions tensions = Tensions::Zero();
     Eigen::MatrixXd dF;  // differences of the residuals G(x) - x of successive iterates
