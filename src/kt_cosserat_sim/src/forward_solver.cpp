@@ -5,6 +5,17 @@
 
 namespace kt_cosserat_sim {
 
+RodSolution ForwardSolver::solve(const Tensions& tensions) {
+  if (auto problem = validateTensions(tensions, max_tension_)) {
+    RodSolution rejected;
+    rejected.status = SolveStatus::kInvalidInput;
+    rejected.tensions = tensions;
+    rejected.message = *problem;
+    return rejected;
+  }
+  return solveValid(tensions);
+}
+
 std::unique_ptr<ForwardSolver> makeForwardSolver(const LimbModel& model, const SolverOptions& options,
                                                  SolverKind kind) {
   if (kind == SolverKind::kShooting) return std::make_unique<ShootingSolver>(model, options);

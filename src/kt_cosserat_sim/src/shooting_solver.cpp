@@ -65,7 +65,7 @@ RodState derivative(const TaperedRod& rod, double s, const RodState& y, const Te
 }  // namespace
 
 ShootingSolver::ShootingSolver(const LimbModel& model, const SolverOptions& options, int steps_per_interval)
-    : rod_(model), options_(options), steps_per_interval_(steps_per_interval) {
+    : ForwardSolver(model.max_tension), rod_(model), options_(options), steps_per_interval_(steps_per_interval) {
   if (auto problem = validate(model)) throw std::invalid_argument(*problem);
   if (auto problem = validate(options)) throw std::invalid_argument(*problem);
   if (model.axial_law != AxialLaw::kInextensible) {
@@ -148,14 +148,9 @@ bool ShootingSolver::newton(const Tensions& tensions, Unknowns& x, int& iteratio
   return false;
 }
 
-RodSolution ShootingSolver::solve(const Tensions& tensions) {
+RodSolution ShootingSolver::solveValid(const Tensions& tensions) {
   RodSolution solution;
   solution.tensions = tensions;
-  if (auto problem = validateTensions(tensions, rod_.model().max_tension)) {
-    solution.status = SolveStatus::kInvalidInput;
-    solution.message = *problem;
-    return solution;
-  }
   // After a large change of the tensions the previous base state can lie outside Newton's basin: fall back to the
   // straight-rod guess before the continuation below.
   Unknowns x = has_warm_ ? warm_ : initialGuess(tensions);

@@ -28,7 +28,8 @@ Twist bracket(const Twist& a, const Twist& b) { return {a.w.cross(b.v) - b.w.cro
 
 }  // namespace
 
-TwoStageSolver::TwoStageSolver(const LimbModel& model, const SolverOptions& options) : rod_(model), options_(options) {
+TwoStageSolver::TwoStageSolver(const LimbModel& model, const SolverOptions& options)
+    : ForwardSolver(model.max_tension), rod_(model), options_(options) {
   if (auto problem = validate(model)) throw std::invalid_argument(*problem);
   if (auto problem = validate(options)) throw std::invalid_argument(*problem);
   h_ = model.geometry.length / (options.nodes - 1);
@@ -144,14 +145,9 @@ void TwoStageSolver::integratePoses(State& state) const {
   }
 }
 
-RodSolution TwoStageSolver::solve(const Tensions& tensions) {
+RodSolution TwoStageSolver::solveValid(const Tensions& tensions) {
   RodSolution solution;
   solution.tensions = tensions;
-  if (auto problem = validateTensions(tensions, rod_.model().max_tension)) {
-    solution.status = SolveStatus::kInvalidInput;
-    solution.message = *problem;
-    return solution;
-  }
   // Warm start along a sequence of nearby commands; after a jump of the tensions (the dataset's uniform draws) the
   // straight rod with neighbour-extrapolated strains is the better start (measured: 8.5 against 9.6 iterations).
   const bool near_previous = (tensions - warm_tensions_).lpNorm<Eigen::Infinity>() <= kWarmStartTensionChange;

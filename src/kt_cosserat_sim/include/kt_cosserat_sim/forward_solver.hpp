@@ -18,10 +18,19 @@ class ForwardSolver {
  public:
   virtual ~ForwardSolver() = default;
   // Solves for `tensions`, warm-starting from the previous converged solution (episodes are sequential).
-  // Invalid tensions give status kInvalidInput and leave the warm start untouched.
-  virtual RodSolution solve(const Tensions& tensions) = 0;
+  // Invalid tensions (non-finite, negative, above the model's max_tension) give status kInvalidInput with the tendon
+  // named and leave the warm start untouched.
+  RodSolution solve(const Tensions& tensions);
   // The next solve starts from the straight rod.
   virtual void resetWarmStart() = 0;
+
+ protected:
+  explicit ForwardSolver(double max_tension) : max_tension_(max_tension) {}
+  // Solves for tensions already validated.
+  virtual RodSolution solveValid(const Tensions& tensions) = 0;
+
+ private:
+  double max_tension_;
 };
 
 // Throws std::invalid_argument when the model or the options are invalid.

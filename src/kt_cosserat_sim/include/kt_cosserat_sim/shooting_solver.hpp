@@ -22,8 +22,10 @@ class ShootingSolver final : public ForwardSolver {
  public:
   ShootingSolver(const LimbModel& model, const SolverOptions& options, int steps_per_interval = 16);
 
-  RodSolution solve(const Tensions& tensions) override;
   void resetWarmStart() override { has_warm_ = false; }
+
+ protected:
+  RodSolution solveValid(const Tensions& tensions) override;
 
  private:
   using Unknowns = Eigen::Matrix<double, 6, 1>;

@@ -26,8 +26,10 @@ class TwoStageSolver final : public ForwardSolver {
  public:
   TwoStageSolver(const LimbModel& model, const SolverOptions& options);
 
-  RodSolution solve(const Tensions& tensions) override;
   void resetWarmStart() override;
+
+ protected:
+  RodSolution solveValid(const Tensions& tensions) override;
 
  private:
   // Everything on the fine grid of 2 (N - 1) + 1 points: nodes at even, midpoints at odd indices.
