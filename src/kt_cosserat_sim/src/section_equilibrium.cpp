@@ -1,8 +1,7 @@
 #include "kt_cosserat_sim/section_equilibrium.hpp"
 
-#include "kt_cosserat_sim/lie_group.hpp"
-
 #include <Eigen/Dense>
+#include <Eigen/Geometry>
 
 #include <cmath>
 
