@@ -1,0 +1,17 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>kt_inverse</name>
+  <version>0.1.0</version>
+  <description>
+    Inverse kinematics of the tendon-driven limb by learning: the Kinematics Transformer (minGPT-style decoder, the
+    paper's windowed model and the KT-stream variant) and the FFNN baseline. A ROS-free Eigen runtime and the
+    versioned weights file it reads; the libtorch trainer kt_train.
+  </description>
+  <maintainer email="dev@kt.local">KT developers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <build_depend>eigen</build_depend>
+  <build_export_depend>eigen</build_export_depend>
+  <test_depend>gtest</test_depend>
+</package>

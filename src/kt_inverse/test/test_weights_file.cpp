@@ -1,0 +1,234 @@
+// Weights file: CRC, round trip, and the loader's rejection of broken files, with messages naming the file.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "kt_inverse/weights_file.hpp"
+
+using namespace kt_inverse;
+
+namespace {
+
+GptConfig smallGpt(GptConfig::Positions p) {
+  GptConfig c;
+  c.block_size = 6;
+  c.n_layer = 2;
+  c.n_head = 4;
+  c.n_embd = 32;
+  c.positions = p;
+  return c;
+}
+
+WeightsFile randomFile(ModelKind kind, unsigned seed) {
+  WeightsFile w;
+  w.kind = kind;
+  w.gpt = smallGpt(kind == ModelKind::kGptWindow ? GptConfig::Positions::kLearned : GptConfig::Positions::kAlibi);
+  w.ffnn.hidden = 16;
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> n(0.0f, 0.2f);
+  for (const auto& s : expectedTensors(w)) {
+    NamedTensor t{s.name, s.shape, {}};
+    std::size_t count = 1;
+    for (auto d : s.shape) count *= d;
+    for (std::size_t i = 0; i < count; ++i) t.data.push_back(s.name.find("_std") != std::string::npos ? 1.5f : n(rng));
+    w.tensors.push_back(std::move(t));
+  }
+  return w;
+}
+
+std::string tempPath(const std::string& name) { return ::testing::TempDir() + "kt_weights_" + name + ".ktw"; }
+
+std::string slurp(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+void dump(const std::string& p, const std::string& b) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out.write(b.data(), static_cast<std::streamsize>(b.size()));
+}
+
+// The message of readWeights' exception (fails the test if it does not throw).
+std::string readError(const std::string& path) {
+  try {
+    readWeights(path);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "readWeights(" << path << ") did not throw";
+  return "";
+}
+std::string validateError(const WeightsFile& w, const std::string& path) {
+  try {
+    validateTensors(w, path);
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "validateTensors did not throw";
+  return "";
+}
+
+}  // namespace
+
+TEST(Crc32, MatchesZlib) {
+  const char* s = "123456789";
+  EXPECT_EQ(crc32Update(0, s, 9), 0xCBF43926u);
+  EXPECT_EQ(crc32Update(crc32Update(0, s, 4), s + 4, 5), 0xCBF43926u);
+  EXPECT_EQ(crc32Update(0, s, 0), 0u);
+}
+
+TEST(WeightsFile, RoundTripEveryKind) {
+  for (auto kind : {ModelKind::kGptWindow, ModelKind::kGptStream, ModelKind::kFfnn}) {
+    const WeightsFile w = randomFile(kind, 7);
+    const std::string p = tempPath("roundtrip" + std::to_string(static_cast<int>(kind)));
+    writeWeights(p, w);
+    const WeightsFile r = readWeights(p);
+    EXPECT_EQ(r.kind, kind);
+    EXPECT_NO_THROW(validateTensors(r, p));
+    if (kind != ModelKind::kFfnn) {
+      EXPECT_EQ(r.gpt.block_size, 6);
+      EXPECT_EQ(r.gpt.n_layer, 2);
+      EXPECT_EQ(r.gpt.n_head, 4);
+      EXPECT_EQ(r.gpt.n_embd, 32);
+      EXPECT_EQ(r.gpt.token_dim, 14);
+      EXPECT_EQ(r.gpt.output_dim, 4);
+      EXPECT_EQ(r.gpt.positions, w.gpt.positions);
+    } else {
+      EXPECT_EQ(r.ffnn.hidden, 16);
+      EXPECT_EQ(r.ffnn.hidden_layers, 2);
+    }
+    ASSERT_EQ(r.tensors.size(), w.tensors.size());
+    for (std::size_t i = 0; i < w.tensors.size(); ++i) {
+      EXPECT_EQ(r.tensors[i].name, w.tensors[i].name);
+      EXPECT_EQ(r.tensors[i].shape, w.tensors[i].shape);
+      EXPECT_EQ(r.tensors[i].data, w.tensors[i].data);  // bit-exact
+    }
+    std::remove(p.c_str());
+  }
+}
+
+TEST(WeightsFile, ExpectedLayoutOfThePaperModel) {
+  GptConfig c;  // paper: 12 x 128 x 8, window 25
+  std::size_t params = 0;
+  const auto specs = expectedGptTensors(c);
+  for (const auto& s : specs) {
+    std::size_t n = 1;
+    for (auto d : s.shape) n *= d;
+    if (s.name.rfind("norm.", 0) != 0) params += n;
+  }
+  EXPECT_EQ(specs.front().name, "tok_emb.weight");
+  EXPECT_EQ(specs[2].name, "pos_emb");
+  EXPECT_EQ(specs[2].shape, (std::vector<uint32_t>{25, 128}));
+  EXPECT_EQ(params, 2385156u);  // the "about 2.39 M parameters"
+  c.positions = GptConfig::Positions::kAlibi;
+  for (const auto& s : expectedGptTensors(c)) EXPECT_NE(s.name, "pos_emb");
+}
+
+TEST(WeightsFile, RejectsMissingFile) {
+  const std::string p = tempPath("does_not_exist");
+  const std::string m = readError(p);
+  EXPECT_NE(m.find(p), std::string::npos) << m;
+  EXPECT_NE(m.find("missing"), std::string::npos) << m;
+}
+
+class BrokenFile : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    path_ = tempPath(::testing::UnitTest::GetInstance()->current_test_info()->name());
+    writeWeights(path_, randomFile(ModelKind::kGptWindow, 3));
+    bytes_ = slurp(path_);
+    ASSERT_GT(bytes_.size(), 100u);
+  }
+  void TearDown() override { std::remove(path_.c_str()); }
+  void expectError(const std::string& what) {
+    dump(path_, bytes_);
+    const std::string m = readError(path_);
+    EXPECT_NE(m.find(path_), std::string::npos) << m;
+    EXPECT_NE(m.find(what), std::string::npos) << m;
+  }
+  std::string path_, bytes_;
+};
+
+TEST_F(BrokenFile, Truncated) {
+  bytes_.resize(bytes_.size() / 2);
+  expectError("truncated");
+  bytes_.resize(10);
+  expectError("truncated");
+}
+
+TEST_F(BrokenFile, Corrupted) {
+  bytes_[bytes_.size() / 2] ^= 0x10;
+  expectError("corrupted");
+}
+
+TEST_F(BrokenFile, WrongMagic) {
+  bytes_[0] = 'X';
+  expectError("bad magic");
+}
+
+TEST_F(BrokenFile, Empty) {
+  bytes_.clear();
+  expectError("bad magic");
+}
+
+TEST_F(BrokenFile, WrongVersion) {
+  bytes_[8] = 2;
+  expectError("unsupported weights file version 2");
+}
+
+TEST_F(BrokenFile, TrailingBytesAfterValidCrc) {
+  bytes_.resize(bytes_.size() - 4);
+  bytes_ += "junk";
+  const uint32_t crc = crc32Update(0, bytes_.data(), bytes_.size());
+  for (int i = 0; i < 4; ++i) bytes_.push_back(static_cast<char>((crc >> (8 * i)) & 0xFF));
+  expectError("unexpected bytes");
+}
+
+TEST(WeightsFile, RejectsMissingExtraAndMisShapedTensors) {
+  const std::string p = tempPath("layout");
+  WeightsFile w = randomFile(ModelKind::kGptStream, 5);
+  EXPECT_NO_THROW(validateTensors(w, p));
+
+  WeightsFile missing = w;
+  missing.tensors.erase(missing.tensors.begin() + 3);
+  const std::string name = w.tensors[3].name;
+  writeWeights(p, missing);  // the container itself is fine
+  std::string m = validateError(readWeights(p), p);
+  EXPECT_NE(m.find(p), std::string::npos) << m;
+  EXPECT_NE(m.find("missing tensor '" + name + "'"), std::string::npos) << m;
+
+  WeightsFile shaped = w;
+  for (auto& t : shaped.tensors)
+    if (t.name == "blocks.1.mlp.fc.weight") t.shape = {32, 128};  // transposed
+  m = validateError(shaped, p);
+  EXPECT_NE(m.find("'blocks.1.mlp.fc.weight' has shape [32, 128], expected [128, 32]"), std::string::npos) << m;
+
+  WeightsFile extra = w;
+  extra.tensors.push_back({"pos_emb", {6, 32}, std::vector<float>(6 * 32, 0.0f)});  // a stream model has none
+  m = validateError(extra, p);
+  EXPECT_NE(m.find("unexpected tensor 'pos_emb'"), std::string::npos) << m;
+
+  WeightsFile badStd = w;
+  for (auto& t : badStd.tensors)
+    if (t.name == "norm.output_std") t.data[1] = 0.0f;
+  m = validateError(badStd, p);
+  EXPECT_NE(m.find("norm.output_std"), std::string::npos) << m;
+  std::remove(p.c_str());
+}
+
+TEST(WeightsFile, WriterRejectsInconsistentInput) {
+  const std::string p = tempPath("writer");
+  WeightsFile w = randomFile(ModelKind::kGptWindow, 1);
+  w.tensors[0].data.pop_back();
+  EXPECT_THROW(writeWeights(p, w), std::runtime_error);
+  WeightsFile k = randomFile(ModelKind::kGptWindow, 1);
+  k.kind = ModelKind::kGptStream;  // positions say learned
+  EXPECT_THROW(writeWeights(p, k), std::runtime_error);
+  WeightsFile c = randomFile(ModelKind::kGptWindow, 1);
+  c.gpt.n_head = 5;
+  EXPECT_THROW(writeWeights(p, c), std::runtime_error);
+}
