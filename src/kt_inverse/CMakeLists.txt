@@ -18,24 +18,52 @@ catkin_package(
 )
 
 # ---- runtime (Eigen only) ----
-# kt_inverse_runtime: model configuration, the weights file (docs/kt_weights_format.md) and the Eigen inference of
-# the GPT (window and stream) and the FFNN. No ROS, no libtorch.
+# kt_inverse_runtime: model configuration, the weights file (docs/kt_weights_format.md), the Eigen inference of
+# the GPT (window and stream variants) and the FFNN, seeded random weights for tests and benchmarks. No ROS, no
+# libtorch. Portable by default; -DKT_INVERSE_NATIVE=ON compiles it with -march=native (faster, this CPU only).
+option(KT_INVERSE_NATIVE "build kt_inverse_runtime with -march=native (not portable)" OFF)
 add_library(kt_inverse_runtime
   src/model_config.cpp
   src/weights_file.cpp
+  src/gpt_runtime.cpp
+  src/ffnn_runtime.cpp
+  src/random_weights.cpp
 )
 target_include_directories(kt_inverse_runtime PUBLIC include ${EIGEN3_INCLUDE_DIRS})
+if(KT_INVERSE_NATIVE)
+  target_compile_options(kt_inverse_runtime PRIVATE -march=native)
+endif()
 
 # ---- trainer (libtorch) ----
 # helper-T: kt_train goes here.
 
 # ---- benchmarks ----
+# kt_inverse_bench (Google Benchmark): BM_KtWindowStep, BM_KtStreamStep, BM_FfnnPredict at batch 1, one thread:
+#   devel/lib/kt_inverse/kt_inverse_bench
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(kt_inverse_bench bench/kt_inverse_bench.cpp)
+  target_link_libraries(kt_inverse_bench kt_inverse_runtime benchmark::benchmark)
+else()
+  message(STATUS "kt_inverse: Google Benchmark (libbenchmark-dev) not found, kt_inverse_bench not built")
+endif()
 
 # ---- tests ----
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_kt_inverse_weights test/test_weights_file.cpp)
   if(TARGET test_kt_inverse_weights)
     target_link_libraries(test_kt_inverse_weights kt_inverse_runtime GTest::gtest_main)
+  endif()
+  # Token assembly and masking, causality, window KV cache / sliding recompute and stream rolling cache against
+  # full recomputes, FFNN, loader errors.
+  catkin_add_gtest(test_kt_inverse_runtime test/test_gpt_runtime.cpp)
+  if(TARGET test_kt_inverse_runtime)
+    target_link_libraries(test_kt_inverse_runtime kt_inverse_runtime GTest::gtest_main)
+  endif()
+  # No heap allocation in step()/predict(): its own executable, it replaces malloc with a counting wrapper.
+  catkin_add_gtest(test_kt_inverse_no_allocation test/test_no_allocation.cpp)
+  if(TARGET test_kt_inverse_no_allocation)
+    target_link_libraries(test_kt_inverse_no_allocation kt_inverse_runtime GTest::gtest_main)
   endif()
 endif()
 

@@ -1,0 +1,34 @@
+// Eigen inference of the FFNN baseline (model_config.hpp): desired tip position -> tendon tensions, each step
+// independent. Float storage and compute, no allocation in predict().
+#pragma once
+
+#include <Eigen/Core>
+
+#include <string>
+#include <vector>
+
+#include "kt_inverse/gpt_runtime.hpp"  // RowMatrixXf
+#include "kt_inverse/weights_file.hpp"
+
+namespace kt_inverse {
+
+class FfnnRuntime {
+ public:
+  /// Checks the tensors (validateFfnnTensors) and output_dim 4, input_dim 3; throws std::runtime_error
+  /// "<source>: ..." otherwise.
+  explicit FfnnRuntime(const WeightsFile& w, const std::string& source = "<weights>");
+  static FfnnRuntime load(const std::string& path);
+
+  const FfnnConfig& config() const { return cfg_; }
+  /// T (N, de-normalised) for the desired tip r_d (m).
+  Eigen::Vector4d predict(const Eigen::Vector3d& r_d);
+
+ private:
+  FfnnConfig cfg_;
+  std::vector<RowMatrixXf> w_;
+  std::vector<Eigen::VectorXf> b_;
+  Eigen::VectorXf in_mean_, in_inv_std_, out_mean_, out_std_;
+  Eigen::VectorXf x_, h0_, h1_;
+};
+
+}  // namespace kt_inverse

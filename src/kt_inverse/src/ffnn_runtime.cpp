@@ -1,0 +1,43 @@
+#include "kt_inverse/ffnn_runtime.hpp"
+
+#include <stdexcept>
+
+#include "nn_kernels.hpp"
+
+namespace kt_inverse {
+
+FfnnRuntime::FfnnRuntime(const WeightsFile& w, const std::string& source) {
+  validateFfnnTensors(w, source);
+  cfg_ = w.ffnn;
+  if (cfg_.input_dim != 3 || cfg_.output_dim != 4)
+    throw std::runtime_error(source + ": the runtime needs input_dim 3 and output_dim 4, the file has " +
+                             std::to_string(cfg_.input_dim) + " and " + std::to_string(cfg_.output_dim));
+  for (int k = 0; k <= cfg_.hidden_layers; ++k) {
+    const std::string b = "fc." + std::to_string(k) + ".";
+    w_.push_back(detail::mapMatrix(w, b + "weight"));
+    b_.push_back(detail::copyVector(w, b + "bias"));
+  }
+  in_mean_ = detail::copyVector(w, "norm.input_mean");
+  in_inv_std_ = detail::copyVector(w, "norm.input_std").cwiseInverse();
+  out_mean_ = detail::copyVector(w, "norm.output_mean");
+  out_std_ = detail::copyVector(w, "norm.output_std");
+  x_.setZero(3);
+  h0_.setZero(cfg_.hidden);
+  h1_.setZero(cfg_.hidden);
+}
+
+FfnnRuntime FfnnRuntime::load(const std::string& path) { return FfnnRuntime(readWeights(path), path); }
+
+Eigen::Vector4d FfnnRuntime::predict(const Eigen::Vector3d& r_d) {
+  x_ = (r_d.cast<float>() - in_mean_).cwiseProduct(in_inv_std_);
+  h0_.noalias() = w_[0] * x_;
+  h0_ = (h0_ + b_[0]).cwiseMax(0.0f);
+  for (int k = 1; k < cfg_.hidden_layers; ++k) {
+    h1_.noalias() = w_[k] * h0_;
+    h0_ = (h1_ + b_[k]).cwiseMax(0.0f);
+  }
+  Eigen::Vector4f y = w_.back() * h0_ + b_.back();
+  return (y.cwiseProduct(out_std_) + out_mean_).cast<double>();
+}
+
+}  // namespace kt_inverse

@@ -1,0 +1,295 @@
+// Eigen's GEMM packs its operands into blocks it takes from the stack (alloca) up to this many bytes and from the
+// heap above it; the window recompute's blocks (at most 4d x d floats, 256 KiB for d = 128) must come from the stack
+// so that step() never allocates. Only this file instantiates these float products.
+#define EIGEN_STACK_ALLOCATION_LIMIT (1024 * 1024)
+
+#include "kt_inverse/gpt_runtime.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+#include "nn_kernels.hpp"
+
+namespace kt_inverse {
+
+TokenVector makeToken(const Eigen::Vector3d& r, const Eigen::Vector4d& T, const Eigen::Vector3d& r_d) {
+  TokenVector t;
+  t << r.cast<float>(), T.cast<float>(), r_d.cast<float>(), Eigen::Vector4f::Zero();
+  return t;
+}
+
+using detail::copyVector;
+using detail::layerNorm;
+using detail::mapMatrix;
+
+GptRuntime::GptRuntime(const WeightsFile& w, const std::string& source) {
+  validateGptTensors(w, source);
+  cfg_ = w.gpt;
+  cfg_.positions = w.kind == ModelKind::kGptWindow ? GptConfig::Positions::kLearned : GptConfig::Positions::kAlibi;
+  if (cfg_.token_dim != 14 || cfg_.output_dim != 4)
+    throw std::runtime_error(source + ": the runtime needs token_dim 14 and output_dim 4, the file has " +
+                             std::to_string(cfg_.token_dim) + " and " + std::to_string(cfg_.output_dim));
+  d_ = cfg_.n_embd;
+  hd_ = d_ / cfg_.n_head;
+  scale_ = 1.0f / std::sqrt(static_cast<float>(hd_));
+  const int bs = cfg_.block_size;
+
+  tok_w_ = mapMatrix(w, "tok_emb.weight");
+  tok_b_ = copyVector(w, "tok_emb.bias");
+  if (cfg_.positions == GptConfig::Positions::kLearned) {
+    // [block_size, d] row-major is [d, block_size] column-major: column p = position p.
+    const NamedTensor& p = *w.find("pos_emb");
+    pos_ = Eigen::Map<const Eigen::MatrixXf>(p.data.data(), d_, bs);
+  }
+  layers_.resize(cfg_.n_layer);
+  for (int i = 0; i < cfg_.n_layer; ++i) {
+    const std::string b = "blocks." + std::to_string(i) + ".";
+    Layer& L = layers_[i];
+    L.ln1_w = copyVector(w, b + "ln1.weight");
+    L.ln1_b = copyVector(w, b + "ln1.bias");
+    L.ln2_w = copyVector(w, b + "ln2.weight");
+    L.ln2_b = copyVector(w, b + "ln2.bias");
+    L.qkv_w = mapMatrix(w, b + "attn.qkv.weight");
+    L.qkv_b = copyVector(w, b + "attn.qkv.bias");
+    L.proj_w = mapMatrix(w, b + "attn.proj.weight");
+    L.proj_b = copyVector(w, b + "attn.proj.bias");
+    L.fc_w = mapMatrix(w, b + "mlp.fc.weight");
+    L.fc_b = copyVector(w, b + "mlp.fc.bias");
+    L.fc2_w = mapMatrix(w, b + "mlp.proj.weight");
+    L.fc2_b = copyVector(w, b + "mlp.proj.bias");
+  }
+  lnf_w_ = copyVector(w, "ln_f.weight");
+  lnf_b_ = copyVector(w, "ln_f.bias");
+  head_w_ = mapMatrix(w, "head.weight");
+  head_b_ = copyVector(w, "head.bias");
+  in_mean_ = copyVector(w, "norm.input_mean");
+  in_inv_std_ = copyVector(w, "norm.input_std").cwiseInverse();
+  out_mean_ = copyVector(w, "norm.output_mean");
+  out_std_ = copyVector(w, "norm.output_std");
+  slopes_.assign(cfg_.n_head, 0.0f);
+  if (cfg_.positions == GptConfig::Positions::kAlibi)
+    for (int h = 0; h < cfg_.n_head; ++h) slopes_[h] = static_cast<float>(alibiSlope(h, cfg_.n_head));
+
+  tokens_ = Eigen::MatrixXf::Zero(14, bs);
+  K_.assign(cfg_.n_layer, Eigen::MatrixXf::Zero(d_, bs));
+  V_.assign(cfg_.n_layer, Eigen::MatrixXf::Zero(d_, bs));
+  x_.setZero(d_);
+  h_.setZero(d_);
+  qkv_.setZero(3 * d_);
+  a_.setZero(d_);
+  m_.setZero(4 * d_);
+  y_.setZero(4);
+  if (cfg_.positions == GptConfig::Positions::kLearned) {
+    X_.setZero(d_, bs);
+    H_.setZero(d_, bs);
+    QKV_.setZero(3 * d_, bs);
+    A_.setZero(d_, bs);
+    M_.setZero(4 * d_, bs);
+  }
+  scores_.setZero(bs);
+  reset();
+}
+
+GptRuntime GptRuntime::load(const std::string& path) { return GptRuntime(readWeights(path), path); }
+
+void GptRuntime::reset() { seen_ = 0; }
+
+TokenVector GptRuntime::normalizeToken(const TokenVector& raw) const {
+  TokenVector t;
+  t.head<10>() = (raw.head<10>() - in_mean_).cwiseProduct(in_inv_std_);
+  t.tail<4>().setZero();
+  return t;
+}
+
+Eigen::Vector4d GptRuntime::step(const Eigen::Vector3d& r, const Eigen::Vector4d& T, const Eigen::Vector3d& r_d) {
+  return stepToken(makeToken(r, T, r_d));
+}
+
+Eigen::Vector4d GptRuntime::stepToken(const TokenVector& raw) {
+  const int bs = cfg_.block_size;
+  const TokenVector t = normalizeToken(raw);
+  Eigen::Vector4d out;
+  if (cfg_.positions == GptConfig::Positions::kLearned) {
+    if (seen_ < bs) {
+      const int p = static_cast<int>(seen_);
+      tokens_.col(p) = t;
+      x_.noalias() = tok_w_ * t;
+      x_ += tok_b_ + pos_.col(p);
+      stepIncremental(t, p, p + 1);
+    } else {
+      // Slide: drop the oldest token; every position changes, recompute the window.
+      std::memmove(tokens_.data(), tokens_.data() + 14, sizeof(float) * 14 * (bs - 1));
+      tokens_.col(bs - 1) = t;
+      recomputeWindow();
+    }
+  } else {
+    const int slot = static_cast<int>(seen_ % bs);
+    x_.noalias() = tok_w_ * t;
+    x_ += tok_b_;
+    stepIncremental(t, slot, static_cast<int>(std::min<long>(seen_ + 1, bs)));
+  }
+  finish(x_.data(), out);
+  ++seen_;
+  return out;
+}
+
+template <class SlotOf>
+void GptRuntime::attendOne(const float* qkv, const Eigen::MatrixXf& K, const Eigen::MatrixXf& V, int kOffset,
+                           int vOffset, int keys, SlotOf slotOf, float* out) {
+  for (int h = 0; h < cfg_.n_head; ++h) {
+    const int o = h * hd_;
+    Eigen::Map<const Eigen::VectorXf> q(qkv + o, hd_);
+    const float slope = slopes_[h];
+    float mx = -INFINITY;
+    for (int k = 0; k < keys; ++k) {
+      const int c = slotOf(k);
+      const float s = q.dot(K.col(c).segment(kOffset + o, hd_)) * scale_ - slope * static_cast<float>(k);
+      scores_[k] = s;
+      mx = std::max(mx, s);
+    }
+    float sum = 0.0f;
+    for (int k = 0; k < keys; ++k) {
+      scores_[k] = std::exp(scores_[k] - mx);
+      sum += scores_[k];
+    }
+    const float inv = 1.0f / sum;
+    Eigen::Map<Eigen::VectorXf> o_h(out + o, hd_);
+    o_h.setZero();
+    for (int k = 0; k < keys; ++k) o_h += (scores_[k] * inv) * V.col(slotOf(k)).segment(vOffset + o, hd_);
+  }
+}
+
+// x_ holds the embedded token; `slot` is its KV-cache column, `keys` the number of visible tokens (itself
+// included) at distances 0 .. keys-1: column (slot - k) mod block_size.
+void GptRuntime::stepIncremental(const TokenVector&, int slot, int keys) {
+  const int bs = cfg_.block_size;
+  auto slotOf = [slot, bs](int k) { return (slot - k + bs) % bs; };
+  for (int l = 0; l < cfg_.n_layer; ++l) {
+    Layer& L = layers_[l];
+    layerNorm(x_.data(), d_, L.ln1_w, L.ln1_b, h_.data());
+    qkv_.noalias() = L.qkv_w * h_;
+    qkv_ += L.qkv_b;
+    K_[l].col(slot) = qkv_.segment(d_, d_);
+    V_[l].col(slot) = qkv_.segment(2 * d_, d_);
+    attendOne(qkv_.data(), K_[l], V_[l], 0, 0, keys, slotOf, a_.data());
+    x_.noalias() += L.proj_w * a_;
+    x_ += L.proj_b;
+    layerNorm(x_.data(), d_, L.ln2_w, L.ln2_b, h_.data());
+    m_.noalias() = L.fc_w * h_;
+    m_ += L.fc_b;
+    detail::geluInPlace(m_.data(), 4 * d_);
+    x_.noalias() += L.fc2_w * m_;
+    x_ += L.fc2_b;
+  }
+}
+
+// Full window (block_size tokens at positions 0 .. block_size-1); leaves the newest token's residual in x_.
+void GptRuntime::recomputeWindow() {
+  const int n = cfg_.block_size;
+  X_.noalias() = tok_w_ * tokens_;
+  X_.colwise() += tok_b_;
+  X_ += pos_;
+  for (int l = 0; l < cfg_.n_layer; ++l) {
+    Layer& L = layers_[l];
+    const bool last = l + 1 == cfg_.n_layer;
+    for (int c = 0; c < n; ++c) layerNorm(X_.col(c).data(), d_, L.ln1_w, L.ln1_b, H_.col(c).data());
+    QKV_.noalias() = L.qkv_w * H_;
+    QKV_.colwise() += L.qkv_b;
+    if (!last) {
+      for (int i = 0; i < n; ++i)
+        attendOne(
+            QKV_.col(i).data(), QKV_, QKV_, d_, 2 * d_, i + 1, [i](int k) { return i - k; }, A_.col(i).data());
+      X_.noalias() += L.proj_w * A_;
+      X_.colwise() += L.proj_b;
+      for (int c = 0; c < n; ++c) layerNorm(X_.col(c).data(), d_, L.ln2_w, L.ln2_b, H_.col(c).data());
+      M_.noalias() = L.fc_w * H_;
+      M_.colwise() += L.fc_b;
+      detail::geluInPlace(M_.data(), 4 * d_ * n);
+      X_.noalias() += L.fc2_w * M_;
+      X_.colwise() += L.fc2_b;
+    } else {
+      // Only the newest token's output is needed: carry just its column past attention.
+      const int i = n - 1;
+      attendOne(
+          QKV_.col(i).data(), QKV_, QKV_, d_, 2 * d_, n, [i](int k) { return i - k; }, a_.data());
+      x_ = X_.col(i);
+      x_.noalias() += L.proj_w * a_;
+      x_ += L.proj_b;
+      layerNorm(x_.data(), d_, L.ln2_w, L.ln2_b, h_.data());
+      m_.noalias() = L.fc_w * h_;
+      m_ += L.fc_b;
+      detail::geluInPlace(m_.data(), 4 * d_);
+      x_.noalias() += L.fc2_w * m_;
+      x_ += L.fc2_b;
+    }
+  }
+}
+
+void GptRuntime::finish(const float* x, Eigen::Vector4d& out) {
+  layerNorm(x, d_, lnf_w_, lnf_b_, h_.data());
+  y_.noalias() = head_w_ * h_;
+  y_ += head_b_;
+  out = (y_.cwiseProduct(out_std_) + out_mean_).cast<double>();
+}
+
+Eigen::MatrixXf GptRuntime::forwardWindow(const Eigen::MatrixXf& tokens) const {
+  if (tokens.rows() != 14) throw std::invalid_argument("forwardWindow: tokens must have 14 rows");
+  const int n = static_cast<int>(tokens.cols());
+  const int bs = cfg_.block_size;
+  const bool learned = cfg_.positions == GptConfig::Positions::kLearned;
+  if (learned && n > bs)
+    throw std::invalid_argument("forwardWindow: the window variant sees at most block_size = " + std::to_string(bs) +
+                                " tokens, got " + std::to_string(n));
+  Eigen::MatrixXf T(14, n);
+  for (int c = 0; c < n; ++c) T.col(c) = normalizeToken(tokens.col(c));
+  Eigen::MatrixXf X = tok_w_ * T;
+  X.colwise() += tok_b_;
+  if (learned) X += pos_.leftCols(n);
+  Eigen::MatrixXf H(d_, n), A(d_, n);
+  auto ln = [n](const Eigen::MatrixXf& in, const Eigen::VectorXf& g, const Eigen::VectorXf& b) {
+    Eigen::MatrixXf out(in.rows(), n);
+    for (int c = 0; c < n; ++c) {
+      const Eigen::ArrayXf x = in.col(c).array();
+      const float mean = x.mean();
+      const float var = (x - mean).square().mean();
+      out.col(c) = ((x - mean) / std::sqrt(var + 1e-5f) * g.array() + b.array()).matrix();
+    }
+    return out;
+  };
+  for (const Layer& L : layers_) {
+    H = ln(X, L.ln1_w, L.ln1_b);
+    Eigen::MatrixXf QKV = L.qkv_w * H;
+    QKV.colwise() += L.qkv_b;
+    for (int i = 0; i < n; ++i) {
+      const int first = std::max(0, i - bs + 1);  // banded (stream); the window variant has n <= bs
+      for (int h = 0; h < cfg_.n_head; ++h) {
+        const int o = h * hd_;
+        Eigen::VectorXf s(i - first + 1);
+        for (int j = first; j <= i; ++j)
+          s[j - first] = QKV.col(i).segment(o, hd_).dot(QKV.col(j).segment(d_ + o, hd_)) * scale_ -
+                         slopes_[h] * static_cast<float>(i - j);
+        const Eigen::VectorXf p = (s.array() - s.maxCoeff()).exp().matrix();
+        const Eigen::VectorXf pn = p / p.sum();
+        Eigen::VectorXf acc = Eigen::VectorXf::Zero(hd_);
+        for (int j = first; j <= i; ++j) acc += pn[j - first] * QKV.col(j).segment(2 * d_ + o, hd_);
+        A.col(i).segment(o, hd_) = acc;
+      }
+    }
+    X += L.proj_w * A;
+    X.colwise() += L.proj_b;
+    H = ln(X, L.ln2_w, L.ln2_b);
+    Eigen::MatrixXf M = L.fc_w * H;
+    M.colwise() += L.fc_b;
+    M = M.unaryExpr([](float v) { return 0.5f * v * (1.0f + std::erf(v * 0.70710678118654752f)); });
+    X += L.fc2_w * M;
+    X.colwise() += L.fc2_b;
+  }
+  Eigen::MatrixXf Y = head_w_ * ln(X, lnf_w_, lnf_b_);
+  Y.colwise() += head_b_;
+  for (int c = 0; c < n; ++c) Y.col(c) = Y.col(c).cwiseProduct(out_std_) + out_mean_;
+  return Y;
+}
+
+}  // namespace kt_inverse
