@@ -35,7 +35,33 @@ if(KT_INVERSE_NATIVE)
 endif()
 
 # ---- trainer (libtorch) ----
-# helper-T: kt_train goes here.
+# kt_train (trainer/): trains the GPT (window / stream) and the FFNN with Debian's libtorch on a kt_dataset HDF5 file
+# and exports the weights file. libtorch is confined to two translation units (torch_models.cpp, train.cpp: about
+# 30 s each to compile); configuration parsing and data preparation (kt_trainer_data) do not include it.
+find_package(Torch REQUIRED)  # libtorch-dev: /usr/share/cmake/Torch
+find_package(HDF5 REQUIRED COMPONENTS C CXX)
+add_library(kt_trainer_data STATIC trainer/train_config.cpp trainer/training_data.cpp)
+target_include_directories(kt_trainer_data PUBLIC trainer)
+target_include_directories(kt_trainer_data SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(kt_trainer_data PRIVATE ${HDF5_DEFINITIONS} ${HDF5_CXX_DEFINITIONS})
+target_link_libraries(kt_trainer_data PUBLIC ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
+add_library(kt_trainer STATIC trainer/torch_models.cpp trainer/train.cpp)
+target_link_libraries(kt_trainer PUBLIC kt_trainer_data kt_inverse_runtime ${TORCH_LIBRARIES})
+add_executable(kt_train trainer/kt_train.cpp)
+target_compile_definitions(kt_train PRIVATE KT_TRAIN_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config")
+target_link_libraries(kt_train kt_trainer)
+install(TARGETS kt_train RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY config/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/config)
+if(CATKIN_ENABLE_TESTING)
+  # test_train: trains ci_small on a small kt_dataset file, resume, export/readWeights, runtime = libtorch.
+  catkin_add_gtest(test_train test/test_train.cpp)
+  if(TARGET test_train)
+    target_link_libraries(test_train kt_trainer GTest::gtest_main)
+    target_compile_definitions(test_train PRIVATE KT_TRAIN_BINARY="$<TARGET_FILE:kt_train>"
+                               KT_DATASET_BINARY="$<TARGET_FILE:kt_dataset>")
+    add_dependencies(test_train kt_train kt_dataset)
+  endif()
+endif()
 
 # ---- benchmarks ----
 # kt_inverse_bench (Google Benchmark): BM_KtWindowStep, BM_KtStreamStep, BM_FfnnPredict at batch 1, one thread:

@@ -1,0 +1,110 @@
+// kt_train: trains the Kinematics Transformer (paper window model or KT-stream) or the FFNN baseline on a
+// kt_dataset HDF5 file with libtorch and exports the kt_inverse weights file.
+//
+//   kt_train --config paper_window --data kt_dataset.h5 --out-dir runs/paper_window [--resume] [--epochs-this-run N]
+//            [--threads N] [--set key=value ...] [--weights FILE] [--quiet]
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "train.hpp"
+
+#ifndef KT_TRAIN_CONFIG_DIR
+#define KT_TRAIN_CONFIG_DIR "config"
+#endif
+
+namespace {
+
+const char* kUsage =
+    "usage: kt_train --config NAME|FILE --data DATASET.h5 --out-dir DIR [options]\n"
+    "  --config NAME|FILE   a configuration: a name in " KT_TRAIN_CONFIG_DIR
+    " (paper_window, paper_stream, ffnn, ci_small) or a .cfg path\n"
+    "  --data FILE          kt_dataset HDF5 file (train split for training, test split for the test loss)\n"
+    "  --out-dir DIR        checkpoint.pt (each epoch), loss_history.csv, <config>.ktw\n"
+    "  --weights FILE       export path instead of DIR/<config>.ktw\n"
+    "  --resume             continue from DIR/checkpoint.pt (epoch count, optimizer and schedule continue)\n"
+    "  --epochs-this-run N  stop after N epochs in this invocation (resume later)\n"
+    "  --threads N          libtorch threads (default: the configuration's, 2)\n"
+    "  --set KEY=VALUE      override one configuration key (repeatable)\n"
+    "  --quiet              no progress lines\n";
+
+int usageError(const std::string& message) {
+  std::fprintf(stderr, "kt_train: %s\n%s", message.c_str(), kUsage);
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace kt_inverse::trainer;
+  std::string config_name, threads;
+  std::vector<std::string> overrides;
+  TrainOptions opt;
+  for (int i = 1; i < argc; ++i) {
+    std::string a = argv[i], value;
+    const auto eq = a.find('=');
+    bool has_inline = a.rfind("--", 0) == 0 && eq != std::string::npos;
+    if (has_inline) {
+      value = a.substr(eq + 1);
+      a = a.substr(0, eq);
+    }
+    auto next = [&](std::string& out) {
+      if (has_inline) {
+        out = value;
+        return true;
+      }
+      if (i + 1 >= argc) return false;
+      out = argv[++i];
+      return true;
+    };
+    if (a == "--help" || a == "-h") {
+      std::printf("%s", kUsage);
+      return 0;
+    } else if (a == "--resume")
+      opt.resume = true;
+    else if (a == "--quiet")
+      opt.quiet = true;
+    else if (a == "--config") {
+      if (!next(config_name)) return usageError("--config needs a value");
+    } else if (a == "--data") {
+      if (!next(opt.data)) return usageError("--data needs a value");
+    } else if (a == "--out-dir") {
+      if (!next(opt.out_dir)) return usageError("--out-dir needs a value");
+    } else if (a == "--weights") {
+      if (!next(opt.weights)) return usageError("--weights needs a value");
+    } else if (a == "--threads") {
+      if (!next(threads)) return usageError("--threads needs a value");
+    } else if (a == "--epochs-this-run") {
+      std::string v;
+      if (!next(v)) return usageError("--epochs-this-run needs a value");
+      opt.max_epochs_this_run = std::atoi(v.c_str());
+      if (opt.max_epochs_this_run <= 0) return usageError("--epochs-this-run must be positive");
+    } else if (a == "--set") {
+      std::string v;
+      if (!next(v)) return usageError("--set needs key=value");
+      overrides.push_back(v);
+    } else {
+      return usageError("unknown argument '" + std::string(argv[i]) + "'");
+    }
+  }
+  if (config_name.empty()) return usageError("--config is required");
+  if (opt.data.empty()) return usageError("--data is required");
+  if (opt.out_dir.empty()) return usageError("--out-dir is required");
+  try {
+    opt.config = loadTrainConfig(resolveConfigPath(config_name, KT_TRAIN_CONFIG_DIR));
+    for (const auto& o : overrides) applyOverride(opt.config, o);
+    if (!threads.empty()) applyOverride(opt.config, "threads=" + threads);
+  } catch (const std::exception& e) {
+    return usageError(e.what());
+  }
+  try {
+    runTraining(opt);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "kt_train: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,315 @@
+#include "train.hpp"
+
+#include <sys/stat.h>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include "torch_models.hpp"
+#include "training_data.hpp"
+
+namespace kt_inverse {
+namespace trainer {
+namespace {
+
+uint64_t splitmix64(uint64_t& x) {
+  uint64_t z = (x += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+// Fisher-Yates with SplitMix64 of (seed, epoch): the same order on every platform and after a resume.
+std::vector<int64_t> shuffledOrder(int64_t n, uint64_t seed, int epoch) {
+  std::vector<int64_t> order(n);
+  for (int64_t i = 0; i < n; ++i) order[i] = i;
+  uint64_t state = seed * 0x2545F4914F6CDD1DULL + static_cast<uint64_t>(epoch) + 1;
+  for (int64_t i = n - 1; i > 0; --i) {
+    const int64_t j = static_cast<int64_t>(splitmix64(state) % static_cast<uint64_t>(i + 1));
+    std::swap(order[i], order[j]);
+  }
+  return order;
+}
+
+torch::Tensor tensorOf(const std::vector<float>& v, std::vector<int64_t> sizes) {
+  return torch::from_blob(const_cast<float*>(v.data()), sizes, torch::kFloat32).clone();
+}
+
+std::string architecture(const TorchModel& m) {
+  std::ostringstream o;
+  o << "kind=" << static_cast<int>(m.kind);
+  for (const auto& n : m.names) {
+    o << " " << n << "[";
+    for (int64_t s : m.params.at(n).sizes()) o << s << ",";
+    o << "]";
+  }
+  return o.str();
+}
+
+double lrAt(const TrainConfig& c, int64_t step, int64_t total) {
+  const int64_t warmup = static_cast<int64_t>(std::llround(c.warmup_fraction * static_cast<double>(total)));
+  if (step < warmup) return c.lr * static_cast<double>(step + 1) / static_cast<double>(warmup);
+  const double progress =
+      total > warmup ? static_cast<double>(step - warmup) / static_cast<double>(total - warmup) : 1.0;
+  return c.min_lr + 0.5 * (c.lr - c.min_lr) * (1.0 + std::cos(M_PI * std::min(1.0, progress)));
+}
+
+void writeHistory(const std::string& path, const std::vector<EpochRecord>& history) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+    out << "epoch,train_loss,test_loss,seconds,lr\n";
+    char line[256];
+    for (const EpochRecord& r : history) {
+      std::snprintf(line, sizeof line, "%d,%.9g,%.9g,%.3f,%.6g\n", r.epoch, r.train_loss, r.test_loss, r.seconds, r.lr);
+      out << line;
+    }
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp + " to " + path);
+}
+
+}  // namespace
+
+std::vector<std::string> loadedBlasLibraries() {
+  std::ifstream maps("/proc/self/maps");
+  std::set<std::string> found;
+  std::string line;
+  while (std::getline(maps, line)) {
+    const auto slash = line.find('/');
+    if (slash == std::string::npos) continue;
+    const std::string path = line.substr(slash);
+    const std::string base = path.substr(path.rfind('/') + 1);
+    if (base.find("blas") != std::string::npos || base.find("lapack") != std::string::npos ||
+        base.find("mkl") != std::string::npos)
+      found.insert(path);
+  }
+  return {found.begin(), found.end()};
+}
+
+std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
+  const TrainConfig& c = opt.config;
+  auto say = [&](const std::string& s) {
+    if (!opt.quiet) std::printf("%s\n", s.c_str()), std::fflush(stdout);
+  };
+  torch::set_num_threads(c.threads);
+  torch::manual_seed(c.seed);
+  {
+    std::string blas;
+    for (const auto& b : loadedBlasLibraries()) blas += (blas.empty() ? "" : ", ") + b;
+    say("kt_train: libtorch threads " + std::to_string(torch::get_num_threads()) + ", BLAS " +
+        (blas.empty() ? std::string("(none mapped)") : blas));
+  }
+  say(describe(c));
+  ::mkdir(opt.out_dir.c_str(), 0755);
+  const std::string checkpoint = opt.out_dir + "/checkpoint.pt";
+  const std::string history_csv = opt.out_dir + "/loss_history.csv";
+  const std::string weights_path = opt.weights.empty() ? opt.out_dir + "/" + c.name + ".ktw" : opt.weights;
+
+  // ---- data ----
+  const Episodes episodes = readEpisodes(opt.data);
+  const bool ffnn = c.model == "ffnn";
+  const ModelKind kind =
+      ffnn ? ModelKind::kFfnn : (c.model == "stream" ? ModelKind::kGptStream : ModelKind::kGptWindow);
+  torch::Tensor train_x, train_y, test_x, test_y;
+  if (ffnn) {
+    Samples tr = buildSamples(episodes, 0, c.max_train_episodes), te = buildSamples(episodes, 1);
+    if (tr.count == 0 || te.count == 0) throw std::runtime_error(opt.data + ": no train or no test samples");
+    train_x = tensorOf(tr.inputs, {tr.count, 3});
+    train_y = tensorOf(tr.targets, {tr.count, 4});
+    test_x = tensorOf(te.inputs, {te.count, 3});
+    test_y = tensorOf(te.targets, {te.count, 4});
+  } else {
+    int length = c.block_size, stride = c.window_stride;
+    if (kind == ModelKind::kGptStream) {
+      length = c.seq_len > 0 ? c.seq_len : episodes.steps - 1;
+      stride = length;
+    }
+    Sequences tr = buildSequences(episodes, 0, length, stride, c.max_train_episodes, c.max_train_windows);
+    Sequences te = buildSequences(episodes, 1, length, stride);
+    if (tr.count == 0 || te.count == 0)
+      throw std::runtime_error(opt.data + ": no train or no test sequences of " + std::to_string(length) + " steps");
+    train_x = tensorOf(tr.tokens, {tr.count, length, kTokenSize});
+    train_y = tensorOf(tr.targets, {tr.count, length, kOutputSize});
+    test_x = tensorOf(te.tokens, {te.count, length, kTokenSize});
+    test_y = tensorOf(te.targets, {te.count, length, kOutputSize});
+  }
+  const int64_t n_train = train_x.size(0);
+
+  // ---- model ----
+  GptConfig g;
+  g.block_size = c.block_size;
+  g.n_layer = c.n_layer;
+  g.n_head = c.n_head;
+  g.n_embd = c.n_embd;
+  FfnnConfig f;
+  f.hidden = c.hidden;
+  TorchModel model = TorchModel::create(kind, g, f);
+  {  // normalisation from the train split
+    const int in = ffnn ? 3 : kFeatureSize;
+    torch::Tensor feats = train_x.reshape({-1, train_x.size(-1)}).narrow(1, 0, in);
+    torch::Tensor outs = train_y.reshape({-1, 4});
+    model.input_mean = feats.mean(0);
+    model.input_std = feats.std(0, /*unbiased=*/false).clamp_min(1e-8);
+    model.output_mean = outs.mean(0);
+    model.output_std = outs.std(0, false).clamp_min(1e-8);
+  }
+  std::vector<torch::optim::OptimizerParamGroup> groups;
+  groups.emplace_back(model.decayParameters(),
+                      std::make_unique<torch::optim::AdamWOptions>(
+                          torch::optim::AdamWOptions(c.lr).betas({c.beta1, c.beta2}).weight_decay(c.weight_decay)));
+  groups.emplace_back(model.noDecayParameters(),
+                      std::make_unique<torch::optim::AdamWOptions>(
+                          torch::optim::AdamWOptions(c.lr).betas({c.beta1, c.beta2}).weight_decay(0.0)));
+  torch::optim::AdamW optimizer(std::move(groups), torch::optim::AdamWOptions(c.lr));
+
+  const int64_t batches = (n_train + c.batch_size - 1) / c.batch_size;
+  const int64_t total_steps = batches * std::max(1, c.epochs);
+  {
+    std::ostringstream o;
+    o << "model " << c.model << ": " << model.parameterCount() << " parameters; train " << n_train << " x "
+      << (ffnn ? std::string("samples") : std::to_string(train_x.size(1)) + "-step sequences") << ", test "
+      << test_x.size(0) << "; " << batches << " batches of " << c.batch_size << " per epoch";
+    say(o.str());
+  }
+
+  auto evalTest = [&]() {
+    torch::NoGradGuard no_grad;
+    double sum = 0.0;
+    const int64_t n = test_x.size(0), chunk = 256;
+    for (int64_t s = 0; s < n; s += chunk) {
+      const int64_t len = std::min(chunk, n - s);
+      torch::Tensor pred = model.forward(model.normaliseInputs(test_x.narrow(0, s, len)));
+      sum += torch::mse_loss(pred, model.normaliseTargets(test_y.narrow(0, s, len))).item<double>() * len;
+    }
+    return sum / static_cast<double>(n);
+  };
+
+  // ---- resume ----
+  std::vector<EpochRecord> history;
+  int start_epoch = 1;
+  if (opt.resume) {
+    torch::serialize::InputArchive in;
+    try {
+      in.load_from(checkpoint);
+    } catch (const c10::Error& e) {
+      throw std::runtime_error("cannot resume: cannot read " + checkpoint + ": " + e.what_without_backtrace());
+    }
+    c10::IValue arch, ep;
+    in.read("architecture", arch);
+    if (arch.toStringRef() != architecture(model))
+      throw std::runtime_error("cannot resume: " + checkpoint + " holds a different architecture than config " +
+                               c.name);
+    torch::NoGradGuard no_grad;
+    for (const auto& n : model.names) {
+      torch::Tensor t;
+      in.read("param." + n, t);
+      model.params.at(n).copy_(t);
+    }
+    in.read("norm.input_mean", model.input_mean);
+    in.read("norm.input_std", model.input_std);
+    in.read("norm.output_mean", model.output_mean);
+    in.read("norm.output_std", model.output_std);
+    torch::serialize::InputArchive opt_in;
+    in.read("optimizer", opt_in);
+    optimizer.load(opt_in);
+    in.read("epoch", ep);
+    torch::Tensor hist;
+    in.read("history", hist);
+    for (int64_t r = 0; r < hist.size(0); ++r) {
+      torch::Tensor row = hist[r].contiguous();
+      const double* a = row.data_ptr<double>();
+      EpochRecord h;
+      h.epoch = static_cast<int>(a[0]);
+      h.train_loss = a[1];
+      h.test_loss = a[2];
+      h.seconds = a[3];
+      h.lr = a[4];
+      history.push_back(h);
+    }
+    start_epoch = static_cast<int>(ep.toInt()) + 1;
+    say("resumed from " + checkpoint + " after epoch " + std::to_string(start_epoch - 1));
+  } else {
+    EpochRecord r;
+    r.epoch = 0;
+    r.train_loss = std::numeric_limits<double>::quiet_NaN();
+    r.test_loss = evalTest();
+    history.push_back(r);
+    char line[200];
+    std::snprintf(line, sizeof line, "epoch %d/%d  test %.6f  (before training)", 0, c.epochs, r.test_loss);
+    say(line);
+    writeHistory(history_csv, history);
+  }
+
+  int run_epochs = 0;
+  for (int epoch = start_epoch; epoch <= c.epochs; ++epoch) {
+    if (opt.max_epochs_this_run > 0 && run_epochs >= opt.max_epochs_this_run) break;
+    const auto t0 = std::chrono::steady_clock::now();
+    const std::vector<int64_t> order = shuffledOrder(n_train, c.seed, epoch);
+    torch::Tensor order_t = torch::tensor(order, torch::kInt64);
+    double sum = 0.0, lr = c.lr;
+    for (int64_t b = 0; b < batches; ++b) {
+      const int64_t s = b * c.batch_size, len = std::min<int64_t>(c.batch_size, n_train - s);
+      torch::Tensor idx = order_t.narrow(0, s, len);
+      torch::Tensor x = model.normaliseInputs(train_x.index_select(0, idx));
+      torch::Tensor y = model.normaliseTargets(train_y.index_select(0, idx));
+      lr = lrAt(c, (epoch - 1) * batches + b, total_steps);
+      for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
+      optimizer.zero_grad();
+      torch::Tensor loss = torch::mse_loss(model.forward(x), y);
+      loss.backward();
+      if (c.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model.parameters(), c.grad_clip);
+      optimizer.step();
+      sum += loss.item<double>() * len;
+    }
+    EpochRecord r;
+    r.epoch = epoch;
+    r.train_loss = sum / static_cast<double>(n_train);
+    r.test_loss = evalTest();
+    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    r.lr = lr;
+    history.push_back(r);
+    ++run_epochs;
+    char line[200];
+    std::snprintf(line, sizeof line, "epoch %d/%d  train %.6f  test %.6f  lr %.3g  time %.2f s", epoch, c.epochs,
+                  r.train_loss, r.test_loss, lr, r.seconds);
+    say(line);
+
+    // checkpoint: parameters, statistics, optimizer state, epoch, history (written via .tmp, renamed)
+    torch::serialize::OutputArchive out;
+    out.write("architecture", c10::IValue(architecture(model)));
+    for (const auto& n : model.names) out.write("param." + n, model.params.at(n).detach());
+    out.write("norm.input_mean", model.input_mean);
+    out.write("norm.input_std", model.input_std);
+    out.write("norm.output_mean", model.output_mean);
+    out.write("norm.output_std", model.output_std);
+    torch::serialize::OutputArchive opt_out;
+    optimizer.save(opt_out);
+    out.write("optimizer", opt_out);
+    out.write("epoch", c10::IValue(static_cast<int64_t>(epoch)));
+    torch::Tensor hist = torch::empty({static_cast<int64_t>(history.size()), 5}, torch::kFloat64);
+    for (size_t k = 0; k < history.size(); ++k) {
+      const EpochRecord& h = history[k];
+      hist[k] =
+          torch::tensor({static_cast<double>(h.epoch), h.train_loss, h.test_loss, h.seconds, h.lr}, torch::kFloat64);
+    }
+    out.write("history", hist);
+    out.save_to(checkpoint + ".tmp");
+    if (std::rename((checkpoint + ".tmp").c_str(), checkpoint.c_str()) != 0)
+      throw std::runtime_error("cannot rename " + checkpoint + ".tmp");
+    writeHistory(history_csv, history);
+  }
+
+  writeWeights(weights_path, model.toWeights());  // toWeights validates against expectedTensors()
+  say("wrote " + weights_path + ", " + history_csv + ", " + checkpoint);
+  return history;
+}
+
+}  // namespace trainer
+}  // namespace kt_inverse

@@ -1,0 +1,38 @@
+// kt_train's training run (the libtorch part lives in train.cpp; this header has no torch types).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "train_config.hpp"
+
+namespace kt_inverse {
+namespace trainer {
+
+struct TrainOptions {
+  TrainConfig config;
+  std::string data;             // kt_dataset HDF5 file
+  std::string out_dir;          // checkpoint.pt, loss_history.csv, <config name>.ktw
+  std::string weights;          // export path; default <out_dir>/<config name>.ktw
+  bool resume = false;          // continue from <out_dir>/checkpoint.pt
+  int max_epochs_this_run = 0;  // stop after this many epochs in this invocation (0 = until config.epochs)
+  bool quiet = false;
+};
+
+struct EpochRecord {
+  int epoch = 0;            // 0: before training
+  double train_loss = 0.0;  // mean over the epoch's batches (normalised MSE, loss (7)); NaN for epoch 0
+  double test_loss = 0.0;   // over the test split, after the epoch
+  double seconds = 0.0;
+  double lr = 0.0;
+};
+
+// The BLAS libraries mapped into this process (from /proc/self/maps), e.g. ".../openblas-openmp/libblas.so.3".
+std::vector<std::string> loadedBlasLibraries();
+
+// Trains (or resumes), writes the checkpoint each epoch, the loss history CSV and the weights file at the end.
+// Returns the whole history (resumed runs include the earlier epochs). Throws std::runtime_error on errors.
+std::vector<EpochRecord> runTraining(const TrainOptions& options);
+
+}  // namespace trainer
+}  // namespace kt_inverse

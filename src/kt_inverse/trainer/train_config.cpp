@@ -1,0 +1,143 @@
+#include "train_config.hpp"
+
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace kt_inverse {
+namespace trainer {
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+template <typename T>
+T parseNumber(const std::string& value, const std::string& where) {
+  std::istringstream in(value);
+  T out{};
+  in >> out;
+  if (in.fail() || !in.eof()) throw std::runtime_error(where + ": not a number: '" + value + "'");
+  return out;
+}
+
+void setKey(TrainConfig& c, const std::string& key, const std::string& value, const std::string& where) {
+  auto i = [&](int& field, int lo) {
+    field = parseNumber<int>(value, where);
+    if (field < lo) throw std::runtime_error(where + ": " + key + " must be >= " + std::to_string(lo));
+  };
+  auto d = [&](double& field) { field = parseNumber<double>(value, where); };
+  if (key == "model") {
+    if (value != "window" && value != "stream" && value != "ffnn")
+      throw std::runtime_error(where + ": model must be window, stream or ffnn, not '" + value + "'");
+    c.model = value;
+  } else if (key == "n_layer")
+    i(c.n_layer, 1);
+  else if (key == "n_head")
+    i(c.n_head, 1);
+  else if (key == "n_embd")
+    i(c.n_embd, 1);
+  else if (key == "block_size")
+    i(c.block_size, 1);
+  else if (key == "seq_len")
+    i(c.seq_len, 0);
+  else if (key == "window_stride")
+    i(c.window_stride, 1);
+  else if (key == "hidden")
+    i(c.hidden, 1);
+  else if (key == "epochs")
+    i(c.epochs, 0);
+  else if (key == "batch_size")
+    i(c.batch_size, 1);
+  else if (key == "lr")
+    d(c.lr);
+  else if (key == "min_lr")
+    d(c.min_lr);
+  else if (key == "warmup_fraction")
+    d(c.warmup_fraction);
+  else if (key == "weight_decay")
+    d(c.weight_decay);
+  else if (key == "beta1")
+    d(c.beta1);
+  else if (key == "beta2")
+    d(c.beta2);
+  else if (key == "grad_clip")
+    d(c.grad_clip);
+  else if (key == "max_train_episodes")
+    i(c.max_train_episodes, 0);
+  else if (key == "max_train_windows")
+    i(c.max_train_windows, 0);
+  else if (key == "seed")
+    c.seed = parseNumber<unsigned long long>(value, where);
+  else if (key == "threads")
+    i(c.threads, 1);
+  else
+    throw std::runtime_error(where + ": unknown key '" + key + "'");
+}
+
+}  // namespace
+
+TrainConfig parseTrainConfig(const std::string& text, const std::string& origin) {
+  TrainConfig c;
+  std::istringstream in(text);
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    line = trim(line);
+    if (line.empty()) continue;
+    const std::string where = origin + ":" + std::to_string(n);
+    const auto eq = line.find('=');
+    if (eq == std::string::npos) throw std::runtime_error(where + ": expected key = value");
+    setKey(c, trim(line.substr(0, eq)), trim(line.substr(eq + 1)), where);
+  }
+  if (c.model != "ffnn" && c.n_embd % c.n_head != 0)
+    throw std::runtime_error(origin + ": n_embd must be a multiple of n_head");
+  return c;
+}
+
+TrainConfig loadTrainConfig(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read configuration " + path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  TrainConfig c = parseTrainConfig(ss.str(), path);
+  auto slash = path.find_last_of('/');
+  std::string stem = slash == std::string::npos ? path : path.substr(slash + 1);
+  if (stem.size() > 4 && stem.substr(stem.size() - 4) == ".cfg") stem.resize(stem.size() - 4);
+  c.name = stem;
+  return c;
+}
+
+std::string resolveConfigPath(const std::string& name_or_path, const std::string& config_dir) {
+  if (name_or_path.find('/') == std::string::npos &&
+      (name_or_path.size() < 4 || name_or_path.substr(name_or_path.size() - 4) != ".cfg"))
+    return config_dir + "/" + name_or_path + ".cfg";
+  return name_or_path;
+}
+
+void applyOverride(TrainConfig& config, const std::string& key_value) {
+  const auto eq = key_value.find('=');
+  if (eq == std::string::npos) throw std::runtime_error("--set expects key=value, got '" + key_value + "'");
+  setKey(config, trim(key_value.substr(0, eq)), trim(key_value.substr(eq + 1)), "--set " + key_value);
+}
+
+std::string describe(const TrainConfig& c) {
+  std::ostringstream o;
+  o << "config " << c.name << ": model=" << c.model;
+  if (c.model == "ffnn")
+    o << " hidden=" << c.hidden;
+  else
+    o << " n_layer=" << c.n_layer << " n_head=" << c.n_head << " n_embd=" << c.n_embd << " block_size=" << c.block_size;
+  o << " epochs=" << c.epochs << " batch_size=" << c.batch_size << " lr=" << c.lr << " min_lr=" << c.min_lr
+    << " warmup_fraction=" << c.warmup_fraction << " weight_decay=" << c.weight_decay << " seed=" << c.seed;
+  return o.str();
+}
+
+}  // namespace trainer
+}  // namespace kt_inverse

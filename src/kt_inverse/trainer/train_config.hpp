@@ -1,0 +1,51 @@
+// kt_train's configuration: a key = value file (src/kt_inverse/config/*.cfg), no libtorch here.
+#pragma once
+
+#include <map>
+#include <string>
+
+namespace kt_inverse {
+namespace trainer {
+
+struct TrainConfig {
+  std::string name;              // file stem, e.g. "paper_window"
+  std::string model = "window";  // window (paper KT, learned positions) | stream (KT-stream, ALiBi) | ffnn
+  // GPT
+  int n_layer = 12;
+  int n_head = 8;
+  int n_embd = 128;
+  int block_size = 25;     // N: window length (window) / attention band width (stream)
+  int seq_len = 0;         // stream: training sequence length in steps (0 = the whole episode)
+  int window_stride = 25;  // window: start of consecutive windows within an episode, in steps
+  // FFNN
+  int hidden = 256;
+  // optimisation
+  int epochs = 200;
+  int batch_size = 64;
+  double lr = 3e-4;
+  double min_lr = 3e-5;           // cosine schedule floor
+  double warmup_fraction = 0.02;  // share of all optimiser steps with linear warm-up
+  double weight_decay = 0.1;      // AdamW, on matrices only (not biases, LayerNorms, embeddings of positions)
+  double beta1 = 0.9;
+  double beta2 = 0.95;
+  double grad_clip = 1.0;  // global gradient-norm clip (0 = none)
+  // data
+  int max_train_episodes = 0;  // 0 = all train episodes
+  int max_train_windows = 0;   // 0 = all
+  // run
+  unsigned long long seed = 1;
+  int threads = 2;
+};
+
+// Parses `key = value` lines ('#' comments, blank lines); unknown keys and bad values throw std::runtime_error
+// naming the file and line.
+TrainConfig parseTrainConfig(const std::string& text, const std::string& origin);
+TrainConfig loadTrainConfig(const std::string& path);
+// `name` without '/' and without ".cfg": the file <config_dir>/<name>.cfg; otherwise a path.
+std::string resolveConfigPath(const std::string& name_or_path, const std::string& config_dir);
+// Applies one "key=value" override (command line --set).
+void applyOverride(TrainConfig& config, const std::string& key_value);
+std::string describe(const TrainConfig& config);
+
+}  // namespace trainer
+}  // namespace kt_inverse
