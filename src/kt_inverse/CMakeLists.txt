@@ -61,6 +61,11 @@ if(CATKIN_ENABLE_TESTING)
                                KT_DATASET_BINARY="$<TARGET_FILE:kt_dataset>")
     add_dependencies(test_train kt_train kt_dataset)
   endif()
+  # test_train_parity: the Eigen runtime equals the trainer's libtorch forward of the same weights (1e-5 relative).
+  catkin_add_gtest(test_train_parity test/test_train_parity.cpp)
+  if(TARGET test_train_parity)
+    target_link_libraries(test_train_parity kt_trainer GTest::gtest_main)
+  endif()
 endif()
 
 # ---- benchmarks ----
