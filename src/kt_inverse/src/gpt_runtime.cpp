@@ -135,17 +135,29 @@ Eigen::Vector4d GptRuntime::stepToken(const TokenVector& raw) {
   return out;
 }
 
+// Head dimension 16 (the paper's 128 / 8) as a compile-time size: the 16-float dot products and updates inline.
 template <class SlotOf>
+void GptRuntime::attend(const float* q, const Eigen::MatrixXf& K, const Eigen::MatrixXf& V, int kOffset, int vOffset,
+                        int keys, SlotOf slotOf, float* out) {
+  if (hd_ == 16)
+    attendOne<16>(q, K, V, kOffset, vOffset, keys, slotOf, out);
+  else
+    attendOne<Eigen::Dynamic>(q, K, V, kOffset, vOffset, keys, slotOf, out);
+}
+
+template <int HD, class SlotOf>
 void GptRuntime::attendOne(const float* qkv, const Eigen::MatrixXf& K, const Eigen::MatrixXf& V, int kOffset,
                            int vOffset, int keys, SlotOf slotOf, float* out) {
+  using Vec = Eigen::Matrix<float, HD, 1>;
   for (int h = 0; h < cfg_.n_head; ++h) {
     const int o = h * hd_;
-    Eigen::Map<const Eigen::VectorXf> q(qkv + o, hd_);
+    Eigen::Map<const Vec> q(qkv + o, hd_);
     const float slope = slopes_[h];
     float mx = -INFINITY;
     for (int k = 0; k < keys; ++k) {
       const int c = slotOf(k);
-      const float s = q.dot(K.col(c).segment(kOffset + o, hd_)) * scale_ - slope * static_cast<float>(k);
+      const float s =
+          q.dot(Eigen::Map<const Vec>(K.col(c).data() + kOffset + o, hd_)) * scale_ - slope * static_cast<float>(k);
       scores_[k] = s;
       mx = std::max(mx, s);
     }
@@ -155,9 +167,10 @@ void GptRuntime::attendOne(const float* qkv, const Eigen::MatrixXf& K, const Eig
       sum += scores_[k];
     }
     const float inv = 1.0f / sum;
-    Eigen::Map<Eigen::VectorXf> o_h(out + o, hd_);
-    o_h.setZero();
-    for (int k = 0; k < keys; ++k) o_h += (scores_[k] * inv) * V.col(slotOf(k)).segment(vOffset + o, hd_);
+    Vec acc = Vec::Zero(hd_);
+    for (int k = 0; k < keys; ++k)
+      acc += (scores_[k] * inv) * Eigen::Map<const Vec>(V.col(slotOf(k)).data() + vOffset + o, hd_);
+    Eigen::Map<Vec>(out + o, hd_) = acc;
   }
 }
 
@@ -173,7 +186,7 @@ void GptRuntime::stepIncremental(const TokenVector&, int slot, int keys) {
     qkv_ += L.qkv_b;
     K_[l].col(slot) = qkv_.segment(d_, d_);
     V_[l].col(slot) = qkv_.segment(2 * d_, d_);
-    attendOne(qkv_.data(), K_[l], V_[l], 0, 0, keys, slotOf, a_.data());
+    attend(qkv_.data(), K_[l], V_[l], 0, 0, keys, slotOf, a_.data());
     x_.noalias() += L.proj_w * a_;
     x_ += L.proj_b;
     layerNorm(x_.data(), d_, L.ln2_w, L.ln2_b, h_.data());
@@ -183,6 +196,24 @@ void GptRuntime::stepIncremental(const TokenVector&, int slot, int keys) {
     x_.noalias() += L.fc2_w * m_;
     x_ += L.fc2_b;
   }
+}
+
+// out (+)= W in + b over all block_size columns.
+void GptRuntime::linear(const Eigen::MatrixXf& W, const Eigen::VectorXf& b, const Eigen::MatrixXf& in,
+                        Eigen::MatrixXf& out, bool accumulate) {
+  const int n = static_cast<int>(in.cols());
+  if (detail::gemmSupported(static_cast<int>(W.rows()))) {
+    if (accumulate)
+      detail::gemm<true>(W, b, in.data(), n, out.data());
+    else
+      detail::gemm<false>(W, b, in.data(), n, out.data());
+    return;
+  }
+  if (accumulate)
+    out.noalias() += W * in;
+  else
+    out.noalias() = W * in;
+  out.colwise() += b;
 }
 
 // Full window (block_size tokens at positions 0 .. block_size-1); leaves the newest token's residual in x_.
@@ -195,24 +226,20 @@ void GptRuntime::recomputeWindow() {
     Layer& L = layers_[l];
     const bool last = l + 1 == cfg_.n_layer;
     for (int c = 0; c < n; ++c) layerNorm(X_.col(c).data(), d_, L.ln1_w, L.ln1_b, H_.col(c).data());
-    QKV_.noalias() = L.qkv_w * H_;
-    QKV_.colwise() += L.qkv_b;
+    linear(L.qkv_w, L.qkv_b, H_, QKV_, false);
     if (!last) {
       for (int i = 0; i < n; ++i)
-        attendOne(
+        attend(
             QKV_.col(i).data(), QKV_, QKV_, d_, 2 * d_, i + 1, [i](int k) { return i - k; }, A_.col(i).data());
-      X_.noalias() += L.proj_w * A_;
-      X_.colwise() += L.proj_b;
+      linear(L.proj_w, L.proj_b, A_, X_, true);
       for (int c = 0; c < n; ++c) layerNorm(X_.col(c).data(), d_, L.ln2_w, L.ln2_b, H_.col(c).data());
-      M_.noalias() = L.fc_w * H_;
-      M_.colwise() += L.fc_b;
+      linear(L.fc_w, L.fc_b, H_, M_, false);
       detail::geluInPlace(M_.data(), 4 * d_ * n);
-      X_.noalias() += L.fc2_w * M_;
-      X_.colwise() += L.fc2_b;
+      linear(L.fc2_w, L.fc2_b, M_, X_, true);
     } else {
       // Only the newest token's output is needed: carry just its column past attention.
       const int i = n - 1;
-      attendOne(
+      attend(
           QKV_.col(i).data(), QKV_, QKV_, d_, 2 * d_, n, [i](int k) { return i - k; }, a_.data());
       x_ = X_.col(i);
       x_.noalias() += L.proj_w * a_;

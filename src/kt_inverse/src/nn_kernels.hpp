@@ -56,5 +56,47 @@ inline void geluInPlace(float* v, int n) {
   for (int i = 0; i < n; ++i) v[i] = 0.5f * v[i] * (1.0f + erfFloat(v[i] * 0.70710678118654752f));
 }
 
+// Y[:, 0:n] (+)= W X[:, 0:n] + b for a column-major W [rows, k], X [k, n] (leading dimension k), Y [rows, n]
+// (leading dimension rows), without packing W (Eigen's GEMM packs its operands on every call, which for these
+// skinny products, n <= 25, costs as much as the multiplication). Register-blocked: 2 SIMD packets of rows x 6
+// columns of accumulators, each column of W read once per 6 columns of X. rows must be a multiple of
+// kGemmRowBlock (gemmSupported); the caller falls back to Eigen otherwise.
+constexpr int kGemmRowBlock = 2 * Eigen::internal::packet_traits<float>::size;
+inline bool gemmSupported(int rows) { return rows % kGemmRowBlock == 0; }
+
+template <int NC, bool Accumulate>
+inline void gemmBlock(const float* W, int rows, int k, const float* b, const float* X, int ldx, float* Y, int ldy) {
+  using V = Eigen::Matrix<float, kGemmRowBlock, 1>;
+  const V bias = Eigen::Map<const V>(b);
+  V a[NC];
+  for (int c = 0; c < NC; ++c) a[c] = bias;
+  for (int j = 0; j < k; ++j) {
+    const V w = Eigen::Map<const V>(W + static_cast<long>(j) * rows);
+    for (int c = 0; c < NC; ++c) a[c] += w * X[static_cast<long>(c) * ldx + j];
+  }
+  for (int c = 0; c < NC; ++c) {
+    Eigen::Map<V> y(Y + static_cast<long>(c) * ldy);
+    if (Accumulate)
+      y += a[c];
+    else
+      y = a[c];
+  }
+}
+
+template <bool Accumulate>
+inline void gemm(const Eigen::MatrixXf& Wm, const Eigen::VectorXf& bias, const float* X, int n, float* Y) {
+  const int rows = static_cast<int>(Wm.rows()), k = static_cast<int>(Wm.cols());
+  const float* W = Wm.data();
+  for (int r0 = 0; r0 < rows; r0 += kGemmRowBlock) {
+    int c0 = 0;
+    for (; c0 + 6 <= n; c0 += 6)
+      gemmBlock<6, Accumulate>(W + r0, rows, k, bias.data() + r0, X + static_cast<long>(c0) * k, k,
+                               Y + static_cast<long>(c0) * rows + r0, rows);
+    for (; c0 < n; ++c0)
+      gemmBlock<1, Accumulate>(W + r0, rows, k, bias.data() + r0, X + static_cast<long>(c0) * k, k,
+                               Y + static_cast<long>(c0) * rows + r0, rows);
+  }
+}
+
 }  // namespace detail
 }  // namespace kt_inverse

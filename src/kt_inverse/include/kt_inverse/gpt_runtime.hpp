@@ -57,16 +57,21 @@ class GptRuntime {
  private:
   struct Layer {
     Eigen::VectorXf ln1_w, ln1_b, ln2_w, ln2_b;
-    RowMatrixXf qkv_w, proj_w, fc_w, fc2_w;  // [out, in] as torch
+    Eigen::MatrixXf qkv_w, proj_w, fc_w, fc2_w;  // [out, in], stored column-major (for the window GEMMs)
     Eigen::VectorXf qkv_b, proj_b, fc_b, fc2_b;
   };
 
   void stepIncremental(const TokenVector& t, int slot, int keys);
   void recomputeWindow();
+  void linear(const Eigen::MatrixXf& W, const Eigen::VectorXf& b, const Eigen::MatrixXf& in, Eigen::MatrixXf& out,
+              bool accumulate);
+  template <class SlotOf>
+  void attend(const float* q, const Eigen::MatrixXf& K, const Eigen::MatrixXf& V, int kOffset, int vOffset, int keys,
+              SlotOf slotOf, float* out);
   void finish(const float* x, Eigen::Vector4d& out);
   // Attention of one query (the first d values at q) over `keys` keys; key k (distance k from the query) is
   // rows kOffset.. / vOffset.. of column slotOf(k) of K / V. Writes d values to out.
-  template <class SlotOf>
+  template <int HD, class SlotOf>
   void attendOne(const float* q, const Eigen::MatrixXf& K, const Eigen::MatrixXf& V, int kOffset, int vOffset, int keys,
                  SlotOf slotOf, float* out);
 
