@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <unistd.h>
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -9,10 +11,16 @@
 #include <string>
 #include <vector>
 
+#include "kt_inverse/ffnn_runtime.hpp"
+#include "kt_inverse/gpt_runtime.hpp"
 #include "kt_inverse/weights_file.hpp"
+#include "reference_forward.hpp"
 
 namespace {
 
+// OpenMP threads that sleep instead of spinning: the test then stays fast when the machine is busy with other work
+// (spinning libtorch/OpenBLAS threads on oversubscribed cores slow it down by orders of magnitude).
+const std::string kTrain = std::string("OMP_WAIT_POLICY=PASSIVE ") + KT_TRAIN_BINARY;
 const std::string kDir = "/tmp/kt_test_train_" + std::to_string(::getpid());
 
 int run(const std::string& cmd) {
@@ -35,6 +43,40 @@ std::vector<std::vector<double>> readCsv(const std::string& path) {
   return rows;
 }
 
+// The runtime on a file kt_train exported equals libtorch's forward of the same file (1e-5 relative, the output
+// scale of 1 N as the floor) on `rows` plausible raw inputs: tokens [rows, 14] (GPT) or desired tips [rows, 3].
+void expectRuntimeMatchesTorch(const std::string& path, int rows) {
+  const kt_inverse::WeightsFile w = kt_inverse::readWeights(path);
+  const bool ffnn = w.kind == kt_inverse::ModelKind::kFfnn;
+  const int cols = ffnn ? 3 : 14;
+  std::vector<float> raw(static_cast<size_t>(rows) * cols);
+  for (int n = 0; n < rows; ++n)
+    for (int k = 0; k < cols; ++k) {
+      const bool tension = !ffnn && k >= 3 && k < 7;
+      const bool masked = !ffnn && k >= 10;
+      raw[n * cols + k] = masked    ? 0.0f
+                          : tension ? 5.0f + 4.0f * std::sin(0.7f * n + k)
+                                    : 0.3f * std::cos(0.3f * n + k);
+    }
+  const std::vector<float> ref = kt_inverse::trainer::torchForward(w, raw, rows);
+  auto expectClose = [&](const Eigen::Vector4d& out, int n) {
+    for (int i = 0; i < 4; ++i) {
+      const double r = ref[n * 4 + i];
+      EXPECT_LE(std::abs(out[i] - r), 1e-5 * std::max(1.0, std::abs(r)))
+          << path << " row " << n << ": " << out[i] << " vs libtorch " << r;
+    }
+  };
+  if (ffnn) {
+    kt_inverse::FfnnRuntime rt(w, path);
+    for (int n = 0; n < rows; ++n)
+      expectClose(rt.predict(Eigen::Vector3d(raw[n * 3], raw[n * 3 + 1], raw[n * 3 + 2])), n);
+  } else {
+    kt_inverse::GptRuntime rt(w, path);
+    for (int n = 0; n < rows; ++n)
+      expectClose(rt.stepToken(Eigen::Map<const kt_inverse::TokenVector>(&raw[n * 14])), n);
+  }
+}
+
 class Train : public ::testing::Test {
  protected:
   // 40 episodes of a bounded random walk of the tensions (32 train, 8 test), a coarse 9-node rod: under a second.
@@ -45,12 +87,14 @@ class Train : public ::testing::Test {
                   "/data.h5 > " + kDir + "/dataset.log 2>&1"),
               0);
   }
+  static void TearDownTestSuite() {
+    if (!::testing::Test::HasFailure()) run("rm -rf " + kDir);  // kept after a failure, for its logs
+  }
 };
 
 TEST_F(Train, CiSmallTestLossFallsAndExportLoads) {
   const std::string out = kDir + "/ci";
-  ASSERT_EQ(run(std::string(KT_TRAIN_BINARY) + " --config ci_small --data " + kDir + "/data.h5 --out-dir " + out +
-                " > " + out + ".log 2>&1"),
+  ASSERT_EQ(run(kTrain + " --config ci_small --data " + kDir + "/data.h5 --out-dir " + out + " > " + out + ".log 2>&1"),
             0);
   auto rows = readCsv(out + "/loss_history.csv");
   ASSERT_GE(rows.size(), 2u);
@@ -61,6 +105,7 @@ TEST_F(Train, CiSmallTestLossFallsAndExportLoads) {
   EXPECT_EQ(w.kind, kt_inverse::ModelKind::kGptWindow);
   EXPECT_EQ(w.gpt.n_layer, 2);
   EXPECT_NO_THROW(kt_inverse::validateTensors(w, out + "/ci_small.ktw"));
+  expectRuntimeMatchesTorch(out + "/ci_small.ktw", 25);
   std::ifstream log(out + ".log");
   std::stringstream ss;
   ss << log.rdbuf();
@@ -70,8 +115,8 @@ TEST_F(Train, CiSmallTestLossFallsAndExportLoads) {
 
 TEST_F(Train, ResumeContinuesTheEpochCount) {
   const std::string out = kDir + "/resume";
-  const std::string base = std::string(KT_TRAIN_BINARY) + " --config ci_small --set epochs=3 --set n_layer=1 --data " +
-                           kDir + "/data.h5 --out-dir " + out;
+  const std::string base =
+      kTrain + " --config ci_small --set epochs=3 --set n_layer=1 --data " + kDir + "/data.h5 --out-dir " + out;
   ASSERT_EQ(run(base + " --epochs-this-run 2 > " + out + ".log1 2>&1"), 0);
   EXPECT_EQ(readCsv(out + "/loss_history.csv").size(), 3u);  // epochs 0, 1, 2
   ASSERT_EQ(run(base + " --resume > " + out + ".log2 2>&1"), 0);
@@ -88,10 +133,27 @@ TEST_F(Train, ResumeContinuesTheEpochCount) {
 
 TEST_F(Train, ResumeWithADifferentArchitectureFails) {
   const std::string out = kDir + "/mismatch";
-  const std::string base = std::string(KT_TRAIN_BINARY) + " --config ci_small --set epochs=2 --set n_layer=1 --data " +
-                           kDir + "/data.h5 --out-dir " + out;
+  const std::string base =
+      kTrain + " --config ci_small --set epochs=2 --set n_layer=1 --data " + kDir + "/data.h5 --out-dir " + out;
   ASSERT_EQ(run(base + " --epochs-this-run 1 > /dev/null 2>&1"), 0);
   EXPECT_EQ(run(base + " --set n_embd=16 --resume > " + out + ".log 2>&1"), 1);
+}
+
+TEST_F(Train, StreamAndFfnnTrainExportAndMatchTheRuntime) {
+  const std::string data = " --data " + kDir + "/data.h5";
+  ASSERT_EQ(run(kTrain + " --config ci_small --set model=stream --set seq_len=50 --set epochs=3" + data +
+                " --out-dir " + kDir + "/stream > " + kDir + "/stream.log 2>&1"),
+            0);
+  EXPECT_EQ(kt_inverse::readWeights(kDir + "/stream/ci_small.ktw").kind, kt_inverse::ModelKind::kGptStream);
+  expectRuntimeMatchesTorch(kDir + "/stream/ci_small.ktw", 60);
+  ASSERT_EQ(run(kTrain + " --config ffnn --set epochs=3" + data + " --out-dir " + kDir + "/ffnn > " + kDir +
+                "/ffnn.log 2>&1"),
+            0);
+  auto rows = readCsv(kDir + "/ffnn/loss_history.csv");
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_LT(rows.back()[2], rows.front()[2]);
+  EXPECT_EQ(kt_inverse::readWeights(kDir + "/ffnn/ffnn.ktw").kind, kt_inverse::ModelKind::kFfnn);
+  expectRuntimeMatchesTorch(kDir + "/ffnn/ffnn.ktw", 50);
 }
 
 }  // namespace
