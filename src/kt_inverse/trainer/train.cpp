@@ -268,17 +268,19 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
       optimizer.step();
       sum += loss.item<double>() * len;
     }
+    const auto t1 = std::chrono::steady_clock::now();
     EpochRecord r;
     r.epoch = epoch;
     r.train_loss = sum / static_cast<double>(n_train);
     r.test_loss = evalTest();
+    const double train_seconds = std::chrono::duration<double>(t1 - t0).count();
     r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     r.lr = lr;
     history.push_back(r);
     ++run_epochs;
     char line[200];
-    std::snprintf(line, sizeof line, "epoch %d/%d  train %.6f  test %.6f  lr %.3g  time %.2f s", epoch, c.epochs,
-                  r.train_loss, r.test_loss, lr, r.seconds);
+    std::snprintf(line, sizeof line, "epoch %d/%d  train %.6f  test %.6f  lr %.3g  time %.2f s (training %.2f s)",
+                  epoch, c.epochs, r.train_loss, r.test_loss, lr, r.seconds, train_seconds);
     say(line);
 
     // checkpoint: parameters, statistics, optimizer state, epoch, history (written via .tmp, renamed)
