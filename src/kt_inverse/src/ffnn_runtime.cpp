@@ -30,11 +30,11 @@ FfnnRuntime FfnnRuntime::load(const std::string& path) { return FfnnRuntime(read
 
 Eigen::Vector4d FfnnRuntime::predict(const Eigen::Vector3d& r_d) {
   x_ = (r_d.cast<float>() - in_mean_).cwiseProduct(in_inv_std_);
-  h0_.noalias() = w_[0] * x_;
-  h0_ = (h0_ + b_[0]).cwiseMax(0.0f);
+  detail::gemv(w_[0], b_[0], x_.data(), h0_.data(), false);
+  h0_ = h0_.cwiseMax(0.0f);
   for (int k = 1; k < cfg_.hidden_layers; ++k) {
-    h1_.noalias() = w_[k] * h0_;
-    h0_ = (h1_ + b_[k]).cwiseMax(0.0f);
+    detail::gemv(w_[k], b_[k], h0_.data(), h1_.data(), false);
+    h0_ = h1_.cwiseMax(0.0f);
   }
   Eigen::Vector4f y = w_.back() * h0_ + b_.back();
   return (y.cwiseProduct(out_std_) + out_mean_).cast<double>();

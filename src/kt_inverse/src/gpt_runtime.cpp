@@ -182,19 +182,15 @@ void GptRuntime::stepIncremental(const TokenVector&, int slot, int keys) {
   for (int l = 0; l < cfg_.n_layer; ++l) {
     Layer& L = layers_[l];
     layerNorm(x_.data(), d_, L.ln1_w, L.ln1_b, h_.data());
-    qkv_.noalias() = L.qkv_w * h_;
-    qkv_ += L.qkv_b;
+    detail::gemv(L.qkv_w, L.qkv_b, h_.data(), qkv_.data(), false);
     K_[l].col(slot) = qkv_.segment(d_, d_);
     V_[l].col(slot) = qkv_.segment(2 * d_, d_);
     attend(qkv_.data(), K_[l], V_[l], 0, 0, keys, slotOf, a_.data());
-    x_.noalias() += L.proj_w * a_;
-    x_ += L.proj_b;
+    detail::gemv(L.proj_w, L.proj_b, a_.data(), x_.data(), true);
     layerNorm(x_.data(), d_, L.ln2_w, L.ln2_b, h_.data());
-    m_.noalias() = L.fc_w * h_;
-    m_ += L.fc_b;
+    detail::gemv(L.fc_w, L.fc_b, h_.data(), m_.data(), false);
     detail::geluInPlace(m_.data(), 4 * d_);
-    x_.noalias() += L.fc2_w * m_;
-    x_ += L.fc2_b;
+    detail::gemv(L.fc2_w, L.fc2_b, m_.data(), x_.data(), true);
   }
 }
 
@@ -242,14 +238,11 @@ void GptRuntime::recomputeWindow() {
       attend(
           QKV_.col(i).data(), QKV_, QKV_, d_, 2 * d_, n, [i](int k) { return i - k; }, a_.data());
       x_ = X_.col(i);
-      x_.noalias() += L.proj_w * a_;
-      x_ += L.proj_b;
+      detail::gemv(L.proj_w, L.proj_b, a_.data(), x_.data(), true);
       layerNorm(x_.data(), d_, L.ln2_w, L.ln2_b, h_.data());
-      m_.noalias() = L.fc_w * h_;
-      m_ += L.fc_b;
+      detail::gemv(L.fc_w, L.fc_b, h_.data(), m_.data(), false);
       detail::geluInPlace(m_.data(), 4 * d_);
-      x_.noalias() += L.fc2_w * m_;
-      x_ += L.fc2_b;
+      detail::gemv(L.fc2_w, L.fc2_b, m_.data(), x_.data(), true);
     }
   }
 }

@@ -25,7 +25,7 @@ class FfnnRuntime {
 
  private:
   FfnnConfig cfg_;
-  std::vector<RowMatrixXf> w_;
+  std::vector<Eigen::MatrixXf> w_;  // [out, in], column-major
   std::vector<Eigen::VectorXf> b_;
   Eigen::VectorXf in_mean_, in_inv_std_, out_mean_, out_std_;
   Eigen::VectorXf x_, h0_, h1_;
