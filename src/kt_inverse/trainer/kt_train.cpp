@@ -3,6 +3,7 @@
 //
 //   kt_train --config paper_window --data kt_dataset.h5 --out-dir runs/paper_window [--resume] [--epochs-this-run N]
 //            [--threads N] [--set key=value ...] [--weights FILE] [--quiet]
+#include <unistd.h>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -40,6 +41,14 @@ int usageError(const std::string& message) {
 
 int main(int argc, char** argv) {
   using namespace kt_inverse::trainer;
+  // libgomp (libtorch's and OpenBLAS-openmp's threads) spins while waiting by default; on a machine that is busy
+  // with anything else that slows training down ~8x (measured: 116 s vs 14 s for 20 batches of the paper model).
+  // The policy is read when libgomp loads, before main(), so set it and re-execute once. OMP_WAIT_POLICY=ACTIVE
+  // in the environment keeps spinning.
+  if (std::getenv("OMP_WAIT_POLICY") == nullptr) {
+    ::setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+    ::execv("/proc/self/exe", argv);  // returns only on failure: then go on with the default policy
+  }
   std::string config_name, threads;
   std::vector<std::string> overrides;
   TrainOptions opt;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -103,8 +104,9 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
   {
     std::string blas;
     for (const auto& b : loadedBlasLibraries()) blas += (blas.empty() ? "" : ", ") + b;
-    say("kt_train: libtorch threads " + std::to_string(torch::get_num_threads()) + ", BLAS " +
-        (blas.empty() ? std::string("(none mapped)") : blas));
+    const char* wait = std::getenv("OMP_WAIT_POLICY");
+    say("kt_train: libtorch threads " + std::to_string(torch::get_num_threads()) + ", OMP_WAIT_POLICY " +
+        (wait ? wait : "(unset)") + ", BLAS " + (blas.empty() ? std::string("(none mapped)") : blas));
   }
   say(describe(c));
   ::mkdir(opt.out_dir.c_str(), 0755);
@@ -182,7 +184,7 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
   auto evalTest = [&]() {
     torch::NoGradGuard no_grad;
     double sum = 0.0;
-    const int64_t n = test_x.size(0), chunk = 256;
+    const int64_t n = test_x.size(0), chunk = 64;  // batch-sized chunks: activations stay in cache
     for (int64_t s = 0; s < n; s += chunk) {
       const int64_t len = std::min(chunk, n - s);
       torch::Tensor pred = model.forward(model.normaliseInputs(test_x.narrow(0, s, len)));
