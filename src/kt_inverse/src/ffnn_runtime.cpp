@@ -24,6 +24,7 @@ FfnnRuntime::FfnnRuntime(const WeightsFile& w, const std::string& source) {
   x_.setZero(3);
   h0_.setZero(cfg_.hidden);
   h1_.setZero(cfg_.hidden);
+  y_.setZero(cfg_.output_dim);
 }
 
 FfnnRuntime FfnnRuntime::load(const std::string& path) { return FfnnRuntime(readWeights(path), path); }
@@ -36,8 +37,8 @@ Eigen::Vector4d FfnnRuntime::predict(const Eigen::Vector3d& r_d) {
     detail::gemv(w_[k], b_[k], h0_.data(), h1_.data(), false);
     h0_ = h1_.cwiseMax(0.0f);
   }
-  Eigen::Vector4f y = w_.back() * h0_ + b_.back();
-  return (y.cwiseProduct(out_std_) + out_mean_).cast<double>();
+  detail::gemv(w_.back(), b_.back(), h0_.data(), y_.data(), false);
+  return (y_.cwiseProduct(out_std_) + out_mean_).cast<double>();
 }
 
 }  // namespace kt_inverse

@@ -28,7 +28,7 @@ class FfnnRuntime {
   std::vector<Eigen::MatrixXf> w_;  // [out, in], column-major
   std::vector<Eigen::VectorXf> b_;
   Eigen::VectorXf in_mean_, in_inv_std_, out_mean_, out_std_;
-  Eigen::VectorXf x_, h0_, h1_;
+  Eigen::VectorXf x_, h0_, h1_, y_;
 };
 
 }  // namespace kt_inverse
