@@ -13,5 +13,10 @@
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>eigen</build_depend>
   <build_export_depend>eigen</build_export_depend>
+  <!-- kt_train only: the dataset file (libhdf5's C++ API) and libtorch (Debian's libtorch-dev) -->
+  <build_depend>hdf5</build_depend>
+  <build_depend>libtorch-dev</build_depend>
   <test_depend>gtest</test_depend>
+  <!-- test_train generates its training set with kt_dataset -->
+  <test_depend>kt_cosserat_sim</test_depend>
 </package>
