@@ -152,6 +152,9 @@ RodSolution TwoStageSolver::solveValid(const Tensions& tensions) {
   // straight rod with neighbour-extrapolated strains is the better start (measured: 8.5 against 9.6 iterations).
   const bool near_previous = (tensions - warm_tensions_).lpNorm<Eigen::Infinity>() <= kWarmStartTensionChange;
   State state = near_previous ? warm_ : straightState();
+  // Differences of earlier gravity iterates approximate the Jacobian of the fixed-point map; along a smooth
+  // sequence of commands the previous solve's still hold, after a jump they do not.
+  if (!near_previous) anderson_ = AndersonHistory{};
   std::vector<SectionLoad> loads(sections_.size());
   const bool gravity = rod_.model().environment.hasGravity() && weight_beyond_.front() != 0.0;
   if (!gravity) {
@@ -159,6 +162,7 @@ RodSolution TwoStageSolver::solveValid(const Tensions& tensions) {
     if (!solveStrains(tensions, loads, StrainGuess::kFromNeighbours, state, solution)) return solution;
     integratePoses(state);
   } else if (!iterateGravity(tensions, state, loads, solution)) {
+    anderson_ = AndersonHistory{};  // like the warm start, the history only survives successful solves
     return solution;
   }
   RodSolution assembled = assemble(tensions, state, loads);
@@ -200,15 +204,12 @@ bool TwoStageSolver::iterateGravity(const Tensions& tensions, State& state, std:
   computeLoads(state, loads);
   Eigen::VectorXd x, y, f, y_previous, f_previous;
   pack(loads, x);
-  // Differences of earlier iterates approximate the Jacobian of G; along a smooth sequence of commands the previous
-  // solve's still hold, so they are kept unless the tensions jumped.
   Eigen::MatrixXd& dF = anderson_.dF;
   Eigen::MatrixXd& dG = anderson_.dG;
-  if (dF.rows() != x.size() || (tensions - anderson_.tensions).lpNorm<Eigen::Infinity>() > kWarmStartTensionChange) {
+  if (dF.rows() != x.size()) {
     dF.resize(x.size(), 0);
     dG.resize(x.size(), 0);
   }
-  anderson_.tensions = tensions;
   std::vector<SectionLoad> shape_loads(points);
   for (int iteration = 1; iteration <= options_.max_iterations; ++iteration) {
     solution.iterations = iteration;

@@ -61,7 +61,6 @@ class TwoStageSolver final : public ForwardSolver {
   State warm_;
   Tensions warm_tensions_ = Tensions::Zero();  // the tensions warm_ was solved for
   struct AndersonHistory {
-    Tensions tensions = Tensions::Zero();
     Eigen::MatrixXd dF;  // differences of the residuals G(x) - x of successive iterates
     Eigen::MatrixXd dG;  // differences of G(x)
   } anderson_;
