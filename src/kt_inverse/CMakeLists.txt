@@ -13,7 +13,7 @@ find_package(Eigen3 REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES kt_inverse_runtime
+  LIBRARIES kt_inverse_runtime kt_inverse_plot
   DEPENDS EIGEN3
 )
 
@@ -28,11 +28,22 @@ add_library(kt_inverse_runtime
   src/gpt_runtime.cpp
   src/ffnn_runtime.cpp
   src/random_weights.cpp
+  src/tension_predictor.cpp
 )
 target_include_directories(kt_inverse_runtime PUBLIC include ${EIGEN3_INCLUDE_DIRS})
+# The shipped trained models (models/*.ktw, see models/README.md); $KT_INVERSE_MODEL_DIR overrides at run time.
+target_compile_definitions(kt_inverse_runtime PRIVATE KT_INVERSE_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models")
 if(KT_INVERSE_NATIVE)
   target_compile_options(kt_inverse_runtime PRIVATE -march=native)
 endif()
+
+# ---- plotting (libpng only) ----
+# kt_inverse_plot: PNG figures of the tools (kt_train's loss history, kt_evaluate's tip scatter) with an embedded
+# bitmap font; no ROS, no libtorch.
+find_package(PNG REQUIRED)
+add_library(kt_inverse_plot src/plot.cpp src/plot_font.cpp src/plot_chart.cpp src/plot_figures.cpp)
+target_include_directories(kt_inverse_plot PUBLIC include ${EIGEN3_INCLUDE_DIRS})
+target_link_libraries(kt_inverse_plot PUBLIC PNG::PNG)
 
 # ---- trainer (libtorch) ----
 # kt_train (trainer/): trains the GPT (window / stream) and the FFNN with Debian's libtorch on a kt_dataset HDF5 file
@@ -46,7 +57,7 @@ target_include_directories(kt_trainer_data SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(kt_trainer_data PRIVATE ${HDF5_DEFINITIONS} ${HDF5_CXX_DEFINITIONS})
 target_link_libraries(kt_trainer_data PUBLIC ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
 add_library(kt_trainer STATIC trainer/torch_models.cpp trainer/train.cpp)
-target_link_libraries(kt_trainer PUBLIC kt_trainer_data kt_inverse_runtime ${TORCH_LIBRARIES})
+target_link_libraries(kt_trainer PUBLIC kt_trainer_data kt_inverse_runtime kt_inverse_plot ${TORCH_LIBRARIES})
 add_executable(kt_train trainer/kt_train.cpp)
 target_compile_definitions(kt_train PRIVATE KT_TRAIN_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config")
 target_link_libraries(kt_train kt_trainer)
@@ -65,6 +76,36 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_train_parity test/test_train_parity.cpp)
   if(TARGET test_train_parity)
     target_link_libraries(test_train_parity kt_trainer GTest::gtest_main)
+  endif()
+endif()
+
+# ---- tools (Eigen runtime + the simulator; no libtorch) ----
+# kt_ik (the inverse-kinematics filter, contract in tools/ik_cli.hpp) and kt_evaluate (Tables II-III, runtimes,
+# Fig. 5). They reuse kt_cosserat_sim's command-line pieces (simulator flags, the dataset reader).
+add_library(kt_ik_tools STATIC tools/ik_rollout.cpp tools/ik_cli.cpp tools/evaluation.cpp)
+target_include_directories(kt_ik_tools PUBLIC tools)
+target_link_libraries(kt_ik_tools PUBLIC kt_inverse_runtime kt_cli_tools)
+add_executable(kt_ik tools/kt_ik.cpp)
+target_link_libraries(kt_ik kt_ik_tools)
+add_executable(kt_evaluate tools/kt_evaluate.cpp)
+target_link_libraries(kt_evaluate kt_ik_tools kt_dataset_hdf5 kt_inverse_plot)
+install(TARGETS kt_ik kt_evaluate RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY models/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/models)
+if(CATKIN_ENABLE_TESTING)
+  # The kt_ik contract on streams and as a process (random weights; the shipped models load and run).
+  catkin_add_gtest(test_kt_ik test/test_kt_ik.cpp)
+  if(TARGET test_kt_ik)
+    target_link_libraries(test_kt_ik kt_ik_tools GTest::gtest_main)
+    target_compile_definitions(test_kt_ik PRIVATE KT_IK_BINARY="$<TARGET_FILE:kt_ik>")
+    add_dependencies(test_kt_ik kt_ik)
+  endif()
+  # The evaluation's statistics and closed loop on a small dataset, kt_evaluate's outputs.
+  catkin_add_gtest(test_kt_evaluate test/test_evaluation.cpp)
+  if(TARGET test_kt_evaluate)
+    target_link_libraries(test_kt_evaluate kt_ik_tools kt_dataset_hdf5 GTest::gtest_main)
+    target_compile_definitions(test_kt_evaluate PRIVATE KT_EVALUATE_BINARY="$<TARGET_FILE:kt_evaluate>"
+                               KT_DATASET_BINARY="$<TARGET_FILE:kt_dataset>")
+    add_dependencies(test_kt_evaluate kt_evaluate kt_dataset)
   endif()
 endif()
 
@@ -96,9 +137,14 @@ if(CATKIN_ENABLE_TESTING)
   if(TARGET test_kt_inverse_no_allocation)
     target_link_libraries(test_kt_inverse_no_allocation kt_inverse_runtime GTest::gtest_main)
   endif()
+  # PNG round trip, chart geometry (where a data point lands), log/NaN/empty data, colour bar, font, viridis.
+  catkin_add_gtest(test_kt_inverse_plot test/test_plot.cpp)
+  if(TARGET test_kt_inverse_plot)
+    target_link_libraries(test_kt_inverse_plot kt_inverse_plot GTest::gtest_main)
+  endif()
 endif()
 
-install(TARGETS kt_inverse_runtime
+install(TARGETS kt_inverse_runtime kt_inverse_plot
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})

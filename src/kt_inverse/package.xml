@@ -13,6 +13,8 @@
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>eigen</build_depend>
   <build_export_depend>eigen</build_export_depend>
+  <!-- kt_inverse_plot writes its figures with libpng -->
+  <depend>libpng-dev</depend>
   <!-- kt_train only: the dataset file (libhdf5's C++ API) and libtorch (Debian's libtorch-dev) -->
   <build_depend>hdf5</build_depend>
   <build_depend>libtorch-dev</build_depend>

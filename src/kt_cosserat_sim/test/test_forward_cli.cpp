@@ -1,11 +1,9 @@
 // kt_forward: argument parsing, line parsing and messages in-process, and the built binary as a subprocess
 // (exit status, order of the good lines, digits, the spec's worked examples, --gravity, --backbone).
 #include "forward_cli.hpp"
+#include "run_process.hpp"
 
 #include <gtest/gtest.h>
-
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cctype>
 #include <cmath>
@@ -51,38 +49,9 @@ int significantDigits(const std::string& token) {
   return digits;
 }
 
-struct ProcessResult {
-  std::string out;
-  std::string err;
-  int status = -1;
-};
-
-std::string readFile(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
-
 // Runs the built kt_forward with `args`, `input` on stdin.
 ProcessResult runBinary(const std::string& args, const std::string& input) {
-  char directory[] = "/tmp/test_forward_cli.XXXXXX";
-  EXPECT_NE(nullptr, mkdtemp(directory));
-  const std::string dir = directory;
-  {
-    std::ofstream in(dir + "/in");
-    in << input;
-  }
-  const std::string command = std::string("'") + KT_FORWARD_BINARY + "' " + args + " < '" + dir + "/in' > '" + dir +
-                              "/out' 2> '" + dir + "/err'";
-  const int raw = std::system(command.c_str());
-  ProcessResult run;
-  run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  run.out = readFile(dir + "/out");
-  run.err = readFile(dir + "/err");
-  for (const char* name : {"/in", "/out", "/err"}) std::remove((dir + name).c_str());
-  rmdir(dir.c_str());
-  return run;
+  return runProcess(std::string("'") + KT_FORWARD_BINARY + "' " + args, input);
 }
 
 }  // namespace

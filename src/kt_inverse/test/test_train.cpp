@@ -13,6 +13,7 @@
 
 #include "kt_inverse/ffnn_runtime.hpp"
 #include "kt_inverse/gpt_runtime.hpp"
+#include "kt_inverse/plot.hpp"
 #include "kt_inverse/weights_file.hpp"
 #include "reference_forward.hpp"
 
@@ -101,6 +102,18 @@ TEST_F(Train, CiSmallTestLossFallsAndExportLoads) {
   EXPECT_EQ(rows.front()[0], 0.0);
   const double initial = rows.front()[2], last = rows.back()[2];
   EXPECT_LT(last, 0.5 * initial) << "test loss " << initial << " -> " << last;
+  // Fig. 4: the loss history figure, with ink of both series' colours (blue train, orange test) in it.
+  const kt_inverse::plot::Image fig = kt_inverse::plot::readPng(out + "/loss_history.png");
+  EXPECT_EQ(900, fig.width());
+  EXPECT_EQ(600, fig.height());
+  int train_ink = 0, test_ink = 0;
+  for (int y = 0; y < fig.height(); ++y)
+    for (int x = 0; x < fig.width(); ++x) {
+      train_ink += fig.pixel(x, y) == kt_inverse::plot::Rgb{31, 119, 180};
+      test_ink += fig.pixel(x, y) == kt_inverse::plot::Rgb{255, 127, 14};
+    }
+  EXPECT_GT(train_ink, 100);
+  EXPECT_GT(test_ink, 100);
   kt_inverse::WeightsFile w = kt_inverse::readWeights(out + "/ci_small.ktw");
   EXPECT_EQ(w.kind, kt_inverse::ModelKind::kGptWindow);
   EXPECT_EQ(w.gpt.n_layer, 2);

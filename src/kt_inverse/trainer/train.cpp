@@ -11,6 +11,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "kt_inverse/plot.hpp"
 #include "torch_models.hpp"
 #include "training_data.hpp"
 
@@ -60,7 +61,10 @@ double lrAt(const TrainConfig& c, int64_t step, int64_t total) {
   return c.min_lr + 0.5 * (c.lr - c.min_lr) * (1.0 + std::cos(M_PI * std::min(1.0, progress)));
 }
 
-void writeHistory(const std::string& path, const std::vector<EpochRecord>& history) {
+// The loss history as CSV and as the paper's Fig. 4 (train and test loss against epoch, log scale), both rewritten
+// after every epoch so that an interrupted run keeps its figure.
+void writeHistory(const std::string& path, const std::string& png, const std::string& title,
+                  const std::vector<EpochRecord>& history) {
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp);
@@ -74,6 +78,14 @@ void writeHistory(const std::string& path, const std::vector<EpochRecord>& histo
     if (!out) throw std::runtime_error("cannot write " + tmp);
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp + " to " + path);
+  std::vector<int> epoch;
+  std::vector<double> train, test;
+  for (const EpochRecord& r : history) {
+    epoch.push_back(r.epoch);
+    train.push_back(r.train_loss);
+    test.push_back(r.test_loss);
+  }
+  plot::writeLossHistoryPng(png, epoch, train, test, title);
 }
 
 }  // namespace
@@ -111,7 +123,8 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
   say(describe(c));
   ::mkdir(opt.out_dir.c_str(), 0755);
   const std::string checkpoint = opt.out_dir + "/checkpoint.pt";
-  const std::string history_csv = opt.out_dir + "/loss_history.csv";
+  const std::string history_csv = opt.out_dir + "/loss_history.csv", history_png = opt.out_dir + "/loss_history.png";
+  const std::string history_title = "loss history: " + c.name;
   const std::string weights_path = opt.weights.empty() ? opt.out_dir + "/" + c.name + ".ktw" : opt.weights;
 
   // ---- data ----
@@ -184,7 +197,10 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
   auto evalTest = [&]() {
     torch::NoGradGuard no_grad;
     double sum = 0.0;
-    const int64_t n = test_x.size(0), chunk = 64;  // batch-sized chunks: activations stay in cache
+    // Chunks of about 1600 tokens (64 windows of 25): a chunk of 64 whole-episode sequences made the stream's
+    // attention tensors ~80 MB per layer and its test loss cost as much as the epoch's training.
+    const int64_t tokens_per_item = test_x.dim() == 3 ? test_x.size(1) : 1;
+    const int64_t n = test_x.size(0), chunk = std::max<int64_t>(1, 1600 / tokens_per_item);
     for (int64_t s = 0; s < n; s += chunk) {
       const int64_t len = std::min(chunk, n - s);
       torch::Tensor pred = model.forward(model.normaliseInputs(test_x.narrow(0, s, len)));
@@ -246,7 +262,7 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
     char line[200];
     std::snprintf(line, sizeof line, "epoch %d/%d  test %.6f  (before training)", 0, c.epochs, r.test_loss);
     say(line);
-    writeHistory(history_csv, history);
+    writeHistory(history_csv, history_png, history_title, history);
   }
 
   int run_epochs = 0;
@@ -307,11 +323,12 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
     out.save_to(checkpoint + ".tmp");
     if (std::rename((checkpoint + ".tmp").c_str(), checkpoint.c_str()) != 0)
       throw std::runtime_error("cannot rename " + checkpoint + ".tmp");
-    writeHistory(history_csv, history);
+    writeHistory(history_csv, history_png, history_title, history);
   }
 
   writeWeights(weights_path, model.toWeights());  // toWeights validates against expectedTensors()
-  say("wrote " + weights_path + ", " + history_csv + ", " + checkpoint);
+  writeHistory(history_csv, history_png, history_title, history);
+  say("wrote " + weights_path + ", " + history_csv + ", " + history_png + ", " + checkpoint);
   return history;
 }
 

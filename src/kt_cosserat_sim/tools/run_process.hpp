@@ -1,0 +1,50 @@
+// Runs a command line through the shell with a given stdin and captures stdout, stderr and the exit status: how the
+// tests drive the command-line tools as a user's shell would.
+#pragma once
+
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+
+namespace kt_cosserat_sim {
+namespace cli {
+
+struct ProcessResult {
+  std::string out;
+  std::string err;
+  int status = -1;  ///< exit status, -1 when the process did not exit normally
+};
+
+inline std::string readWholeFile(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  return buffer.str();
+}
+
+/// `command` is passed to /bin/sh as is (quote paths yourself); `input` becomes its stdin.
+inline ProcessResult runProcess(const std::string& command, const std::string& input) {
+  char directory[] = "/tmp/kt_run_process.XXXXXX";
+  if (!mkdtemp(directory)) throw std::runtime_error("mkdtemp failed");
+  const std::string dir = directory;
+  std::ofstream(dir + "/in") << input;
+  const std::string line = "( " + command + " ) < '" + dir + "/in' > '" + dir + "/out' 2> '" + dir + "/err'";
+  const int raw = std::system(line.c_str());
+  ProcessResult run;
+  run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  run.out = readWholeFile(dir + "/out");
+  run.err = readWholeFile(dir + "/err");
+  for (const char* name : {"/in", "/out", "/err"}) std::remove((dir + name).c_str());
+  rmdir(dir.c_str());
+  return run;
+}
+
+}  // namespace cli
+}  // namespace kt_cosserat_sim

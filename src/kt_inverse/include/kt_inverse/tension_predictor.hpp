@@ -1,0 +1,51 @@
+// One interface over the three inverse models (paper section IV): given the current state s(n) = [r(n), T(n)] and
+// the desired tip r_d(n), predict the tensions T_d(n) that reach it. The window and stream transformers keep the
+// history of the sequence (reset() starts a new one, from the rest state); the FFNN uses r_d only.
+// What the tools, the evaluation and the ROS node share; Eigen only, no ROS, no libtorch.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "kt_inverse/weights_file.hpp"
+
+namespace kt_inverse {
+
+class TensionPredictor {
+ public:
+  virtual ~TensionPredictor() = default;
+  virtual ModelKind kind() const = 0;
+  /// Forget the history: the next predict() is the first step of a new sequence.
+  virtual void reset() = 0;
+  /// T_d (N) for the current tip r (m, limb_base), the current tensions T (N) and the desired tip r_d (m).
+  /// Not clamped: the caller applies its tension limits (clampTensions). Throws std::invalid_argument for a
+  /// non-finite input (and then leaves the history unchanged). No heap allocation otherwise.
+  virtual Eigen::Vector4d predict(const Eigen::Vector3d& r, const Eigen::Vector4d& T, const Eigen::Vector3d& r_d) = 0;
+};
+
+/// The predictor of a weights file of any kind (the runtimes validate it; std::runtime_error "<source>: ...").
+std::unique_ptr<TensionPredictor> makePredictor(const WeightsFile& w, const std::string& source);
+/// readWeights(path) then makePredictor. With `expected` set, a file of another kind is refused with a message
+/// naming the file, its kind and the expected one.
+std::unique_ptr<TensionPredictor> loadPredictor(const std::string& path,
+                                                std::optional<ModelKind> expected = std::nullopt);
+
+/// "window", "stream", "ffnn" (the --variant names of the tools and the node's `variant` parameter).
+std::string variantName(ModelKind kind);
+std::optional<ModelKind> parseVariant(const std::string& name);
+
+/// The variant the tools and the node use when none is given: the more accurate of the two transformers in our
+/// evaluation (README, "Tables II-III").
+constexpr ModelKind kDefaultVariant = ModelKind::kGptWindow;
+
+/// The trained model shipped with the package for a variant: <model dir>/kt_window.ktw, kt_stream.ktw, ffnn.ktw.
+/// The model dir is $KT_INVERSE_MODEL_DIR when set, otherwise the package's models/ directory.
+std::string shippedModelPath(ModelKind kind);
+
+/// Each tension clamped into [0, max_tension] (N): tendons only pull, and the actuators have a limit.
+Eigen::Vector4d clampTensions(const Eigen::Vector4d& T, double max_tension);
+
+}  // namespace kt_inverse

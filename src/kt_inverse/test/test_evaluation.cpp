@@ -1,0 +1,158 @@
+// kt_evaluate: the statistics of Tables II-III against a direct computation, the closed loop against IkRollout,
+// skipped and limited episodes, the report, and the tool's outputs (Markdown, PNG, CSV) and errors.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "dataset_hdf5.hpp"
+#include "evaluation.hpp"
+#include "ik_rollout.hpp"
+#include "kt_inverse/random_weights.hpp"
+#include "run_process.hpp"
+
+using namespace kt_inverse;
+using kt_cosserat_sim::cli::Dataset;
+using kt_cosserat_sim::cli::ModelFlags;
+using kt_cosserat_sim::cli::readWholeFile;
+using kt_cosserat_sim::cli::runProcess;
+
+namespace {
+
+const std::string kDir = "/tmp/kt_test_evaluate_" + std::to_string(::getpid());
+
+WeightsFile smallWeights(ModelKind kind) {
+  GptConfig g;
+  g.block_size = 5;
+  g.n_layer = 1;
+  g.n_head = 2;
+  g.n_embd = 16;
+  return randomWeights(kind, g, {}, 11);
+}
+
+// 10 episodes x 12 steps (2 test episodes), generated once by the real kt_dataset.
+const Dataset& smallDataset() {
+  static const Dataset d = [] {
+    const auto r = runProcess("mkdir -p '" + kDir + "' && '" + KT_DATASET_BINARY +
+                                  "' --episodes 10 --steps 12 --seed 5 --quiet --out '" + kDir + "/d.h5'",
+                              "");
+    EXPECT_EQ(0, r.status) << r.err;
+    return kt_cosserat_sim::cli::readDatasetHdf5(kDir + "/d.h5");
+  }();
+  return d;
+}
+
+}  // namespace
+
+TEST(Evaluation, TableTwoIsTheMeanAndStdOfTheAbsoluteForceErrorOnTheTestSplit) {
+  const Dataset& d = smallDataset();
+  ModelFlags flags;
+  const ModelEvaluation r =
+      evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, flags, EvaluationOptions{});
+  auto ffnn = makePredictor(smallWeights(ModelKind::kFfnn), "f");
+  std::vector<Eigen::Vector4d> errors;
+  for (int e = 0; e < d.episodes; ++e)
+    if (d.split[e] == 1)
+      for (int n = 0; n + 1 < d.steps; ++n)
+        errors.push_back(
+            (ffnn->predict(d.tip(e, n), d.tension(e, n), d.tip(e, n + 1)) - d.tension(e, n + 1)).cwiseAbs());
+  ASSERT_EQ(2 * 11u, errors.size());
+  Eigen::Vector4d mean = Eigen::Vector4d::Zero(), var = Eigen::Vector4d::Zero();
+  for (const auto& a : errors) mean += a / errors.size();
+  for (const auto& a : errors) var += (a - mean).cwiseAbs2() / errors.size();
+  EXPECT_EQ(2, r.episodes);
+  EXPECT_EQ(22, r.force.count);
+  EXPECT_LT((r.force.mean - mean).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((r.force.std - var.cwiseSqrt()).cwiseAbs().maxCoeff(), 1e-9);
+}
+
+TEST(Evaluation, TableThreeIsTheClosedLoopFromTheRestState) {
+  const Dataset& d = smallDataset();
+  ModelFlags flags;
+  const ModelEvaluation r =
+      evaluateModel(makePredictor(smallWeights(ModelKind::kGptWindow), "w"), "w", d, flags, EvaluationOptions{});
+  IkRollout rollout(makePredictor(smallWeights(ModelKind::kGptWindow), "w"), flags);
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  long count = 0;
+  std::size_t k = 0;
+  for (int e = 0; e < d.episodes; ++e) {
+    if (d.split[e] != 1) continue;
+    rollout.reset();
+    for (int n = 0; n + 1 < d.steps; ++n, ++k) {
+      const RolloutStep s = rollout.step(d.tip(e, n + 1));
+      ASSERT_LT(k, r.steps.size());
+      EXPECT_EQ(s.tensions, r.steps[k].applied);
+      EXPECT_LT((s.tip - r.steps[k].tip).norm(), 1e-12);
+      if (!s.solved) continue;
+      sum += (s.tip - d.tip(e, n + 1)).cwiseAbs();
+      ++count;
+    }
+  }
+  EXPECT_EQ(k, r.steps.size());
+  EXPECT_EQ(count, r.position.count);
+  EXPECT_LT((r.position.mean - sum / count).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(11u, r.figure_desired.size() + static_cast<std::size_t>(r.failed_solves));  // the first test episode
+  EXPECT_GT(r.predict_us_mean, 0.0);
+}
+
+TEST(Evaluation, LimitsTheEpisodesAndSkipsUnsolvedOnes) {
+  Dataset d = smallDataset();
+  int first_test = 0;
+  while (d.split[first_test] != 1) ++first_test;
+  d.converged[d.stepIndex(first_test, 3)] = 0;
+  EvaluationOptions all;
+  const ModelEvaluation r =
+      evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, ModelFlags{}, all);
+  EXPECT_EQ(1, r.episodes);
+  EXPECT_EQ(1, r.skipped_episodes);
+  EvaluationOptions one;
+  one.max_episodes = 1;
+  EXPECT_THROW(evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, ModelFlags{}, one),
+               std::runtime_error);  // the only allowed episode is the skipped one
+}
+
+TEST(Evaluation, TheReportHasBothTablesAndTheRuntimesBesideThePapers) {
+  const ModelEvaluation r = evaluateModel(makePredictor(smallWeights(ModelKind::kGptStream), "s"), "s", smallDataset(),
+                                          ModelFlags{}, EvaluationOptions{});
+  const std::string report = formatEvaluationReport({r}, "d.h5");
+  for (const char* text : {"Table II", "Table III", "| paper: KT | 3.5 ± 3.1", "| stream |", "Runtime", "5920"})
+    EXPECT_NE(std::string::npos, report.find(text)) << text << "\n" << report;
+}
+
+TEST(KtEvaluateBinary, WritesTheReportFiguresAndRolloutsAndRejectsBadArguments) {
+  smallDataset();
+  const std::string bin = std::string("'") + KT_EVALUATE_BINARY + "'";
+  const std::string w = kDir + "/w.ktw", f = kDir + "/f.ktw";
+  writeWeights(w, smallWeights(ModelKind::kGptWindow));
+  writeWeights(f, smallWeights(ModelKind::kFfnn));
+  const auto run = runProcess(bin + " --data '" + kDir + "/d.h5' --model '" + w + "' --model '" + f +
+                                  "' --figure-episodes 2 --out-dir '" + kDir + "'",
+                              "");
+  ASSERT_EQ(0, run.status) << run.err;
+  EXPECT_NE(std::string::npos, run.out.find("| window |")) << run.out;
+  EXPECT_NE(std::string::npos, run.out.find("| ffnn |")) << run.out;
+  EXPECT_EQ(run.out, readWholeFile(kDir + "/evaluation.md"));
+  for (const char* v : {"window", "ffnn"}) {
+    const std::string png = readWholeFile(kDir + "/fig5_" + v + ".png");
+    ASSERT_GT(png.size(), 8u) << v;
+    EXPECT_EQ("\x89PNG\r\n\x1a\n", png.substr(0, 8));
+    std::istringstream csv(readWholeFile(kDir + "/rollout_" + v + ".csv"));
+    std::string header;
+    std::getline(csv, header);
+    EXPECT_EQ(0u, header.find("episode,step,goal_x"));
+    int rows = 0;
+    for (std::string l; std::getline(csv, l);) ++rows;
+    EXPECT_EQ(22, rows);
+  }
+  EXPECT_EQ(1, runProcess(bin, "").status);
+  const auto missing = runProcess(bin + " --data /nonexistent.h5 --model '" + w + "'", "");
+  EXPECT_EQ(1, missing.status);
+  EXPECT_NE(std::string::npos, missing.err.find("/nonexistent.h5")) << missing.err;
+  EXPECT_EQ(1, runProcess(bin + " --data x.h5 --episodes -1", "").status);
+  runProcess("rm -rf '" + kDir + "'", "");
+}

@@ -1,0 +1,226 @@
+// kt_ik's contract (tools/ik_cli.hpp): goal lines in, "T1 T2 T3 T4 x y z" out, "line N:" errors and exit 2; the
+// closed loop carries the applied tensions and the achieved tip into the next step; the process with --model,
+// --variant and simulator flags; the shipped models load and run.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "ik_cli.hpp"
+#include "kt_cosserat_sim/forward_solver.hpp"
+#include "kt_inverse/random_weights.hpp"
+#include "kt_inverse/tension_predictor.hpp"
+#include "run_process.hpp"
+
+using namespace kt_inverse;
+using kt_cosserat_sim::cli::ModelFlags;
+using kt_cosserat_sim::cli::runProcess;
+
+namespace {
+
+GptConfig smallGpt() {
+  GptConfig c;
+  c.block_size = 4;
+  c.n_layer = 2;
+  c.n_head = 2;
+  c.n_embd = 16;
+  return c;
+}
+
+WeightsFile smallWeights(ModelKind kind, uint32_t seed = 3) { return randomWeights(kind, smallGpt(), {}, seed); }
+
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) out.push_back(l);
+  return out;
+}
+
+std::vector<double> numbers(const std::string& line) {
+  std::istringstream in(line);
+  std::vector<double> v;
+  for (double x; in >> x;) v.push_back(x);
+  return v;
+}
+
+std::string writeWeightsFile(ModelKind kind) {
+  const std::string path = "/tmp/test_kt_ik_" + std::to_string(::getpid()) + "_" + variantName(kind) + ".ktw";
+  writeWeights(path, smallWeights(kind));
+  return path;
+}
+
+// Tips the simulator reaches (kt_forward, default flags) with tensions 3 9 1 4, 6 2 5 1 and 1 1 8 3 N.
+const std::string kGoals = "0.212509 0.070823 0.177035\n0.540994 0.123904 0.123913\n0.197081 -0.181597 -0.051888\n";
+
+}  // namespace
+
+TEST(GoalLine, ParsesThreeFiniteNumbersAndSkipsBlankAndCommentLines) {
+  cli::GoalLine g = cli::parseGoalLine("0.5 -0.1\t2e-2\r");
+  ASSERT_EQ(cli::GoalLine::Kind::kGoal, g.kind);
+  EXPECT_EQ(Eigen::Vector3d(0.5, -0.1, 0.02), g.goal);
+  EXPECT_EQ(cli::GoalLine::Kind::kSkip, cli::parseGoalLine("   ").kind);
+  EXPECT_EQ(cli::GoalLine::Kind::kSkip, cli::parseGoalLine("# a comment").kind);
+  EXPECT_EQ(cli::GoalLine::Kind::kGoal, cli::parseGoalLine("0.5 0 0  # trailing comment").kind);
+}
+
+TEST(GoalLine, NamesTheProblemOfABadLine) {
+  EXPECT_EQ("expected a goal \"x y z\" (m), got 2 fields", cli::parseGoalLine("0.5 0.1").problem);
+  EXPECT_EQ("expected a goal \"x y z\" (m), got 4 fields", cli::parseGoalLine("1 2 3 4").problem);
+  EXPECT_EQ("y ('nan') is not a finite number", cli::parseGoalLine("0.5 nan 0").problem);
+  EXPECT_EQ("z ('inf') is not a finite number", cli::parseGoalLine("0.5 0 inf").problem);
+  EXPECT_EQ("x ('0.5m') is not a finite number", cli::parseGoalLine("0.5m 0 0").problem);
+}
+
+struct IkRun {
+  int status;
+  std::vector<std::string> out, err;
+};
+
+IkRun runIkOn(IkRollout& rollout, const std::string& input) {
+  std::istringstream in(input);
+  std::ostringstream out, err;
+  const int status = cli::runIk(rollout, in, out, err);
+  return {status, lines(out.str()), lines(err.str())};
+}
+
+TEST(RunIk, PrintsTheAppliedTensionsAndTheTipTheSimulatorReachesWithThem) {
+  ModelFlags flags;
+  for (ModelKind kind : {ModelKind::kGptWindow, ModelKind::kGptStream, ModelKind::kFfnn}) {
+    IkRollout rollout(makePredictor(smallWeights(kind), variantName(kind)), flags);
+    const IkRun run = runIkOn(rollout, kGoals);
+    ASSERT_EQ(0, run.status) << variantName(kind);
+    ASSERT_EQ(3u, run.out.size());
+    EXPECT_TRUE(run.err.empty());
+
+    // Replay: an independent predictor of the same weights, fed the printed state, and a fresh simulator.
+    auto reference = makePredictor(smallWeights(kind), "reference");
+    auto solver = kt_cosserat_sim::makeForwardSolver(flags.model(), flags.solverOptions());
+    Eigen::Vector3d tip = solver->solve(kt_cosserat_sim::Tensions::Zero()).tipPosition();
+    Eigen::Vector4d T = Eigen::Vector4d::Zero();
+    const std::vector<std::string> goals = lines(kGoals);
+    for (std::size_t i = 0; i < goals.size(); ++i) {
+      const std::vector<double> v = numbers(run.out[i]);
+      ASSERT_EQ(7u, v.size()) << run.out[i];
+      const Eigen::Vector4d printed(v[0], v[1], v[2], v[3]);
+      const Eigen::Vector3d goal(numbers(goals[i]).data());
+      const Eigen::Vector4d expected = clampTensions(reference->predict(tip, T, goal), flags.max_tension);
+      EXPECT_LT((printed - expected).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + expected.cwiseAbs().maxCoeff()))
+          << variantName(kind) << " step " << i;
+      EXPECT_GE(printed.minCoeff(), 0.0);
+      EXPECT_LE(printed.maxCoeff(), flags.max_tension);
+      const kt_cosserat_sim::RodSolution rod = solver->solve(printed);
+      ASSERT_TRUE(rod.converged);
+      EXPECT_LT((rod.tipPosition() - Eigen::Vector3d(v[4], v[5], v[6])).norm(), 1e-7) << variantName(kind);
+      tip = Eigen::Vector3d(v[4], v[5], v[6]);
+      T = printed;
+    }
+  }
+}
+
+TEST(RunIk, ReportsBadLinesWithTheirNumberAndGoesOn) {
+  IkRollout rollout(makePredictor(smallWeights(ModelKind::kGptStream), "stream"), ModelFlags{});
+  const IkRun run = runIkOn(rollout, "0.55 0.05 0.02\n\n# comment\n0.5 0.1\n0.5 nan 0\n0 0 0.9\n0.5 -0.1 0.1\n");
+  EXPECT_EQ(2, run.status);
+  EXPECT_EQ(2u, run.out.size());
+  ASSERT_EQ(3u, run.err.size());
+  EXPECT_EQ("line 4: expected a goal \"x y z\" (m), got 2 fields", run.err[0]);
+  EXPECT_EQ("line 5: y ('nan') is not a finite number", run.err[1]);
+  EXPECT_EQ("line 6: goal out of reach: 0.9 m from the base, the limb is 0.6 m long", run.err[2]);
+}
+
+TEST(RunIk, ABadLineLeavesTheStateAsItWas) {
+  ModelFlags flags;
+  IkRollout a(makePredictor(smallWeights(ModelKind::kGptWindow), "a"), flags);
+  IkRollout b(makePredictor(smallWeights(ModelKind::kGptWindow), "b"), flags);
+  const IkRun clean = runIkOn(a, kGoals);
+  const IkRun noisy = runIkOn(
+      b, "0.212509 0.070823 0.177035\n1 2 3 4\n0.540994 0.123904 0.123913\n0.7 0 0\n0.197081 -0.181597 -0.051888\n");
+  EXPECT_EQ(clean.out, noisy.out);
+  EXPECT_EQ(2, noisy.status);
+}
+
+TEST(TensionPredictor, RejectsNonFiniteInputWithoutTouchingTheHistory) {
+  auto p = makePredictor(smallWeights(ModelKind::kGptStream), "stream");
+  auto q = makePredictor(smallWeights(ModelKind::kGptStream), "stream");
+  const Eigen::Vector3d r(0.6, 0, 0), g(0.5, 0.1, 0);
+  EXPECT_THROW(p->predict(r, Eigen::Vector4d::Constant(NAN), g), std::invalid_argument);
+  EXPECT_THROW(p->predict(r, Eigen::Vector4d::Zero(), Eigen::Vector3d(0.5, INFINITY, 0)), std::invalid_argument);
+  EXPECT_EQ(q->predict(r, Eigen::Vector4d::Zero(), g), p->predict(r, Eigen::Vector4d::Zero(), g));
+}
+
+TEST(TensionPredictor, VariantNamesRoundTripAndShippedPathsFollowTheEnvironment) {
+  for (ModelKind k : {ModelKind::kGptWindow, ModelKind::kGptStream, ModelKind::kFfnn})
+    EXPECT_EQ(k, parseVariant(variantName(k)).value());
+  EXPECT_FALSE(parseVariant("gpt").has_value());
+  ::setenv("KT_INVERSE_MODEL_DIR", "/some/dir", 1);
+  EXPECT_EQ("/some/dir/kt_stream.ktw", shippedModelPath(ModelKind::kGptStream));
+  EXPECT_EQ("/some/dir/ffnn.ktw", shippedModelPath(ModelKind::kFfnn));
+  ::unsetenv("KT_INVERSE_MODEL_DIR");
+  EXPECT_NE(std::string::npos, shippedModelPath(ModelKind::kGptWindow).find("/models/kt_window.ktw"));
+}
+
+TEST(ParseIkArgs, AcceptsModelVariantAndSimulatorFlagsAndRejectsTheRest) {
+  const cli::IkArgs ok = cli::parseIkArgs({"--model", "m.ktw", "--variant=stream", "--gravity", "0", "--nodes=31"});
+  ASSERT_TRUE(ok.error.empty()) << ok.error;
+  EXPECT_EQ("m.ktw", ok.options.model_file);
+  EXPECT_EQ(ModelKind::kGptStream, ok.options.variant.value());
+  EXPECT_EQ(0.0, ok.options.model.gravity);
+  EXPECT_EQ(31, ok.options.model.nodes);
+  EXPECT_EQ("--variant: 'gpt' is not one of window, stream, ffnn", cli::parseIkArgs({"--variant", "gpt"}).error);
+  EXPECT_EQ("--model needs a value", cli::parseIkArgs({"--model"}).error);
+  EXPECT_EQ("unknown option '--bogus'", cli::parseIkArgs({"--bogus"}).error);
+  const auto shipped = cli::resolveModel(cli::parseIkArgs({}).options);
+  EXPECT_EQ(shippedModelPath(kDefaultVariant), shipped.first);
+  EXPECT_EQ(kDefaultVariant, shipped.second.value());
+  const auto given = cli::resolveModel(cli::parseIkArgs({"--model", "x.ktw"}).options);
+  EXPECT_EQ("x.ktw", given.first);
+  EXPECT_FALSE(given.second.has_value());
+}
+
+TEST(KtIkBinary, RunsAGivenModelWithSimulatorFlags) {
+  const std::string model = writeWeightsFile(ModelKind::kGptWindow);
+  const std::string bin = std::string("'") + KT_IK_BINARY + "'";
+  const auto run = runProcess(bin + " --model '" + model + "' --gravity 0 --nodes 13", kGoals + "0.5 x 0\n");
+  EXPECT_EQ(2, run.status) << run.err;
+  EXPECT_EQ(3u, lines(run.out).size()) << run.out;
+  EXPECT_EQ("line 4: y ('x') is not a finite number\n", run.err);
+  for (const std::string& l : lines(run.out)) EXPECT_EQ(7u, numbers(l).size()) << l;
+
+  const auto wrong_kind = runProcess(bin + " --model '" + model + "' --variant ffnn", kGoals);
+  EXPECT_EQ(1, wrong_kind.status);
+  EXPECT_NE(std::string::npos, wrong_kind.err.find(model + ": holds a window model, not the ffnn model"))
+      << wrong_kind.err;
+  EXPECT_TRUE(wrong_kind.out.empty());
+  std::remove(model.c_str());
+
+  const auto missing = runProcess(bin + " --model /nonexistent/model.ktw", kGoals);
+  EXPECT_EQ(1, missing.status);
+  EXPECT_NE(std::string::npos, missing.err.find("/nonexistent/model.ktw")) << missing.err;
+  const auto usage = runProcess(bin + " --nodes 1", kGoals);
+  EXPECT_EQ(1, usage.status);
+  const auto help = runProcess(bin + " --help", "");
+  EXPECT_EQ(0, help.status);
+  EXPECT_NE(std::string::npos, help.out.find("--variant")) << help.out;
+}
+
+TEST(KtIkBinary, TheShippedModelsLoadAndReachGoalsFromTheRestState) {
+  const std::string bin = std::string("'") + KT_IK_BINARY + "'";
+  for (const char* variant : {"", " --variant window", " --variant stream", " --variant ffnn"}) {
+    const auto run = runProcess(bin + variant, kGoals);
+    ASSERT_EQ(0, run.status) << variant << ": " << run.err;
+    const std::vector<std::string> out = lines(run.out);
+    ASSERT_EQ(3u, out.size());
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      const std::vector<double> v = numbers(out[i]);
+      ASSERT_EQ(7u, v.size());
+      // A trained model brings the tip near these reachable goals (a loose bound, 2 cm: this is a contract test;
+      // the accuracy is measured by kt_evaluate).
+      const Eigen::Vector3d goal(numbers(lines(kGoals)[i]).data());
+      EXPECT_LT((Eigen::Vector3d(v[4], v[5], v[6]) - goal).norm(), 0.02) << variant << " goal " << i;
+    }
+  }
+}

@@ -1,0 +1,152 @@
+#include "ik_cli.hpp"
+
+#include <cstdio>
+#include <istream>
+#include <ostream>
+#include <sstream>
+
+namespace kt_inverse {
+namespace cli {
+
+using kt_cosserat_sim::cli::ArgCursor;
+using kt_cosserat_sim::cli::FlagResult;
+
+IkArgs parseIkArgs(const std::vector<std::string>& args) {
+  IkArgs result;
+  ArgCursor cursor(args);
+  while (!cursor.done()) {
+    const std::string flag = cursor.next();
+    if (flag == "--help" || flag == "-h") {
+      result.options.help = true;
+      continue;
+    }
+    if (flag == "--model" || flag == "--variant") {
+      const std::optional<std::string> value = cursor.value();
+      if (!value || value->empty()) {
+        result.error = flag + " needs a value";
+        return result;
+      }
+      if (flag == "--model") {
+        result.options.model_file = *value;
+      } else if (!(result.options.variant = parseVariant(*value))) {
+        result.error = "--variant: '" + *value + "' is not one of window, stream, ffnn";
+        return result;
+      }
+      continue;
+    }
+    const FlagResult parsed = parseModelFlag(flag, cursor, result.options.model, result.error);
+    if (parsed == FlagResult::kError) return result;
+    if (parsed == FlagResult::kNotAModelFlag) {
+      result.error = (flag.rfind("-", 0) == 0 ? "unknown option '" : "unexpected argument '") + flag + "'";
+      return result;
+    }
+  }
+  if (!result.options.help) {
+    if (auto problem = result.options.model.validate()) result.error = *problem;
+  }
+  return result;
+}
+
+std::string ikUsage(const std::string& program) {
+  std::ostringstream out;
+  out << "usage: " << program << " [options] < goals.txt\n"
+      << "\n"
+      << "Inverse kinematics of the four-tendon limb with a trained model, closed through the simulator. Reads one\n"
+      << "goal waypoint per line from stdin, \"x y z\" (metres, limb_base), starting from the rest state. For each\n"
+      << "goal the model predicts the tendon tensions from the current state and the goal, the simulator applies\n"
+      << "them (clamped into [0, --max-tension]), and stdout gets \"T1 T2 T3 T4 x y z\": the tensions (N) and the\n"
+      << "achieved tip (m), which are the next goal's state. Blank lines and '#' comments are skipped.\n"
+      << "\n"
+      << "options:\n"
+      << "  --model FILE           weights file (kt_train's export; default: the shipped model of the variant,\n"
+      << "                         " << shippedModelPath(kDefaultVariant) << " for the default)\n"
+      << "  --variant V            window (the paper's transformer), stream (KT-stream) or ffnn (the baseline);\n"
+      << "                         default " << variantName(kDefaultVariant) << ", or the kind of --model\n"
+      << kt_cosserat_sim::cli::modelFlagsHelp() << "  --help                 print this help and exit\n"
+      << "\n"
+      << "A malformed line, a non-finite coordinate, a goal out of reach (farther from the base than the limb's\n"
+      << "length) or a failed solve prints \"line N: <problem>\" on stderr and skips that line.\n"
+      << "exit status: 0 all lines good, 2 some lines rejected or failed, 1 usage error or unloadable model.\n";
+  return out.str();
+}
+
+std::pair<std::string, std::optional<ModelKind>> resolveModel(const IkOptions& options) {
+  if (!options.model_file.empty()) return {options.model_file, options.variant};
+  const ModelKind kind = options.variant.value_or(kDefaultVariant);
+  return {shippedModelPath(kind), kind};
+}
+
+GoalLine parseGoalLine(const std::string& line) {
+  GoalLine result;
+  std::string text = line.substr(0, line.find('#'));
+  if (!text.empty() && text.back() == '\r') text.pop_back();
+  std::istringstream fields(text);
+  std::vector<std::string> tokens;
+  for (std::string token; fields >> token;) tokens.push_back(token);
+  if (tokens.empty()) return result;
+
+  result.kind = GoalLine::Kind::kError;
+  if (tokens.size() != 3) {
+    result.problem = "expected a goal \"x y z\" (m), got " + std::to_string(tokens.size()) + " field" +
+                     (tokens.size() == 1 ? "" : "s");
+    return result;
+  }
+  static const char* const kAxis[3] = {"x", "y", "z"};
+  for (int i = 0; i < 3; ++i) {
+    const std::string& token = tokens[static_cast<std::size_t>(i)];
+    const std::optional<double> value = kt_cosserat_sim::cli::parseFiniteDouble(token);
+    if (!value) {
+      result.problem = std::string(kAxis[i]) + " ('" + token + "') is not a finite number";
+      return result;
+    }
+    result.goal(i) = *value;
+  }
+  result.kind = GoalLine::Kind::kGoal;
+  return result;
+}
+
+std::string formatIkResult(const Eigen::Vector4d& tensions, const Eigen::Vector3d& tip) {
+  char buffer[256];
+  std::snprintf(buffer, sizeof buffer, "%.9g %.9g %.9g %.9g %.12g %.12g %.12g", tensions(0), tensions(1), tensions(2),
+                tensions(3), tip.x(), tip.y(), tip.z());
+  return buffer;
+}
+
+int runIk(IkRollout& rollout, std::istream& in, std::ostream& out, std::ostream& err) {
+  int status = 0;
+  long line_number = 0;
+  const auto reject = [&](const std::string& problem) {
+    err << "line " << line_number << ": " << problem << '\n' << std::flush;
+    status = 2;
+  };
+  for (std::string line; std::getline(in, line);) {
+    ++line_number;
+    const GoalLine parsed = parseGoalLine(line);
+    if (parsed.kind == GoalLine::Kind::kSkip) continue;
+    if (parsed.kind == GoalLine::Kind::kError) {
+      reject(parsed.problem);
+      continue;
+    }
+    const double reach = parsed.goal.norm();
+    if (reach > rollout.limbLength()) {
+      char problem[160];
+      std::snprintf(problem, sizeof problem, "goal out of reach: %.6g m from the base, the limb is %.6g m long", reach,
+                    rollout.limbLength());
+      reject(problem);
+      continue;
+    }
+    const RolloutStep step = rollout.step(parsed.goal);
+    if (!step.solved) {
+      char tensions[128];
+      std::snprintf(tensions, sizeof tensions, "%.6g %.6g %.6g %.6g", step.tensions(0), step.tensions(1),
+                    step.tensions(2), step.tensions(3));
+      reject(std::string("the simulator failed for the predicted tensions ") + tensions + ": " + step.problem);
+      continue;
+    }
+    out << formatIkResult(step.tensions, step.tip) << '\n' << std::flush;
+  }
+  return status;
+}
+
+}  // namespace cli
+}  // namespace kt_inverse

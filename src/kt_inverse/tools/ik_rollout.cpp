@@ -1,0 +1,41 @@
+#include "ik_rollout.hpp"
+
+#include <stdexcept>
+
+namespace kt_inverse {
+
+IkRollout::IkRollout(std::unique_ptr<TensionPredictor> predictor, const kt_cosserat_sim::cli::ModelFlags& flags)
+    : predictor_(std::move(predictor)), max_tension_(flags.max_tension), length_(flags.model().geometry.length) {
+  if (auto problem = flags.validate()) throw std::invalid_argument(*problem);
+  solver_ = kt_cosserat_sim::makeForwardSolver(flags.model(), flags.solverOptions());
+  const kt_cosserat_sim::RodSolution rest = solver_->solve(kt_cosserat_sim::Tensions::Zero());
+  if (!rest.converged || rest.p.empty())
+    throw std::runtime_error("the simulator cannot solve the rest state: " + rest.message);
+  rest_tip_ = rest.tipPosition();
+  reset();
+}
+
+void IkRollout::reset() {
+  predictor_->reset();
+  tip_ = rest_tip_;
+  tensions_.setZero();
+}
+
+RolloutStep IkRollout::step(const Eigen::Vector3d& goal) {
+  RolloutStep s;
+  s.predicted = predictor_->predict(tip_, tensions_, goal);
+  s.tensions = clampTensions(s.predicted, max_tension_);
+  const kt_cosserat_sim::RodSolution rod = solver_->solve(s.tensions);
+  s.solved = rod.converged && !rod.p.empty();
+  if (!s.solved) {
+    s.problem = rod.message.empty() ? std::string(kt_cosserat_sim::toString(rod.status)) : rod.message;
+    s.tip = tip_;
+    return s;
+  }
+  s.tip = rod.tipPosition();
+  tip_ = s.tip;
+  tensions_ = s.tensions;
+  return s;
+}
+
+}  // namespace kt_inverse

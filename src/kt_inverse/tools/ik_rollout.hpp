@@ -1,0 +1,51 @@
+// The closed loop of the paper's evaluation (section V) and of kt_ik: the model predicts T_d from the current
+// state s(n) = [r(n), T(n)] and the goal r_d(n); T_d is clamped into [0, max_tension]; the simulator applies it; the
+// applied tensions and the simulator's tip become the next state.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <string>
+
+#include "kt_cosserat_sim/forward_solver.hpp"
+#include "kt_inverse/tension_predictor.hpp"
+#include "model_flags.hpp"
+
+namespace kt_inverse {
+
+struct RolloutStep {
+  bool solved = false;
+  std::string problem;        ///< why the simulator gave no shape (solved = false); the state is then unchanged
+  Eigen::Vector4d predicted;  ///< the model's T_d (N), before clamping
+  Eigen::Vector4d tensions;   ///< the applied, clamped tensions (N)
+  Eigen::Vector3d tip;        ///< the simulator's tip (m, limb_base)
+};
+
+class IkRollout {
+ public:
+  /// Throws std::invalid_argument for an invalid model (ModelFlags::validate) and std::runtime_error when the
+  /// simulator cannot solve the rest state.
+  IkRollout(std::unique_ptr<TensionPredictor> predictor, const kt_cosserat_sim::cli::ModelFlags& flags);
+
+  /// Back to the rest state: tensions 0, the rest tip, the model's history cleared.
+  void reset();
+  /// One waypoint. goal must be finite (std::invalid_argument otherwise).
+  RolloutStep step(const Eigen::Vector3d& goal);
+
+  const Eigen::Vector3d& tip() const { return tip_; }
+  const Eigen::Vector4d& tensions() const { return tensions_; }
+  const Eigen::Vector3d& restTip() const { return rest_tip_; }
+  double limbLength() const { return length_; }
+  TensionPredictor& predictor() { return *predictor_; }
+
+ private:
+  std::unique_ptr<TensionPredictor> predictor_;
+  std::unique_ptr<kt_cosserat_sim::ForwardSolver> solver_;
+  double max_tension_;
+  double length_;
+  Eigen::Vector3d rest_tip_, tip_;
+  Eigen::Vector4d tensions_;
+};
+
+}  // namespace kt_inverse
