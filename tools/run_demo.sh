@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
-# Runs the demo of a built workspace: `roslaunch kt_bringup demo.launch` (the simulated limb driven through a
-# scripted tendon sequence; the launch file and what it records belong to kt_bringup) with its output in
-# <repo>/demo_output/ unless KT_DEMO_OUTPUT says otherwise: demo.launch takes it as the argument `output_dir` and
-# must write its results (tip positions per step at least) there. Arguments go to roslaunch (e.g. `name:=value`).
+# Runs the demo of a built workspace, headless: `roslaunch kt_bringup demo.launch` (the simulated limb and the
+# inverse-kinematics node follow a goal trajectory; the launch file and what it records belong to kt_bringup) with
+# its output in <repo>/demo_output/ unless KT_DEMO_OUTPUT says otherwise: demo.launch takes it as the argument
+# `output_dir` and writes there the tracking-error report (tracking_report.csv) and a picture of the limb
+# (limb_snapshot.png); the launch ends by itself after one pass. Arguments go to roslaunch (e.g. `name:=value`;
+# the tendon-sequence demo is `roslaunch kt_bringup tendon_demo.launch`).
 set -euo pipefail
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -47,3 +49,6 @@ echo "run_demo.sh: the demo wrote, in $out:"
 for f in "${written[@]}"; do
   echo "  ${f#"$out"/} ($(wc -l <"$f") lines)"
 done
+if [ -f "$out/tracking_report.csv" ]; then
+  echo "run_demo.sh: tracking error: $(tail -n 1 "$out/tracking_report.csv")"
+fi

@@ -8,9 +8,9 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp kt_msgs)
+find_package(catkin REQUIRED COMPONENTS roscpp kt_msgs visualization_msgs std_srvs kt_inverse geometry_msgs rosbag)
 
-catkin_package(CATKIN_DEPENDS roscpp kt_msgs)
+catkin_package(CATKIN_DEPENDS roscpp kt_msgs visualization_msgs std_srvs)
 
 # The scripted tendon sequence (CSV in), the tip record (CSV and table out): ROS-free, unit-tested.
 add_library(kt_tendon_sequence STATIC src/tendon_sequence.cpp)
@@ -44,7 +44,7 @@ if(CATKIN_ENABLE_TESTING)
     COMMAND "${PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test/test_limb_yaml.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pyunit-test_limb_yaml.xml"
     WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 
-  # demo.launch end to end (simulator + player, a short sequence): the CSV it writes matches /kt/limb_state.
+  # tendon_demo.launch end to end (simulator + player): the CSV it writes matches /kt/limb_state.
   add_executable(test_demo_output EXCLUDE_FROM_ALL test/test_demo_output.cpp)
   target_include_directories(test_demo_output PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(test_demo_output kt_tendon_sequence ${catkin_LIBRARIES} GTest::gtest)
@@ -54,4 +54,93 @@ if(CATKIN_ENABLE_TESTING)
   endif()
   # limb_sim_node (kt_cosserat_sim) comes from the normal build of the workspace.
   add_rostest(test/demo.test DEPENDENCIES tendon_sequence_player test_demo_output)
+endif()
+
+# ---- off-screen marker rendering ----
+# The limb's markers drawn to PNG without an X server, with OSMesa (Mesa's software rasteriser): a ROS-free core
+# (scene, renderer, shape meshes), the MarkerArray adapter (message headers only), marker_snapshot_node, and tests
+# that look at real pictures. config/limb.rviz and launch/rviz.launch are the interactive counterpart.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED osmesa)  # libosmesa6-dev; libOSMesa carries the GL entry points: no -lGL
+add_library(kt_marker_render STATIC src/render/offscreen_renderer.cpp src/render/shape_meshes.cpp)
+target_include_directories(kt_marker_render PUBLIC src/render ${OSMESA_INCLUDE_DIRS})
+target_link_libraries(kt_marker_render PUBLIC kt_inverse_plot ${OSMESA_LIBRARIES})
+
+add_library(kt_marker_conversion STATIC src/render/marker_conversion.cpp)
+target_include_directories(kt_marker_conversion PUBLIC src/render ${catkin_INCLUDE_DIRS})
+target_link_libraries(kt_marker_conversion PUBLIC kt_marker_render)
+add_dependencies(kt_marker_conversion ${catkin_EXPORTED_TARGETS})
+
+add_executable(marker_snapshot_node src/render/marker_snapshot_node.cpp)
+target_link_libraries(marker_snapshot_node kt_marker_conversion ${catkin_LIBRARIES})
+install(TARGETS marker_snapshot_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+
+  # Pictures of a straight and a bent solved rod (kt_cosserat_model) and of the camera's effect.
+  catkin_add_gtest(test_offscreen_renderer test/render/test_offscreen_renderer.cpp)
+  if(TARGET test_offscreen_renderer)
+    target_link_libraries(test_offscreen_renderer kt_marker_render kt_cosserat_model GTest::gtest_main)
+  endif()
+  catkin_add_gtest(test_marker_conversion test/render/test_marker_conversion.cpp)
+  if(TARGET test_marker_conversion)
+    target_link_libraries(test_marker_conversion kt_marker_conversion GTest::gtest_main)
+  endif()
+
+  # limb_sim_node + marker_snapshot_node: the snapshots show the rod, and the bent limb differs from the straight.
+  add_executable(test_marker_snapshot EXCLUDE_FROM_ALL test/render/test_marker_snapshot.cpp)
+  target_link_libraries(test_marker_snapshot kt_marker_render ${catkin_LIBRARIES} GTest::gtest)
+  target_include_directories(test_marker_snapshot PRIVATE ${catkin_INCLUDE_DIRS})
+  add_dependencies(test_marker_snapshot ${catkin_EXPORTED_TARGETS})
+  if(TARGET tests)
+    add_dependencies(tests test_marker_snapshot marker_snapshot_node)
+  endif()
+  add_rostest(test/render/marker_snapshot.test DEPENDENCIES marker_snapshot_node test_marker_snapshot)
+
+  # rviz loads config/limb.rviz under xvfb-run (skipped, and says why, without xvfb-run or rviz).
+  catkin_run_tests_target("pyunit" test_rviz_smoke "pyunit-test_rviz_smoke.xml"
+    COMMAND "${PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test/render/test_rviz_smoke.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pyunit-test_rviz_smoke.xml"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+endif()
+
+# ---- waypoints, record/replay ----
+# waypoint_player (goal trajectories on kt/goal over the ROS-free kt_waypoints), the tracking-error report live
+# (tracking_report_node) and offline on a bag (kt_bag_report), both over the ROS-free kt_tracking.
+add_library(kt_waypoints STATIC src/waypoints/trajectory.cpp)
+target_include_directories(kt_waypoints PUBLIC src)
+target_link_libraries(kt_waypoints PUBLIC kt_cosserat_model)
+add_library(kt_tracking STATIC src/bag_report/tracking.cpp)
+target_include_directories(kt_tracking PUBLIC src)
+
+add_executable(waypoint_player src/waypoints/waypoint_player.cpp)
+add_executable(tracking_report_node src/bag_report/tracking_report_node.cpp)
+add_executable(kt_bag_report src/bag_report/kt_bag_report.cpp)
+target_link_libraries(waypoint_player kt_waypoints ${catkin_LIBRARIES})
+target_link_libraries(tracking_report_node kt_tracking ${catkin_LIBRARIES})
+target_link_libraries(kt_bag_report kt_tracking ${catkin_LIBRARIES})
+foreach(node waypoint_player tracking_report_node kt_bag_report)
+  target_include_directories(${node} PRIVATE ${catkin_INCLUDE_DIRS})
+  add_dependencies(${node} ${catkin_EXPORTED_TARGETS})
+endforeach()
+install(TARGETS waypoint_player tracking_report_node kt_bag_report
+        RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  # Shapes, the reachable shell, the waypoint file's errors, random points as simulator tips; the pairing.
+  catkin_add_gtest(test_waypoints test/waypoints/test_trajectory.cpp test/waypoints/test_tracking.cpp)
+  if(TARGET test_waypoints)
+    target_link_libraries(test_waypoints kt_waypoints kt_tracking GTest::gtest_main)
+  endif()
+  # Record a session (record.launch + waypoint_player), count its goals, kt_bag_report on it and on bad bags,
+  # replay its goals twice (replay.launch): the same goals give the same commands.
+  add_test(NAME kt_bringup_record_replay
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/waypoints/record_replay.sh ${CATKIN_DEVEL_PREFIX})
+  # README command (1)'s demo (tools/run_demo.sh, demo.launch): it ends by itself, the report and the picture.
+  add_test(NAME kt_bringup_demo_end_to_end
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/waypoints/demo_end_to_end.sh ${CATKIN_DEVEL_PREFIX}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/../..)
+  if(TARGET tests)
+    add_dependencies(tests waypoint_player tracking_report_node kt_bag_report)
+  endif()
 endif()

@@ -4,8 +4,10 @@
   <version>0.1.0</version>
   <description>
     Bring-up of the simulated soft limb: its URDF (mount and nominal shape), its parameters (config/limb.yaml),
-    launch files for the simulator (limb_sim.launch) and the main demo (demo.launch), and tendon_sequence_player,
-    which drives the limb through a scripted tendon sequence and records the tip per step.
+    launch files for the simulator (limb_sim.launch), the inverse-kinematics demo (demo.launch), recording and
+    replaying sessions (record.launch, replay.launch) and the tendon demo (tendon_demo.launch); waypoint_player (goal
+    trajectories), tracking_report_node and kt_bag_report (tracking error live and from a bag), and
+    tendon_sequence_player, which drives the limb through a scripted tendon sequence and records the tip per step.
   </description>
   <maintainer email="dev@kt.local">KT developers</maintainer>
   <license>BSD-3-Clause</license>
@@ -13,9 +15,23 @@
   <buildtool_depend>catkin</buildtool_depend>
   <depend>roscpp</depend>
   <depend>kt_msgs</depend>
+  <!-- off-screen marker rendering: marker_snapshot_node (OSMesa), config/limb.rviz and launch/rviz.launch -->
+  <depend>visualization_msgs</depend>
+  <depend>std_srvs</depend>
+  <build_depend>kt_inverse</build_depend>
+  <depend>libosmesa6-dev</depend>
+  <exec_depend>rviz</exec_depend>
+  <!-- waypoints, record/replay: waypoint_player (kt_cosserat_model), kt_bag_report (rosbag) -->
+  <depend>geometry_msgs</depend>
+  <depend>rosbag</depend>
+  <build_depend>kt_cosserat_sim</build_depend>
   <exec_depend>kt_cosserat_sim</exec_depend>
+  <exec_depend>kt_inverse</exec_depend>
   <exec_depend>roslaunch</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>roslaunch</test_depend>
   <test_depend>gtest</test_depend>
+  <!-- test_offscreen_renderer draws solved rods (kt_cosserat_model); test_rviz_smoke needs xvfb-run (Debian package
+       xvfb, no rosdep key: the test skips itself without it) -->
+  <test_depend>kt_cosserat_sim</test_depend>
 </package>

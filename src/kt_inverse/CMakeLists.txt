@@ -8,12 +8,15 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED)
+find_package(catkin REQUIRED COMPONENTS roscpp kt_msgs geometry_msgs nav_msgs visualization_msgs diagnostic_msgs
+             std_srvs tf2_ros tf2_geometry_msgs)
 find_package(Eigen3 REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES kt_inverse_runtime kt_inverse_plot
+  CATKIN_DEPENDS roscpp kt_msgs geometry_msgs nav_msgs visualization_msgs diagnostic_msgs std_srvs tf2_ros
+                 tf2_geometry_msgs
   DEPENDS EIGEN3
 )
 
@@ -107,6 +110,48 @@ if(CATKIN_ENABLE_TESTING)
                                KT_DATASET_BINARY="$<TARGET_FILE:kt_dataset>")
     add_dependencies(test_kt_evaluate kt_evaluate kt_dataset)
   endif()
+endif()
+
+# ---- ROS node ----
+# kt_inverse_node: a thin ROS adapter (src/node/inverse_node.cpp) over kt_inverse_runtime, no libtorch. The
+# execution logic (goal queue, steps, tolerance) is ROS-free in kt_inverse_executor and unit-tested without a
+# master; parameters and markers are in kt_inverse_node_adapter; the node itself is tested by rostest
+# (test/ros/*.test, with limb_sim_node). kt_inverse_latency measures goal -> command latency of a running node.
+add_library(kt_inverse_executor STATIC src/node/waypoint_executor.cpp)
+target_include_directories(kt_inverse_executor PUBLIC src/node)
+target_link_libraries(kt_inverse_executor PUBLIC kt_inverse_runtime)
+add_library(kt_inverse_node_adapter STATIC src/node/inverse_node_parameters.cpp src/node/ik_markers.cpp)
+target_include_directories(kt_inverse_node_adapter PUBLIC ${catkin_INCLUDE_DIRS})
+target_link_libraries(kt_inverse_node_adapter PUBLIC kt_inverse_executor ${catkin_LIBRARIES})
+add_dependencies(kt_inverse_node_adapter ${catkin_EXPORTED_TARGETS})
+add_executable(kt_inverse_node src/node/inverse_node.cpp)
+target_link_libraries(kt_inverse_node kt_inverse_node_adapter)
+add_executable(kt_inverse_latency src/node/latency_tool.cpp)
+target_include_directories(kt_inverse_latency PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(kt_inverse_latency ${catkin_LIBRARIES})
+add_dependencies(kt_inverse_latency ${catkin_EXPORTED_TARGETS})
+install(TARGETS kt_inverse_node kt_inverse_latency RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
+  # No master: the bounded newest-wins queue, the executor's steps/tolerance/queue over small random models, the
+  # parameters' validation and the markers.
+  catkin_add_gtest(test_kt_inverse_node_units test/test_goal_queue.cpp test/test_waypoint_executor.cpp
+                   test/ros/test_node_units.cpp)
+  if(TARGET test_kt_inverse_node_units)
+    target_link_libraries(test_kt_inverse_node_units kt_inverse_node_adapter GTest::gtest_main)
+  endif()
+  # The node under rostest with the simulated limb: reaching goals (limb_base, world), rejections, paths, reset,
+  # a goal flood, the limb state's rate (hztest), no limb state yet.
+  add_executable(test_inverse_node EXCLUDE_FROM_ALL test/ros/test_inverse_node.cpp)
+  target_link_libraries(test_inverse_node kt_inverse_runtime ${catkin_LIBRARIES} GTest::gtest)
+  target_include_directories(test_inverse_node PRIVATE ${catkin_INCLUDE_DIRS})
+  add_dependencies(test_inverse_node ${catkin_EXPORTED_TARGETS})
+  if(TARGET tests)
+    add_dependencies(tests test_inverse_node)
+  endif()
+  foreach(test_file inverse_node inverse_node_default_variant inverse_node_flood inverse_node_no_state)
+    add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_inverse_node limb_sim_node)
+  endforeach()
 endif()
 
 # ---- benchmarks ----

@@ -18,6 +18,17 @@
   <!-- kt_train only: the dataset file (libhdf5's C++ API) and libtorch (Debian's libtorch-dev) -->
   <build_depend>hdf5</build_depend>
   <build_depend>libtorch-dev</build_depend>
+  <!-- kt_inverse_node -->
+  <depend>roscpp</depend>
+  <depend>kt_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>nav_msgs</depend>
+  <depend>visualization_msgs</depend>
+  <depend>diagnostic_msgs</depend>
+  <depend>std_srvs</depend>
+  <depend>tf2_ros</depend>
+  <depend>tf2_geometry_msgs</depend>
+  <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
   <!-- test_train generates its training set with kt_dataset -->
   <test_depend>kt_cosserat_sim</test_depend>

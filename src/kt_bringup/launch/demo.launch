@@ -1,27 +1,46 @@
-<!-- The main demo: the simulated limb driven through a scripted tendon sequence. tendon_sequence_player publishes
-     each step of `sequence` on kt/tendon_command, waits for the limb's state, prints a table of the tip per step and
-     writes it as CSV to `output` (step,T1_N..T4_N,x_m,y_m,z_m,converged,label; tip in limb_base, metres), then
-     exits, which ends the launch (required).
-     Run: roslaunch kt_bringup demo.launch [output_dir:=DIR] [sequence:=FILE] [hold:=SECONDS] -->
+<!-- The full demo: the simulated limb and the inverse-kinematics node (bringup.launch) follow a goal trajectory of
+     waypoint_player on kt/goal. tracking_report_node writes the tracking error per goal (achieved tip, error) and its
+     summary (mean, std, max in mm) to `report` and ends the launch once the trajectory is over; marker_snapshot_node
+     renders the limb off-screen and writes `snapshot` (PNG) at shutdown. Headless by default; use_rviz:=true adds
+     rviz (needs a display). With loops:=0 the trajectory repeats until Ctrl-C, which writes the report.
+     Run: roslaunch kt_bringup demo.launch [output_dir:=DIR] [shape:=circle|figure_eight|random|file] [file:=GOALS]
+          [rate:=HZ] [count:=N] [loops:=N] [variant:=window|stream|ffnn] [use_rviz:=true] -->
 <launch>
   <arg name="output_dir" default="$(find kt_bringup)/../../demo_output"
        doc="folder of the demo's results (default: demo_output/ at the root of this repository)"/>
-  <arg name="output" default="$(arg output_dir)/demo_tip_positions.csv" doc="CSV of the tip per step"/>
-  <arg name="sequence" default="$(find kt_bringup)/config/demo_sequence.csv" doc="CSV of steps label,T1,T2,T3,T4"/>
-  <arg name="hold" default="0.25" doc="seconds the limb stays at each step (for rviz)"/>
-  <arg name="config" default="$(find kt_bringup)/config/limb.yaml" doc="YAML of limb_sim_node's parameters"/>
-  <arg name="urdf" default="$(find kt_bringup)/urdf/limb.urdf" doc="URDF of the mount and nominal shape"/>
-  <arg name="required" default="true" doc="end the launch when the player is done (false: keep the limb running)"/>
+  <arg name="report" default="$(arg output_dir)/tracking_report.csv" doc="tracking error per goal, then the summary"/>
+  <arg name="snapshot" default="$(arg output_dir)/limb_snapshot.png" doc="off-screen picture of the limb"/>
+  <arg name="use_snapshot" default="true" doc="run marker_snapshot_node"/>
+  <arg name="use_rviz" default="false" doc="start rviz (rviz.launch; needs a display)"/>
+  <arg name="variant" default="ffnn" doc="inverse model: window, stream or ffnn (the shipped model of the variant)"/>
+  <arg name="shape" default="circle" doc="circle, figure_eight, random or file"/>
+  <arg name="file" default="" doc="waypoint file for shape file: x y z per line, metres"/>
+  <arg name="rate" default="2.0" doc="goals per second"/>
+  <arg name="count" default="24" doc="points per pass (circle, figure_eight, random)"/>
+  <arg name="loops" default="1" doc="passes over the trajectory; 0: forever"/>
+  <arg name="timeout" default="300" doc="s after which the report is written and the demo fails"/>
 
-  <include file="$(find kt_bringup)/launch/limb_sim.launch">
-    <arg name="config" value="$(arg config)"/>
-    <arg name="urdf" value="$(arg urdf)"/>
+  <include file="$(find kt_bringup)/launch/bringup.launch">
+    <arg name="variant" value="$(arg variant)"/>
   </include>
 
-  <node pkg="kt_bringup" type="tendon_sequence_player" name="tendon_sequence_player" output="screen"
-        required="$(arg required)">
-    <param name="sequence_file" value="$(arg sequence)"/>
-    <param name="output_file" value="$(arg output)"/>
-    <param name="hold" value="$(arg hold)"/>
+  <node pkg="kt_bringup" type="waypoint_player" name="waypoint_player" output="screen">
+    <rosparam command="load" file="$(find kt_bringup)/config/waypoints.yaml"/>
+    <param name="shape" value="$(arg shape)"/>
+    <param name="file" value="$(arg file)"/>
+    <param name="rate" value="$(arg rate)"/>
+    <param name="count" value="$(arg count)"/>
+    <param name="loops" value="$(arg loops)"/>
   </node>
+
+  <node pkg="kt_bringup" type="tracking_report_node" name="tracking_report" output="screen" required="true">
+    <param name="output" value="$(arg report)"/>
+    <param name="timeout" value="$(arg timeout)"/>
+  </node>
+
+  <node if="$(arg use_snapshot)" pkg="kt_bringup" type="marker_snapshot_node" name="marker_snapshot" output="screen">
+    <param name="output" value="$(arg snapshot)"/>
+  </node>
+
+  <include if="$(arg use_rviz)" file="$(find kt_bringup)/launch/rviz.launch"/>
 </launch>

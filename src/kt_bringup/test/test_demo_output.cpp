@@ -1,5 +1,5 @@
-// rostest node for demo.test: waits for the CSV that tendon_sequence_player writes, then checks it against the
-// sequence, against the kt/limb_state messages it saw, and against what the hanging limb must do.
+// rostest node for demo.test (tendon_demo.launch): waits for the CSV that tendon_sequence_player writes, then checks it
+// against the sequence, against the kt/limb_state messages it saw, and against what the hanging limb must do.
 #include "tendon_sequence.hpp"
 
 #include <gtest/gtest.h>

@@ -1,0 +1,51 @@
+// A bounded FIFO of goals in which the newest win: pushing into a full queue drops the oldest entry. ROS-free.
+// Why newest-wins: a goal stream (teleoperation, a planner re-publishing) describes where the tip should be now;
+// stale goals are worth less than fresh ones, and a bounded queue keeps a goal flood from growing memory or delay.
+#pragma once
+
+#include <cstddef>
+#include <deque>
+#include <stdexcept>
+#include <utility>
+
+namespace kt_inverse {
+namespace inverse_node {
+
+template <typename T>
+class GoalQueue {
+ public:
+  explicit GoalQueue(std::size_t capacity) : capacity_(capacity) {
+    if (capacity_ < 1) throw std::invalid_argument("GoalQueue: the capacity must be at least 1");
+  }
+
+  /// Appends `item`; returns how many of the oldest entries were dropped to make room (0 or 1).
+  std::size_t push(T item) {
+    std::size_t dropped = 0;
+    if (items_.size() == capacity_) {
+      items_.pop_front();
+      dropped = 1;
+    }
+    items_.push_back(std::move(item));
+    return dropped;
+  }
+
+  /// Removes and returns the oldest entry; the queue must not be empty.
+  T pop() {
+    if (items_.empty()) throw std::logic_error("GoalQueue::pop on an empty queue");
+    T item = std::move(items_.front());
+    items_.pop_front();
+    return item;
+  }
+
+  void clear() { items_.clear(); }
+  bool empty() const { return items_.empty(); }
+  std::size_t size() const { return items_.size(); }
+  std::size_t capacity() const { return capacity_; }
+
+ private:
+  std::size_t capacity_;
+  std::deque<T> items_;
+};
+
+}  // namespace inverse_node
+}  // namespace kt_inverse

@@ -1,0 +1,139 @@
+#include "inverse_node_parameters.hpp"
+
+#include <ros/console.h>
+#include <ros/node_handle.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <vector>
+
+namespace kt_inverse {
+namespace inverse_node {
+namespace {
+
+template <typename T>
+const char* typeName();
+template <>
+const char* typeName<double>() {
+  return "a number";
+}
+template <>
+const char* typeName<int>() {
+  return "an integer";
+}
+template <>
+const char* typeName<std::string>() {
+  return "a string";
+}
+
+// Reads the keys of one private namespace, remembering which ones it asked for.
+class Reader {
+ public:
+  explicit Reader(const ros::NodeHandle& nh) : nh_(nh) {}
+
+  template <typename T>
+  void get(const std::string& key, T& value) {
+    known_.insert(nh_.resolveName(key));
+    if (!nh_.hasParam(key)) return;
+    T read{};
+    if (!nh_.getParam(key, read)) {
+      throw ParameterError("parameter " + nh_.resolveName(key) + " must be " + typeName<T>());
+    }
+    value = read;
+  }
+
+  // Keys below the private namespace that nothing asked for: most likely typos.
+  std::vector<std::string> unknownKeys() const {
+    std::vector<std::string> names;
+    std::vector<std::string> unknown;
+    if (!nh_.getParamNames(names)) return unknown;
+    const std::string prefix = nh_.getNamespace() + "/";
+    for (const std::string& name : names) {
+      if (name.compare(0, prefix.size(), prefix) == 0 && known_.count(name) == 0) unknown.push_back(name);
+    }
+    return unknown;
+  }
+
+ private:
+  const ros::NodeHandle& nh_;
+  std::set<std::string> known_;
+};
+
+std::string positiveFinite(const char* name, double value, const char* unit) {
+  if (std::isfinite(value) && value > 0.0) return {};
+  std::ostringstream out;
+  out << name << " = " << value << " " << unit << " must be positive and finite";
+  return out.str();
+}
+
+}  // namespace
+
+std::string InverseNodeParameters::modelPath() const {
+  return model_file.empty() ? shippedModelPath(variant) : model_file;
+}
+
+ExecutorOptions InverseNodeParameters::executorOptions() const {
+  ExecutorOptions o;
+  o.steps_per_waypoint = steps_per_waypoint;
+  o.tolerance = tolerance;
+  o.max_tension = max_tension;
+  o.queue_size = static_cast<std::size_t>(goal_queue_size);
+  return o;
+}
+
+std::optional<std::string> InverseNodeParameters::validate() const {
+  if (steps_per_waypoint < 1) {
+    return "steps_per_waypoint = " + std::to_string(steps_per_waypoint) + " must be at least 1";
+  }
+  for (const std::string& problem :
+       {positiveFinite("tolerance", tolerance, "m"), positiveFinite("max_tension", max_tension, "N")}) {
+    if (!problem.empty()) return problem;
+  }
+  if (goal_queue_size < 1) return "goal_queue_size = " + std::to_string(goal_queue_size) + " must be at least 1";
+  if (trail_length < 2) return "trail_length = " + std::to_string(trail_length) + " must be at least 2 (a line)";
+  if (base_frame.empty() || base_frame.front() == '/') {
+    return "base_frame = '" + base_frame + "' must be a non-empty tf2 frame id without a leading '/'";
+  }
+  if (!(tf_timeout >= 0.0 && tf_timeout <= 0.1)) {
+    std::ostringstream out;
+    out << "tf_timeout = " << tf_timeout << " s must be in [0, 0.1]: the goal callback must not block for long";
+    return out.str();
+  }
+  const std::string path = modelPath();
+  if (!std::ifstream(path, std::ios::binary)) {
+    return "model file '" + path + "' (variant " + variantName(variant) + ") cannot be read" +
+           (model_file.empty() ? " (the shipped model of this variant; set ~model_file)" : "");
+  }
+  return std::nullopt;
+}
+
+InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh) {
+  InverseNodeParameters p;
+  Reader r(private_nh);
+  std::string variant = variantName(p.variant);
+  r.get("variant", variant);
+  const std::optional<ModelKind> kind = parseVariant(variant);
+  if (!kind) {
+    throw ParameterError("parameter " + private_nh.resolveName("variant") + " = '" + variant +
+                         "' must be 'window', 'stream' or 'ffnn'");
+  }
+  p.variant = *kind;
+  r.get("model_file", p.model_file);
+  r.get("steps_per_waypoint", p.steps_per_waypoint);
+  r.get("tolerance", p.tolerance);
+  r.get("max_tension", p.max_tension);
+  r.get("goal_queue_size", p.goal_queue_size);
+  r.get("trail_length", p.trail_length);
+  r.get("base_frame", p.base_frame);
+  r.get("tf_timeout", p.tf_timeout);
+  for (const std::string& key : r.unknownKeys()) {
+    ROS_WARN("kt_inverse_node: ignoring unknown parameter %s (typo?)", key.c_str());
+  }
+  if (auto problem = p.validate()) throw ParameterError("invalid parameters: " + *problem);
+  return p;
+}
+
+}  // namespace inverse_node
+}  // namespace kt_inverse

@@ -1,0 +1,48 @@
+// Parameters of kt_inverse_node, loaded once from the node's private namespace at start-up and validated as a
+// whole (see loadFromROS), in the style of limb_sim_node's parameters.
+#pragma once
+
+#include "waypoint_executor.hpp"
+
+#include "kt_inverse/model_config.hpp"
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+namespace ros {
+class NodeHandle;
+}
+
+namespace kt_inverse {
+namespace inverse_node {
+
+struct InverseNodeParameters {
+  ModelKind variant = kDefaultVariant;
+  std::string model_file;  // empty: shippedModelPath(variant)
+  int steps_per_waypoint = 1;
+  double tolerance = 0.002;   // m
+  double max_tension = 10.0;  // N
+  int goal_queue_size = 16;
+  int trail_length = 200;  // measured tips in the "tip_trail" marker
+  std::string base_frame = "limb_base";
+  double tf_timeout = 0.0;  // s a goal's transform may wait for tf; short, it runs in the subscriber callback
+
+  /// model_file, or the shipped model of the variant when it is empty.
+  std::string modelPath() const;
+  ExecutorOptions executorOptions() const;
+  /// Describes the first problem found (the model file unreadable included), or nothing when the set is usable.
+  std::optional<std::string> validate() const;
+};
+
+class ParameterError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Reads every parameter from `private_nh` (absent ones keep the defaults), warns about unknown keys (typos) and
+/// throws ParameterError on a parameter of the wrong type, an unknown variant or a set that fails validate().
+InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh);
+
+}  // namespace inverse_node
+}  // namespace kt_inverse

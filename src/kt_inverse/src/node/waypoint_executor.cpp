@@ -1,0 +1,80 @@
+#include "waypoint_executor.hpp"
+
+#include <exception>
+#include <stdexcept>
+#include <utility>
+
+namespace kt_inverse {
+namespace inverse_node {
+namespace {
+
+const ExecutorOptions& checked(const ExecutorOptions& o) {
+  if (o.steps_per_waypoint < 1) throw std::invalid_argument("steps_per_waypoint must be at least 1");
+  if (!(o.tolerance > 0.0)) throw std::invalid_argument("tolerance must be positive");
+  if (!(o.max_tension > 0.0)) throw std::invalid_argument("max_tension must be positive");
+  return o;
+}
+
+}  // namespace
+
+WaypointExecutor::WaypointExecutor(std::unique_ptr<TensionPredictor> predictor, const ExecutorOptions& options)
+    : predictor_(std::move(predictor)), options_(checked(options)), queue_(options.queue_size) {
+  if (!predictor_) throw std::invalid_argument("WaypointExecutor needs a predictor");
+}
+
+std::optional<WaypointExecutor::Result> WaypointExecutor::addWaypoints(const std::vector<Waypoint>& waypoints,
+                                                                       std::int64_t now_ns) {
+  if (!latest_) return std::nullopt;
+  Result result;
+  for (const Waypoint& w : waypoints) result.dropped += queue_.push(w);
+  if (!active_) startNext(now_ns, result);
+  return result;
+}
+
+WaypointExecutor::Result WaypointExecutor::onMeasurement(const Measurement& m, std::int64_t now_ns) {
+  latest_ = m;
+  Result result;
+  if (active_) {
+    if (m.stamp_ns <= command_ns_) return result;  // still the limb before the last command
+    const double error = (m.tip - active_->target).norm();
+    if (error > options_.tolerance && steps_done_ < options_.steps_per_waypoint) {
+      step(now_ns, result);
+      return result;
+    }
+    result.finished_error = error;
+    active_.reset();
+  }
+  startNext(now_ns, result);
+  return result;
+}
+
+void WaypointExecutor::reset() {
+  predictor_->reset();
+  queue_.clear();
+  active_.reset();
+  steps_done_ = 0;
+}
+
+void WaypointExecutor::startNext(std::int64_t now_ns, Result& result) {
+  if (queue_.empty()) return;
+  active_ = queue_.pop();
+  steps_done_ = 0;
+  step(now_ns, result);
+}
+
+void WaypointExecutor::step(std::int64_t now_ns, Result& result) {
+  try {
+    const Eigen::Vector4d T = predictor_->predict(latest_->tip, latest_->tension, active_->target);
+    if (!T.allFinite()) throw std::runtime_error("the model predicted non-finite tensions");
+    ++steps_done_;
+    command_ns_ = now_ns;
+    result.command = Command{clampTensions(T, options_.max_tension), *active_, steps_done_};
+  } catch (const std::exception& e) {
+    // A model that cannot step (non-finite output of a broken file, non-finite input) must not stop the node.
+    result.error = e.what();
+    active_.reset();
+  }
+}
+
+}  // namespace inverse_node
+}  // namespace kt_inverse

@@ -1,0 +1,96 @@
+// The execution logic of kt_inverse_node without ROS: goals become waypoints in a bounded newest-wins queue
+// (goal_queue.hpp), each waypoint is driven by one or more model steps from the measured limb state, and a
+// waypoint ends when the tip is within `tolerance` of it or its steps are used up.
+//
+// Timing: a step's command is issued at `now_ns`; only a measurement stamped later than that describes the limb
+// after the command, so older (or equal) measurements update the state but do not end or repeat a step. All
+// stamps are nanoseconds on the clock of the measurements (ros::Time in the node).
+#pragma once
+
+#include "goal_queue.hpp"
+
+#include "kt_inverse/tension_predictor.hpp"
+
+#include <Eigen/Core>
+
+#include <chrono>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace kt_inverse {
+namespace inverse_node {
+
+struct Waypoint {
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();  // desired tip, m, in the base frame
+  std::int64_t stamp_ns = 0;                         // the goal's stamp, copied into every command of the waypoint
+  std::chrono::steady_clock::time_point received;    // when the goal arrived (latency of its first command)
+};
+
+struct Measurement {
+  Eigen::Vector3d tip = Eigen::Vector3d::Zero();      // measured tip, m, base frame
+  Eigen::Vector4d tension = Eigen::Vector4d::Zero();  // measured tendon tensions, N
+  std::int64_t stamp_ns = 0;
+};
+
+struct Command {
+  Eigen::Vector4d tension = Eigen::Vector4d::Zero();  // clamped into [0, max_tension], N
+  Waypoint waypoint;                                  // the waypoint this command serves
+  int step = 1;                                       // 1 .. steps_per_waypoint
+};
+
+struct ExecutorOptions {
+  int steps_per_waypoint = 1;  // model steps per waypoint (the paper: 1)
+  double tolerance = 0.002;    // m; a waypoint with more steps left ends early once the tip is this close
+  double max_tension = 10.0;   // N; commands are clamped into [0, max_tension]
+  std::size_t queue_size = 16;
+};
+
+class WaypointExecutor {
+ public:
+  /// Throws std::invalid_argument for a null predictor or options out of range.
+  WaypointExecutor(std::unique_ptr<TensionPredictor> predictor, const ExecutorOptions& options);
+
+  /// What a call produced: a command to publish, a finished waypoint's tracking error, a model error (the
+  /// waypoint was abandoned), how many queued waypoints were dropped to make room.
+  struct Result {
+    std::optional<Command> command;
+    std::optional<double> finished_error;  // |measured tip - target| of the waypoint that just ended, m
+    std::optional<std::string> error;
+    std::size_t dropped = 0;
+  };
+
+  /// Queues the waypoints in order (newest win when the queue is full). When idle, the first one is stepped at once
+  /// from the latest measurement. Returns std::nullopt, queueing nothing, before the first measurement.
+  std::optional<Result> addWaypoints(const std::vector<Waypoint>& waypoints, std::int64_t now_ns);
+
+  /// A new measured state; may end the current waypoint, repeat its step, or start the next queued one.
+  Result onMeasurement(const Measurement& m, std::int64_t now_ns);
+
+  /// Clears the model's history, the queue and the current waypoint; the latest measurement is kept.
+  void reset();
+
+  bool hasMeasurement() const { return latest_.has_value(); }
+  bool busy() const { return active_.has_value(); }
+  std::size_t queued() const { return queue_.size(); }
+  const ExecutorOptions& options() const { return options_; }
+
+ private:
+  // Steps the active waypoint from the latest measurement; abandons it (result.error) when the model throws.
+  void step(std::int64_t now_ns, Result& result);
+  void startNext(std::int64_t now_ns, Result& result);
+
+  std::unique_ptr<TensionPredictor> predictor_;
+  ExecutorOptions options_;
+  GoalQueue<Waypoint> queue_;
+  std::optional<Measurement> latest_;
+  std::optional<Waypoint> active_;
+  int steps_done_ = 0;
+  std::int64_t command_ns_ = 0;  // when the active waypoint's last command was issued
+};
+
+}  // namespace inverse_node
+}  // namespace kt_inverse

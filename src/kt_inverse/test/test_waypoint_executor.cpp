@@ -1,0 +1,234 @@
+// WaypointExecutor without ROS: immediate step when idle, queueing and newest-wins drops, the steps/tolerance
+// logic driven by measurement stamps, clamping, model errors, reset; and with a small real (random) transformer,
+// that its history is the predictor's (reset() gives the fresh sequence again).
+#include "waypoint_executor.hpp"
+
+#include "kt_inverse/random_weights.hpp"
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+using namespace kt_inverse;
+using namespace kt_inverse::inverse_node;
+
+namespace {
+
+// Predicts T = (r_d.x, r_d.y, r_d.z, calls since reset) and records what it was given.
+struct FakeState {
+  int calls = 0;
+  int resets = 0;
+  std::vector<Eigen::Vector3d> tips;
+  bool fail = false;
+};
+
+class FakePredictor : public TensionPredictor {
+ public:
+  explicit FakePredictor(FakeState& s) : s_(s) {}
+  ModelKind kind() const override { return ModelKind::kGptWindow; }
+  void reset() override {
+    ++s_.resets;
+    s_.calls = 0;
+  }
+  Eigen::Vector4d predict(const Eigen::Vector3d& r, const Eigen::Vector4d&, const Eigen::Vector3d& r_d) override {
+    if (s_.fail) throw std::invalid_argument("broken");
+    s_.tips.push_back(r);
+    ++s_.calls;
+    return Eigen::Vector4d(r_d.x(), r_d.y(), r_d.z(), s_.calls);
+  }
+
+ private:
+  FakeState& s_;
+};
+
+Waypoint waypoint(double x, std::int64_t stamp) {
+  Waypoint w;
+  w.target = Eigen::Vector3d(x, 0.0, 0.0);
+  w.stamp_ns = stamp;
+  return w;
+}
+
+Measurement measurement(double x, std::int64_t stamp) {
+  Measurement m;
+  m.tip = Eigen::Vector3d(x, 0.0, 0.0);
+  m.stamp_ns = stamp;
+  return m;
+}
+
+struct Fixture {
+  explicit Fixture(ExecutorOptions o = {}) : executor(std::make_unique<FakePredictor>(state), o) {}
+  FakeState state;
+  WaypointExecutor executor;
+};
+
+}  // namespace
+
+TEST(WaypointExecutor, RejectsGoalsBeforeTheFirstMeasurement) {
+  Fixture f;
+  EXPECT_FALSE(f.executor.addWaypoints({waypoint(0.3, 1)}, 10).has_value());
+  EXPECT_EQ(f.executor.queued(), 0u);
+  EXPECT_EQ(f.state.calls, 0);
+}
+
+TEST(WaypointExecutor, StepsAtOnceWhenIdleAndCopiesTheStamp) {
+  Fixture f;
+  f.executor.onMeasurement(measurement(0.6, 5), 6);
+  const auto result = f.executor.addWaypoints({waypoint(0.3, 42)}, 10);
+  ASSERT_TRUE(result && result->command);
+  EXPECT_EQ(result->command->waypoint.stamp_ns, 42);
+  EXPECT_EQ(result->command->step, 1);
+  EXPECT_DOUBLE_EQ(result->command->tension(0), 0.3);
+  EXPECT_DOUBLE_EQ(f.state.tips.back().x(), 0.6);  // from the latest measured state
+  EXPECT_TRUE(f.executor.busy());
+}
+
+TEST(WaypointExecutor, OneStepPerWaypointThenTheNextQueued) {
+  Fixture f;
+  f.executor.onMeasurement(measurement(0.6, 5), 6);
+  ASSERT_TRUE(f.executor.addWaypoints({waypoint(0.1, 1), waypoint(0.2, 2), waypoint(0.3, 3)}, 10)->command);
+  EXPECT_EQ(f.executor.queued(), 2u);
+  // A state not newer than the command is the limb before it: nothing happens.
+  EXPECT_FALSE(f.executor.onMeasurement(measurement(0.6, 10), 11).command);
+  auto r = f.executor.onMeasurement(measurement(0.15, 12), 13);  // far from 0.1, but the one step is used
+  ASSERT_TRUE(r.finished_error && r.command);
+  EXPECT_NEAR(*r.finished_error, 0.05, 1e-12);
+  EXPECT_EQ(r.command->waypoint.stamp_ns, 2);
+  r = f.executor.onMeasurement(measurement(0.2, 14), 15);
+  ASSERT_TRUE(r.command);
+  EXPECT_EQ(r.command->waypoint.stamp_ns, 3);
+  r = f.executor.onMeasurement(measurement(0.3, 16), 17);
+  EXPECT_TRUE(r.finished_error);
+  EXPECT_FALSE(r.command);
+  EXPECT_FALSE(f.executor.busy());
+}
+
+TEST(WaypointExecutor, RepeatsStepsUntilWithinTolerance) {
+  ExecutorOptions o;
+  o.steps_per_waypoint = 3;
+  o.tolerance = 0.01;
+  Fixture f(o);
+  f.executor.onMeasurement(measurement(0.6, 0), 1);
+  ASSERT_TRUE(f.executor.addWaypoints({waypoint(0.3, 7), waypoint(0.5, 8)}, 10)->command);
+  auto r = f.executor.onMeasurement(measurement(0.4, 11), 12);  // 0.1 off: step 2
+  ASSERT_TRUE(r.command);
+  EXPECT_EQ(r.command->step, 2);
+  EXPECT_EQ(r.command->waypoint.stamp_ns, 7);
+  EXPECT_FALSE(r.finished_error);
+  r = f.executor.onMeasurement(measurement(0.305, 13), 14);  // within tolerance: next waypoint
+  ASSERT_TRUE(r.finished_error && r.command);
+  EXPECT_NEAR(*r.finished_error, 0.005, 1e-12);
+  EXPECT_EQ(r.command->waypoint.stamp_ns, 8);
+  EXPECT_EQ(r.command->step, 1);
+}
+
+TEST(WaypointExecutor, StopsAfterTheLastStep) {
+  ExecutorOptions o;
+  o.steps_per_waypoint = 2;
+  Fixture f(o);
+  f.executor.onMeasurement(measurement(0.6, 0), 1);
+  f.executor.addWaypoints({waypoint(0.3, 7)}, 10);
+  EXPECT_TRUE(f.executor.onMeasurement(measurement(0.5, 11), 12).command);
+  const auto r = f.executor.onMeasurement(measurement(0.5, 13), 14);
+  EXPECT_FALSE(r.command);
+  ASSERT_TRUE(r.finished_error);
+  EXPECT_NEAR(*r.finished_error, 0.2, 1e-12);
+  EXPECT_EQ(f.state.calls, 2);
+}
+
+TEST(WaypointExecutor, FullQueueDropsTheOldest) {
+  ExecutorOptions o;
+  o.queue_size = 2;
+  Fixture f(o);
+  f.executor.onMeasurement(measurement(0.6, 0), 1);
+  f.executor.addWaypoints({waypoint(0.1, 1)}, 10);  // runs at once
+  std::size_t dropped = 0;
+  for (int i = 2; i <= 6; ++i) dropped += f.executor.addWaypoints({waypoint(0.1 * i, i)}, 10)->dropped;
+  EXPECT_EQ(dropped, 3u);
+  EXPECT_EQ(f.executor.queued(), 2u);
+  EXPECT_EQ(f.executor.onMeasurement(measurement(0.1, 11), 12).command->waypoint.stamp_ns, 5);
+  EXPECT_EQ(f.executor.onMeasurement(measurement(0.5, 13), 14).command->waypoint.stamp_ns, 6);
+}
+
+TEST(WaypointExecutor, ClampsTensions) {
+  ExecutorOptions o;
+  o.max_tension = 2.0;
+  Fixture f(o);
+  f.executor.onMeasurement(measurement(0.6, 0), 1);
+  const auto r = f.executor.addWaypoints({waypoint(-0.5, 1)}, 10);  // T = (-0.5, 0, 0, 1)
+  ASSERT_TRUE(r->command);
+  EXPECT_DOUBLE_EQ(r->command->tension(0), 0.0);
+  f.executor.reset();
+  Eigen::Vector4d T = f.executor.addWaypoints({waypoint(5.0, 2)}, 20)->command->tension;
+  EXPECT_DOUBLE_EQ(T(0), 2.0);
+}
+
+TEST(WaypointExecutor, ModelErrorAbandonsTheWaypoint) {
+  Fixture f;
+  f.executor.onMeasurement(measurement(0.6, 0), 1);
+  f.state.fail = true;
+  const auto r = f.executor.addWaypoints({waypoint(0.3, 1), waypoint(0.4, 2)}, 10);
+  EXPECT_TRUE(r->error);
+  EXPECT_FALSE(r->command);
+  EXPECT_FALSE(f.executor.busy());
+  f.state.fail = false;
+  // The queued one runs on the next state.
+  EXPECT_EQ(f.executor.onMeasurement(measurement(0.6, 11), 12).command->waypoint.stamp_ns, 2);
+}
+
+TEST(WaypointExecutor, ResetClearsHistoryAndQueue) {
+  Fixture f;
+  f.executor.onMeasurement(measurement(0.6, 0), 1);
+  f.executor.addWaypoints({waypoint(0.3, 1), waypoint(0.4, 2)}, 10);
+  f.executor.reset();
+  EXPECT_EQ(f.state.resets, 1);
+  EXPECT_EQ(f.executor.queued(), 0u);
+  EXPECT_FALSE(f.executor.busy());
+  EXPECT_TRUE(f.executor.hasMeasurement());
+  // Idle again: a new goal steps at once, the first of a new sequence.
+  EXPECT_EQ(f.executor.addWaypoints({waypoint(0.5, 3)}, 20)->command->tension(3), 1.0);
+}
+
+TEST(WaypointExecutor, RejectsBadOptions) {
+  FakeState s;
+  ExecutorOptions o;
+  o.steps_per_waypoint = 0;
+  EXPECT_THROW(WaypointExecutor(std::make_unique<FakePredictor>(s), o), std::invalid_argument);
+  o = {};
+  o.tolerance = 0.0;
+  EXPECT_THROW(WaypointExecutor(std::make_unique<FakePredictor>(s), o), std::invalid_argument);
+  o = {};
+  o.queue_size = 0;
+  EXPECT_THROW(WaypointExecutor(std::make_unique<FakePredictor>(s), o), std::invalid_argument);
+  EXPECT_THROW(WaypointExecutor(nullptr, {}), std::invalid_argument);
+}
+
+// With a real transformer, reset() restarts the same sequence: the executor keeps no history of its own.
+TEST(WaypointExecutor, TransformerHistoryAndReset) {
+  GptConfig small;
+  small.block_size = 5;
+  small.n_layer = 2;
+  small.n_head = 2;
+  small.n_embd = 16;
+  const WeightsFile w = randomWeights(ModelKind::kGptWindow, small, FfnnConfig{}, 7);
+  ExecutorOptions o;
+  o.max_tension = 1e6;  // compare unclamped values
+  WaypointExecutor executor(makePredictor(w, "random"), o);
+  executor.onMeasurement(measurement(0.6, 0), 1);
+  auto run = [&](std::int64_t t0) {
+    std::vector<Eigen::Vector4d> out;
+    for (int i = 0; i < 8; ++i) {
+      const std::int64_t t = t0 + 10 * i;
+      const WaypointExecutor::Result r = executor.addWaypoints({waypoint(0.5 - 0.01 * i, t)}, t).value();
+      out.push_back(r.command->tension);
+      executor.onMeasurement(measurement(0.5 - 0.01 * i, t + 5), t + 6);  // the limb followed
+    }
+    return out;
+  };
+  const std::vector<Eigen::Vector4d> first = run(100);
+  executor.reset();
+  executor.onMeasurement(measurement(0.6, 1000), 1001);
+  const std::vector<Eigen::Vector4d> second = run(2000);
+  for (std::size_t i = 0; i < first.size(); ++i) EXPECT_TRUE(first[i].isApprox(second[i], 1e-12)) << i;
+}
