@@ -2,7 +2,7 @@
 # is at the node's default: a key left out keeps it. Unknown keys are reported at start-up (typos); a key of the
 # wrong type, an unknown variant, an unreadable model file or a value out of range stops the node. SI units.
 
-variant: window            # window (the paper's KT, kt_inverse's default) | stream (KT-stream, ALiBi) | ffnn (baseline)
+variant: stream            # stream (KT-stream, ALiBi; kt_inverse's default) | window (the paper's KT) | ffnn (baseline)
 model_file: ""             # weights file (.ktw); "" = the shipped model of the variant, kt_inverse/models/
 steps_per_waypoint: 1      # model steps per waypoint (the paper: 1); more repeat the step from the measured state
 tolerance: 0.002           # m; with steps left, a waypoint ends once the measured tip is this close to it

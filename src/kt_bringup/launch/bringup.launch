@@ -7,7 +7,7 @@
                 '{header: {frame_id: limb_base}, point: {x: 0.212509, y: 0.070823, z: 0.177035}}' -->
 <launch>
   <arg name="config" default="$(find kt_bringup)/config/inverse_node.yaml" doc="YAML of kt_inverse_node's parameters"/>
-  <arg name="variant" default="window" doc="window | stream | ffnn (overrides the config)"/>
+  <arg name="variant" default="stream" doc="window | stream | ffnn (overrides the config)"/>
   <arg name="model" default="" doc="weights file; empty: the shipped model of the variant"/>
   <arg name="steps_per_waypoint" default="1" doc="model steps per waypoint (overrides the config)"/>
 

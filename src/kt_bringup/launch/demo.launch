@@ -12,7 +12,7 @@
   <arg name="snapshot" default="$(arg output_dir)/limb_snapshot.png" doc="off-screen picture of the limb"/>
   <arg name="use_snapshot" default="true" doc="run marker_snapshot_node"/>
   <arg name="use_rviz" default="false" doc="start rviz (rviz.launch; needs a display)"/>
-  <arg name="variant" default="ffnn" doc="inverse model: window, stream or ffnn (the shipped model of the variant)"/>
+  <arg name="variant" default="stream" doc="inverse model: window, stream or ffnn (the shipped model of the variant)"/>
   <arg name="shape" default="circle" doc="circle, figure_eight, random or file"/>
   <arg name="file" default="" doc="waypoint file for shape file: x y z per line, metres"/>
   <arg name="rate" default="2.0" doc="goals per second"/>

@@ -7,7 +7,7 @@
           rosrun kt_bringup kt_bag_report /tmp/kt_session.bag -->
 <launch>
   <arg name="bag" default="/tmp/kt_session.bag" doc="bag file to write (its folder must exist)"/>
-  <arg name="variant" default="window" doc="inverse model: window, stream or ffnn"/>
+  <arg name="variant" default="stream" doc="inverse model: window, stream or ffnn"/>
   <arg name="model" default="" doc="weights file; empty: the shipped model of the variant"/>
   <arg name="steps_per_waypoint" default="1" doc="model steps per waypoint"/>
 

@@ -7,7 +7,7 @@
   <arg name="bag" default="/tmp/kt_session.bag" doc="bag recorded by record.launch"/>
   <arg name="record" default="" doc="bag of the replay's goals, commands and limb states; empty: none"/>
   <arg name="delay" default="1.0" doc="s between the inverse node subscribing and the first goal"/>
-  <arg name="variant" default="window" doc="inverse model: window, stream or ffnn"/>
+  <arg name="variant" default="stream" doc="inverse model: window, stream or ffnn"/>
   <arg name="model" default="" doc="weights file; empty: the shipped model of the variant"/>
   <arg name="steps_per_waypoint" default="1" doc="model steps per waypoint"/>
 

@@ -12,31 +12,16 @@ namespace cli {
 
 ForwardArgs parseForwardArgs(const std::vector<std::string>& args) {
   ForwardArgs result;
-  ArgCursor cursor(args);
-  while (!cursor.done()) {
-    const std::string flag = cursor.next();
-    if (flag == "--help" || flag == "-h") {
-      result.options.help = true;
-      continue;
-    }
-    if (flag == "--backbone") {
-      if (cursor.hasInlineValue()) {
-        result.error = "--backbone takes no value";
-        return result;
-      }
-      result.options.backbone = true;
-      continue;
-    }
-    const FlagResult parsed = parseModelFlag(flag, cursor, result.options.model, result.error);
-    if (parsed == FlagResult::kError) return result;
-    if (parsed == FlagResult::kNotAModelFlag) {
-      result.error = (flag.rfind("-", 0) == 0 ? "unknown option '" : "unexpected argument '") + flag + "'";
-      return result;
-    }
-  }
-  if (!result.options.help) {
-    if (auto problem = result.options.model.validate()) result.error = *problem;
-  }
+  result.error = parseToolArgs(args, result.options.model, result.options.help,
+                               [&](const std::string& flag, ArgCursor& cursor, std::string& error) {
+                                 if (flag != "--backbone") return FlagResult::kNotAModelFlag;
+                                 if (cursor.hasInlineValue()) {
+                                   error = "--backbone takes no value";
+                                   return FlagResult::kError;
+                                 }
+                                 result.options.backbone = true;
+                                 return FlagResult::kParsed;
+                               });
   return result;
 }
 

@@ -163,5 +163,27 @@ std::string modelFlagsHelp() {
   return out.str();
 }
 
+std::string parseToolArgs(const std::vector<std::string>& args, ModelFlags& flags, bool& help,
+                          const ToolFlagParser& own) {
+  ArgCursor cursor(args);
+  std::string error;
+  while (!cursor.done()) {
+    const std::string flag = cursor.next();
+    if (flag == "--help" || flag == "-h") {
+      help = true;
+      continue;
+    }
+    FlagResult parsed = own(flag, cursor, error);
+    if (parsed == FlagResult::kNotAModelFlag) parsed = parseModelFlag(flag, cursor, flags, error);
+    if (parsed == FlagResult::kError) return error;
+    if (parsed == FlagResult::kNotAModelFlag)
+      return (flag.rfind("-", 0) == 0 ? "unknown option '" : "unexpected argument '") + flag + "'";
+  }
+  if (!help) {
+    if (auto problem = flags.validate()) return *problem;
+  }
+  return {};
+}
+
 }  // namespace cli
 }  // namespace kt_cosserat_sim

@@ -4,6 +4,7 @@
 
 #include "kt_cosserat_sim/limb_parameters.hpp"
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -53,6 +54,14 @@ enum class FlagResult { kNotAModelFlag, kParsed, kError };
 // Consumes `flag` (already returned by cursor.next()) when it is one of the model flags
 // --fluid-density, --gravity, --nodes, --extensible, --max-tension; `error` describes a bad value.
 FlagResult parseModelFlag(const std::string& flag, ArgCursor& cursor, ModelFlags& flags, std::string& error);
+
+// The argument loop of the simulator tools (kt_forward, kt_ik, kt_evaluate): --help / -h sets `help`; every other
+// argument goes first to the tool's own `own` parser (kParsed, kError with `error` set, or kNotAModelFlag for "not
+// mine"), then to parseModelFlag; anything else is "unknown option '...'" / "unexpected argument '...'". Unless
+// --help was given, the model is validated at the end. Returns the first error, empty when the arguments are good.
+using ToolFlagParser = std::function<FlagResult(const std::string& flag, ArgCursor& cursor, std::string& error)>;
+std::string parseToolArgs(const std::vector<std::string>& args, ModelFlags& flags, bool& help,
+                          const ToolFlagParser& own);
 
 // The help text of the model flags, one flag per line, indented by two spaces.
 std::string modelFlagsHelp();

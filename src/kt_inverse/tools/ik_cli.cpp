@@ -13,37 +13,23 @@ using kt_cosserat_sim::cli::FlagResult;
 
 IkArgs parseIkArgs(const std::vector<std::string>& args) {
   IkArgs result;
-  ArgCursor cursor(args);
-  while (!cursor.done()) {
-    const std::string flag = cursor.next();
-    if (flag == "--help" || flag == "-h") {
-      result.options.help = true;
-      continue;
-    }
-    if (flag == "--model" || flag == "--variant") {
-      const std::optional<std::string> value = cursor.value();
-      if (!value || value->empty()) {
-        result.error = flag + " needs a value";
-        return result;
-      }
-      if (flag == "--model") {
-        result.options.model_file = *value;
-      } else if (!(result.options.variant = parseVariant(*value))) {
-        result.error = "--variant: '" + *value + "' is not one of window, stream, ffnn";
-        return result;
-      }
-      continue;
-    }
-    const FlagResult parsed = parseModelFlag(flag, cursor, result.options.model, result.error);
-    if (parsed == FlagResult::kError) return result;
-    if (parsed == FlagResult::kNotAModelFlag) {
-      result.error = (flag.rfind("-", 0) == 0 ? "unknown option '" : "unexpected argument '") + flag + "'";
-      return result;
-    }
-  }
-  if (!result.options.help) {
-    if (auto problem = result.options.model.validate()) result.error = *problem;
-  }
+  IkOptions& o = result.options;
+  result.error = kt_cosserat_sim::cli::parseToolArgs(
+      args, o.model, o.help, [&](const std::string& flag, ArgCursor& cursor, std::string& error) {
+        if (flag != "--model" && flag != "--variant") return FlagResult::kNotAModelFlag;
+        const std::optional<std::string> value = cursor.value();
+        if (!value || value->empty()) {
+          error = flag + " needs a value";
+          return FlagResult::kError;
+        }
+        if (flag == "--model") {
+          o.model_file = *value;
+        } else if (!(o.variant = parseVariant(*value))) {
+          error = "--variant: '" + *value + "' is not one of window, stream, ffnn";
+          return FlagResult::kError;
+        }
+        return FlagResult::kParsed;
+      });
   return result;
 }
 

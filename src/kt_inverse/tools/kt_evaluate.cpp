@@ -76,37 +76,40 @@ int run(const Options& o) {
 
 int main(int argc, char** argv) {
   Options o;
-  sim::ArgCursor cursor(std::vector<std::string>(argv + (argc > 0 ? 1 : 0), argv + argc));
-  while (!cursor.done()) {
-    const std::string flag = cursor.next();
-    if (flag == "--help" || flag == "-h") {
-      std::cout << kUsage << sim::modelFlagsHelp();
-      return 0;
-    }
-    if (flag == "--data" || flag == "--model" || flag == "--out-dir" || flag == "--episodes" ||
-        flag == "--figure-episodes") {
-      const std::optional<std::string> value = cursor.value();
-      if (!value || value->empty()) return usageError(flag + " needs a value");
-      if (flag == "--data") {
-        o.data = *value;
-      } else if (flag == "--model") {
-        o.models.push_back(*value);
-      } else if (flag == "--out-dir") {
-        o.out_dir = *value;
-      } else {
-        const std::optional<int> n = sim::parseInt(*value);
-        if (!n || *n < 0) return usageError(flag + ": '" + *value + "' is not a non-negative integer");
-        (flag == "--episodes" ? o.evaluation.max_episodes : o.evaluation.figure_episodes) = *n;
-      }
-      continue;
-    }
-    std::string error;
-    const sim::FlagResult parsed = sim::parseModelFlag(flag, cursor, o.flags, error);
-    if (parsed == sim::FlagResult::kError) return usageError(error);
-    if (parsed == sim::FlagResult::kNotAModelFlag) return usageError("unknown argument '" + flag + "'");
+  bool help = false;
+  const std::string error =
+      sim::parseToolArgs(std::vector<std::string>(argv + (argc > 0 ? 1 : 0), argv + argc), o.flags, help,
+                         [&](const std::string& flag, sim::ArgCursor& cursor, std::string& problem) {
+                           if (flag != "--data" && flag != "--model" && flag != "--out-dir" && flag != "--episodes" &&
+                               flag != "--figure-episodes")
+                             return sim::FlagResult::kNotAModelFlag;
+                           const std::optional<std::string> value = cursor.value();
+                           if (!value || value->empty()) {
+                             problem = flag + " needs a value";
+                             return sim::FlagResult::kError;
+                           }
+                           if (flag == "--data") {
+                             o.data = *value;
+                           } else if (flag == "--model") {
+                             o.models.push_back(*value);
+                           } else if (flag == "--out-dir") {
+                             o.out_dir = *value;
+                           } else {
+                             const std::optional<int> n = sim::parseInt(*value);
+                             if (!n || *n < 0) {
+                               problem = flag + ": '" + *value + "' is not a non-negative integer";
+                               return sim::FlagResult::kError;
+                             }
+                             (flag == "--episodes" ? o.evaluation.max_episodes : o.evaluation.figure_episodes) = *n;
+                           }
+                           return sim::FlagResult::kParsed;
+                         });
+  if (help) {
+    std::cout << kUsage << sim::modelFlagsHelp();
+    return 0;
   }
+  if (!error.empty()) return usageError(error);
   if (o.data.empty()) return usageError("--data is required");
-  if (auto problem = o.flags.validate()) return usageError(*problem);
   try {
     return run(o);
   } catch (const std::exception& e) {

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # README command (1)'s demo end to end: tools/run_demo.sh on a master of its own (a free port) and a temporary
-# output folder; it must end by itself and leave the tracking report (every goal reached, mean error < 20 mm) and,
-# where marker_snapshot_node is built, a PNG picture of the limb.
+# output folder; it must end by itself and leave the tracking report (every goal reached, mean error < 20 mm) and a
+# PNG picture of the limb.
 # Usage: demo_end_to_end.sh DEVEL_PREFIX REPO    (ctest registers it; exit status 0 = passed)
 set -euo pipefail
 
@@ -18,10 +18,8 @@ fail() {
 
 port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("localhost", 0)); print(s.getsockname()[1])')
 export ROS_MASTER_URI=http://localhost:$port ROS_HOSTNAME=localhost
-snapshot=true
-[ -x "$devel/lib/kt_bringup/marker_snapshot_node" ] || snapshot=false
-# The shipped model that exists today; the default variant once kt_window.ktw ships.
-KT_DEMO_OUTPUT=$tmp/out timeout 300 bash "$repo/tools/run_demo.sh" variant:=ffnn use_snapshot:=$snapshot \
+# The demo as README command (1) runs it: the default variant, the snapshot on.
+KT_DEMO_OUTPUT=$tmp/out timeout 300 bash "$repo/tools/run_demo.sh" \
   >"$tmp/demo.log" 2>&1 || fail "run_demo.sh failed or did not end within 300 s"
 
 report=$tmp/out/tracking_report.csv
@@ -33,12 +31,8 @@ import re, sys
 m = re.match(r"# goals (\d+), reached (\d+), error mean ([\d.]+) mm, std ([\d.]+) mm, max ([\d.]+) mm$", sys.argv[1])
 assert m and int(m[1]) > 0 and m[1] == m[2] and float(m[3]) < 20.0, sys.argv[1]
 PY
-if [ $snapshot = true ]; then
-  png=$tmp/out/limb_snapshot.png
-  [ -f "$png" ] || fail "no $png"
-  [ "$(head -c 8 "$png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] || fail "$png is not a PNG"
-  echo "demo_end_to_end: $(wc -c <"$png") bytes of PNG"
-else
-  echo "demo_end_to_end: marker_snapshot_node is not built: no picture checked"
-fi
+png=$tmp/out/limb_snapshot.png
+[ -f "$png" ] || fail "no $png"
+[ "$(head -c 8 "$png" | od -An -tx1 | tr -d ' \n')" = 89504e470d0a1a0a ] || fail "$png is not a PNG"
+echo "demo_end_to_end: $(wc -c <"$png") bytes of PNG"
 echo "demo_end_to_end: passed"

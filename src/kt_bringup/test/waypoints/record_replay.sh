@@ -14,8 +14,8 @@ set +u
 # shellcheck disable=SC1091
 source "$devel/setup.bash"
 set -u
-# The shipped model that exists today; the default variant once kt_window.ktw ships.
-variant=ffnn
+# The default variant (kt_inverse::kDefaultVariant).
+variant=stream
 K=30
 bag_report=$devel/lib/kt_bringup/kt_bag_report
 

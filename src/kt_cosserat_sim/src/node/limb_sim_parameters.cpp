@@ -5,7 +5,6 @@
 
 #include <charconv>
 #include <cmath>
-#include <set>
 #include <sstream>
 #include <vector>
 
@@ -13,69 +12,7 @@ namespace kt_cosserat_sim {
 namespace limb_sim {
 namespace {
 
-template <typename T>
-const char* typeName();
-template <>
-const char* typeName<double>() {
-  return "a number";
-}
-template <>
-const char* typeName<int>() {
-  return "an integer";
-}
-template <>
-const char* typeName<std::string>() {
-  return "a string";
-}
-template <>
-const char* typeName<std::vector<double>>() {
-  return "a list of numbers";
-}
-
-// Reads the keys of one private namespace, remembering which ones it asked for.
-class Reader {
- public:
-  explicit Reader(const ros::NodeHandle& nh) : nh_(nh) {}
-
-  template <typename T>
-  void get(const std::string& key, T& value) {
-    known_.insert(nh_.resolveName(key));
-    if (!nh_.hasParam(key)) return;
-    T read{};
-    if (!nh_.getParam(key, read)) {
-      throw ParameterError("parameter " + nh_.resolveName(key) + " must be " + typeName<T>());
-    }
-    value = read;
-  }
-
-  template <std::size_t N>
-  void getArray(const std::string& key, double (&values)[N]) {
-    std::vector<double> list(values, values + N);
-    get(key, list);
-    if (list.size() != N) {
-      std::ostringstream out;
-      out << "parameter " << nh_.resolveName(key) << " must have " << N << " entries, has " << list.size();
-      throw ParameterError(out.str());
-    }
-    for (std::size_t i = 0; i < N; ++i) values[i] = list[i];
-  }
-
-  // Keys below the private namespace that nothing asked for: most likely typos.
-  std::vector<std::string> unknownKeys() const {
-    std::vector<std::string> names;
-    std::vector<std::string> unknown;
-    if (!nh_.getParamNames(names)) return unknown;
-    const std::string prefix = nh_.getNamespace() + "/";
-    for (const std::string& name : names) {
-      if (name.compare(0, prefix.size(), prefix) == 0 && known_.count(name) == 0) unknown.push_back(name);
-    }
-    return unknown;
-  }
-
- private:
-  const ros::NodeHandle& nh_;
-  std::set<std::string> known_;
-};
+using ros_params::Reader;
 
 // Shortest decimal that reads back to `value`, spelled so that YAML 1.1 (PyYAML, roslaunch) reads a float: with a
 // dot, and with the exponent's sign that std::to_chars always writes ("1.0e-09", "70000.0").

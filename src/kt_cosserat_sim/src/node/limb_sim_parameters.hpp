@@ -4,14 +4,11 @@
 
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "kt_cosserat_sim/limb_parameters.hpp"
+#include "kt_cosserat_sim/ros_parameter_reader.hpp"
 
 #include <optional>
 #include <stdexcept>
 #include <string>
-
-namespace ros {
-class NodeHandle;
-}
 
 namespace kt_cosserat_sim {
 namespace limb_sim {
@@ -31,10 +28,7 @@ struct LimbSimParameters {
 };
 
 // A parameter that is present but unusable (wrong type, unknown enum value, wrong list length).
-class ParameterError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+using ParameterError = ros_params::ParameterError;
 
 // Reads every parameter from `private_nh` (absent ones keep the defaults, which are the library's defaults and the
 // specification), warns about keys it does not know (typos), and throws ParameterError on a present parameter of

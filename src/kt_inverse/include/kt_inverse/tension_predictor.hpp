@@ -39,7 +39,7 @@ std::optional<ModelKind> parseVariant(const std::string& name);
 
 /// The variant the tools and the node use when none is given: the more accurate of the two transformers in our
 /// evaluation (README, "Tables II-III").
-constexpr ModelKind kDefaultVariant = ModelKind::kGptWindow;
+constexpr ModelKind kDefaultVariant = ModelKind::kGptStream;
 
 /// The trained model shipped with the package for a variant: <model dir>/kt_window.ktw, kt_stream.ktw, ffnn.ktw.
 /// The model dir is $KT_INVERSE_MODEL_DIR when set, otherwise the package's models/ directory.

@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <fstream>
-#include <set>
 #include <sstream>
 #include <vector>
 
@@ -13,53 +12,7 @@ namespace kt_inverse {
 namespace inverse_node {
 namespace {
 
-template <typename T>
-const char* typeName();
-template <>
-const char* typeName<double>() {
-  return "a number";
-}
-template <>
-const char* typeName<int>() {
-  return "an integer";
-}
-template <>
-const char* typeName<std::string>() {
-  return "a string";
-}
-
-// Reads the keys of one private namespace, remembering which ones it asked for.
-class Reader {
- public:
-  explicit Reader(const ros::NodeHandle& nh) : nh_(nh) {}
-
-  template <typename T>
-  void get(const std::string& key, T& value) {
-    known_.insert(nh_.resolveName(key));
-    if (!nh_.hasParam(key)) return;
-    T read{};
-    if (!nh_.getParam(key, read)) {
-      throw ParameterError("parameter " + nh_.resolveName(key) + " must be " + typeName<T>());
-    }
-    value = read;
-  }
-
-  // Keys below the private namespace that nothing asked for: most likely typos.
-  std::vector<std::string> unknownKeys() const {
-    std::vector<std::string> names;
-    std::vector<std::string> unknown;
-    if (!nh_.getParamNames(names)) return unknown;
-    const std::string prefix = nh_.getNamespace() + "/";
-    for (const std::string& name : names) {
-      if (name.compare(0, prefix.size(), prefix) == 0 && known_.count(name) == 0) unknown.push_back(name);
-    }
-    return unknown;
-  }
-
- private:
-  const ros::NodeHandle& nh_;
-  std::set<std::string> known_;
-};
+using kt_cosserat_sim::ros_params::Reader;
 
 std::string positiveFinite(const char* name, double value, const char* unit) {
   if (std::isfinite(value) && value > 0.0) return {};

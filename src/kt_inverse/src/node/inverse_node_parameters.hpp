@@ -6,13 +6,11 @@
 
 #include "kt_inverse/model_config.hpp"
 
+#include "kt_cosserat_sim/ros_parameter_reader.hpp"
+
 #include <optional>
 #include <stdexcept>
 #include <string>
-
-namespace ros {
-class NodeHandle;
-}
 
 namespace kt_inverse {
 namespace inverse_node {
@@ -35,10 +33,8 @@ struct InverseNodeParameters {
   std::optional<std::string> validate() const;
 };
 
-class ParameterError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
+// The shared exception of the nodes' parameter reading (wrong type, unknown variant, failed validation).
+using ParameterError = kt_cosserat_sim::ros_params::ParameterError;
 
 /// Reads every parameter from `private_nh` (absent ones keep the defaults), warns about unknown keys (typos) and
 /// throws ParameterError on a parameter of the wrong type, an unknown variant or a set that fails validate().

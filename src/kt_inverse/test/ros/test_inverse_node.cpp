@@ -248,7 +248,7 @@ TEST(Reach, GoalsInBaseAndWorld) {
   const std::optional<kt_inverse::ModelKind> variant = testedVariant();
   ASSERT_TRUE(variant);
   const std::string model = kt_inverse::shippedModelPath(*variant);
-  if (!std::ifstream(model)) GTEST_SKIP() << "no shipped model " << model << " yet";
+  ASSERT_TRUE(std::ifstream(model).good()) << "no shipped model " << model;
   ASSERT_TRUE(harness->waitForNode());
   for (const Eigen::Vector3d& goal : kReachable) expectReached(goal, "limb_base");
   for (const Eigen::Vector3d& goal : kReachable) expectReached(goal, "world");

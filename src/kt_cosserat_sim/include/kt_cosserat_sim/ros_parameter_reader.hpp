@@ -1,0 +1,96 @@
+// Reading a node's private ROS parameters with type checking, shared by the ROS nodes (limb_sim_node,
+// kt_inverse_node). For the ROS nodes only: the kt_cosserat_model library stays ROS-free and must not include this
+// header. Header-only; users get it through the kt_ros_parameter_reader target (include dir + catkin's).
+#pragma once
+
+#include <ros/node_handle.h>
+
+#include <cstddef>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace kt_cosserat_sim {
+namespace ros_params {
+
+// A parameter that is present but unusable (wrong type, unknown enum value, wrong list length).
+class ParameterError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// How the error messages name the type a parameter must have: "parameter <name> must be <typeName<T>()>".
+template <typename T>
+const char* typeName();
+template <>
+inline const char* typeName<double>() {
+  return "a number";
+}
+template <>
+inline const char* typeName<int>() {
+  return "an integer";
+}
+template <>
+inline const char* typeName<bool>() {
+  return "a boolean";
+}
+template <>
+inline const char* typeName<std::string>() {
+  return "a string";
+}
+template <>
+inline const char* typeName<std::vector<double>>() {
+  return "a list of numbers";
+}
+
+// Reads the keys of one private namespace, remembering which ones it asked for.
+class Reader {
+ public:
+  explicit Reader(const ros::NodeHandle& nh) : nh_(nh) {}
+
+  // Leaves `value` as it is when the key is absent; throws ParameterError when it is present with the wrong type.
+  template <typename T>
+  void get(const std::string& key, T& value) {
+    known_.insert(nh_.resolveName(key));
+    if (!nh_.hasParam(key)) return;
+    T read{};
+    if (!nh_.getParam(key, read)) {
+      throw ParameterError("parameter " + nh_.resolveName(key) + " must be " + typeName<T>());
+    }
+    value = read;
+  }
+
+  // A list of exactly N numbers; absent: `values` stay as they are.
+  template <std::size_t N>
+  void getArray(const std::string& key, double (&values)[N]) {
+    std::vector<double> list(values, values + N);
+    get(key, list);
+    if (list.size() != N) {
+      std::ostringstream out;
+      out << "parameter " << nh_.resolveName(key) << " must have " << N << " entries, has " << list.size();
+      throw ParameterError(out.str());
+    }
+    for (std::size_t i = 0; i < N; ++i) values[i] = list[i];
+  }
+
+  // Keys below the private namespace that nothing asked for: most likely typos.
+  std::vector<std::string> unknownKeys() const {
+    std::vector<std::string> names;
+    std::vector<std::string> unknown;
+    if (!nh_.getParamNames(names)) return unknown;
+    const std::string prefix = nh_.getNamespace() + "/";
+    for (const std::string& name : names) {
+      if (name.compare(0, prefix.size(), prefix) == 0 && known_.count(name) == 0) unknown.push_back(name);
+    }
+    return unknown;
+  }
+
+ private:
+  const ros::NodeHandle& nh_;
+  std::set<std::string> known_;
+};
+
+}  // namespace ros_params
+}  // namespace kt_cosserat_sim
