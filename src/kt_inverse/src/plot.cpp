@@ -115,35 +115,36 @@ void Image::circle(double cx, double cy, double radius, Rgb c, double thickness)
         [&](double px, double py) { return clamp01(half - std::abs(std::hypot(px - cx, py - cy) - radius)); });
 }
 
-void Image::text(int x, int y, const std::string& s, Rgb c, int scale) {
+namespace {
+
+// Calls ink(cell, gx, gy) for every set pixel of the glyphs of s: cell = character index, (gx, gy) in its 8x8 cell.
+template <typename Ink>
+void forEachGlyphPixel(const std::string& s, Ink ink) {
   int cell = 0;
   for (const uint32_t cp : detail::decodeUtf8(s)) {
     const uint8_t* rows = detail::glyph(cp);
-    for (int gy = 0; gy < 8; ++gy) {
-      for (int gx = 0; gx < 8; ++gx) {
-        if (!(rows[gy] >> gx & 1)) continue;
-        const int px = x + (cell * 8 + gx) * scale, py = y + gy * scale;
-        fillRect(px, py, px + scale - 1, py + scale - 1, c);
-      }
-    }
+    for (int gy = 0; gy < 8; ++gy)
+      for (int gx = 0; gx < 8; ++gx)
+        if (rows[gy] >> gx & 1) ink(cell, gx, gy);
     ++cell;
   }
 }
 
+}  // namespace
+
+void Image::text(int x, int y, const std::string& s, Rgb c, int scale) {
+  forEachGlyphPixel(s, [&](int cell, int gx, int gy) {
+    const int px = x + (cell * 8 + gx) * scale, py = y + gy * scale;
+    fillRect(px, py, px + scale - 1, py + scale - 1, c);
+  });
+}
+
 void Image::textUp(int x, int y, const std::string& s, Rgb c, int scale) {
-  int cell = 0;
-  for (const uint32_t cp : detail::decodeUtf8(s)) {
-    const uint8_t* rows = detail::glyph(cp);
-    for (int gy = 0; gy < 8; ++gy) {
-      for (int gx = 0; gx < 8; ++gx) {
-        if (!(rows[gy] >> gx & 1)) continue;
-        // The glyph's top faces left and its advance runs upwards.
-        const int px = x + gy * scale, py = y - (cell * 8 + gx + 1) * scale + 1;
-        fillRect(px, py, px + scale - 1, py + scale - 1, c);
-      }
-    }
-    ++cell;
-  }
+  forEachGlyphPixel(s, [&](int cell, int gx, int gy) {
+    // The glyph's top faces left and its advance runs upwards.
+    const int px = x + gy * scale, py = y - (cell * 8 + gx + 1) * scale + 1;
+    fillRect(px, py, px + scale - 1, py + scale - 1, c);
+  });
 }
 
 int Image::textWidth(const std::string& s, int scale) {

@@ -1,6 +1,7 @@
 // rostest node for marker_snapshot.test: snapshots of the straight limb and of the limb bent by tendon 1, taken
 // through marker_snapshot_node's ~snapshot service, show the rod along the backbone that limb_sim_node reports
 // (projected with the renderer's own camera maths) and differ from each other.
+#include "image_difference.hpp"
 #include "offscreen_renderer.hpp"
 
 #include <gtest/gtest.h>
@@ -81,16 +82,6 @@ void expectRodAlong(const Image& image, const Camera& camera, const kt_msgs::Lim
   for (std::size_t k = 2; k + 2 < state.backbone.size(); k += 4) {
     EXPECT_FALSE(isBackground(at(image, camera, state.backbone[k]))) << "backbone node " << k;
   }
-}
-
-double differingShare(const Image& a, const Image& b) {
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < a.rgb().size(); i += 3) {
-    n += std::abs(a.rgb()[i] - b.rgb()[i]) + std::abs(a.rgb()[i + 1] - b.rgb()[i + 1]) +
-             std::abs(a.rgb()[i + 2] - b.rgb()[i + 2]) >
-         30;
-  }
-  return static_cast<double>(n) / (a.width() * a.height());
 }
 
 }  // namespace

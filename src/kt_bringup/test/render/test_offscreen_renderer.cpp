@@ -1,6 +1,7 @@
 // The off-screen renderer draws real pictures: solved rods (kt_cosserat_model) appear where their backbone projects,
 // the background elsewhere; a bent and a straight rod differ; the camera moves the picture. With
 // KT_RENDER_PNG_DIR set, the pictures are also written there to be looked at.
+#include "image_difference.hpp"
 #include "offscreen_renderer.hpp"
 
 #include <kt_cosserat_sim/forward_solver.hpp>
@@ -63,16 +64,6 @@ bool isOrange(Rgb c) { return c.r > c.b + 40 && c.r > 80; }
 
 Rgb at(const Image& image, const Eigen::Vector2d& px) {
   return image.pixel(static_cast<int>(std::lround(px.x())), static_cast<int>(std::lround(px.y())));
-}
-
-double differingShare(const Image& a, const Image& b) {
-  std::size_t n = 0;
-  for (std::size_t i = 0; i < a.rgb().size(); i += 3) {
-    n += std::abs(a.rgb()[i] - b.rgb()[i]) + std::abs(a.rgb()[i + 1] - b.rgb()[i + 1]) +
-             std::abs(a.rgb()[i + 2] - b.rgb()[i + 2]) >
-         30;
-  }
-  return static_cast<double>(n) / (a.width() * a.height());
 }
 
 void maybeWrite(const Image& image, const std::string& name) {
