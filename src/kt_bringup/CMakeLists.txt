@@ -143,4 +143,6 @@ if(CATKIN_ENABLE_TESTING)
   if(TARGET tests)
     add_dependencies(tests waypoint_player tracking_report_node kt_bag_report)
   endif()
+  # Goals at 10 Hz from waypoint_player through bringup.launch: one tendon command per goal (hztest).
+  add_rostest(test/command_rate.test DEPENDENCIES waypoint_player)
 endif()
