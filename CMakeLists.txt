@@ -39,6 +39,14 @@ if(CMAKE_SOURCE_DIR STREQUAL CMAKE_CURRENT_SOURCE_DIR)
 endif()
 # Case 2 needs nothing here: the outer workspace's toplevel.cmake has already set catkin up.
 
+# -DKT_NATIVE=ON: every package for this CPU (-march=native: the Eigen runtime's AVX2/FMA code paths, faster, not
+# portable). All or nothing: translation units built for AVX and for SSE2 disagree on Eigen's alignment of
+# fixed-size types (e.g. Vector4d) and of its heap blocks, so mixing them corrupts data passed between packages.
+option(KT_NATIVE "build every package with -march=native (this CPU only)" OFF)
+if(KT_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
 # The packages of src/ (kt_msgs, kt_cosserat_sim, kt_bringup, ...), in dependency order.
 add_subdirectory(src)
 

@@ -23,8 +23,8 @@ catkin_package(
 # ---- runtime (Eigen only) ----
 # kt_inverse_runtime: model configuration, the weights file (docs/kt_weights_format.md), the Eigen inference of
 # the GPT (window and stream variants) and the FFNN, seeded random weights for tests and benchmarks. No ROS, no
-# libtorch. Portable by default; -DKT_INVERSE_NATIVE=ON compiles it with -march=native (faster, this CPU only).
-option(KT_INVERSE_NATIVE "build kt_inverse_runtime with -march=native (not portable)" OFF)
+# libtorch. Portable by default (AVX2/FMA matrix kernels chosen at run time); the workspace's -DKT_NATIVE=ON builds
+# everything with -march=native.
 add_library(kt_inverse_runtime
   src/model_config.cpp
   src/weights_file.cpp
@@ -36,9 +36,6 @@ add_library(kt_inverse_runtime
 target_include_directories(kt_inverse_runtime PUBLIC include ${EIGEN3_INCLUDE_DIRS})
 # The shipped trained models (models/*.ktw, see models/README.md); $KT_INVERSE_MODEL_DIR overrides at run time.
 target_compile_definitions(kt_inverse_runtime PRIVATE KT_INVERSE_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models")
-if(KT_INVERSE_NATIVE)
-  target_compile_options(kt_inverse_runtime PRIVATE -march=native)
-endif()
 
 # ---- plotting (libpng only) ----
 # kt_inverse_plot: PNG figures of the tools (kt_train's loss history, kt_evaluate's tip scatter) with an embedded

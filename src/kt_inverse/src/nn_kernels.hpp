@@ -64,7 +64,7 @@ inline void geluInPlace(float* v, int n) {
 // A portable (x86-64 baseline, SSE2) build leaves Eigen 4-wide without FMA. The two products that dominate, the
 // window GEMM and the stream/FFNN GEMV, are therefore also written with AVX2/FMA intrinsics in functions compiled for
 // that target only (GCC's target attribute) and chosen at run time when the CPU has AVX2 and FMA. Builds that
-// already target AVX2 (-march=native, KT_INVERSE_NATIVE) use Eigen's own (wider) code instead.
+// already target AVX2 (-march=native, the workspace's KT_NATIVE) use Eigen's own (wider) code instead.
 #ifdef KT_INVERSE_AVX2_DISPATCH
 inline bool cpuHasAvx2Fma() {
   static const bool has = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
