@@ -47,7 +47,10 @@ if [ "${#written[@]}" -eq 0 ]; then
 fi
 echo "run_demo.sh: the demo wrote, in $out:"
 for f in "${written[@]}"; do
-  echo "  ${f#"$out"/} ($(wc -l <"$f") lines)"
+  case "$f" in
+    *.png) echo "  ${f#"$out"/} ($(wc -c <"$f") bytes)" ;;
+    *) echo "  ${f#"$out"/} ($(wc -l <"$f") lines)" ;;
+  esac
 done
 if [ -f "$out/tracking_report.csv" ]; then
   echo "run_demo.sh: tracking error: $(tail -n 1 "$out/tracking_report.csv")"
