@@ -11,3 +11,5 @@ goal_queue_size: 16        # waypoints waiting while one runs; when full the new
 trail_length: 200          # measured tips in the "tip_trail" marker on /kt/ik_markers
 base_frame: limb_base      # frame of the model, the commands and the markers; goals are transformed into it
 tf_timeout: 0.0            # s a goal's tf lookup may wait (0 to 0.1): it runs in the subscriber callback
+command_match_tolerance: 1.0e-6  # N: a limb state answers a command when it reports the commanded tensions this closely
+state_timeout: 1.0         # s: after this, any newer limb state answers the command (a limb reporting measured tensions)

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <vector>
@@ -57,8 +58,16 @@ Measurement measurement(double x, std::int64_t stamp) {
   return m;
 }
 
+// Options under which any later-stamped state answers a command: the tests of stamps and steps; the matching of the
+// commanded tensions has tests of its own.
+ExecutorOptions stampOnly() {
+  ExecutorOptions o;
+  o.command_match_tolerance = std::numeric_limits<double>::infinity();
+  return o;
+}
+
 struct Fixture {
-  explicit Fixture(ExecutorOptions o = {}) : executor(std::make_unique<FakePredictor>(state), o) {}
+  explicit Fixture(ExecutorOptions o = stampOnly()) : executor(std::make_unique<FakePredictor>(state), o) {}
   FakeState state;
   WaypointExecutor executor;
 };
@@ -105,7 +114,7 @@ TEST(WaypointExecutor, OneStepPerWaypointThenTheNextQueued) {
 }
 
 TEST(WaypointExecutor, RepeatsStepsUntilWithinTolerance) {
-  ExecutorOptions o;
+  ExecutorOptions o = stampOnly();
   o.steps_per_waypoint = 3;
   o.tolerance = 0.01;
   Fixture f(o);
@@ -124,7 +133,7 @@ TEST(WaypointExecutor, RepeatsStepsUntilWithinTolerance) {
 }
 
 TEST(WaypointExecutor, StopsAfterTheLastStep) {
-  ExecutorOptions o;
+  ExecutorOptions o = stampOnly();
   o.steps_per_waypoint = 2;
   Fixture f(o);
   f.executor.onMeasurement(measurement(0.6, 0), 1);
@@ -137,8 +146,35 @@ TEST(WaypointExecutor, StopsAfterTheLastStep) {
   EXPECT_EQ(f.state.calls, 2);
 }
 
-TEST(WaypointExecutor, FullQueueDropsTheOldest) {
+TEST(WaypointExecutor, OnlyTheStateWithTheCommandedTensionsAnswersACommand) {
+  Fixture f(ExecutorOptions{});
+  f.executor.onMeasurement(measurement(0.6, 5), 6);
+  const auto first = f.executor.addWaypoints({waypoint(0.1, 1), waypoint(0.2, 2)}, 10);
+  ASSERT_TRUE(first && first->command);
+  // limb_sim_node republishes its old state between the command and its answer: later stamp, old tensions.
+  EXPECT_FALSE(f.executor.onMeasurement(measurement(0.6, 11), 12).command);
+  Measurement answer = measurement(0.12, 13);
+  answer.tension = first->command->tension;
+  const auto r = f.executor.onMeasurement(answer, 14);
+  ASSERT_TRUE(r.finished_error && r.command);
+  EXPECT_NEAR(*r.finished_error, 0.02, 1e-12);
+  EXPECT_DOUBLE_EQ(f.state.tips.back().x(), 0.12);  // the next step starts from the answer, not the stale state
+}
+
+TEST(WaypointExecutor, AfterTheStateTimeoutAnyNewerStateAnswers) {
   ExecutorOptions o;
+  o.state_timeout = 0.5;
+  Fixture f(o);
+  f.executor.onMeasurement(measurement(0.6, 5), 6);
+  ASSERT_TRUE(f.executor.addWaypoints({waypoint(0.1, 1)}, 10)->command);
+  EXPECT_FALSE(f.executor.onMeasurement(measurement(0.3, 11), 12).finished_error);  // other tensions, in time
+  const auto r = f.executor.onMeasurement(measurement(0.3, 13), 10 + 600000000);    // 0.6 s later
+  ASSERT_TRUE(r.finished_error);
+  EXPECT_NEAR(*r.finished_error, 0.2, 1e-12);
+}
+
+TEST(WaypointExecutor, FullQueueDropsTheOldest) {
+  ExecutorOptions o = stampOnly();
   o.queue_size = 2;
   Fixture f(o);
   f.executor.onMeasurement(measurement(0.6, 0), 1);
@@ -152,7 +188,7 @@ TEST(WaypointExecutor, FullQueueDropsTheOldest) {
 }
 
 TEST(WaypointExecutor, ClampsTensions) {
-  ExecutorOptions o;
+  ExecutorOptions o = stampOnly();
   o.max_tension = 2.0;
   Fixture f(o);
   f.executor.onMeasurement(measurement(0.6, 0), 1);
@@ -192,7 +228,7 @@ TEST(WaypointExecutor, ResetClearsHistoryAndQueue) {
 
 TEST(WaypointExecutor, RejectsBadOptions) {
   FakeState s;
-  ExecutorOptions o;
+  ExecutorOptions o = stampOnly();
   o.steps_per_waypoint = 0;
   EXPECT_THROW(WaypointExecutor(std::make_unique<FakePredictor>(s), o), std::invalid_argument);
   o = {};
@@ -200,6 +236,12 @@ TEST(WaypointExecutor, RejectsBadOptions) {
   EXPECT_THROW(WaypointExecutor(std::make_unique<FakePredictor>(s), o), std::invalid_argument);
   o = {};
   o.queue_size = 0;
+  EXPECT_THROW(WaypointExecutor(std::make_unique<FakePredictor>(s), o), std::invalid_argument);
+  o = {};
+  o.state_timeout = 0.0;
+  EXPECT_THROW(WaypointExecutor(std::make_unique<FakePredictor>(s), o), std::invalid_argument);
+  o = {};
+  o.command_match_tolerance = -1.0;
   EXPECT_THROW(WaypointExecutor(std::make_unique<FakePredictor>(s), o), std::invalid_argument);
   EXPECT_THROW(WaypointExecutor(nullptr, {}), std::invalid_argument);
 }
@@ -212,7 +254,7 @@ TEST(WaypointExecutor, TransformerHistoryAndReset) {
   small.n_head = 2;
   small.n_embd = 16;
   const WeightsFile w = randomWeights(ModelKind::kGptWindow, small, FfnnConfig{}, 7);
-  ExecutorOptions o;
+  ExecutorOptions o = stampOnly();
   o.max_tension = 1e6;  // compare unclamped values
   WaypointExecutor executor(makePredictor(w, "random"), o);
   executor.onMeasurement(measurement(0.6, 0), 1);

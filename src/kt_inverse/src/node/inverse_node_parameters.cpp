@@ -33,6 +33,8 @@ ExecutorOptions InverseNodeParameters::executorOptions() const {
   o.tolerance = tolerance;
   o.max_tension = max_tension;
   o.queue_size = static_cast<std::size_t>(goal_queue_size);
+  o.command_match_tolerance = command_match_tolerance;
+  o.state_timeout = state_timeout;
   return o;
 }
 
@@ -41,8 +43,14 @@ std::optional<std::string> InverseNodeParameters::validate() const {
     return "steps_per_waypoint = " + std::to_string(steps_per_waypoint) + " must be at least 1";
   }
   for (const std::string& problem :
-       {positiveFinite("tolerance", tolerance, "m"), positiveFinite("max_tension", max_tension, "N")}) {
+       {positiveFinite("tolerance", tolerance, "m"), positiveFinite("max_tension", max_tension, "N"),
+        positiveFinite("state_timeout", state_timeout, "s")}) {
     if (!problem.empty()) return problem;
+  }
+  if (!(command_match_tolerance >= 0.0) || !std::isfinite(command_match_tolerance)) {
+    std::ostringstream out;
+    out << "command_match_tolerance = " << command_match_tolerance << " N must be non-negative and finite";
+    return out.str();
   }
   if (goal_queue_size < 1) return "goal_queue_size = " + std::to_string(goal_queue_size) + " must be at least 1";
   if (trail_length < 2) return "trail_length = " + std::to_string(trail_length) + " must be at least 2 (a line)";
@@ -81,6 +89,8 @@ InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh) {
   r.get("trail_length", p.trail_length);
   r.get("base_frame", p.base_frame);
   r.get("tf_timeout", p.tf_timeout);
+  r.get("command_match_tolerance", p.command_match_tolerance);
+  r.get("state_timeout", p.state_timeout);
   for (const std::string& key : r.unknownKeys()) {
     ROS_WARN("kt_inverse_node: ignoring unknown parameter %s (typo?)", key.c_str());
   }

@@ -25,6 +25,8 @@ struct InverseNodeParameters {
   int trail_length = 200;  // measured tips in the "tip_trail" marker
   std::string base_frame = "limb_base";
   double tf_timeout = 0.0;  // s a goal's transform may wait for tf; short, it runs in the subscriber callback
+  double command_match_tolerance = 1e-6;  // N; a limb state answers a command when it reports these tensions
+  double state_timeout = 1.0;             // s; after this any newer limb state answers the command
 
   /// model_file, or the shipped model of the variant when it is empty.
   std::string modelPath() const;

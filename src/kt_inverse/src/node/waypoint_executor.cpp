@@ -12,6 +12,8 @@ const ExecutorOptions& checked(const ExecutorOptions& o) {
   if (o.steps_per_waypoint < 1) throw std::invalid_argument("steps_per_waypoint must be at least 1");
   if (!(o.tolerance > 0.0)) throw std::invalid_argument("tolerance must be positive");
   if (!(o.max_tension > 0.0)) throw std::invalid_argument("max_tension must be positive");
+  if (!(o.command_match_tolerance >= 0.0)) throw std::invalid_argument("command_match_tolerance must be >= 0");
+  if (!(o.state_timeout > 0.0)) throw std::invalid_argument("state_timeout must be positive");
   return o;
 }
 
@@ -36,6 +38,9 @@ WaypointExecutor::Result WaypointExecutor::onMeasurement(const Measurement& m, s
   Result result;
   if (active_) {
     if (m.stamp_ns <= command_ns_) return result;  // still the limb before the last command
+    const bool answers = (m.tension - command_tension_).cwiseAbs().maxCoeff() <= options_.command_match_tolerance;
+    const bool overdue = static_cast<double>(now_ns - command_ns_) > options_.state_timeout * 1e9;
+    if (!answers && !overdue) return result;  // a republished state of the old shape
     const double error = (m.tip - active_->target).norm();
     if (error > options_.tolerance && steps_done_ < options_.steps_per_waypoint) {
       step(now_ns, result);
@@ -68,7 +73,8 @@ void WaypointExecutor::step(std::int64_t now_ns, Result& result) {
     if (!T.allFinite()) throw std::runtime_error("the model predicted non-finite tensions");
     ++steps_done_;
     command_ns_ = now_ns;
-    result.command = Command{clampTensions(T, options_.max_tension), *active_, steps_done_};
+    command_tension_ = clampTensions(T, options_.max_tension);
+    result.command = Command{command_tension_, *active_, steps_done_};
   } catch (const std::exception& e) {
     // A model that cannot step (non-finite output of a broken file, non-finite input) must not stop the node.
     result.error = e.what();

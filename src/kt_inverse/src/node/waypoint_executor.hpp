@@ -2,9 +2,13 @@
 // (goal_queue.hpp), each waypoint is driven by one or more model steps from the measured limb state, and a
 // waypoint ends when the tip is within `tolerance` of it or its steps are used up.
 //
-// Timing: a step's command is issued at `now_ns`; only a measurement stamped later than that describes the limb
-// after the command, so older (or equal) measurements update the state but do not end or repeat a step. All
-// stamps are nanoseconds on the clock of the measurements (ros::Time in the node).
+// Timing: a step's command is issued at `now_ns`; a measurement describes the limb after the command only when it
+// is stamped later than that and reports the commanded tensions (within command_match_tolerance): a limb that
+// republishes its state periodically (limb_sim_node does) may send a later-stamped state of the old shape between
+// the command and its answer, and stepping from that one would make the history depend on timing. A limb that
+// never reports the commanded tensions (measured ones, or its own clamping) is taken at its word after
+// state_timeout. Other measurements update the state but do not end or repeat a step. All stamps are nanoseconds
+// on the clock of the measurements (ros::Time in the node).
 #pragma once
 
 #include "goal_queue.hpp"
@@ -47,6 +51,8 @@ struct ExecutorOptions {
   double tolerance = 0.002;    // m; a waypoint with more steps left ends early once the tip is this close
   double max_tension = 10.0;   // N; commands are clamped into [0, max_tension]
   std::size_t queue_size = 16;
+  double command_match_tolerance = 1e-6;  // N; a state answers the command when its tensions are this close
+  double state_timeout = 1.0;             // s; after this, any later-stamped state answers the command
 };
 
 class WaypointExecutor {
@@ -89,7 +95,8 @@ class WaypointExecutor {
   std::optional<Measurement> latest_;
   std::optional<Waypoint> active_;
   int steps_done_ = 0;
-  std::int64_t command_ns_ = 0;  // when the active waypoint's last command was issued
+  std::int64_t command_ns_ = 0;                                // when the active waypoint's last command was issued
+  Eigen::Vector4d command_tension_ = Eigen::Vector4d::Zero();  // what it commanded
 };
 
 }  // namespace inverse_node
