@@ -76,12 +76,12 @@ endif()
 # (conversions, markers), the parameters and the URDF reading are small units in kt_limb_sim_adapter, unit-tested
 # without a master; the node itself is tested by rostest (test/limb_sim_*.test).
 find_package(urdfdom REQUIRED)  # liburdfdom-dev: urdf::parseURDF, to read robot_description
-# kt_ros_parameter_reader: the header-only reader of a node's private parameters
-# (include/kt_cosserat_sim/ros_parameter_reader.hpp), for the ROS nodes only (here and kt_inverse_node); ROS-free
-# kt_cosserat_model does not use it.
-add_library(kt_ros_parameter_reader INTERFACE)
-target_include_directories(kt_ros_parameter_reader INTERFACE include ${catkin_INCLUDE_DIRS})
-target_link_libraries(kt_ros_parameter_reader INTERFACE ${catkin_LIBRARIES})
+# kt_ros_node_helpers: header-only pieces of the ROS nodes (here and kt_inverse_node): the reader of a node's
+# private parameters (include/kt_cosserat_sim/ros_parameter_reader.hpp) and the markers' building blocks
+# (ros_markers.hpp); the ROS-free kt_cosserat_model does not use them.
+add_library(kt_ros_node_helpers INTERFACE)
+target_include_directories(kt_ros_node_helpers INTERFACE include ${catkin_INCLUDE_DIRS})
+target_link_libraries(kt_ros_node_helpers INTERFACE ${catkin_LIBRARIES})
 add_library(kt_limb_sim_adapter STATIC
   src/node/limb_description.cpp
   src/node/limb_sim_parameters.cpp
@@ -89,7 +89,7 @@ add_library(kt_limb_sim_adapter STATIC
   src/node/rod_markers.cpp
 )
 target_include_directories(kt_limb_sim_adapter PUBLIC src/node ${catkin_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
-target_link_libraries(kt_limb_sim_adapter PUBLIC kt_cosserat_model kt_ros_parameter_reader ${catkin_LIBRARIES}
+target_link_libraries(kt_limb_sim_adapter PUBLIC kt_cosserat_model kt_ros_node_helpers ${catkin_LIBRARIES}
                       ${urdfdom_LIBRARIES})
 add_dependencies(kt_limb_sim_adapter ${catkin_EXPORTED_TARGETS})
 

@@ -1,5 +1,7 @@
 #include "rod_markers.hpp"
 
+#include "kt_cosserat_sim/ros_markers.hpp"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -11,36 +13,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-std_msgs::ColorRGBA rgba(float r, float g, float b, float a) {
-  std_msgs::ColorRGBA c;
-  c.r = r;
-  c.g = g;
-  c.b = b;
-  c.a = a;
-  return c;
-}
-
-geometry_msgs::Point point(const Eigen::Vector3d& v) {
-  geometry_msgs::Point p;
-  p.x = v.x();
-  p.y = v.y();
-  p.z = v.z();
-  return p;
-}
-
-visualization_msgs::Marker baseMarker(const std_msgs::Header& header, const char* ns, int id, int type) {
-  visualization_msgs::Marker m;
-  m.header = header;
-  m.ns = ns;
-  m.id = id;
-  m.type = type;
-  m.action = visualization_msgs::Marker::ADD;
-  m.pose.orientation.w = 1.0;
-  m.scale.x = m.scale.y = m.scale.z = 1.0;
-  m.frame_locked = true;
-  m.lifetime = ros::Duration(0.0);
-  return m;
-}
+using ros_markers::baseMarker;
+using ros_markers::rgba;
+using ros_markers::toPoint;
 
 class Shader {
  public:
@@ -81,7 +56,7 @@ visualization_msgs::Marker makeTube(const RodSolution& shape, const LimbGeometry
   tube.points.reserve(tubeVertexCount(nodes, sides));
   tube.colors.reserve(tubeVertexCount(nodes, sides));
   auto add = [&](const Eigen::Vector3d& v, const Eigen::Vector3d& n) {
-    tube.points.push_back(point(v));
+    tube.points.push_back(toPoint(v));
     tube.colors.push_back(shade(n));
   };
   // Mantle: two triangles per quad, counter-clockwise seen from outside (theta runs from d1 to d2, s along d3).
@@ -130,12 +105,12 @@ visualization_msgs::MarkerArray makeRodMarkers(const RodSolution& shape, const L
     line.color = rgba(hue[i][0] + w * (1.0f - hue[i][0]), hue[i][1] + w * (1.0f - hue[i][1]),
                       hue[i][2] + w * (1.0f - hue[i][2]), 1.0f);
     line.points.reserve(shape.tendon_paths[i].size());
-    for (const Eigen::Vector3d& p : shape.tendon_paths[i]) line.points.push_back(point(p));
+    for (const Eigen::Vector3d& p : shape.tendon_paths[i]) line.points.push_back(toPoint(p));
     array.markers.push_back(line);
   }
 
   visualization_msgs::Marker tip = baseMarker(header, kTipNamespace, 0, visualization_msgs::Marker::SPHERE);
-  if (!shape.p.empty()) tip.pose.position = point(shape.tipPosition());
+  if (!shape.p.empty()) tip.pose.position = toPoint(shape.tipPosition());
   tip.scale.x = tip.scale.y = tip.scale.z = options.tip_diameter_factor * model.geometry.tip_diameter;
   tip.color = last_converged ? rgba(0.20f, 0.85f, 0.30f, 1.0f) : rgba(0.95f, 0.10f, 0.10f, 1.0f);
   array.markers.push_back(tip);
