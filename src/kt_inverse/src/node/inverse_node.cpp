@@ -74,7 +74,9 @@ class InverseNode {
       : params_(params),
         executor_(loadPredictor(params.modelPath(), params.variant), params.executorOptions()),
         tf_listener_(tf_buffer_) {
-    command_pub_ = nh.advertise<kt_msgs::TendonForces>("kt/tendon_command", 10);
+    // Latched: a command is a set-point, and a limb that connects after it was published (at start-up, the first
+    // goal can beat the limb's connection) must still receive it.
+    command_pub_ = nh.advertise<kt_msgs::TendonForces>("kt/tendon_command", 10, true);
     marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("kt/ik_markers", 1, true);
     diagnostics_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
     // Deep subscriber queues: the callbacks are short, and a goal the transport dropped could not be counted.
