@@ -2,7 +2,7 @@
 <package format="3">
   <name>kt_msgs</name>
   <version>0.1.0</version>
-  <description>Messages of the Kinematics Transformer soft-limb stack: tendon forces and limb state.</description>
+  <description>Messages of the Kinematics Transformer soft-limb stack: tendon forces, limb state and the inverse kinematics' result per waypoint.</description>
   <maintainer email="dev@kt.local">KT developers</maintainer>
   <license>BSD-3-Clause</license>
 

@@ -1,0 +1,19 @@
+# The outcome of one waypoint of kt_inverse_node (published on kt/ik_result when the waypoint ends), in
+# header.frame_id (the node's base_frame, limb_base). header.stamp is the goal's stamp, as in its commands. SI units.
+uint8 REACHED=0       # the measured tip is within the node's tolerance of the goal
+uint8 NOT_REACHED=1   # the model reaches the goal, the measured tip did not within the correction steps
+uint8 UNREACHABLE=2   # no tensions within the limits reach the goal on the model: it was driven to the nearest tip
+uint8 FAILED=3        # the model step failed (see message); the waypoint was abandoned
+
+std_msgs/Header header
+geometry_msgs/Point goal          # the goal, m
+bool reachable                    # the IK model reaches the goal within the tension limits
+geometry_msgs/Point model_tip     # the model's tip for the last command, m (the nearest reachable tip when unreachable)
+float64 nearest_distance          # m, |model tip - goal| of the goal on the model: 0 (below 1e-5) when reachable,
+                                  # the distance to the nearest reachable tip otherwise
+geometry_msgs/Point measured_tip  # the tip measured after the last command, m
+float64 error                     # m, |measured_tip - goal|
+float64[4] tension                # the last command, N
+int32 steps                       # commands sent for this goal (1: no correction; each further one a correction)
+uint8 status                      # REACHED, NOT_REACHED, UNREACHABLE or FAILED
+string message                    # the reason, for anything but REACHED
