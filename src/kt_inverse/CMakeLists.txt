@@ -14,7 +14,7 @@ find_package(Eigen3 REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES kt_inverse_runtime kt_inverse_plot
+  LIBRARIES kt_inverse_runtime kt_inverse_refiner kt_inverse_plot
   CATKIN_DEPENDS roscpp kt_msgs geometry_msgs nav_msgs visualization_msgs diagnostic_msgs std_srvs tf2_ros
                  tf2_geometry_msgs
   DEPENDS EIGEN3
@@ -36,6 +36,14 @@ add_library(kt_inverse_runtime
 target_include_directories(kt_inverse_runtime PUBLIC include ${EIGEN3_INCLUDE_DIRS})
 # The shipped trained models (models/*.ktw, see models/README.md); $KT_INVERSE_MODEL_DIR overrides at run time.
 target_compile_definitions(kt_inverse_runtime PRIVATE KT_INVERSE_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models")
+
+# ---- exact inverse kinematics (Eigen + kt_cosserat_sim's model) ----
+# kt_inverse_refiner: TipRefiner (include/kt_inverse/tip_refiner.hpp, docs/exact_ik.md), the model-based refinement
+# of a learned guess: bounded Gauss-Newton with the redundancy resolved in the Jacobian's null space, nearest
+# reachable tip for unreachable goals. No ROS.
+add_library(kt_inverse_refiner src/tip_refiner.cpp)
+target_include_directories(kt_inverse_refiner PUBLIC include ${EIGEN3_INCLUDE_DIRS})
+target_link_libraries(kt_inverse_refiner PUBLIC kt_cosserat_model)
 
 # ---- plotting (libpng only) ----
 # kt_inverse_plot: PNG figures of the tools (kt_train's loss history, kt_evaluate's tip scatter) with an embedded
@@ -186,7 +194,7 @@ if(CATKIN_ENABLE_TESTING)
   endif()
 endif()
 
-install(TARGETS kt_inverse_runtime kt_inverse_plot
+install(TARGETS kt_inverse_runtime kt_inverse_refiner kt_inverse_plot
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})

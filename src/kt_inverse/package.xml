@@ -28,8 +28,8 @@
   <depend>std_srvs</depend>
   <depend>tf2_ros</depend>
   <depend>tf2_geometry_msgs</depend>
+  <!-- kt_inverse_refiner and the tools build on its model library; test_train runs its kt_dataset -->
+  <depend>kt_cosserat_sim</depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
-  <!-- test_train generates its training set with kt_dataset -->
-  <test_depend>kt_cosserat_sim</test_depend>
 </package>

@@ -1,0 +1,94 @@
+// Exact inverse kinematics on the Cosserat model (issue 9): tendon tensions in the box [0, T_max] whose model tip
+// reaches a goal r_d, found from a learned guess by a bounded Gauss-Newton / SQP iteration on the forward solver,
+// the redundancy of the four tendons resolved by a selectable secondary objective, and goals outside the reachable
+// set answered with the nearest reachable tip. The method, its equations and its convergence criteria are described
+// in tip_refiner.cpp and docs/exact_ik.md. Eigen and kt_cosserat_sim only, no ROS.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "kt_cosserat_sim/forward_solver.hpp"
+#include "kt_cosserat_sim/limb_parameters.hpp"
+
+namespace kt_inverse {
+
+/// The secondary objective phi(T), minimised among the tensions that reach the goal (in the null space of the tip
+/// Jacobian). Pair k is (T1, T3) for k = 1 and (T2, T4) for k = 2; its co-contraction is c_k = min of the pair.
+enum class Redundancy {
+  kMinTension,  ///< phi = sum T_i: no needless co-contraction (one tendon of each pair slack where the tip allows)
+  kMinChange,   ///< phi = |T - T_prev|^2 / 2: the command closest to the previous one (smooth trajectories)
+  kPretension,  ///< phi = sum_k (c_k - N)^2 / 2: the slack tendon of each pair held at N (stiffness, taut tendons)
+};
+
+struct RefinerOptions {
+  Redundancy redundancy = Redundancy::kMinTension;
+  double pretension = 0.0;          ///< N, the common-mode level of kPretension, within [0, max_tension]
+  double tip_tolerance = 1e-8;      ///< m: converged (reached) when |tip - r_d| is below it
+  double reach_tolerance = 1e-5;    ///< m: a goal whose best tip stays farther than this is unreachable
+  double tension_tolerance = 1e-6;  ///< N: converged when a step changes no tension by more than this
+  int max_iterations = 30;          ///< outer iterations (each one Jacobian)
+  int restarts = 2;                 ///< extra starts for an unreachable goal (against local minima of the distance)
+};
+
+/// The problem with the options for a model whose tensions are bounded by max_tension (N), or nothing.
+std::optional<std::string> validate(const RefinerOptions& options, double max_tension);
+/// "min_tension", "min_change", "pretension" (N = 0) or "pretension=N" into options.redundancy / options.pretension;
+/// the problem otherwise (options unchanged). The range of N is checked by validate().
+std::optional<std::string> parseRedundancy(const std::string& text, RefinerOptions& options);
+/// "min_tension", "min_change", "pretension=N".
+std::string redundancyName(const RefinerOptions& options);
+
+enum class RefineStatus {
+  kReached,       ///< |tip - r_d| <= tip_tolerance, the secondary objective at its minimum
+  kNearest,       ///< no tensions in the box reach r_d within reach_tolerance: tip is the nearest reachable tip
+  kNotConverged,  ///< iteration limit; tip is the best found (reachable says whether it is within reach_tolerance)
+  kSolverFailed,  ///< the forward model failed for the guess; tensions = the clamped guess, tip unknown (NaN)
+};
+const char* toString(RefineStatus status);
+
+struct RefineResult {
+  RefineStatus status = RefineStatus::kSolverFailed;
+  Eigen::Vector4d tensions = Eigen::Vector4d::Zero();  ///< N, within [0, max_tension]
+  Eigen::Vector3d tip = Eigen::Vector3d::Zero();       ///< m, limb_base: the model's tip for `tensions`
+  bool reachable = false;                              ///< distance <= reach_tolerance
+  double distance = 0.0;  ///< m, |tip - r_d|: for an unreachable goal the distance to the nearest reachable tip
+  int iterations = 0;     ///< outer iterations, all starts together
+  int solves = 0;         ///< forward solves, all starts together
+  std::string message;    ///< why, for kNotConverged and kSolverFailed; empty otherwise
+};
+
+class TipRefiner {
+ public:
+  /// Throws std::invalid_argument for an invalid model, solver options or refiner options (the problem named).
+  TipRefiner(const kt_cosserat_sim::LimbModel& model, const kt_cosserat_sim::SolverOptions& solver,
+             const RefinerOptions& options);
+  ~TipRefiner();
+  TipRefiner(TipRefiner&&) noexcept;
+  TipRefiner& operator=(TipRefiner&&) noexcept;
+
+  /// Tensions that reach the goal r_d (m, limb_base), starting from the guess T0 (N; e.g. a TensionPredictor's
+  /// output, clamped into the box here). T_prev (N) is the previous command, used by kMinChange (and as one of the
+  /// restarts). Throws std::invalid_argument for a non-finite r_d, T0 or T_prev. The forward solver stays warm
+  /// from its last solve (near the result's tensions), so a sequence of nearby goals is cheap.
+  RefineResult refine(const Eigen::Vector3d& r_d, const Eigen::Vector4d& T0, const Eigen::Vector4d& T_prev);
+  /// refine() with T_prev = T0.
+  RefineResult refine(const Eigen::Vector3d& r_d, const Eigen::Vector4d& T0) { return refine(r_d, T0, T0); }
+
+  /// The model's tip (m) for tensions in the box (std::invalid_argument otherwise); nullopt when the solver fails.
+  std::optional<Eigen::Vector3d> tip(const Eigen::Vector4d& tensions);
+
+  const RefinerOptions& options() const { return options_; }
+  double maxTension() const { return max_tension_; }
+
+ private:
+  struct Solver;
+  RefinerOptions options_;
+  double max_tension_;
+  std::unique_ptr<Solver> solver_;
+};
+
+}  // namespace kt_inverse

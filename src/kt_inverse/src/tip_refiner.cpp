@@ -1,0 +1,483 @@
+// Exact inverse kinematics on the Cosserat model: a bounded Gauss-Newton / SQP iteration with a secondary objective
+// in the null space of the tip Jacobian (issue 9; reference: docs/exact_ik.md).
+//
+// Problem. f(T) is the model's tip for tensions T in the box B = [0, T_max]^4 (ForwardSolver, warm-started),
+// r_d the goal, e(T) = r_d - f(T). The refiner solves
+//   (P1)  min phi(T)  s.t.  f(T) = r_d,  T in B            when the goal is reachable,
+//   (P2)  min |e(T)|^2  s.t.  T in B                       otherwise (the nearest reachable tip),
+// phi being the redundancy objective (tip_refiner.hpp). The tip depends strongly on the pair differences T1 - T3,
+// T2 - T4 (|df/dT| about 0.05-0.15 m/N) and only weakly on the pair co-contractions (about 1e-5 m/N, measured on the
+// default limb in water; nearly linear): the reachable set is a shell about 0.07 mm thick around the surface of
+// the tips without co-contraction, and J = df/dT (3 x 4) has singular values about (0.1, 0.06, 1e-5) m/N.
+//
+// Iteration k, from T_k with e_k = e(T_k) and the Jacobian J_k:
+//   (1) Linearised (P1): the steps with J D = e_k form the line D(t) = D0 + t n, D0 = J^+ e_k = J^T (J J^T)^-1 e_k, n
+//   the
+//       unit null vector of J (the 4-D cross product of its rows). The box restricts t to [t_lo, t_hi]
+//       (T_k + D(t) in B). phi(T_k + D(t)) is piecewise quadratic in t (pieces split where a pair's smaller
+//       tendon changes), so its minimum over [t_lo, t_hi] is found exactly among the ends, the break points and each
+//       piece's vertex.
+//   (2) When that interval is empty (the linearised goal lies outside the box), the damped, bounded least-squares
+//       step of (P2) (Levenberg-Marquardt, More 1978):
+//         min |J D - e_k|^2 + mu |D|^2  s.t.  T_k + D in B,
+//       a 4-variable box QP solved exactly by enumerating its faces (each variable free, at its lower or its upper
+//       bound: the minimum lies in the relative interior of one face, where it is that face's unconstrained one).
+//   (3) Trial T' = T_k + D, one forward solve. Accepted when |e(T')| < |e_k|, or, in phase (1), when
+//       |e(T')| <= kSecondarySlack (a step of the secondary objective may leave a small tip error that the next
+//       step corrects). A rejected step is first retried with a fresh Jacobian, then halved (phase 2 also raises mu
+//       tenfold); an accepted one lowers mu tenfold.
+//   (4) Jacobian: forward differences, one per tendon (step kStepTension, inward at a bound), then the weak
+//       co-contraction directions g_1 = (1,0,1,0), g_2 = (0,1,0,1) re-measured with a larger step
+//       (kStepCommonMode, so that solver noise of about 1e-9 m does not swamp their 1e-5 m/N effect) and imposed:
+//       J <- J + (dF_k - J g_k) g_k^T / |g_k|^2 (g_1 and g_2 are orthogonal). 7 solves. Between fresh Jacobians,
+//       Broyden's update after every trial (Broyden 1965): J <- J + (y - J s) s^T / |s|^2, s = T' - T_k,
+//       y = f(T') - f(T_k).
+// Convergence:
+//   - phase (1), |e_k| <= tip_tolerance and |D|_inf <= tension_tolerance: reached (status by reach_tolerance);
+//   - phase (2), |D|_inf <= tension_tolerance, or a step that lowers |e| by less than kStallDistance with a fresh
+//     Jacobian, or no accepted step after kMaxHalvings halvings: stationary, the nearest reachable tip found from
+//     this start (kNearest unless |e| <= reach_tolerance);
+//   - max_iterations: kNotConverged.
+// Unreachable goals (local minima of |e|): the iteration is repeated from up to `restarts` other starts (the
+// previous command, and bends of the limb towards the goal at two levels), the best kept.
+#include "kt_inverse/tip_refiner.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+namespace kt_inverse {
+namespace {
+
+using Vector4d = Eigen::Vector4d;
+using Vector3d = Eigen::Vector3d;
+using Jacobian = Eigen::Matrix<double, 3, 4>;
+
+constexpr double kStepTension = 1e-3;     // N, forward-difference step of one tendon
+constexpr double kStepCommonMode = 0.1;   // N, forward-difference step of a pair's co-contraction
+constexpr double kSecondarySlack = 5e-5;  // m, tip error a step of the secondary objective may leave (phase 1)
+constexpr double kStallDistance = 1e-9;   // m, smallest improvement of |e| that counts as progress (phase 2)
+constexpr int kMaxHalvings = 6;
+constexpr double kInitialDamping = 1e-6;  // mu relative to trace(J^T J) / 4
+
+// Pairs of antagonistic tendons: (T1, T3) and (T2, T4).
+constexpr std::array<std::array<int, 2>, 2> kPairs = {{{0, 2}, {1, 3}}};
+
+bool finite(const Eigen::Ref<const Eigen::VectorXd>& v) { return v.allFinite(); }
+
+std::string describe(const Eigen::Ref<const Eigen::VectorXd>& v) {
+  std::ostringstream out;
+  for (Eigen::Index i = 0; i < v.size(); ++i) out << (i ? " " : "") << v(i);
+  return out.str();
+}
+
+// The secondary objective phi(T) of tip_refiner.hpp.
+double secondary(const RefinerOptions& o, const Vector4d& T, const Vector4d& T_prev) {
+  switch (o.redundancy) {
+    case Redundancy::kMinTension: return T.sum();
+    case Redundancy::kMinChange: return 0.5 * (T - T_prev).squaredNorm();
+    case Redundancy::kPretension: {
+      double phi = 0.0;
+      for (const auto& pair : kPairs) {
+        const double c = std::min(T(pair[0]), T(pair[1])) - o.pretension;
+        phi += 0.5 * c * c;
+      }
+      return phi;
+    }
+  }
+  return 0.0;
+}
+
+// Step (1): the minimiser of phi(T + D0 + t n) over the t that keep T + D0 + t n in [0, max]^4, or nothing when no t
+// does. phi is quadratic between the break points where a pair's smaller tendon changes, so the minimum is among
+// the interval's ends, the break points and the vertex of the parabola through each piece's ends and midpoint.
+std::optional<Vector4d> nullSpaceStep(const RefinerOptions& o, const Vector4d& T, const Vector4d& T_prev,
+                                      const Vector4d& D0, const Vector4d& n, double max_tension) {
+  double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 4; ++i) {
+    const double a = T(i) + D0(i);  // T_i + D0_i + t n_i in [0, max]
+    if (std::abs(n(i)) < 1e-15) {
+      if (a < 0.0 || a > max_tension) return std::nullopt;
+      continue;
+    }
+    double t0 = -a / n(i), t1 = (max_tension - a) / n(i);
+    if (t0 > t1) std::swap(t0, t1);
+    lo = std::max(lo, t0);
+    hi = std::min(hi, t1);
+  }
+  if (!(lo <= hi)) return std::nullopt;
+  std::vector<double> points = {lo, hi};
+  for (const auto& pair : kPairs) {
+    const double slope = n(pair[0]) - n(pair[1]);
+    if (std::abs(slope) < 1e-15) continue;
+    const double t = -((T(pair[0]) + D0(pair[0])) - (T(pair[1]) + D0(pair[1]))) / slope;
+    if (t > lo && t < hi) points.push_back(t);
+  }
+  std::sort(points.begin(), points.end());
+  const auto phi = [&](double t) -> double { return secondary(o, T + D0 + t * n, T_prev); };
+  double best_t = points.front(), best = phi(best_t);
+  const auto consider = [&](double t) {
+    const double value = phi(t);
+    if (value < best) {
+      best = value;
+      best_t = t;
+    }
+  };
+  for (std::size_t k = 0; k + 1 < points.size(); ++k) {
+    const double a = points[k], b = points[k + 1], m = 0.5 * (a + b);
+    consider(b);
+    // Vertex of the parabola through (a, phi_a), (m, phi_m), (b, phi_b).
+    const double fa = phi(a), fm = phi(m), fb = phi(b), h = 0.5 * (b - a);
+    const double curvature = fa - 2.0 * fm + fb;
+    if (curvature > 0.0) {
+      const double t = m + h * (fa - fb) / (2.0 * curvature);
+      if (t > a && t < b) consider(t);
+    }
+  }
+  return D0 + best_t * n;
+}
+
+// Step (2): min |J D - e|^2 + mu |D|^2 over D in [lo, hi] (componentwise), exactly, by enumerating the 3^4 faces.
+Vector4d boxLeastSquares(const Jacobian& J, const Vector3d& e, double mu, const Vector4d& lo, const Vector4d& hi) {
+  const Eigen::Matrix4d H = J.transpose() * J + mu * Eigen::Matrix4d::Identity();
+  const Vector4d g = J.transpose() * e;
+  const auto objective = [&](const Vector4d& D) { return 0.5 * D.dot(H * D) - g.dot(D); };
+  Vector4d best = Vector4d::Zero().cwiseMax(lo).cwiseMin(hi);
+  double best_value = objective(best);
+  for (int code = 0; code < 81; ++code) {
+    std::array<int, 4> state;  // 0 free, 1 at lo, 2 at hi
+    int free_count = 0;
+    for (int i = 0, c = code; i < 4; ++i, c /= 3) free_count += (state[i] = c % 3) == 0;
+    Vector4d D;
+    for (int i = 0; i < 4; ++i) D(i) = state[i] == 1 ? lo(i) : state[i] == 2 ? hi(i) : 0.0;
+    if (free_count > 0) {
+      // The face's minimiser: H_ff D_f = g_f - H_fx D_x, written as a 4 x 4 system with unit rows for fixed D_x.
+      Eigen::Matrix4d A = H;
+      Vector4d rhs = g - H * D;
+      for (int i = 0; i < 4; ++i) {
+        if (state[i] == 0) continue;
+        A.row(i).setZero();
+        A.col(i).setZero();
+        A(i, i) = 1.0;
+        rhs(i) = D(i);
+      }
+      const Vector4d x = A.ldlt().solve(rhs);
+      bool inside = true;
+      for (int i = 0; i < 4; ++i) {
+        if (state[i] != 0) continue;
+        inside = inside && x(i) >= lo(i) && x(i) <= hi(i);
+        D(i) = x(i);
+      }
+      if (!inside) continue;
+    }
+    const double value = objective(D);
+    if (value < best_value) {
+      best_value = value;
+      best = D;
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+std::optional<std::string> validate(const RefinerOptions& o, double max_tension) {
+  if (!(std::isfinite(max_tension) && max_tension > 0.0))
+    return "the tension limit must be a positive number of newtons (got " + std::to_string(max_tension) + ")";
+  if (!(std::isfinite(o.pretension) && o.pretension >= 0.0 && o.pretension <= max_tension))
+    return "pretension must be within [0, " + std::to_string(max_tension) + "] N (got " + std::to_string(o.pretension) +
+           ")";
+  if (!(std::isfinite(o.tip_tolerance) && o.tip_tolerance > 0.0))
+    return "tip_tolerance must be a positive length in metres (got " + std::to_string(o.tip_tolerance) + ")";
+  if (!(std::isfinite(o.reach_tolerance) && o.reach_tolerance >= o.tip_tolerance))
+    return "reach_tolerance must be at least tip_tolerance (got " + std::to_string(o.reach_tolerance) + " m)";
+  if (!(std::isfinite(o.tension_tolerance) && o.tension_tolerance > 0.0))
+    return "tension_tolerance must be a positive number of newtons (got " + std::to_string(o.tension_tolerance) + ")";
+  if (o.max_iterations < 1) return "max_iterations must be at least 1 (got " + std::to_string(o.max_iterations) + ")";
+  if (o.restarts < 0) return "restarts must not be negative (got " + std::to_string(o.restarts) + ")";
+  return std::nullopt;
+}
+
+std::optional<std::string> parseRedundancy(const std::string& text, RefinerOptions& options) {
+  if (text == "min_tension") {
+    options.redundancy = Redundancy::kMinTension;
+    return std::nullopt;
+  }
+  if (text == "min_change") {
+    options.redundancy = Redundancy::kMinChange;
+    return std::nullopt;
+  }
+  const std::string prefix = "pretension";
+  if (text.compare(0, prefix.size(), prefix) == 0) {
+    double level = 0.0;
+    if (text.size() > prefix.size()) {
+      const std::string value = text.substr(prefix.size() + 1);
+      char* end = nullptr;
+      level = text[prefix.size()] == '=' && !value.empty() ? std::strtod(value.c_str(), &end) : NAN;
+      if (end == nullptr || *end != '\0' || !std::isfinite(level))
+        return "redundancy '" + text + "': pretension=N needs a number of newtons N";
+    }
+    options.redundancy = Redundancy::kPretension;
+    options.pretension = level;
+    return std::nullopt;
+  }
+  return "redundancy '" + text + "' is not one of min_tension, min_change, pretension[=N]";
+}
+
+std::string redundancyName(const RefinerOptions& options) {
+  switch (options.redundancy) {
+    case Redundancy::kMinTension: return "min_tension";
+    case Redundancy::kMinChange: return "min_change";
+    case Redundancy::kPretension: {
+      std::ostringstream out;
+      out << "pretension=" << options.pretension;
+      return out.str();
+    }
+  }
+  return "";
+}
+
+const char* toString(RefineStatus status) {
+  switch (status) {
+    case RefineStatus::kReached: return "reached";
+    case RefineStatus::kNearest: return "unreachable (nearest reachable tip)";
+    case RefineStatus::kNotConverged: return "not converged";
+    case RefineStatus::kSolverFailed: return "forward solver failed";
+  }
+  return "unknown";
+}
+
+// The forward model and the work counter of one refiner.
+struct TipRefiner::Solver {
+  std::unique_ptr<kt_cosserat_sim::ForwardSolver> forward;
+  int solves = 0;
+  std::string last_problem;
+
+  std::optional<Vector3d> tip(const Vector4d& T) {
+    ++solves;
+    const kt_cosserat_sim::RodSolution rod = forward->solve(T);
+    if (!rod.converged || rod.p.empty()) {
+      last_problem = rod.message.empty() ? std::string(kt_cosserat_sim::toString(rod.status)) : rod.message;
+      return std::nullopt;
+    }
+    return rod.tipPosition();
+  }
+};
+
+namespace {
+
+// One start of the iteration of the file comment.
+class Iteration {
+ public:
+  Iteration(const RefinerOptions& o, double max_tension, const Vector3d& r_d, const Vector4d& T_prev)
+      : o_(o), max_(max_tension), r_d_(r_d), T_prev_(T_prev) {}
+
+  template <typename TipFn>
+  RefineResult run(const Vector4d& start, TipFn&& tip) {
+    RefineResult result;
+    T_ = start.cwiseMax(0.0).cwiseMin(max_);
+    result.tensions = T_;
+    const std::optional<Vector3d> f0 = tip(T_);
+    if (!f0) {
+      result.tip.setConstant(std::numeric_limits<double>::quiet_NaN());
+      result.distance = std::numeric_limits<double>::quiet_NaN();
+      result.status = RefineStatus::kSolverFailed;
+      return result;
+    }
+    f_ = *f0;
+    if (!freshJacobian(tip)) return finish(result, RefineStatus::kNotConverged, "forward solver failed");
+    double mu = -1.0;  // set on the first phase-(2) step
+    bool converged = false;
+    for (; result.iterations < o_.max_iterations && !converged; ++result.iterations) {
+      const Vector3d e = r_d_ - f_;
+      const double distance = e.norm();
+      std::optional<Vector4d> D = linearisedGoalStep(e);
+      const bool phase1 = D.has_value();
+      if (!phase1) {
+        if (mu < 0.0) mu = kInitialDamping * (J_.transpose() * J_).trace() / 4.0;
+        D = boxLeastSquares(J_, e, mu, -T_, Vector4d::Constant(max_) - T_);
+      }
+      if (D->lpNorm<Eigen::Infinity>() <= o_.tension_tolerance && (!phase1 || distance <= o_.tip_tolerance)) {
+        converged = true;
+        break;
+      }
+      // Trial steps: a fresh Jacobian first, then halving.
+      bool accepted = false;
+      for (int attempt = 0; attempt <= kMaxHalvings + 1 && !accepted; ++attempt) {
+        const Vector4d T_trial = (T_ + *D).cwiseMax(0.0).cwiseMin(max_);
+        const std::optional<Vector3d> f_trial = tip(T_trial);
+        if (f_trial) {
+          const double trial_distance = (r_d_ - *f_trial).norm();
+          const Vector4d s = T_trial - T_;
+          if (s.squaredNorm() > 0.0) J_ += ((*f_trial - f_) - J_ * s) * s.transpose() / s.squaredNorm();
+          jacobian_fresh_ = false;
+          if (trial_distance < distance || (phase1 && trial_distance <= kSecondarySlack)) {
+            accepted = true;
+            if (!phase1 && distance - trial_distance < kStallDistance && last_fresh_) converged = true;
+            T_ = T_trial;
+            f_ = *f_trial;
+            if (!phase1) mu = std::max(mu / 10.0, 1e-12);
+            last_fresh_ = false;
+            break;
+          }
+        }
+        if (!phase1) mu *= 10.0;
+        if (attempt == 0) {
+          if (!freshJacobian(tip)) break;
+          last_fresh_ = true;
+          // Recompute the step with the fresh Jacobian.
+          const std::optional<Vector4d> D1 = linearisedGoalStep(e);
+          if (D1 && phase1) {
+            D = D1;
+          } else {
+            if (mu < 0.0) mu = kInitialDamping * (J_.transpose() * J_).trace() / 4.0;
+            D = boxLeastSquares(J_, e, mu, -T_, Vector4d::Constant(max_) - T_);
+          }
+        } else {
+          *D *= 0.5;
+        }
+      }
+      if (!accepted) {
+        // No improvement from this point even with a fresh Jacobian and short steps: a stationary point of |e|.
+        converged = true;
+        break;
+      }
+    }
+    result.tensions = T_;
+    return finish(result, converged ? RefineStatus::kReached : RefineStatus::kNotConverged,
+                  converged ? "" : "iteration limit reached");
+  }
+
+ private:
+  RefineResult& finish(RefineResult& result, RefineStatus status, const std::string& message) {
+    result.tensions = T_;
+    result.tip = f_;
+    result.distance = (r_d_ - f_).norm();
+    result.reachable = result.distance <= o_.reach_tolerance;
+    result.status = status == RefineStatus::kReached && !result.reachable ? RefineStatus::kNearest : status;
+    result.message = message;
+    return result;
+  }
+
+  // Step (1) of the file comment, or nothing when the linearised goal is outside the box (or J is rank-deficient).
+  std::optional<Vector4d> linearisedGoalStep(const Vector3d& e) const {
+    // n: the 4-D cross product of J's rows, n_i = (-1)^i det(J without column i), normalised; D0 = J^T (J J^T)^-1 e.
+    Vector4d n;
+    for (int i = 0; i < 4; ++i) {
+      Eigen::Matrix3d minor;
+      for (int c = 0, k = 0; c < 4; ++c)
+        if (c != i) minor.col(k++) = J_.col(c);
+      n(i) = (i % 2 ? -1.0 : 1.0) * minor.determinant();
+    }
+    const Eigen::Matrix3d JJt = J_ * J_.transpose();
+    // |n|^2 = det(J J^T) (Cauchy-Binet): the product of the squared singular values; rank-deficient below 1e-18 s1^6.
+    if (!(n.squaredNorm() > 1e-18 * std::pow(JJt.trace(), 3))) return std::nullopt;
+    n.normalize();
+    const Vector4d D0 = J_.transpose() * JJt.inverse() * e;
+    return nullSpaceStep(o_, T_, T_prev_, D0, n, max_);
+  }
+
+  // Step (4) of the file comment: 6 solves from (T_, f_).
+  template <typename TipFn>
+  bool freshJacobian(TipFn&& tip) {
+    if (jacobian_fresh_) return true;
+    for (int i = 0; i < 4; ++i) {
+      const double h = T_(i) + kStepTension <= max_ ? kStepTension : -kStepTension;
+      Vector4d T = T_;
+      T(i) += h;
+      const std::optional<Vector3d> f = tip(T);
+      if (!f) return false;
+      J_.col(i) = (*f - f_) / h;
+    }
+    for (const auto& pair : kPairs) {
+      Vector4d g = Vector4d::Zero();
+      g(pair[0]) = g(pair[1]) = 1.0;
+      const double h =
+          std::max(T_(pair[0]), T_(pair[1])) + kStepCommonMode <= max_ ? kStepCommonMode : -kStepCommonMode;
+      if (std::min(T_(pair[0]), T_(pair[1])) + h < 0.0) continue;  // a limb pinned at both bounds of this pair
+      const std::optional<Vector3d> f = tip(T_ + h * g);
+      if (!f) return false;
+      const Vector3d measured = (*f - f_) / h;
+      J_ += (measured - J_ * g) * g.transpose() / g.squaredNorm();
+    }
+    jacobian_fresh_ = true;
+    return true;
+  }
+
+  const RefinerOptions& o_;
+  double max_;
+  Vector3d r_d_;
+  Vector4d T_prev_;
+  Vector4d T_ = Vector4d::Zero();
+  Vector3d f_ = Vector3d::Zero();
+  Jacobian J_ = Jacobian::Zero();
+  bool jacobian_fresh_ = false;
+  bool last_fresh_ = false;
+};
+
+}  // namespace
+
+TipRefiner::TipRefiner(const kt_cosserat_sim::LimbModel& model, const kt_cosserat_sim::SolverOptions& solver,
+                       const RefinerOptions& options)
+    : options_(options), max_tension_(model.max_tension), solver_(std::make_unique<Solver>()) {
+  if (auto problem = kt_cosserat_sim::validate(model)) throw std::invalid_argument("limb model: " + *problem);
+  if (auto problem = kt_cosserat_sim::validate(solver)) throw std::invalid_argument("solver options: " + *problem);
+  if (auto problem = validate(options, model.max_tension)) throw std::invalid_argument("refiner: " + *problem);
+  solver_->forward = kt_cosserat_sim::makeForwardSolver(model, solver);
+}
+
+TipRefiner::~TipRefiner() = default;
+TipRefiner::TipRefiner(TipRefiner&&) noexcept = default;
+TipRefiner& TipRefiner::operator=(TipRefiner&&) noexcept = default;
+
+std::optional<Eigen::Vector3d> TipRefiner::tip(const Eigen::Vector4d& tensions) {
+  if (auto problem = kt_cosserat_sim::validateTensions(tensions, max_tension_)) throw std::invalid_argument(*problem);
+  return solver_->tip(tensions);
+}
+
+RefineResult TipRefiner::refine(const Eigen::Vector3d& r_d, const Eigen::Vector4d& T0, const Eigen::Vector4d& T_prev) {
+  if (!finite(r_d)) throw std::invalid_argument("refine: the goal (" + describe(r_d) + ") is not finite");
+  if (!finite(T0)) throw std::invalid_argument("refine: the initial tensions (" + describe(T0) + ") are not finite");
+  if (!finite(T_prev))
+    throw std::invalid_argument("refine: the previous tensions (" + describe(T_prev) + ") are not finite");
+  const int solves_before = solver_->solves;
+  const auto tip = [this](const Vector4d& T) { return solver_->tip(T); };
+
+  Iteration first(options_, max_tension_, r_d, T_prev);
+  RefineResult best = first.run(T0, tip);
+  if (best.status == RefineStatus::kSolverFailed) {
+    best.message =
+        "the forward model failed for the initial tensions " + describe(best.tensions) + ": " + solver_->last_problem;
+    best.solves = solver_->solves - solves_before;
+    return best;
+  }
+  if (!best.reachable && options_.restarts > 0) {
+    // Other starts against local minima of |e|: the previous command, then the limb bent towards the goal
+    // (tendon i bends the limb towards its angle about the axis: 1 +y, 2 +z, 3 -y, 4 -z of limb_base).
+    const double angle = std::atan2(r_d.z(), r_d.y());
+    const Vector4d bend(std::max(std::cos(angle), 0.0), std::max(std::sin(angle), 0.0), std::max(-std::cos(angle), 0.0),
+                        std::max(-std::sin(angle), 0.0));
+    std::vector<Vector4d> starts;
+    if ((T_prev - T0).lpNorm<Eigen::Infinity>() > 1e-3) starts.push_back(T_prev);
+    starts.push_back(max_tension_ * bend);
+    starts.push_back(max_tension_ / 3.0 * bend);
+    int iterations = best.iterations;
+    for (int k = 0; k < options_.restarts && k < static_cast<int>(starts.size()) && !best.reachable; ++k) {
+      Iteration again(options_, max_tension_, r_d, T_prev);
+      RefineResult candidate = again.run(starts[static_cast<std::size_t>(k)], tip);
+      iterations += candidate.iterations;
+      if (candidate.status != RefineStatus::kSolverFailed && candidate.distance < best.distance) best = candidate;
+    }
+    best.iterations = iterations;
+  }
+  best.solves = solver_->solves - solves_before;
+  return best;
+}
+
+}  // namespace kt_inverse
