@@ -13,3 +13,4 @@ base_frame: limb_base      # frame of the model, the commands and the markers; g
 tf_timeout: 0.0            # s a goal's tf lookup may wait (0 to 0.1): it runs in the subscriber callback
 command_match_tolerance: 1.0e-6  # N: a limb state answers a command when it reports the commanded tensions this closely
 state_timeout: 1.0         # s: after this, any newer limb state answers the command (a limb reporting measured tensions)
+max_goal_distance: 1.2     # m from base_frame's origin (twice the limb's 0.6 m): farther goals are rejected before the model

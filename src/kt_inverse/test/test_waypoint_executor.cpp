@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <stdexcept>
@@ -22,7 +23,8 @@ struct FakeState {
   int calls = 0;
   int resets = 0;
   std::vector<Eigen::Vector3d> tips;
-  bool fail = false;
+  bool fail = false;        // predict() throws
+  bool nan_output = false;  // predict() returns NaN tensions
 };
 
 class FakePredictor : public TensionPredictor {
@@ -37,6 +39,7 @@ class FakePredictor : public TensionPredictor {
     if (s_.fail) throw std::invalid_argument("broken");
     s_.tips.push_back(r);
     ++s_.calls;
+    if (s_.nan_output) return Eigen::Vector4d::Constant(std::numeric_limits<double>::quiet_NaN());
     return Eigen::Vector4d(r_d.x(), r_d.y(), r_d.z(), s_.calls);
   }
 
@@ -211,6 +214,42 @@ TEST(WaypointExecutor, ModelErrorAbandonsTheWaypoint) {
   f.state.fail = false;
   // The queued one runs on the next state.
   EXPECT_EQ(f.executor.onMeasurement(measurement(0.6, 11), 12).command->waypoint.stamp_ns, 2);
+}
+
+TEST(WaypointExecutor, NonFiniteTensionsAreAModelError) {
+  Fixture f;
+  f.executor.onMeasurement(measurement(0.6, 0), 1);
+  EXPECT_EQ(f.executor.addWaypoints({waypoint(0.3, 1)}, 10)->command->tension(3), 1.0);
+  f.executor.onMeasurement(measurement(0.3, 11), 12);
+  f.state.nan_output = true;
+  const auto r = f.executor.addWaypoints({waypoint(0.4, 2)}, 20);
+  ASSERT_TRUE(r->error);
+  EXPECT_NE(r->error->find("non-finite"), std::string::npos) << *r->error;
+  EXPECT_FALSE(r->command) << "a non-finite command must never be published";
+  EXPECT_FALSE(f.executor.busy());
+  // The next goal is stepped and commanded as usual.
+  f.state.nan_output = false;
+  const auto good = f.executor.addWaypoints({waypoint(0.5, 3)}, 30)->command;
+  ASSERT_TRUE(good);
+  EXPECT_TRUE(good->tension.allFinite());
+  EXPECT_EQ(good->waypoint.stamp_ns, 3);
+}
+
+TEST(GoalProblem, RejectsNonFiniteAndFarGoals) {
+  EXPECT_FALSE(goalProblem(Eigen::Vector3d(0.2, 0.07, 0.17), 1.2));
+  EXPECT_FALSE(goalProblem(Eigen::Vector3d(1.2, 0.0, 0.0), 1.2)) << "the bound itself is allowed";
+  EXPECT_FALSE(goalProblem(Eigen::Vector3d::Zero(), 1.2));
+  const std::optional<std::string> far = goalProblem(Eigen::Vector3d(1.0e38, 0.0, 0.0), 1.2);
+  ASSERT_TRUE(far);
+  EXPECT_NE(far->find("max_goal_distance"), std::string::npos) << *far;
+  EXPECT_NE(far->find("1e+38"), std::string::npos) << *far;
+  // Finite coordinates whose norm overflows, and non-finite ones.
+  EXPECT_TRUE(goalProblem(Eigen::Vector3d(1.0e300, 1.0e300, 0.0), 1.2));
+  EXPECT_TRUE(goalProblem(Eigen::Vector3d(-1.3, 0.0, 0.0), 1.2));
+  const std::optional<std::string> nan = goalProblem(Eigen::Vector3d(std::nan(""), 0.0, 0.0), 1.2);
+  ASSERT_TRUE(nan);
+  EXPECT_NE(nan->find("not finite"), std::string::npos) << *nan;
+  EXPECT_TRUE(goalProblem(Eigen::Vector3d(0.0, std::numeric_limits<double>::infinity(), 0.0), 1.2));
 }
 
 TEST(WaypointExecutor, ResetClearsHistoryAndQueue) {

@@ -4,13 +4,21 @@
 // queue) is waypoint_executor.cpp, the parameters inverse_node_parameters.cpp, the markers ik_markers.cpp.
 //
 // Goal policy:
-// - A goal is rejected (logged, nothing published, counted) when it is not finite, when tf2 cannot transform its
-//   frame to base_frame right now (the lookup waits at most tf_timeout, default 0: the callback never blocks), or
-//   before the first limb state. A goal_path with one bad pose is rejected as a whole.
+// - A goal is rejected (logged, nothing published, counted) when it is not finite or farther than
+//   max_goal_distance from base_frame's origin (an absurd magnitude never reaches the model), when tf2 has no
+//   transform from its frame to base_frame (the lookup waits at most tf_timeout, default 0: the callback never
+//   blocks), or before the first limb state. A goal_path with one bad pose is rejected as a whole.
+// - A goal is transformed with the latest transform of its frame (tf2 at ros::Time(0)), not at its stamp: in a
+//   moving frame (limb_tip) it means "relative to where that frame is now", and a lookup at a stamp newer than the
+//   frame's last tf message would fail for extrapolation. The stamp only identifies the goal's commands.
 // - When idle, a goal runs the model at once in its callback, from the latest measured state: that is the latency
 //   path. Otherwise it waits in a bounded queue of goal_queue_size waypoints in which the newest win: a goal into a
 //   full queue drops the oldest queued one (counted as dropped). A stream of goals describes where the tip should be
 //   now, so stale goals are the ones to lose; the bound keeps a flood from growing memory and delay.
+// - Accounting: every kt/goal message is received or lost before the callback (counted from the gaps in its
+//   publisher's header.seq, sequence_gaps.hpp); every received goal is rejected or becomes a waypoint; every
+//   waypoint is commanded, dropped, failed (the model step threw: counted, /diagnostics ERROR until a step
+//   succeeds; the model rolled the step back) or cleared by ~reset, or is still queued.
 // - Each command carries the stamp of its goal (the receive time for a goal stamped 0), so a command can be
 //   matched to its goal (kt_inverse_latency does).
 // - With steps_per_waypoint > 1, the next step runs when a limb state stamped later than the command arrives, until
@@ -18,6 +26,7 @@
 // - ~reset (std_srvs/Trigger) clears the model's history and the queue.
 #include "ik_markers.hpp"
 #include "inverse_node_parameters.hpp"
+#include "sequence_gaps.hpp"
 #include "waypoint_executor.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
@@ -34,7 +43,7 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
+#include <cstdint>
 #include <deque>
 #include <exception>
 #include <optional>
@@ -46,8 +55,9 @@ namespace inverse_node {
 namespace {
 
 constexpr const char* kDiagnosticName = "kt_inverse_node: inverse kinematics";
-
-bool isFinite(const geometry_msgs::Point& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+// kt/goal's subscriber queue: a second of a 1 kHz goal stream waits there while the model steps in the callback;
+// what overflows it is counted as lost (header.seq gaps), and memory stays bounded (~0.1 MB).
+constexpr std::uint32_t kGoalSubscriberQueue = 1000;
 
 // Latency goal received -> command published, µs.
 struct LatencyStats {
@@ -81,7 +91,7 @@ class InverseNode {
     diagnostics_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
     // Deep subscriber queues: the callbacks are short, and a goal the transport dropped could not be counted.
     const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
-    goal_sub_ = nh.subscribe("kt/goal", 100, &InverseNode::onGoal, this, hints);
+    goal_sub_ = nh.subscribe("kt/goal", kGoalSubscriberQueue, &InverseNode::onGoal, this, hints);
     path_sub_ = nh.subscribe("kt/goal_path", 10, &InverseNode::onPath, this, hints);
     state_sub_ = nh.subscribe("kt/limb_state", 100, &InverseNode::onState, this, hints);
     reset_srv_ = private_nh.advertiseService("reset", &InverseNode::onReset, this);
@@ -96,24 +106,32 @@ class InverseNode {
   }
 
  private:
-  void onGoal(const geometry_msgs::PointStamped::ConstPtr& msg) {
+  void onGoal(const ros::MessageEvent<const geometry_msgs::PointStamped>& event) {
     const auto received = std::chrono::steady_clock::now();
-    const std::string& frame = msg->header.frame_id;
-    if (!isFinite(msg->point)) {
-      return reject("goal (" + std::to_string(msg->point.x) + ", " + std::to_string(msg->point.y) + ", " +
-                        std::to_string(msg->point.z) + ") is not finite",
-                    frame);
+    const geometry_msgs::PointStamped::ConstPtr& msg = event.getMessage();
+    ++received_goals_;
+    if (const std::uint64_t lost = goal_gaps_.observe(event.getPublisherName(), msg->header.seq)) {
+      ROS_WARN_THROTTLE(1.0, "kt_inverse_node: %lu goal(s) from %s lost before the callback (header.seq gap)",
+                        static_cast<unsigned long>(lost), event.getPublisherName().c_str());
     }
+    const std::string& frame = msg->header.frame_id;
     std::string problem;
     const std::optional<geometry_msgs::TransformStamped> transform = lookup(msg->header, problem);
     if (!transform) return reject(problem, frame);
     geometry_msgs::Point target;
     tf2::doTransform(msg->point, target, *transform);
+    if (const std::optional<std::string> bad = targetProblem(target)) return reject(*bad, frame);
     submit({makeWaypoint(target, msg->header.stamp, received)}, frame);
   }
 
-  void onPath(const nav_msgs::Path::ConstPtr& msg) {
+  void onPath(const ros::MessageEvent<const nav_msgs::Path>& event) {
     const auto received = std::chrono::steady_clock::now();
+    const nav_msgs::Path::ConstPtr& msg = event.getMessage();
+    ++received_paths_;
+    if (const std::uint64_t lost = path_gaps_.observe(event.getPublisherName(), msg->header.seq)) {
+      ROS_WARN_THROTTLE(1.0, "kt_inverse_node: %lu goal_path(s) from %s lost before the callback (header.seq gap)",
+                        static_cast<unsigned long>(lost), event.getPublisherName().c_str());
+    }
     const std::string& frame = msg->header.frame_id;
     if (msg->poses.empty()) return reject("the goal_path has no poses", frame);
     std::string problem;
@@ -123,11 +141,11 @@ class InverseNode {
     waypoints.reserve(msg->poses.size());
     for (std::size_t i = 0; i < msg->poses.size(); ++i) {
       const geometry_msgs::PoseStamped& pose = msg->poses[i];
-      if (!isFinite(pose.pose.position)) {
-        return reject("goal_path pose " + std::to_string(i) + " is not finite; the whole path is rejected", frame);
-      }
       geometry_msgs::Point target;
       tf2::doTransform(pose.pose.position, target, *transform);
+      if (const std::optional<std::string> bad = targetProblem(target)) {
+        return reject("goal_path pose " + std::to_string(i) + ": " + *bad + "; the whole path is rejected", frame);
+      }
       // A pose's own stamp identifies its commands; poses stamped 0 take the path's stamp.
       const ros::Time stamp = pose.header.stamp.isZero() ? msg->header.stamp : pose.header.stamp;
       waypoints.push_back(makeWaypoint(target, stamp, received));
@@ -161,14 +179,15 @@ class InverseNode {
   bool onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
     const std::size_t queued = executor_.queued();
     executor_.reset();
+    cleared_ += queued;
     res.success = true;
     res.message = "cleared the model history and " + std::to_string(queued) + " queued goal(s)";
     ROS_INFO("kt_inverse_node: reset: %s", res.message.c_str());
     return true;
   }
 
-  // The transform from the goal's frame to base_frame at the goal's stamp (latest for stamp 0), waiting at most
-  // tf_timeout; base_frame itself needs no lookup.
+  // The latest transform from the goal's frame to base_frame (see the goal policy), waiting at most tf_timeout for
+  // one to exist; base_frame itself needs no lookup.
   std::optional<geometry_msgs::TransformStamped> lookup(const std_msgs::Header& header, std::string& problem) {
     if (header.frame_id.empty()) {
       problem = "the goal has no frame_id (use " + params_.base_frame + ")";
@@ -180,12 +199,20 @@ class InverseNode {
       return identity;
     }
     try {
-      return tf_buffer_.lookupTransform(params_.base_frame, header.frame_id, header.stamp,
+      return tf_buffer_.lookupTransform(params_.base_frame, header.frame_id, ros::Time(0),
                                         ros::Duration(params_.tf_timeout));
     } catch (const tf2::TransformException& e) {
       problem = "no transform to " + params_.base_frame + ": " + e.what();
       return std::nullopt;
     }
+  }
+
+  // Why the goal `target` (base frame) is refused, in words that name the frame; nothing when it is acceptable.
+  std::optional<std::string> targetProblem(const geometry_msgs::Point& target) const {
+    const std::optional<std::string> problem =
+        inverse_node::goalProblem(Eigen::Vector3d(target.x, target.y, target.z), params_.max_goal_distance);
+    if (!problem) return std::nullopt;
+    return "in " + params_.base_frame + ", " + *problem;
   }
 
   Waypoint makeWaypoint(const geometry_msgs::Point& target, const ros::Time& stamp,
@@ -210,11 +237,19 @@ class InverseNode {
                         params_.goal_queue_size, dropped_);
     }
     if (result.error) {
-      ROS_ERROR_THROTTLE(1.0, "kt_inverse_node: the model step failed (%s); the waypoint is abandoned",
-                         result.error->c_str());
+      ++model_failures_;
+      last_model_failure_ = *result.error;
+      model_failing_ = true;
+      ROS_ERROR_THROTTLE(1.0,
+                         "kt_inverse_node: the model step failed (%s); the waypoint is abandoned (%lu failures so "
+                         "far)",
+                         result.error->c_str(), model_failures_);
     }
     if (result.finished_error) tracking_error_ = result.finished_error;
-    if (result.command) publish(*result.command);
+    if (result.command) {
+      model_failing_ = false;
+      publish(*result.command);
+    }
   }
 
   void publish(const Command& command) {
@@ -233,6 +268,7 @@ class InverseNode {
 
   void reject(const std::string& problem, const std::string& frame) {
     ++rejected_;
+    last_rejection_ = "frame '" + frame + "': " + problem;
     ROS_WARN_THROTTLE(1.0, "kt_inverse_node: rejected goal in frame '%s': %s (%lu rejected so far)", frame.c_str(),
                       problem.c_str(), rejected_);
   }
@@ -241,12 +277,35 @@ class InverseNode {
     diagnostic_msgs::DiagnosticStatus status;
     status.name = kDiagnosticName;
     status.hardware_id = params_.base_frame;
-    if (executor_.hasMeasurement()) {
-      status.level = diagnostic_msgs::DiagnosticStatus::OK;
-      status.message = executor_.busy() ? "executing" : "idle";
-    } else {
+    // What happened since the last report: every rejection, model failure and lost goal shows in one report.
+    const unsigned long lost = goal_gaps_.lost() + path_gaps_.lost();
+    const unsigned long new_rejected = rejected_ - reported_rejected_,
+                        new_failures = model_failures_ - reported_failures_, new_lost = lost - reported_lost_;
+    reported_rejected_ = rejected_;
+    reported_failures_ = model_failures_;
+    reported_lost_ = lost;
+    if (model_failing_) {
+      status.level = diagnostic_msgs::DiagnosticStatus::ERROR;
+      status.message = "the last model step failed: " + last_model_failure_ + " (" + std::to_string(model_failures_) +
+                       " failure(s) so far; the waypoint was abandoned)";
+    } else if (!executor_.hasMeasurement()) {
       status.level = diagnostic_msgs::DiagnosticStatus::WARN;
       status.message = "no limb state received yet on kt/limb_state";
+    } else if (new_rejected + new_failures + new_lost > 0) {
+      status.level = diagnostic_msgs::DiagnosticStatus::WARN;
+      std::vector<std::string> parts;
+      if (new_rejected > 0) {
+        parts.push_back(std::to_string(new_rejected) + " goal(s) rejected (last: " + last_rejection_ + ")");
+      }
+      if (new_failures > 0) {
+        parts.push_back(std::to_string(new_failures) + " model step(s) failed (last: " + last_model_failure_ + ")");
+      }
+      if (new_lost > 0) parts.push_back(std::to_string(new_lost) + " goal message(s) lost before the callback");
+      status.message = "since the last report: ";
+      for (std::size_t i = 0; i < parts.size(); ++i) status.message += (i > 0 ? "; " : "") + parts[i];
+    } else {
+      status.level = diagnostic_msgs::DiagnosticStatus::OK;
+      status.message = executor_.busy() ? "executing" : "idle";
     }
     auto number = [](double v) { return std::to_string(v); };
     status.values = {
@@ -258,9 +317,18 @@ class InverseNode {
         keyValue("latency_max_us", number(latency_.max)),
         keyValue("commanded_waypoints", std::to_string(latency_.count)),
         keyValue("tracking_error_m", tracking_error_ ? number(*tracking_error_) : "none yet"),
+        keyValue("received_goals", std::to_string(received_goals_)),
+        keyValue("lost_goals", std::to_string(goal_gaps_.lost())),
+        keyValue("received_paths", std::to_string(received_paths_)),
+        keyValue("lost_paths", std::to_string(path_gaps_.lost())),
         keyValue("rejected_goals", std::to_string(rejected_)),
         keyValue("dropped_goals", std::to_string(dropped_)),
+        keyValue("model_failures", std::to_string(model_failures_)),
+        keyValue("cleared_goals", std::to_string(cleared_)),
         keyValue("queued_goals", std::to_string(executor_.queued())),
+        keyValue("executing", executor_.busy() ? "1" : "0"),
+        keyValue("last_rejection", last_rejection_.empty() ? "none" : last_rejection_),
+        keyValue("last_model_failure", last_model_failure_.empty() ? "none" : last_model_failure_),
     };
     diagnostic_msgs::DiagnosticArray array;
     array.header.stamp = ros::Time::now();
@@ -290,7 +358,12 @@ class InverseNode {
 
   LatencyStats latency_;
   std::optional<double> tracking_error_;
-  unsigned long rejected_ = 0, dropped_ = 0;
+  unsigned long received_goals_ = 0, received_paths_ = 0, rejected_ = 0, dropped_ = 0, model_failures_ = 0,
+                cleared_ = 0;
+  SequenceGaps goal_gaps_, path_gaps_;
+  std::string last_rejection_, last_model_failure_;
+  bool model_failing_ = false;  // the last model step failed and none has succeeded since
+  unsigned long reported_rejected_ = 0, reported_failures_ = 0, reported_lost_ = 0;  // at the last diagnostics
   std::optional<Eigen::Vector3d> goal_;
   std::deque<Eigen::Vector3d> trail_;
   bool markers_changed_ = false;

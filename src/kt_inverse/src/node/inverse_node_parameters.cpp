@@ -44,7 +44,8 @@ std::optional<std::string> InverseNodeParameters::validate() const {
   }
   for (const std::string& problem :
        {positiveFinite("tolerance", tolerance, "m"), positiveFinite("max_tension", max_tension, "N"),
-        positiveFinite("state_timeout", state_timeout, "s")}) {
+        positiveFinite("state_timeout", state_timeout, "s"),
+        positiveFinite("max_goal_distance", max_goal_distance, "m")}) {
     if (!problem.empty()) return problem;
   }
   if (!(command_match_tolerance >= 0.0) || !std::isfinite(command_match_tolerance)) {
@@ -91,6 +92,7 @@ InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh) {
   r.get("tf_timeout", p.tf_timeout);
   r.get("command_match_tolerance", p.command_match_tolerance);
   r.get("state_timeout", p.state_timeout);
+  r.get("max_goal_distance", p.max_goal_distance);
   for (const std::string& key : r.unknownKeys()) {
     ROS_WARN("kt_inverse_node: ignoring unknown parameter %s (typo?)", key.c_str());
   }

@@ -1,6 +1,7 @@
 #include "waypoint_executor.hpp"
 
 #include <exception>
+#include <sstream>
 #include <stdexcept>
 #include <utility>
 
@@ -18,6 +19,23 @@ const ExecutorOptions& checked(const ExecutorOptions& o) {
 }
 
 }  // namespace
+
+std::optional<std::string> goalProblem(const Eigen::Vector3d& target, double max_distance) {
+  std::ostringstream out;
+  out.precision(6);
+  if (!target.allFinite()) {
+    out << "goal (" << target.x() << ", " << target.y() << ", " << target.z() << ") m is not finite";
+    return out.str();
+  }
+  // The norm of finite coordinates can overflow to inf; then it is above any max_distance as well.
+  const double distance = target.norm();
+  if (!(distance <= max_distance)) {
+    out << "goal (" << target.x() << ", " << target.y() << ", " << target.z() << ") m is " << distance
+        << " m from the base, beyond max_goal_distance " << max_distance << " m";
+    return out.str();
+  }
+  return std::nullopt;
+}
 
 WaypointExecutor::WaypointExecutor(std::unique_ptr<TensionPredictor> predictor, const ExecutorOptions& options)
     : predictor_(std::move(predictor)), options_(checked(options)), queue_(options.queue_size) {
@@ -76,7 +94,8 @@ void WaypointExecutor::step(std::int64_t now_ns, Result& result) {
     command_tension_ = clampTensions(T, options_.max_tension);
     result.command = Command{command_tension_, *active_, steps_done_};
   } catch (const std::exception& e) {
-    // A model that cannot step (non-finite output of a broken file, non-finite input) must not stop the node.
+    // A model that cannot step (an input out of its range, a non-finite output) must not stop the node. The
+    // predictor rolled the failed step back (tension_predictor.hpp), so the next waypoint continues the history.
     result.error = e.what();
     active_.reset();
   }

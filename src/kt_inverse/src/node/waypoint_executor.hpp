@@ -9,6 +9,10 @@
 // never reports the commanded tensions (measured ones, or its own clamping) is taken at its word after
 // state_timeout. Other measurements update the state but do not end or repeat a step. All stamps are nanoseconds
 // on the clock of the measurements (ros::Time in the node).
+//
+// A model step that fails (the predictor throws, or returns non-finite tensions against its contract) abandons its
+// waypoint and nothing is commanded; the predictor leaves its history as before the failed step, so one bad step
+// cannot degrade the goals after it.
 #pragma once
 
 #include "goal_queue.hpp"
@@ -55,6 +59,11 @@ struct ExecutorOptions {
   double state_timeout = 1.0;             // s; after this, any later-stamped state answers the command
 };
 
+/// Why `target` (m, base frame) cannot be a waypoint: a coordinate that is not finite, or a distance from the base
+/// frame's origin above `max_distance` (m; absurd magnitudes, far outside anything the model was trained on, are
+/// refused before they reach it); nothing when it can.
+std::optional<std::string> goalProblem(const Eigen::Vector3d& target, double max_distance);
+
 class WaypointExecutor {
  public:
   /// Throws std::invalid_argument for a null predictor or options out of range.
@@ -85,7 +94,7 @@ class WaypointExecutor {
   const ExecutorOptions& options() const { return options_; }
 
  private:
-  // Steps the active waypoint from the latest measurement; abandons it (result.error) when the model throws.
+  // Steps the active waypoint from the latest measurement; abandons it (result.error) when the model fails.
   void step(std::int64_t now_ns, Result& result);
   void startNext(std::int64_t now_ns, Result& result);
 

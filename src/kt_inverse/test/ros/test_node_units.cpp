@@ -44,6 +44,7 @@ TEST_F(Parameters, DefaultsAreValidWithAReadableModel) {
   EXPECT_DOUBLE_EQ(o.tolerance, 0.002);
   EXPECT_DOUBLE_EQ(o.max_tension, 10.0);
   EXPECT_EQ(o.queue_size, 16u);
+  EXPECT_DOUBLE_EQ(p_.max_goal_distance, 1.2);
 }
 
 TEST_F(Parameters, NamesTheProblem) {
@@ -67,6 +68,10 @@ TEST_F(Parameters, NamesTheProblem) {
   expectProblem("base_frame");
   p_.tf_timeout = 1.0;
   expectProblem("tf_timeout");
+  p_.max_goal_distance = 0.0;
+  expectProblem("max_goal_distance");
+  p_.max_goal_distance = INFINITY;
+  expectProblem("max_goal_distance");
   p_.model_file = "/nonexistent/model.ktw";
   expectProblem("/nonexistent/model.ktw");
 }
