@@ -30,7 +30,10 @@ FfnnRuntime::FfnnRuntime(const WeightsFile& w, const std::string& source) {
 FfnnRuntime FfnnRuntime::load(const std::string& path) { return FfnnRuntime(readWeights(path), path); }
 
 Eigen::Vector4d FfnnRuntime::predict(const Eigen::Vector3d& r_d) {
-  x_ = (r_d.cast<float>() - in_mean_).cwiseProduct(in_inv_std_);
+  static const char* const kFeatures[3] = {"r_d.x", "r_d.y", "r_d.z"};
+  const Eigen::Vector3f raw = r_d.cast<float>();
+  x_ = (raw - in_mean_).cwiseProduct(in_inv_std_);
+  detail::requireModelInput(x_.data(), raw.data(), kFeatures, 3);
   detail::gemv(w_[0], b_[0], x_.data(), h0_.data(), false);
   h0_ = h0_.cwiseMax(0.0f);
   for (int k = 1; k < cfg_.hidden_layers; ++k) {
@@ -38,7 +41,9 @@ Eigen::Vector4d FfnnRuntime::predict(const Eigen::Vector3d& r_d) {
     h0_ = h1_.cwiseMax(0.0f);
   }
   detail::gemv(w_.back(), b_.back(), h0_.data(), y_.data(), false);
-  return (y_.cwiseProduct(out_std_) + out_mean_).cast<double>();
+  const Eigen::Vector4d T = (y_.cwiseProduct(out_std_) + out_mean_).cast<double>();
+  if (!T.allFinite()) throw NonFinitePrediction("the FFNN produced a non-finite prediction");
+  return T;
 }
 
 }  // namespace kt_inverse

@@ -7,7 +7,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <stdexcept>
 
 #include "nn_kernels.hpp"
@@ -73,6 +72,7 @@ GptRuntime::GptRuntime(const WeightsFile& w, const std::string& source) {
     for (int h = 0; h < cfg_.n_head; ++h) slopes_[h] = static_cast<float>(alibiSlope(h, cfg_.n_head));
 
   tokens_ = Eigen::MatrixXf::Zero(14, bs);
+  if (cfg_.positions == GptConfig::Positions::kLearned) staged_ = Eigen::MatrixXf::Zero(14, bs);
   K_.assign(cfg_.n_layer, Eigen::MatrixXf::Zero(d_, bs));
   V_.assign(cfg_.n_layer, Eigen::MatrixXf::Zero(d_, bs));
   x_.setZero(d_);
@@ -97,9 +97,11 @@ GptRuntime GptRuntime::load(const std::string& path) { return GptRuntime(readWei
 void GptRuntime::reset() { seen_ = 0; }
 
 TokenVector GptRuntime::normalizeToken(const TokenVector& raw) const {
+  static const char* const kFeatures[10] = {"r.x", "r.y", "r.z", "T1", "T2", "T3", "T4", "r_d.x", "r_d.y", "r_d.z"};
   TokenVector t;
   t.head<10>() = (raw.head<10>() - in_mean_).cwiseProduct(in_inv_std_);
   t.tail<4>().setZero();
+  detail::requireModelInput(t.data(), raw.data(), kFeatures, 10);
   return t;
 }
 
@@ -107,6 +109,9 @@ Eigen::Vector4d GptRuntime::step(const Eigen::Vector3d& r, const Eigen::Vector4d
   return stepToken(makeToken(r, T, r_d));
 }
 
+// Nothing a committed step reads is written before the commit (++seen_, the staged window swapped in): the window's
+// position seen_ and the stream's ring slot seen_ % block_size (the token block_size steps back, out of every later
+// step's band) are free until then, and the sliding window is recomputed from a staged copy.
 Eigen::Vector4d GptRuntime::stepToken(const TokenVector& raw) {
   const int bs = cfg_.block_size;
   const TokenVector t = normalizeToken(raw);
@@ -117,22 +122,40 @@ Eigen::Vector4d GptRuntime::stepToken(const TokenVector& raw) {
       tokens_.col(p) = t;
       x_.noalias() = tok_w_ * t;
       x_ += tok_b_ + pos_.col(p);
-      stepIncremental(t, p, p + 1);
+      stepIncremental(p, p + 1);
+      finish(x_.data(), out);
+      requireFinite(out, p);
     } else {
       // Slide: drop the oldest token; every position changes, recompute the window.
-      std::memmove(tokens_.data(), tokens_.data() + 14, sizeof(float) * 14 * (bs - 1));
-      tokens_.col(bs - 1) = t;
-      recomputeWindow();
+      staged_.leftCols(bs - 1) = tokens_.rightCols(bs - 1);
+      staged_.col(bs - 1) = t;
+      recomputeWindow(staged_);
+      finish(x_.data(), out);
+      requireFinite(out, -1);
+      tokens_.swap(staged_);
     }
   } else {
     const int slot = static_cast<int>(seen_ % bs);
     x_.noalias() = tok_w_ * t;
     x_ += tok_b_;
-    stepIncremental(t, slot, static_cast<int>(std::min<long>(seen_ + 1, bs)));
+    stepIncremental(slot, static_cast<int>(std::min<long>(seen_ + 1, bs)));
+    finish(x_.data(), out);
+    requireFinite(out, slot);
   }
-  finish(x_.data(), out);
   ++seen_;
   return out;
+}
+
+// The prediction and, for an incremental step, the keys and values it adds to every layer's cache at cacheSlot
+// (-1: none) must be finite; otherwise the uncommitted step is dropped.
+void GptRuntime::requireFinite(const Eigen::Vector4d& out, int cacheSlot) const {
+  bool finite = out.allFinite();
+  for (int l = 0; finite && cacheSlot >= 0 && l < cfg_.n_layer; ++l)
+    finite = K_[l].col(cacheSlot).allFinite() && V_[l].col(cacheSlot).allFinite();
+  if (!finite)
+    throw NonFinitePrediction("the model produced a non-finite " +
+                              std::string(out.allFinite() ? "key/value" : "prediction") + " at step " +
+                              std::to_string(seen_) + "; the step was rolled back");
 }
 
 // Head dimension 16 (the paper's 128 / 8) as a compile-time size: the 16-float dot products and updates inline.
@@ -176,7 +199,7 @@ void GptRuntime::attendOne(const float* qkv, const Eigen::MatrixXf& K, const Eig
 
 // x_ holds the embedded token; `slot` is its KV-cache column, `keys` the number of visible tokens (itself
 // included) at distances 0 .. keys-1: column (slot - k) mod block_size.
-void GptRuntime::stepIncremental(const TokenVector&, int slot, int keys) {
+void GptRuntime::stepIncremental(int slot, int keys) {
   const int bs = cfg_.block_size;
   auto slotOf = [slot, bs](int k) { return (slot - k + bs) % bs; };
   for (int l = 0; l < cfg_.n_layer; ++l) {
@@ -212,10 +235,11 @@ void GptRuntime::linear(const Eigen::MatrixXf& W, const Eigen::VectorXf& b, cons
   out.colwise() += b;
 }
 
-// Full window (block_size tokens at positions 0 .. block_size-1); leaves the newest token's residual in x_.
-void GptRuntime::recomputeWindow() {
+// Full window (block_size normalised tokens at positions 0 .. block_size-1); leaves the newest token's residual in
+// x_.
+void GptRuntime::recomputeWindow(const Eigen::MatrixXf& window) {
   const int n = cfg_.block_size;
-  X_.noalias() = tok_w_ * tokens_;
+  X_.noalias() = tok_w_ * window;
   X_.colwise() += tok_b_;
   X_ += pos_;
   for (int l = 0; l < cfg_.n_layer; ++l) {

@@ -9,18 +9,20 @@ namespace kt_inverse {
 double alibiSlope(int head, int n_head) { return std::pow(2.0, -8.0 * (head + 1) / n_head); }
 
 namespace {
-void requirePositive(int v, const char* what) {
-  if (v <= 0) throw std::invalid_argument(std::string(what) + " must be positive, got " + std::to_string(v));
+void requireInRange(int v, int max, const char* what) {
+  if (v < 1 || v > max)
+    throw std::invalid_argument(std::string(what) + " must be in [1, " + std::to_string(max) + "], got " +
+                                std::to_string(v));
 }
 }  // namespace
 
 void validateConfig(const GptConfig& c) {
-  requirePositive(c.block_size, "block_size");
-  requirePositive(c.n_layer, "n_layer");
-  requirePositive(c.n_head, "n_head");
-  requirePositive(c.n_embd, "n_embd");
-  requirePositive(c.token_dim, "token_dim");
-  requirePositive(c.output_dim, "output_dim");
+  requireInRange(c.block_size, ConfigLimits::kBlockSize, "block_size");
+  requireInRange(c.n_layer, ConfigLimits::kLayers, "n_layer");
+  requireInRange(c.n_head, ConfigLimits::kHeads, "n_head");
+  requireInRange(c.n_embd, ConfigLimits::kEmbedding, "n_embd");
+  requireInRange(c.token_dim, ConfigLimits::kInputDim, "token_dim");
+  requireInRange(c.output_dim, ConfigLimits::kOutputDim, "output_dim");
   if (c.n_embd % c.n_head != 0)
     throw std::invalid_argument("n_embd (" + std::to_string(c.n_embd) + ") must be divisible by n_head (" +
                                 std::to_string(c.n_head) + ")");
@@ -30,10 +32,10 @@ void validateConfig(const GptConfig& c) {
 }
 
 void validateConfig(const FfnnConfig& c) {
-  requirePositive(c.input_dim, "input_dim");
-  requirePositive(c.hidden, "hidden");
-  requirePositive(c.hidden_layers, "hidden_layers");
-  requirePositive(c.output_dim, "output_dim");
+  requireInRange(c.input_dim, ConfigLimits::kInputDim, "input_dim");
+  requireInRange(c.hidden, ConfigLimits::kHidden, "hidden");
+  requireInRange(c.hidden_layers, ConfigLimits::kLayers, "hidden_layers");
+  requireInRange(c.output_dim, ConfigLimits::kOutputDim, "output_dim");
 }
 
 }  // namespace kt_inverse

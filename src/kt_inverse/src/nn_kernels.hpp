@@ -9,9 +9,12 @@
 #define KT_INVERSE_AVX2_DISPATCH 1
 #endif
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
 #include <string>
 
 #include "kt_inverse/gpt_runtime.hpp"
+#include "kt_inverse/prediction_error.hpp"
 #include "kt_inverse/weights_file.hpp"
 
 namespace kt_inverse {
@@ -25,6 +28,19 @@ inline RowMatrixXf mapMatrix(const WeightsFile& w, const std::string& name) {
 inline Eigen::VectorXf copyVector(const WeightsFile& w, const std::string& name) {
   const NamedTensor& t = *w.find(name);
   return Eigen::Map<const Eigen::VectorXf>(t.data.data(), static_cast<Eigen::Index>(t.data.size()));
+}
+
+// Throws std::invalid_argument unless each of the n normalised inputs is finite and within kMaxNormalizedInput
+// (prediction_error.hpp); the message names the feature and its raw value. No allocation when they are.
+inline void requireModelInput(const float* normalized, const float* raw, const char* const* names, int n) {
+  for (int i = 0; i < n; ++i) {
+    if (std::abs(normalized[i]) <= kMaxNormalizedInput) continue;
+    char m[256];
+    std::snprintf(m, sizeof m, "model input %s = %g is outside the range the model accepts (normalised %g, at most %g)",
+                  names[i], static_cast<double>(raw[i]), static_cast<double>(normalized[i]),
+                  static_cast<double>(kMaxNormalizedInput));
+    throw std::invalid_argument(m);
+  }
 }
 
 // LayerNorm over n values (biased variance, eps 1e-5, as torch.nn.LayerNorm); in and out may alias.

@@ -1,11 +1,16 @@
 #include "kt_inverse/weights_file.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
-#include <iterator>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -147,8 +152,8 @@ void validateAgainst(const WeightsFile& w, const std::vector<TensorSpec>& expect
       }
     if (e.name.size() > 4 && e.name.compare(e.name.size() - 4, 4, "_std") == 0)
       for (float v : t->data)
-        if (!(v > 0.0f)) {
-          problems.push_back("tensor '" + e.name + "' holds a standard deviation <= 0");
+        if (!(v > 0.0f) || !std::isfinite(1.0f / v)) {  // the runtimes divide by it
+          problems.push_back("tensor '" + e.name + "' holds a standard deviation <= 0 or too small to invert");
           break;
         }
   }
@@ -191,6 +196,16 @@ void putF32(std::string& b, float f) {
   putU32(b, v);
 }
 
+// What a path that is not a regular file is, for messages.
+std::string fileType(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
 std::vector<int32_t> configFields(const WeightsFile& w) {
   if (w.kind == ModelKind::kFfnn) return {w.ffnn.input_dim, w.ffnn.hidden, w.ffnn.hidden_layers, w.ffnn.output_dim};
   return {w.gpt.block_size, w.gpt.n_layer, w.gpt.n_head, w.gpt.n_embd, w.gpt.token_dim, w.gpt.output_dim};
@@ -229,6 +244,10 @@ void writeWeights(const std::string& path, const WeightsFile& w) {
   }
   putU32(b, crc32Update(0, b.data(), b.size()));
 
+  // The rename below would replace whatever is at path: a device or FIFO given as the output stays as it is.
+  struct stat st {};
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+    throw std::runtime_error(path + ": is " + fileType(st.st_mode) + ", not a regular file; not replacing it");
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
@@ -245,120 +264,262 @@ void writeWeights(const std::string& path, const WeightsFile& w) {
 
 // ---- reading ----
 namespace {
-class Reader {
+// The expected names are short ("blocks.63.attn.proj.weight"); a longer name is not one of them.
+constexpr uint32_t kMaxNameLength = 256;
+constexpr uint32_t kMaxDims = 8;
+
+const char* kindName(ModelKind kind) {
+  switch (kind) {
+    case ModelKind::kGptWindow: return "GPT window";
+    case ModelKind::kGptStream: return "GPT stream";
+    case ModelKind::kFfnn: return "FFNN";
+  }
+  return "unknown";
+}
+
+// The file, read through a fixed buffer with a running CRC: reading never holds more of it than the caller keeps.
+// Opened with O_NONBLOCK so that a FIFO cannot stall the open, and refused unless it is a regular file (a device
+// such as /dev/zero never ends, a FIFO may never be written).
+class WeightsInput {
  public:
-  Reader(const std::string& path, const std::string& bytes, std::size_t end) : path_(path), b_(bytes), end_(end) {}
-  void need(std::size_t n, const char* what) const {
-    if (n > end_ - pos_)
-      throw std::runtime_error(path_ + ": truncated or corrupted weights file: " + std::string(what) + " needs " +
-                               std::to_string(n) + " bytes at offset " + std::to_string(pos_) + " but only " +
-                               std::to_string(end_ - pos_) + " remain before the CRC (file size " +
-                               std::to_string(b_.size()) + ")");
+  explicit WeightsInput(const std::string& path) : path_(path), buf_(64 * 1024) {
+    fd_ = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd_ < 0)
+      throw std::runtime_error(path + ": cannot open weights file (missing or unreadable: " + std::strerror(errno) +
+                               ")");
+    struct stat st {};
+    if (::fstat(fd_, &st) != 0) {
+      const int err = errno;
+      ::close(fd_);
+      throw std::runtime_error(path + ": cannot stat weights file: " + std::strerror(err));
+    }
+    if (!S_ISREG(st.st_mode)) {
+      ::close(fd_);
+      throw std::runtime_error(path + ": is " + fileType(st.st_mode) + ", not a regular weights file");
+    }
+    size_ = static_cast<std::size_t>(st.st_size);
   }
-  uint32_t u32(const char* what) {
-    need(4, what);
-    uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) v |= static_cast<uint32_t>(static_cast<unsigned char>(b_[pos_ + i])) << (8 * i);
-    pos_ += 4;
-    return v;
+  ~WeightsInput() { ::close(fd_); }
+  WeightsInput(const WeightsInput&) = delete;
+  WeightsInput& operator=(const WeightsInput&) = delete;
+
+  const std::string& path() const { return path_; }
+  std::size_t size() const { return size_; }
+  std::size_t pos() const { return pos_; }
+  uint32_t crc() const { return crc_; }
+
+  /// Back to byte 0, CRC restarted.
+  void rewind() {
+    if (::lseek(fd_, 0, SEEK_SET) != 0) throw std::runtime_error(path_ + ": cannot seek: " + std::strerror(errno));
+    pos_ = 0;
+    next_ = have_ = 0;
+    crc_ = 0;
   }
-  std::string bytes(std::size_t n, const char* what) {
-    need(n, what);
-    std::string s = b_.substr(pos_, n);
-    pos_ += n;
-    return s;
-  }
-  void floats(std::vector<float>& out, std::size_t n, const char* what) {
-    if (n > (end_ - pos_) / 4) need(n * 4, what);
-    out.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      const uint32_t v = u32(what);
-      std::memcpy(&out[i], &v, 4);
+
+  /// Exactly n bytes into dst (the caller keeps n within size()); large reads go straight into dst.
+  void read(void* dst, std::size_t n) {
+    auto* out = static_cast<char*>(dst);
+    while (n > 0) {
+      std::size_t k;
+      if (next_ < have_) {
+        k = std::min(n, have_ - next_);
+        std::memcpy(out, buf_.data() + next_, k);
+        next_ += k;
+      } else if (n >= buf_.size()) {
+        k = readSome(out, n);
+      } else {
+        have_ = readSome(buf_.data(), buf_.size());
+        next_ = 0;
+        continue;
+      }
+      crc_ = crc32Update(crc_, out, k);
+      out += k;
+      n -= k;
+      pos_ += k;
     }
   }
-  std::size_t pos() const { return pos_; }
 
  private:
-  const std::string& path_;
-  const std::string& b_;
-  std::size_t end_;
-  std::size_t pos_ = 0;
+  std::size_t readSome(char* dst, std::size_t n) {
+    for (;;) {
+      const ssize_t got = ::read(fd_, dst, n);
+      if (got > 0) return static_cast<std::size_t>(got);
+      if (got < 0 && errno == EINTR) continue;
+      if (got < 0) throw std::runtime_error(path_ + ": read error: " + std::strerror(errno));
+      throw std::runtime_error(path_ + ": the file ended at byte " + std::to_string(pos_) + " of " +
+                               std::to_string(size_) + " (changed while being read)");
+    }
+  }
+
+  std::string path_;
+  int fd_ = -1;
+  std::size_t size_ = 0, pos_ = 0;
+  std::vector<char> buf_;
+  std::size_t next_ = 0, have_ = 0;
+  uint32_t crc_ = 0;
 };
-}  // namespace
 
-WeightsFile readWeights(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(path + ": cannot open weights file (missing or unreadable)");
-  const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) throw std::runtime_error(path + ": read error");
+// Fields of the file in order, each checked against the bytes left before the CRC before it is read (and before
+// anything is sized from it).
+class Parser {
+ public:
+  explicit Parser(WeightsInput& in) : in_(in), end_(in.size() - 4) {}
+  std::size_t left() const { return end_ - in_.pos(); }
+  void need(std::size_t n, const std::string& what) const {
+    if (n > left())
+      throw std::runtime_error(in_.path() + ": truncated or corrupted weights file: " + what + " needs " +
+                               std::to_string(n) + " bytes at offset " + std::to_string(in_.pos()) + " but only " +
+                               std::to_string(left()) + " remain before the CRC (file size " +
+                               std::to_string(in_.size()) + ")");
+  }
+  uint32_t u32(const std::string& what) {
+    need(4, what);
+    unsigned char b[4];
+    in_.read(b, 4);
+    return decodeU32(b);
+  }
+  std::string bytes(std::size_t n, const std::string& what) {
+    need(n, what);
+    std::string s(n, '\0');
+    in_.read(s.data(), n);
+    return s;
+  }
+  // n little-endian floats, decoded in place (independent of the host byte order).
+  void floats(std::vector<float>& out, std::size_t n, const std::string& what) {
+    if (n > left() / 4) need(n * 4, what);  // n * 4 cannot overflow once n <= left() / 4
+    out.resize(n);
+    in_.read(out.data(), 4 * n);
+    auto* p = reinterpret_cast<unsigned char*>(out.data());
+    for (std::size_t i = 0; i < n; ++i) {
+      const uint32_t v = decodeU32(p + 4 * i);
+      std::memcpy(p + 4 * i, &v, 4);
+    }
+  }
+  static uint32_t decodeU32(const unsigned char* b) {
+    return static_cast<uint32_t>(b[0]) | static_cast<uint32_t>(b[1]) << 8 | static_cast<uint32_t>(b[2]) << 16 |
+           static_cast<uint32_t>(b[3]) << 24;
+  }
 
-  if (b.size() < 8 || std::memcmp(b.data(), kWeightsMagic, 8) != 0)
-    throw std::runtime_error(path + ": not a kt_inverse weights file (bad magic, expected \"KTWEIGHT\")");
-  const std::size_t header = 8 + 4 + 4;
-  if (b.size() < header + 4)
-    throw std::runtime_error(path + ": truncated weights file (" + std::to_string(b.size()) + " bytes)");
-  Reader r(path, b, b.size() - 4);
-  r.bytes(8, "magic");
+ private:
+  WeightsInput& in_;
+  std::size_t end_;
+};
+
+// Magic, version, kind and configuration (bounded by validateConfig); what every later size is derived from.
+WeightsFile readHeader(Parser& r, const std::string& path) {
+  WeightsFile w;
   const uint32_t version = r.u32("version");
   if (version != kWeightsVersion)
     throw std::runtime_error(path + ": unsupported weights file version " + std::to_string(version) +
                              " (this reader supports version " + std::to_string(kWeightsVersion) + ")");
-  // The CRC covers everything before it: check it before trusting any size field.
-  uint32_t stored = 0;
-  for (int i = 0; i < 4; ++i)
-    stored |= static_cast<uint32_t>(static_cast<unsigned char>(b[b.size() - 4 + i])) << (8 * i);
-  const uint32_t computed = crc32Update(0, b.data(), b.size() - 4);
-  if (stored != computed) {
-    std::ostringstream m;
-    m << path << ": corrupted or truncated weights file (CRC-32 mismatch: stored 0x" << std::hex << stored
-      << ", computed 0x" << computed << ", file size " << std::dec << b.size() << " bytes)";
-    throw std::runtime_error(m.str());
-  }
-
-  WeightsFile w;
   const uint32_t kind = r.u32("kind");
   if (kind > 2) throw std::runtime_error(path + ": unknown model kind " + std::to_string(kind));
   w.kind = static_cast<ModelKind>(kind);
   auto i32 = [&r](const char* what) { return static_cast<int32_t>(r.u32(what)); };
   try {
     if (w.kind == ModelKind::kFfnn) {
-      w.ffnn.input_dim = i32("config");
-      w.ffnn.hidden = i32("config");
-      w.ffnn.hidden_layers = i32("config");
-      w.ffnn.output_dim = i32("config");
+      w.ffnn.input_dim = i32("input_dim");
+      w.ffnn.hidden = i32("hidden");
+      w.ffnn.hidden_layers = i32("hidden_layers");
+      w.ffnn.output_dim = i32("output_dim");
       validateConfig(w.ffnn);
     } else {
-      w.gpt.block_size = i32("config");
-      w.gpt.n_layer = i32("config");
-      w.gpt.n_head = i32("config");
-      w.gpt.n_embd = i32("config");
-      w.gpt.token_dim = i32("config");
-      w.gpt.output_dim = i32("config");
+      w.gpt.block_size = i32("block_size");
+      w.gpt.n_layer = i32("n_layer");
+      w.gpt.n_head = i32("n_head");
+      w.gpt.n_embd = i32("n_embd");
+      w.gpt.token_dim = i32("token_dim");
+      w.gpt.output_dim = i32("output_dim");
       w.gpt.positions = w.kind == ModelKind::kGptWindow ? GptConfig::Positions::kLearned : GptConfig::Positions::kAlibi;
       validateConfig(w.gpt);
     }
   } catch (const std::invalid_argument& e) {
     throw std::runtime_error(path + ": invalid configuration: " + e.what());
   }
+  return w;
+}
+
+// The size in bytes of a complete file holding exactly `expected`.
+std::size_t fileSizeOf(const WeightsFile& w, const std::vector<TensorSpec>& expected) {
+  std::size_t n = 8 + 4 + 4 + 4 * configFields(w).size() + 4 + 4;
+  for (const auto& e : expected) n += 4 + e.name.size() + 4 + 4 * e.shape.size() + 4 * elementCount(e.shape);
+  return n;
+}
+}  // namespace
+
+WeightsFile readWeights(const std::string& path) {
+  WeightsInput in(path);
+  const std::size_t size = in.size();
+  {
+    char magic[8] = {};
+    in.read(magic, std::min<std::size_t>(size, 8));
+    if (size < 8 || std::memcmp(magic, kWeightsMagic, 8) != 0)
+      throw std::runtime_error(path + ": not a kt_inverse weights file (bad magic, expected \"KTWEIGHT\")");
+  }
+  if (size < 8 + 4 + 4 + 4)
+    throw std::runtime_error(path + ": truncated weights file (" + std::to_string(size) + " bytes)");
+  Parser r(in);
+  WeightsFile header = readHeader(r, path);
+  // A bounded configuration gives a bounded list of tensors and a file size no valid file exceeds: a larger file
+  // is refused before its bytes are read.
+  const std::vector<TensorSpec> expected = expectedTensors(header);
+  const std::size_t complete = fileSizeOf(header, expected);
+  if (size > complete)
+    throw std::runtime_error(
+        path + ": corrupted, or not a model of its configuration: " + std::to_string(size - complete) +
+        " unexpected bytes (the file has " + std::to_string(size) + ", a complete " +
+        std::string(kindName(header.kind)) + " model of this configuration " + std::to_string(complete) + ")");
+
+  // The CRC covers everything before it: check it (reading the file once, in constant memory) before trusting
+  // any size field of the tensors.
+  in.rewind();
+  for (std::vector<char> chunk(64 * 1024); in.pos() < size - 4;)
+    in.read(chunk.data(), std::min(chunk.size(), size - 4 - in.pos()));
+  const uint32_t computed = in.crc();
+  unsigned char tail[4];
+  in.read(tail, 4);
+  const uint32_t stored = Parser::decodeU32(tail);
+  if (stored != computed) {
+    std::ostringstream m;
+    m << path << ": corrupted or truncated weights file (CRC-32 mismatch: stored 0x" << std::hex << stored
+      << ", computed 0x" << computed << ", file size " << std::dec << size << " bytes)";
+    throw std::runtime_error(m.str());
+  }
+
+  in.rewind();
+  r.bytes(8, "magic");
+  WeightsFile w = readHeader(r, path);
   const uint32_t count = r.u32("tensor count");
+  if (count > expected.size())
+    throw std::runtime_error(path + ": holds " + std::to_string(count) + " tensors, a " + kindName(w.kind) +
+                             " model of this configuration has " + std::to_string(expected.size()));
+  w.tensors.reserve(count);
   for (uint32_t k = 0; k < count; ++k) {
     NamedTensor t;
     const uint32_t len = r.u32("tensor name length");
+    if (len > kMaxNameLength)
+      throw std::runtime_error(path + ": tensor " + std::to_string(k) + " has a name of " + std::to_string(len) +
+                               " bytes (at most " + std::to_string(kMaxNameLength) + ")");
     t.name = r.bytes(len, "tensor name");
     const uint32_t ndim = r.u32("tensor ndim");
-    if (ndim > 8) throw std::runtime_error(path + ": tensor '" + t.name + "' has " + std::to_string(ndim) + " dims");
+    if (ndim > kMaxDims)
+      throw std::runtime_error(path + ": tensor '" + t.name + "' has " + std::to_string(ndim) + " dims (at most " +
+                               std::to_string(kMaxDims) + ")");
+    for (uint32_t i = 0; i < ndim; ++i) t.shape.push_back(r.u32("tensor dims"));
+    // The element count, saturated: any count beyond the floats left cannot be read anyway.
+    const std::size_t fit = r.left() / 4;
     std::size_t n = 1;
-    for (uint32_t i = 0; i < ndim; ++i) {
-      t.shape.push_back(r.u32("tensor dims"));
-      n *= t.shape.back();
-      if (n > b.size()) r.need(n, "tensor data");
-    }
-    r.floats(t.data, n, "tensor data");
+    for (uint32_t d : t.shape) n = d != 0 && n > fit / d ? fit + 1 : n * d;
+    if (n > fit)
+      throw std::runtime_error(path + ": truncated or corrupted weights file: tensor '" + t.name + "' of shape " +
+                               shapeString(t.shape) + " needs more than the " + std::to_string(r.left()) +
+                               " bytes left before the CRC");
+    r.floats(t.data, n, "tensor '" + t.name + "' data");
     w.tensors.push_back(std::move(t));
   }
-  if (r.pos() != b.size() - 4)
-    throw std::runtime_error(path + ": " + std::to_string(b.size() - 4 - r.pos()) +
-                             " unexpected bytes after the last tensor");
+  if (r.left() != 0)
+    throw std::runtime_error(path + ": " + std::to_string(r.left()) + " unexpected bytes after the last tensor");
+  if (in.crc() != stored) throw std::runtime_error(path + ": the file changed while being read");
   return w;
 }
 

@@ -1,17 +1,22 @@
 // Eigen runtime of the Kinematics Transformer and the FFNN: token assembly and masking, causality, the window
 // variant's KV cache and sliding recompute against a full recompute, the stream variant's rolling cache against a
-// banded full recompute, the FFNN against a direct evaluation, loader errors naming the file.
+// banded full recompute, the FFNN against a direct evaluation, loader errors naming the file; a refused input or a
+// non-finite prediction leaves no trace in the history (window filling and sliding, stream).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <tuple>
+#include <vector>
 
 #include "kt_inverse/ffnn_runtime.hpp"
 #include "kt_inverse/gpt_runtime.hpp"
 #include "kt_inverse/random_weights.hpp"
+#include "kt_inverse/tension_predictor.hpp"
 
 using namespace kt_inverse;
 
@@ -201,5 +206,126 @@ TEST(FfnnRuntime, MatchesDirectEvaluation) {
   for (int i = 0; i < 4; ++i) {
     const double expected = x[i] * get("norm.output_std")[i] + get("norm.output_mean")[i];
     EXPECT_NEAR(T[i], expected, 1e-5 * (1 + std::abs(expected))) << i;
+  }
+}
+
+// ---- a step that fails leaves no trace (prediction_error.hpp) ----
+namespace {
+
+// Runs `tokens` through `clean` and through `poisoned`, which is also given `poison` (refused with E) before each
+// step in `at`; from then on both must give bit-identical outputs and count the same tokens.
+template <class E>
+void expectNoTrace(GptRuntime& clean, GptRuntime& poisoned, const Eigen::MatrixXf& tokens, std::vector<int> at,
+                   const TokenVector& poison, const std::string& what) {
+  for (int n = 0; n < tokens.cols(); ++n) {
+    for (int p : at)
+      if (p == n) {
+        EXPECT_THROW(poisoned.stepToken(poison), E) << what << ", poison before step " << n;
+        EXPECT_THROW(poisoned.stepToken(poison), E) << what << ", second poison before step " << n;
+      }
+    const TokenVector t = tokens.col(n);
+    const Eigen::Vector4d y = clean.stepToken(t);
+    EXPECT_TRUE(y.allFinite()) << what << ", step " << n;
+    EXPECT_EQ(y, poisoned.stepToken(t)) << what << ", step " << n;
+    EXPECT_EQ(clean.tokensSeen(), poisoned.tokensSeen()) << what;
+  }
+}
+
+// The good tokens of the rollback tests: r_d.x exactly at its normalisation mean (normalised exactly 0).
+constexpr float kPinnedMean = 0.25f;
+Eigen::MatrixXf pinnedTokens(int n, unsigned seed) {
+  Eigen::MatrixXf t = randomTokens(n, seed);
+  t.row(7).setConstant(kPinnedMean);
+  return t;
+}
+
+// Finite weights under which an accepted input overflows inside the model: the embedding column of r_d.x is 1e37,
+// so r_d.x 100 standard deviations from its mean embeds to inf (and the LayerNorm then gives NaN everywhere), while
+// the pinned tokens (normalised r_d.x = 0) see an ordinary model.
+WeightsFile overflowProneWeights(ModelKind kind, const GptConfig& c) {
+  WeightsFile w = randomWeights(kind, c, FfnnConfig{}, 17);
+  for (auto& t : w.tensors) {
+    if (t.name == "tok_emb.weight")
+      for (uint32_t row = 0; row < t.shape[0]; ++row) t.data[row * t.shape[1] + 7] = 1e37f;
+    if (t.name == "norm.input_mean") t.data[7] = kPinnedMean;
+    if (t.name == "norm.input_std") t.data[7] = 0.1f;
+  }
+  return w;
+}
+
+}  // namespace
+
+TEST(GptRuntime, HugeGoalIsRefusedAndLeavesNoTrace) {
+  TokenVector poison = makeToken(Eigen::Vector3d(0.3, 0.0, 0.0), Eigen::Vector4d(5, 5, 5, 5),
+                                 Eigen::Vector3d(1e38, 0.0, 0.0));  // finite, but overflows float once normalised
+  const Eigen::MatrixXf tokens = randomTokens(16, 31);
+  {
+    GptRuntime clean = makeRuntime(ModelKind::kGptWindow, 6), poisoned = makeRuntime(ModelKind::kGptWindow, 6);
+    // Before the first step, while the window fills, at the first slide and while it slides.
+    expectNoTrace<std::invalid_argument>(clean, poisoned, tokens, {0, 3, 6, 10}, poison, "window");
+  }
+  {
+    GptRuntime clean = makeRuntime(ModelKind::kGptStream, 7), poisoned = makeRuntime(ModelKind::kGptStream, 7);
+    expectNoTrace<std::invalid_argument>(clean, poisoned, tokens, {0, 3, 7, 12}, poison, "stream");
+  }
+  GptRuntime rt = makeRuntime(ModelKind::kGptStream, 7);
+  try {
+    rt.stepToken(poison);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("r_d.x = 1e+38"), std::string::npos) << e.what();
+  }
+  poison[3] = std::numeric_limits<float>::quiet_NaN();  // and a non-finite input
+  EXPECT_THROW(rt.stepToken(poison), std::invalid_argument);
+  EXPECT_EQ(rt.tokensSeen(), 0);
+}
+
+TEST(GptRuntime, NonFinitePredictionIsRolledBack) {
+  const Eigen::MatrixXf tokens = pinnedTokens(16, 41);
+  TokenVector poison = tokens.col(0);
+  poison[7] = kPinnedMean + 10.0f;  // normalised 100: accepted input, inf inside the model
+  for (auto [kind, bs, at] : {std::tuple<ModelKind, int, std::vector<int>>{ModelKind::kGptWindow, 6, {0, 3, 6, 10}},
+                              {ModelKind::kGptStream, 7, {0, 3, 7, 12}}}) {
+    const WeightsFile w = overflowProneWeights(kind, smallConfig(bs));
+    GptRuntime clean(w, "clean"), poisoned(w, "poisoned");
+    expectNoTrace<NonFinitePrediction>(clean, poisoned, tokens, at, poison, "kind " + std::to_string(int(kind)));
+  }
+}
+
+TEST(FfnnRuntime, RefusedAndNonFiniteSteps) {
+  FfnnConfig c;
+  c.hidden = 16;
+  WeightsFile w = randomWeights(ModelKind::kFfnn, GptConfig{}, c, 4);
+  for (auto& t : w.tensors) {
+    if (t.name == "fc.0.weight")
+      for (uint32_t row = 0; row < t.shape[0]; ++row) t.data[row * t.shape[1]] = 1e37f;
+    if (t.name == "norm.input_mean") t.data[0] = kPinnedMean;
+    if (t.name == "norm.input_std") t.data[0] = 0.1f;
+  }
+  FfnnRuntime rt(w, "ffnn");
+  const Eigen::Vector3d good(kPinnedMean, 0.1, -0.1);
+  const Eigen::Vector4d expected = rt.predict(good);
+  EXPECT_TRUE(expected.allFinite());
+  EXPECT_THROW(rt.predict(Eigen::Vector3d(1e38, 0.0, 0.0)), std::invalid_argument);
+  EXPECT_THROW(rt.predict(Eigen::Vector3d(kPinnedMean + 10.0, 0.0, 0.0)), NonFinitePrediction);
+  EXPECT_EQ(rt.predict(good), expected);
+}
+
+TEST(TensionPredictor, FailedPredictionsLeaveTheHistoryAsItWas) {
+  for (auto kind : {ModelKind::kGptWindow, ModelKind::kGptStream, ModelKind::kFfnn}) {
+    const WeightsFile w = randomWeights(kind, smallConfig(5), FfnnConfig{}, 9);
+    auto clean = makePredictor(w, "clean"), poisoned = makePredictor(w, "poisoned");
+    const Eigen::MatrixXf tokens = randomTokens(12, 5);
+    for (int n = 0; n < 12; ++n) {
+      const Eigen::Vector3d r = tokens.col(n).head<3>().cast<double>();
+      const Eigen::Vector4d T = tokens.col(n).segment<4>(3).cast<double>();
+      const Eigen::Vector3d rd = tokens.col(n).segment<3>(7).cast<double>();
+      if (n % 4 == 1) {
+        EXPECT_THROW(poisoned->predict(r, T, Eigen::Vector3d(0.0, 1e38, 0.0)), std::invalid_argument);
+        EXPECT_THROW(poisoned->predict(r, T, Eigen::Vector3d(0.0, 1e300, 0.0)), std::invalid_argument);
+        EXPECT_THROW(poisoned->predict(r, Eigen::Vector4d::Constant(NAN), rd), std::invalid_argument);
+      }
+      EXPECT_EQ(clean->predict(r, T, rd), poisoned->predict(r, T, rd)) << "kind " << int(kind) << " step " << n;
+    }
   }
 }

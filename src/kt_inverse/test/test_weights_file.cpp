@@ -1,5 +1,7 @@
-// Weights file: CRC, round trip, and the loader's rejection of broken files, with messages naming the file.
+// Weights file: CRC, round trip, and the loader's rejection of broken and hostile files (bounded configuration,
+// sizes beyond the file, non-regular files), with messages naming the file and the field.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cstdio>
 #include <fstream>
@@ -7,6 +9,8 @@
 #include <random>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "kt_inverse/weights_file.hpp"
 
@@ -231,4 +235,132 @@ TEST(WeightsFile, WriterRejectsInconsistentInput) {
   WeightsFile c = randomFile(ModelKind::kGptWindow, 1);
   c.gpt.n_head = 5;
   EXPECT_THROW(writeWeights(p, c), std::runtime_error);
+}
+
+// ---- hostile files: bounded configuration, sizes checked before allocation, non-regular files ----
+namespace {
+
+// A file's bytes with the int32/uint32 at `offset` replaced and the CRC recomputed (a valid-looking file).
+std::string patched(std::string b, std::size_t offset, uint32_t value) {
+  for (int i = 0; i < 4; ++i) b[offset + i] = static_cast<char>((value >> (8 * i)) & 0xFF);
+  b.resize(b.size() - 4);
+  const uint32_t crc = crc32Update(0, b.data(), b.size());
+  for (int i = 0; i < 4; ++i) b.push_back(static_cast<char>((crc >> (8 * i)) & 0xFF));
+  return b;
+}
+
+// The bytes of a freshly written random file of this kind.
+std::string fileBytes(ModelKind kind) {
+  const std::string p = tempPath("bytes" + std::to_string(static_cast<int>(kind)));
+  writeWeights(p, randomFile(kind, 2));
+  const std::string b = slurp(p);
+  std::remove(p.c_str());
+  return b;
+}
+
+// readWeights' message for these bytes, which must name the file and contain every one of `parts`.
+void expectRefused(const std::string& bytes, const std::vector<std::string>& parts, const std::string& what) {
+  const std::string p = tempPath("hostile");
+  dump(p, bytes);
+  const std::string m = readError(p);
+  EXPECT_NE(m.find(p), std::string::npos) << what << ": " << m;
+  for (const auto& part : parts) EXPECT_NE(m.find(part), std::string::npos) << what << ": " << m;
+  std::remove(p.c_str());
+}
+
+constexpr std::size_t kConfigOffset = 16;  // magic 8, version 4, kind 4
+
+}  // namespace
+
+// The reproductions of the hardening issue: config fields patched with the CRC recomputed.
+TEST(HostileFile, HugeConfigurationFieldsAreRefusedByName) {
+  const std::string ffnn = fileBytes(ModelKind::kFfnn), stream = fileBytes(ModelKind::kGptStream);
+  expectRefused(patched(ffnn, 24, 2147483647u), {"invalid configuration", "hidden_layers", "2147483647"}, "ffnn");
+  expectRefused(patched(ffnn, 24, 1000000u), {"hidden_layers", "1000000"}, "ffnn 1e6");
+  expectRefused(patched(stream, 16, 1000000u), {"block_size", "1000000"}, "stream block_size");
+  expectRefused(patched(stream, 20, 1000000u), {"n_layer", "1000000"}, "stream n_layer");
+}
+
+TEST(HostileFile, EveryConfigurationFieldIsBounded) {
+  const std::vector<std::pair<std::string, int>> gpt = {
+      {"block_size", ConfigLimits::kBlockSize}, {"n_layer", ConfigLimits::kLayers},
+      {"n_head", ConfigLimits::kHeads},         {"n_embd", ConfigLimits::kEmbedding},
+      {"token_dim", ConfigLimits::kInputDim},   {"output_dim", ConfigLimits::kOutputDim}};
+  const std::vector<std::pair<std::string, int>> ffnn = {{"input_dim", ConfigLimits::kInputDim},
+                                                         {"hidden", ConfigLimits::kHidden},
+                                                         {"hidden_layers", ConfigLimits::kLayers},
+                                                         {"output_dim", ConfigLimits::kOutputDim}};
+  for (auto kind : {ModelKind::kGptWindow, ModelKind::kGptStream, ModelKind::kFfnn}) {
+    const std::string b = fileBytes(kind);
+    const auto& fields = kind == ModelKind::kFfnn ? ffnn : gpt;
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      const auto& [name, limit] = fields[i];
+      const std::string range = name + " must be in [1, " + std::to_string(limit) + "]";
+      for (int64_t v : {int64_t{0}, int64_t{-1}, int64_t{limit} + 1, int64_t{2147483647}})
+        expectRefused(patched(b, kConfigOffset + 4 * i, static_cast<uint32_t>(v)), {range},
+                      name + " = " + std::to_string(v));
+    }
+  }
+}
+
+TEST(HostileFile, ConfigurationAtTheLimitsIsValid) {
+  FfnnConfig f;
+  f.hidden_layers = ConfigLimits::kLayers;
+  f.hidden = 4;
+  EXPECT_NO_THROW(validateConfig(f));
+  EXPECT_EQ(expectedFfnnTensors(f).size(), 2u * (ConfigLimits::kLayers + 1) + 4u);
+  f.hidden_layers = ConfigLimits::kLayers + 1;
+  EXPECT_THROW(validateConfig(f), std::invalid_argument);
+  GptConfig g;
+  g.block_size = ConfigLimits::kBlockSize;
+  g.n_layer = ConfigLimits::kLayers;
+  g.n_head = ConfigLimits::kHeads;
+  g.n_embd = ConfigLimits::kEmbedding;
+  EXPECT_NO_THROW(validateConfig(g));
+  g.n_embd = ConfigLimits::kEmbedding + g.n_head;
+  EXPECT_THROW(validateConfig(g), std::invalid_argument);
+}
+
+// Size fields past the configuration are checked against the bytes left before anything is sized from them.
+TEST(HostileFile, TensorSizesBeyondTheFileAreRefused) {
+  const std::string b = fileBytes(ModelKind::kGptWindow);
+  const std::size_t count = kConfigOffset + 6 * 4;  // tensor count, then the first tensor
+  const std::size_t nameLength = count + 4;
+  const std::size_t firstName = nameLength + 4;  // "tok_emb.weight", 14 bytes
+  ASSERT_EQ(b.substr(firstName, 14), "tok_emb.weight");
+  const std::size_t ndim = firstName + 14, dim0 = ndim + 4;
+  expectRefused(patched(b, count, 0xFFFFFFFFu), {"holds 4294967295 tensors"}, "tensor count");
+  expectRefused(patched(b, nameLength, 0xFFFFFFFFu), {"name of 4294967295 bytes"}, "name length");
+  expectRefused(patched(b, ndim, 1000u), {"1000 dims"}, "ndim");
+  expectRefused(patched(b, dim0, 0x7FFFFFFFu), {"tensor 'tok_emb.weight' of shape [2147483647, 14]", "bytes left"},
+                "dim");
+  // [2^31, 2^31 + ...]: an element count that overflows 64 bits is refused, not wrapped.
+  expectRefused(patched(patched(b, dim0, 0xFFFFFFFFu), dim0 + 4, 0xFFFFFFFFu), {"needs more than"}, "dim product");
+}
+
+TEST(HostileFile, NonRegularFilesAreRefusedWithoutBlocking) {
+  std::string m = readError("/dev/zero");
+  EXPECT_NE(m.find("/dev/zero: is a character device"), std::string::npos) << m;
+  const std::string dir = ::testing::TempDir();
+  m = readError(dir);
+  EXPECT_NE(m.find("is a directory"), std::string::npos) << m;
+  const std::string fifo = tempPath("fifo");
+  std::remove(fifo.c_str());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  m = readError(fifo);  // no writer: a blocking open would never return
+  EXPECT_NE(m.find(fifo + ": is a FIFO"), std::string::npos) << m;
+  // Nor does the writer replace one.
+  EXPECT_THROW(writeWeights(fifo, randomFile(ModelKind::kFfnn, 1)), std::runtime_error);
+  struct stat st {};
+  ASSERT_EQ(::stat(fifo.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISFIFO(st.st_mode));
+  std::remove(fifo.c_str());
+}
+
+TEST(HostileFile, TinyStandardDeviationIsRefused) {
+  WeightsFile w = randomFile(ModelKind::kFfnn, 3);
+  for (auto& t : w.tensors)
+    if (t.name == "norm.input_std") t.data[0] = 1e-45f;  // positive, but 1 / std is inf
+  const std::string m = validateError(w, "tiny");
+  EXPECT_NE(m.find("'norm.input_std' holds a standard deviation <= 0 or too small to invert"), std::string::npos) << m;
 }

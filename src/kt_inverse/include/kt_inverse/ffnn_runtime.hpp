@@ -1,5 +1,5 @@
 // Eigen inference of the FFNN baseline (model_config.hpp): desired tip position -> tendon tensions, each step
-// independent. Float storage and compute, no allocation in predict().
+// independent. Float storage and compute, no allocation in a successful predict().
 #pragma once
 
 #include <Eigen/Core>
@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "kt_inverse/gpt_runtime.hpp"  // RowMatrixXf
+#include "kt_inverse/prediction_error.hpp"
 #include "kt_inverse/weights_file.hpp"
 
 namespace kt_inverse {
@@ -20,7 +21,8 @@ class FfnnRuntime {
   static FfnnRuntime load(const std::string& path);
 
   const FfnnConfig& config() const { return cfg_; }
-  /// T (N, de-normalised) for the desired tip r_d (m).
+  /// T (N, de-normalised) for the desired tip r_d (m). Throws std::invalid_argument for an r_d the normalisation
+  /// refuses, NonFinitePrediction for a non-finite T (prediction_error.hpp); the FFNN keeps no history.
   Eigen::Vector4d predict(const Eigen::Vector3d& r_d);
 
  private:

@@ -1,5 +1,5 @@
 // Eigen inference of the Kinematics Transformer (the GPT of model_config.hpp), one waypoint at a time.
-// Float storage and float compute; no libtorch, no ROS; no heap allocation inside step() after construction.
+// Float storage and float compute; no libtorch, no ROS; no heap allocation inside a successful step().
 //
 // Window variant (kind kGptWindow, learned absolute positions, the paper's model): while the window fills, each
 // step is one incremental token with a KV cache (position = number of tokens seen); once block_size tokens are in
@@ -8,6 +8,9 @@
 // Stream variant (kind kGptStream, ALiBi, banded causal mask of width block_size): a rolling KV cache of the last
 // block_size tokens per layer; ALiBi depends only on the distance between tokens, so one incremental step is exact
 // for any sequence length.
+// A step that fails (prediction_error.hpp: a refused input, a non-finite prediction or cache entry) changes nothing:
+// each step computes into cache columns and a staged window that no committed step reads, and commits (advances
+// tokensSeen(), swaps the staged window in) only once everything it keeps is finite.
 #pragma once
 
 #include <Eigen/Core>
@@ -15,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "kt_inverse/prediction_error.hpp"
 #include "kt_inverse/weights_file.hpp"
 
 namespace kt_inverse {
@@ -39,6 +43,8 @@ class GptRuntime {
   /// Forget the history (a new sequence starts at position 0).
   void reset();
   /// Append the token of this step, [r, T, r_d, masked T_d], and return the predicted T_d (N, de-normalised).
+  /// Throws std::invalid_argument for an input normalizeToken refuses and NonFinitePrediction for a non-finite
+  /// prediction or cache entry; the history is then as before the call.
   Eigen::Vector4d step(const Eigen::Vector3d& r, const Eigen::Vector4d& T, const Eigen::Vector3d& r_d);
   /// The same with a raw token (its T_d entries are ignored: masked).
   Eigen::Vector4d stepToken(const TokenVector& raw);
@@ -52,6 +58,7 @@ class GptRuntime {
   Eigen::MatrixXf forwardWindow(const Eigen::MatrixXf& tokens) const;
 
   /// The normalised model input of a raw token: first 10 features (x - mean) / std, the 4 masked ones exactly 0.
+  /// Throws std::invalid_argument naming the feature when one is not finite or exceeds kMaxNormalizedInput.
   TokenVector normalizeToken(const TokenVector& raw) const;
 
  private:
@@ -61,8 +68,9 @@ class GptRuntime {
     Eigen::VectorXf qkv_b, proj_b, fc_b, fc2_b;
   };
 
-  void stepIncremental(const TokenVector& t, int slot, int keys);
-  void recomputeWindow();
+  void stepIncremental(int slot, int keys);
+  void recomputeWindow(const Eigen::MatrixXf& window);
+  void requireFinite(const Eigen::Vector4d& out, int cacheSlot) const;
   void linear(const Eigen::MatrixXf& W, const Eigen::VectorXf& b, const Eigen::MatrixXf& in, Eigen::MatrixXf& out,
               bool accumulate);
   template <class SlotOf>
@@ -90,6 +98,7 @@ class GptRuntime {
   // State and preallocated work buffers.
   long seen_ = 0;
   Eigen::MatrixXf tokens_;          // [14, block_size] normalised window (window variant)
+  Eigen::MatrixXf staged_;          // [14, block_size] the sliding window with the new token, until it commits
   std::vector<Eigen::MatrixXf> K_;  // per layer [d, block_size]: KV cache (window: by position; stream: ring)
   std::vector<Eigen::MatrixXf> V_;
   Eigen::VectorXf x_, h_, qkv_, a_, m_, y_;  // one token

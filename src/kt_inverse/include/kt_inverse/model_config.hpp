@@ -72,8 +72,22 @@ inline ModelKind gptKind(const GptConfig& c) {
 /// ALiBi slope of head h: 2^(-8 (h + 1) / n_head).
 double alibiSlope(int head, int n_head);
 
-/// Throws std::invalid_argument naming the bad field (non-positive sizes, n_embd % n_head != 0,
-/// token_dim <= output_dim).
+/// Inclusive upper limits of the configuration fields (the lower limit of each is 1). A weights file's
+/// configuration decides how many tensors the loader expects and how large the runtimes' caches and work buffers
+/// are, so every field is bounded before anything is sized from it; the limits are far above the paper's models
+/// (GPT 25 / 12 / 8 / 128, FFNN 256 x 2) and documented in docs/kt_weights_format.md.
+struct ConfigLimits {
+  static constexpr int kBlockSize = 1024;
+  static constexpr int kLayers = 64;  ///< n_layer and FFNN hidden_layers
+  static constexpr int kHeads = 64;
+  static constexpr int kEmbedding = 2048;  ///< n_embd
+  static constexpr int kHidden = 8192;     ///< FFNN hidden width
+  static constexpr int kInputDim = 64;     ///< GPT token_dim and FFNN input_dim
+  static constexpr int kOutputDim = 16;
+};
+
+/// Throws std::invalid_argument naming the bad field and its limits (a size outside [1, ConfigLimits],
+/// n_embd % n_head != 0, token_dim <= output_dim).
 void validateConfig(const GptConfig& c);
 void validateConfig(const FfnnConfig& c);
 

@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 
+#include "kt_inverse/prediction_error.hpp"
 #include "kt_inverse/weights_file.hpp"
 
 namespace kt_inverse {
@@ -21,8 +22,13 @@ class TensionPredictor {
   /// Forget the history: the next predict() is the first step of a new sequence.
   virtual void reset() = 0;
   /// T_d (N) for the current tip r (m, limb_base), the current tensions T (N) and the desired tip r_d (m).
-  /// Not clamped: the caller applies its tension limits (clampTensions). Throws std::invalid_argument for a
-  /// non-finite input (and then leaves the history unchanged). No heap allocation otherwise.
+  /// Not clamped: the caller applies its tension limits (clampTensions). Never returns a non-finite T_d; instead
+  /// it throws (prediction_error.hpp), and the history and KV cache are then exactly as before the call, so the
+  /// next predict() gives what it would have given had the failed one never been made:
+  ///   std::invalid_argument  an input refused before the model: not finite, or beyond the model's range
+  ///                          (a normalised feature above kMaxNormalizedInput, e.g. a goal 1e38 m away);
+  ///   NonFinitePrediction    the model produced a non-finite value from an accepted input (a model failure).
+  /// The message says which. No heap allocation when it succeeds.
   virtual Eigen::Vector4d predict(const Eigen::Vector3d& r, const Eigen::Vector4d& T, const Eigen::Vector3d& r_d) = 0;
 };
 

@@ -77,12 +77,16 @@ void validateFfnnTensors(const WeightsFile& w, const std::string& source);
 void validateTensors(const WeightsFile& w, const std::string& source);  ///< by w.kind
 
 /// Write `w` to `path` (via path + ".tmp", renamed when complete). Checks the container only (config valid, gpt
-/// positions match the kind, data size = prod(shape)); throws std::runtime_error naming the file on any failure.
+/// positions match the kind, data size = prod(shape)) and refuses to replace a path that is not a regular file;
+/// throws std::runtime_error naming the file on any failure.
 void writeWeights(const std::string& path, const WeightsFile& w);
 
-/// Read and check a weights file: throws std::runtime_error "<path>: ..." for a missing/unreadable file, bad magic,
-/// unsupported version, unknown kind, invalid configuration, truncated file, CRC mismatch (corrupted), trailing
-/// bytes. Does not check tensor names/shapes (validateTensors does; the runtimes call it).
+/// Read and check a weights file: throws std::runtime_error "<path>: ..." for a missing/unreadable file, a path that
+/// is not a regular file (refused without blocking: /dev/zero, a FIFO, a directory), bad magic, unsupported
+/// version, unknown kind, invalid configuration (the field and its limits, ConfigLimits), truncated file, CRC
+/// mismatch (corrupted), sizes beyond the bytes left, trailing bytes. Every size is checked against the bytes left
+/// before anything is allocated for it: a refused file costs at most its size in memory plus a constant.
+/// Does not check tensor names/shapes (validateTensors does; the runtimes call it).
 WeightsFile readWeights(const std::string& path);
 
 /// CRC-32 (zlib): crc32Update(0, data, n) equals zlib's crc32(0, data, n); chain by passing the previous value.
