@@ -1,11 +1,13 @@
 // step() and predict() must not allocate once the runtime is built. This executable replaces malloc (glibc: the
 // definition here interposes the C library's, and operator new, Eigen's aligned_malloc and std containers all end in
 // malloc) with a counting wrapper and checks the count around the calls, for both GPT variants in every regime
-// (window filling, window sliding, stream cache filling and rolling) at the paper configuration, and the FFNN.
+// (window filling, window sliding, stream cache filling and rolling, and after a refused step) at the paper
+// configuration, and the FFNN.
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <cstddef>
+#include <stdexcept>
 #include <vector>
 
 #include "kt_inverse/ffnn_runtime.hpp"
@@ -45,6 +47,12 @@ TEST(NoAllocation, GptStepBothVariants) {
     for (int n = 0; n < 3; ++n) sum += rt.step(r, T, rd);
     const long after = g_mallocs.load();
     EXPECT_EQ(after - before, 0) << "kind " << static_cast<int>(kind);
+    // A refused step allocates its exception, and only that: the steps after it (filling, then sliding or
+    // rolling) allocate nothing.
+    EXPECT_THROW(rt.step(r, T, Eigen::Vector3d(1e38, 0.0, 0.0)), std::invalid_argument);
+    const long refused = g_mallocs.load();
+    for (int n = 0; n < 30; ++n) sum += rt.step(r, T, rd);
+    EXPECT_EQ(g_mallocs.load() - refused, 0) << "kind " << static_cast<int>(kind) << " after a refused step";
     EXPECT_TRUE(sum.allFinite());
   }
 }
