@@ -36,6 +36,10 @@ target_include_directories(kt_cosserat_model PUBLIC include ${EIGEN3_INCLUDE_DIR
 # units: kt_cli_tools (flags, line parsing, dataset generation, Table I) and kt_dataset_hdf5 (the HDF5 writer).
 find_package(Threads REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
+# kt_output_file: how every tool writes its output files (refuses existing files without --force, devices, FIFOs and
+# the tool's inputs; temporary file renamed on success). ROS-free, also linked by kt_inverse's and kt_bringup's tools.
+add_library(kt_output_file STATIC tools/output_file.cpp)
+target_include_directories(kt_output_file PUBLIC tools)
 add_library(kt_cli_tools STATIC
   tools/model_flags.cpp
   tools/forward_cli.cpp
@@ -44,7 +48,7 @@ add_library(kt_cli_tools STATIC
   tools/table_one.cpp
 )
 target_include_directories(kt_cli_tools PUBLIC tools)
-target_link_libraries(kt_cli_tools PUBLIC kt_cosserat_model Threads::Threads)
+target_link_libraries(kt_cli_tools PUBLIC kt_cosserat_model kt_output_file Threads::Threads)
 add_library(kt_dataset_hdf5 STATIC tools/dataset_hdf5.cpp)
 target_include_directories(kt_dataset_hdf5 SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(kt_dataset_hdf5 PUBLIC ${HDF5_DEFINITIONS} ${HDF5_CXX_DEFINITIONS})
@@ -57,6 +61,10 @@ target_link_libraries(kt_dataset kt_dataset_hdf5)
 install(TARGETS kt_forward kt_dataset RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_output_file test/test_output_file.cpp)
+  if(TARGET test_output_file)
+    target_link_libraries(test_output_file kt_output_file GTest::gtest_main)
+  endif()
   catkin_add_gtest(test_forward_cli test/test_forward_cli.cpp)
   if(TARGET test_forward_cli)
     target_link_libraries(test_forward_cli kt_cli_tools GTest::gtest_main)

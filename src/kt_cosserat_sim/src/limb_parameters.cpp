@@ -59,7 +59,9 @@ std::optional<std::string> validate(const LimbModel& model) {
 }
 
 std::optional<std::string> validate(const SolverOptions& options) {
-  if (options.nodes < 2) return describe("nodes", options.nodes, "at least 2");
+  if (options.nodes < 2 || options.nodes > kMaxSolverNodes) {
+    return "nodes = " + std::to_string(options.nodes) + " must be in [2, " + std::to_string(kMaxSolverNodes) + "]";
+  }
   if (!positiveFinite(options.tolerance)) return describe("tolerance", options.tolerance, "positive and finite");
   if (options.max_iterations < 1) return describe("max_iterations", options.max_iterations, "at least 1");
   if (!(options.min_stretch > 0.0 && options.min_stretch < 1.0)) {

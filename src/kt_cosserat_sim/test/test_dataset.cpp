@@ -3,6 +3,7 @@
 #include "dataset.hpp"
 #include "dataset_cli.hpp"
 #include "dataset_hdf5.hpp"
+#include "run_process.hpp"
 #include "table_one.hpp"
 
 #include <gtest/gtest.h>
@@ -293,7 +294,7 @@ TEST(DatasetHdf5, RoundTripsIncludingFailedSteps) {
   for (int k = 0; k < 3; ++k) dataset.tip_position[3 * 5 + k] = std::nan("");
   const std::string dir = temporaryDirectory();
   const std::string path = dir + "/set.h5";
-  writeDatasetHdf5(path, dataset, config);
+  writeDatasetHdf5({path, false, {}, false}, dataset, config);
   const Dataset read = readDatasetHdf5(path);
   EXPECT_EQ(3, read.episodes);
   EXPECT_EQ(4, read.steps);
@@ -304,7 +305,7 @@ TEST(DatasetHdf5, RoundTripsIncludingFailedSteps) {
   EXPECT_EQ(dataset.rest_tip, read.rest_tip);
   EXPECT_EQ(1u, read.failure_count);
   EXPECT_EQ(0, access(path.c_str(), F_OK));
-  EXPECT_NE(0, access((path + ".tmp").c_str(), F_OK));
+  EXPECT_EQ("set.h5\n", runProcess("ls -A '" + dir + "'", "").out);  // no temporary left
   std::remove(path.c_str());
   rmdir(dir.c_str());
 }
@@ -314,7 +315,43 @@ TEST(DatasetHdf5, ReportsAnUnwritablePath) {
   config.episodes = 1;
   config.steps = 1;
   const Dataset dataset = generateDataset(config);
-  EXPECT_THROW(writeDatasetHdf5("/nonexistent-directory/set.h5", dataset, config), std::runtime_error);
+  EXPECT_THROW(writeDatasetHdf5({"/nonexistent-directory/set.h5", false, {}, false}, dataset, config),
+               std::runtime_error);
+}
+
+TEST(DatasetValues, RejectsImplausibleTensionsAndTips) {
+  DatasetConfig config = smallConfig();
+  config.episodes = 2;
+  config.steps = 3;
+  Dataset dataset = generateDataset(config);
+  EXPECT_FALSE(validateValues(dataset, 10.0));
+  Dataset huge = dataset;
+  huge.tensions[4 * 4 + 1] = 1e300;
+  const auto problem = validateValues(huge, 10.0);
+  ASSERT_TRUE(problem);
+  EXPECT_EQ("episode 1 step 1: tension of tendon 2 is 1e+300 N, above the maximum of 10 N", *problem);
+  Dataset nan_tip = dataset;
+  nan_tip.tip_position[3] = std::nan("");
+  ASSERT_TRUE(validateValues(nan_tip, 10.0));
+  EXPECT_NE(std::string::npos, validateValues(nan_tip, 10.0)->find("tip of a converged step is not finite"));
+  nan_tip.converged[1] = 0;  // a failed step's NaN tip is how failures are recorded
+  EXPECT_FALSE(validateValues(nan_tip, 10.0));
+}
+
+TEST(ParseDatasetArgs, BoundsEveryNumber) {
+  const auto error = [](std::vector<std::string> args) { return parseDatasetArgs(args).error; };
+  EXPECT_EQ("the walk step 1e+308 N must be positive and at most the maximum tension (10 N)",
+            error({"--mode", "walk", "--step", "1e308"}));
+  EXPECT_EQ("--step: 'inf' is not a positive number of newtons", error({"--mode", "walk", "--step", "inf"}));
+  EXPECT_EQ("--fluid-density 1e+308 must be in [0, 25000] kg/m^3", error({"--fluid-density", "1e308"}));
+  EXPECT_EQ("--gravity 1000 must be in [0, 100] m/s^2 (0 disables gravity)", error({"--gravity", "1000"}));
+  EXPECT_EQ("--max-tension 1e+300 must be in (0, 1000] N", error({"--max-tension", "1e300"}));
+  EXPECT_EQ("--nodes: '2147483647' is not an integer in [2, 100000]", error({"--nodes", "2147483647"}));
+  EXPECT_EQ("episodes x steps = 100000 x 1000 is above the limit of 10000000 steps",
+            error({"--episodes", "100000", "--steps", "1000"}));
+  EXPECT_EQ("--episodes: '99999999999' is not a positive integer", error({"--episodes", "99999999999"}));
+  EXPECT_EQ("threads must be in [1, 256]", error({"--threads", "1000"}));
+  EXPECT_EQ("", error({"--mode", "walk", "--step", "10", "--fluid-density", "25000", "--gravity", "100"}));
 }
 
 TEST(KtDatasetBinary, SmallRunGivesAReadableFileWithTheDocumentedLayout) {
@@ -370,4 +407,89 @@ TEST(KtDatasetBinary, SmallRunGivesAReadableFileWithTheDocumentedLayout) {
 
   for (const char* name : {"/small.h5", "/out", "/err"}) std::remove((dir + name).c_str());
   rmdir(dir.c_str());
+}
+
+// ---- the output file (issue 8: kt_dataset replaced /dev/full, overwrote datasets, crashed on a failed write) ----
+
+namespace {
+
+struct DatasetBinaryRun {
+  ProcessResult run;
+  std::string command;
+};
+
+DatasetBinaryRun runDataset(const std::string& flags, const std::string& prefix = "") {
+  const std::string command = prefix + "'" + KT_DATASET_BINARY + "' --episodes 3 --steps 4 --quiet " + flags;
+  return {runProcess(command, ""), command};
+}
+
+}  // namespace
+
+TEST(KtDatasetBinary, RefusesAnExistingFileWithoutForceAndReplacesItWithForce) {
+  const std::string dir = temporaryDirectory();
+  const std::string path = dir + "/set.h5";
+  ASSERT_EQ(0, runDataset("--seed 1 --out '" + path + "'").run.status);
+  const std::string first = readFile(path);
+  const auto again = runDataset("--seed 2 --out '" + path + "'");
+  EXPECT_EQ(1, again.run.status);
+  EXPECT_NE(std::string::npos, again.run.err.find("exists (use --force to replace it)")) << again.run.err;
+  EXPECT_EQ(std::string::npos, again.run.out.find("Table I")) << "refused before the generation";
+  EXPECT_EQ(first, readFile(path));
+  const auto forced = runDataset("--seed 2 --force --out '" + path + "'");
+  EXPECT_EQ(0, forced.run.status) << forced.run.err;
+  EXPECT_NE(first, readFile(path));
+  EXPECT_EQ(3, readDatasetHdf5(path).episodes);
+  runProcess("rm -rf '" + dir + "'", "");
+}
+
+TEST(KtDatasetBinary, RefusesDevicesFifosAndFoldersEvenWithForce) {
+  const std::string dir = temporaryDirectory();
+  const std::string device = characterDeviceIn(dir);
+  ASSERT_EQ(0, mkfifo((dir + "/fifo").c_str(), 0644));
+  for (const std::string& target : {device, std::string("/dev/null"), dir + "/fifo", dir}) {
+    const auto refused = runDataset("--force --out '" + target + "'");
+    EXPECT_EQ(1, refused.run.status) << target;
+    EXPECT_NE(std::string::npos, refused.run.err.find("not a regular file; refusing to replace it"))
+        << target << ": " << refused.run.err;
+  }
+  EXPECT_TRUE(isCharacterDevice(device));
+  EXPECT_TRUE(isCharacterDevice("/dev/null"));
+  struct stat fifo {};
+  ASSERT_EQ(0, lstat((dir + "/fifo").c_str(), &fifo));
+  EXPECT_TRUE(S_ISFIFO(fifo.st_mode));
+  EXPECT_EQ(0, runDataset("--out '" + dir + "/good.h5'").run.status);  // a good target still works
+  runProcess("rm -rf '" + dir + "'", "");
+}
+
+TEST(KtDatasetBinary, AFailedWriteIsAnErrorWithTheOldFileIntactAndNoTemporary) {
+  const std::string dir = temporaryDirectory();
+  const std::string path = dir + "/set.h5";
+  ASSERT_EQ(0, runDataset("--out '" + path + "'").run.status);
+  const std::string before = readFile(path);
+  // `ulimit -f 8`: 4 KiB (sh counts 512-byte blocks), far below the file; SIGXFSZ left at its default (kill), so
+  // the tool must handle it itself. Formerly "H5Dwrite failed", then SIGSEGV in libhdf5's close.
+  const std::string limited = "ulimit -f 8; exec ";
+  const auto failed = runDataset("--episodes 20 --steps 50 --force --out '" + path + "'", limited);
+  EXPECT_EQ(1, failed.run.status) << failed.run.err;
+  EXPECT_NE(std::string::npos, failed.run.err.find("cannot write " + path + ": File too large")) << failed.run.err;
+  EXPECT_EQ(before, readFile(path));
+  EXPECT_EQ("set.h5\n", runProcess("ls -A '" + dir + "'", "").out);
+  EXPECT_EQ(0, runDataset("--force --out '" + path + "'").run.status);
+  runProcess("rm -rf '" + dir + "'", "");
+}
+
+TEST(KtDatasetBinary, BadNumbersAreUsageErrorsAndCreateNothing) {
+  const std::string dir = temporaryDirectory();
+  const std::string out = "--out '" + dir + "/x.h5' ";
+  for (const char* flags : {"--mode walk --step 1e308", "--fluid-density 1e308", "--gravity 1e308",
+                            "--nodes 2147483647", "--episodes 100000 --steps 1000"}) {
+    const auto refused = runDataset(out + flags);
+    EXPECT_EQ(1, refused.run.status) << flags;
+    EXPECT_NE(std::string::npos, refused.run.err.find("Try ")) << flags << ": " << refused.run.err;
+  }
+  EXPECT_EQ("", runProcess("ls -A '" + dir + "'", "").out);
+  const auto coarse = runDataset(out + "--nodes 5");
+  EXPECT_EQ(0, coarse.run.status) << coarse.run.err;
+  EXPECT_NE(std::string::npos, coarse.run.err.find("warning: --nodes 5 is below 22")) << coarse.run.err;
+  runProcess("rm -rf '" + dir + "'", "");
 }

@@ -3,6 +3,8 @@
 #include "forward_cli.hpp"
 #include "run_process.hpp"
 
+#include "kt_cosserat_sim/forward_solver.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cctype>
@@ -11,6 +13,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -144,17 +147,73 @@ TEST(ParseForwardArgs, ReportsBadFlags) {
       {{"stray"}, "unexpected argument 'stray'"},
       {{"--gravity"}, "--gravity needs a value"},
       {{"--gravity", "heavy"}, "--gravity: 'heavy' is not a finite number"},
-      {{"--gravity", "-9.81"}, "--gravity must be non-negative (0 disables gravity)"},
+      {{"--gravity", "-9.81"}, "--gravity -9.81 must be in [0, 100] m/s^2 (0 disables gravity)"},
+      {{"--gravity", "1e308"}, "--gravity 1e+308 must be in [0, 100] m/s^2 (0 disables gravity)"},
+      {{"--fluid-density", "1e308"}, "--fluid-density 1e+308 must be in [0, 25000] kg/m^3"},
       {{"--fluid-density", "nan"}, "--fluid-density: 'nan' is not a finite number"},
-      {{"--max-tension", "0"}, "--max-tension must be positive"},
-      {{"--nodes", "1"}, "--nodes: '1' is not an integer of at least 2"},
-      {{"--nodes", "4.5"}, "--nodes: '4.5' is not an integer of at least 2"},
+      {{"--max-tension", "0"}, "--max-tension 0 must be in (0, 1000] N"},
+      {{"--max-tension", "1e300"}, "--max-tension 1e+300 must be in (0, 1000] N"},
+      {{"--nodes", "1"}, "--nodes: '1' is not an integer in [2, 100000]"},
+      {{"--nodes", "4.5"}, "--nodes: '4.5' is not an integer in [2, 100000]"},
+      {{"--nodes", "2147483647"}, "--nodes: '2147483647' is not an integer in [2, 100000]"},
+      {{"--nodes", "100001"}, "--nodes: '100001' is not an integer in [2, 100000]"},
       {{"--backbone=yes"}, "--backbone takes no value"},
   };
   for (const auto& [args, message] : cases) {
     EXPECT_EQ(message, parseForwardArgs(args).error) << args.front();
   }
   EXPECT_TRUE(parseForwardArgs({"--help"}).options.help);
+}
+
+// Issue 8: --nodes 2147483647 overflowed the section count (UBSan in two_stage_solver.cpp) before any check.
+TEST(SolverOptionsValidation, BoundsTheNodeCount) {
+  SolverOptions options;
+  options.nodes = 2147483647;
+  ASSERT_TRUE(validate(options));
+  EXPECT_EQ("nodes = 2147483647 must be in [2, 100000]", *validate(options));
+  EXPECT_THROW(makeForwardSolver(LimbModel{}, options), std::invalid_argument);
+  options.nodes = kMaxSolverNodes;
+  EXPECT_FALSE(validate(options));
+}
+
+// Issue 8: --nodes 2 answered 0.28 m off the converged tip without a word.
+TEST(ModelFlags, WarnsBelowTheNodeCountThatKeepsTheTipWithinAFiftiethOfAMillimetre) {
+  ModelFlags flags;
+  EXPECT_FALSE(flags.accuracyWarning());
+  flags.nodes = kMinAccurateNodes;
+  EXPECT_FALSE(flags.accuracyWarning());
+  flags.nodes = kMinAccurateNodes - 1;
+  ASSERT_TRUE(flags.accuracyWarning());
+  EXPECT_EQ(0u, flags.accuracyWarning()->find("--nodes 21 is below 22"));
+}
+
+// The documented minimum holds: at kMinAccurateNodes the tip is within 0.05 mm of a 400-node grid.
+TEST(ModelFlags, TheMinimumNodeCountIsAccurateToFiveHundredthsOfAMillimetre) {
+  ModelFlags coarse, fine;
+  coarse.nodes = kMinAccurateNodes;
+  fine.nodes = 400;
+  auto a = makeForwardSolver(coarse.model(), coarse.solverOptions());
+  auto b = makeForwardSolver(fine.model(), fine.solverOptions());
+  for (const Tensions& T : {Tensions(10, 0, 0, 0), Tensions(10, 10, 0, 0), Tensions(0, 10, 0, 5)}) {
+    const RodSolution sa = a->solve(T), sb = b->solve(T);
+    ASSERT_TRUE(sa.converged && sb.converged);
+    EXPECT_LT((sa.tipPosition() - sb.tipPosition()).norm(), 0.05e-3) << T.transpose();
+  }
+}
+
+// One rule for numbers outside the normal range in every tool (kt_ik rejected 1e-320, kt_forward accepted it).
+TEST(ParseDouble, AcceptsSubnormalsRoundsTinyToZeroAndOverflowsToInfinity) {
+  ASSERT_TRUE(parseFiniteDouble("1e-320"));
+  EXPECT_EQ(1e-320, *parseFiniteDouble("1e-320"));
+  EXPECT_EQ(0.0, *parseFiniteDouble("1e-400"));
+  EXPECT_FALSE(parseFiniteDouble("1e400"));
+  EXPECT_TRUE(std::isinf(*parseDouble("1e400")));
+  EXPECT_TRUE(std::isnan(*parseDouble("nan")));
+  EXPECT_FALSE(parseDouble("1e-320x"));
+  EXPECT_EQ(1e-320, parseTensionLine("1e-320 0 0 0", 10.0).tensions(0));
+  EXPECT_EQ(TensionLine::Kind::kTensions, parseTensionLine("1e-320 0 0 0", 10.0).kind);
+  EXPECT_EQ(TensionLine::Kind::kError, parseTensionLine("1e400 0 0 0", 10.0).kind);
+  EXPECT_TRUE(parseForwardArgs({"--gravity", "1e-320"}).error.empty());
 }
 
 // ---- output ----
@@ -284,7 +343,9 @@ TEST(KtForwardBinary, BackbonePrintsEveryNodeThenAnEmptyLine) {
     EXPECT_EQ(tips.at(static_cast<std::size_t>(block)), printed[first + 10]);  // node 10: the tip
     EXPECT_TRUE(printed[first + 11].empty());
   }
-  EXPECT_EQ("line 2: expected 4 tensions \"T1 T2 T3 T4\", got 1 field\n", backbone.err);
+  // After the warning about the coarse grid.
+  const std::string line_error = "line 2: expected 4 tensions \"T1 T2 T3 T4\", got 1 field\n";
+  EXPECT_EQ(backbone.err.size() - line_error.size(), backbone.err.rfind(line_error)) << backbone.err;
 }
 
 TEST(KtForwardBinary, ReportsASolverFailureAsALineError) {
@@ -302,8 +363,22 @@ TEST(KtForwardBinary, RaisingMaxTensionAcceptsLargerTensions) {
   EXPECT_EQ(1u, lines(run.out).size());
 }
 
+TEST(KtForwardBinary, ACoarseGridWarnsAndAHugeOneIsAUsageError) {
+  const ProcessResult coarse = runBinary("--nodes 2", "1 1 1 1\n");
+  EXPECT_EQ(0, coarse.status);
+  EXPECT_EQ(1u, lines(coarse.out).size());
+  EXPECT_NE(std::string::npos, coarse.err.find("warning: --nodes 2 is below 22")) << coarse.err;
+  const ProcessResult huge = runBinary("--nodes 2147483647", "1 1 1 1\n");
+  EXPECT_EQ(1, huge.status);
+  EXPECT_NE(std::string::npos, huge.err.find("not an integer in [2, 100000]")) << huge.err;
+  const ProcessResult subnormal = runBinary("", "1e-320 0 0 0\n");
+  EXPECT_EQ(0, subnormal.status) << subnormal.err;
+  EXPECT_EQ("", subnormal.err);
+}
+
 TEST(KtForwardBinary, UsageErrorsExitOneBeforeReadingInput) {
-  for (const char* flags : {"--frobnicate", "--nodes 1", "--gravity", "--gravity -1", "extra"}) {
+  for (const char* flags : {"--frobnicate", "--nodes 1", "--gravity", "--gravity -1", "--fluid-density 1e308",
+                            "--nodes 2147483647", "extra"}) {
     const ProcessResult run = runBinary(flags, "0 0 0 0\n");
     EXPECT_EQ(1, run.status) << flags;
     EXPECT_TRUE(run.out.empty()) << flags;

@@ -26,12 +26,42 @@ const char* toString(TensionMode mode) {
 std::optional<std::string> validate(const DatasetConfig& config) {
   if (config.episodes < 1) return "episodes must be at least 1";
   if (config.steps < 1) return "steps must be at least 1";
-  if (config.threads < 1) return "threads must be at least 1";
-  if (config.mode == TensionMode::kWalk && !(std::isfinite(config.walk_step) && config.walk_step > 0.0)) {
-    return "the walk step must be positive and finite";
+  if (static_cast<std::size_t>(config.episodes) * static_cast<std::size_t>(config.steps) > kMaxDatasetSteps) {
+    return "episodes x steps = " + std::to_string(config.episodes) + " x " + std::to_string(config.steps) +
+           " is above the limit of " + std::to_string(kMaxDatasetSteps) + " steps";
+  }
+  if (config.threads < 1 || config.threads > kMaxThreads) {
+    return "threads must be in [1, " + std::to_string(kMaxThreads) + "]";
+  }
+  if (config.mode == TensionMode::kWalk &&
+      !(std::isfinite(config.walk_step) && config.walk_step > 0.0 && config.walk_step <= config.model.max_tension)) {
+    std::ostringstream out;
+    out << "the walk step " << config.walk_step << " N must be positive and at most the maximum tension ("
+        << config.model.max_tension << " N)";
+    return out.str();
   }
   if (!(config.test_fraction >= 0.0 && config.test_fraction <= 1.0)) return "the test fraction must be in [0, 1]";
   return config.model.validate();
+}
+
+std::optional<std::string> validateValues(const Dataset& dataset, double max_tension) {
+  const std::size_t steps =
+      static_cast<std::size_t>(std::max(0, dataset.episodes)) * static_cast<std::size_t>(std::max(0, dataset.steps));
+  if (dataset.tensions.size() != 4 * steps || dataset.tip_position.size() != 3 * steps ||
+      dataset.converged.size() != steps || dataset.split.size() != static_cast<std::size_t>(dataset.episodes)) {
+    return std::string("the arrays do not match episodes x steps");
+  }
+  for (int e = 0; e < dataset.episodes; ++e) {
+    const auto where = [&](int s) { return "episode " + std::to_string(e) + " step " + std::to_string(s) + ": "; };
+    if (dataset.split[static_cast<std::size_t>(e)] > 1) return "episode " + std::to_string(e) + ": split is not 0 or 1";
+    for (int s = 0; s < dataset.steps; ++s) {
+      if (auto problem = validateTensions(dataset.tension(e, s), max_tension)) return where(s) + *problem;
+      if (dataset.converged[dataset.stepIndex(e, s)] && !dataset.tip(e, s).allFinite()) {
+        return where(s) + "the tip of a converged step is not finite";
+      }
+    }
+  }
+  return std::nullopt;
 }
 
 std::uint64_t splitMix64(std::uint64_t x) {

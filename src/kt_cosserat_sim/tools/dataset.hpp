@@ -38,6 +38,13 @@ struct DatasetConfig {
   double progress_interval = 0.5;  // s between progress reports
 };
 
+// Limits of a configuration: the arrays take about 70 bytes per step, and the HDF5 image as much again while it is
+// written, so kMaxDatasetSteps keeps a run below about 1.5 GB.
+constexpr std::size_t kMaxDatasetSteps = 10'000'000;
+constexpr int kMaxThreads = 256;
+
+// The first problem of the configuration: counts and limits above, a walk step in (0, max_tension] (a larger
+// increment only scrambles the reflection; 1e308 made every tension NaN), the model flags.
 std::optional<std::string> validate(const DatasetConfig& config);
 
 // One step that the solver did not solve (converged = false).
@@ -72,6 +79,11 @@ struct Dataset {
   }
   Tensions tension(int episode, int step) const { return Tensions::Map(&tensions[4 * stepIndex(episode, step)]); }
 };
+
+// The first implausible value of a dataset read from a file (which anyone may have written): a tension that
+// validateTensions rejects for `max_tension` (non-finite, negative, 1e300 N), a non-finite tip of a converged step,
+// a split other than 0 or 1, arrays of the wrong size. Nothing when the data are usable.
+std::optional<std::string> validateValues(const Dataset& dataset, double max_tension);
 
 // The random stream of one episode: std::mt19937_64 (its output is fixed by the C++ standard) seeded from
 // (seed, episode) with SplitMix64, with uniform and Gaussian variates computed here rather than by the

@@ -81,6 +81,9 @@ DatasetArgs parseDatasetArgs(const std::vector<std::string>& args) {
         return result;
       }
       options.out = *text;
+    } else if (flag == "--force") {
+      if (!noValue(flag)) return result;
+      options.force = true;
     } else if (flag == "--quiet") {
       if (!noValue(flag)) return result;
       options.quiet = true;
@@ -98,6 +101,8 @@ DatasetArgs parseDatasetArgs(const std::vector<std::string>& args) {
     result.error = "--step applies to --mode walk only";
   } else if (auto problem = validate(config)) {
     result.error = *problem;
+  } else if (auto refused = outputProblem(options.outputTarget())) {
+    result.error = "--out: " + *refused;  // before hours of generation, not after
   }
   return result;
 }
@@ -118,13 +123,15 @@ std::string datasetUsage(const std::string& program) {
       << "  --mode uniform|walk    uniform: every tension of every step independently uniform in [0, max-tension]\n"
       << "                         (default, the paper's protocol); walk: bounded random walk\n"
       << "  --step SIGMA           walk only: standard deviation of a step's increment, N (default "
-      << defaults.config.walk_step << "); reflected into [0, max-tension]\n"
+      << defaults.config.walk_step << ", at most --max-tension); reflected into [0, max-tension]\n"
       << "  --seed S               random seed, non-negative integer (default " << defaults.config.seed
       << "); the data depend on the seed only, not on --threads\n"
       << "  --threads N            worker threads, each with its own solver (default " << defaults.config.threads
-      << ")\n"
-      << "  --out FILE             output HDF5 file (default " << defaults.out << ")\n"
-      << "  --quiet                no progress on stderr\n"
+      << ", at most " << kMaxThreads << ")\n"
+      << "                         episodes x steps is limited to " << kMaxDatasetSteps << "\n"
+      << "  --out FILE             output HDF5 file (default " << defaults.out
+      << "); an existing file is refused without --force\n"
+      << forceFlagHelp() << "  --quiet                no progress on stderr\n"
       << modelFlagsHelp() << "  --help                 print this help and exit\n"
       << "\n"
       << "Steps the solver does not solve are recorded with converged = 0 and counted in a warning.\n"

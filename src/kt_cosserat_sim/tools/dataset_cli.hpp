@@ -1,11 +1,13 @@
 // kt_dataset: command-line front end of the dataset generator (dataset.hpp) and its HDF5 writer.
 //   kt_dataset [--episodes N] [--steps N] [--seed S] [--mode uniform|walk] [--step SIGMA] [--threads N]
-//              [--out FILE] [--quiet] [model flags as kt_forward]
+//              [--out FILE] [--force] [--quiet] [model flags as kt_forward]
 // Exit status: 0 written (also with non-converged steps, which are warned about and recorded with converged = 0),
-// 1 usage error or a failure to write the file.
+// 1 usage error (an --out that output_file.hpp refuses included: checked before the generation) or a failure to
+// write the file.
 #pragma once
 
 #include "dataset.hpp"
+#include "output_file.hpp"
 
 #include <string>
 #include <vector>
@@ -16,8 +18,11 @@ namespace cli {
 struct DatasetOptions {
   DatasetConfig config;
   std::string out = "kt_dataset.h5";
+  bool force = false;  // replace an existing --out
   bool quiet = false;
   bool help = false;
+
+  OutputTarget outputTarget() const { return {out, force, {}, false}; }
 };
 
 struct DatasetArgs {

@@ -2,7 +2,6 @@
 
 #include <H5Cpp.h>
 
-#include <cstdio>
 #include <stdexcept>
 
 namespace kt_cosserat_sim {
@@ -64,11 +63,14 @@ std::vector<T> readArray(H5::H5File& file, const char* name, const H5::PredType&
 
 }  // namespace
 
-void writeDatasetHdf5(const std::string& path, const Dataset& dataset, const DatasetConfig& config) {
-  const std::string temporary = path + ".tmp";
+std::string encodeDatasetHdf5(const Dataset& dataset, const DatasetConfig& config) {
   try {
     H5::Exception::dontPrint();
-    H5::H5File file(temporary, H5F_ACC_TRUNC);
+    // The core driver without a backing store: the file is built in memory and handed over as bytes, so that every
+    // failure of the disk is reported by writeOutputBytes and none can leave libhdf5 with a half-closed file.
+    H5::FileAccPropList access;
+    access.setCore(1 << 20, false);
+    H5::H5File file("kt_dataset (in memory)", H5F_ACC_TRUNC, H5::FileCreatPropList::DEFAULT, access);
     const hsize_t E = static_cast<hsize_t>(dataset.episodes);
     const hsize_t S = static_cast<hsize_t>(dataset.steps);
     writeArray(file, "tensions", dataset.tensions, {E, S, 4}, H5::PredType::IEEE_F64LE, H5::PredType::NATIVE_DOUBLE,
@@ -114,15 +116,23 @@ void writeDatasetHdf5(const std::string& path, const Dataset& dataset, const Dat
     writeString(root, "frame", "limb_base");
     writeString(root, "units",
                 "SI: tensions N, positions and lengths m, densities kg/m^3, gravity m/s^2, modulus Pa, residual N m");
+    root.close();
+    file.flush(H5F_SCOPE_GLOBAL);
+    const ssize_t size = H5Fget_file_image(file.getId(), nullptr, 0);
+    if (size < 0) throw std::runtime_error("cannot encode the HDF5 file: H5Fget_file_image failed");
+    std::string image(static_cast<std::size_t>(size), '\0');
+    if (H5Fget_file_image(file.getId(), image.data(), image.size()) != size) {
+      throw std::runtime_error("cannot encode the HDF5 file: H5Fget_file_image failed");
+    }
     file.close();
+    return image;
   } catch (const H5::Exception& e) {
-    std::remove(temporary.c_str());
-    throw std::runtime_error("cannot write " + path + ": " + e.getDetailMsg());
+    throw std::runtime_error("cannot encode the HDF5 file: " + e.getDetailMsg());
   }
-  if (std::rename(temporary.c_str(), path.c_str()) != 0) {
-    std::remove(temporary.c_str());
-    throw std::runtime_error("cannot rename " + temporary + " to " + path);
-  }
+}
+
+void writeDatasetHdf5(const OutputTarget& target, const Dataset& dataset, const DatasetConfig& config) {
+  writeOutputBytes(target, encodeDatasetHdf5(dataset, config));
 }
 
 Dataset readDatasetHdf5(const std::string& path) {

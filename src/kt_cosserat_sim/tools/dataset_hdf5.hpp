@@ -11,6 +11,7 @@
 #pragma once
 
 #include "dataset.hpp"
+#include "output_file.hpp"
 
 #include <string>
 
@@ -19,9 +20,12 @@ namespace cli {
 
 constexpr int kDatasetFormatVersion = 1;
 
-// Writes to `path` (through `path`.tmp renamed at the end, so an interrupted run leaves no half file).
+// The HDF5 file as bytes, built in memory. Throws std::runtime_error on failure.
+std::string encodeDatasetHdf5(const Dataset& dataset, const DatasetConfig& config);
+
+// Writes the file with writeOutputBytes (refused targets, temporary file renamed on success; output_file.hpp).
 // Throws std::runtime_error on failure.
-void writeDatasetHdf5(const std::string& path, const Dataset& dataset, const DatasetConfig& config);
+void writeDatasetHdf5(const OutputTarget& target, const Dataset& dataset, const DatasetConfig& config);
 
 // Reads the arrays back (not the failure messages); throws std::runtime_error on failure.
 Dataset readDatasetHdf5(const std::string& path);

@@ -63,14 +63,12 @@ TensionLine parseTensionLine(const std::string& line, double max_tension) {
   }
   for (int i = 0; i < kTendonCount; ++i) {
     const std::string& token = tokens[static_cast<std::size_t>(i)];
-    const char* begin = token.c_str();
-    char* end = nullptr;
-    const double value = std::strtod(begin, &end);
-    if (end == begin || *end != '\0') {
+    const std::optional<double> value = parseDouble(token);
+    if (!value) {
       result.problem = "tension of tendon " + std::to_string(i + 1) + " ('" + token + "') is not a number";
       return result;
     }
-    result.tensions(i) = value;  // may be inf or nan; rejected below with the solver's own rule
+    result.tensions(i) = *value;  // may be inf or nan; rejected below with the solver's own rule
   }
   if (auto problem = validateTensions(result.tensions, max_tension)) {
     result.problem = *problem;

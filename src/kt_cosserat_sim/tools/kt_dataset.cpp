@@ -23,6 +23,9 @@ int main(int argc, char** argv) {
   }
   cli::DatasetOptions& options = args.options;
   cli::DatasetConfig& config = options.config;
+  if (auto warning = config.model.accuracyWarning()) {
+    std::fprintf(stderr, "%s: warning: %s\n", program.c_str(), warning->c_str());
+  }
 
   // Progress: rewritten in place on a terminal, a line every few seconds otherwise (logs, CI).
   const bool terminal = isatty(STDERR_FILENO) != 0;
@@ -48,7 +51,7 @@ int main(int argc, char** argv) {
                    options.out.c_str());
     }
     const cli::Dataset dataset = cli::generateDataset(config, progress);
-    cli::writeDatasetHdf5(options.out, dataset, config);
+    cli::writeDatasetHdf5(options.outputTarget(), dataset, config);
 
     if (dataset.failure_count > 0) {
       std::fprintf(stderr, "%s: warning: %zu of %zu steps did not converge (recorded with converged = 0)\n",

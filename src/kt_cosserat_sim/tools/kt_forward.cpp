@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
     std::cerr << program << ": " << args.error << "\nTry '" << program << " --help'.\n";
     return 1;
   }
+  if (auto warning = args.options.model.accuracyWarning()) std::cerr << program << ": warning: " << *warning << '\n';
   try {
     return cli::runForward(args.options, std::cin, std::cout, std::cerr);
   } catch (const std::exception& e) {

@@ -9,13 +9,19 @@
 namespace kt_cosserat_sim {
 namespace cli {
 
-std::optional<double> parseFiniteDouble(const std::string& text) {
+std::optional<double> parseDouble(const std::string& text) {
   if (text.empty()) return std::nullopt;
   const char* begin = text.c_str();
   char* end = nullptr;
-  errno = 0;
+  // ERANGE is not looked at: it flags subnormal results too, which are accepted; overflow shows as an infinity.
   const double value = std::strtod(begin, &end);
-  if (end == begin || *end != '\0' || errno == ERANGE || !std::isfinite(value)) return std::nullopt;
+  if (end == begin || *end != '\0') return std::nullopt;
+  return value;
+}
+
+std::optional<double> parseFiniteDouble(const std::string& text) {
+  const std::optional<double> value = parseDouble(text);
+  if (!value || !std::isfinite(*value)) return std::nullopt;
   return value;
 }
 
@@ -57,6 +63,12 @@ SolverOptions ModelFlags::solverOptions() const {
 std::optional<std::string> ModelFlags::validate() const {
   if (auto problem = kt_cosserat_sim::validate(model())) return problem;
   return kt_cosserat_sim::validate(solverOptions());
+}
+
+std::optional<std::string> ModelFlags::accuracyWarning() const {
+  if (nodes >= kMinAccurateNodes) return std::nullopt;
+  return "--nodes " + std::to_string(nodes) + " is below " + std::to_string(kMinAccurateNodes) +
+         ": tips may be off by more than 0.05 mm (2.1 mm at 10 nodes, 278 mm at 2)";
 }
 
 std::string ArgCursor::next() {
@@ -106,19 +118,24 @@ FlagResult parseModelFlag(const std::string& flag, ArgCursor& cursor, ModelFlags
     const char* name;
     double* target;
     bool zero_allowed;
+    double max;
     const char* requirement;
   };
   const NumberFlag numbers[] = {
-      {"--fluid-density", &flags.fluid_density, true, "must be non-negative"},
-      {"--gravity", &flags.gravity, true, "must be non-negative (0 disables gravity)"},
-      {"--max-tension", &flags.max_tension, false, "must be positive"},
+      {"--fluid-density", &flags.fluid_density, true, ModelFlagLimits::kMaxFluidDensity,
+       "must be in [0, 25000] kg/m^3"},
+      {"--gravity", &flags.gravity, true, ModelFlagLimits::kMaxGravity,
+       "must be in [0, 100] m/s^2 (0 disables gravity)"},
+      {"--max-tension", &flags.max_tension, false, ModelFlagLimits::kMaxTension, "must be in (0, 1000] N"},
   };
   for (const NumberFlag& number : numbers) {
     if (flag != number.name) continue;
     if (!numberFlag(flag, cursor, *number.target, error)) return FlagResult::kError;
     const double value = *number.target;
-    if (value < 0.0 || (value == 0.0 && !number.zero_allowed)) {
-      error = flag + " " + number.requirement;
+    if (value < 0.0 || (value == 0.0 && !number.zero_allowed) || value > number.max) {
+      std::ostringstream out;
+      out << flag << " " << value << " " << number.requirement;
+      error = out.str();
       return FlagResult::kError;
     }
     return FlagResult::kParsed;
@@ -130,8 +147,8 @@ FlagResult parseModelFlag(const std::string& flag, ArgCursor& cursor, ModelFlags
       return FlagResult::kError;
     }
     const auto value = parseInt(*text);
-    if (!value || *value < 2) {
-      error = "--nodes: '" + *text + "' is not an integer of at least 2";
+    if (!value || *value < 2 || *value > kMaxSolverNodes) {
+      error = "--nodes: '" + *text + "' is not an integer in [2, " + std::to_string(kMaxSolverNodes) + "]";
       return FlagResult::kError;
     }
     flags.nodes = *value;
@@ -152,14 +169,18 @@ std::string modelFlagsHelp() {
   const ModelFlags defaults;
   std::ostringstream out;
   out << "  --fluid-density KG_M3  density of the surrounding fluid (default " << defaults.fluid_density
-      << "; 0 = in air)\n"
+      << "; 0 = in air; at most " << ModelFlagLimits::kMaxFluidDensity << ")\n"
       << "  --gravity M_S2         gravitational acceleration along +x of limb_base (default " << defaults.gravity
-      << "; 0 disables gravity)\n"
+      << "; 0 disables gravity; at most " << ModelFlagLimits::kMaxGravity << ")\n"
       << "  --nodes N              backbone nodes from base to tip, both included (default " << defaults.nodes
-      << ", at least 2)\n"
+      << ", in [2, " << kMaxSolverNodes << "]);\n"
+      << "                         below " << kMinAccurateNodes
+      << " the tip may be off by more than 0.05 mm (a warning is printed)\n"
       << "  --extensible           linear extensible axial law E A eps3 = n3 (default: inextensible)\n"
       << "  --max-tension N        largest admissible tendon tension in newtons (default " << defaults.max_tension
-      << ")\n";
+      << ", at most " << ModelFlagLimits::kMaxTension << ")\n"
+      << "  numbers: decimal as strtod reads them; subnormals (1e-320) are accepted as finite values, magnitudes\n"
+      << "           below them are 0, above the largest double infinite (rejected)\n";
   return out.str();
 }
 

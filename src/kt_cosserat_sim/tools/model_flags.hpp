@@ -13,7 +13,13 @@
 namespace kt_cosserat_sim {
 namespace cli {
 
-// Parses the whole of `text` as a finite decimal number (no trailing characters); nullopt otherwise.
+// The one number parser of the tools (flags and the lines of kt_forward, kt_ik, ...). Parses the whole of `text`
+// (no trailing characters) as strtod does, "inf" and "nan" included; nullopt for anything else. Rule for magnitudes
+// outside the normal range: a subnormal (1e-320) is accepted as the finite value it is, a number below the smallest
+// subnormal (1e-400) is 0, a number above the largest double (1e400) is infinite (rejected by parseFiniteDouble and
+// by the tensions' check).
+std::optional<double> parseDouble(const std::string& text);
+// parseDouble, and finite; nullopt otherwise.
 std::optional<double> parseFiniteDouble(const std::string& text);
 // Parses the whole of `text` as a base-10 integer that fits in an int; nullopt otherwise.
 std::optional<int> parseInt(const std::string& text);
@@ -30,6 +36,16 @@ struct ModelFlags {
   SolverOptions solverOptions() const;
   // The first problem of the resulting model or solver options (e.g. --nodes 1), or nothing.
   std::optional<std::string> validate() const;
+  // A warning for valid settings that give inaccurate answers (fewer than kMinAccurateNodes nodes), or nothing.
+  std::optional<std::string> accuracyWarning() const;
+};
+
+// Bounds of the model flags: beyond them the limb is no longer the paper's (and the solver fails on nearly every
+// configuration well before them: at fluid density 5000 kg/m^3 or gravity 50 m/s^2, 23 of 26 configurations).
+struct ModelFlagLimits {
+  static constexpr double kMaxFluidDensity = 25000.0;  // kg/m^3, above every liquid (mercury 13 534)
+  static constexpr double kMaxGravity = 100.0;         // m/s^2, about 10 g
+  static constexpr double kMaxTension = 1000.0;        // N, 100 times the paper's 10 N
 };
 
 // Walks argv-style arguments. Supports "--flag VALUE" and "--flag=VALUE".

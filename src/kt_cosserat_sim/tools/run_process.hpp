@@ -3,6 +3,7 @@
 #pragma once
 
 #include <sys/stat.h>
+#include <sys/sysmacros.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -27,6 +28,20 @@ inline std::string readWholeFile(const std::string& path) {
   std::stringstream buffer;
   buffer << in.rdbuf();
   return buffer.str();
+}
+
+/// A character device to aim a tool's output at: a copy of /dev/full's node made in `dir` when this user may
+/// (root), so that a regression cannot replace the machine's own /dev/full; /dev/full itself otherwise (a user who
+/// cannot make device nodes cannot replace it either).
+inline std::string characterDeviceIn(const std::string& dir) {
+  const std::string node = dir + "/full";
+  if (::mknod(node.c_str(), S_IFCHR | 0666, makedev(1, 7)) == 0) return node;
+  return "/dev/full";
+}
+
+inline bool isCharacterDevice(const std::string& path) {
+  struct stat s {};
+  return ::lstat(path.c_str(), &s) == 0 && S_ISCHR(s.st_mode);
 }
 
 /// `command` is passed to /bin/sh as is (quote paths yourself); `input` becomes its stdin.

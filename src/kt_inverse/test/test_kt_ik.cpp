@@ -73,6 +73,17 @@ TEST(GoalLine, NamesTheProblemOfABadLine) {
   EXPECT_EQ("y ('nan') is not a finite number", cli::parseGoalLine("0.5 nan 0").problem);
   EXPECT_EQ("z ('inf') is not a finite number", cli::parseGoalLine("0.5 0 inf").problem);
   EXPECT_EQ("x ('0.5m') is not a finite number", cli::parseGoalLine("0.5m 0 0").problem);
+  EXPECT_EQ("x ('1e400') is not a finite number", cli::parseGoalLine("1e400 0 0").problem);
+}
+
+// The number rule shared with kt_forward (model_flags.hpp): a subnormal is the finite value it is (kt_ik rejected
+// 1e-320 as "not a finite number" while kt_forward accepted it).
+TEST(GoalLine, AcceptsSubnormalsLikeKtForward) {
+  const cli::GoalLine g = cli::parseGoalLine("0.5 1e-320 -1e-320");
+  ASSERT_EQ(cli::GoalLine::Kind::kGoal, g.kind) << g.problem;
+  EXPECT_EQ(1e-320, g.goal.y());
+  EXPECT_EQ(-1e-320, g.goal.z());
+  EXPECT_EQ(0.0, cli::parseGoalLine("0.5 1e-400 0").goal.y());
 }
 
 struct IkRun {
@@ -187,7 +198,9 @@ TEST(KtIkBinary, RunsAGivenModelWithSimulatorFlags) {
   const auto run = runProcess(bin + " --model '" + model + "' --gravity 0 --nodes 13", kGoals + "0.5 x 0\n");
   EXPECT_EQ(2, run.status) << run.err;
   EXPECT_EQ(3u, lines(run.out).size()) << run.out;
-  EXPECT_EQ("line 4: y ('x') is not a finite number\n", run.err);
+  EXPECT_EQ(std::string(KT_IK_BINARY) + ": warning: --nodes 13 is below 22: tips may be off by more than 0.05 mm " +
+                "(2.1 mm at 10 nodes, 278 mm at 2)\nline 4: y ('x') is not a finite number\n",
+            run.err);
   for (const std::string& l : lines(run.out)) EXPECT_EQ(7u, numbers(l).size()) << l;
 
   const auto wrong_kind = runProcess(bin + " --model '" + model + "' --variant ffnn", kGoals);

@@ -17,10 +17,11 @@ int main(int argc, char** argv) {
     std::cerr << program << ": " << args.error << "\nTry '" << program << " --help'.\n";
     return 1;
   }
+  if (auto warning = args.options.model.accuracyWarning()) std::cerr << program << ": warning: " << *warning << '\n';
   try {
     const auto [path, kind] = cli::resolveModel(args.options);
-    kt_inverse::IkRollout rollout(kt_inverse::loadPredictor(path, kind), args.options.model);
-    return cli::runIk(rollout, std::cin, std::cout, std::cerr);
+    kt_inverse::IkRollout rollout = cli::makeIkRollout(kt_inverse::loadPredictor(path, kind), args.options);
+    return cli::runIk(rollout, std::cin, std::cout, std::cerr, args.options.nearest);
   } catch (const std::exception& e) {
     std::cerr << program << ": " << e.what() << '\n';
     return 1;

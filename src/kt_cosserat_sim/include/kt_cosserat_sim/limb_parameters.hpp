@@ -53,6 +53,14 @@ struct LimbModel {
   double max_tension = 10.0;  // upper bound of a valid tendon tension, newtons
 };
 
+// Backbone node counts. kMaxSolverNodes bounds the grid (2 (nodes - 1) + 1 sections; 1e5 nodes take about 3 s a
+// solve): a larger count cannot improve the answer and INT_MAX overflowed the section count. kMinAccurateNodes is
+// the smallest count whose tip stays within 0.05 mm of the converged one (800 nodes) over 26 configurations in
+// [0, 10] N, measured with kt_forward: 0.048 mm at 22 nodes in water (the default), 0.073 mm at 20, 2.1 mm at 10,
+// 278 mm at 2; in air (fluid density 0) the same bound needs 27 nodes (0.052 mm at 26, 0.039 mm at 28).
+constexpr int kMaxSolverNodes = 100000;
+constexpr int kMinAccurateNodes = 22;
+
 struct SolverOptions {
   int nodes = 25;            // backbone nodes from base to tip, both included (tip within 0.05 mm of 4x finer)
   double tolerance = 1e-9;   // equilibrium residual (N m) at which the gravity iteration stops (tip to ~5e-9 m)

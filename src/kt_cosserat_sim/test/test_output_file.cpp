@@ -1,0 +1,182 @@
+// output_file.hpp: the tools' file-writing rules. Existing files only with force, never a device, FIFO, directory
+// or one of the inputs; missing folders; a failed write (an exception in the producer, RLIMIT_FSIZE) leaves the old
+// file intact and no temporary behind; a good write still works after every refusal.
+#include "output_file.hpp"
+#include "run_process.hpp"
+
+#include <gtest/gtest.h>
+
+#include <dirent.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <csignal>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+using namespace kt_cosserat_sim::cli;
+
+namespace {
+
+class OutputFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char directory[] = "/tmp/test_output_file.XXXXXX";
+    ASSERT_NE(nullptr, mkdtemp(directory));
+    dir_ = directory;
+  }
+  void TearDown() override { runProcess("rm -rf '" + dir_ + "'", ""); }
+
+  std::string path(const std::string& name) const { return dir_ + "/" + name; }
+  // The names in the folder: a leftover temporary would show here.
+  std::vector<std::string> entries() const {
+    std::vector<std::string> names;
+    if (DIR* d = opendir(dir_.c_str())) {
+      while (const dirent* e = readdir(d)) {
+        const std::string name = e->d_name;
+        if (name != "." && name != "..") names.push_back(name);
+      }
+      closedir(d);
+    }
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+  std::string refusal(const OutputTarget& target) {
+    try {
+      writeOutputBytes(target, "new");
+    } catch (const std::runtime_error& e) {
+      return e.what();
+    }
+    return "";
+  }
+  void expectGoodWriteStillWorks() {
+    writeOutputBytes({path("good.txt"), true, {}, false}, "good");
+    EXPECT_EQ("good", readWholeFile(path("good.txt")));
+  }
+
+  std::string dir_;
+};
+
+}  // namespace
+
+TEST_F(OutputFileTest, WritesANewFileWithTheUsualMode) {
+  writeOutputBytes({path("a.txt"), false, {}, false}, "hello");
+  EXPECT_EQ("hello", readWholeFile(path("a.txt")));
+  struct stat s {};
+  ASSERT_EQ(0, stat(path("a.txt").c_str(), &s));
+  const mode_t mask = umask(0);
+  umask(mask);
+  EXPECT_EQ(0666 & ~mask, s.st_mode & 0777);
+  EXPECT_EQ(std::vector<std::string>{"a.txt"}, entries());
+}
+
+TEST_F(OutputFileTest, RefusesAnExistingFileWithoutForceAndReplacesItWithForce) {
+  std::ofstream(path("a.txt")) << "old";
+  const OutputTarget keep{path("a.txt"), false, {}, false};
+  ASSERT_TRUE(outputProblem(keep));
+  EXPECT_NE(std::string::npos, outputProblem(keep)->find("exists (use --force to replace it)"));
+  EXPECT_NE(std::string::npos, refusal(keep).find("exists")) << refusal(keep);
+  EXPECT_EQ("old", readWholeFile(path("a.txt")));
+  writeOutputBytes({path("a.txt"), true, {}, false}, "new");
+  EXPECT_EQ("new", readWholeFile(path("a.txt")));
+  EXPECT_EQ(std::vector<std::string>{"a.txt"}, entries());
+}
+
+TEST_F(OutputFileTest, RefusesADeviceEvenWithForceAndLeavesItADevice) {
+  const std::string device = characterDeviceIn(dir_);
+  const std::string problem = refusal({device, true, {}, false});
+  EXPECT_NE(std::string::npos, problem.find("is a character device, not a regular file")) << problem;
+  EXPECT_TRUE(isCharacterDevice(device));
+  const std::string null_problem = refusal({"/dev/null", true, {}, false});
+  EXPECT_NE(std::string::npos, null_problem.find("character device")) << null_problem;
+  EXPECT_TRUE(isCharacterDevice("/dev/null"));
+  expectGoodWriteStillWorks();
+}
+
+TEST_F(OutputFileTest, RefusesAFifoADirectoryAndALinkToADevice) {
+  ASSERT_EQ(0, mkfifo(path("fifo").c_str(), 0644));
+  EXPECT_NE(std::string::npos, refusal({path("fifo"), true, {}, false}).find("is a FIFO"));  // and does not block
+  ASSERT_EQ(0, mkdir(path("folder").c_str(), 0755));
+  EXPECT_NE(std::string::npos, refusal({path("folder"), true, {}, false}).find("is a directory"));
+  ASSERT_EQ(0, symlink("/dev/full", path("link").c_str()));
+  EXPECT_NE(std::string::npos, refusal({path("link"), true, {}, false}).find("character device"));
+  struct stat s {};
+  ASSERT_EQ(0, lstat(path("link").c_str(), &s));
+  EXPECT_TRUE(S_ISLNK(s.st_mode));
+  expectGoodWriteStillWorks();
+}
+
+TEST_F(OutputFileTest, RefusesAnInputByPathByHardLinkAndBySymlinkEvenWithForce) {
+  std::ofstream(path("input.bag")) << "precious";
+  ASSERT_EQ(0, link(path("input.bag").c_str(), path("hard").c_str()));
+  ASSERT_EQ(0, symlink(path("input.bag").c_str(), path("soft").c_str()));
+  const std::vector<std::string> inputs = {path("input.bag")};
+  for (const std::string& target : {path("input.bag"), path("hard"), path("soft"), dir_ + "/./input.bag"}) {
+    const std::string problem = refusal({target, true, inputs, false});
+    EXPECT_NE(std::string::npos, problem.find("is the input")) << target << ": " << problem;
+  }
+  EXPECT_EQ("precious", readWholeFile(path("input.bag")));
+  expectGoodWriteStillWorks();
+}
+
+TEST_F(OutputFileTest, MissingFoldersAreRefusedOrCreatedOnRequest) {
+  const std::string nested = path("a/b/report.csv");
+  EXPECT_NE(std::string::npos, refusal({nested, false, {}, false}).find("does not exist"));
+  EXPECT_EQ(std::vector<std::string>{}, entries());
+  EXPECT_FALSE(outputProblem({nested, false, {}, true}));
+  writeOutputBytes({nested, false, {}, true}, "x");
+  EXPECT_EQ("x", readWholeFile(nested));
+  std::ofstream(path("plain")) << "";
+  EXPECT_NE(std::string::npos, refusal({path("plain/report.csv"), false, {}, true}).find("Not a directory"));
+}
+
+TEST_F(OutputFileTest, AFailedProducerLeavesTheOldFileAndNoTemporaryOrFolder) {
+  std::ofstream(path("a.txt")) << "old";
+  EXPECT_THROW(writeOutputFile({path("a.txt"), true, {}, false},
+                               [](const std::string& temporary) {
+                                 std::ofstream(temporary) << "half";
+                                 throw std::runtime_error("producer failed");
+                               }),
+               std::runtime_error);
+  EXPECT_EQ("old", readWholeFile(path("a.txt")));
+  EXPECT_THROW(writeOutputFile({path("new/b.txt"), false, {}, true},
+                               [](const std::string&) { throw std::runtime_error("producer failed"); }),
+               std::runtime_error);
+  EXPECT_EQ(std::vector<std::string>{"a.txt"}, entries());  // no temporary, no folder "new"
+}
+
+TEST_F(OutputFileTest, AWriteBeyondTheFileSizeLimitIsAnErrorNotAKill) {
+  std::ofstream(path("a.txt")) << "old";
+  // In a child: RLIMIT_FSIZE of 4 KiB, SIGXFSZ at its default (kill), 1 MiB to write.
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    const rlimit limit{4096, 4096};
+    setrlimit(RLIMIT_FSIZE, &limit);
+    signal(SIGXFSZ, SIG_DFL);
+    try {
+      writeOutputBytes({path("a.txt"), true, {}, false}, std::string(1 << 20, 'x'));
+    } catch (const std::runtime_error& e) {
+      _exit(std::string(e.what()).find("File too large") != std::string::npos ? 3 : 4);
+    }
+    _exit(5);
+  }
+  int status = 0;
+  ASSERT_EQ(child, waitpid(child, &status, 0));
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  EXPECT_EQ(3, WEXITSTATUS(status));
+  EXPECT_EQ("old", readWholeFile(path("a.txt")));
+  EXPECT_EQ(std::vector<std::string>{"a.txt"}, entries());
+  expectGoodWriteStillWorks();
+}
+
+TEST_F(OutputFileTest, StreamsAreWrittenWhole) {
+  writeOutputStream({path("s.csv"), false, {}, false}, [](std::ostream& out) { out << "a,b\n1,2\n"; });
+  EXPECT_EQ("a,b\n1,2\n", readWholeFile(path("s.csv")));
+  EXPECT_TRUE(outputProblem({"", false, {}, false}));
+}
