@@ -2,6 +2,7 @@
 // skipped and limited episodes, the report, and the tool's outputs (Markdown, PNG, CSV) and errors.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -154,5 +155,50 @@ TEST(KtEvaluateBinary, WritesTheReportFiguresAndRolloutsAndRejectsBadArguments) 
   EXPECT_EQ(1, missing.status);
   EXPECT_NE(std::string::npos, missing.err.find("/nonexistent.h5")) << missing.err;
   EXPECT_EQ(1, runProcess(bin + " --data x.h5 --episodes -1", "").status);
+  runProcess("rm -rf '" + kDir + "'", "");
+}
+
+// Issue 8: --out-dir D computed everything and then failed when D did not exist; existing files were overwritten;
+// tensions of 1e300 N in a dataset gave a 63-digit Table II.
+TEST(KtEvaluateBinary, CreatesTheFolderChecksTheFilesBeforeEvaluatingAndRefusesImplausibleData) {
+  runProcess("mkdir -p '" + kDir + "'", "");  // the file again: the test before removes kDir
+  kt_cosserat_sim::cli::writeDatasetHdf5({kDir + "/d.h5", true, {}, false}, smallDataset(), {});
+  const std::string bin = std::string("'") + KT_EVALUATE_BINARY + "'";
+  const std::string f = kDir + "/f.ktw", out = kDir + "/new/eval";
+  writeWeights(f, smallWeights(ModelKind::kFfnn));
+  const std::string base = bin + " --data '" + kDir + "/d.h5' --model '" + f + "' --out-dir '" + out + "'";
+  const auto created = runProcess(base, "");
+  ASSERT_EQ(0, created.status) << created.err;
+  const std::string report = readWholeFile(out + "/evaluation.md");
+  EXPECT_EQ(created.out, report);
+
+  std::ofstream(out + "/rollout_ffnn.csv") << "mine";
+  const auto refused = runProcess(base, "");
+  EXPECT_EQ(1, refused.status);
+  EXPECT_NE(std::string::npos, refused.err.find(out + "/evaluation.md exists (use --force to replace it)"))
+      << refused.err;
+  EXPECT_EQ(std::string::npos, refused.err.find(f + " ...")) << "refused before the evaluation: " << refused.err;
+  EXPECT_EQ("mine", readWholeFile(out + "/rollout_ffnn.csv"));
+
+  const auto forced = runProcess(base + " --force", "");
+  EXPECT_EQ(0, forced.status) << forced.err;
+  EXPECT_EQ(0u, readWholeFile(out + "/rollout_ffnn.csv").find("episode,step"));
+
+  ASSERT_EQ(0, ::unlink((out + "/fig5_ffnn.png").c_str()));
+  ASSERT_EQ(0, ::mkfifo((out + "/fig5_ffnn.png").c_str(), 0644));
+  const auto fifo = runProcess(base + " --force", "");
+  EXPECT_EQ(1, fifo.status);
+  EXPECT_NE(std::string::npos, fifo.err.find("fig5_ffnn.png is a FIFO")) << fifo.err;
+
+  Dataset huge = smallDataset();
+  huge.tensions[4 * huge.stepIndex(1, 2)] = 1e300;
+  kt_cosserat_sim::cli::writeDatasetHdf5({kDir + "/huge.h5", true, {}, false}, huge, {});
+  const auto implausible = runProcess(bin + " --data '" + kDir + "/huge.h5' --model '" + f + "'", "");
+  EXPECT_EQ(1, implausible.status);
+  EXPECT_NE(
+      std::string::npos,
+      implausible.err.find("huge.h5: episode 1 step 2: tension of tendon 1 is 1e+300 N, above the maximum of 10 N"))
+      << implausible.err;
+  EXPECT_EQ("", implausible.out);
   runProcess("rm -rf '" + kDir + "'", "");
 }

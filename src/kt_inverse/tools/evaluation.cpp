@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -166,19 +165,19 @@ std::string formatEvaluationReport(const std::vector<ModelEvaluation>& results, 
   return o.str();
 }
 
-void writeRolloutCsv(const std::string& path, const ModelEvaluation& result) {
-  std::ofstream out(path);
-  if (!out) throw std::runtime_error(path + ": cannot open for writing");
-  out << "episode,step,goal_x,goal_y,goal_z,tip_x,tip_y,tip_z,pred_T1,pred_T2,pred_T3,pred_T4,T1,T2,T3,T4,solved\n";
-  char line[512];
-  for (const ModelEvaluation::Step& s : result.steps) {
-    std::snprintf(line, sizeof line, "%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d\n",
-                  s.episode, s.step, s.goal.x(), s.goal.y(), s.goal.z(), s.tip.x(), s.tip.y(), s.tip.z(),
-                  s.predicted(0), s.predicted(1), s.predicted(2), s.predicted(3), s.applied(0), s.applied(1),
-                  s.applied(2), s.applied(3), s.solved ? 1 : 0);
-    out << line;
-  }
-  if (!out.flush()) throw std::runtime_error(path + ": write failed");
+void writeRolloutCsv(const kt_cosserat_sim::cli::OutputTarget& target, const ModelEvaluation& result) {
+  kt_cosserat_sim::cli::writeOutputStream(target, [&](std::ostream& out) {
+    out << "episode,step,goal_x,goal_y,goal_z,tip_x,tip_y,tip_z,pred_T1,pred_T2,pred_T3,pred_T4,T1,T2,T3,T4,solved\n";
+    char line[512];
+    for (const ModelEvaluation::Step& s : result.steps) {
+      std::snprintf(line, sizeof line,
+                    "%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d\n", s.episode,
+                    s.step, s.goal.x(), s.goal.y(), s.goal.z(), s.tip.x(), s.tip.y(), s.tip.z(), s.predicted(0),
+                    s.predicted(1), s.predicted(2), s.predicted(3), s.applied(0), s.applied(1), s.applied(2),
+                    s.applied(3), s.solved ? 1 : 0);
+      out << line;
+    }
+  });
 }
 
 }  // namespace kt_inverse

@@ -14,6 +14,7 @@
 #include "dataset.hpp"
 #include "kt_inverse/tension_predictor.hpp"
 #include "model_flags.hpp"
+#include "output_file.hpp"
 
 namespace kt_inverse {
 
@@ -61,7 +62,7 @@ ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const
 /// Markdown: Tables II and III (mm) and the runtime comparison, each beside the paper's figures.
 std::string formatEvaluationReport(const std::vector<ModelEvaluation>& results, const std::string& dataset);
 
-/// The closed-loop steps as CSV (header line first; m and N).
-void writeRolloutCsv(const std::string& path, const ModelEvaluation& result);
+/// The closed-loop steps as CSV (header line first; m and N), written with output_file.hpp's rules.
+void writeRolloutCsv(const kt_cosserat_sim::cli::OutputTarget& target, const ModelEvaluation& result);
 
 }  // namespace kt_inverse

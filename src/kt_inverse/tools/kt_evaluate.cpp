@@ -1,13 +1,16 @@
 // kt_evaluate: the paper's Tables II-III, the runtime comparison and Fig. 5 on the test split of a kt_dataset file.
 //
 //   kt_evaluate --data kt_dataset.h5 [--model FILE ...] [--episodes N] [--figure-episodes N] [--out-dir DIR]
+//               [--force]
 //               [simulator flags, as given to kt_dataset]
 //
 // Without --model: the three shipped models (window, stream, ffnn). The report (Markdown) goes to stdout and, with
 // --out-dir, to DIR/evaluation.md beside DIR/fig5_<variant>.png and DIR/rollout_<variant>.csv.
+#include <algorithm>
 #include <exception>
-#include <fstream>
 #include <iostream>
+#include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -23,6 +26,7 @@ using namespace kt_inverse;
 struct Options {
   std::string data, out_dir;
   std::vector<std::string> models;
+  bool force = false;
   EvaluationOptions evaluation;
   sim::ModelFlags flags;
 };
@@ -35,11 +39,14 @@ const char* const kUsage =
     "in closed loop from the rest state), the time per prediction, and Fig. 5 (desired vs achieved tips).\n"
     "\n"
     "options:\n"
-    "  --data FILE            kt_dataset HDF5 file (its test split is used)\n"
+    "  --data FILE            kt_dataset HDF5 file (its test split is used; tensions outside [0, --max-tension]\n"
+    "                         or non-finite values are refused)\n"
     "  --model FILE           a weights file (repeatable; default: the shipped window, stream and ffnn models)\n"
     "  --episodes N           use the first N test episodes (default: all)\n"
     "  --figure-episodes N    test episodes drawn in Fig. 5 (default 1)\n"
-    "  --out-dir DIR          also write DIR/evaluation.md, DIR/fig5_<variant>.png, DIR/rollout_<variant>.csv\n";
+    "  --out-dir DIR          also write DIR/evaluation.md, DIR/fig5_<variant>.png, DIR/rollout_<variant>.csv\n"
+    "                         (DIR is created if missing; the files are checked before the evaluation starts,\n"
+    "                         existing ones are refused without --force)\n";
 
 int usageError(const std::string& message) {
   std::cerr << "kt_evaluate: " << message << "\nTry 'kt_evaluate --help'.\n";
@@ -48,25 +55,52 @@ int usageError(const std::string& message) {
 
 int run(const Options& o) {
   const sim::Dataset data = sim::readDatasetHdf5(o.data);
+  if (auto problem = sim::validateValues(data, o.flags.max_tension)) throw std::runtime_error(o.data + ": " + *problem);
   std::vector<std::string> models = o.models;
   if (models.empty())
     for (ModelKind k : {ModelKind::kGptWindow, ModelKind::kGptStream, ModelKind::kFfnn})
       models.push_back(shippedModelPath(k));
+  std::vector<std::unique_ptr<TensionPredictor>> predictors;
+  for (const std::string& path : models) predictors.push_back(loadPredictor(path));
+
+  // Every output is checked before the evaluation, which takes minutes: a refused file must not throw that away.
+  std::vector<std::string> inputs = models;
+  inputs.push_back(o.data);
+  const auto target = [&](const std::string& name) {
+    return sim::OutputTarget{o.out_dir + "/" + name, o.force, inputs, true};
+  };
+  if (!o.out_dir.empty()) {
+    std::vector<std::string> names = {"evaluation.md"};
+    for (const auto& predictor : predictors) {
+      const std::string variant = variantName(predictor->kind());
+      for (const std::string& name : {"rollout_" + variant + ".csv", "fig5_" + variant + ".png"}) {
+        if (std::find(names.begin(), names.end(), name) != names.end()) {
+          throw std::runtime_error("--out-dir: two models of variant " + variant + " would write the same " + name);
+        }
+        names.push_back(name);
+      }
+    }
+    for (const std::string& name : names) {
+      if (auto problem = sim::outputProblem(target(name))) throw std::runtime_error("--out-dir: " + *problem);
+    }
+  }
+
   std::vector<ModelEvaluation> results;
-  for (const std::string& path : models) {
-    std::cerr << "kt_evaluate: " << path << " ...\n";
-    results.push_back(evaluateModel(loadPredictor(path), path, data, o.flags, o.evaluation));
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    std::cerr << "kt_evaluate: " << models[i] << " ...\n";
+    results.push_back(evaluateModel(std::move(predictors[i]), models[i], data, o.flags, o.evaluation));
   }
   const std::string report = formatEvaluationReport(results, o.data);
   std::cout << report << std::flush;
   if (o.out_dir.empty()) return 0;
-  std::ofstream md(o.out_dir + "/evaluation.md");
-  if (!(md << report).flush()) throw std::runtime_error(o.out_dir + "/evaluation.md: cannot write");
+  sim::writeOutputBytes(target("evaluation.md"), report);
   for (const ModelEvaluation& r : results) {
-    writeRolloutCsv(o.out_dir + "/rollout_" + r.variant + ".csv", r);
-    plot::writeTipScatterPng(o.out_dir + "/fig5_" + r.variant + ".png", r.figure_desired, r.figure_achieved,
-                             "desired vs achieved tip, " + r.variant + " (" +
-                                 std::to_string(o.evaluation.figure_episodes) + " test episode(s))");
+    writeRolloutCsv(target("rollout_" + r.variant + ".csv"), r);
+    sim::writeOutputFile(target("fig5_" + r.variant + ".png"), [&](const std::string& temporary) {
+      plot::writeTipScatterPng(temporary, r.figure_desired, r.figure_achieved,
+                               "desired vs achieved tip, " + r.variant + " (" +
+                                   std::to_string(o.evaluation.figure_episodes) + " test episode(s))");
+    });
   }
   std::cerr << "kt_evaluate: wrote " << o.out_dir << "/evaluation.md, fig5_*.png, rollout_*.csv\n";
   return 0;
@@ -80,6 +114,14 @@ int main(int argc, char** argv) {
   const std::string error =
       sim::parseToolArgs(std::vector<std::string>(argv + (argc > 0 ? 1 : 0), argv + argc), o.flags, help,
                          [&](const std::string& flag, sim::ArgCursor& cursor, std::string& problem) {
+                           if (flag == "--force") {
+                             if (cursor.hasInlineValue()) {
+                               problem = "--force takes no value";
+                               return sim::FlagResult::kError;
+                             }
+                             o.force = true;
+                             return sim::FlagResult::kParsed;
+                           }
                            if (flag != "--data" && flag != "--model" && flag != "--out-dir" && flag != "--episodes" &&
                                flag != "--figure-episodes")
                              return sim::FlagResult::kNotAModelFlag;
@@ -105,11 +147,12 @@ int main(int argc, char** argv) {
                            return sim::FlagResult::kParsed;
                          });
   if (help) {
-    std::cout << kUsage << sim::modelFlagsHelp();
+    std::cout << kUsage << sim::forceFlagHelp() << sim::modelFlagsHelp();
     return 0;
   }
   if (!error.empty()) return usageError(error);
   if (o.data.empty()) return usageError("--data is required");
+  if (auto warning = o.flags.accuracyWarning()) std::cerr << "kt_evaluate: warning: " << *warning << '\n';
   try {
     return run(o);
   } catch (const std::exception& e) {
