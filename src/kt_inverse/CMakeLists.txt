@@ -92,7 +92,7 @@ endif()
 # Fig. 5). They reuse kt_cosserat_sim's command-line pieces (simulator flags, the dataset reader).
 add_library(kt_ik_tools STATIC tools/ik_rollout.cpp tools/ik_cli.cpp tools/evaluation.cpp)
 target_include_directories(kt_ik_tools PUBLIC tools)
-target_link_libraries(kt_ik_tools PUBLIC kt_inverse_runtime kt_cli_tools)
+target_link_libraries(kt_ik_tools PUBLIC kt_inverse_runtime kt_inverse_refiner kt_cli_tools)
 add_executable(kt_ik tools/kt_ik.cpp)
 target_link_libraries(kt_ik kt_ik_tools)
 add_executable(kt_evaluate tools/kt_evaluate.cpp)
@@ -172,6 +172,12 @@ endif()
 
 # ---- tests ----
 if(CATKIN_ENABLE_TESTING)
+  # The refiner: known tensions recovered, bounds, the redundancy objectives, unreachable goals against a brute-force
+  # grid, bad input.
+  catkin_add_gtest(test_kt_inverse_refiner test/test_tip_refiner.cpp)
+  if(TARGET test_kt_inverse_refiner)
+    target_link_libraries(test_kt_inverse_refiner kt_inverse_refiner GTest::gtest_main)
+  endif()
   catkin_add_gtest(test_kt_inverse_weights test/test_weights_file.cpp)
   if(TARGET test_kt_inverse_weights)
     target_link_libraries(test_kt_inverse_weights kt_inverse_runtime GTest::gtest_main)

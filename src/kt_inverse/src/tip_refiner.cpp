@@ -1,45 +1,53 @@
-// Exact inverse kinematics on the Cosserat model: a bounded Gauss-Newton / SQP iteration with a secondary objective
-// in the null space of the tip Jacobian (issue 9; reference: docs/exact_ik.md).
+// Exact inverse kinematics on the Cosserat model: bounded Gauss-Newton / SQP with a secondary objective in the null
+// space of the tip Jacobian (issue 9; reference: docs/exact_ik.md).
 //
-// Problem. f(T) is the model's tip for tensions T in the box B = [0, T_max]^4 (ForwardSolver, warm-started),
-// r_d the goal, e(T) = r_d - f(T). The refiner solves
-//   (P1)  min phi(T)  s.t.  f(T) = r_d,  T in B            when the goal is reachable,
-//   (P2)  min |e(T)|^2  s.t.  T in B                       otherwise (the nearest reachable tip),
-// phi being the redundancy objective (tip_refiner.hpp). The tip depends strongly on the pair differences T1 - T3,
-// T2 - T4 (|df/dT| about 0.05-0.15 m/N) and only weakly on the pair co-contractions (about 1e-5 m/N, measured on the
-// default limb in water; nearly linear): the reachable set is a shell about 0.07 mm thick around the surface of
-// the tips without co-contraction, and J = df/dT (3 x 4) has singular values about (0.1, 0.06, 1e-5) m/N.
+// Problem. f(T) is the model's tip for tensions T in the box B = [0, T_max]^4 (ForwardSolver, warm-started), r_d the
+// goal, e(T) = r_d - f(T). The refiner solves
+//   (P1)  min phi(T)  s.t.  f(T) = r_d,  T in B      when the goal is reachable,
+//   (P2)  min |e(T)|^2  s.t.  T in B                 otherwise (the nearest reachable tip),
+// phi being the redundancy objective (tip_refiner.hpp). The tip depends strongly on the pair differences
+// d_1 = T1 - T3, d_2 = T2 - T4 (|df/dd| about 0.05-0.15 m/N) and only weakly on the pair co-contractions
+// c_k = min of pair k (about 1e-5 m/N or less, measured on the default limb in water): the reachable set is a shell
+// at most about 0.1 mm thick around the surface of the tips without co-contraction, and J = df/dT (3 x 4) has
+// singular values of about (0.1, 0.06, 1e-5) m/N. Hence two stages.
 //
-// Iteration k, from T_k with e_k = e(T_k) and the Jacobian J_k:
-//   (1) Linearised (P1): the steps with J D = e_k form the line D(t) = D0 + t n, D0 = J^+ e_k = J^T (J J^T)^-1 e_k, n
-//   the
-//       unit null vector of J (the 4-D cross product of its rows). The box restricts t to [t_lo, t_hi]
-//       (T_k + D(t) in B). phi(T_k + D(t)) is piecewise quadratic in t (pieces split where a pair's smaller
-//       tendon changes), so its minimum over [t_lo, t_hi] is found exactly among the ends, the break points and each
-//       piece's vertex.
+// Stage A, on the surface of the policy's co-contraction c (0 for min_tension, N for pretension=N, the previous
+// command's for min_change): T(d) puts T_a = c_k + max(d_k, 0), T_b = c_k + max(-d_k, 0) on pair k = (a, b), and
+//   min |e(T(d))|^2  s.t.  |d_k| <= T_max - c_k
+// is solved by Levenberg-Marquardt (More 1978): the step delta minimises |J_d delta - e|^2 + mu |delta|^2 within
+// the box (step (2) below in two variables), accepted when |e| decreases (mu / 10), otherwise retried with a fresh
+// J_d, then with mu * 10 (at least kRejectedDamping
+// relative). J_d = df/dd by forward differences (kStepTension, away from d_k = 0 so that the pair's
+// active tendon stays), then Broyden's update after every trial (Broyden 1965): J <- J + (y - J s) s^T / |s|^2,
+// s the step, y = f(T') - f(T). Ends when |e| <= tip_tolerance, when the predicted change |J_d delta| is below
+// tip_tolerance / 10, when a step lowers |e| by less than kStallDistance (or kStallFraction |e|) with a fresh J_d,
+// or when no step lowers |e| with a fresh J_d (stationary).
+//
+// Stage B, in all four tensions, when stage A's tip misses the goal by more than tip_tolerance but by less than
+// kCoContractionReach (farther, the goal is unreachable and stage A's tip is its nearest reachable one to within the
+// shell's thickness), and always for min_change (whose optimum moves the co-contraction). Iteration k, from T_k:
+//   (1) Linearised (P1): the steps with J D = e_k form the line D(t) = D0 + t n, D0 = J^+ e_k = J^T (J J^T)^-1 e_k,
+//       n the unit null vector of J (the 4-D cross product of its rows). The box restricts t to [t_lo, t_hi].
+//       phi(T_k + D(t)) is piecewise quadratic in t (pieces split where a pair's smaller tendon changes), so its
+//       minimum over [t_lo, t_hi] is found exactly among the ends, the break points and each piece's vertex.
 //   (2) When that interval is empty (the linearised goal lies outside the box), the damped, bounded least-squares
-//       step of (P2) (Levenberg-Marquardt, More 1978):
-//         min |J D - e_k|^2 + mu |D|^2  s.t.  T_k + D in B,
-//       a 4-variable box QP solved exactly by enumerating its faces (each variable free, at its lower or its upper
-//       bound: the minimum lies in the relative interior of one face, where it is that face's unconstrained one).
+//       step of (P2):  min |J D - e_k|^2 + mu |D|^2  s.t.  T_k + D in B,  a 4-variable box QP solved exactly by
+//       enumerating its faces (each variable free, at its lower or its upper bound: the minimum lies in the
+//       relative interior of one face, where it is that face's unconstrained minimum).
 //   (3) Trial T' = T_k + D, one forward solve. Accepted when |e(T')| < |e_k|, or, in phase (1), when
 //       |e(T')| <= kSecondarySlack (a step of the secondary objective may leave a small tip error that the next
 //       step corrects). A rejected step is first retried with a fresh Jacobian, then halved (phase 2 also raises mu
-//       tenfold); an accepted one lowers mu tenfold.
-//   (4) Jacobian: forward differences, one per tendon (step kStepTension, inward at a bound), then the weak
-//       co-contraction directions g_1 = (1,0,1,0), g_2 = (0,1,0,1) re-measured with a larger step
-//       (kStepCommonMode, so that solver noise of about 1e-9 m does not swamp their 1e-5 m/N effect) and imposed:
-//       J <- J + (dF_k - J g_k) g_k^T / |g_k|^2 (g_1 and g_2 are orthogonal). 7 solves. Between fresh Jacobians,
-//       Broyden's update after every trial (Broyden 1965): J <- J + (y - J s) s^T / |s|^2, s = T' - T_k,
-//       y = f(T') - f(T_k).
-// Convergence:
-//   - phase (1), |e_k| <= tip_tolerance and |D|_inf <= tension_tolerance: reached (status by reach_tolerance);
-//   - phase (2), |D|_inf <= tension_tolerance, or a step that lowers |e| by less than kStallDistance with a fresh
-//     Jacobian, or no accepted step after kMaxHalvings halvings: stationary, the nearest reachable tip found from
-//     this start (kNearest unless |e| <= reach_tolerance);
-//   - max_iterations: kNotConverged.
-// Unreachable goals (local minima of |e|): the iteration is repeated from up to `restarts` other starts (the
-// previous command, and bends of the limb towards the goal at two levels), the best kept.
+//       tenfold); an accepted one lowers mu tenfold. Broyden's update after every trial.
+//   (4) The first Jacobian takes stage A's J_d for each pair's active tendon and measures the co-contraction
+//       directions g_1 = (1,0,1,0), g_2 = (0,1,0,1) with a larger step (kStepCommonMode, so that solver noise of
+//       about 1e-9 m does not swamp their small effect), imposed as J <- J + (dF_k - J g_k) g_k^T / |g_k|^2 (g_1, g_2
+//       orthogonal): 2 solves. A fresh Jacobian: forward differences per tendon, then the same: 6 solves.
+//   Ends (reached) when |e_k| <= tip_tolerance and |D|_inf <= tension_tolerance in phase (1); in phase (2) when
+//   |J D| <= tip_tolerance / 10, or a step lowers |e| by less than kStallDistance (or kStallFraction |e|) with a fresh
+//   Jacobian, or no step is accepted (stationary: the nearest reachable tip from this start).
+// Both stages share max_iterations; reaching it gives kNotConverged. An answer farther than reach_tolerance is
+// kNearest. Against local minima of |e| for unreachable goals the iteration is repeated from up to `restarts` other
+// starts (the previous command, then bends of the limb towards the goal at two levels) and the best is kept.
 #include "kt_inverse/tip_refiner.hpp"
 
 #include <Eigen/Dense>
@@ -47,6 +55,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -62,9 +71,18 @@ using Jacobian = Eigen::Matrix<double, 3, 4>;
 constexpr double kStepTension = 1e-3;     // N, forward-difference step of one tendon
 constexpr double kStepCommonMode = 0.1;   // N, forward-difference step of a pair's co-contraction
 constexpr double kSecondarySlack = 5e-5;  // m, tip error a step of the secondary objective may leave (phase 1)
-constexpr double kStallDistance = 1e-9;   // m, smallest improvement of |e| that counts as progress (phase 2)
+// Least improvement of |e| per step that counts as progress: kStallDistance (m) or kStallFraction of |e|. Far from the
+// reachable set (|e| of centimetres) Gauss-Newton converges only linearly; stopping at 1e-5 |e| per step leaves the
+// distance within about 0.01 mm of its limit at the rates seen there (below 0.9 per step).
+constexpr double kStallDistance = 1e-9;
+constexpr double kStallFraction = 1e-5;
 constexpr int kMaxHalvings = 6;
-constexpr double kInitialDamping = 1e-6;  // mu relative to trace(J^T J) / 4
+// m, more than the co-contractions can move the tip anywhere in the box (at most about 0.1 mm, measured): a goal
+// farther than this from stage A's surface is unreachable, and stage A's answer is its nearest reachable tip to
+// within the shell's thickness.
+constexpr double kCoContractionReach = 2e-4;
+constexpr double kInitialDamping = 1e-6;   // mu relative to the mean eigenvalue of J^T J: nearly Gauss-Newton
+constexpr double kRejectedDamping = 1e-2;  // the least relative mu after a rejected step: a shorter, gradient-like step
 
 // Pairs of antagonistic tendons: (T1, T3) and (T2, T4).
 constexpr std::array<std::array<int, 2>, 2> kPairs = {{{0, 2}, {1, 3}}};
@@ -143,43 +161,44 @@ std::optional<Vector4d> nullSpaceStep(const RefinerOptions& o, const Vector4d& T
   return D0 + best_t * n;
 }
 
-// Step (2): min |J D - e|^2 + mu |D|^2 over D in [lo, hi] (componentwise), exactly, by enumerating the 3^4 faces.
-Vector4d boxLeastSquares(const Jacobian& J, const Vector3d& e, double mu, const Vector4d& lo, const Vector4d& hi) {
-  const Eigen::Matrix4d H = J.transpose() * J + mu * Eigen::Matrix4d::Identity();
-  const Vector4d g = J.transpose() * e;
-  const auto objective = [&](const Vector4d& D) { return 0.5 * D.dot(H * D) - g.dot(D); };
-  Vector4d best = Vector4d::Zero().cwiseMax(lo).cwiseMin(hi);
+// Step (2): min |J D - e|^2 + mu |D|^2 over D in [lo, hi] (componentwise), exactly, by enumerating the 3^N faces
+// (each variable free, at lo or at hi). The face's minimiser solves H_ff D_f = g_f - H_fx D_x, written as an N x N
+// system with unit rows for the fixed D_x.
+template <int N>
+Eigen::Matrix<double, N, 1> boxLeastSquares(const Eigen::Matrix<double, 3, N>& J, const Vector3d& e, double mu,
+                                            const Eigen::Matrix<double, N, 1>& lo,
+                                            const Eigen::Matrix<double, N, 1>& hi) {
+  using Vector = Eigen::Matrix<double, N, 1>;
+  using Matrix = Eigen::Matrix<double, N, N>;
+  const Matrix H = J.transpose() * J + mu * Matrix::Identity();
+  const Vector g = J.transpose() * e;
+  const auto objective = [&](const Vector& D) { return 0.5 * D.dot(H * D) - g.dot(D); };
+  Vector best = Vector::Zero().cwiseMax(lo).cwiseMin(hi);
   double best_value = objective(best);
-  for (int code = 0; code < 81; ++code) {
-    std::array<int, 4> state;  // 0 free, 1 at lo, 2 at hi
-    int free_count = 0;
-    for (int i = 0, c = code; i < 4; ++i, c /= 3) free_count += (state[i] = c % 3) == 0;
-    Vector4d D;
-    for (int i = 0; i < 4; ++i) D(i) = state[i] == 1 ? lo(i) : state[i] == 2 ? hi(i) : 0.0;
-    if (free_count > 0) {
-      // The face's minimiser: H_ff D_f = g_f - H_fx D_x, written as a 4 x 4 system with unit rows for fixed D_x.
-      Eigen::Matrix4d A = H;
-      Vector4d rhs = g - H * D;
-      for (int i = 0; i < 4; ++i) {
-        if (state[i] == 0) continue;
-        A.row(i).setZero();
-        A.col(i).setZero();
-        A(i, i) = 1.0;
-        rhs(i) = D(i);
-      }
-      const Vector4d x = A.ldlt().solve(rhs);
-      bool inside = true;
-      for (int i = 0; i < 4; ++i) {
-        if (state[i] != 0) continue;
-        inside = inside && x(i) >= lo(i) && x(i) <= hi(i);
-        D(i) = x(i);
-      }
-      if (!inside) continue;
+  int faces = 1;
+  for (int i = 0; i < N; ++i) faces *= 3;
+  for (int code = 0; code < faces; ++code) {
+    std::array<int, N> state;  // 0 free, 1 at lo, 2 at hi
+    Vector D;
+    for (int i = 0, c = code; i < N; ++i, c /= 3) {
+      state[static_cast<std::size_t>(i)] = c % 3;
+      D(i) = c % 3 == 1 ? lo(i) : c % 3 == 2 ? hi(i) : 0.0;
     }
-    const double value = objective(D);
+    Matrix A = H;
+    Vector rhs = g - H * D;
+    for (int i = 0; i < N; ++i) {
+      if (state[static_cast<std::size_t>(i)] == 0) continue;
+      A.row(i).setZero();
+      A.col(i).setZero();
+      A(i, i) = 1.0;
+      rhs(i) = D(i);
+    }
+    const Vector x = A.ldlt().solve(rhs);
+    if (((x - lo).minCoeff() < 0.0) || ((hi - x).minCoeff() < 0.0)) continue;
+    const double value = objective(x);
     if (value < best_value) {
       best_value = value;
-      best = D;
+      best = x;
     }
   }
   return best;
@@ -272,18 +291,32 @@ struct TipRefiner::Solver {
 
 namespace {
 
-// One start of the iteration of the file comment.
+using Vector2d = Eigen::Vector2d;
+// The model's tip for tensions in the box; nothing when the forward solver fails.
+using TipFunction = std::function<std::optional<Vector3d>(const Vector4d&)>;
+using SurfaceJacobian = Eigen::Matrix<double, 3, 2>;
+
+// One start of the iteration of the file comment: stage A on the surface of the policy's co-contraction, then, when
+// the goal is not reached there (or for kMinChange), stage B in all four tensions.
 class Iteration {
  public:
-  Iteration(const RefinerOptions& o, double max_tension, const Vector3d& r_d, const Vector4d& T_prev)
-      : o_(o), max_(max_tension), r_d_(r_d), T_prev_(T_prev) {}
+  Iteration(const RefinerOptions& o, double max_tension, const Vector3d& r_d, const Vector4d& T_prev, TipFunction tip)
+      : o_(o), max_(max_tension), r_d_(r_d), T_prev_(T_prev), tip_(std::move(tip)) {}
 
-  template <typename TipFn>
-  RefineResult run(const Vector4d& start, TipFn&& tip) {
+  RefineResult run(const Vector4d& start) {
     RefineResult result;
-    T_ = start.cwiseMax(0.0).cwiseMin(max_);
+    const Vector4d T0 = start.cwiseMax(0.0).cwiseMin(max_);
+    // Stage A's co-contraction c_k of each pair: 0, N, or the previous command's.
+    for (int k = 0; k < 2; ++k) {
+      const auto& pair = kPairs[static_cast<std::size_t>(k)];
+      c_(k) = o_.redundancy == Redundancy::kMinTension   ? 0.0
+              : o_.redundancy == Redundancy::kPretension ? o_.pretension
+                                                         : std::min(T_prev_(pair[0]), T_prev_(pair[1]));
+      d_(k) = std::clamp(T0(pair[0]) - T0(pair[1]), -(max_ - c_(k)), max_ - c_(k));
+    }
+    T_ = surfaceTensions(d_);
     result.tensions = T_;
-    const std::optional<Vector3d> f0 = tip(T_);
+    const std::optional<Vector3d> f0 = tip_(T_);
     if (!f0) {
       result.tip.setConstant(std::numeric_limits<double>::quiet_NaN());
       result.distance = std::numeric_limits<double>::quiet_NaN();
@@ -291,70 +324,151 @@ class Iteration {
       return result;
     }
     f_ = *f0;
-    if (!freshJacobian(tip)) return finish(result, RefineStatus::kNotConverged, "forward solver failed");
-    double mu = -1.0;  // set on the first phase-(2) step
-    bool converged = false;
-    for (; result.iterations < o_.max_iterations && !converged; ++result.iterations) {
-      const Vector3d e = r_d_ - f_;
-      const double distance = e.norm();
-      std::optional<Vector4d> D = linearisedGoalStep(e);
-      const bool phase1 = D.has_value();
-      if (!phase1) {
-        if (mu < 0.0) mu = kInitialDamping * (J_.transpose() * J_).trace() / 4.0;
-        D = boxLeastSquares(J_, e, mu, -T_, Vector4d::Constant(max_) - T_);
-      }
-      if (D->lpNorm<Eigen::Infinity>() <= o_.tension_tolerance && (!phase1 || distance <= o_.tip_tolerance)) {
-        converged = true;
-        break;
-      }
-      // Trial steps: a fresh Jacobian first, then halving.
-      bool accepted = false;
-      for (int attempt = 0; attempt <= kMaxHalvings + 1 && !accepted; ++attempt) {
-        const Vector4d T_trial = (T_ + *D).cwiseMax(0.0).cwiseMin(max_);
-        const std::optional<Vector3d> f_trial = tip(T_trial);
-        if (f_trial) {
-          const double trial_distance = (r_d_ - *f_trial).norm();
-          const Vector4d s = T_trial - T_;
-          if (s.squaredNorm() > 0.0) J_ += ((*f_trial - f_) - J_ * s) * s.transpose() / s.squaredNorm();
-          jacobian_fresh_ = false;
-          if (trial_distance < distance || (phase1 && trial_distance <= kSecondarySlack)) {
-            accepted = true;
-            if (!phase1 && distance - trial_distance < kStallDistance && last_fresh_) converged = true;
-            T_ = T_trial;
-            f_ = *f_trial;
-            if (!phase1) mu = std::max(mu / 10.0, 1e-12);
-            last_fresh_ = false;
-            break;
-          }
-        }
-        if (!phase1) mu *= 10.0;
-        if (attempt == 0) {
-          if (!freshJacobian(tip)) break;
-          last_fresh_ = true;
-          // Recompute the step with the fresh Jacobian.
-          const std::optional<Vector4d> D1 = linearisedGoalStep(e);
-          if (D1 && phase1) {
-            D = D1;
-          } else {
-            if (mu < 0.0) mu = kInitialDamping * (J_.transpose() * J_).trace() / 4.0;
-            D = boxLeastSquares(J_, e, mu, -T_, Vector4d::Constant(max_) - T_);
-          }
-        } else {
-          *D *= 0.5;
-        }
-      }
-      if (!accepted) {
-        // No improvement from this point even with a fresh Jacobian and short steps: a stationary point of |e|.
-        converged = true;
-        break;
-      }
-    }
-    result.tensions = T_;
+    bool converged = surfaceStage(result);
+    const double distance = (r_d_ - f_).norm();
+    if (converged && distance <= kCoContractionReach &&
+        (o_.redundancy == Redundancy::kMinChange || distance > o_.tip_tolerance))
+      converged = fullStage(result);
     return finish(result, converged ? RefineStatus::kReached : RefineStatus::kNotConverged,
                   converged ? "" : "iteration limit reached");
   }
 
  private:
+  // T(d) of stage A: pair k = (a, b) carries T_a = c_k + max(d_k, 0), T_b = c_k + max(-d_k, 0).
+  Vector4d surfaceTensions(const Vector2d& d) const {
+    Vector4d T;
+    for (int k = 0; k < 2; ++k) {
+      const auto& pair = kPairs[static_cast<std::size_t>(k)];
+      T(pair[0]) = c_(k) + std::max(d(k), 0.0);
+      T(pair[1]) = c_(k) + std::max(-d(k), 0.0);
+    }
+    return T.cwiseMax(0.0).cwiseMin(max_);
+  }
+
+  // Stage A: min |e(T(d))|^2 over |d_k| <= max - c_k, Levenberg-Marquardt (step (2) in two variables). Its
+  // Jacobian df/dd by forward differences, away from d_k = 0 (the active tendon kept), then Broyden updates.
+  // Ends when |e| <= tip_tolerance, when the predicted tip change |J delta| is below tip_tolerance / 10, or when
+  // no step lowers |e| even with a fresh Jacobian. Returns whether it ended so (not at the iteration limit).
+  bool surfaceStage(RefineResult& result) {
+    const Vector2d hi(max_ - c_(0), max_ - c_(1));
+    if (!surfaceJacobian()) return false;
+    double mu = kInitialDamping * (Jd_.transpose() * Jd_).trace() / 2.0;
+    for (; result.iterations < o_.max_iterations; ++result.iterations) {
+      const Vector3d e = r_d_ - f_;
+      const double distance = e.norm();
+      if (distance <= o_.tip_tolerance) return true;
+      bool accepted = false;
+      for (int attempt = 0; attempt <= kMaxHalvings && !accepted; ++attempt) {
+        const Vector2d delta = boxLeastSquares<2>(Jd_, e, mu, Vector2d(-hi - d_), Vector2d(hi - d_));
+        if ((Jd_ * delta).norm() <= 0.1 * o_.tip_tolerance) {
+          if (surface_fresh_) return true;  // stationary
+          if (!surfaceJacobian()) return false;
+          continue;
+        }
+        const Vector2d d_trial = d_ + delta;
+        const Vector4d T_trial = surfaceTensions(d_trial);
+        const std::optional<Vector3d> f_trial = tip_(T_trial);
+        if (f_trial) {
+          const bool was_fresh = surface_fresh_;
+          Jd_ += ((*f_trial - f_) - Jd_ * delta) * delta.transpose() / delta.squaredNorm();
+          surface_fresh_ = false;
+          const double trial_distance = (r_d_ - *f_trial).norm();
+          if (trial_distance < distance) {
+            accepted = true;
+            d_ = d_trial;
+            T_ = T_trial;
+            f_ = *f_trial;
+            mu = std::max(mu / 10.0, 1e-300);
+            if (distance - trial_distance < std::max(kStallDistance, kStallFraction * distance)) {
+              if (was_fresh) return true;  // stalled with a measured Jacobian: stationary
+              if (!surfaceJacobian()) return false;
+            }
+            break;
+          }
+        }
+        mu = std::max(10.0 * mu, kRejectedDamping * (Jd_.transpose() * Jd_).trace() / 2.0);
+        if (!surface_fresh_ && !surfaceJacobian()) return false;
+      }
+      if (!accepted) return true;  // no descent from here even with a fresh Jacobian: stationary
+    }
+    return false;
+  }
+
+  // df/dd_k by a forward difference that keeps pair k's active tendon (2 solves).
+  bool surfaceJacobian() {
+    for (int k = 0; k < 2; ++k) {
+      double h = d_(k) >= 0.0 ? kStepTension : -kStepTension;
+      if (std::abs(d_(k) + h) > max_ - c_(k)) h = -h;
+      Vector2d d = d_;
+      d(k) += h;
+      const std::optional<Vector3d> f = tip_(surfaceTensions(d));
+      if (!f) return false;
+      Jd_.col(k) = (*f - f_) / h;
+    }
+    surface_fresh_ = true;
+    return true;
+  }
+
+  // Stage B, steps (1)-(4) of the file comment from stage A's result. Its first Jacobian reuses stage A's df/dd
+  // for the active tendon of each pair and measures the co-contractions (2 solves).
+  bool fullStage(RefineResult& result) {
+    for (int k = 0; k < 2; ++k) {
+      const auto& pair = kPairs[static_cast<std::size_t>(k)];
+      const int active = d_(k) >= 0.0 ? pair[0] : pair[1], other = d_(k) >= 0.0 ? pair[1] : pair[0];
+      J_.col(active) = (d_(k) >= 0.0 ? 1.0 : -1.0) * Jd_.col(k);
+      J_.col(other).setZero();
+    }
+    if (!measureCoContraction()) return false;
+    double mu = -1.0;  // set on the first phase-(2) step
+    for (; result.iterations < o_.max_iterations; ++result.iterations) {
+      const Vector3d e = r_d_ - f_;
+      const double distance = e.norm();
+      std::optional<Vector4d> D = linearisedGoalStep(e);
+      const bool phase1 = D.has_value();
+      const auto leastSquaresStep = [&] {
+        if (mu < 0.0) mu = kInitialDamping * (J_.transpose() * J_).trace() / 4.0;
+        return boxLeastSquares<4>(J_, e, mu, Vector4d(-T_), Vector4d(Vector4d::Constant(max_) - T_));
+      };
+      if (!phase1) D = leastSquaresStep();
+      if (phase1 ? distance <= o_.tip_tolerance && D->lpNorm<Eigen::Infinity>() <= o_.tension_tolerance
+                 : (J_ * *D).norm() <= 0.1 * o_.tip_tolerance)
+        return true;
+      // Trial steps: a fresh Jacobian first, then halving.
+      bool accepted = false;
+      for (int attempt = 0; attempt <= kMaxHalvings + 1 && !accepted; ++attempt) {
+        const Vector4d T_trial = (T_ + *D).cwiseMax(0.0).cwiseMin(max_);
+        const std::optional<Vector3d> f_trial = tip_(T_trial);
+        if (f_trial) {
+          const double trial_distance = (r_d_ - *f_trial).norm();
+          const Vector4d s = T_trial - T_;
+          if (s.squaredNorm() > 0.0) J_ += ((*f_trial - f_) - J_ * s) * s.transpose() / s.squaredNorm();
+          const bool fresh = jacobian_fresh_;
+          jacobian_fresh_ = false;
+          if (trial_distance < distance || (phase1 && trial_distance <= kSecondarySlack)) {
+            accepted = true;
+            T_ = T_trial;
+            f_ = *f_trial;
+            if (!phase1) {
+              mu = std::max(mu / 10.0, 1e-300);
+              if (distance - trial_distance < std::max(kStallDistance, kStallFraction * distance) && fresh) return true;
+            }
+            break;
+          }
+        }
+        if (!phase1) mu = std::max(10.0 * mu, kRejectedDamping * (J_.transpose() * J_).trace() / 4.0);
+        if (attempt == 0) {
+          if (!freshJacobian()) return false;
+          const std::optional<Vector4d> D1 = linearisedGoalStep(e);
+          D = phase1 && D1 ? *D1 : leastSquaresStep();
+        } else {
+          *D *= 0.5;
+        }
+      }
+      if (!accepted) return true;  // no descent even with a fresh Jacobian and short steps: stationary
+    }
+    return false;
+  }
+
   RefineResult& finish(RefineResult& result, RefineStatus status, const std::string& message) {
     result.tensions = T_;
     result.tip = f_;
@@ -384,29 +498,34 @@ class Iteration {
   }
 
   // Step (4) of the file comment: 6 solves from (T_, f_).
-  template <typename TipFn>
-  bool freshJacobian(TipFn&& tip) {
+  bool freshJacobian() {
     if (jacobian_fresh_) return true;
     for (int i = 0; i < 4; ++i) {
       const double h = T_(i) + kStepTension <= max_ ? kStepTension : -kStepTension;
       Vector4d T = T_;
       T(i) += h;
-      const std::optional<Vector3d> f = tip(T);
+      const std::optional<Vector3d> f = tip_(T);
       if (!f) return false;
       J_.col(i) = (*f - f_) / h;
     }
+    if (!measureCoContraction()) return false;
+    jacobian_fresh_ = true;
+    return true;
+  }
+
+  // The co-contraction directions g_1 = (1,0,1,0), g_2 = (0,1,0,1) measured and imposed on J (2 solves).
+  bool measureCoContraction() {
     for (const auto& pair : kPairs) {
       Vector4d g = Vector4d::Zero();
       g(pair[0]) = g(pair[1]) = 1.0;
       const double h =
           std::max(T_(pair[0]), T_(pair[1])) + kStepCommonMode <= max_ ? kStepCommonMode : -kStepCommonMode;
       if (std::min(T_(pair[0]), T_(pair[1])) + h < 0.0) continue;  // a limb pinned at both bounds of this pair
-      const std::optional<Vector3d> f = tip(T_ + h * g);
+      const std::optional<Vector3d> f = tip_(T_ + h * g);
       if (!f) return false;
       const Vector3d measured = (*f - f_) / h;
       J_ += (measured - J_ * g) * g.transpose() / g.squaredNorm();
     }
-    jacobian_fresh_ = true;
     return true;
   }
 
@@ -414,11 +533,13 @@ class Iteration {
   double max_;
   Vector3d r_d_;
   Vector4d T_prev_;
+  TipFunction tip_;
+  Vector2d c_ = Vector2d::Zero(), d_ = Vector2d::Zero();
   Vector4d T_ = Vector4d::Zero();
   Vector3d f_ = Vector3d::Zero();
+  SurfaceJacobian Jd_ = SurfaceJacobian::Zero();
   Jacobian J_ = Jacobian::Zero();
-  bool jacobian_fresh_ = false;
-  bool last_fresh_ = false;
+  bool jacobian_fresh_ = false, surface_fresh_ = false;  // J_, Jd_ measured at T_ (not Broyden-updated since)
 };
 
 }  // namespace
@@ -447,10 +568,9 @@ RefineResult TipRefiner::refine(const Eigen::Vector3d& r_d, const Eigen::Vector4
   if (!finite(T_prev))
     throw std::invalid_argument("refine: the previous tensions (" + describe(T_prev) + ") are not finite");
   const int solves_before = solver_->solves;
-  const auto tip = [this](const Vector4d& T) { return solver_->tip(T); };
+  const TipFunction tip = [this](const Vector4d& T) { return solver_->tip(T); };
 
-  Iteration first(options_, max_tension_, r_d, T_prev);
-  RefineResult best = first.run(T0, tip);
+  RefineResult best = Iteration(options_, max_tension_, r_d, T_prev, tip).run(T0);
   if (best.status == RefineStatus::kSolverFailed) {
     best.message =
         "the forward model failed for the initial tensions " + describe(best.tensions) + ": " + solver_->last_problem;
@@ -469,8 +589,8 @@ RefineResult TipRefiner::refine(const Eigen::Vector3d& r_d, const Eigen::Vector4
     starts.push_back(max_tension_ / 3.0 * bend);
     int iterations = best.iterations;
     for (int k = 0; k < options_.restarts && k < static_cast<int>(starts.size()) && !best.reachable; ++k) {
-      Iteration again(options_, max_tension_, r_d, T_prev);
-      RefineResult candidate = again.run(starts[static_cast<std::size_t>(k)], tip);
+      RefineResult candidate =
+          Iteration(options_, max_tension_, r_d, T_prev, tip).run(starts[static_cast<std::size_t>(k)]);
       iterations += candidate.iterations;
       if (candidate.status != RefineStatus::kSolverFailed && candidate.distance < best.distance) best = candidate;
     }

@@ -1,6 +1,7 @@
 // kt_ik's contract (tools/ik_cli.hpp): goal lines in, "T1 T2 T3 T4 x y z" out, "line N:" errors and exit 2; the
 // closed loop carries the applied tensions and the achieved tip into the next step; the process with --model,
-// --variant and simulator flags; the shipped models load and run.
+// --variant and simulator flags; the shipped models load and run. Refinement (issue 9): the flags, refined tips on
+// the goal, unreachable goals answered with their nearest reachable tip (stderr line, exit 3), --nearest.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -195,7 +196,9 @@ TEST(ParseIkArgs, AcceptsModelVariantAndSimulatorFlagsAndRejectsTheRest) {
 TEST(KtIkBinary, RunsAGivenModelWithSimulatorFlags) {
   const std::string model = writeWeightsFile(ModelKind::kGptWindow);
   const std::string bin = std::string("'") + KT_IK_BINARY + "'";
-  const auto run = runProcess(bin + " --model '" + model + "' --gravity 0 --nodes 13", kGoals + "0.5 x 0\n");
+  // The raw model output (--no-refine): without gravity the goals (tips in water) are not on the limb's surface.
+  const auto run =
+      runProcess(bin + " --model '" + model + "' --no-refine --gravity 0 --nodes 13", kGoals + "0.5 x 0\n");
   EXPECT_EQ(2, run.status) << run.err;
   EXPECT_EQ(3u, lines(run.out).size()) << run.out;
   EXPECT_EQ(std::string(KT_IK_BINARY) + ": warning: --nodes 13 is below 22: tips may be off by more than 0.05 mm " +
@@ -230,10 +233,115 @@ TEST(KtIkBinary, TheShippedModelsLoadAndReachGoalsFromTheRestState) {
     for (std::size_t i = 0; i < out.size(); ++i) {
       const std::vector<double> v = numbers(out[i]);
       ASSERT_EQ(7u, v.size());
-      // A trained model brings the tip near these reachable goals (a loose bound, 2 cm: this is a contract test;
-      // the accuracy is measured by kt_evaluate).
+      // Refined on the limb model, the tip reaches these reachable goals (printed to 1 um) within 0.01 mm.
       const Eigen::Vector3d goal(numbers(lines(kGoals)[i]).data());
-      EXPECT_LT((Eigen::Vector3d(v[4], v[5], v[6]) - goal).norm(), 0.02) << variant << " goal " << i;
+      EXPECT_LT((Eigen::Vector3d(v[4], v[5], v[6]) - goal).norm(), 1e-5) << variant << " goal " << i;
     }
   }
+}
+
+TEST(ParseIkArgs, RefinementFlags) {
+  const cli::IkArgs defaults = cli::parseIkArgs({});
+  EXPECT_TRUE(defaults.options.refine);
+  EXPECT_FALSE(defaults.options.nearest);
+  EXPECT_EQ(Redundancy::kMinTension, defaults.options.refiner.redundancy);
+  const cli::IkArgs raw = cli::parseIkArgs({"--no-refine"});
+  EXPECT_TRUE(raw.error.empty()) << raw.error;
+  EXPECT_FALSE(raw.options.refine);
+  const cli::IkArgs pre = cli::parseIkArgs({"--redundancy=pretension=2.5", "--nearest"});
+  EXPECT_TRUE(pre.error.empty()) << pre.error;
+  EXPECT_EQ(Redundancy::kPretension, pre.options.refiner.redundancy);
+  EXPECT_EQ(2.5, pre.options.refiner.pretension);
+  EXPECT_TRUE(pre.options.nearest);
+  EXPECT_EQ(Redundancy::kMinChange, cli::parseIkArgs({"--redundancy", "min_change"}).options.refiner.redundancy);
+  EXPECT_EQ("--redundancy: redundancy 'least' is not one of min_tension, min_change, pretension[=N]",
+            cli::parseIkArgs({"--redundancy", "least"}).error);
+  EXPECT_NE(std::string::npos,
+            cli::parseIkArgs({"--redundancy", "pretension=12"}).error.find("pretension must be within [0, 10"));
+  EXPECT_TRUE(cli::parseIkArgs({"--redundancy", "pretension=3", "--max-tension", "5"}).error.empty());
+  EXPECT_EQ("--nearest needs the refinement (drop --no-refine)", cli::parseIkArgs({"--nearest", "--no-refine"}).error);
+  EXPECT_EQ("--no-refine takes no value", cli::parseIkArgs({"--no-refine=1"}).error);
+}
+
+TEST(RunIk, RefinedTensionsReachTheGoalAndAnUnreachableGoalGetsItsNearestTip) {
+  cli::IkOptions options;  // refine, min_tension
+  IkRollout rollout = cli::makeIkRollout(makePredictor(smallWeights(ModelKind::kGptStream), "stream"), options);
+  // Two reachable goals around an unreachable one (the issue's example near the base, and one farther from the
+  // base than the limb is long: with refinement both are answered with their nearest reachable tip).
+  const IkRun run = runIkOn(rollout, "0.212509 0.070823 0.177035\n0.3 0 0\n0 0 0.9\n0.197081 -0.181597 -0.051888\n");
+  EXPECT_EQ(3, run.status);
+  ASSERT_EQ(4u, run.out.size());
+  ASSERT_EQ(2u, run.err.size());
+  auto solver = kt_cosserat_sim::makeForwardSolver(options.model.model(), options.model.solverOptions());
+  const std::vector<Eigen::Vector3d> goals = {Eigen::Vector3d(0.212509, 0.070823, 0.177035), Eigen::Vector3d(0.3, 0, 0),
+                                              Eigen::Vector3d(0, 0, 0.9),
+                                              Eigen::Vector3d(0.197081, -0.181597, -0.051888)};
+  for (std::size_t i = 0; i < goals.size(); ++i) {
+    const std::vector<double> v = numbers(run.out[i]);
+    ASSERT_EQ(7u, v.size()) << run.out[i];
+    const Eigen::Vector4d printed(v[0], v[1], v[2], v[3]);
+    const Eigen::Vector3d tip(v[4], v[5], v[6]);
+    EXPECT_GE(printed.minCoeff(), 0.0);
+    EXPECT_LE(printed.maxCoeff(), options.model.max_tension);
+    EXPECT_LT((solver->solve(printed).tipPosition() - tip).norm(), 1e-7);
+    const double distance = (tip - goals[i]).norm();
+    if (i == 0 || i == 3) {
+      EXPECT_LT(distance, 1e-5) << "goal " << i;
+      continue;
+    }
+    // "line N: unreachable, nearest reachable tip x y z at D mm": the printed tip and its distance.
+    const std::string& e = run.err[i - 1];
+    const std::string prefix = "line " + std::to_string(i + 1) + ": unreachable, nearest reachable tip ";
+    ASSERT_EQ(0u, e.find(prefix)) << e;
+    const std::vector<double> reported = numbers(e.substr(prefix.size()));
+    ASSERT_EQ(3u, reported.size()) << e;  // "x y z" then "at D mm" stops the numbers
+    EXPECT_LT((Eigen::Vector3d(reported[0], reported[1], reported[2]) - tip).norm(), 1e-6) << e;
+    const std::size_t at = e.find(" at ");
+    ASSERT_NE(std::string::npos, at) << e;
+    EXPECT_NEAR(1e3 * distance, std::stod(e.substr(at + 4)), 1e-3) << e;
+    EXPECT_EQ(" mm", e.substr(e.size() - 3)) << e;
+    EXPECT_GT(distance, 0.1) << "goal " << i;  // far off the surface of tips
+  }
+}
+
+TEST(RunIk, NearestPrintsTheNearestReachableTipAndItsDistance) {
+  cli::IkOptions options;
+  options.nearest = true;
+  IkRollout rollout = cli::makeIkRollout(makePredictor(smallWeights(ModelKind::kFfnn), "ffnn"), options);
+  std::istringstream in("0.540994 0.123904 0.123913\n0.3 0 0\n");
+  std::ostringstream out, err;
+  EXPECT_EQ(0, cli::runIk(rollout, in, out, err, true));
+  EXPECT_TRUE(err.str().empty()) << err.str();
+  const std::vector<std::string> got = lines(out.str());
+  ASSERT_EQ(2u, got.size());
+  const std::vector<double> reached = numbers(got[0]), nearest = numbers(got[1]);
+  ASSERT_EQ(4u, reached.size());
+  ASSERT_EQ(4u, nearest.size());
+  EXPECT_LT(
+      (Eigen::Vector3d(reached[0], reached[1], reached[2]) - Eigen::Vector3d(0.540994, 0.123904, 0.123913)).norm(),
+      1e-5);
+  EXPECT_EQ(0.0, reached[3]);
+  const Eigen::Vector3d tip(nearest[0], nearest[1], nearest[2]);
+  EXPECT_NEAR((tip - Eigen::Vector3d(0.3, 0, 0)).norm(), nearest[3], 1e-9);
+  EXPECT_GT(nearest[3], 0.1);
+}
+
+TEST(KtIkBinary, MinimalTensionPullsLessThanTheRawModel) {
+  const std::string bin = std::string("'") + KT_IK_BINARY + "'";
+  const auto refined = runProcess(bin, kGoals), raw = runProcess(bin + " --no-refine", kGoals);
+  ASSERT_EQ(0, refined.status) << refined.err;
+  ASSERT_EQ(0, raw.status) << raw.err;
+  const auto total = [](const std::string& out) {
+    double sum = 0.0;
+    for (const std::string& l : lines(out)) {
+      const std::vector<double> v = numbers(l);
+      for (int i = 0; i < 4; ++i) sum += v[static_cast<std::size_t>(i)];
+    }
+    return sum;
+  };
+  EXPECT_LT(total(refined.out), total(raw.out)) << refined.out << raw.out;
+  const auto unreachable = runProcess(bin, "0.3 0 0\n");
+  EXPECT_EQ(3, unreachable.status);
+  EXPECT_NE(std::string::npos, unreachable.err.find("line 1: unreachable, nearest reachable tip")) << unreachable.err;
+  EXPECT_EQ(1u, lines(unreachable.out).size());
 }

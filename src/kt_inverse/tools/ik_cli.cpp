@@ -16,7 +16,19 @@ IkArgs parseIkArgs(const std::vector<std::string>& args) {
   IkOptions& o = result.options;
   result.error = kt_cosserat_sim::cli::parseToolArgs(
       args, o.model, o.help, [&](const std::string& flag, ArgCursor& cursor, std::string& error) {
-        if (flag != "--model" && flag != "--variant") return FlagResult::kNotAModelFlag;
+        if (flag == "--refine" || flag == "--no-refine" || flag == "--nearest") {
+          if (cursor.hasInlineValue()) {
+            error = flag + " takes no value";
+            return FlagResult::kError;
+          }
+          if (flag == "--nearest") {
+            o.nearest = true;
+          } else {
+            o.refine = flag == "--refine";
+          }
+          return FlagResult::kParsed;
+        }
+        if (flag != "--model" && flag != "--variant" && flag != "--redundancy") return FlagResult::kNotAModelFlag;
         const std::optional<std::string> value = cursor.value();
         if (!value || value->empty()) {
           error = flag + " needs a value";
@@ -24,12 +36,24 @@ IkArgs parseIkArgs(const std::vector<std::string>& args) {
         }
         if (flag == "--model") {
           o.model_file = *value;
+        } else if (flag == "--redundancy") {
+          if (auto problem = parseRedundancy(*value, o.refiner)) {
+            error = "--redundancy: " + *problem;
+            return FlagResult::kError;
+          }
         } else if (!(o.variant = parseVariant(*value))) {
           error = "--variant: '" + *value + "' is not one of window, stream, ffnn";
           return FlagResult::kError;
         }
         return FlagResult::kParsed;
       });
+  if (result.error.empty() && !o.help) {
+    if (o.nearest && !o.refine) {
+      result.error = "--nearest needs the refinement (drop --no-refine)";
+    } else if (auto problem = validate(o.refiner, o.model.max_tension)) {
+      result.error = "--redundancy: " + *problem;
+    }
+  }
   return result;
 }
 
@@ -48,11 +72,21 @@ std::string ikUsage(const std::string& program) {
       << "                         " << shippedModelPath(kDefaultVariant) << " for the default)\n"
       << "  --variant V            window (the paper's transformer), stream (KT-stream) or ffnn (the baseline);\n"
       << "                         default " << variantName(kDefaultVariant) << ", or the kind of --model\n"
+      << "  --refine               refine the model's tensions on the limb model so that the tip reaches the goal\n"
+      << "                         exactly (the default; docs/exact_ik.md)\n"
+      << "  --no-refine            the model's raw prediction, clamped into [0, --max-tension]\n"
+      << "  --redundancy R         how the refinement chooses among the tensions that reach the goal:\n"
+      << "                         min_tension (least total tension, the default), min_change (closest to the\n"
+      << "                         previous command), pretension[=N] (the slack tendon of each pair at N newtons)\n"
+      << "  --nearest              print \"x y z D\" per goal: the nearest reachable tip and its distance (m)\n"
       << kt_cosserat_sim::cli::modelFlagsHelp() << "  --help                 print this help and exit\n"
       << "\n"
-      << "A malformed line, a non-finite coordinate, a goal out of reach (farther from the base than the limb's\n"
-      << "length) or a failed solve prints \"line N: <problem>\" on stderr and skips that line.\n"
-      << "exit status: 0 all lines good, 2 some lines rejected or failed, 1 usage error or unloadable model.\n";
+      << "A malformed line, a non-finite coordinate, a failed solve or, with --no-refine, a goal out of reach\n"
+      << "(farther from the base than the limb's length) prints \"line N: <problem>\" on stderr and skips that line.\n"
+      << "With refinement, a goal that no tensions within the limits reach prints \"line N: unreachable, nearest\n"
+      << "reachable tip x y z at D mm\" on stderr, and stdout still gets its line (the tensions of that tip).\n"
+      << "exit status: 0 all lines good, 2 some lines rejected or failed, 3 none rejected but some goals\n"
+      << "unreachable, 1 usage error or unloadable model.\n";
   return out.str();
 }
 
@@ -98,8 +132,14 @@ std::string formatIkResult(const Eigen::Vector4d& tensions, const Eigen::Vector3
   return buffer;
 }
 
-int runIk(IkRollout& rollout, std::istream& in, std::ostream& out, std::ostream& err) {
+IkRollout makeIkRollout(std::unique_ptr<TensionPredictor> predictor, const IkOptions& options) {
+  return IkRollout(std::move(predictor), options.model,
+                   options.refine ? std::optional<RefinerOptions>(options.refiner) : std::nullopt);
+}
+
+int runIk(IkRollout& rollout, std::istream& in, std::ostream& out, std::ostream& err, bool nearest) {
   int status = 0;
+  bool unreachable = false;
   long line_number = 0;
   const auto reject = [&](const std::string& problem) {
     err << "line " << line_number << ": " << problem << '\n' << std::flush;
@@ -114,7 +154,7 @@ int runIk(IkRollout& rollout, std::istream& in, std::ostream& out, std::ostream&
       continue;
     }
     const double reach = parsed.goal.norm();
-    if (reach > rollout.limbLength()) {
+    if (!rollout.refines() && reach > rollout.limbLength()) {
       char problem[160];
       std::snprintf(problem, sizeof problem, "goal out of reach: %.6g m from the base, the limb is %.6g m long", reach,
                     rollout.limbLength());
@@ -129,9 +169,23 @@ int runIk(IkRollout& rollout, std::istream& in, std::ostream& out, std::ostream&
       reject(std::string("the simulator failed for the predicted tensions ") + tensions + ": " + step.problem);
       continue;
     }
+    if (nearest) {
+      char line[160];
+      std::snprintf(line, sizeof line, "%.12g %.12g %.12g %.9g", step.refined->tip.x(), step.refined->tip.y(),
+                    step.refined->tip.z(), step.refined->reachable ? 0.0 : step.refined->distance);
+      out << line << '\n' << std::flush;
+      continue;
+    }
+    if (step.refined && !step.refined->reachable) {
+      char problem[200];
+      std::snprintf(problem, sizeof problem, "unreachable, nearest reachable tip %.6f %.6f %.6f at %.3f mm",
+                    step.refined->tip.x(), step.refined->tip.y(), step.refined->tip.z(), 1e3 * step.refined->distance);
+      err << "line " << line_number << ": " << problem << '\n' << std::flush;
+      unreachable = true;
+    }
     out << formatIkResult(step.tensions, step.tip) << '\n' << std::flush;
   }
-  return status;
+  return status != 0 ? status : unreachable ? 3 : 0;
 }
 
 }  // namespace cli

@@ -1,21 +1,28 @@
 // kt_ik: goal waypoints on stdin, the model's tensions and the simulated tip on stdout. The pieces of the tool,
 // testable without a process.
 //
-// Contract (issue 3, "kt_ik"):
+// Contract (issue 3, "kt_ik"; refinement and reachability: issue 9, docs/exact_ik.md):
 //   stdin   one goal waypoint per line, "x y z" in metres in limb_base; the sequence starts from the rest state
 //           (tensions 0, the rest tip). Blank lines and '#' comments are skipped; line N is the N-th physical line.
-//   stdout  per good goal: "T1 T2 T3 T4 x y z": the tensions the model predicted (N, clamped into
-//           [0, --max-tension]), which the simulator then applied, and the achieved tip (m, limb_base), 9 and 12
-//           significant digits. Flushed after every goal. The applied tensions and the achieved tip are the next
-//           goal's state (paper section V).
-//   stderr  "line N: <problem>" for a malformed line (not three numbers), a non-finite coordinate, a goal farther
-//           from the base than the limb is long (out of reach), or a simulator failure; that line gives no output
-//           and leaves the state as it was.
-//   exit    0 all lines good; 2 some line rejected or failed (the others still processed in order); 1 usage error
+//   stdout  per good goal: "T1 T2 T3 T4 x y z": the tensions (N, within [0, --max-tension]) the simulator then
+//           applied, and the achieved tip (m, limb_base), 9 and 12 significant digits. The tensions are the model's
+//           prediction refined on the limb model (TipRefiner, --redundancy) so that the tip reaches the goal, or,
+//           with --no-refine, the prediction clamped into the box. Flushed after every goal. The applied tensions
+//           and the achieved tip are the next goal's state (paper section V).
+//           With --nearest: per good goal "x y z D": the nearest reachable tip (m) and its distance D (m) from the
+//           goal (0 within the reach tolerance of 0.01 mm).
+//   stderr  "line N: <problem>" for a malformed line (not three numbers), a non-finite coordinate, a simulator
+//           failure, or, without refinement, a goal farther from the base than the limb is long (out of reach);
+//           that line gives no output and leaves the state as it was. With refinement (not --nearest), a goal that
+//           no tensions within the limits reach gives "line N: unreachable, nearest reachable tip x y z at D mm" and
+//           still its stdout line: the tensions of that nearest tip.
+//   exit    0 all lines good and reached; 2 some line rejected or failed (the others still processed in order);
+//           3 no line rejected but some goal unreachable (answered with its nearest reachable tip); 1 usage error
 //           or a model file that cannot be loaded, before any input is read.
 //   flags   --model FILE (default: the shipped model of the variant), --variant window|stream|ffnn (default:
-//           kDefaultVariant, or the kind of --model), kt_forward's simulator flags (--fluid-density, --gravity,
-//           --nodes, --extensible, --max-tension).
+//           kDefaultVariant, or the kind of --model), --refine (default) / --no-refine, --redundancy
+//           min_tension|min_change|pretension[=N] (default min_tension), --nearest, kt_forward's limb-model and
+//           simulator flags (--fluid-density, --gravity, --nodes, --extensible, --max-tension).
 #pragma once
 
 #include <Eigen/Core>
@@ -27,6 +34,7 @@
 
 #include "ik_rollout.hpp"
 #include "kt_inverse/model_config.hpp"
+#include "kt_inverse/tip_refiner.hpp"
 #include "model_flags.hpp"
 
 namespace kt_inverse {
@@ -36,6 +44,9 @@ struct IkOptions {
   kt_cosserat_sim::cli::ModelFlags model;
   std::string model_file;            ///< empty: the shipped model of the variant
   std::optional<ModelKind> variant;  ///< unset: the kind of model_file, or kDefaultVariant
+  bool refine = true;                ///< --refine / --no-refine
+  RefinerOptions refiner;            ///< --redundancy
+  bool nearest = false;              ///< --nearest: answer the nearest reachable tip of each goal
   bool help = false;
 };
 
@@ -64,8 +75,12 @@ GoalLine parseGoalLine(const std::string& line);
 /// "T1 T2 T3 T4 x y z", no trailing newline.
 std::string formatIkResult(const Eigen::Vector4d& tensions, const Eigen::Vector3d& tip);
 
-/// The tool on streams, from the rollout's current state; returns the exit status (0 or 2).
-int runIk(IkRollout& rollout, std::istream& in, std::ostream& out, std::ostream& err);
+/// The rollout kt_ik runs for `options`: refining unless --no-refine.
+IkRollout makeIkRollout(std::unique_ptr<TensionPredictor> predictor, const IkOptions& options);
+
+/// The tool on streams, from the rollout's current state; returns the exit status (0, 2 or 3). `nearest`: the
+/// --nearest output (the rollout must refine).
+int runIk(IkRollout& rollout, std::istream& in, std::ostream& out, std::ostream& err, bool nearest = false);
 
 }  // namespace cli
 }  // namespace kt_inverse

@@ -1,13 +1,16 @@
 #include "ik_rollout.hpp"
 
+#include <chrono>
 #include <stdexcept>
 
 namespace kt_inverse {
 
-IkRollout::IkRollout(std::unique_ptr<TensionPredictor> predictor, const kt_cosserat_sim::cli::ModelFlags& flags)
+IkRollout::IkRollout(std::unique_ptr<TensionPredictor> predictor, const kt_cosserat_sim::cli::ModelFlags& flags,
+                     const std::optional<RefinerOptions>& refine)
     : predictor_(std::move(predictor)), max_tension_(flags.max_tension), length_(flags.model().geometry.length) {
   if (auto problem = flags.validate()) throw std::invalid_argument(*problem);
   solver_ = kt_cosserat_sim::makeForwardSolver(flags.model(), flags.solverOptions());
+  if (refine) refiner_.emplace(flags.model(), flags.solverOptions(), *refine);
   const kt_cosserat_sim::RodSolution rest = solver_->solve(kt_cosserat_sim::Tensions::Zero());
   if (!rest.converged || rest.p.empty())
     throw std::runtime_error("the simulator cannot solve the rest state: " + rest.message);
@@ -25,6 +28,13 @@ RolloutStep IkRollout::step(const Eigen::Vector3d& goal) {
   RolloutStep s;
   s.predicted = predictor_->predict(tip_, tensions_, goal);
   s.tensions = clampTensions(s.predicted, max_tension_);
+  if (refiner_) {
+    const auto t0 = std::chrono::steady_clock::now();
+    s.refined = refiner_->refine(goal, s.tensions, tensions_);
+    s.refine_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+    // A refiner whose model failed for the guess leaves the clamped prediction (the simulator then says why).
+    if (s.refined->status != RefineStatus::kSolverFailed) s.tensions = s.refined->tensions;
+  }
   const kt_cosserat_sim::RodSolution rod = solver_->solve(s.tensions);
   s.solved = rod.converged && !rod.p.empty();
   if (!s.solved) {

@@ -1,15 +1,18 @@
 // The closed loop of the paper's evaluation (section V) and of kt_ik: the model predicts T_d from the current
-// state s(n) = [r(n), T(n)] and the goal r_d(n); T_d is clamped into [0, max_tension]; the simulator applies it; the
-// applied tensions and the simulator's tip become the next state.
+// state s(n) = [r(n), T(n)] and the goal r_d(n); T_d is clamped into [0, max_tension]; optionally the TipRefiner
+// makes it exact on the model (T_d its warm start, T(n) the previous command); the simulator applies the result;
+// the applied tensions and the simulator's tip become the next state.
 #pragma once
 
 #include <Eigen/Core>
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "kt_inverse/tension_predictor.hpp"
+#include "kt_inverse/tip_refiner.hpp"
 #include "model_flags.hpp"
 
 namespace kt_inverse {
@@ -18,15 +21,20 @@ struct RolloutStep {
   bool solved = false;
   std::string problem;        ///< why the simulator gave no shape (solved = false); the state is then unchanged
   Eigen::Vector4d predicted;  ///< the model's T_d (N), before clamping
-  Eigen::Vector4d tensions;   ///< the applied, clamped tensions (N)
+  Eigen::Vector4d tensions;   ///< the applied tensions (N): T_d clamped, or the refiner's
   Eigen::Vector3d tip;        ///< the simulator's tip (m, limb_base)
+  /// With refinement: the refiner's answer (reachable, nearest tip, distance, work) and its time (µs).
+  std::optional<RefineResult> refined;
+  double refine_us = 0.0;
 };
 
 class IkRollout {
  public:
-  /// Throws std::invalid_argument for an invalid model (ModelFlags::validate) and std::runtime_error when the
-  /// simulator cannot solve the rest state.
-  IkRollout(std::unique_ptr<TensionPredictor> predictor, const kt_cosserat_sim::cli::ModelFlags& flags);
+  /// Throws std::invalid_argument for an invalid model (ModelFlags::validate) or refiner options and
+  /// std::runtime_error when the simulator cannot solve the rest state. With `refine` set, every step is refined on
+  /// the same limb model as the simulator's.
+  IkRollout(std::unique_ptr<TensionPredictor> predictor, const kt_cosserat_sim::cli::ModelFlags& flags,
+            const std::optional<RefinerOptions>& refine = std::nullopt);
 
   /// Back to the rest state: tensions 0, the rest tip, the model's history cleared.
   void reset();
@@ -37,11 +45,13 @@ class IkRollout {
   const Eigen::Vector4d& tensions() const { return tensions_; }
   const Eigen::Vector3d& restTip() const { return rest_tip_; }
   double limbLength() const { return length_; }
+  bool refines() const { return refiner_.has_value(); }
   TensionPredictor& predictor() { return *predictor_; }
 
  private:
   std::unique_ptr<TensionPredictor> predictor_;
   std::unique_ptr<kt_cosserat_sim::ForwardSolver> solver_;
+  std::optional<TipRefiner> refiner_;
   double max_tension_;
   double length_;
   Eigen::Vector3d rest_tip_, tip_;

@@ -26,12 +26,15 @@ enum class Redundancy {
 
 struct RefinerOptions {
   Redundancy redundancy = Redundancy::kMinTension;
-  double pretension = 0.0;          ///< N, the common-mode level of kPretension, within [0, max_tension]
-  double tip_tolerance = 1e-8;      ///< m: converged (reached) when |tip - r_d| is below it
-  double reach_tolerance = 1e-5;    ///< m: a goal whose best tip stays farther than this is unreachable
-  double tension_tolerance = 1e-6;  ///< N: converged when a step changes no tension by more than this
-  int max_iterations = 30;          ///< outer iterations (each one Jacobian)
-  int restarts = 2;                 ///< extra starts for an unreachable goal (against local minima of the distance)
+  double pretension = 0.0;  ///< N, the common-mode level of kPretension, within [0, max_tension]
+  /// m: converged (reached) when |tip - r_d| is below it: 1 % of the 0.01 mm target, 1000 times the solver's noise
+  double tip_tolerance = 1e-6;
+  double reach_tolerance = 1e-5;  ///< m: a goal whose best tip stays farther than this is unreachable
+  /// N: converged (with the tip within tip_tolerance) when a step changes no tension by more than this. A pair's
+  /// co-contraction moves the tip by only about 1e-5 m/N, so tensions are determined to about tip_tolerance / 1e-5.
+  double tension_tolerance = 1e-2;
+  int max_iterations = 30;  ///< outer iterations (each one Jacobian)
+  int restarts = 2;         ///< extra starts for an unreachable goal (against local minima of the distance)
 };
 
 /// The problem with the options for a model whose tensions are bounded by max_tension (N), or nothing.
