@@ -112,6 +112,7 @@ target_include_directories(kt_waypoints PUBLIC src)
 target_link_libraries(kt_waypoints PUBLIC kt_cosserat_model)
 add_library(kt_tracking STATIC src/bag_report/tracking.cpp)
 target_include_directories(kt_tracking PUBLIC src)
+target_link_libraries(kt_tracking PUBLIC kt_output_file)  # kt_cosserat_sim's file-writing rules
 
 add_executable(waypoint_player src/waypoints/waypoint_player.cpp)
 add_executable(tracking_report_node src/bag_report/tracking_report_node.cpp)
@@ -131,6 +132,15 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_waypoints test/waypoints/test_trajectory.cpp test/waypoints/test_tracking.cpp)
   if(TARGET test_waypoints)
     target_link_libraries(test_waypoints kt_waypoints kt_tracking GTest::gtest_main)
+  endif()
+  # kt_bag_report as a process on bags written by the test (no master): --csv's refusals, a failed write, NaN goals,
+  # a topic of the wrong type.
+  catkin_add_gtest(test_kt_bag_report test/waypoints/test_kt_bag_report.cpp)
+  if(TARGET test_kt_bag_report)
+    target_include_directories(test_kt_bag_report PRIVATE ${catkin_INCLUDE_DIRS})
+    target_link_libraries(test_kt_bag_report kt_output_file ${catkin_LIBRARIES} GTest::gtest_main)
+    target_compile_definitions(test_kt_bag_report PRIVATE KT_BAG_REPORT_BINARY="$<TARGET_FILE:kt_bag_report>")
+    add_dependencies(test_kt_bag_report kt_bag_report ${catkin_EXPORTED_TARGETS})
   endif()
   # Record a session (record.launch + waypoint_player), count its goals, kt_bag_report on it and on bad bags,
   # replay its goals twice (replay.launch): the same goals give the same commands.

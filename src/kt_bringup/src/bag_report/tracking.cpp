@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <limits>
 #include <sstream>
@@ -19,6 +17,8 @@ bool sameTensions(const Tension4& a, const Tension4& b, double tolerance) {
   }
   return true;
 }
+
+bool allFinite(const Vec3& v) { return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]); }
 
 }  // namespace
 
@@ -51,6 +51,11 @@ std::vector<TrackingRow> pairTracking(const std::vector<GoalEvent>& goals, const
     TrackingRow row;
     row.goal = static_cast<int>(rows.size()) + 1;
     row.target = goal;
+    if (!allFinite(goal.point)) {
+      row.problem = "goal is not finite";
+      rows.push_back(row);
+      continue;
+    }
     const auto found = by_stamp.find(goal.stamp_ns);
     if (found == by_stamp.end()) {
       row.problem = "no command";
@@ -67,6 +72,8 @@ std::vector<TrackingRow> pairTracking(const std::vector<GoalEvent>& goals, const
       row.problem = "no limb state after the command";
     } else if (!goal.frame.empty() && !(*s)->frame.empty() && goal.frame != (*s)->frame) {
       row.problem = "goal in " + goal.frame + ", state in " + (*s)->frame;
+    } else if (!allFinite((*s)->tip)) {
+      row.problem = "limb state tip is not finite";
     } else {
       row.reached = **s;
     }
@@ -127,19 +134,15 @@ std::string summaryLine(const TrackingSummary& s) {
   return out.str();
 }
 
-void writeTrackingReport(const std::string& path, const std::vector<TrackingRow>& rows) {
-  namespace fs = std::filesystem;
-  const fs::path target(path);
-  if (target.has_parent_path()) fs::create_directories(target.parent_path());
-  const fs::path temporary = target.string() + ".tmp";
-  {
-    std::ofstream out(temporary);
-    if (!out) throw std::runtime_error("cannot write " + temporary.string());
+void writeTrackingReport(const kt_cosserat_sim::cli::OutputTarget& target, const std::vector<TrackingRow>& rows) {
+  kt_cosserat_sim::cli::writeOutputStream(target, [&](std::ostream& out) {
     writeTrackingCsv(out, rows);
     out << "# " << summaryLine(summarize(rows)) << '\n';
-    if (!out) throw std::runtime_error("cannot write " + temporary.string());
-  }
-  fs::rename(temporary, target);  // readers never see half a report
+  });
+}
+
+void writeTrackingReport(const std::string& path, const std::vector<TrackingRow>& rows) {
+  writeTrackingReport(kt_cosserat_sim::cli::OutputTarget{path, true, {}, true}, rows);
 }
 
 }  // namespace kt_bringup

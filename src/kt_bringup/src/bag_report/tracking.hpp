@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "output_file.hpp"
+
 namespace kt_bringup {
 
 using Vec3 = std::array<double, 3>;
@@ -46,7 +48,8 @@ struct TrackingRow {
   int commands = 0;                   // commands sent for the goal
   std::optional<Tension4> tension;    // the last command
   std::optional<StateEvent> reached;  // the limb state after it
-  std::string problem;                // why there is no result (empty when there is one)
+  std::string problem;                // why there is no result (empty when there is one); a goal or a tip that is
+                                      // not finite is never a result
   double error() const;               // m, |tip - goal|; NaN without a result
 };
 
@@ -66,7 +69,10 @@ TrackingSummary summarize(const std::vector<TrackingRow>& rows);
 void writeTrackingCsv(std::ostream& out, const std::vector<TrackingRow>& rows);
 // "goals N, reached M, error mean A mm, std B mm, max C mm"
 std::string summaryLine(const TrackingSummary& summary);
-// Creates the parent folders and writes the CSV, then the summary as '#' lines after it. Throws std::runtime_error.
+// Writes the CSV, then the summary as '#' lines after it, with output_file.hpp's rules (refused targets, a
+// temporary file renamed on success). Throws std::runtime_error.
+void writeTrackingReport(const kt_cosserat_sim::cli::OutputTarget& target, const std::vector<TrackingRow>& rows);
+// The live report's file, rewritten at every update: replaced (--force semantics), parent folders created.
 void writeTrackingReport(const std::string& path, const std::vector<TrackingRow>& rows);
 
 }  // namespace kt_bringup

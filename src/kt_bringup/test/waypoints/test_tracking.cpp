@@ -2,9 +2,14 @@
 #include "bag_report/tracking.hpp"
 
 #include <gtest/gtest.h>
+#include <stdlib.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <sstream>
+#include <stdexcept>
 
 using namespace kt_bringup;
 
@@ -64,4 +69,49 @@ TEST(Tracking, NoStateAfterTheCommandOrAnotherFrameIsNoResult) {
   EXPECT_EQ(rows[0].problem, "no limb state after the command");
   EXPECT_EQ(rows[1].problem, "goal in world, state in limb_base");
   EXPECT_EQ(summarize(rows).reached, 0);
+}
+
+// Issue 8: a NaN goal or tip was counted as reached ("error mean nan mm").
+TEST(Tracking, ANonFiniteGoalOrTipIsNeverReached) {
+  const double nan = std::nan("");
+  const std::vector<GoalEvent> goals = {{1.0, 100, "limb_base", {nan, 0.0, 0.0}},
+                                        {2.0, 200, "limb_base", {0.5, 0.0, 0.0}},
+                                        {3.0, 300, "limb_base", {0.5, 0.0, 0.01}}};
+  const std::vector<CommandEvent> commands = {
+      {1.01, 100, {1, 0, 0, 0}}, {2.01, 200, {0, 1, 0, 0}}, {3.01, 300, {0, 0, 1, 0}}};
+  const std::vector<StateEvent> states = {{1.02, "limb_base", {1, 0, 0, 0}, {0.5, 0, 0}, true},
+                                          {2.02, "limb_base", {0, 1, 0, 0}, {0.5, nan, 0}, true},
+                                          {3.02, "limb_base", {0, 0, 1, 0}, {0.5, 0, 0.012}, true}};
+  const std::vector<TrackingRow> rows = pairTracking(goals, commands, states);
+  ASSERT_EQ(3u, rows.size());
+  EXPECT_FALSE(rows[0].reached);
+  EXPECT_EQ("goal is not finite", rows[0].problem);
+  EXPECT_FALSE(rows[1].reached);
+  EXPECT_EQ("limb state tip is not finite", rows[1].problem);
+  ASSERT_TRUE(rows[2].reached);
+  const TrackingSummary s = summarize(rows);
+  EXPECT_EQ(1, s.reached);
+  EXPECT_NEAR(0.002, s.mean, 1e-12);
+  EXPECT_EQ(std::string::npos, summaryLine(s).find("nan")) << summaryLine(s);
+}
+
+TEST(Tracking, TheReportFileRefusesItsInputAndAnExistingFileWithoutForce) {
+  char directory[] = "/tmp/test_tracking.XXXXXX";
+  ASSERT_NE(nullptr, mkdtemp(directory));
+  const std::string dir = directory, bag = dir + "/session.bag", csv = dir + "/report.csv";
+  std::ofstream(bag) << "bag bytes";
+  const std::vector<TrackingRow> rows = pairTracking({{1.0, 1, "", {0.5, 0, 0}}}, {}, {});
+  EXPECT_THROW(writeTrackingReport(kt_cosserat_sim::cli::OutputTarget{bag, true, {bag}, false}, rows),
+               std::runtime_error);
+  std::ifstream in(bag);
+  EXPECT_EQ("bag bytes", std::string(std::istreambuf_iterator<char>(in), {}));
+  writeTrackingReport(kt_cosserat_sim::cli::OutputTarget{csv, false, {bag}, false}, rows);
+  EXPECT_THROW(writeTrackingReport(kt_cosserat_sim::cli::OutputTarget{csv, false, {bag}, false}, rows),
+               std::runtime_error);
+  writeTrackingReport(kt_cosserat_sim::cli::OutputTarget{csv, true, {bag}, false}, rows);
+  writeTrackingReport(dir + "/live/report.csv", rows);  // the live node's form: folders made, replaced each time
+  writeTrackingReport(dir + "/live/report.csv", rows);
+  std::ifstream live(dir + "/live/report.csv");
+  EXPECT_EQ(0u, std::string(std::istreambuf_iterator<char>(live), {}).find("goal,stamp_ns"));
+  std::system(("rm -rf '" + dir + "'").c_str());
 }
