@@ -47,6 +47,15 @@ if(KT_NATIVE)
   add_compile_options(-march=native)
 endif()
 
+# -DKT_SANITIZE=ON: every package with AddressSanitizer + UndefinedBehaviorSanitizer, any finding fatal, and the
+# fuzz drivers of test/fuzz/. tools/sanitize.sh configures such a build in build-asan/ (build type "Sanitize", whose
+# only optimisation is the -O1 here) and runs the ROS-free libraries' gtests and the fuzz runs in it.
+option(KT_SANITIZE "build with -fsanitize=address,undefined and the fuzz drivers (tools/sanitize.sh)" OFF)
+if(KT_SANITIZE)
+  add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 # The packages of src/ (kt_msgs, kt_cosserat_sim, kt_bringup, ...), in dependency order.
 add_subdirectory(src)
 
@@ -66,6 +75,10 @@ if(CATKIN_ENABLE_TESTING)
 
   # Python unittests (stdlib + rosunit, no ROS graph): checks of the workspace scripts themselves.
   kt_add_pyunit(test/test_workspace_scripts.py)
+
+  if(KT_SANITIZE)
+    add_subdirectory(test/fuzz)
+  endif()
 
   # Workspace-level rostests (test/*.test: launch the nodes of several packages together).
   # Register each file here, with DEPENDENCIES on the executables it launches, e.g.

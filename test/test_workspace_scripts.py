@@ -218,6 +218,37 @@ class Counting(unittest.TestCase):
         self.assertEqual('1 passed, 0 failed', last, out)
         self.assertEqual(0, rc)
 
+    def test_also_counts_what_ctest_ran_in_a_second_build(self):
+        # tools/sanitize.sh's build-asan/: registered are more tests than its ctest -R runs; only those count.
+        other = os.path.join(self.dir, 'other')
+        os.makedirs(os.path.join(other, 'test_results', 'pkg'))
+        failed = self.fixture('failed.xml', GTEST_FAILED)
+        xml = os.path.join(other, 'test_results', 'pkg', 'gtest-selected.xml')
+        with open(os.path.join(other, 'CTestTestfile.cmake'), 'w') as f:
+            f.write('add_test(_ctest_pkg_gtest_selected "/usr/bin/python3" "%s" "%s" "--return-code" "cp %s %s")\n'
+                    'add_test(fuzz_ok /bin/true)\nadd_test(not_selected /bin/false)\n'
+                    % (RUN_TESTS_PY, xml, failed, xml))
+        other_junit = os.path.join(other, 'ctest-junit.xml')
+        subprocess.run(['ctest', '-R', '^(_ctest|fuzz)', '--output-junit', other_junit], cwd=other,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        self.add_plain_test('plain_ok', '/bin/true')
+        self.fixture('CTestTestfile.cmake', '\n'.join(self.tests) + '\n')
+        junit = os.path.join(self.dir, 'ctest-junit.xml')
+        subprocess.run(['ctest', '--output-junit', junit], cwd=self.dir, stdout=subprocess.DEVNULL,
+                       stderr=subprocess.DEVNULL)
+        counter = ['/usr/bin/python3', os.path.join(REPO, 'tools', 'count_test_results.py'), self.dir,
+                   '--ctest-junit', junit, '--also', other]
+        done = subprocess.run(counter + [other_junit], stdout=subprocess.PIPE, universal_newlines=True)
+        # plain_ok 1 passed; selected: 1 passed, 1 failed; fuzz_ok 1 passed; not_selected not counted.
+        self.assertEqual('3 passed, 1 failed', done.stdout.strip().splitlines()[-1], done.stdout)
+        self.assertNotIn('not_selected', done.stdout)
+        self.assertNotEqual(0, done.returncode)
+        # Without its JUnit file (the build failed before ctest), the second build is one failure.
+        done = subprocess.run(counter + [os.path.join(other, 'missing.xml')], stdout=subprocess.PIPE,
+                              universal_newlines=True)
+        self.assertEqual('1 passed, 1 failed', done.stdout.strip().splitlines()[-1], done.stdout)
+        self.assertIn('no ctest results', done.stdout)
+
     def test_no_test_at_all_fails(self):
         rc, last, out = self.run_counter()
         self.assertEqual('0 passed, 0 failed', last, out)

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Counts the results of every test registered in a CMake/catkin build directory.
 
-Usage: count_test_results.py BUILD_DIR [--ctest-junit FILE] [--only REGEX]
+Usage: count_test_results.py BUILD_DIR [--ctest-junit FILE] [--only REGEX] [--also BUILD_DIR CTEST_JUNIT]...
 
 The list of tests is what ctest knows (`ctest --show-only=json-v1`), not whatever XML files happen to lie around,
 so a test that was registered but left no result counts as a failure, and stale or extra files count for nothing.
@@ -12,6 +12,10 @@ so a test that was registered but left no result counts as a failure, and stale 
   rosunit-<test-name>.xml. One failure more when the XML shows none but ctest saw the command fail (a crash after
   the XML was written, a node that died); a failure when it ran no testcase at all.
 - A plain CMake add_test(): one test, passed or failed as ctest ran it (from ctest's --output-junit file).
+
+--also counts a second build as well (tools/sanitize.sh's build-asan/): the registered tests of that build that its
+ctest run selected, i.e. those its --output-junit file lists; without that file (the build or the run failed before
+ctest) it counts one failure.
 
 Prints one line per registered test, the failed testcases, and ends with exactly `N passed, N failed`.
 Exit status: 0 when nothing failed and at least one testcase passed, 1 otherwise. Standard library only.
@@ -208,11 +212,24 @@ def count(tests, outcomes):
     return total, lines
 
 
+def count_other_build(build_dir, junit_path):
+    """count() of the registered tests of `build_dir` that its ctest JUnit file lists (those ctest selected)."""
+    outcomes = ctest_outcomes(junit_path)
+    if not outcomes:
+        missing = Counts(failed=1)
+        missing.problems.append((build_dir, 'no ctest results (%s): its build or run failed before ctest' % junit_path))
+        return missing, ['FAIL %-60s 0 passed, 1 failed' % build_dir,
+                         '       failed: %s: %s' % missing.problems[0]]
+    return count([t for t in registered_tests(build_dir) if t[0] in outcomes], outcomes)
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('build_dir')
     parser.add_argument('--ctest-junit', help="the file ctest's --output-junit wrote")
     parser.add_argument('--only', metavar='REGEX', help='count only the tests whose ctest name matches (ctest -R)')
+    parser.add_argument('--also', nargs=2, action='append', default=[], metavar=('BUILD_DIR', 'CTEST_JUNIT'),
+                        help='also count the tests that ctest ran in another build (those its JUnit file lists)')
     args = parser.parse_args(argv)
 
     build_dir = os.path.abspath(args.build_dir)
@@ -221,6 +238,12 @@ def main(argv=None):
     print('==== test results: %d registered test(s) in %s' % (len(tests), args.build_dir))
     for line in lines:
         print(line)
+    for other_dir, junit in args.also:
+        other_total, other_lines = count_other_build(os.path.abspath(other_dir), junit)
+        total.add(other_total)
+        print('==== test results in %s' % other_dir)
+        for line in other_lines:
+            print(line)
     if total.skipped:
         print('(%d testcase(s) skipped or disabled)' % total.skipped)
     if total.passed == 0 and total.failed == 0:

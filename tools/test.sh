@@ -7,7 +7,9 @@
 # failure. Ends with the line `N passed, N failed`; exits non-zero on any failure.
 #
 # Environment: KT_TEST_JOBS (default 1) tests run at once; KT_TEST_TIMEOUT (default 900) seconds per test;
-# KT_TEST_REGEX, when set, runs only the ctest tests whose name matches (ctest -R).
+# KT_TEST_REGEX, when set, runs only the ctest tests whose name matches (ctest -R); KT_SANITIZE=0 skips the sanitizer
+# build and fuzz runs (tools/sanitize.sh, build-asan/), which otherwise run after the tests and count with them
+# (they are skipped when KT_TEST_REGEX is set too).
 set -euo pipefail
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -41,5 +43,9 @@ ctest "${ctest_args[@]}" || true
 count_args=("$build" --ctest-junit "$build/ctest-junit.xml")
 if [ -n "${KT_TEST_REGEX:-}" ]; then
   count_args+=(--only "$KT_TEST_REGEX")
+elif [ "${KT_SANITIZE:-1}" != 0 ]; then
+  # Its failures (a build that fails included: no results) are counted here, not by its exit status.
+  bash "$repo/tools/sanitize.sh" --no-count || true
+  count_args+=(--also "$repo/build-asan" "$repo/build-asan/ctest-junit.xml")
 fi
 /usr/bin/python3 "$repo/tools/count_test_results.py" "${count_args[@]}"
