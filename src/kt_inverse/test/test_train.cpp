@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -150,6 +151,29 @@ TEST_F(Train, ResumeWithADifferentArchitectureFails) {
       kTrain + " --config ci_small --set epochs=2 --set n_layer=1 --data " + kDir + "/data.h5 --out-dir " + out;
   ASSERT_EQ(run(base + " --epochs-this-run 1 > /dev/null 2>&1"), 0);
   EXPECT_EQ(run(base + " --set n_embd=16 --resume > " + out + ".log 2>&1"), 1);
+}
+
+// Issue 8: the outputs are checked before training; an earlier run's files are replaced only with --resume or
+// --force, a device or the dataset never.
+TEST_F(Train, RefusesAnEarlierRunsFilesADeviceAndTheDatasetBeforeTraining) {
+  const std::string out = kDir + "/earlier", log = kDir + "/earlier.log";
+  run("mkdir -p " + out + " && echo old > " + out + "/checkpoint.pt");
+  const auto said = [&] {
+    std::ifstream in(log);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string base =
+      kTrain + " --config ci_small --set epochs=1 --set n_layer=1 --data " + kDir + "/data.h5 --out-dir " + out;
+  EXPECT_EQ(run(base + " > " + log + " 2>&1"), 1);
+  EXPECT_NE(said().find("checkpoint.pt exists (use --force to replace it)"), std::string::npos) << said();
+  EXPECT_EQ(said().find("epoch"), std::string::npos) << "refused before training: " << said();
+  std::ifstream checkpoint(out + "/checkpoint.pt");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(checkpoint), {}), "old\n");
+  EXPECT_EQ(run(base + " --force --weights /dev/null > " + log + " 2>&1"), 1);
+  EXPECT_NE(said().find("/dev/null is a character device"), std::string::npos) << said();
+  EXPECT_EQ(run(base + " --force --weights " + kDir + "/data.h5 > " + log + " 2>&1"), 1);
+  EXPECT_NE(said().find("is the input"), std::string::npos) << said();
+  EXPECT_EQ(run(base + " --force > " + log + " 2>&1"), 0) << said();
 }
 
 TEST_F(Train, StreamAndFfnnTrainExportAndMatchTheRuntime) {

@@ -2,7 +2,7 @@
 // kt_dataset HDF5 file with libtorch and exports the kt_inverse weights file.
 //
 //   kt_train --config paper_window --data kt_dataset.h5 --out-dir runs/paper_window [--resume] [--epochs-this-run N]
-//            [--threads N] [--set key=value ...] [--weights FILE] [--quiet]
+//            [--threads N] [--set key=value ...] [--weights FILE] [--quiet] [--force]
 #include <unistd.h>
 #include <cstdio>
 #include <cstdlib>
@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "output_file.hpp"
 #include "train.hpp"
 
 #ifndef KT_TRAIN_CONFIG_DIR
@@ -30,7 +31,9 @@ const char* kUsage =
     "  --epochs-this-run N  stop after N epochs in this invocation (resume later)\n"
     "  --threads N          libtorch threads (default: the configuration's, 2)\n"
     "  --set KEY=VALUE      override one configuration key (repeatable)\n"
-    "  --quiet              no progress lines\n";
+    "  --quiet              no progress lines\n"
+    "  --force              start afresh over an earlier run's files in DIR (without it, and without --resume,\n"
+    "                       they are refused before training; devices, FIFOs and the dataset always are)\n";
 
 int usageError(const std::string& message) {
   std::fprintf(stderr, "kt_train: %s\n%s", message.c_str(), kUsage);
@@ -52,6 +55,7 @@ int main(int argc, char** argv) {
   std::string config_name, threads;
   std::vector<std::string> overrides;
   TrainOptions opt;
+  bool force = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i], value;
     const auto eq = a.find('=');
@@ -74,6 +78,8 @@ int main(int argc, char** argv) {
       return 0;
     } else if (a == "--resume")
       opt.resume = true;
+    else if (a == "--force")
+      force = true;
     else if (a == "--quiet")
       opt.quiet = true;
     else if (a == "--config") {
@@ -108,6 +114,16 @@ int main(int argc, char** argv) {
     if (!threads.empty()) applyOverride(opt.config, "threads=" + threads);
   } catch (const std::exception& e) {
     return usageError(e.what());
+  }
+  // Checked before the training (minutes to hours): an earlier run's files are replaced only by --resume (which
+  // continues them) or --force, and no output may be a device, a FIFO or the dataset (output_file.hpp's rules;
+  // train.cpp replaces each through a temporary file).
+  for (const std::string& path : {opt.out_dir + "/checkpoint.pt", opt.out_dir + "/loss_history.csv",
+                                  opt.out_dir + "/loss_history.png", weightsPath(opt)}) {
+    if (auto problem = kt_cosserat_sim::cli::outputProblem({path, force || opt.resume, {opt.data}, true})) {
+      std::fprintf(stderr, "kt_train: %s\n", problem->c_str());
+      return 1;
+    }
   }
   try {
     runTraining(opt);

@@ -125,7 +125,7 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
   const std::string checkpoint = opt.out_dir + "/checkpoint.pt";
   const std::string history_csv = opt.out_dir + "/loss_history.csv", history_png = opt.out_dir + "/loss_history.png";
   const std::string history_title = "loss history: " + c.name;
-  const std::string weights_path = opt.weights.empty() ? opt.out_dir + "/" + c.name + ".ktw" : opt.weights;
+  const std::string weights_path = weightsPath(opt);
 
   // ---- data ----
   const Episodes episodes = readEpisodes(opt.data);

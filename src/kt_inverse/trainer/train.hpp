@@ -19,6 +19,11 @@ struct TrainOptions {
   bool quiet = false;
 };
 
+// Where the weights are exported: options.weights, or <out_dir>/<config name>.ktw.
+inline std::string weightsPath(const TrainOptions& options) {
+  return options.weights.empty() ? options.out_dir + "/" + options.config.name + ".ktw" : options.weights;
+}
+
 struct EpochRecord {
   int epoch = 0;            // 0: before training
   double train_loss = 0.0;  // mean over the epoch's batches (normalised MSE, loss (7)); NaN for epoch 0
