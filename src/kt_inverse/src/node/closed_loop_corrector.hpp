@@ -1,31 +1,35 @@
 // Closed-loop correction of kt_inverse_node's commands when the limb differs from the IK model (a real limb, or the
 // simulated one with other parameters): the model alone puts the tip where the *model* says, and repeating the
-// model's answer from the measured state changes nothing. The corrector moves the point the model is asked to reach
-// (its aim) so that the *measured* tip reaches the goal. ROS-free, no model inside: it sees only where the model
-// put its tip and where the tip was measured.
+// model's answer from the measured state changes nothing. The corrector changes the command from the *measured*
+// tip error until the measured tip reaches the goal. ROS-free, no model inside: it is given the model's Jacobian.
 //
-// The plant, as the corrector sees it: m = h(p), the measured tip m when the model's tip is p (h = identity on a
-// matched limb). The goal g is reached when h(p) = g. Each correction is a damped quasi-Newton (Broyden) step
+// Why in tension space, on the pair differences: the tip moves on a surface (only d1 = T1 - T3 and d2 = T2 - T4
+// bend the rod; a pair's co-contraction moves the tip by about 1e-5 m/N), and a limb that differs from the model
+// has another surface, millimetres away. A goal the limb reaches is then off the model's surface, and correcting
+// by moving the model's goal would keep asking the model for points it cannot reach. Steps in d = (d1, d2) instead
+// move the limb along its own surface, and least squares ignores the part of the error normal to it.
 //
-//   p_{k+1} = p_k + gain * B_k^{-1} (g - m_k),                    clamped to |p_{k+1} - g| <= max_correction,
+// The plant, as the corrector sees it: m = H(d), the measured tip for the differential tensions d (N). Each
+// correction is a damped Gauss-Newton step with a secant (Broyden) estimate J_k ~ dH/dd (3 x 2, m/N),
 //
-// where B_k ~ dh/dp is the secant estimate of the mismatch, B_0 = I (then the step is the integral of the measured
-// error: p_{k+1} = g + gain * sum_j (g - m_j) for an unclamped, reachable aim), updated after every measurement by
-// Broyden's rank-one formula (Nocedal & Wright, Numerical Optimization, eq. 11.28)
+//   d_{k+1} = d_k + gain * J_k^+ (g - m_k),       |d_{k+1} - d_k| <= radius, the tensions within [0, T_max],
 //
-//   B_{k+1} = B_k + (dm - B_k dp) dp^T / (dp^T dp),    dp = p_{k+1} - p_k,  dm = m_{k+1} - m_k.
+// J_0 = the model's Jacobian at the first command (the model's local response is the best first guess of the
+// limb's), updated after every measurement by Broyden's rank-one formula (Nocedal & Wright, Numerical Optimization,
+// eq. 11.28)
 //
-// Why a secant and not the integral alone: with a Young's modulus 20 % off the model, h scales the bending by
-// about 0.8 or 1.25, so the integral reduces the error by only a factor |1 - 1/1.25| = 0.2..0.25 per step; the
-// secant learns that scale in the direction the tip moves and converges superlinearly. Safeguards (stability):
-// - an update is skipped when the aim moved less than min_secant_step (the difference would be noise) or when it
-//   would make B singular or unreasonable (a singular value outside [kMinGain, kMaxGain]: a limb cannot respond to
-//   a tip displacement 5 times more or less than the model predicts, or with its mirror image (det B < 0),
-//   without something else being wrong);
-// - when the measured error grew, B returns to the identity (the estimate was wrong) for the next step;
-// - the aim never leaves the ball of radius max_correction around the goal, whatever the measurements say.
-// B describes the limb, not the goal, so it is kept from one waypoint to the next (reset() forgets it): the next
-// goal's first correction already uses it.
+//   J_{k+1} = J_k + (dm - J_k dd) dd^T / (dd^T dd),    dd = d_{k+1} - d_k,  dm = m_{k+1} - m_k,
+//
+// which learns the mismatch (a Young's modulus 20 % off scales the response by about 1/1.2 or 1/0.8) in the
+// direction the tip moves, so that the error falls superlinearly instead of by a constant factor. Safeguards
+// (stability), as in a trust-region method: a step is at most `radius` long (starting at max_step; a longer
+// Gauss-Newton step is replaced by the Levenberg-Marquardt step of that length); a step after which the measured error
+// grew is undone: the next one starts again from the best command so far with a quarter of the radius (the limb is at
+// steady state, so going back is possible), and a successful one doubles it (up to max_step). An update of J is skipped
+// when the step was below min_secant_step (the difference would be noise) or when it would take a singular value of J
+// outside [kMinGain, kMaxGain] times the model's (a limb that responds five times more or less than its model is not a
+// mismatch to learn). Each pair's co-contraction is held at the level the redundancy resolution chose (`co_contraction`
+// of start()): T_i = c + max(d, 0), T_{i+2} = c + max(-d, 0).
 #pragma once
 
 #include <Eigen/Core>
@@ -36,45 +40,65 @@ namespace kt_inverse {
 namespace inverse_node {
 
 struct FeedbackOptions {
-  double gain = 1.0;                // fraction of the quasi-Newton step taken, in (0, 1]
-  double max_correction = 0.05;     // m; the aim stays within this distance of the goal
-  double min_secant_step = 1.0e-6;  // m; smaller aim changes do not update the mismatch estimate
+  double gain = 1.0;              // fraction of the Gauss-Newton step taken, in (0, 1]
+  double max_step = 1.0;          // N; largest change of the pair differences per correction (trust region)
+  double min_secant_step = 1e-4;  // N; smaller steps do not update the Jacobian estimate
 };
+
+using TipJacobian = Eigen::Matrix<double, 3, 2>;  // d tip / d (T1 - T3, T2 - T4), m/N
 
 class ClosedLoopCorrector {
  public:
-  /// The extreme singular values accepted for the mismatch estimate B (dimensionless).
+  /// The accepted singular values of the estimate relative to the model's (dimensionless).
   static constexpr double kMinGain = 0.2;
   static constexpr double kMaxGain = 5.0;
 
-  /// Throws std::invalid_argument for a gain outside (0, 1], a max_correction that is not positive and finite or a
-  /// negative / non-finite min_secant_step.
-  explicit ClosedLoopCorrector(const FeedbackOptions& options);
+  /// Throws std::invalid_argument for a gain outside (0, 1], a max_step or max_tension (N) that is not positive and
+  /// finite, or a negative / non-finite min_secant_step.
+  ClosedLoopCorrector(const FeedbackOptions& options, double max_tension);
 
-  /// A new goal g (m): its first command aims at g itself. Returns that aim.
-  Eigen::Vector3d start(const Eigen::Vector3d& goal);
+  /// A new goal g (m): `command` is its first command (N, within the box), `model_jacobian` the IK model's tip
+  /// Jacobian there, `co_contraction` (N, per pair) the level each pair is held at by the corrections. Throws
+  /// std::invalid_argument for non-finite or out-of-range input, or a Jacobian of rank below 2.
+  void start(const Eigen::Vector3d& goal, const Eigen::Vector4d& command, const TipJacobian& model_jacobian,
+             const Eigen::Vector2d& co_contraction);
 
-  /// The model's tip p_k of the command that was executed (the IK model's answer for the last aim) and the tip m_k
-  /// measured after it; returns the next aim p_{k+1}. Throws std::invalid_argument for non-finite points and
-  /// std::logic_error before start().
-  Eigen::Vector3d correct(const Eigen::Vector3d& model_tip, const Eigen::Vector3d& measured_tip);
+  /// The tip measured (m) after the last command; returns the next command (N, within [0, max_tension]). Throws
+  /// std::invalid_argument for a non-finite tip and std::logic_error before start().
+  Eigen::Vector4d correct(const Eigen::Vector3d& measured_tip);
 
-  /// Forgets the mismatch estimate (B = I) and the goal.
-  void reset();
+  /// Forgets the goal.
+  void reset() { state_.reset(); }
 
-  const Eigen::Matrix3d& mismatch() const { return B_; }
+  /// The current Jacobian estimate (the model's after start()).
+  const TipJacobian& jacobian() const { return jacobian_; }
   const FeedbackOptions& options() const { return options_; }
 
  private:
-  struct Sample {
-    Eigen::Vector3d model_tip, measured_tip;
+  struct Best {
+    Eigen::Vector2d difference;  // d of the command with the smallest measured error so far, N
+    Eigen::Vector3d tip;         // its measured tip, m
+    double error;                // its |g - m|, m
   };
-  void updateSecant(const Sample& next);
+  struct State {
+    Eigen::Vector3d goal;
+    TipJacobian model_jacobian;
+    Eigen::Vector2d co_contraction;
+    Eigen::Vector2d difference;                                 // d of the last command, N
+    Eigen::Vector2d last_difference = Eigen::Vector2d::Zero();  // d of the command before it, N
+    std::optional<Eigen::Vector3d> last_tip;                    // m measured after the command before it
+    std::optional<Best> best;
+    double radius = 0.0;  // N, the trust region of the next step
+  };
+  Eigen::Vector4d tensions(const Eigen::Vector2d& difference) const;
+  void updateSecant(const Eigen::Vector2d& dd, const Eigen::Vector3d& dm);
+  // The damped Gauss-Newton step for the tip error `error` (m) within |step| <= radius (N).
+  Eigen::Vector2d trustRegionStep(const Eigen::Vector3d& error, double radius) const;
 
   FeedbackOptions options_;
-  Eigen::Matrix3d B_ = Eigen::Matrix3d::Identity();
-  std::optional<Eigen::Vector3d> goal_;
-  std::optional<Sample> last_;  // the previous (p, m) of this goal
+  double max_tension_;
+  TipJacobian jacobian_ = TipJacobian::Zero();
+  std::optional<State> state_;
 };
 
 }  // namespace inverse_node

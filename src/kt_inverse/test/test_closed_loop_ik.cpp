@@ -1,0 +1,135 @@
+// ClosedLoopIk against a simulated limb (the Cosserat model, in water), driven as the executor drives it: one call
+// per command, the state after the command fed back. On a limb equal to the IK model the first command reaches the
+// goal; on limbs with Young's modulus x1.2 and x0.8 five corrections reach it within 0.5 mm (the goals are the limb's
+// tips); an unreachable goal is reported with its nearest distance; bad input changes nothing. The errors per step are
+// written to the test log (the mismatch figures).
+#include "closed_loop_ik.hpp"
+
+#include "kt_cosserat_sim/forward_solver.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+#include <vector>
+
+namespace kt_inverse {
+namespace inverse_node {
+namespace {
+
+using kt_cosserat_sim::LimbModel;
+using kt_cosserat_sim::SolverOptions;
+
+// Tensions whose tips are the goals: those of the node's rostests, "3 9 1 4", "6 2 5 1", "1 1 8 3", N.
+const Eigen::Vector4d kGoalTensions[] = {{3, 9, 1, 4}, {6, 2, 5, 1}, {1, 1, 8, 3}};
+
+class SimulatedLimb {
+ public:
+  explicit SimulatedLimb(double modulus_scale) {
+    LimbModel model;
+    model.material.youngs_modulus *= modulus_scale;
+    solver_ = kt_cosserat_sim::makeForwardSolver(model, SolverOptions{});
+  }
+  Eigen::Vector3d tip(const Eigen::Vector4d& T) {
+    const kt_cosserat_sim::RodSolution s = solver_->solve(T);
+    EXPECT_TRUE(s.converged) << s.message;
+    return s.tipPosition();
+  }
+
+ private:
+  std::unique_ptr<kt_cosserat_sim::ForwardSolver> solver_;
+};
+
+std::unique_ptr<ClosedLoopIk> makeIk(const FeedbackOptions& feedback = FeedbackOptions{}) {
+  return std::make_unique<ClosedLoopIk>(loadPredictor(shippedModelPath(ModelKind::kFfnn)), LimbModel{}, SolverOptions{},
+                                        RefinerOptions{}, feedback);
+}
+
+// |measured - goal| after each of `commands` commands for `goal`, the limb starting at rest (or where it is).
+std::vector<double> drive(ClosedLoopIk& ik, SimulatedLimb& limb, const Eigen::Vector3d& goal, int commands,
+                          Eigen::Vector4d& T) {
+  std::vector<double> errors;
+  Eigen::Vector3d tip = limb.tip(T);
+  for (int k = 0; k < commands; ++k) {
+    T = ik.predict(tip, T, goal);
+    EXPECT_TRUE((T.array() >= 0.0).all() && (T.array() <= 10.0).all());
+    tip = limb.tip(T);
+    errors.push_back((tip - goal).norm());
+  }
+  return errors;
+}
+
+TEST(ClosedLoopIk, MatchedLimbIsReachedByTheFirstCommand) {
+  auto ik = makeIk();
+  SimulatedLimb limb(1.0);
+  Eigen::Vector4d T = Eigen::Vector4d::Zero();
+  for (const Eigen::Vector4d& tensions : kGoalTensions) {
+    const Eigen::Vector3d goal = limb.tip(tensions);
+    const std::vector<double> errors = drive(*ik, limb, goal, 1, T);
+    EXPECT_LT(errors[0], 1e-5);
+    ASSERT_TRUE(ik->last().has_value());
+    EXPECT_TRUE(ik->last()->reachable);
+    EXPECT_EQ(ik->last()->corrections, 0);
+    EXPECT_LT((ik->last()->model_tip - goal).norm(), 1e-5);
+  }
+}
+
+// The limb's tip surface differs from the model's (the tip moves on a surface: only T1 - T3 and T2 - T4 bend the
+// rod), so the goals are tips of the simulated limb: reachable by it, a few millimetres off the model's surface.
+TEST(ClosedLoopIk, MismatchedLimbsAreReachedWithinHalfAMillimetreInFiveCorrections) {
+  for (const double scale : {1.2, 0.8}) {
+    auto ik = makeIk();
+    SimulatedLimb limb(scale);
+    Eigen::Vector4d T = Eigen::Vector4d::Zero();
+    for (const Eigen::Vector4d& tensions : kGoalTensions) {
+      const Eigen::Vector3d goal = limb.tip(tensions);
+      const std::vector<double> errors = drive(*ik, limb, goal, 6, T);
+      std::printf("Young's modulus x%.1f, goal (%.4f %.4f %.4f): error after each command, mm:", scale, goal.x(),
+                  goal.y(), goal.z());
+      for (const double e : errors) std::printf(" %.4f", 1e3 * e);
+      std::printf("\n");
+      EXPECT_GT(errors.front(), 2e-3) << "the mismatch must matter for this test to mean anything";
+      EXPECT_LT(errors.back(), 5e-4) << "scale " << scale;
+      EXPECT_EQ(ik->last()->corrections, 5);
+    }
+  }
+}
+
+TEST(ClosedLoopIk, UnreachableGoalReportsTheNearestDistance) {
+  auto ik = makeIk();
+  SimulatedLimb limb(1.0);
+  Eigen::Vector4d T = Eigen::Vector4d::Zero();
+  const Eigen::Vector3d goal(0.3, 0.0, 0.0);  // on the axis, half-way: no bend of the limb puts its tip there
+  drive(*ik, limb, goal, 3, T);
+  ASSERT_TRUE(ik->last().has_value());
+  EXPECT_FALSE(ik->last()->reachable);
+  EXPECT_GT(ik->last()->nearest_distance, 0.1);
+  // At most the distance of the last model tip (every model tip is reachable); the true distance is 197.8 mm.
+  EXPECT_LE(ik->last()->nearest_distance, (ik->last()->model_tip - goal).norm());
+  std::printf("(0.3, 0, 0): nearest reachable distance %.4f mm\n", 1e3 * ik->last()->nearest_distance);
+}
+
+TEST(ClosedLoopIk, BadInputIsRefusedAndChangesNothing) {
+  auto ik = makeIk();
+  SimulatedLimb limb(1.0);
+  Eigen::Vector4d T = Eigen::Vector4d::Zero();
+  const Eigen::Vector3d goal = limb.tip(kGoalTensions[0]);
+  drive(*ik, limb, goal, 1, T);
+  const IkStep before = *ik->last();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(ik->predict(limb.tip(T), T, Eigen::Vector3d(nan, 0, 0)), std::invalid_argument);
+  EXPECT_THROW(ik->predict(Eigen::Vector3d(0, nan, 0), T, goal), std::invalid_argument);
+  EXPECT_THROW(ik->predict(limb.tip(T), Eigen::Vector4d::Constant(nan), goal), std::invalid_argument);
+  ASSERT_TRUE(ik->last().has_value());
+  EXPECT_EQ(ik->last()->tensions, before.tensions);
+  EXPECT_EQ(ik->last()->corrections, before.corrections);
+  EXPECT_THROW(ClosedLoopIk(nullptr, LimbModel{}, SolverOptions{}, RefinerOptions{}, FeedbackOptions{}),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace inverse_node
+}  // namespace kt_inverse
