@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
 # Runs the demo of a built workspace, headless: `roslaunch kt_bringup demo.launch` (the simulated limb and the
 # inverse-kinematics node follow a goal trajectory; the launch file and what it records belong to kt_bringup) with
-# its output in <repo>/demo_output/ unless KT_DEMO_OUTPUT says otherwise: demo.launch takes it as the argument
-# `output_dir` and writes there the tracking-error report (tracking_report.csv) and a picture of the limb
-# (limb_snapshot.png); the launch ends by itself after one pass. Arguments go to roslaunch (e.g. `name:=value`;
-# the tendon-sequence demo is `roslaunch kt_bringup tendon_demo.launch`).
+# its output in demo_output/ of the current directory (README command (1), run from the repository root, leaves it
+# there) unless KT_DEMO_OUTPUT says otherwise: demo.launch takes it as the argument `output_dir` and writes there
+# the tracking-error report (tracking_report.csv) and a picture of the limb (limb_snapshot.png); the launch ends by
+# itself after one pass. Arguments go to roslaunch (e.g. `name:=value`; the tendon-sequence demo is
+# `roslaunch kt_bringup tendon_demo.launch`).
 set -euo pipefail
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -23,7 +24,7 @@ if ! rospack find kt_bringup >/dev/null 2>&1; then
   exit 1
 fi
 
-out="${KT_DEMO_OUTPUT:-$repo/demo_output}"
+out="${KT_DEMO_OUTPUT:-$PWD/demo_output}"
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 # The demo's ROS logs go beside its output rather than into ~/.ros.

@@ -2,20 +2,29 @@
      to the limb out. No player, no rviz.
      Topics: kt/goal (geometry_msgs/PointStamped), kt/goal_path (nav_msgs/Path) in; kt/tendon_command,
      kt/ik_markers, /diagnostics out; service kt_inverse_node/reset (std_srvs/Trigger).
-     Example: roslaunch kt_bringup bringup.launch variant:=ffnn
+     Example: roslaunch kt_bringup bringup.launch variant:=ffnn [respawn:=true]
               rostopic pub -1 /kt/goal geometry_msgs/PointStamped \
                 '{header: {frame_id: limb_base}, point: {x: 0.212509, y: 0.070823, z: 0.177035}}' -->
 <launch>
   <arg name="config" default="$(find kt_bringup)/config/inverse_node.yaml" doc="YAML of kt_inverse_node's parameters"/>
   <arg name="variant" default="stream" doc="window | stream | ffnn (overrides the config)"/>
-  <arg name="model" default="" doc="weights file; empty: the shipped model of the variant"/>
+  <arg name="model" default="config"
+       doc="weights file (overrides the config); config: the config's model_file (its &quot;&quot;: the variant's shipped model)"/>
   <arg name="steps_per_waypoint" default="1" doc="model steps per waypoint (overrides the config)"/>
+  <arg name="respawn" default="false"
+       doc="restart limb_sim_node and kt_inverse_node whenever one exits (a crash, rosnode kill); each recovers"/>
+  <arg name="required" default="$(eval not respawn)"
+       doc="end the whole launch when either node exits; default: true unless respawn (roslaunch allows one)"/>
 
-  <include file="$(find kt_bringup)/launch/limb_sim.launch"/>
-  <node pkg="kt_inverse" type="kt_inverse_node" name="kt_inverse_node" output="screen" required="true">
+  <include file="$(find kt_bringup)/launch/limb_sim.launch">
+    <arg name="respawn" value="$(arg respawn)"/>
+    <arg name="required" value="$(arg required)"/>
+  </include>
+  <node pkg="kt_inverse" type="kt_inverse_node" name="kt_inverse_node" output="screen" required="$(arg required)"
+        respawn="$(arg respawn)">
     <rosparam command="load" file="$(arg config)"/>
     <param name="variant" value="$(arg variant)"/>
-    <param name="model_file" value="$(arg model)"/>
+    <param if="$(eval model != 'config')" name="model_file" value="$(arg model)"/>
     <param name="steps_per_waypoint" value="$(arg steps_per_waypoint)"/>
   </node>
 </launch>

@@ -1,24 +1,25 @@
 <!-- The full demo: the simulated limb and the inverse-kinematics node (bringup.launch) follow a goal trajectory of
      waypoint_player on kt/goal. tracking_report_node writes the tracking error per goal (achieved tip, error) and its
-     summary (mean, std, max in mm) to `report` and ends the launch once the trajectory is over; marker_snapshot_node
-     renders the limb off-screen and writes `snapshot` (PNG) at shutdown. Headless by default; use_rviz:=true adds
-     rviz (needs a display). With loops:=0 the trajectory repeats until Ctrl-C, which writes the report.
+     summary (mean, std, max in mm) to `report` and ends the launch once the trajectory is over (as Ctrl-C does: a
+     required node's exit would end it with a red "REQUIRED process has died"); marker_snapshot_node renders the limb
+     off-screen and writes `snapshot` (PNG) at shutdown. Headless by default; use_rviz:=true adds rviz (needs a
+     display). With loops:=0 the trajectory repeats until Ctrl-C, which writes the report (no timeout then).
      Run: roslaunch kt_bringup demo.launch [output_dir:=DIR] [shape:=circle|figure_eight|random|file] [file:=GOALS]
           [rate:=HZ] [count:=N] [loops:=N] [variant:=window|stream|ffnn] [use_rviz:=true] -->
 <launch>
-  <arg name="output_dir" default="$(find kt_bringup)/../../demo_output"
-       doc="folder of the demo's results (default: demo_output/ at the root of this repository)"/>
+  <arg name="output_dir" default="$(optenv PWD .)/demo_output"
+       doc="folder of the demo's results (default: demo_output/ in the directory roslaunch was started from)"/>
   <arg name="report" default="$(arg output_dir)/tracking_report.csv" doc="tracking error per goal, then the summary"/>
   <arg name="snapshot" default="$(arg output_dir)/limb_snapshot.png" doc="off-screen picture of the limb"/>
   <arg name="use_snapshot" default="true" doc="run marker_snapshot_node"/>
   <arg name="use_rviz" default="false" doc="start rviz (rviz.launch; needs a display)"/>
   <arg name="variant" default="stream" doc="inverse model: window, stream or ffnn (the shipped model of the variant)"/>
   <arg name="shape" default="circle" doc="circle, figure_eight, random or file"/>
-  <arg name="file" default="" doc="waypoint file for shape file: x y z per line, metres"/>
+  <arg name="file" default="none" doc="waypoint file for shape file: x y z per line, metres"/>
   <arg name="rate" default="2.0" doc="goals per second"/>
   <arg name="count" default="24" doc="points per pass (circle, figure_eight, random)"/>
   <arg name="loops" default="1" doc="passes over the trajectory; 0: forever"/>
-  <arg name="timeout" default="300" doc="s after which the report is written and the demo fails"/>
+  <arg name="timeout" default="300" doc="s after which the report is written and the demo fails (not with loops 0)"/>
 
   <include file="$(find kt_bringup)/launch/bringup.launch">
     <arg name="variant" value="$(arg variant)"/>
@@ -27,15 +28,16 @@
   <node pkg="kt_bringup" type="waypoint_player" name="waypoint_player" output="screen">
     <rosparam command="load" file="$(find kt_bringup)/config/waypoints.yaml"/>
     <param name="shape" value="$(arg shape)"/>
-    <param name="file" value="$(arg file)"/>
+    <param if="$(eval file != 'none')" name="file" value="$(arg file)"/>
     <param name="rate" value="$(arg rate)"/>
     <param name="count" value="$(arg count)"/>
     <param name="loops" value="$(arg loops)"/>
   </node>
 
-  <node pkg="kt_bringup" type="tracking_report_node" name="tracking_report" output="screen" required="true">
+  <node pkg="kt_bringup" type="tracking_report_node" name="tracking_report" output="screen">
     <param name="output" value="$(arg report)"/>
-    <param name="timeout" value="$(arg timeout)"/>
+    <param name="timeout" value="$(eval 0 if loops == 0 else timeout)"/>
+    <param name="end_launch" value="true"/>
   </node>
 
   <node if="$(arg use_snapshot)" pkg="kt_bringup" type="marker_snapshot_node" name="marker_snapshot" output="screen">

@@ -5,10 +5,10 @@
      Run: roslaunch kt_bringup replay.launch [bag:=/tmp/kt_session.bag] [variant:=ffnn] [record:=/tmp/replay.bag] -->
 <launch>
   <arg name="bag" default="/tmp/kt_session.bag" doc="bag recorded by record.launch"/>
-  <arg name="record" default="" doc="bag of the replay's goals, commands and limb states; empty: none"/>
+  <arg name="record" default="none" doc="bag of the replay's goals, commands and limb states; none: no recording"/>
   <arg name="delay" default="1.0" doc="s between the inverse node subscribing and the first goal"/>
   <arg name="variant" default="stream" doc="inverse model: window, stream or ffnn"/>
-  <arg name="model" default="" doc="weights file; empty: the shipped model of the variant"/>
+  <arg name="model" default="config" doc="weights file; config: inverse_node.yaml's (the shipped model of the variant)"/>
   <arg name="steps_per_waypoint" default="1" doc="model steps per waypoint"/>
 
   <include file="$(find kt_bringup)/launch/bringup.launch">
@@ -18,6 +18,6 @@
   </include>
   <node pkg="rosbag" type="play" name="kt_replay" output="screen"
         args="$(arg bag) --quiet --wait-for-subscribers --delay=$(arg delay) --topics /kt/goal /kt/goal_path"/>
-  <node if="$(eval record != '')" pkg="rosbag" type="record" name="kt_replay_record" output="screen"
+  <node if="$(eval record != 'none')" pkg="rosbag" type="record" name="kt_replay_record" output="screen"
         args="-O $(arg record) /kt/goal /kt/tendon_command /kt/limb_state"/>
 </launch>

@@ -4,8 +4,8 @@
      tip in limb_base, metres), then exits, which ends the launch (required).
      Run: roslaunch kt_bringup tendon_demo.launch [output_dir:=DIR] [sequence:=FILE] [hold:=SECONDS] -->
 <launch>
-  <arg name="output_dir" default="$(find kt_bringup)/../../demo_output"
-       doc="folder of the demo's results (default: demo_output/ at the root of this repository)"/>
+  <arg name="output_dir" default="$(optenv PWD .)/demo_output"
+       doc="folder of the demo's results (default: demo_output/ in the directory roslaunch was started from)"/>
   <arg name="output" default="$(arg output_dir)/demo_tip_positions.csv" doc="CSV of the tip per step"/>
   <arg name="sequence" default="$(find kt_bringup)/config/demo_sequence.csv" doc="CSV of steps label,T1,T2,T3,T4"/>
   <arg name="hold" default="0.25" doc="seconds the limb stays at each step (for rviz)"/>

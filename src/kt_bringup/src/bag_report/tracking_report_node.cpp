@@ -3,12 +3,16 @@
 // then the summary) to ~output. It ends once the trajectory is over and no command came for ~settle s, or at
 // shutdown, writing what it has; exit 1 when ~timeout passes first or no goal was reached. The trajectory is over
 // when ~goals goals have a result, or with ~goals 0 when the goals' publishers (waypoint_player) have left.
+// With ~end_launch it then ends the roslaunch that started it as Ctrl-C does (SIGINT to its parent, which must be
+// roslaunch): roslaunch has no clean way for a node to end a launch, a `required` node's exit ends it with a red
+// "REQUIRED process has died" even when the node succeeded.
 //
 // Parameters (private):
-//   ~output   report path (required); folders are created
-//   ~goals    goals to wait for, >= 0; 0: until the goals' publishers have left  (default 0)
-//   ~settle   s without a new command before the report is final              (default 1)
-//   ~timeout  s from start; 0: none                                          (default 0)
+//   ~output      report path (required); folders are created
+//   ~goals       goals to wait for, >= 0; 0: until the goals' publishers have left  (default 0)
+//   ~settle      s without a new command before the report is final              (default 1)
+//   ~timeout     s from start; 0: none                                          (default 0)
+//   ~end_launch  end the parent roslaunch once the report is written (not after Ctrl-C)  (default false)
 #include "bag_report/tracking.hpp"
 
 #include <geometry_msgs/PointStamped.h>
@@ -16,6 +20,11 @@
 #include <kt_msgs/TendonForces.h>
 #include <ros/ros.h>
 
+#include <signal.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <iterator>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -29,6 +38,7 @@ struct Params {
   int goals = 0;
   double settle = 1.0;
   double timeout = 0.0;
+  bool end_launch = false;
 };
 
 // Leaves `value` as it is when the parameter is not set; a parameter of the wrong type is an error, not a default.
@@ -47,6 +57,7 @@ Params loadParams(const ros::NodeHandle& pnh) {
   optional(pnh, "goals", p.goals);
   optional(pnh, "settle", p.settle);
   optional(pnh, "timeout", p.timeout);
+  optional(pnh, "end_launch", p.end_launch);
   if (p.goals < 0) throw std::runtime_error(pnh.resolveName("goals") + " must be >= 0");
   if (!(p.settle >= 0.0) || !(p.timeout >= 0.0)) {
     throw std::runtime_error(pnh.resolveName("settle") + " and " + pnh.resolveName("timeout") + " must be >= 0 s");
@@ -114,6 +125,20 @@ class Collector {
   ros::Subscriber goal_sub_, command_sub_, state_sub_;
 };
 
+// SIGINT to the parent process when it is roslaunch (its command line names it); anything else is left alone.
+void endParentLaunch() {
+  const pid_t parent = getppid();
+  std::ifstream cmdline("/proc/" + std::to_string(parent) + "/cmdline", std::ios::binary);
+  const std::string command((std::istreambuf_iterator<char>(cmdline)), std::istreambuf_iterator<char>());
+  if (command.find("roslaunch") == std::string::npos) {
+    ROS_WARN("tracking_report_node: ~end_launch: the parent process %d is not roslaunch; the launch goes on",
+             static_cast<int>(parent));
+    return;
+  }
+  ROS_INFO("tracking_report_node: done; ending the launch (SIGINT to roslaunch, as Ctrl-C)");
+  if (kill(parent, SIGINT) != 0) ROS_WARN("tracking_report_node: could not signal roslaunch (pid %d)", parent);
+}
+
 int run(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
   const Params params = loadParams(pnh);
   Collector collector(nh);
@@ -134,12 +159,20 @@ int run(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
       if (now - over_since >= params.settle && now - collector.lastCommandTime() >= params.settle) break;
     }
     if (params.timeout > 0.0 && (ros::WallTime::now() - start).toSec() > params.timeout) {
-      ROS_ERROR("tracking_report_node: only %d of %d goals reached within %.0f s", summarize(collector.rows()).reached,
-                params.goals, params.timeout);
+      const int reached = summarize(collector.rows()).reached;
+      if (params.goals > 0) {
+        ROS_ERROR("tracking_report_node: only %d of %d goals reached within %.0f s", reached, params.goals,
+                  params.timeout);
+      } else {
+        ROS_ERROR("tracking_report_node: the trajectory did not end within %.0f s (%d goals reached so far)",
+                  params.timeout, reached);
+      }
       status = 1;
       break;
     }
   }
+  // Ctrl-C (or rosnode kill) ends the launch already; only a report that ends by itself ends it here.
+  const bool end_launch = params.end_launch && ros::ok();
   spinner.stop();
   const std::vector<TrackingRow> rows = collector.rows();
   writeTrackingReport(params.output, rows);
@@ -147,8 +180,9 @@ int run(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
   ROS_INFO("tracking_report_node: %s; wrote %s", summaryLine(summary).c_str(), params.output.c_str());
   if (summary.reached == 0) {
     ROS_ERROR("tracking_report_node: no goal was reached: is kt_inverse_node commanding limb_sim_node?");
-    return 1;
+    status = 1;
   }
+  if (end_launch) endParentLaunch();
   return status;
 }
 

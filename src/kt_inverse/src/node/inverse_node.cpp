@@ -24,13 +24,16 @@
 // - With steps_per_waypoint > 1, the next step runs when a limb state stamped later than the command arrives, until
 //   the tip is within tolerance of the goal or the steps are used; then the next queued waypoint starts.
 // - ~reset (std_srvs/Trigger) clears the model's history and the queue.
+#include "closed_loop_ik.hpp"
 #include "ik_markers.hpp"
+#include "ik_result.hpp"
 #include "inverse_node_parameters.hpp"
 #include "sequence_gaps.hpp"
 #include "waypoint_executor.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PointStamped.h>
+#include <kt_msgs/IkResult.h>
 #include <kt_msgs/LimbState.h>
 #include <kt_msgs/TendonForces.h>
 #include <nav_msgs/Path.h>
@@ -82,12 +85,13 @@ class InverseNode {
  public:
   InverseNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const InverseNodeParameters& params)
       : params_(params),
-        executor_(loadPredictor(params.modelPath(), params.variant), params.executorOptions()),
+        executor_(makeInverseModel(params, closed_loop_), params.executorOptions()),
         tf_listener_(tf_buffer_) {
     // Latched: a command is a set-point, and a limb that connects after it was published (at start-up, the first
     // goal can beat the limb's connection) must still receive it.
     command_pub_ = nh.advertise<kt_msgs::TendonForces>("kt/tendon_command", 10, true);
     marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("kt/ik_markers", 1, true);
+    ik_result_pub_ = nh.advertise<kt_msgs::IkResult>("kt/ik_result", 100);
     diagnostics_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
     // Deep subscriber queues: the callbacks are short, and a goal the transport dropped could not be counted.
     const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
@@ -246,13 +250,32 @@ class InverseNode {
                          result.error->c_str(), model_failures_);
     }
     if (result.finished_error) tracking_error_ = result.finished_error;
+    if (result.ended) publishResult(result);  // before a command of the next waypoint replaces commanded_
     if (result.command) {
       model_failing_ = false;
       publish(*result.command);
     }
   }
 
+  // kt/ik_result for the waypoint that ended, and what /diagnostics says about it.
+  void publishResult(const WaypointExecutor::Result& result) {
+    WaypointOutcome outcome;
+    outcome.waypoint = *result.ended;
+    outcome.steps = result.ended_steps;
+    outcome.tension = commanded_tension_;
+    if (result.ended_steps > 0) outcome.model = commanded_;
+    outcome.measured_tip = trail_.empty() ? Eigen::Vector3d::Constant(std::nan("")) : trail_.back();
+    outcome.failure = result.error;
+    last_result_ = makeIkResult(outcome, params_.tolerance, params_.base_frame);
+    ik_result_pub_.publish(*last_result_);
+  }
+
   void publish(const Command& command) {
+    commanded_tension_ = command.tension;
+    commanded_ = closed_loop_ ? closed_loop_->last() : std::nullopt;
+    // The nearest reachable tip of an unreachable goal, for the markers.
+    nearest_ = commanded_ && !commanded_->reachable ? std::optional<Eigen::Vector3d>(commanded_->model_tip)
+                                                    : std::nullopt;
     kt_msgs::TendonForces msg;
     msg.header.stamp.fromNSec(static_cast<uint64_t>(command.waypoint.stamp_ns));
     msg.header.frame_id = params_.base_frame;
@@ -303,6 +326,9 @@ class InverseNode {
       if (new_lost > 0) parts.push_back(std::to_string(new_lost) + " goal message(s) lost before the callback");
       status.message = "since the last report: ";
       for (std::size_t i = 0; i < parts.size(); ++i) status.message += (i > 0 ? "; " : "") + parts[i];
+    } else if (last_result_ && last_result_->status != kt_msgs::IkResult::REACHED) {
+      status.level = diagnostic_msgs::DiagnosticStatus::WARN;
+      status.message = "the last goal: " + last_result_->message;
     } else {
       status.level = diagnostic_msgs::DiagnosticStatus::OK;
       status.message = executor_.busy() ? "executing" : "idle";
@@ -329,6 +355,9 @@ class InverseNode {
         keyValue("executing", executor_.busy() ? "1" : "0"),
         keyValue("last_rejection", last_rejection_.empty() ? "none" : last_rejection_),
         keyValue("last_model_failure", last_model_failure_.empty() ? "none" : last_model_failure_),
+        keyValue("refine", params_.refine ? redundancyName(params_.refiner) : "off"),
+        keyValue("last_goal_result", last_result_ ? (last_result_->message.empty() ? "reached" : last_result_->message)
+                                                  : "none yet"),
     };
     diagnostic_msgs::DiagnosticArray array;
     array.header.stamp = ros::Time::now();
@@ -342,16 +371,20 @@ class InverseNode {
     markers_changed_ = false;
     std_msgs::Header header;  // stamp 0: rviz draws with the latest transform
     header.frame_id = params_.base_frame;
-    marker_pub_.publish(makeIkMarkers(goal_, trail_, header));
+    visualization_msgs::MarkerArray markers = makeIkMarkers(goal_, trail_, header, nearest_);
+    if (!nearest_ && nearest_shown_) markers.markers.push_back(deleteNearestMarker(header));
+    nearest_shown_ = nearest_.has_value();
+    marker_pub_.publish(markers);
   }
 
   static std::int64_t nowNs() { return static_cast<std::int64_t>(ros::Time::now().toNSec()); }
 
   InverseNodeParameters params_;
+  ClosedLoopIk* closed_loop_ = nullptr;  // inside executor_ when ~refine is on (set by its initialiser)
   WaypointExecutor executor_;
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
-  ros::Publisher command_pub_, marker_pub_, diagnostics_pub_;
+  ros::Publisher command_pub_, marker_pub_, diagnostics_pub_, ik_result_pub_;
   ros::Subscriber goal_sub_, path_sub_, state_sub_;
   ros::ServiceServer reset_srv_;
   ros::Timer diagnostics_timer_, marker_timer_;
@@ -365,6 +398,11 @@ class InverseNode {
   bool model_failing_ = false;  // the last model step failed and none has succeeded since
   unsigned long reported_rejected_ = 0, reported_failures_ = 0, reported_lost_ = 0;  // at the last diagnostics
   std::optional<Eigen::Vector3d> goal_;
+  std::optional<Eigen::Vector3d> nearest_;                     // the nearest reachable tip of an unreachable goal
+  bool nearest_shown_ = false;
+  Eigen::Vector4d commanded_tension_ = Eigen::Vector4d::Zero();  // the last command ...
+  std::optional<IkStep> commanded_;                            // ... and the IK model's side of it
+  std::optional<kt_msgs::IkResult> last_result_;
   std::deque<Eigen::Vector3d> trail_;
   bool markers_changed_ = false;
 };

@@ -65,6 +65,8 @@ WaypointExecutor::Result WaypointExecutor::onMeasurement(const Measurement& m, s
       return result;
     }
     result.finished_error = error;
+    result.ended = *active_;
+    result.ended_steps = steps_done_;
     active_.reset();
   }
   startNext(now_ns, result);
@@ -97,6 +99,8 @@ void WaypointExecutor::step(std::int64_t now_ns, Result& result) {
     // A model that cannot step (an input out of its range, a non-finite output) must not stop the node. The
     // predictor rolled the failed step back (tension_predictor.hpp), so the next waypoint continues the history.
     result.error = e.what();
+    result.ended = *active_;
+    result.ended_steps = steps_done_;
     active_.reset();
   }
 }

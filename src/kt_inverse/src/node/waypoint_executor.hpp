@@ -76,6 +76,8 @@ class WaypointExecutor {
     std::optional<double> finished_error;  // |measured tip - target| of the waypoint that just ended, m
     std::optional<std::string> error;
     std::size_t dropped = 0;
+    std::optional<Waypoint> ended;  // the waypoint that finished (finished_error) or was abandoned (error)
+    int ended_steps = 0;            // the commands it got
   };
 
   /// Queues the waypoints in order (newest win when the queue is full). When idle, the first one is stepped at once

@@ -1,6 +1,8 @@
 // rostest node for kt_inverse_node (see the *.test files beside it, which pick the tests with --gtest_filter):
 // goals in, one tendon command per goal with the goal's stamp, and the simulated limb's tip close to reachable
-// goals; rejections, paths, reset, a goal flood, and the node without a limb state.
+// goals (also in the moving frame limb_tip); rejections, an absurd goal that must not degrade the goals after it,
+// paths, reset, a goal flood and its accounting, limb_sim_node killed and respawned, and the node without a limb
+// state.
 #include "kt_inverse/tension_predictor.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
@@ -9,13 +11,19 @@
 #include <kt_msgs/LimbState.h>
 #include <kt_msgs/TendonForces.h>
 #include <nav_msgs/Path.h>
+#include <ros/master.h>
+#include <ros/network.h>
 #include <ros/ros.h>
+#include <ros/xmlrpc_manager.h>
 #include <std_srvs/Trigger.h>
 #include <tf2_geometry_msgs/tf2_geometry_msgs.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 
 #include <Eigen/Core>
+
+#include <signal.h>
+#include <sys/types.h>
 
 #include <cmath>
 #include <fstream>
@@ -158,9 +166,14 @@ class Harness {
     std::lock_guard<std::mutex> lock(mutex_);
     return diagnostics_;
   }
+  // Every report received, in order.
+  std::vector<diagnostic_msgs::DiagnosticStatus> diagnosticsHistory() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return diagnostics_history_;
+  }
   // The value of `key` in the last diagnostics, or NaN.
-  double diagnosticsValue(const std::string& key) {
-    const auto status = lastDiagnostics();
+  double diagnosticsValue(const std::string& key) { return valueOf(lastDiagnostics(), key); }
+  static double valueOf(const std::optional<diagnostic_msgs::DiagnosticStatus>& status, const std::string& key) {
     if (status) {
       for (const auto& kv : status->values) {
         if (kv.key == key) return std::stod(kv.value);
@@ -187,6 +200,7 @@ class Harness {
     for (const auto& status : msg->status) {
       if (status.name == kDiagnosticName) {
         diagnostics_ = status;
+        diagnostics_history_.push_back(status);
         ++diagnostics_count_;
       }
     }
@@ -200,6 +214,7 @@ class Harness {
   std::vector<Received> commands_;
   std::vector<kt_msgs::LimbState> states_;
   std::optional<diagnostic_msgs::DiagnosticStatus> diagnostics_;
+  std::vector<diagnostic_msgs::DiagnosticStatus> diagnostics_history_;
   std::size_t diagnostics_count_ = 0;
   ros::Time last_stamp_;
 };
@@ -210,9 +225,29 @@ Eigen::Vector3d tipOf(const kt_msgs::LimbState& s) {
   return Eigen::Vector3d(s.tip_pose.position.x, s.tip_pose.position.y, s.tip_pose.position.z);
 }
 
-// Sends `goal` (given in limb_base) in `frame` and checks the command and the tip the limb reaches.
+// Waits until the latest limb_tip transform is the latest limb state's tip: the limb has settled and its tf says so.
+bool waitForTipFrame() {
+  return harness->waitFor([] {
+    const std::optional<kt_msgs::LimbState> state = harness->latestState();
+    if (!state) return false;
+    try {
+      const geometry_msgs::TransformStamped t = harness->tf().lookupTransform("limb_base", "limb_tip", ros::Time(0));
+      const Eigen::Vector3d tf_tip(t.transform.translation.x, t.transform.translation.y, t.transform.translation.z);
+      return (tf_tip - tipOf(*state)).norm() < 1e-9;
+    } catch (const tf2::TransformException&) {
+      return false;
+    }
+  });
+}
+
+// Sends `goal` (given in limb_base) in `frame` and checks the command and the tip the limb reaches. A goal in
+// limb_tip is expressed with the tip's latest transform, which is what the node must use too (at the goal's stamp,
+// newer than the tip's last tf message, the lookup would fail for extrapolation).
 void expectReached(const Eigen::Vector3d& goal, const std::string& frame) {
   Eigen::Vector3d sent = goal;
+  if (frame == "limb_tip") {
+    ASSERT_TRUE(waitForTipFrame());
+  }
   if (frame != "limb_base") {
     geometry_msgs::PointStamped in, out;
     in.header.frame_id = "limb_base";
@@ -252,6 +287,43 @@ TEST(Reach, GoalsInBaseAndWorld) {
   ASSERT_TRUE(harness->waitForNode());
   for (const Eigen::Vector3d& goal : kReachable) expectReached(goal, "limb_base");
   for (const Eigen::Vector3d& goal : kReachable) expectReached(goal, "world");
+  for (const Eigen::Vector3d& goal : kReachable) expectReached(goal, "limb_tip");
+}
+
+// Issue 8 item 1: one goal of absurd magnitude (finite: 1e38 m) stopped the default node for good (its model
+// predicted non-finite tensions from then on). It must be rejected before the model, reported on /diagnostics, and
+// every good goal after it commanded and reached; also in another frame and as a goal_path pose.
+TEST(Poison, AbsurdGoalThenGoodGoals) {
+  ASSERT_TRUE(harness->waitForNode());
+  ASSERT_TRUE(harness->waitFor([] { return harness->lastDiagnostics().has_value(); }));
+  const double rejected_before = harness->diagnosticsValue("rejected_goals");
+  const double failures_before = harness->diagnosticsValue("model_failures");
+  const std::size_t reports_before = harness->diagnosticsHistory().size();
+  const std::size_t commands_before = harness->commandCount();
+  harness->sendGoal(Eigen::Vector3d(1.0e38, 0.0, 0.0), "limb_base");  // rostopic pub's {point: {x: 1.0e+38}}
+  harness->sendGoal(Eigen::Vector3d(0.0, -1.0e38, 1.0e38), "world");
+  harness->sendGoal(Eigen::Vector3d(1.0e300, 1.0e300, 0.0), "limb_base");  // its norm overflows
+  harness->sendPath({kReachable[0], Eigen::Vector3d(1.0e38, 0.0, 0.0)}, {harness->nextStamp(), harness->nextStamp()});
+  ASSERT_TRUE(harness->waitFor([&] { return harness->diagnosticsValue("rejected_goals") >= rejected_before + 4; }))
+      << "the absurd goals were not all rejected";
+  EXPECT_EQ(harness->commandCount(), commands_before) << "an absurd goal produced a command";
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const Eigen::Vector3d& goal : kReachable) expectReached(goal, "limb_base");
+  }
+  EXPECT_EQ(harness->commandCount(), commands_before + 6) << "one command per good goal";
+  EXPECT_EQ(harness->diagnosticsValue("model_failures"), failures_before) << "an absurd goal reached the model";
+  // A report after the rejections says WARN with the reason.
+  ASSERT_TRUE(harness->waitFor([&] { return harness->diagnosticsHistory().size() > reports_before + 1; }));
+  bool warned = false;
+  const std::vector<diagnostic_msgs::DiagnosticStatus> history = harness->diagnosticsHistory();
+  for (std::size_t i = reports_before; i < history.size(); ++i) {
+    const diagnostic_msgs::DiagnosticStatus& d = history[i];
+    warned = warned ||
+             (d.level == diagnostic_msgs::DiagnosticStatus::WARN && d.message.find("rejected") != std::string::npos &&
+              d.message.find("max_goal_distance") != std::string::npos);
+  }
+  EXPECT_TRUE(warned) << "no WARN report named the rejection; last: " << history.back().message;
+  EXPECT_NE(history.back().level, diagnostic_msgs::DiagnosticStatus::ERROR) << history.back().message;
 }
 
 TEST(Reject, NanAndUnknownFrameThenAGoodGoal) {
@@ -325,9 +397,27 @@ TEST(Reset, ClearsTheQueue) {
   EXPECT_TRUE(harness->commandWithStamp(stamp)) << "no command after the reset";
 }
 
-TEST(Flood, OneKilohertzForTenSeconds) {
+// The node's counters after a flood: every goal sent is received or lost (header.seq gaps), and every received goal
+// was commanded, dropped from the queue, rejected or failed once the queue has drained.
+struct Accounting {
+  double received, lost, commanded, dropped, rejected, failed, queued, executing;
+  static Accounting of(const std::optional<diagnostic_msgs::DiagnosticStatus>& d) {
+    auto v = [&](const char* key) { return Harness::valueOf(d, key); };
+    return {v("received_goals"), v("lost_goals"),     v("commanded_waypoints"), v("dropped_goals"),
+            v("rejected_goals"), v("model_failures"), v("queued_goals"),        v("executing")};
+  }
+};
+
+TEST(Flood, OneKilohertzForTenSecondsThenABurst) {
   ASSERT_TRUE(harness->waitForNode());
-  ASSERT_TRUE(harness->waitFor([] { return harness->diagnosticsCount() > 0; }));
+  // One goal first: it starts this publisher's sequence at the node, so that a loss of the flood's first goal shows.
+  const ros::Time first = harness->sendGoal(kReachable[0], "limb_base");
+  ASSERT_TRUE(harness->commandWithStamp(first));
+  ASSERT_TRUE(harness->waitFor([] {
+    const Accounting a = Accounting::of(harness->lastDiagnostics());
+    return a.received >= 1 && a.queued == 0 && a.executing == 0;
+  }));
+  const Accounting before = Accounting::of(harness->lastDiagnostics());
   const std::size_t diagnostics_before = harness->diagnosticsCount();
   ros::WallRate rate(1000.0);
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(10.0);
@@ -339,11 +429,78 @@ TEST(Flood, OneKilohertzForTenSeconds) {
   }
   EXPECT_GT(sent, 5000);
   EXPECT_GE(harness->diagnosticsCount(), diagnostics_before + 5) << "diagnostics stalled during the flood";
-  ros::Duration(3.0).sleep();  // the queue (16) drains at the limb's pace
-  ROS_INFO("flood: sent %d goals, %zu commands, dropped %g, rejected %g", sent, harness->commandCount(),
-           harness->diagnosticsValue("dropped_goals"), harness->diagnosticsValue("rejected_goals"));
+  // Then a burst as fast as this publisher goes, more than the publisher's and the node's queues hold: what they
+  // drop must show as lost.
+  for (int i = 0; i < 20000 && ros::ok(); ++i, ++sent) harness->sendGoal(kReachable[i % 3], "limb_base");
+  // The queue (16) drains at the limb's pace; then a report counts every goal of the flood.
+  std::optional<diagnostic_msgs::DiagnosticStatus> settled;
+  ASSERT_TRUE(harness->waitFor([&] {
+    settled = harness->lastDiagnostics();
+    const Accounting a = Accounting::of(settled);
+    return a.received - before.received + a.lost - before.lost >= sent && a.queued == 0 && a.executing == 0;
+  })) << "the node's counters never covered the "
+      << sent << " goals sent";
+  const Accounting after = Accounting::of(settled);
+  const double received = after.received - before.received, lost = after.lost - before.lost,
+               commanded = after.commanded - before.commanded, dropped = after.dropped - before.dropped,
+               rejected = after.rejected - before.rejected, failed = after.failed - before.failed;
+  ROS_INFO(
+      "flood: sent %d goals: received %g, lost before the callback %g; commanded %g, dropped %g, rejected %g, "
+      "failed %g",
+      sent, received, lost, commanded, dropped, rejected, failed);
+  EXPECT_EQ(received + lost, sent) << "a goal sent is received or counted lost";
+  EXPECT_EQ(received, commanded + dropped + rejected + failed) << "a goal received ends in exactly one counter";
+  EXPECT_EQ(rejected, 0) << "the flood's goals are all valid";
+  EXPECT_GT(commanded, 0);
   const ros::Time stamp = harness->sendGoal(kReachable[1], "limb_base");
   EXPECT_TRUE(harness->commandWithStamp(stamp)) << "no answer after the flood";
+}
+
+namespace {
+
+// The process id of the ROS node `name`, asked over its XML-RPC API; nothing while it is not reachable.
+std::optional<int> nodePid(const std::string& name) {
+  XmlRpc::XmlRpcValue request, response, payload;
+  request[0] = ros::this_node::getName();
+  request[1] = name;
+  if (!ros::master::execute("lookupNode", request, response, payload, false)) return std::nullopt;
+  std::string host;
+  uint32_t port = 0;
+  if (!ros::network::splitURI(static_cast<std::string>(payload), host, port)) return std::nullopt;
+  XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
+  XmlRpc::XmlRpcValue pid_request, pid_response;
+  pid_request[0] = ros::this_node::getName();
+  if (!client.execute("getPid", pid_request, pid_response) || client.isFault()) return std::nullopt;
+  if (pid_response.getType() != XmlRpc::XmlRpcValue::TypeArray || pid_response.size() != 3) return std::nullopt;
+  return static_cast<int>(pid_response[2]);
+}
+
+}  // namespace
+
+// Issue 8 item 5: with bringup.launch respawn:=true, killing limb_sim_node (SIGKILL, as a crash) no longer ends
+// the bringup: roslaunch restarts it, kt_inverse_node keeps running, and goals are commanded and reached again.
+TEST(Restart, LimbSimNodeKilledAndRespawned) {
+  ASSERT_TRUE(harness->waitForNode());
+  expectReached(kReachable[0], "limb_base");
+  const std::optional<int> limb = nodePid("/limb_sim_node"), inverse = nodePid("/kt_inverse_node");
+  ASSERT_TRUE(limb && inverse);
+  ASSERT_EQ(kill(static_cast<pid_t>(*limb), SIGKILL), 0);
+  std::optional<int> respawned;
+  ASSERT_TRUE(harness->waitFor(
+      [&] {
+        respawned = nodePid("/limb_sim_node");
+        return respawned && *respawned != *limb;
+      },
+      ros::Duration(60.0)))
+      << "limb_sim_node was not respawned";
+  // The new limb is up when it publishes a state of its own.
+  const ros::Time restarted = ros::Time::now();
+  ASSERT_TRUE(harness->waitFor([&] {
+    const std::optional<kt_msgs::LimbState> s = harness->latestState();
+    return s && s->header.stamp > restarted;
+  }));
+  for (const Eigen::Vector3d& goal : kReachable) expectReached(goal, "limb_base");
+  EXPECT_EQ(nodePid("/kt_inverse_node"), inverse) << "kt_inverse_node restarted too";
 }
 
 TEST(NoState, RejectedUntilTheLimbReports) {
