@@ -138,15 +138,16 @@ add_dependencies(kt_inverse_latency ${catkin_EXPORTED_TARGETS})
 install(TARGETS kt_inverse_node kt_inverse_latency RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  # No master: the bounded newest-wins queue, the executor's steps/tolerance/queue over small random models, the
-  # parameters' validation and the markers.
-  catkin_add_gtest(test_kt_inverse_node_units test/test_goal_queue.cpp test/test_waypoint_executor.cpp
-                   test/ros/test_node_units.cpp)
+  # No master: the bounded newest-wins queue, the sequence-gap count, the executor's steps/tolerance/queue over
+  # small random models, the goal range, the parameters' validation and the markers.
+  catkin_add_gtest(test_kt_inverse_node_units test/test_goal_queue.cpp test/test_sequence_gaps.cpp
+                   test/test_waypoint_executor.cpp test/ros/test_node_units.cpp)
   if(TARGET test_kt_inverse_node_units)
     target_link_libraries(test_kt_inverse_node_units kt_inverse_node_adapter GTest::gtest_main)
   endif()
-  # The node under rostest with the simulated limb: reaching goals (limb_base, world), rejections, paths, reset,
-  # a goal flood, the limb state's rate (hztest), no limb state yet.
+  # The node under rostest with the simulated limb: reaching goals (limb_base, world, limb_tip), rejections, an
+  # absurd goal, paths, reset, a goal flood and its accounting, the limb state's rate (hztest), no limb state yet,
+  # limb_sim_node killed and respawned (bringup.launch respawn:=true).
   add_executable(test_inverse_node EXCLUDE_FROM_ALL test/ros/test_inverse_node.cpp)
   target_link_libraries(test_inverse_node kt_inverse_runtime ${catkin_LIBRARIES} GTest::gtest)
   target_include_directories(test_inverse_node PRIVATE ${catkin_INCLUDE_DIRS})
@@ -154,7 +155,8 @@ if(CATKIN_ENABLE_TESTING)
   if(TARGET tests)
     add_dependencies(tests test_inverse_node)
   endif()
-  foreach(test_file inverse_node inverse_node_default_variant inverse_node_flood inverse_node_no_state)
+  foreach(test_file inverse_node inverse_node_default_variant inverse_node_flood inverse_node_no_state
+                    inverse_node_restart)
     add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_inverse_node limb_sim_node)
   endforeach()
 endif()
