@@ -38,8 +38,9 @@ struct DatasetConfig {
   double progress_interval = 0.5;  // s between progress reports
 };
 
-// Limits of a configuration: the arrays take about 70 bytes per step, and the HDF5 image as much again while it is
-// written, so kMaxDatasetSteps keeps a run below about 1.5 GB.
+// Limits of a configuration. A run peaks at about 200 bytes per step (the arrays, libhdf5's in-memory file and its
+// image while the file is written; measured: 97 MB of RSS for 100 x 4000 steps, 35 MB for 100 x 1000), so
+// kMaxDatasetSteps bounds a run to about 2 GB.
 constexpr std::size_t kMaxDatasetSteps = 10'000'000;
 constexpr int kMaxThreads = 256;
 
