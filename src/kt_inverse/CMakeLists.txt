@@ -125,9 +125,16 @@ endif()
 add_library(kt_inverse_executor STATIC src/node/waypoint_executor.cpp)
 target_include_directories(kt_inverse_executor PUBLIC src/node)
 target_link_libraries(kt_inverse_executor PUBLIC kt_inverse_runtime)
-add_library(kt_inverse_node_adapter STATIC src/node/inverse_node_parameters.cpp src/node/ik_markers.cpp)
+# kt_inverse_closed_loop: the node's refined inverse kinematics with closed-loop correction (closed_loop_ik.hpp:
+# the learned guess refined by TipRefiner, then ClosedLoopCorrector's steps from the measured tip); ROS-free.
+add_library(kt_inverse_closed_loop STATIC src/node/closed_loop_corrector.cpp src/node/closed_loop_ik.cpp)
+target_include_directories(kt_inverse_closed_loop PUBLIC src/node)
+target_link_libraries(kt_inverse_closed_loop PUBLIC kt_inverse_runtime kt_inverse_refiner)
+add_library(kt_inverse_node_adapter STATIC src/node/inverse_node_parameters.cpp src/node/ik_markers.cpp
+            src/node/ik_result.cpp)
 target_include_directories(kt_inverse_node_adapter PUBLIC ${catkin_INCLUDE_DIRS})
-target_link_libraries(kt_inverse_node_adapter PUBLIC kt_inverse_executor kt_ros_node_helpers ${catkin_LIBRARIES})
+target_link_libraries(kt_inverse_node_adapter PUBLIC kt_inverse_executor kt_inverse_closed_loop kt_limb_sim_adapter
+                      kt_ros_node_helpers ${catkin_LIBRARIES})
 add_dependencies(kt_inverse_node_adapter ${catkin_EXPORTED_TARGETS})
 add_executable(kt_inverse_node src/node/inverse_node.cpp)
 target_link_libraries(kt_inverse_node kt_inverse_node_adapter)
@@ -144,6 +151,12 @@ if(CATKIN_ENABLE_TESTING)
                    test/test_waypoint_executor.cpp test/ros/test_node_units.cpp)
   if(TARGET test_kt_inverse_node_units)
     target_link_libraries(test_kt_inverse_node_units kt_inverse_node_adapter GTest::gtest_main)
+  endif()
+  # No master: the corrector on synthetic plants; ClosedLoopIk against simulated limbs equal to the IK model and
+  # with Young's modulus x1.2 / x0.8 (reached within 0.5 mm in 5 corrections), unreachable goals, bad input.
+  catkin_add_gtest(test_kt_inverse_closed_loop test/test_closed_loop_corrector.cpp test/test_closed_loop_ik.cpp)
+  if(TARGET test_kt_inverse_closed_loop)
+    target_link_libraries(test_kt_inverse_closed_loop kt_inverse_closed_loop GTest::gtest_main)
   endif()
   # The node under rostest with the simulated limb: reaching goals (limb_base, world, limb_tip), rejections, an
   # absurd goal, paths, reset, a goal flood and its accounting, the limb state's rate (hztest), no limb state yet,
@@ -162,12 +175,13 @@ if(CATKIN_ENABLE_TESTING)
 endif()
 
 # ---- benchmarks ----
-# kt_inverse_bench (Google Benchmark): BM_KtWindowStep, BM_KtStreamStep, BM_FfnnPredict at batch 1, one thread:
+# kt_inverse_bench (Google Benchmark): BM_KtWindowStep, BM_KtStreamStep, BM_FfnnPredict at batch 1, one thread, and
+# BM_RefineGoal (TipRefiner per goal, warm-started from the shipped KT-stream model):
 #   devel/lib/kt_inverse/kt_inverse_bench
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(kt_inverse_bench bench/kt_inverse_bench.cpp)
-  target_link_libraries(kt_inverse_bench kt_inverse_runtime benchmark::benchmark)
+  target_link_libraries(kt_inverse_bench kt_inverse_runtime kt_inverse_refiner benchmark::benchmark)
 else()
   message(STATUS "kt_inverse: Google Benchmark (libbenchmark-dev) not found, kt_inverse_bench not built")
 endif()

@@ -91,59 +91,63 @@ std::string toYaml(const LimbSimParameters& p) {
   return out.str();
 }
 
+void readLimbModel(ros_params::Reader& r, const ros::NodeHandle& private_nh, const std::string& prefix,
+                   LimbModel& model, SolverOptions& solver, SolverKind& solver_kind) {
+  LimbGeometry& g = model.geometry;
+  r.get(prefix + "geometry/length", g.length);
+  r.get(prefix + "geometry/base_diameter", g.base_diameter);
+  r.get(prefix + "geometry/tip_diameter", g.tip_diameter);
+  r.get(prefix + "geometry/tendon_offset_base", g.tendon_offset_base);
+  r.get(prefix + "geometry/tendon_offset_tip", g.tendon_offset_tip);
+  double angles[kTendonCount];
+  for (int i = 0; i < kTendonCount; ++i) angles[i] = g.tendon_angle[i];
+  r.getArray(prefix + "geometry/tendon_angles", angles);
+  for (int i = 0; i < kTendonCount; ++i) g.tendon_angle[i] = angles[i];
+
+  LimbMaterial& m = model.material;
+  r.get(prefix + "material/youngs_modulus", m.youngs_modulus);
+  r.get(prefix + "material/poisson_ratio", m.poisson_ratio);
+  r.get(prefix + "material/density", m.density);
+
+  Environment& e = model.environment;
+  r.get(prefix + "environment/fluid_density", e.fluid_density);
+  r.get(prefix + "environment/gravity", e.gravity);
+  double direction[3] = {e.gravity_direction.x(), e.gravity_direction.y(), e.gravity_direction.z()};
+  r.getArray(prefix + "environment/gravity_direction", direction);
+  e.gravity_direction = Eigen::Vector3d(direction[0], direction[1], direction[2]);
+
+  std::string axial_law = toString(model.axial_law);
+  r.get(prefix + "axial_law", axial_law);
+  if (axial_law == "inextensible") {
+    model.axial_law = AxialLaw::kInextensible;
+  } else if (axial_law == "extensible") {
+    model.axial_law = AxialLaw::kExtensible;
+  } else {
+    throw ParameterError("parameter " + private_nh.resolveName(prefix + "axial_law") + " = '" + axial_law +
+                         "' must be 'inextensible' or 'extensible'");
+  }
+  r.get(prefix + "max_tension", model.max_tension);
+
+  std::string method = toString(solver_kind);
+  r.get(prefix + "solver/method", method);
+  if (method == "two_stage") {
+    solver_kind = SolverKind::kTwoStage;
+  } else if (method == "shooting") {
+    solver_kind = SolverKind::kShooting;
+  } else {
+    throw ParameterError("parameter " + private_nh.resolveName(prefix + "solver/method") + " = '" + method +
+                         "' must be 'two_stage' or 'shooting'");
+  }
+  r.get(prefix + "solver/nodes", solver.nodes);
+  r.get(prefix + "solver/tolerance", solver.tolerance);
+  r.get(prefix + "solver/max_iterations", solver.max_iterations);
+  r.get(prefix + "solver/min_stretch", solver.min_stretch);
+}
+
 LimbSimParameters loadFromROS(const ros::NodeHandle& private_nh) {
   LimbSimParameters p;
   Reader r(private_nh);
-  LimbGeometry& g = p.model.geometry;
-  r.get("geometry/length", g.length);
-  r.get("geometry/base_diameter", g.base_diameter);
-  r.get("geometry/tip_diameter", g.tip_diameter);
-  r.get("geometry/tendon_offset_base", g.tendon_offset_base);
-  r.get("geometry/tendon_offset_tip", g.tendon_offset_tip);
-  double angles[kTendonCount];
-  for (int i = 0; i < kTendonCount; ++i) angles[i] = g.tendon_angle[i];
-  r.getArray("geometry/tendon_angles", angles);
-  for (int i = 0; i < kTendonCount; ++i) g.tendon_angle[i] = angles[i];
-
-  LimbMaterial& m = p.model.material;
-  r.get("material/youngs_modulus", m.youngs_modulus);
-  r.get("material/poisson_ratio", m.poisson_ratio);
-  r.get("material/density", m.density);
-
-  Environment& e = p.model.environment;
-  r.get("environment/fluid_density", e.fluid_density);
-  r.get("environment/gravity", e.gravity);
-  double direction[3] = {e.gravity_direction.x(), e.gravity_direction.y(), e.gravity_direction.z()};
-  r.getArray("environment/gravity_direction", direction);
-  e.gravity_direction = Eigen::Vector3d(direction[0], direction[1], direction[2]);
-
-  std::string axial_law = toString(p.model.axial_law);
-  r.get("axial_law", axial_law);
-  if (axial_law == "inextensible") {
-    p.model.axial_law = AxialLaw::kInextensible;
-  } else if (axial_law == "extensible") {
-    p.model.axial_law = AxialLaw::kExtensible;
-  } else {
-    throw ParameterError("parameter " + private_nh.resolveName("axial_law") + " = '" + axial_law +
-                         "' must be 'inextensible' or 'extensible'");
-  }
-  r.get("max_tension", p.model.max_tension);
-
-  std::string method = toString(p.solver_kind);
-  r.get("solver/method", method);
-  if (method == "two_stage") {
-    p.solver_kind = SolverKind::kTwoStage;
-  } else if (method == "shooting") {
-    p.solver_kind = SolverKind::kShooting;
-  } else {
-    throw ParameterError("parameter " + private_nh.resolveName("solver/method") + " = '" + method +
-                         "' must be 'two_stage' or 'shooting'");
-  }
-  r.get("solver/nodes", p.solver.nodes);
-  r.get("solver/tolerance", p.solver.tolerance);
-  r.get("solver/max_iterations", p.solver.max_iterations);
-  r.get("solver/min_stretch", p.solver.min_stretch);
-
+  readLimbModel(r, private_nh, "", p.model, p.solver, p.solver_kind);
   r.get("publish_rate", p.publish_rate);
   r.get("world_frame", p.world_frame);
   r.get("base_frame", p.base_frame);

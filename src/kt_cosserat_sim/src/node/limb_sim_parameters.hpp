@@ -35,6 +35,13 @@ using ParameterError = ros_params::ParameterError;
 // the wrong type or on a set that fails validate().
 LimbSimParameters loadFromROS(const ros::NodeHandle& private_nh);
 
+// Reads the limb model and its solver from the keys of limb.yaml's geometry, material, environment, axial_law,
+// max_tension and solver blocks, each under `prefix` ("" here; "model/" for kt_inverse_node's IK model, which is
+// configured apart from the simulated limb). Absent keys keep the values passed in; a present one of the wrong type
+// or an unknown axial law / solver method throws ParameterError. No validation: the caller validates its whole set.
+void readLimbModel(ros_params::Reader& r, const ros::NodeHandle& private_nh, const std::string& prefix,
+                   LimbModel& model, SolverOptions& solver, SolverKind& solver_kind);
+
 // The parameter set as YAML in the layout of kt_bringup/config/limb.yaml (exact decimal values), e.g. to print the
 // defaults: `limb_sim_node --print-defaults`.
 std::string toYaml(const LimbSimParameters& parameters);

@@ -274,8 +274,8 @@ class InverseNode {
     commanded_tension_ = command.tension;
     commanded_ = closed_loop_ ? closed_loop_->last() : std::nullopt;
     // The nearest reachable tip of an unreachable goal, for the markers.
-    nearest_ = commanded_ && !commanded_->reachable ? std::optional<Eigen::Vector3d>(commanded_->model_tip)
-                                                    : std::nullopt;
+    nearest_ =
+        commanded_ && !commanded_->reachable ? std::optional<Eigen::Vector3d>(commanded_->model_tip) : std::nullopt;
     kt_msgs::TendonForces msg;
     msg.header.stamp.fromNSec(static_cast<uint64_t>(command.waypoint.stamp_ns));
     msg.header.frame_id = params_.base_frame;
@@ -356,8 +356,8 @@ class InverseNode {
         keyValue("last_rejection", last_rejection_.empty() ? "none" : last_rejection_),
         keyValue("last_model_failure", last_model_failure_.empty() ? "none" : last_model_failure_),
         keyValue("refine", params_.refine ? redundancyName(params_.refiner) : "off"),
-        keyValue("last_goal_result", last_result_ ? (last_result_->message.empty() ? "reached" : last_result_->message)
-                                                  : "none yet"),
+        keyValue("last_goal_result",
+                 last_result_ ? (last_result_->message.empty() ? "reached" : last_result_->message) : "none yet"),
     };
     diagnostic_msgs::DiagnosticArray array;
     array.header.stamp = ros::Time::now();
@@ -398,10 +398,10 @@ class InverseNode {
   bool model_failing_ = false;  // the last model step failed and none has succeeded since
   unsigned long reported_rejected_ = 0, reported_failures_ = 0, reported_lost_ = 0;  // at the last diagnostics
   std::optional<Eigen::Vector3d> goal_;
-  std::optional<Eigen::Vector3d> nearest_;                     // the nearest reachable tip of an unreachable goal
+  std::optional<Eigen::Vector3d> nearest_;  // the nearest reachable tip of an unreachable goal
   bool nearest_shown_ = false;
   Eigen::Vector4d commanded_tension_ = Eigen::Vector4d::Zero();  // the last command ...
-  std::optional<IkStep> commanded_;                            // ... and the IK model's side of it
+  std::optional<IkStep> commanded_;                              // ... and the IK model's side of it
   std::optional<kt_msgs::IkResult> last_result_;
   std::deque<Eigen::Vector3d> trail_;
   bool markers_changed_ = false;

@@ -1,5 +1,8 @@
 #include "inverse_node_parameters.hpp"
 
+#include "closed_loop_ik.hpp"
+#include "limb_sim_parameters.hpp"
+
 #include <ros/console.h>
 #include <ros/node_handle.h>
 
@@ -63,12 +66,37 @@ std::optional<std::string> InverseNodeParameters::validate() const {
     out << "tf_timeout = " << tf_timeout << " s must be in [0, 0.1]: the goal callback must not block for long";
     return out.str();
   }
+  if (!(model.max_tension >= max_tension)) {
+    std::ostringstream out;
+    out << "max_tension = " << max_tension << " N exceeds the IK model's model/max_tension = " << model.max_tension
+        << " N";
+    return out.str();
+  }
+  if (auto problem = kt_cosserat_sim::validate(model)) return "IK model (~model/): " + *problem;
+  if (auto problem = kt_cosserat_sim::validate(solver)) return "IK model solver (~model/solver): " + *problem;
+  if (auto problem = kt_inverse::validate(refiner, max_tension)) return "refinement: " + *problem;
+  try {
+    ClosedLoopCorrector check(feedback, max_tension);
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
   const std::string path = modelPath();
   if (!std::ifstream(path, std::ios::binary)) {
     return "model file '" + path + "' (variant " + variantName(variant) + ") cannot be read" +
            (model_file.empty() ? " (the shipped model of this variant; set ~model_file)" : "");
   }
   return std::nullopt;
+}
+
+std::unique_ptr<TensionPredictor> makeInverseModel(const InverseNodeParameters& p, ClosedLoopIk*& closed_loop) {
+  closed_loop = nullptr;
+  std::unique_ptr<TensionPredictor> learned = loadPredictor(p.modelPath(), p.variant);
+  if (!p.refine) return learned;
+  kt_cosserat_sim::LimbModel model = p.model;
+  model.max_tension = p.max_tension;  // the box of the refinement
+  auto ik = std::make_unique<ClosedLoopIk>(std::move(learned), model, p.solver, p.refiner, p.feedback);
+  closed_loop = ik.get();
+  return ik;
 }
 
 InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh) {
@@ -93,6 +121,25 @@ InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh) {
   r.get("command_match_tolerance", p.command_match_tolerance);
   r.get("state_timeout", p.state_timeout);
   r.get("max_goal_distance", p.max_goal_distance);
+  r.get("refine", p.refine);
+  std::string redundancy = redundancyName(p.refiner);
+  r.get("redundancy", redundancy);
+  r.get("pretension", p.refiner.pretension);
+  if (redundancy != "pretension") {
+    if (const auto problem = parseRedundancy(redundancy, p.refiner)) {
+      throw ParameterError("parameter " + private_nh.resolveName("redundancy") + ": " + *problem);
+    }
+  } else {
+    p.refiner.redundancy = Redundancy::kPretension;  // the level is ~pretension
+  }
+  r.get("feedback/gain", p.feedback.gain);
+  r.get("feedback/max_step", p.feedback.max_step);
+  kt_cosserat_sim::SolverKind solver_kind = kt_cosserat_sim::SolverKind::kTwoStage;
+  kt_cosserat_sim::limb_sim::readLimbModel(r, private_nh, "model/", p.model, p.solver, solver_kind);
+  if (solver_kind != kt_cosserat_sim::SolverKind::kTwoStage) {
+    throw ParameterError("parameter " + private_nh.resolveName("model/solver/method") +
+                         " must be 'two_stage': the refinement solves the IK model with it");
+  }
   for (const std::string& key : r.unknownKeys()) {
     ROS_WARN("kt_inverse_node: ignoring unknown parameter %s (typo?)", key.c_str());
   }

@@ -2,9 +2,11 @@
 // whole (see loadFromROS), in the style of limb_sim_node's parameters.
 #pragma once
 
+#include "closed_loop_corrector.hpp"
 #include "waypoint_executor.hpp"
 
 #include "kt_inverse/model_config.hpp"
+#include "kt_inverse/tip_refiner.hpp"
 
 #include "kt_cosserat_sim/ros_parameter_reader.hpp"
 
@@ -14,6 +16,8 @@
 
 namespace kt_inverse {
 namespace inverse_node {
+
+class ClosedLoopIk;
 
 struct InverseNodeParameters {
   ModelKind variant = kDefaultVariant;
@@ -31,6 +35,17 @@ struct InverseNodeParameters {
   // shipped limb (0.6 m): a goal beyond its reach still runs (the model gives its best tensions), an absurd one
   // (1e38 m) would only drive the model outside anything it was trained on.
   double max_goal_distance = 1.2;
+  // Exact IK (closed_loop_ik.hpp): the model's answer refined on the IK model below (TipRefiner, with `refiner`'s
+  // redundancy resolution and pretension), then corrected from the measured tip (`feedback`) for up to
+  // steps_per_waypoint - 1 correction steps. false: the learned model's raw output (the paper's).
+  bool refine = true;
+  RefinerOptions refiner;
+  FeedbackOptions feedback;
+  // The IK model: the limb as kt_inverse_node believes it is, read from ~model/ with limb.yaml's keys (absent ones:
+  // the library's defaults, which are limb.yaml's); apart from limb_sim_node's, so that a mismatch can be set up.
+  // Its max_tension is the node's max_tension (the box of the refinement).
+  kt_cosserat_sim::LimbModel model;
+  kt_cosserat_sim::SolverOptions solver;
 
   /// model_file, or the shipped model of the variant when it is empty.
   std::string modelPath() const;
@@ -38,6 +53,11 @@ struct InverseNodeParameters {
   /// Describes the first problem found (the model file unreadable included), or nothing when the set is usable.
   std::optional<std::string> validate() const;
 };
+
+/// The inverse model the parameters describe: ClosedLoopIk over the learned model when `refine`, else the learned
+/// model alone. `closed_loop` is set to the ClosedLoopIk (owned by the result), or null. Throws what the loaders and
+/// constructors throw.
+std::unique_ptr<TensionPredictor> makeInverseModel(const InverseNodeParameters& parameters, ClosedLoopIk*& closed_loop);
 
 // The shared exception of the nodes' parameter reading (wrong type, unknown variant, failed validation).
 using ParameterError = kt_cosserat_sim::ros_params::ParameterError;
