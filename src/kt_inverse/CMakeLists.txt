@@ -169,7 +169,7 @@ if(CATKIN_ENABLE_TESTING)
     add_dependencies(tests test_inverse_node)
   endif()
   foreach(test_file inverse_node inverse_node_default_variant inverse_node_flood inverse_node_no_state
-                    inverse_node_restart)
+                    inverse_node_restart inverse_node_model_failure)
     add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_inverse_node limb_sim_node)
   endforeach()
 endif()

@@ -397,6 +397,34 @@ TEST(Reset, ClearsTheQueue) {
   EXPECT_TRUE(harness->commandWithStamp(stamp)) << "no command after the reset";
 }
 
+// With max_goal_distance out of the way (inverse_node_model_failure.test), the absurd goal reaches the model, whose
+// runtime refuses it: the node counts a model failure, reports ERROR with the reason until a step succeeds, and
+// the runtime's rollback leaves the goals after it as good as before.
+TEST(ModelFailure, CountedReportedAndRecovered) {
+  ASSERT_TRUE(harness->waitForNode());
+  ASSERT_TRUE(harness->waitFor([] { return harness->lastDiagnostics().has_value(); }));
+  expectReached(kReachable[0], "limb_base");
+  const double failures_before = harness->diagnosticsValue("model_failures");
+  const std::size_t commands_before = harness->commandCount();
+  harness->sendGoal(Eigen::Vector3d(1.0e38, 0.0, 0.0), "limb_base");
+  std::optional<diagnostic_msgs::DiagnosticStatus> error;
+  ASSERT_TRUE(harness->waitFor([&] {
+    error = harness->lastDiagnostics();
+    return error && error->level == diagnostic_msgs::DiagnosticStatus::ERROR;
+  })) << "no ERROR report after the model failed";
+  EXPECT_NE(error->message.find("model step failed"), std::string::npos) << error->message;
+  EXPECT_EQ(Harness::valueOf(error, "model_failures"), failures_before + 1);
+  EXPECT_EQ(harness->commandCount(), commands_before) << "a failed step produced a command";
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const Eigen::Vector3d& goal : kReachable) expectReached(goal, "limb_base");
+  }
+  EXPECT_EQ(harness->commandCount(), commands_before + 6);
+  EXPECT_TRUE(harness->waitFor([] {
+    const auto d = harness->lastDiagnostics();
+    return d && d->level != diagnostic_msgs::DiagnosticStatus::ERROR;
+  })) << "still ERROR after good steps";
+}
+
 // The node's counters after a flood: every goal sent is received or lost (header.seq gaps), and every received goal
 // was commanded, dropped from the queue, rejected or failed once the queue has drained.
 struct Accounting {
