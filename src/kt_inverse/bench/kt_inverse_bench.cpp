@@ -3,14 +3,23 @@
 //   BM_KtWindowStep: the paper model, window full, one new waypoint (slide + full 25-token recompute)
 //   BM_KtStreamStep: KT-stream, 25-token rolling cache full, one new waypoint (one incremental step)
 //   BM_FfnnPredict:  the FFNN baseline, one prediction
-// Targets: <= 1000 us, <= 150 us, <= 5 us.
+//   BM_RefineGoal:   TipRefiner (issue 9) on one goal, the default limb in water, warm-started from the shipped
+//                    KT-stream model's prediction in closed loop, on goals as the test split has them (tips of
+//                    uniform random tensions); counters median_us, p99_us (per goal), solves (mean per goal)
+// Targets: <= 1000 us, <= 150 us, <= 5 us; refinement <= 1000 us median, <= 3000 us p99.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include "kt_inverse/ffnn_runtime.hpp"
 #include "kt_inverse/gpt_runtime.hpp"
 #include "kt_inverse/random_weights.hpp"
+#include "kt_inverse/tension_predictor.hpp"
+#include "kt_inverse/tip_refiner.hpp"
 
 using namespace kt_inverse;
 
@@ -58,8 +67,54 @@ void BM_FfnnPredict(benchmark::State& state) {
   }
 }
 
+void BM_RefineGoal(benchmark::State& state) {
+  const kt_cosserat_sim::LimbModel model;  // water, gravity on: the defaults
+  const kt_cosserat_sim::SolverOptions options;
+  auto predictor = loadPredictor(shippedModelPath(ModelKind::kGptStream), ModelKind::kGptStream);
+  // Goals as in the test split: episodes of kEpisodeSteps tips of tensions drawn uniformly in the box.
+  constexpr int kEpisodeSteps = 200;
+  auto forward = kt_cosserat_sim::makeForwardSolver(model, options);
+  const Eigen::Vector3d rest = forward->solve(kt_cosserat_sim::Tensions::Zero()).tipPosition();
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<double> tension(0.0, model.max_tension);
+  std::vector<Eigen::Vector3d> goals;
+  for (int k = 0; k < 2 * kEpisodeSteps; ++k)
+    goals.push_back(forward->solve(kt_cosserat_sim::Tensions(tension(rng), tension(rng), tension(rng), tension(rng)))
+                        .tipPosition());
+
+  TipRefiner refiner(model, options, RefinerOptions{});
+  Eigen::Vector3d r = rest;
+  Eigen::Vector4d T = Eigen::Vector4d::Zero();
+  std::vector<double> us;
+  double solves = 0.0;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    if (k % kEpisodeSteps == 0) {  // a new episode from the rest state
+      predictor->reset();
+      r = rest;
+      T.setZero();
+    }
+    const Eigen::Vector3d& goal = goals[k++ % goals.size()];
+    const Eigen::Vector4d guess = clampTensions(predictor->predict(r, T, goal), model.max_tension);
+    state.ResumeTiming();
+    const auto t0 = std::chrono::steady_clock::now();
+    const RefineResult result = refiner.refine(goal, guess, T);
+    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    benchmark::DoNotOptimize(result.tensions);
+    solves += result.solves;
+    r = result.tip;
+    T = result.tensions;
+  }
+  std::sort(us.begin(), us.end());
+  state.counters["median_us"] = us[us.size() / 2];
+  state.counters["p99_us"] = us[std::min(us.size() - 1, us.size() * 99 / 100)];
+  state.counters["solves"] = solves / static_cast<double>(us.size());
+}
+
 }  // namespace
 
+BENCHMARK(BM_RefineGoal)->Unit(benchmark::kMicrosecond)->Iterations(1000);
 BENCHMARK(BM_KtWindowStep)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_KtStreamStep)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_FfnnPredict)->Unit(benchmark::kMicrosecond);

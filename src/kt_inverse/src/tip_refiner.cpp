@@ -45,9 +45,11 @@
 //   Ends (reached) when |e_k| <= tip_tolerance and |D|_inf <= tension_tolerance in phase (1); in phase (2) when
 //   |J D| <= tip_tolerance / 10, or a step lowers |e| by less than kStallDistance (or kStallFraction |e|) with a fresh
 //   Jacobian, or no step is accepted (stationary: the nearest reachable tip from this start).
-// Both stages share max_iterations; reaching it gives kNotConverged. An answer farther than reach_tolerance is
-// kNearest. Against local minima of |e| for unreachable goals the iteration is repeated from up to `restarts` other
-// starts (the previous command, then bends of the limb towards the goal at two levels) and the best is kept.
+// Each stage has max_iterations (stage B runs after stage A's limit too: near d_k = 0, a kink of T(d), stage A is
+// slow); stage B stops after kSettlingSteps steps with the tip within tip_tolerance. Its limit gives kNotConverged. An
+// answer farther than reach_tolerance is kNearest. Against local minima of |e| (seen: in water, a bend of constant
+// direction curls the tip back along its path) an unreachable answer is retried from up to `restarts` other starts (the
+// previous command, then the best points of a coarse grid of pair differences) and the best is kept.
 #include "kt_inverse/tip_refiner.hpp"
 
 #include <Eigen/Dense>
@@ -81,6 +83,12 @@ constexpr int kMaxHalvings = 6;
 // farther than this from stage A's surface is unreachable, and stage A's answer is its nearest reachable tip to
 // within the shell's thickness.
 constexpr double kCoContractionReach = 2e-4;
+// Stage B's steps of the secondary objective once the tip is within tip_tolerance: its optimum is then settled to
+// within the solver's noise (the co-contraction is determined only to tip_tolerance / 1e-5 m/N), more steps wander.
+constexpr int kSettlingSteps = 3;
+constexpr int kStartGrid = 9;
+constexpr double kLocalShift = 0.5;  // N, the restarts' shift of a pair difference around the first answer // points
+                                     // per pair difference of the restarts' grid (spacing T_max / 4)
 constexpr double kInitialDamping = 1e-6;   // mu relative to the mean eigenvalue of J^T J: nearly Gauss-Newton
 constexpr double kRejectedDamping = 1e-2;  // the least relative mu after a rejected step: a shorter, gradient-like step
 
@@ -324,10 +332,11 @@ class Iteration {
       return result;
     }
     f_ = *f0;
+    // Stage B also after stage A's iteration limit: near d_k = 0 (a pair's active tendon changes, a kink of T(d))
+    // stage A converges slowly, stage B's tensions have no kink.
     bool converged = surfaceStage(result);
     const double distance = (r_d_ - f_).norm();
-    if (converged && distance <= kCoContractionReach &&
-        (o_.redundancy == Redundancy::kMinChange || distance > o_.tip_tolerance))
+    if (distance <= kCoContractionReach && (o_.redundancy == Redundancy::kMinChange || distance > o_.tip_tolerance))
       converged = fullStage(result);
     return finish(result, converged ? RefineStatus::kReached : RefineStatus::kNotConverged,
                   converged ? "" : "iteration limit reached");
@@ -353,7 +362,7 @@ class Iteration {
     const Vector2d hi(max_ - c_(0), max_ - c_(1));
     if (!surfaceJacobian()) return false;
     double mu = kInitialDamping * (Jd_.transpose() * Jd_).trace() / 2.0;
-    for (; result.iterations < o_.max_iterations; ++result.iterations) {
+    for (int k = 0; k < o_.max_iterations; ++k, ++result.iterations) {
       const Vector3d e = r_d_ - f_;
       const double distance = e.norm();
       if (distance <= o_.tip_tolerance) return true;
@@ -420,9 +429,11 @@ class Iteration {
     }
     if (!measureCoContraction()) return false;
     double mu = -1.0;  // set on the first phase-(2) step
-    for (; result.iterations < o_.max_iterations; ++result.iterations) {
+    int settling = 0;  // steps of the secondary objective with the tip already within tip_tolerance
+    for (int k = 0; k < o_.max_iterations; ++k, ++result.iterations) {
       const Vector3d e = r_d_ - f_;
       const double distance = e.norm();
+      if (distance <= o_.tip_tolerance && ++settling > kSettlingSteps) return true;
       std::optional<Vector4d> D = linearisedGoalStep(e);
       const bool phase1 = D.has_value();
       const auto leastSquaresStep = [&] {
@@ -578,21 +589,50 @@ RefineResult TipRefiner::refine(const Eigen::Vector3d& r_d, const Eigen::Vector4
     return best;
   }
   if (!best.reachable && options_.restarts > 0) {
-    // Other starts against local minima of |e|: the previous command, then the limb bent towards the goal
-    // (tendon i bends the limb towards its angle about the axis: 1 +y, 2 +z, 3 -y, 4 -z of limb_base).
-    const double angle = std::atan2(r_d.z(), r_d.y());
-    const Vector4d bend(std::max(std::cos(angle), 0.0), std::max(std::sin(angle), 0.0), std::max(-std::cos(angle), 0.0),
-                        std::max(-std::sin(angle), 0.0));
-    std::vector<Vector4d> starts;
-    if ((T_prev - T0).lpNorm<Eigen::Infinity>() > 1e-3) starts.push_back(T_prev);
-    starts.push_back(max_tension_ * bend);
-    starts.push_back(max_tension_ / 3.0 * bend);
-    int iterations = best.iterations;
-    for (int k = 0; k < options_.restarts && k < static_cast<int>(starts.size()) && !best.reachable; ++k) {
-      RefineResult candidate =
-          Iteration(options_, max_tension_, r_d, T_prev, tip).run(starts[static_cast<std::size_t>(k)]);
+    // Other starts against local minima of |e| (the map d -> tip folds: in water a bend of constant direction
+    // curls the tip back along its path), until one reaches the goal or `restarts` are used: the previous command;
+    // the first answer with each pair difference shifted by kLocalShift (near a fold the goal can lie just beyond
+    // the edge of the sheet found first and on another sheet close by: seen 0.79 mm from the first answer, 0.4 N
+    // away); then the best points, from separate neighbourhoods, of a coarse grid of pair differences without
+    // co-contraction (kStartGrid^2 solves in serpentine order, each warm-starting the next).
+    const auto fromDifferences = [](double d1, double d2) {
+      return Vector4d(std::max(d1, 0.0), std::max(d2, 0.0), std::max(-d1, 0.0), std::max(-d2, 0.0));
+    };
+    int iterations = best.iterations, used = 0;
+    std::vector<Vector4d> tried;
+    const auto tryStart = [&](const Vector4d& start) {
+      if (best.reachable || used >= options_.restarts) return;
+      ++used;
+      tried.push_back(start);
+      RefineResult candidate = Iteration(options_, max_tension_, r_d, T_prev, tip).run(start);
       iterations += candidate.iterations;
       if (candidate.status != RefineStatus::kSolverFailed && candidate.distance < best.distance) best = candidate;
+    };
+    if ((T_prev - T0).lpNorm<Eigen::Infinity>() > 1e-3) tryStart(T_prev);
+    const double d1 = best.tensions(0) - best.tensions(2), d2 = best.tensions(1) - best.tensions(3);
+    for (const Vector2d& shift : {Vector2d(-1, 0), Vector2d(1, 0), Vector2d(0, -1), Vector2d(0, 1)})
+      tryStart(fromDifferences(d1 + kLocalShift * shift(0), d2 + kLocalShift * shift(1)));
+    if (!best.reachable && used < options_.restarts) {
+      struct GridPoint {
+        double distance;
+        Vector4d T;
+      };
+      std::vector<GridPoint> grid;
+      for (int i = 0; i < kStartGrid; ++i)
+        for (int step = 0; step < kStartGrid; ++step) {
+          const int j = i % 2 ? kStartGrid - 1 - step : step;
+          const Vector4d T = fromDifferences(max_tension_ * (2.0 * i / (kStartGrid - 1) - 1.0),
+                                             max_tension_ * (2.0 * j / (kStartGrid - 1) - 1.0));
+          if (const std::optional<Vector3d> f = solver_->tip(T)) grid.push_back({(*f - r_d).norm(), T});
+        }
+      std::sort(grid.begin(), grid.end(),
+                [](const GridPoint& a, const GridPoint& b) { return a.distance < b.distance; });
+      const double spacing = 2.0 * max_tension_ / (kStartGrid - 1);
+      for (const GridPoint& g : grid) {
+        bool separate = true;
+        for (const Vector4d& s : tried) separate = separate && (g.T - s).lpNorm<Eigen::Infinity>() > 1.5 * spacing;
+        if (separate) tryStart(g.T);
+      }
     }
     best.iterations = iterations;
   }

@@ -125,6 +125,50 @@ TEST(Evaluation, TheReportHasBothTablesAndTheRuntimesBesideThePapers) {
     EXPECT_NE(std::string::npos, report.find(text)) << text << "\n" << report;
 }
 
+TEST(Evaluation, RefinedRowsReachEveryTestGoalAndReportTimeAndTensions) {
+  const Dataset& d = smallDataset();
+  const ModelEvaluation r =
+      evaluateModel(makePredictor(smallWeights(ModelKind::kGptStream), "s"), "s", d, ModelFlags{}, EvaluationOptions{});
+  ASSERT_TRUE(r.refined.has_value());
+  const ModelEvaluation::Refined& f = *r.refined;
+  EXPECT_EQ("min_tension", f.redundancy);
+  // The test goals are tips of the same model: all reachable, reached within 0.01 mm (the tolerance: 1 um).
+  EXPECT_EQ(0, f.unreachable);
+  EXPECT_EQ(0, f.failed_solves);
+  EXPECT_EQ(r.position.count, f.position.count);
+  EXPECT_LE(f.max_distance, RefinerOptions{}.tip_tolerance + 1e-8);
+  EXPECT_LE(f.mean_distance, f.max_distance);
+  EXPECT_GT(f.refine_us_median, 0.0);
+  EXPECT_GE(f.refine_us_p99, f.refine_us_median);
+  EXPECT_GT(f.solves_mean, 1.0);
+  // Tension statistics of both loops: the raw ones recomputed from the rollout CSV's applied tensions.
+  double mean = 0.0, co = 0.0;
+  for (const ModelEvaluation::Step& s : r.steps) {
+    mean += s.applied.mean();
+    co += std::min(s.applied(0), s.applied(2)) + std::min(s.applied(1), s.applied(3));
+  }
+  EXPECT_NEAR(mean / static_cast<double>(r.steps.size()), r.tensions.mean, 1e-12);
+  EXPECT_NEAR(co / static_cast<double>(r.steps.size()), r.tensions.co_contraction, 1e-12);
+  EXPECT_GE(f.tensions.co_contraction, 0.0);
+  // Least tension: below the mean of the tensions that made the goals (which reach them too).
+  double own = 0.0;
+  long goals = 0;
+  for (int e = 0; e < d.episodes; ++e)
+    if (d.split[e] == 1)
+      for (int n = 1; n < d.steps; ++n, ++goals) own += d.tension(e, n).mean();
+  EXPECT_LT(f.tensions.mean, own / static_cast<double>(goals));
+  const std::string report = formatEvaluationReport({r}, "d.h5");
+  for (const char* text : {"Table III with refinement", "| stream + refinement |", "min_tension", "co-contraction"})
+    EXPECT_NE(std::string::npos, report.find(text)) << text << "\n" << report;
+
+  EvaluationOptions raw;
+  raw.refine.reset();
+  const ModelEvaluation without =
+      evaluateModel(makePredictor(smallWeights(ModelKind::kGptStream), "s"), "s", d, ModelFlags{}, raw);
+  EXPECT_FALSE(without.refined.has_value());
+  EXPECT_EQ(std::string::npos, formatEvaluationReport({without}, "d.h5").find("with refinement"));
+}
+
 TEST(KtEvaluateBinary, WritesTheReportFiguresAndRolloutsAndRejectsBadArguments) {
   smallDataset();
   const std::string bin = std::string("'") + KT_EVALUATE_BINARY + "'";
@@ -155,6 +199,14 @@ TEST(KtEvaluateBinary, WritesTheReportFiguresAndRolloutsAndRejectsBadArguments) 
   EXPECT_EQ(1, missing.status);
   EXPECT_NE(std::string::npos, missing.err.find("/nonexistent.h5")) << missing.err;
   EXPECT_EQ(1, runProcess(bin + " --data x.h5 --episodes -1", "").status);
+  const auto bad_redundancy = runProcess(bin + " --data x.h5 --redundancy most", "");
+  EXPECT_EQ(1, bad_redundancy.status);
+  EXPECT_NE(std::string::npos, bad_redundancy.err.find("--redundancy: redundancy 'most'")) << bad_redundancy.err;
+  EXPECT_EQ(1, runProcess(bin + " --data x.h5 --redundancy pretension=11", "").status);
+  EXPECT_NE(std::string::npos, run.out.find("| window + refinement |")) << run.out;
+  const auto raw = runProcess(bin + " --data '" + kDir + "/d.h5' --model '" + f + "' --no-refine", "");
+  EXPECT_EQ(0, raw.status) << raw.err;
+  EXPECT_EQ(std::string::npos, raw.out.find("refinement |")) << raw.out;
   runProcess("rm -rf '" + kDir + "'", "");
 }
 

@@ -41,6 +41,31 @@ class AbsErrorAccumulator {
   long count_ = 0;
 };
 
+class TensionAccumulator {
+ public:
+  void add(const Eigen::Vector4d& T) {
+    ++count_;
+    sum_ += T.mean();
+    co_ += std::min(T(0), T(2)) + std::min(T(1), T(3));
+  }
+  TensionStats stats() const {
+    const double n = count_ > 0 ? static_cast<double>(count_) : NAN;
+    return {sum_ / n, co_ / n, count_};
+  }
+
+ private:
+  double sum_ = 0, co_ = 0;
+  long count_ = 0;
+};
+
+// The q-quantile (0..1) of `values` (reordered), nearest rank.
+double quantile(std::vector<double>& values, double q) {
+  if (values.empty()) return NAN;
+  const std::size_t k = std::min(values.size() - 1, static_cast<std::size_t>(q * static_cast<double>(values.size())));
+  std::nth_element(values.begin(), values.begin() + static_cast<long>(k), values.end());
+  return values[k];
+}
+
 bool usableEpisode(const Dataset& d, int e) {
   for (int s = 0; s < d.steps; ++s)
     if (!d.converged[d.stepIndex(e, s)] || !d.tip(e, s).allFinite()) return false;
@@ -55,8 +80,13 @@ ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const
   ModelEvaluation r;
   r.variant = variantName(predictor->kind());
   r.model_file = model_file;
-  IkRollout rollout(std::move(predictor), flags);
+  IkRollout rollout(std::move(predictor), flags, options.refine);
   TensionPredictor& model = rollout.predictor();
+  TensionAccumulator tensions, refined_tensions;
+  AbsErrorAccumulator refined_position(3);
+  std::vector<double> refine_us;
+  double refined_distance_sum = 0.0, refined_distance_max = 0.0, solves_sum = 0.0;
+  long unreachable = 0, refined_failed = 0;
 
   AbsErrorAccumulator force(4), force_difference(2), position(3);
   std::vector<double> predict_us;
@@ -84,6 +114,7 @@ ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const
     }
 
     // Table III: closed loop from the rest state.
+    rollout.setRefining(false);
     rollout.reset();
     for (int n = 0; n + 1 < data.steps; ++n) {
       const Eigen::Vector3d goal = data.tip(e, n + 1);
@@ -98,10 +129,32 @@ ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const
       }
       position.add(s.tip - goal);
       distance_sum += (s.tip - goal).norm();
+      tensions.add(s.tensions);
       if (in_figure) {
         r.figure_desired.push_back(goal);
         r.figure_achieved.push_back(s.tip);
       }
+    }
+    if (!options.refine) continue;
+
+    // The same closed loop, every step refined.
+    rollout.setRefining(true);
+    rollout.reset();
+    for (int n = 0; n + 1 < data.steps; ++n) {
+      const Eigen::Vector3d goal = data.tip(e, n + 1);
+      const RolloutStep s = rollout.step(goal);
+      refine_us.push_back(s.refine_us);
+      solves_sum += s.refined->solves;
+      if (!s.refined->reachable) ++unreachable;
+      if (!s.solved) {
+        ++refined_failed;
+        continue;
+      }
+      const double distance = (s.tip - goal).norm();
+      refined_position.add(s.tip - goal);
+      refined_distance_sum += distance;
+      refined_distance_max = std::max(refined_distance_max, distance);
+      refined_tensions.add(s.tensions);
     }
   }
   if (r.episodes == 0) throw std::runtime_error("no usable test episode in the dataset");
@@ -110,6 +163,21 @@ ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const
   r.position = position.stats();
   r.mean_distance = position.stats().count > 0 ? distance_sum / static_cast<double>(position.stats().count) : NAN;
   r.loop_us_mean = loop_us_sum / static_cast<double>(loop_steps);
+  r.tensions = tensions.stats();
+  if (options.refine) {
+    ModelEvaluation::Refined& f = r.refined.emplace();
+    f.redundancy = redundancyName(*options.refine);
+    f.position = refined_position.stats();
+    const double reached = static_cast<double>(f.position.count);
+    f.mean_distance = f.position.count > 0 ? refined_distance_sum / reached : NAN;
+    f.max_distance = refined_distance_max;
+    f.unreachable = unreachable;
+    f.failed_solves = refined_failed;
+    f.solves_mean = refine_us.empty() ? NAN : solves_sum / static_cast<double>(refine_us.size());
+    f.refine_us_median = quantile(refine_us, 0.5);
+    f.refine_us_p99 = quantile(refine_us, 0.99);
+    f.tensions = refined_tensions.stats();
+  }
   double sum = 0.0, sq = 0.0;
   for (double t : predict_us) sum += t;
   r.predict_us_mean = sum / static_cast<double>(predict_us.size());
@@ -153,6 +221,37 @@ std::string formatEvaluationReport(const std::vector<ModelEvaluation>& results, 
     char d[32];
     std::snprintf(d, sizeof d, "%.2f", 1e3 * r.mean_distance);
     o << " | " << d << " | " << r.failed_solves << " |\n";
+  }
+  const auto refined = std::find_if(results.begin(), results.end(), [](const ModelEvaluation& r) { return r.refined; });
+  if (refined != results.end()) {
+    o << "\nTable III with refinement: positioning error, MAE ± std (mm); each step's prediction refined on the limb "
+         "model (TipRefiner, "
+      << refined->refined->redundancy << "), closed loop.\n\n"
+      << "| Model | x | y | z | mean distance | max distance | unreachable | failed solves |\n"
+      << "|:--|--:|--:|--:|--:|--:|--:|--:|\n";
+    for (const ModelEvaluation& r : results) {
+      if (!r.refined) continue;
+      const ModelEvaluation::Refined& f = *r.refined;
+      o << "| " << r.variant << " + refinement";
+      for (int i = 0; i < 3; ++i) o << " | " << pm(1e3 * f.position.mean(i), 1e3 * f.position.std(i), 5);
+      char d[96];
+      std::snprintf(d, sizeof d, " | %.5f | %.5f | %ld | %ld |\n", 1e3 * f.mean_distance, 1e3 * f.max_distance,
+                    f.unreachable, f.failed_solves);
+      o << d;
+    }
+    o << "\nRefinement per goal (this machine, one thread) and the applied tensions (N): mean tension, mean "
+         "co-contraction min(T1, T3) + min(T2, T4).\n\n"
+      << "| Model | median (µs) | p99 (µs) | solves | mean tension: raw | refined | co-contraction: raw | refined |\n"
+      << "|:--|--:|--:|--:|--:|--:|--:|--:|\n";
+    for (const ModelEvaluation& r : results) {
+      if (!r.refined) continue;
+      const ModelEvaluation::Refined& f = *r.refined;
+      char b[256];
+      std::snprintf(b, sizeof b, "| %s | %.0f | %.0f | %.1f | %.2f | %.2f | %.2f | %.2f |\n", r.variant.c_str(),
+                    f.refine_us_median, f.refine_us_p99, f.solves_mean, r.tensions.mean, f.tensions.mean,
+                    r.tensions.co_contraction, f.tensions.co_contraction);
+      o << b;
+    }
   }
   o << "\nRuntime per prediction, batch 1, this machine (µs; the paper: FFNN 115 ± 6.14, KT 5920 ± 189 on its GPU).\n\n"
     << "| Model | mean ± std | median | closed-loop step (model + simulator) |\n|:--|--:|--:|--:|\n";

@@ -18,8 +18,15 @@ IkRollout::IkRollout(std::unique_ptr<TensionPredictor> predictor, const kt_cosse
   reset();
 }
 
+void IkRollout::setRefining(bool on) {
+  if (on && !refiner_) throw std::logic_error("IkRollout::setRefining: this rollout was made without refinement");
+  refining_ = on;
+}
+
 void IkRollout::reset() {
   predictor_->reset();
+  // A sequence does not depend on what ran before it (kt_evaluate interleaves raw and refined loops).
+  solver_->resetWarmStart();
   tip_ = rest_tip_;
   tensions_.setZero();
 }
@@ -28,7 +35,7 @@ RolloutStep IkRollout::step(const Eigen::Vector3d& goal) {
   RolloutStep s;
   s.predicted = predictor_->predict(tip_, tensions_, goal);
   s.tensions = clampTensions(s.predicted, max_tension_);
-  if (refiner_) {
+  if (refines()) {
     const auto t0 = std::chrono::steady_clock::now();
     s.refined = refiner_->refine(goal, s.tensions, tensions_);
     s.refine_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();

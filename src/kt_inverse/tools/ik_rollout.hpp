@@ -36,6 +36,8 @@ class IkRollout {
   IkRollout(std::unique_ptr<TensionPredictor> predictor, const kt_cosserat_sim::cli::ModelFlags& flags,
             const std::optional<RefinerOptions>& refine = std::nullopt);
 
+  /// Switches the refinement given to the constructor off or back on (std::logic_error when none was given).
+  void setRefining(bool on);
   /// Back to the rest state: tensions 0, the rest tip, the model's history cleared.
   void reset();
   /// One waypoint. goal must be finite (std::invalid_argument otherwise).
@@ -45,13 +47,14 @@ class IkRollout {
   const Eigen::Vector4d& tensions() const { return tensions_; }
   const Eigen::Vector3d& restTip() const { return rest_tip_; }
   double limbLength() const { return length_; }
-  bool refines() const { return refiner_.has_value(); }
+  bool refines() const { return refiner_.has_value() && refining_; }
   TensionPredictor& predictor() { return *predictor_; }
 
  private:
   std::unique_ptr<TensionPredictor> predictor_;
   std::unique_ptr<kt_cosserat_sim::ForwardSolver> solver_;
   std::optional<TipRefiner> refiner_;
+  bool refining_ = true;
   double max_tension_;
   double length_;
   Eigen::Vector3d rest_tip_, tip_;

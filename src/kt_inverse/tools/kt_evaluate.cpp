@@ -1,7 +1,7 @@
 // kt_evaluate: the paper's Tables II-III, the runtime comparison and Fig. 5 on the test split of a kt_dataset file.
 //
 //   kt_evaluate --data kt_dataset.h5 [--model FILE ...] [--episodes N] [--figure-episodes N] [--out-dir DIR]
-//               [--force]
+//               [--force] [--no-refine] [--redundancy R]
 //               [simulator flags, as given to kt_dataset]
 //
 // Without --model: the three shipped models (window, stream, ffnn). The report (Markdown) goes to stdout and, with
@@ -36,7 +36,9 @@ const char* const kUsage =
     "\n"
     "Evaluates trained models on the test split of a kt_dataset file as in the paper (section V): Table II (force\n"
     "error, the dataset's states given), Table III (positioning error, the predicted forces applied by the simulator\n"
-    "in closed loop from the rest state), the time per prediction, and Fig. 5 (desired vs achieved tips).\n"
+    "in closed loop from the rest state), the same closed loop with every step refined on the limb model\n"
+    "(TipRefiner: docs/exact_ik.md) with its time per goal and the tensions, the time per prediction, and Fig. 5\n"
+    "(desired vs achieved tips, without refinement).\n"
     "\n"
     "options:\n"
     "  --data FILE            kt_dataset HDF5 file (its test split is used; tensions outside [0, --max-tension]\n"
@@ -44,6 +46,8 @@ const char* const kUsage =
     "  --model FILE           a weights file (repeatable; default: the shipped window, stream and ffnn models)\n"
     "  --episodes N           use the first N test episodes (default: all)\n"
     "  --figure-episodes N    test episodes drawn in Fig. 5 (default 1)\n"
+    "  --no-refine            skip the rows with refinement\n"
+    "  --redundancy R         the refinement's min_tension (default), min_change or pretension[=N]\n"
     "  --out-dir DIR          also write DIR/evaluation.md, DIR/fig5_<variant>.png, DIR/rollout_<variant>.csv\n"
     "                         (DIR is created if missing; the files are checked before the evaluation starts,\n"
     "                         existing ones are refused without --force)\n";
@@ -111,6 +115,7 @@ int run(const Options& o) {
 int main(int argc, char** argv) {
   Options o;
   bool help = false;
+  RefinerOptions redundancy;  // --redundancy, applied to o.evaluation.refine unless --no-refine
   const std::string error =
       sim::parseToolArgs(std::vector<std::string>(argv + (argc > 0 ? 1 : 0), argv + argc), o.flags, help,
                          [&](const std::string& flag, sim::ArgCursor& cursor, std::string& problem) {
@@ -122,8 +127,16 @@ int main(int argc, char** argv) {
                              o.force = true;
                              return sim::FlagResult::kParsed;
                            }
+                           if (flag == "--no-refine") {
+                             if (cursor.hasInlineValue()) {
+                               problem = "--no-refine takes no value";
+                               return sim::FlagResult::kError;
+                             }
+                             o.evaluation.refine.reset();
+                             return sim::FlagResult::kParsed;
+                           }
                            if (flag != "--data" && flag != "--model" && flag != "--out-dir" && flag != "--episodes" &&
-                               flag != "--figure-episodes")
+                               flag != "--figure-episodes" && flag != "--redundancy")
                              return sim::FlagResult::kNotAModelFlag;
                            const std::optional<std::string> value = cursor.value();
                            if (!value || value->empty()) {
@@ -136,6 +149,11 @@ int main(int argc, char** argv) {
                              o.models.push_back(*value);
                            } else if (flag == "--out-dir") {
                              o.out_dir = *value;
+                           } else if (flag == "--redundancy") {
+                             if (auto bad = parseRedundancy(*value, redundancy)) {
+                               problem = "--redundancy: " + *bad;
+                               return sim::FlagResult::kError;
+                             }
                            } else {
                              const std::optional<int> n = sim::parseInt(*value);
                              if (!n || *n < 0) {
@@ -152,6 +170,10 @@ int main(int argc, char** argv) {
   }
   if (!error.empty()) return usageError(error);
   if (o.data.empty()) return usageError("--data is required");
+  if (o.evaluation.refine) {
+    *o.evaluation.refine = redundancy;
+    if (auto problem = validate(redundancy, o.flags.max_tension)) return usageError("--redundancy: " + *problem);
+  }
   if (auto warning = o.flags.accuracyWarning()) std::cerr << "kt_evaluate: warning: " << *warning << '\n';
   try {
     return run(o);

@@ -34,7 +34,7 @@ struct RefinerOptions {
   /// co-contraction moves the tip by only about 1e-5 m/N, so tensions are determined to about tip_tolerance / 1e-5.
   double tension_tolerance = 1e-2;
   int max_iterations = 30;  ///< outer iterations (each one Jacobian)
-  int restarts = 2;         ///< extra starts for an unreachable goal (against local minima of the distance)
+  int restarts = 8;         ///< extra starts for an unreachable goal (against local minima of the distance)
 };
 
 /// The problem with the options for a model whose tensions are bounded by max_tension (N), or nothing.
