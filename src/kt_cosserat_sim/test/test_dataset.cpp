@@ -319,6 +319,30 @@ TEST(DatasetHdf5, ReportsAnUnwritablePath) {
                std::runtime_error);
 }
 
+// A few hundred bytes can declare an extent of 4e18 values (chunked storage, never written): the reader refuses it
+// before allocating, instead of asking for exabytes.
+TEST(DatasetHdf5, RefusesADeclaredExtentBeyondWhatKtDatasetWrites) {
+  const std::string dir = temporaryDirectory();
+  const std::string path = dir + "/crafted.h5";
+  {
+    H5::H5File file(path, H5F_ACC_TRUNC);
+    const hsize_t dims[3] = {1000000000ULL, 1000000000ULL, 4};
+    const hsize_t chunk[3] = {1, 1, 4};
+    H5::DSetCreatPropList layout;
+    layout.setChunk(3, chunk);
+    file.createDataSet("tensions", H5::PredType::IEEE_F64LE, H5::DataSpace(3, dims), layout);
+  }
+  try {
+    readDatasetHdf5(path);
+    ADD_FAILURE() << "the crafted file was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string::npos, std::string(e.what()).find("/tensions declares more than")) << e.what();
+    EXPECT_NE(std::string::npos, std::string(e.what()).find(path)) << e.what();
+  }
+  std::remove(path.c_str());
+  rmdir(dir.c_str());
+}
+
 TEST(DatasetValues, RejectsImplausibleTensionsAndTips) {
   DatasetConfig config = smallConfig();
   config.episodes = 2;

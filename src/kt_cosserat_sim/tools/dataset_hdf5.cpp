@@ -48,14 +48,25 @@ void writeArray(H5::H5File& file, const char* name, const std::vector<T>& data, 
 }
 
 template <typename T>
-std::vector<T> readArray(H5::H5File& file, const char* name, const H5::PredType& memory_type,
+std::vector<T> readArray(H5::H5File& file, const std::string& path, const char* name, const H5::PredType& memory_type,
                          std::vector<hsize_t>& dims) {
   H5::DataSet set = file.openDataSet(name);
   H5::DataSpace space = set.getSpace();
-  dims.assign(static_cast<std::size_t>(space.getSimpleExtentNdims()), 0);
+  const int rank = space.getSimpleExtentNdims();
+  if (rank < 1 || rank > 3) throw std::runtime_error(path + ": /" + name + " has rank " + std::to_string(rank));
+  dims.assign(static_cast<std::size_t>(rank), 0);
   space.getSimpleExtentDims(dims.data());
+  // A crafted file can declare any extent in a few bytes (unallocated storage reads as the fill value): bound the
+  // allocation by what kt_dataset can write (kMaxDatasetSteps steps of at most 4 values) before making it.
+  constexpr hsize_t kMaxValues = static_cast<hsize_t>(kMaxDatasetSteps) * kTendonCount;
   hsize_t count = 1;
-  for (hsize_t d : dims) count *= d;
+  for (hsize_t d : dims) {
+    if (d != 0 && count > kMaxValues / d) {
+      throw std::runtime_error(path + ": /" + name + " declares more than " + std::to_string(kMaxValues) +
+                               " values (kt_dataset writes at most " + std::to_string(kMaxDatasetSteps) + " steps)");
+    }
+    count *= d;
+  }
   std::vector<T> data(count);
   set.read(data.data(), memory_type);
   return data;
@@ -141,7 +152,7 @@ Dataset readDatasetHdf5(const std::string& path) {
     H5::H5File file(path, H5F_ACC_RDONLY);
     Dataset dataset;
     std::vector<hsize_t> dims;
-    dataset.tensions = readArray<double>(file, "tensions", H5::PredType::NATIVE_DOUBLE, dims);
+    dataset.tensions = readArray<double>(file, path, "tensions", H5::PredType::NATIVE_DOUBLE, dims);
     if (dims.size() != 3 || dims[2] != 4) throw std::runtime_error(path + ": /tensions is not [episodes, steps, 4]");
     dataset.episodes = static_cast<int>(dims[0]);
     dataset.steps = static_cast<int>(dims[1]);
@@ -149,15 +160,15 @@ Dataset readDatasetHdf5(const std::string& path) {
       if (dims != expected) throw std::runtime_error(path + ": /" + name + " has an unexpected shape");
     };
     const hsize_t E = dims[0], S = dims[1];
-    dataset.tip_position = readArray<double>(file, "tip_position", H5::PredType::NATIVE_DOUBLE, dims);
+    dataset.tip_position = readArray<double>(file, path, "tip_position", H5::PredType::NATIVE_DOUBLE, dims);
     expect("tip_position", {E, S, 3});
-    dataset.converged = readArray<std::uint8_t>(file, "converged", H5::PredType::NATIVE_UINT8, dims);
+    dataset.converged = readArray<std::uint8_t>(file, path, "converged", H5::PredType::NATIVE_UINT8, dims);
     expect("converged", {E, S});
-    dataset.iterations = readArray<std::int32_t>(file, "iterations", H5::PredType::NATIVE_INT32, dims);
+    dataset.iterations = readArray<std::int32_t>(file, path, "iterations", H5::PredType::NATIVE_INT32, dims);
     expect("iterations", {E, S});
-    dataset.residual = readArray<double>(file, "residual", H5::PredType::NATIVE_DOUBLE, dims);
+    dataset.residual = readArray<double>(file, path, "residual", H5::PredType::NATIVE_DOUBLE, dims);
     expect("residual", {E, S});
-    dataset.split = readArray<std::uint8_t>(file, "split", H5::PredType::NATIVE_UINT8, dims);
+    dataset.split = readArray<std::uint8_t>(file, path, "split", H5::PredType::NATIVE_UINT8, dims);
     expect("split", {E});
     H5::Attribute rest = file.openGroup("/").openAttribute("rest_tip");
     rest.read(H5::PredType::NATIVE_DOUBLE, dataset.rest_tip.data());

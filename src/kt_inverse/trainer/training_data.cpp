@@ -1,56 +1,11 @@
 #include "training_data.hpp"
 
-#include <H5Cpp.h>
-
 #include <cmath>
 #include <stdexcept>
 
 namespace kt_inverse {
 namespace trainer {
-namespace {
-
-template <typename T>
-std::vector<T> readArray(H5::H5File& file, const std::string& path, const std::string& name,
-                         const std::vector<hsize_t>& expected, const H5::PredType& type) {
-  if (!file.nameExists(name)) throw std::runtime_error(path + ": no dataset /" + name);
-  H5::DataSet set = file.openDataSet(name);
-  H5::DataSpace space = set.getSpace();
-  const int rank = space.getSimpleExtentNdims();
-  std::vector<hsize_t> dims(rank);
-  space.getSimpleExtentDims(dims.data());
-  if (dims != expected) throw std::runtime_error(path + ": /" + name + " has an unexpected shape");
-  std::size_t n = 1;
-  for (hsize_t d : dims) n *= d;
-  std::vector<T> out(n);
-  set.read(out.data(), type);
-  return out;
-}
-
-}  // namespace
-
-Episodes readEpisodes(const std::string& path) {
-  try {
-    H5::Exception::dontPrint();
-    H5::H5File file(path, H5F_ACC_RDONLY);
-    if (!file.nameExists("tensions")) throw std::runtime_error(path + ": no dataset /tensions");
-    H5::DataSpace space = file.openDataSet("tensions").getSpace();
-    if (space.getSimpleExtentNdims() != 3) throw std::runtime_error(path + ": /tensions is not [E, S, 4]");
-    hsize_t dims[3];
-    space.getSimpleExtentDims(dims);
-    if (dims[2] != 4) throw std::runtime_error(path + ": /tensions is not [E, S, 4]");
-    Episodes e;
-    e.episodes = static_cast<int>(dims[0]);
-    e.steps = static_cast<int>(dims[1]);
-    const hsize_t E = dims[0], S = dims[1];
-    e.tensions = readArray<double>(file, path, "tensions", {E, S, 4}, H5::PredType::NATIVE_DOUBLE);
-    e.tip_position = readArray<double>(file, path, "tip_position", {E, S, 3}, H5::PredType::NATIVE_DOUBLE);
-    e.converged = readArray<std::uint8_t>(file, path, "converged", {E, S}, H5::PredType::NATIVE_UINT8);
-    e.split = readArray<std::uint8_t>(file, path, "split", {E}, H5::PredType::NATIVE_UINT8);
-    return e;
-  } catch (const H5::Exception& ex) {
-    throw std::runtime_error(path + ": cannot read the HDF5 dataset: " + ex.getDetailMsg());
-  }
-}
+Episodes readEpisodes(const std::string& path) { return kt_cosserat_sim::cli::readDatasetHdf5(path); }
 
 namespace {
 bool usable(const Episodes& d, int e, int s) {

@@ -2,6 +2,8 @@
 // from it, normalisation statistics from the train split. No libtorch here.
 #pragma once
 
+#include "dataset_hdf5.hpp"
+
 #include <array>
 #include <cstdint>
 #include <string>
@@ -10,14 +12,8 @@
 namespace kt_inverse {
 namespace trainer {
 
-struct Episodes {
-  int episodes = 0;
-  int steps = 0;
-  std::vector<double> tensions;         // [E, S, 4] N
-  std::vector<double> tip_position;     // [E, S, 3] m
-  std::vector<std::uint8_t> converged;  // [E, S]
-  std::vector<std::uint8_t> split;      // [E] 0 train, 1 test
-};
+// The dataset as kt_dataset wrote it, read by kt_dataset's own reader (shapes checked, allocation bounded).
+using Episodes = kt_cosserat_sim::cli::Dataset;
 
 Episodes readEpisodes(const std::string& path);  // throws std::runtime_error naming the file
 
