@@ -85,7 +85,7 @@ constexpr int kMaxHalvings = 6;
 constexpr double kCoContractionReach = 2e-4;
 // Stage B's steps of the secondary objective once the tip is within tip_tolerance: its optimum is then settled to
 // within the solver's noise (the co-contraction is determined only to tip_tolerance / 1e-5 m/N), more steps wander.
-constexpr int kSettlingSteps = 3;
+constexpr int kSettlingSteps = 1;
 constexpr int kStartGrid = 9;
 constexpr double kLocalShift = 0.5;  // N, the restarts' shift of a pair difference around the first answer // points
                                      // per pair difference of the restarts' grid (spacing T_max / 4)
