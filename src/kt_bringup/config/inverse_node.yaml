@@ -14,3 +14,20 @@ tf_timeout: 0.0            # s a goal's tf lookup may wait (0 to 0.1): it runs i
 command_match_tolerance: 1.0e-6  # N: a limb state answers a command when it reports the commanded tensions this closely
 state_timeout: 1.0         # s: after this, any newer limb state answers the command (a limb reporting measured tensions)
 max_goal_distance: 1.2     # m from base_frame's origin (twice the limb's 0.6 m): farther goals are rejected before the model
+# Exact inverse kinematics (kt_inverse/src/node/closed_loop_ik.hpp, docs/exact_ik.md): the learned model's answer is
+# only the warm start; it is refined on the IK model below until the model's tip reaches the goal (or, for a goal
+# no tensions reach, the nearest reachable tip), then corrected from the measured tip while steps remain, so
+# steps_per_waypoint counts the refined command plus the correction steps. Every waypoint's outcome goes to
+# kt/ik_result (kt_msgs/IkResult); /diagnostics says WARN with the reason when the last goal was unreachable or
+# not reached.
+refine: true               # false: the learned model's raw output (the paper's), no correction
+redundancy: min_tension    # min_tension (least total tension) | min_change (closest to the last command) | pretension
+pretension: 0.0            # N, the co-contraction level of each pair with redundancy: pretension (0 to max_tension)
+feedback:
+  gain: 1.0                # fraction of each correction step taken, (0, 1]
+  max_step: 1.0            # N, largest change of the pair differences (T1 - T3, T2 - T4) per correction step
+# model: the IK model, the limb as this node believes it is, with limb.yaml's keys (geometry/..., material/...,
+# environment/..., axial_law, max_tension >= the max_tension above, solver/... with method two_stage). Absent keys
+# keep the library's defaults, which are limb.yaml's; bringup.launch's ik_model:=<file> loads a file there, e.g.
+# the limb's YAML with another Young's modulus to set up a model mismatch (limb.yaml's node keys -- publish_rate,
+# frames, markers -- are then reported as unknown and ignored).

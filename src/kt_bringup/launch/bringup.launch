@@ -1,7 +1,7 @@
 <!-- The simulated limb (limb_sim.launch) and the inverse kinematics node kt_inverse_node: goals in, tendon commands
      to the limb out. No player, no rviz.
      Topics: kt/goal (geometry_msgs/PointStamped), kt/goal_path (nav_msgs/Path) in; kt/tendon_command,
-     kt/ik_markers, /diagnostics out; service kt_inverse_node/reset (std_srvs/Trigger).
+     kt/ik_result (kt_msgs/IkResult), kt/ik_markers, /diagnostics out; service kt_inverse_node/reset (std_srvs/Trigger).
      Example: roslaunch kt_bringup bringup.launch variant:=ffnn [respawn:=true]
               rostopic pub -1 /kt/goal geometry_msgs/PointStamped \
                 '{header: {frame_id: limb_base}, point: {x: 0.212509, y: 0.070823, z: 0.177035}}' -->
@@ -11,6 +11,8 @@
   <arg name="model" default="config"
        doc="weights file (overrides the config); config: the config's model_file (its &quot;&quot;: the variant's shipped model)"/>
   <arg name="steps_per_waypoint" default="1" doc="model steps per waypoint (overrides the config)"/>
+  <arg name="ik_model" default="none"
+       doc="YAML of the IK model's limb parameters (limb.yaml's keys) loaded into kt_inverse_node's ~model/; none: the library's defaults (limb.yaml's)"/>
   <arg name="respawn" default="false"
        doc="restart limb_sim_node and kt_inverse_node whenever one exits (a crash, rosnode kill); each recovers"/>
   <arg name="required" default="$(eval not respawn)"
@@ -26,5 +28,6 @@
     <param name="variant" value="$(arg variant)"/>
     <param if="$(eval model != 'config')" name="model_file" value="$(arg model)"/>
     <param name="steps_per_waypoint" value="$(arg steps_per_waypoint)"/>
+    <rosparam if="$(eval ik_model != 'none')" command="load" ns="model" file="$(arg ik_model)"/>
   </node>
 </launch>

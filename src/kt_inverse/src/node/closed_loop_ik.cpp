@@ -44,8 +44,6 @@ IkStep ClosedLoopIk::first(const Eigen::Vector3d& r, const Eigen::Vector4d& T, c
   if (refined.status == RefineStatus::kSolverFailed) {
     throw std::runtime_error("the IK model could not be solved: " + refined.message);
   }
-  corrector_.start(r_d, refined.tensions, modelJacobian(refined.tensions, refined.tip),
-                   coContraction(refined.tensions));
   IkStep step;
   step.goal = r_d;
   step.tensions = refined.tensions;
@@ -58,6 +56,12 @@ IkStep ClosedLoopIk::first(const Eigen::Vector3d& r, const Eigen::Vector4d& T, c
 
 IkStep ClosedLoopIk::correction(const Eigen::Vector3d& r) {
   IkStep step = *last_;
+  if (step.corrections == 0) {
+    // The corrector starts at the goal's first correction, not with its first command: the Jacobian's two forward
+    // solves stay off the goal -> command latency path, and a goal reached at once never needs them.
+    corrector_.start(step.goal, step.tensions, modelJacobian(step.tensions, step.model_tip),
+                     coContraction(step.tensions));
+  }
   step.tensions = corrector_.correct(r);
   const std::optional<Eigen::Vector3d> tip = refiner_.tip(step.tensions);
   if (!tip) throw std::runtime_error("the IK model could not be solved for the corrected command");

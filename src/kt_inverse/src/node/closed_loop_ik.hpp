@@ -6,7 +6,8 @@
 // - a further call for the same r_d is a correction step: the executor calls again only once the measured state
 //   answers the last command and the tip is still off the goal, so the state's tip r is the limb's response to
 //   that command. ClosedLoopCorrector turns it into the next command (a secant Gauss-Newton step on the pair
-//   differences, started from the IK model's Jacobian at the first command: two forward solves); the learned model
+//   differences, started from the IK model's Jacobian at the first command: two forward solves, made at the first
+//   correction, off the latency path of the first command); the learned model
 //   is not stepped again (its history holds one step per goal). One forward solve gives the model's tip of each
 //   corrected command, for the report.
 // A goal sent twice in a row therefore continues correcting, which is what a repeated set-point asks for.
