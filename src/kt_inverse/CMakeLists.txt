@@ -156,6 +156,11 @@ if(CATKIN_ENABLE_TESTING)
   if(TARGET test_kt_inverse_closed_loop)
     target_link_libraries(test_kt_inverse_closed_loop kt_inverse_closed_loop GTest::gtest_main)
   endif()
+  # No master: the status and reason of kt/ik_result (makeIkResult).
+  catkin_add_gtest(test_kt_inverse_ik_result test/test_ik_result.cpp)
+  if(TARGET test_kt_inverse_ik_result)
+    target_link_libraries(test_kt_inverse_ik_result kt_inverse_node_adapter GTest::gtest_main)
+  endif()
   # The node under rostest with the simulated limb: reaching goals (limb_base, world, limb_tip), rejections, an
   # absurd goal, paths, reset, a goal flood and its accounting, the limb state's rate (hztest), no limb state yet,
   # limb_sim_node killed and respawned (bringup.launch respawn:=true).

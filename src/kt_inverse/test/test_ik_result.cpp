@@ -1,0 +1,74 @@
+// makeIkResult: the status and the reason of a waypoint's kt/ik_result from its outcome, SI units, NaN where the
+// model side was not computed (~refine off).
+#include "ik_result.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+namespace kt_inverse {
+namespace inverse_node {
+namespace {
+
+WaypointOutcome outcome(double measured_offset, bool reachable) {
+  WaypointOutcome o;
+  o.waypoint.target = Eigen::Vector3d(0.5, 0.1, 0.1);
+  o.waypoint.stamp_ns = 1234567890123;
+  o.steps = 3;
+  o.tension = Eigen::Vector4d(1, 2, 0, 0);
+  IkStep model;
+  model.goal = o.waypoint.target;
+  model.model_tip = o.waypoint.target + Eigen::Vector3d(0, 0, reachable ? 0.0 : 0.02);
+  model.reachable = reachable;
+  model.nearest_distance = reachable ? 0.0 : 0.02;
+  o.model = model;
+  o.measured_tip = o.waypoint.target + Eigen::Vector3d(measured_offset, 0, 0);
+  return o;
+}
+
+TEST(IkResult, ReachedWithinTolerance) {
+  const kt_msgs::IkResult r = makeIkResult(outcome(0.0004, true), 0.0005, "limb_base");
+  EXPECT_EQ(r.status, kt_msgs::IkResult::REACHED);
+  EXPECT_TRUE(r.message.empty());
+  EXPECT_TRUE(r.refined && r.reachable);
+  EXPECT_NEAR(r.error, 0.0004, 1e-15);
+  EXPECT_EQ(r.header.stamp.toNSec(), 1234567890123u);
+  EXPECT_EQ(r.header.frame_id, "limb_base");
+  EXPECT_EQ(r.steps, 3);
+  EXPECT_DOUBLE_EQ(r.tension[1], 2.0);
+  EXPECT_DOUBLE_EQ(r.goal.x, 0.5);
+}
+
+TEST(IkResult, NotReachedAndUnreachableSayWhy) {
+  const kt_msgs::IkResult missed = makeIkResult(outcome(0.003, true), 0.0005, "limb_base");
+  EXPECT_EQ(missed.status, kt_msgs::IkResult::NOT_REACHED);
+  EXPECT_NE(missed.message.find("3 mm"), std::string::npos) << missed.message;
+  const kt_msgs::IkResult far = makeIkResult(outcome(0.02, false), 0.0005, "limb_base");
+  EXPECT_EQ(far.status, kt_msgs::IkResult::UNREACHABLE);
+  EXPECT_FALSE(far.reachable);
+  EXPECT_DOUBLE_EQ(far.nearest_distance, 0.02);
+  EXPECT_DOUBLE_EQ(far.model_tip.z, 0.12);
+  EXPECT_NE(far.message.find("20 mm"), std::string::npos) << far.message;
+  // A limb that reaches a goal its model cannot (a mismatch) has reached it.
+  EXPECT_EQ(makeIkResult(outcome(0.0001, false), 0.0005, "limb_base").status, kt_msgs::IkResult::REACHED);
+}
+
+TEST(IkResult, FailureAndRefinementOff) {
+  WaypointOutcome failed = outcome(0.0, true);
+  failed.failure = "the IK model could not be solved";
+  const kt_msgs::IkResult f = makeIkResult(failed, 0.0005, "limb_base");
+  EXPECT_EQ(f.status, kt_msgs::IkResult::FAILED);
+  EXPECT_NE(f.message.find("could not be solved"), std::string::npos);
+  WaypointOutcome raw = outcome(0.003, true);
+  raw.model.reset();
+  const kt_msgs::IkResult r = makeIkResult(raw, 0.0005, "limb_base");
+  EXPECT_FALSE(r.refined);
+  EXPECT_FALSE(r.reachable);
+  EXPECT_TRUE(std::isnan(r.nearest_distance) && std::isnan(r.model_tip.x));
+  EXPECT_EQ(r.status, kt_msgs::IkResult::NOT_REACHED);
+}
+
+}  // namespace
+}  // namespace inverse_node
+}  // namespace kt_inverse
