@@ -156,7 +156,7 @@ if(CATKIN_ENABLE_TESTING)
   if(TARGET test_kt_inverse_closed_loop)
     target_link_libraries(test_kt_inverse_closed_loop kt_inverse_closed_loop GTest::gtest_main)
   endif()
-  # No master: the status and reason of kt/ik_result (makeIkResult).
+  # No master: the status and reason of kt/ik_result (makeIkResult), the exact-IK parameters' validation.
   catkin_add_gtest(test_kt_inverse_ik_result test/test_ik_result.cpp)
   if(TARGET test_kt_inverse_ik_result)
     target_link_libraries(test_kt_inverse_ik_result kt_inverse_node_adapter GTest::gtest_main)

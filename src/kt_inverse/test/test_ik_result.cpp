@@ -1,10 +1,12 @@
 // makeIkResult: the status and the reason of a waypoint's kt/ik_result from its outcome, SI units, NaN where the
-// model side was not computed (~refine off).
+// model side was not computed (~refine off); the validation of the node's exact-IK parameters.
 #include "ik_result.hpp"
+#include "inverse_node_parameters.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <string>
 
 namespace kt_inverse {
@@ -67,6 +69,25 @@ TEST(IkResult, FailureAndRefinementOff) {
   EXPECT_FALSE(r.reachable);
   EXPECT_TRUE(std::isnan(r.nearest_distance) && std::isnan(r.model_tip.x));
   EXPECT_EQ(r.status, kt_msgs::IkResult::NOT_REACHED);
+}
+
+// The exact-IK parameters of kt_inverse_node are validated with the rest (the node refuses to start otherwise).
+TEST(InverseNodeParameters, ExactIkSettingsAreValidated) {
+  EXPECT_FALSE(InverseNodeParameters{}.validate().has_value());
+  auto problem = [](const std::function<void(InverseNodeParameters&)>& change) {
+    InverseNodeParameters p;
+    change(p);
+    return p.validate().value_or("");
+  };
+  EXPECT_NE(problem([](auto& p) { p.feedback.gain = 0.0; }).find("gain"), std::string::npos);
+  EXPECT_NE(problem([](auto& p) { p.feedback.max_step = -1.0; }).find("max_step"), std::string::npos);
+  EXPECT_NE(problem([](auto& p) { p.model.max_tension = 5.0; }).find("model/max_tension"), std::string::npos);
+  EXPECT_NE(problem([](auto& p) { p.model.material.youngs_modulus = -1.0; }).find("IK model"), std::string::npos);
+  EXPECT_NE(problem([](auto& p) {
+              p.refiner.redundancy = Redundancy::kPretension;
+              p.refiner.pretension = 20.0;
+            }).find("refinement"),
+            std::string::npos);
 }
 
 }  // namespace
