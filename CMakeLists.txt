@@ -49,11 +49,13 @@ endif()
 
 # -DKT_SANITIZE=ON: every package with AddressSanitizer + UndefinedBehaviorSanitizer, any finding fatal, and the
 # fuzz drivers of test/fuzz/. tools/sanitize.sh configures such a build in build-asan/ (build type "Sanitize", whose
-# only optimisation is the -O1 here) and runs the ROS-free libraries' gtests and the fuzz runs in it.
+# only optimisation is the -O1 here) and runs the ROS-free libraries' gtests and the fuzz runs in it. GCC's
+# -fsanitize=undefined leaves out float-cast-overflow (a double out of an integer's range cast to it): added.
 option(KT_SANITIZE "build with -fsanitize=address,undefined and the fuzz drivers (tools/sanitize.sh)" OFF)
 if(KT_SANITIZE)
-  add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all)
-  add_link_options(-fsanitize=address,undefined)
+  set(kt_sanitizers -fsanitize=address,undefined,float-cast-overflow)
+  add_compile_options(-O1 -g -fno-omit-frame-pointer ${kt_sanitizers} -fno-sanitize-recover=all)
+  add_link_options(${kt_sanitizers})
 endif()
 
 # The packages of src/ (kt_msgs, kt_cosserat_sim, kt_bringup, ...), in dependency order.

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <limits>
 #include <sstream>
 
 namespace kt_bringup {
@@ -154,8 +155,10 @@ std::vector<TipRecord> readTipCsvFile(const std::string& path) {
     const std::vector<std::string> f = splitCommas(line);
     TipRecord r;
     double v = 0.0;
-    bool ok = f.size() == 10 && parseNumber(f[0], v);
-    r.step = static_cast<int>(v);
+    // The step must be a whole number within int: casting 1e10 or nan to int is undefined behaviour.
+    bool ok = f.size() == 10 && parseNumber(f[0], v) && v == std::floor(v) && v >= std::numeric_limits<int>::min() &&
+              v <= std::numeric_limits<int>::max();
+    r.step = ok ? static_cast<int>(v) : 0;
     for (int i = 0; ok && i < kTendonCount; ++i) ok = parseNumber(f[1 + i], r.command.tension[i]);
     for (int i = 0; ok && i < 3; ++i) ok = parseNumber(f[5 + i], r.tip[i]);
     ok = ok && (f[8] == "0" || f[8] == "1");

@@ -102,6 +102,24 @@ TEST(TipRecord, CsvRoundTripToTheNanometre) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(TipRecord, AStepThatIsNotAWholeIntIsMalformed) {
+  const std::filesystem::path path = std::filesystem::temp_directory_path() / "kt_bringup_test_bad_step.csv";
+  for (const char* step : {"1e10", "-3e9", "nan", "1.5"}) {
+    {
+      std::ofstream out(path);
+      out << "step,T1_N,T2_N,T3_N,T4_N,x_m,y_m,z_m,converged,label\n"
+          << step << ",0,0,0,0,0.600000000,0.000000000,0.000000000,1,relax\n";
+    }
+    try {
+      readTipCsvFile(path.string());
+      ADD_FAILURE() << "step " << step << " accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()), path.string() + ":2: malformed record line") << step;
+    }
+  }
+  std::filesystem::remove(path);
+}
+
 TEST(TipRecord, TableRowIsReadable) {
   TipRecord r;
   r.step = 3;
