@@ -5,6 +5,7 @@
 //   ~limb_youngs_modulus (Pa): the simulated limb's, to compute goals it reaches (its tips for known tensions)
 //   ~max_commands: the commands a goal may take (1 + correction steps)
 #include "kt_cosserat_sim/forward_solver.hpp"
+#include "wait_for.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PointStamped.h>
@@ -44,12 +45,7 @@ class Harness {
   }
 
   bool waitFor(const std::function<bool()>& condition, ros::Duration timeout = kTimeout) {
-    const ros::Time end = ros::Time::now() + timeout;
-    while (ros::ok() && ros::Time::now() < end) {
-      if (condition()) return true;
-      ros::Duration(0.01).sleep();
-    }
-    return condition();
+    return kt_inverse::test::waitFor(condition, timeout);
   }
 
   // Connected, and the node has a limb state (its diagnostics no longer say it has none: a goal before it would be

@@ -4,6 +4,7 @@
 // paths, reset, a goal flood and its accounting, limb_sim_node killed and respawned, and the node without a limb
 // state.
 #include "kt_inverse/tension_predictor.hpp"
+#include "wait_for.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PointStamped.h>
@@ -63,12 +64,7 @@ class Harness {
   }
 
   bool waitFor(const std::function<bool()>& condition, ros::Duration timeout = kTimeout) {
-    const ros::Time end = ros::Time::now() + timeout;
-    while (ros::ok() && ros::Time::now() < end) {
-      if (condition()) return true;
-      ros::Duration(0.01).sleep();
-    }
-    return condition();
+    return kt_inverse::test::waitFor(condition, timeout);
   }
 
   // The node is subscribed and publishing; with `with_limb`, a limb state has arrived too.
