@@ -32,7 +32,8 @@ FfnnRuntime FfnnRuntime::load(const std::string& path) { return FfnnRuntime(read
 Eigen::Vector4d FfnnRuntime::predict(const Eigen::Vector3d& r_d) {
   static const char* const kFeatures[3] = {"r_d.x", "r_d.y", "r_d.z"};
   const Eigen::Vector3f raw = r_d.cast<float>();
-  x_ = (raw - in_mean_).cwiseProduct(in_inv_std_);
+  // Element by element: Eigen's packet path over a fixed 3-vector and a dynamic one reads 4 floats (-Warray-bounds).
+  for (int i = 0; i < 3; ++i) x_[i] = (raw[i] - in_mean_[i]) * in_inv_std_[i];
   detail::requireModelInput(x_.data(), raw.data(), kFeatures, 3);
   detail::gemv(w_[0], b_[0], x_.data(), h0_.data(), false);
   h0_ = h0_.cwiseMax(0.0f);
