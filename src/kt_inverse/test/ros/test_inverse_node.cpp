@@ -239,20 +239,38 @@ bool waitForTipFrame() {
 // Sends `goal` (given in limb_base) in `frame` and checks the command and the tip the limb reaches. A goal in
 // limb_tip is expressed with the tip's latest transform, which is what the node must use too (at the goal's stamp,
 // newer than the tip's last tf message, the lookup would fail for extrapolation).
+// `goal` (limb_base) expressed in `frame` with the test's latest transform; throws tf2::TransformException.
+Eigen::Vector3d inFrame(const Eigen::Vector3d& goal, const std::string& frame) {
+  if (frame == "limb_base") return goal;
+  geometry_msgs::PointStamped in, out;
+  in.header.frame_id = "limb_base";
+  in.point.x = goal.x();
+  in.point.y = goal.y();
+  in.point.z = goal.z();
+  out = harness->tf().transform(in, frame, ros::Duration(5.0));
+  return Eigen::Vector3d(out.point.x, out.point.y, out.point.z);
+}
+
+// The node's tf listener starts with the node: the goals in limb_base can all be answered before it has received
+// the frame tree, and a goal in a frame it does not know yet is rejected at once (by design: the callback never
+// waits for tf). So before the goals in another frame, probe until the node answers one there.
+bool waitForNodeFrame(const std::string& frame) {
+  return harness->waitFor([&] {
+    try {
+      const ros::Time stamp = harness->sendGoal(inFrame(kReachable[0], frame), frame);
+      return harness->commandWithStamp(stamp, ros::Duration(1.0)).has_value();
+    } catch (const tf2::TransformException&) {
+      return false;
+    }
+  });
+}
+
 void expectReached(const Eigen::Vector3d& goal, const std::string& frame) {
-  Eigen::Vector3d sent = goal;
   if (frame == "limb_tip") {
     ASSERT_TRUE(waitForTipFrame());
   }
-  if (frame != "limb_base") {
-    geometry_msgs::PointStamped in, out;
-    in.header.frame_id = "limb_base";
-    in.point.x = goal.x();
-    in.point.y = goal.y();
-    in.point.z = goal.z();
-    ASSERT_NO_THROW(out = harness->tf().transform(in, frame, ros::Duration(5.0)));
-    sent = Eigen::Vector3d(out.point.x, out.point.y, out.point.z);
-  }
+  Eigen::Vector3d sent;
+  ASSERT_NO_THROW(sent = inFrame(goal, frame));
   const ros::Time stamp = harness->sendGoal(sent, frame);
   const std::optional<Received> command = harness->commandWithStamp(stamp);
   ASSERT_TRUE(command) << "no command for the goal in " << frame;
@@ -282,6 +300,7 @@ TEST(Reach, GoalsInBaseAndWorld) {
   ASSERT_TRUE(std::ifstream(model).good()) << "no shipped model " << model;
   ASSERT_TRUE(harness->waitForNode());
   for (const Eigen::Vector3d& goal : kReachable) expectReached(goal, "limb_base");
+  ASSERT_TRUE(waitForNodeFrame("world")) << "the node never answered a goal in world";
   for (const Eigen::Vector3d& goal : kReachable) expectReached(goal, "world");
   for (const Eigen::Vector3d& goal : kReachable) expectReached(goal, "limb_tip");
 }
