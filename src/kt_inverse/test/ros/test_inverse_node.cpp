@@ -67,11 +67,15 @@ class Harness {
     return kt_inverse::test::waitFor(condition, timeout);
   }
 
-  // The node is subscribed and publishing; with `with_limb`, a limb state has arrived too.
+  // The node is subscribed and publishing; with `with_limb`, a limb state has arrived at the node too (its
+  // diagnostics no longer say it has none: this test's own subscriber can get a state before the node's does, and a
+  // goal before it would be rejected).
   bool waitForNode(bool with_limb = true) {
     return waitFor([&] {
-      return goal_pub_.getNumSubscribers() > 0 && command_sub_.getNumPublishers() > 0 &&
-             (!with_limb || latestState().has_value());
+      if (goal_pub_.getNumSubscribers() == 0 || command_sub_.getNumPublishers() == 0) return false;
+      if (!with_limb) return true;
+      const std::optional<diagnostic_msgs::DiagnosticStatus> d = lastDiagnostics();
+      return latestState().has_value() && d && d->message.find("no limb state") == std::string::npos;
     });
   }
 
