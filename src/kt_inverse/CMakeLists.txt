@@ -209,9 +209,13 @@ if(CATKIN_ENABLE_TESTING)
   if(TARGET test_kt_inverse_refiner)
     target_link_libraries(test_kt_inverse_refiner kt_inverse_refiner GTest::gtest_main)
   endif()
+  # The container: round trip with metadata, version 1 files (test/data/weights_v1_ffnn_tiny.ktw), every bound of
+  # the configuration and the metadata, hostile sizes, non-regular files.
   catkin_add_gtest(test_kt_inverse_weights test/test_weights_file.cpp)
   if(TARGET test_kt_inverse_weights)
     target_link_libraries(test_kt_inverse_weights kt_inverse_runtime GTest::gtest_main)
+    target_compile_definitions(test_kt_inverse_weights PRIVATE
+                               KT_INVERSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
   endif()
   # Token assembly and masking, causality, window KV cache / sliding recompute and stream rolling cache against
   # full recomputes, FFNN, loader errors.

@@ -210,11 +210,27 @@ std::vector<int32_t> configFields(const WeightsFile& w) {
   if (w.kind == ModelKind::kFfnn) return {w.ffnn.input_dim, w.ffnn.hidden, w.ffnn.hidden_layers, w.ffnn.output_dim};
   return {w.gpt.block_size, w.gpt.n_layer, w.gpt.n_head, w.gpt.n_embd, w.gpt.token_dim, w.gpt.output_dim};
 }
+
+// Why a metadata key or value cannot be stored, or "" when it can (MetadataLimits).
+std::string metadataProblem(const std::string& key, std::size_t value_length) {
+  if (key.empty()) return "an empty metadata key";
+  if (key.size() > MetadataLimits::kKeyLength)
+    return "a metadata key of " + std::to_string(key.size()) + " bytes (at most " +
+           std::to_string(MetadataLimits::kKeyLength) + ")";
+  for (char ch : key)  // ASCII, not std::isalnum (the C locale's idea of a letter is the host's)
+    if (!(ch >= 'A' && ch <= 'Z') && !(ch >= 'a' && ch <= 'z') && !(ch >= '0' && ch <= '9') && ch != '_' && ch != '.' &&
+        ch != '-')
+      return "metadata key '" + key + "' holds a character other than A-Z a-z 0-9 _ . -";
+  if (value_length > MetadataLimits::kValueLength)
+    return "metadata '" + key + "' has a value of " + std::to_string(value_length) + " bytes (at most " +
+           std::to_string(MetadataLimits::kValueLength) + ")";
+  return "";
+}
 }  // namespace
 
-void writeWeights(const std::string& path, const WeightsFile& w) {
+std::string encodeWeights(const WeightsFile& w, const std::string& source) {
   const auto kind = static_cast<uint32_t>(w.kind);
-  if (kind > 2) throw std::runtime_error(path + ": cannot write unknown model kind " + std::to_string(kind));
+  if (kind > 2) throw std::runtime_error(source + ": cannot write unknown model kind " + std::to_string(kind));
   try {
     if (w.kind == ModelKind::kFfnn) {
       validateConfig(w.ffnn);
@@ -224,8 +240,14 @@ void writeWeights(const std::string& path, const WeightsFile& w) {
         throw std::invalid_argument("gpt.positions does not match the kind (window = learned, stream = ALiBi)");
     }
   } catch (const std::invalid_argument& e) {
-    throw std::runtime_error(path + ": cannot write an invalid configuration: " + e.what());
+    throw std::runtime_error(source + ": cannot write an invalid configuration: " + e.what());
   }
+  if (w.metadata.size() > MetadataLimits::kEntries)
+    throw std::runtime_error(source + ": cannot write " + std::to_string(w.metadata.size()) +
+                             " metadata entries (at most " + std::to_string(MetadataLimits::kEntries) + ")");
+  for (const auto& [key, value] : w.metadata)
+    if (const std::string problem = metadataProblem(key, value.size()); !problem.empty())
+      throw std::runtime_error(source + ": cannot write " + problem);
   std::string b;
   b.append(kWeightsMagic, 8);
   putU32(b, kWeightsVersion);
@@ -234,7 +256,7 @@ void writeWeights(const std::string& path, const WeightsFile& w) {
   putU32(b, static_cast<uint32_t>(w.tensors.size()));
   for (const auto& t : w.tensors) {
     if (t.data.size() != elementCount(t.shape))
-      throw std::runtime_error(path + ": tensor '" + t.name + "' holds " + std::to_string(t.data.size()) +
+      throw std::runtime_error(source + ": tensor '" + t.name + "' holds " + std::to_string(t.data.size()) +
                                " values for shape " + shapeString(t.shape));
     putU32(b, static_cast<uint32_t>(t.name.size()));
     b.append(t.name);
@@ -242,7 +264,19 @@ void writeWeights(const std::string& path, const WeightsFile& w) {
     for (uint32_t d : t.shape) putU32(b, d);
     for (float f : t.data) putF32(b, f);
   }
+  putU32(b, static_cast<uint32_t>(w.metadata.size()));
+  for (const auto& [key, value] : w.metadata) {  // std::map: ascending byte order, as the format asks
+    putU32(b, static_cast<uint32_t>(key.size()));
+    b.append(key);
+    putU32(b, static_cast<uint32_t>(value.size()));
+    b.append(value);
+  }
   putU32(b, crc32Update(0, b.data(), b.size()));
+  return b;
+}
+
+void writeWeights(const std::string& path, const WeightsFile& w) {
+  const std::string b = encodeWeights(w, path);
 
   // The rename below would replace whatever is at path: a device or FIFO given as the output stays as it is.
   struct stat st {};
@@ -408,10 +442,11 @@ class Parser {
 // Magic, version, kind and configuration (bounded by validateConfig); what every later size is derived from.
 WeightsFile readHeader(Parser& r, const std::string& path) {
   WeightsFile w;
-  const uint32_t version = r.u32("version");
-  if (version != kWeightsVersion)
-    throw std::runtime_error(path + ": unsupported weights file version " + std::to_string(version) +
-                             " (this reader supports version " + std::to_string(kWeightsVersion) + ")");
+  w.version = r.u32("version");
+  if (w.version < kWeightsOldestVersion || w.version > kWeightsVersion)
+    throw std::runtime_error(path + ": unsupported weights file version " + std::to_string(w.version) +
+                             " (this reader supports versions " + std::to_string(kWeightsOldestVersion) + " to " +
+                             std::to_string(kWeightsVersion) + ")");
   const uint32_t kind = r.u32("kind");
   if (kind > 2) throw std::runtime_error(path + ": unknown model kind " + std::to_string(kind));
   w.kind = static_cast<ModelKind>(kind);
@@ -439,11 +474,39 @@ WeightsFile readHeader(Parser& r, const std::string& path) {
   return w;
 }
 
-// The size in bytes of a complete file holding exactly `expected`.
-std::size_t fileSizeOf(const WeightsFile& w, const std::vector<TensorSpec>& expected) {
+// The largest metadata section (version 2) within MetadataLimits: about 2 MiB.
+constexpr std::size_t kMaxMetadataBytes =
+    4 + std::size_t{MetadataLimits::kEntries} * (4 + MetadataLimits::kKeyLength + 4 + MetadataLimits::kValueLength);
+
+// The size in bytes of the largest valid file holding exactly `expected` (and, from version 2, the largest
+// metadata section).
+std::size_t maxFileSizeOf(const WeightsFile& w, const std::vector<TensorSpec>& expected) {
   std::size_t n = 8 + 4 + 4 + 4 * configFields(w).size() + 4 + 4;
   for (const auto& e : expected) n += 4 + e.name.size() + 4 + 4 * e.shape.size() + 4 * elementCount(e.shape);
-  return n;
+  return w.version >= 2 ? n + kMaxMetadataBytes : n;
+}
+
+// The metadata section, each length checked against its limit and the bytes left before it is read.
+std::map<std::string, std::string> readMetadata(Parser& r, const std::string& path) {
+  const uint32_t count = r.u32("metadata entry count");
+  if (count > MetadataLimits::kEntries)
+    throw std::runtime_error(path + ": holds " + std::to_string(count) + " metadata entries (at most " +
+                             std::to_string(MetadataLimits::kEntries) + ")");
+  std::map<std::string, std::string> metadata;
+  for (uint32_t k = 0; k < count; ++k) {
+    const uint32_t key_length = r.u32("metadata key length");
+    if (key_length == 0 || key_length > MetadataLimits::kKeyLength)
+      throw std::runtime_error(path + ": metadata entry " + std::to_string(k) + " has a key of " +
+                               std::to_string(key_length) + " bytes (1 to " +
+                               std::to_string(MetadataLimits::kKeyLength) + ")");
+    std::string key = r.bytes(key_length, "metadata key");
+    const uint32_t value_length = r.u32("metadata '" + key + "' value length");
+    if (const std::string problem = metadataProblem(key, value_length); !problem.empty())
+      throw std::runtime_error(path + ": " + problem);
+    if (metadata.count(key)) throw std::runtime_error(path + ": metadata key '" + key + "' appears twice");
+    metadata[key] = r.bytes(value_length, "metadata '" + key + "' value");
+  }
+  return metadata;
 }
 }  // namespace
 
@@ -463,12 +526,13 @@ WeightsFile readWeights(const std::string& path) {
   // A bounded configuration gives a bounded list of tensors and a file size no valid file exceeds: a larger file
   // is refused before its bytes are read.
   const std::vector<TensorSpec> expected = expectedTensors(header);
-  const std::size_t complete = fileSizeOf(header, expected);
+  const std::size_t complete = maxFileSizeOf(header, expected);
   if (size > complete)
-    throw std::runtime_error(
-        path + ": corrupted, or not a model of its configuration: " + std::to_string(size - complete) +
-        " unexpected bytes (the file has " + std::to_string(size) + ", a complete " +
-        std::string(kindName(header.kind)) + " model of this configuration " + std::to_string(complete) + ")");
+    throw std::runtime_error(path +
+                             ": corrupted, or not a model of its configuration: " + std::to_string(size - complete) +
+                             " unexpected bytes (the file has " + std::to_string(size) + ", a complete " +
+                             std::string(kindName(header.kind)) + " model of this configuration " +
+                             (header.version >= 2 ? "at most " : "") + std::to_string(complete) + ")");
 
   // The CRC covers everything before it: check it (reading the file once, in constant memory) before trusting
   // any size field of the tensors.
@@ -517,8 +581,10 @@ WeightsFile readWeights(const std::string& path) {
     r.floats(t.data, n, "tensor '" + t.name + "' data");
     w.tensors.push_back(std::move(t));
   }
+  if (w.version >= 2) w.metadata = readMetadata(r, path);
   if (r.left() != 0)
-    throw std::runtime_error(path + ": " + std::to_string(r.left()) + " unexpected bytes after the last tensor");
+    throw std::runtime_error(path + ": " + std::to_string(r.left()) + " unexpected bytes after the last " +
+                             (w.version >= 2 ? "metadata entry" : "tensor"));
   if (in.crc() != stored) throw std::runtime_error(path + ": the file changed while being read");
   return w;
 }

@@ -1,5 +1,6 @@
-// Weights file: CRC, round trip, and the loader's rejection of broken and hostile files (bounded configuration,
-// sizes beyond the file, non-regular files), with messages naming the file and the field.
+// Weights file: CRC, round trip (with metadata, version 2), version 1 files, and the loader's rejection of broken
+// and hostile files (bounded configuration and metadata, sizes beyond the file, non-regular files), with messages
+// naming the file and the field.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
@@ -87,11 +88,14 @@ TEST(Crc32, MatchesZlib) {
 
 TEST(WeightsFile, RoundTripEveryKind) {
   for (auto kind : {ModelKind::kGptWindow, ModelKind::kGptStream, ModelKind::kFfnn}) {
-    const WeightsFile w = randomFile(kind, 7);
+    WeightsFile w = randomFile(kind, 7);
+    w.metadata = {{kLimbMetadataKey, "geometry:\n  length: 0.6\n"}, {"created_by", "test"}, {"empty", ""}};
     const std::string p = tempPath("roundtrip" + std::to_string(static_cast<int>(kind)));
     writeWeights(p, w);
     const WeightsFile r = readWeights(p);
     EXPECT_EQ(r.kind, kind);
+    EXPECT_EQ(r.version, 2u);
+    EXPECT_EQ(r.metadata, w.metadata);
     EXPECT_NO_THROW(validateTensors(r, p));
     if (kind != ModelKind::kFfnn) {
       EXPECT_EQ(r.gpt.block_size, 6);
@@ -180,8 +184,10 @@ TEST_F(BrokenFile, Empty) {
 }
 
 TEST_F(BrokenFile, WrongVersion) {
-  bytes_[8] = 2;
-  expectError("unsupported weights file version 2");
+  bytes_[8] = 3;
+  expectError("unsupported weights file version 3 (this reader supports versions 1 to 2)");
+  bytes_[8] = 0;
+  expectError("unsupported weights file version 0");
 }
 
 TEST_F(BrokenFile, TrailingBytesAfterValidCrc) {
@@ -363,4 +369,182 @@ TEST(HostileFile, TinyStandardDeviationIsRefused) {
     if (t.name == "norm.input_std") t.data[0] = 1e-45f;  // positive, but 1 / std is inf
   const std::string m = validateError(w, "tiny");
   EXPECT_NE(m.find("'norm.input_std' holds a standard deviation <= 0 or too small to invert"), std::string::npos) << m;
+}
+
+// ---- version 1 (no metadata) and the metadata section of version 2 ----
+namespace {
+
+void putU32(std::string& b, uint32_t v) {
+  for (int i = 0; i < 4; ++i) b.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
+}
+std::string withCrc(std::string b) {
+  const uint32_t crc = crc32Update(0, b.data(), b.size());
+  putU32(b, crc);
+  return b;
+}
+
+// The bytes of `w` with its metadata section replaced by `section` (raw: count, then entries) and a valid CRC.
+std::string withMetadataSection(WeightsFile w, const std::string& section) {
+  w.metadata.clear();
+  std::string b = encodeWeights(w, "test");
+  b.resize(b.size() - 8);  // the empty section's count and the CRC
+  return withCrc(b + section);
+}
+
+// One raw metadata entry.
+std::string entry(uint32_t key_length, const std::string& key, uint32_t value_length, const std::string& value) {
+  std::string e;
+  putU32(e, key_length);
+  e += key;
+  putU32(e, value_length);
+  return e + value;
+}
+std::string entry(const std::string& key, const std::string& value) {
+  return entry(static_cast<uint32_t>(key.size()), key, static_cast<uint32_t>(value.size()), value);
+}
+std::string section(uint32_t count, const std::string& entries) {
+  std::string s;
+  putU32(s, count);
+  return s + entries;
+}
+
+// The version 1 bytes of a version 2 file without metadata: version 1, no section, CRC recomputed.
+std::string asVersion1(std::string v2) {
+  v2[8] = 1;
+  v2.resize(v2.size() - 8);
+  return withCrc(v2);
+}
+
+WeightsFile readBytes(const std::string& bytes) {
+  const std::string p = tempPath("bytes_read");
+  dump(p, bytes);
+  WeightsFile w = readWeights(p);
+  std::remove(p.c_str());
+  return w;
+}
+
+std::string writeError(const WeightsFile& w) {
+  try {
+    encodeWeights(w, "out.ktw");
+  } catch (const std::runtime_error& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "encodeWeights did not throw";
+  return "";
+}
+
+}  // namespace
+
+// A file written by the version 1 writer (committed; the fuzz corpus' ffnn_tiny.ktw): it loads with no metadata,
+// and the version 2 encoding of what was read differs from it only by the version and the empty section.
+TEST(WeightsFileVersion1, CommittedFileStillLoads) {
+  const std::string p = std::string(KT_INVERSE_TEST_DATA_DIR) + "/weights_v1_ffnn_tiny.ktw";
+  const WeightsFile w = readWeights(p);
+  EXPECT_EQ(w.version, 1u);
+  EXPECT_TRUE(w.metadata.empty());
+  EXPECT_EQ(w.kind, ModelKind::kFfnn);
+  EXPECT_EQ(w.ffnn.hidden, 4);
+  EXPECT_NO_THROW(validateTensors(w, p));
+  EXPECT_EQ(asVersion1(encodeWeights(w, p)), slurp(p));
+}
+
+TEST(WeightsFileVersion1, ConvertedFileOfEveryKindLoads) {
+  for (auto kind : {ModelKind::kGptWindow, ModelKind::kGptStream, ModelKind::kFfnn}) {
+    const WeightsFile w = randomFile(kind, 11);
+    const WeightsFile r = readBytes(asVersion1(encodeWeights(w, "v1")));
+    EXPECT_EQ(r.version, 1u);
+    EXPECT_TRUE(r.metadata.empty());
+    ASSERT_EQ(r.tensors.size(), w.tensors.size());
+    for (std::size_t i = 0; i < w.tensors.size(); ++i) EXPECT_EQ(r.tensors[i].data, w.tensors[i].data);
+  }
+  // A version 1 file has no section: one appended (with a valid CRC) is trailing bytes.
+  std::string v1 = asVersion1(encodeWeights(randomFile(ModelKind::kFfnn, 1), "v1"));
+  v1.resize(v1.size() - 4);
+  expectRefused(withCrc(v1 + section(0, "")), {"unexpected bytes"}, "v1 with a section");
+}
+
+TEST(WeightsFileMetadata, EntryCountBounds) {
+  const WeightsFile w = randomFile(ModelKind::kFfnn, 4);
+  EXPECT_TRUE(readBytes(withMetadataSection(w, section(0, ""))).metadata.empty());
+  std::string full;
+  for (uint32_t k = 0; k < MetadataLimits::kEntries; ++k) full += entry("key" + std::to_string(k), "v");
+  EXPECT_EQ(readBytes(withMetadataSection(w, section(MetadataLimits::kEntries, full))).metadata.size(),
+            MetadataLimits::kEntries);
+  const std::string over = std::to_string(MetadataLimits::kEntries + 1);
+  expectRefused(withMetadataSection(w, section(MetadataLimits::kEntries + 1, full + entry("key99", "v"))),
+                {"holds " + over + " metadata entries (at most 32)"}, "count limit+1");
+  expectRefused(withMetadataSection(w, section(0xFFFFFFFFu, "")), {"holds 4294967295 metadata entries"},
+                "count 2^32-1");
+  // More entries declared than present: the next length field runs past the end.
+  expectRefused(withMetadataSection(w, section(2, entry("a", "v"))), {"metadata key length needs 4 bytes"},
+                "count beyond the entries");
+}
+
+TEST(WeightsFileMetadata, KeyLengthBounds) {
+  const WeightsFile w = randomFile(ModelKind::kFfnn, 4);
+  const std::string longest(MetadataLimits::kKeyLength, 'k');
+  EXPECT_EQ(readBytes(withMetadataSection(w, section(1, entry(longest, "v")))).metadata.at(longest), "v");
+  expectRefused(withMetadataSection(w, section(1, entry(0, "", 1, "v"))), {"has a key of 0 bytes (1 to 64)"}, "key 0");
+  expectRefused(withMetadataSection(w, section(1, entry(longest + "k", "v"))), {"has a key of 65 bytes (1 to 64)"},
+                "key limit+1");
+  expectRefused(withMetadataSection(w, section(1, entry(0xFFFFFFFFu, "", 0, ""))), {"key of 4294967295 bytes"},
+                "key 2^32-1");
+  expectRefused(withMetadataSection(w, section(1, entry("bad key", "v"))),
+                {"metadata key 'bad key' holds a character other than"}, "key character");
+  expectRefused(withMetadataSection(w, section(2, entry("limb", "a") + entry("limb", "b"))),
+                {"metadata key 'limb' appears twice"}, "repeated key");
+}
+
+TEST(WeightsFileMetadata, ValueLengthBounds) {
+  const WeightsFile w = randomFile(ModelKind::kFfnn, 4);
+  EXPECT_EQ(readBytes(withMetadataSection(w, section(1, entry("k", "")))).metadata.at("k"), "");
+  const std::string longest(MetadataLimits::kValueLength, 'v');
+  EXPECT_EQ(readBytes(withMetadataSection(w, section(1, entry("k", longest)))).metadata.at("k"), longest);
+  expectRefused(withMetadataSection(w, section(1, entry("k", longest + "v"))),
+                {"metadata 'k' has a value of 65537 bytes (at most 65536)"}, "value limit+1");
+  expectRefused(withMetadataSection(w, section(1, entry(1, "k", 0xFFFFFFFFu, ""))),
+                {"metadata 'k' has a value of 4294967295 bytes"}, "value 2^32-1");
+  // Within the limit but beyond the bytes left: refused before the value is read (or allocated).
+  expectRefused(withMetadataSection(w, section(1, entry(1, "k", 1000, "short"))),
+                {"metadata 'k' value needs 1000 bytes", "but only 5 remain"}, "value beyond the file");
+}
+
+TEST(WeightsFileMetadata, TruncatedCorruptedAndTrailing) {
+  WeightsFile w = randomFile(ModelKind::kFfnn, 4);
+  w.metadata = {{kLimbMetadataKey, std::string(300, 'y')}};
+  const std::string b = encodeWeights(w, "test");
+  // Cut inside the value: the CRC (the last four bytes left) no longer matches.
+  expectRefused(b.substr(0, b.size() - 100), {"CRC-32 mismatch"}, "cut in the metadata");
+  // Cut inside the value with the CRC made valid again: the value runs past the end.
+  std::string cut = b.substr(0, b.size() - 104);
+  expectRefused(withCrc(cut), {"metadata 'limb' value needs 300 bytes"}, "cut, CRC fixed");
+  std::string flipped = b;
+  flipped[flipped.size() - 50] ^= 0x01;
+  expectRefused(flipped, {"corrupted", "CRC-32 mismatch"}, "a flipped value byte");
+  std::string trailing = b.substr(0, b.size() - 4) + "junk";
+  expectRefused(withCrc(trailing), {"4 unexpected bytes after the last metadata entry"}, "trailing");
+  // Larger than a complete model with the largest metadata section: refused before a byte of it is parsed.
+  std::string huge = b.substr(0, b.size() - 4) + std::string(3 * 1024 * 1024, '\0');
+  expectRefused(withCrc(huge), {"corrupted, or not a model of its configuration", "at most"}, "too large");
+}
+
+TEST(WeightsFileMetadata, WriterRefusesWhatTheReaderWould) {
+  WeightsFile w = randomFile(ModelKind::kFfnn, 4);
+  w.metadata = {{"", "v"}};
+  EXPECT_NE(writeError(w).find("out.ktw: cannot write an empty metadata key"), std::string::npos);
+  w.metadata = {{std::string(MetadataLimits::kKeyLength + 1, 'k'), "v"}};
+  EXPECT_NE(writeError(w).find("a metadata key of 65 bytes (at most 64)"), std::string::npos);
+  w.metadata = {{"a/b", "v"}};
+  EXPECT_NE(writeError(w).find("metadata key 'a/b' holds a character"), std::string::npos);
+  w.metadata = {{"k", std::string(MetadataLimits::kValueLength + 1, 'v')}};
+  EXPECT_NE(writeError(w).find("metadata 'k' has a value of 65537 bytes"), std::string::npos);
+  w.metadata.clear();
+  for (uint32_t k = 0; k <= MetadataLimits::kEntries; ++k) w.metadata["key" + std::to_string(k)] = "";
+  EXPECT_NE(writeError(w).find("cannot write 33 metadata entries (at most 32)"), std::string::npos);
+  // The largest section the limits allow round-trips.
+  w.metadata.clear();
+  for (uint32_t k = 0; k < MetadataLimits::kEntries; ++k)
+    w.metadata[std::string(MetadataLimits::kKeyLength - 2, 'k') + std::to_string(10 + k)] =
+        std::string(MetadataLimits::kValueLength, static_cast<char>('a' + k % 26));
+  EXPECT_EQ(readBytes(encodeWeights(w, "largest")).metadata, w.metadata);
 }

@@ -2,7 +2,7 @@
 // Full description: docs/kt_weights_format.md. Summary (all little-endian):
 //
 //   char[8]  magic "KTWEIGHT"
-//   uint32   version (= 1)
+//   uint32   version (2; version 1 files, which have no metadata section, still load)
 //   uint32   kind: 0 GPT window (learned positions), 1 GPT stream (ALiBi), 2 FFNN
 //   int32[]  configuration, by kind:
 //              GPT (kind 0, 1): block_size, n_layer, n_head, n_embd, token_dim, output_dim   (6 values)
@@ -10,14 +10,19 @@
 //   uint32   tensor count
 //   per tensor: uint32 name length, name bytes (UTF-8, no terminator), uint32 ndim, uint32 dims[ndim],
 //               float32 data[prod(dims)] row-major (C order, as torch's contiguous tensors)
+//   version 2 only, the metadata: uint32 entry count, per entry: uint32 key length, key bytes, uint32 value
+//               length, value bytes (keys unique, written in ascending byte order; MetadataLimits)
 //   uint32   CRC-32 (zlib/IEEE polynomial 0xEDB88320, init and xorout 0xFFFFFFFF) of every byte before it
 //
 // Tensor names and shapes are those of expectedTensors() (PyTorch state_dict names of the module of
 // model_config.hpp plus the normalisation "norm.*"); readWeights() checks the container, validateTensors() checks
 // the tensors against the configuration (missing, extra, mis-shaped tensors, non-finite values, std <= 0).
+// The metadata are text the runtimes do not need: what the model was trained for and from (key "limb": the limb
+// file, kt_cosserat_sim/limb_file.hpp's toLimbYaml text; the keys kt_train writes are in the format document).
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -26,7 +31,19 @@
 namespace kt_inverse {
 
 constexpr char kWeightsMagic[8] = {'K', 'T', 'W', 'E', 'I', 'G', 'H', 'T'};
-constexpr uint32_t kWeightsVersion = 1;
+constexpr uint32_t kWeightsVersion = 2;        ///< what writeWeights writes
+constexpr uint32_t kWeightsOldestVersion = 1;  ///< readWeights reads kWeightsOldestVersion .. kWeightsVersion
+
+/// Bounds of the metadata section (inclusive), checked by the writer and, against the bytes left, by the reader.
+/// A key is 1 .. kKeyLength bytes of [A-Za-z0-9_.-]; a value any bytes (text by convention), possibly empty.
+struct MetadataLimits {
+  static constexpr uint32_t kEntries = 32;
+  static constexpr uint32_t kKeyLength = 64;
+  static constexpr uint32_t kValueLength = 64 * 1024;  ///< a limb file's YAML is about 2 KiB
+};
+
+/// The metadata key of the limb the model was trained for (toLimbYaml text, kt_cosserat_sim/limb_file.hpp).
+constexpr char kLimbMetadataKey[] = "limb";
 
 struct NamedTensor {
   std::string name;
@@ -39,6 +56,10 @@ struct WeightsFile {
   GptConfig gpt;    ///< used for kinds kGptWindow / kGptStream (gpt.positions follows the kind)
   FfnnConfig ffnn;  ///< used for kind kFfnn
   std::vector<NamedTensor> tensors;
+  /// Key -> value text (docs/kt_weights_format.md, "Metadata"); empty for a version 1 file.
+  std::map<std::string, std::string> metadata;
+  /// The format version readWeights found (1 or 2); writeWeights ignores it and writes kWeightsVersion.
+  uint32_t version = kWeightsVersion;
 
   /// The tensor called `name`, or nullptr.
   const NamedTensor* find(const std::string& name) const;
@@ -76,18 +97,22 @@ void validateGptTensors(const WeightsFile& w, const std::string& source);
 void validateFfnnTensors(const WeightsFile& w, const std::string& source);
 void validateTensors(const WeightsFile& w, const std::string& source);  ///< by w.kind
 
-/// Write `w` to `path` (via path + ".tmp", renamed when complete). Checks the container only (config valid, gpt
-/// positions match the kind, data size = prod(shape)) and refuses to replace a path that is not a regular file;
-/// throws std::runtime_error naming the file on any failure.
+/// Write `w` to `path` as version kWeightsVersion (via path + ".tmp", renamed when complete). Checks the container
+/// only (config valid, gpt positions match the kind, data size = prod(shape), metadata within MetadataLimits) and
+/// refuses to replace a path that is not a regular file; throws std::runtime_error naming the file on any failure.
 void writeWeights(const std::string& path, const WeightsFile& w);
 
 /// Read and check a weights file: throws std::runtime_error "<path>: ..." for a missing/unreadable file, a path that
 /// is not a regular file (refused without blocking: /dev/zero, a FIFO, a directory), bad magic, unsupported
 /// version, unknown kind, invalid configuration (the field and its limits, ConfigLimits), truncated file, CRC
-/// mismatch (corrupted), sizes beyond the bytes left, trailing bytes. Every size is checked against the bytes left
+/// mismatch (corrupted), sizes beyond the bytes left, metadata beyond MetadataLimits (an empty, over-long, invalid
+/// or repeated key, an over-long value, too many entries), trailing bytes. Every size is checked against the bytes left
 /// before anything is allocated for it: a refused file costs at most its size in memory plus a constant.
 /// Does not check tensor names/shapes (validateTensors does; the runtimes call it).
 WeightsFile readWeights(const std::string& path);
+
+/// The bytes writeWeights writes for `w` (the same checks; errors name `source`).
+std::string encodeWeights(const WeightsFile& w, const std::string& source);
 
 /// CRC-32 (zlib): crc32Update(0, data, n) equals zlib's crc32(0, data, n); chain by passing the previous value.
 uint32_t crc32Update(uint32_t crc, const void* data, std::size_t n);
