@@ -13,7 +13,7 @@ find_package(Eigen3 REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES kt_cosserat_model
+  LIBRARIES kt_cosserat_model kt_limb_file
   CATKIN_DEPENDS kt_msgs geometry_msgs
   DEPENDS EIGEN3
 )
@@ -30,6 +30,14 @@ add_library(kt_cosserat_model
   src/two_stage_solver.cpp
 )
 target_include_directories(kt_cosserat_model PUBLIC include ${EIGEN3_INCLUDE_DIRS})
+
+# kt_limb_file: the limb description file (include/kt_cosserat_sim/limb_file.hpp, docs/limb_file.md), read by every
+# tool (--limb FILE) and written by kt_calibrate and kt_dataset; ROS-free (yaml-cpp). PIC: linked into kt_inverse's
+# shared libraries too.
+find_package(yaml-cpp REQUIRED)
+add_library(kt_limb_file STATIC src/limb_file.cpp)
+set_target_properties(kt_limb_file PROPERTIES POSITION_INDEPENDENT_CODE ON)
+target_link_libraries(kt_limb_file PUBLIC kt_cosserat_model yaml-cpp)
 
 # ---- command-line tools ----
 # kt_forward (tensions on stdin, tip on stdout) and kt_dataset (the paper's dataset to HDF5), over small testable
@@ -97,7 +105,7 @@ add_library(kt_limb_sim_adapter STATIC
   src/node/rod_markers.cpp
 )
 target_include_directories(kt_limb_sim_adapter PUBLIC src/node ${catkin_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
-target_link_libraries(kt_limb_sim_adapter PUBLIC kt_cosserat_model kt_ros_node_helpers ${catkin_LIBRARIES}
+target_link_libraries(kt_limb_sim_adapter PUBLIC kt_cosserat_model kt_limb_file kt_ros_node_helpers ${catkin_LIBRARIES}
                       ${urdfdom_LIBRARIES})
 add_dependencies(kt_limb_sim_adapter ${catkin_EXPORTED_TARGETS})
 
@@ -154,7 +162,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_cosserat_model kt_cosserat_model GTest::gtest_main)
 endif()
 
-install(TARGETS kt_cosserat_model
+install(TARGETS kt_cosserat_model kt_limb_file
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})

@@ -20,6 +20,8 @@
   <depend>tf2_msgs</depend>
   <depend>urdfdom</depend>
   <depend>hdf5</depend>
+  <!-- the limb file (limb_file.hpp): rosdep key yaml-cpp, Debian libyaml-cpp-dev -->
+  <depend>yaml-cpp</depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
 </package>

@@ -37,6 +37,10 @@ LimbFile readLimbFile(const std::string& path);
 // parseLimbYaml(toLimbYaml(x)) reproduces x bit for bit.
 std::string toLimbYaml(const LimbFile& limb);
 
+// The shortest decimal that reads back to `value`, spelled so that YAML 1.1 (PyYAML, rosparam) reads a float: with
+// a dot and a signed exponent ("70000.0", "1.0e-09"); .inf, -.inf and .nan for the non-finite values.
+std::string yamlNumber(double value);
+
 // One model parameter that differs between two limbs: its key in the file ("material/youngs_modulus",
 // "geometry/tendon_angles[2]", "axial_law" with 0/1 for inextensible/extensible) and both values (SI units).
 struct LimbParameterDifference {

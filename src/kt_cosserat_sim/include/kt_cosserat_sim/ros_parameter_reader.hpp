@@ -44,6 +44,10 @@ template <>
 inline const char* typeName<std::vector<double>>() {
   return "a list of numbers";
 }
+template <>
+inline const char* typeName<std::vector<std::string>>() {
+  return "a list of strings";
+}
 
 // Reads the keys of one private namespace, remembering which ones it asked for.
 class Reader {
@@ -62,17 +66,20 @@ class Reader {
     value = read;
   }
 
-  // A list of exactly N numbers; absent: `values` stay as they are.
-  template <std::size_t N>
-  void getArray(const std::string& key, double (&values)[N]) {
-    std::vector<double> list(values, values + N);
+  // A list of exactly n numbers; absent: `values` stay as they are.
+  void getArray(const std::string& key, double* values, std::size_t n) {
+    std::vector<double> list(values, values + n);
     get(key, list);
-    if (list.size() != N) {
+    if (list.size() != n) {
       std::ostringstream out;
-      out << "parameter " << nh_.resolveName(key) << " must have " << N << " entries, has " << list.size();
+      out << "parameter " << nh_.resolveName(key) << " must have " << n << " entries, has " << list.size();
       throw ParameterError(out.str());
     }
-    for (std::size_t i = 0; i < N; ++i) values[i] = list[i];
+    for (std::size_t i = 0; i < n; ++i) values[i] = list[i];
+  }
+  template <std::size_t N>
+  void getArray(const std::string& key, double (&values)[N]) {
+    getArray(key, values, N);
   }
 
   // Keys below the private namespace that nothing asked for: most likely typos.

@@ -1,5 +1,8 @@
 #include "limb_sim_parameters.hpp"
 
+#include "kt_cosserat_sim/limb_file.hpp"
+#include "kt_cosserat_sim/limb_file_fields.hpp"
+
 #include <ros/console.h>
 #include <ros/node_handle.h>
 
@@ -14,22 +17,11 @@ namespace {
 
 using ros_params::Reader;
 
-// Shortest decimal that reads back to `value`, spelled so that YAML 1.1 (PyYAML, roslaunch) reads a float: with a
-// dot, and with the exponent's sign that std::to_chars always writes ("1.0e-09", "70000.0").
-std::string yamlNumber(double value) {
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  std::string text(buffer, result.ptr);
-  if (text.find_first_of(".en") == std::string::npos) return text + ".0";  // n: nan, inf
-  const auto e = text.find('e');
-  if (e != std::string::npos && text.find('.') == std::string::npos) text.insert(e, ".0");
-  return text;
-}
-
 }  // namespace
 
-const char* toString(SolverKind kind) { return kind == SolverKind::kShooting ? "shooting" : "two_stage"; }
-const char* toString(AxialLaw law) { return law == AxialLaw::kExtensible ? "extensible" : "inextensible"; }
+// The names of the limb file (limb_file_fields.hpp).
+const char* toString(SolverKind kind) { return nameOf(kind, kSolverKindNames); }
+const char* toString(AxialLaw law) { return nameOf(law, kAxialLawNames); }
 
 std::optional<std::string> LimbSimParameters::validate() const {
   if (auto problem = kt_cosserat_sim::validate(model)) return *problem;
@@ -54,34 +46,7 @@ std::optional<std::string> LimbSimParameters::validate() const {
 
 std::string toYaml(const LimbSimParameters& p) {
   std::ostringstream out;
-  const LimbGeometry& g = p.model.geometry;
-  const LimbMaterial& m = p.model.material;
-  const Environment& e = p.model.environment;
-  out << "geometry:\n"
-      << "  length: " << yamlNumber(g.length) << "\n"
-      << "  base_diameter: " << yamlNumber(g.base_diameter) << "\n"
-      << "  tip_diameter: " << yamlNumber(g.tip_diameter) << "\n"
-      << "  tendon_offset_base: " << yamlNumber(g.tendon_offset_base) << "\n"
-      << "  tendon_offset_tip: " << yamlNumber(g.tendon_offset_tip) << "\n"
-      << "  tendon_angles: [" << yamlNumber(g.tendon_angle[0]) << ", " << yamlNumber(g.tendon_angle[1]) << ", "
-      << yamlNumber(g.tendon_angle[2]) << ", " << yamlNumber(g.tendon_angle[3]) << "]\n"
-      << "material:\n"
-      << "  youngs_modulus: " << yamlNumber(m.youngs_modulus) << "\n"
-      << "  poisson_ratio: " << yamlNumber(m.poisson_ratio) << "\n"
-      << "  density: " << yamlNumber(m.density) << "\n"
-      << "environment:\n"
-      << "  fluid_density: " << yamlNumber(e.fluid_density) << "\n"
-      << "  gravity: " << yamlNumber(e.gravity) << "\n"
-      << "  gravity_direction: [" << yamlNumber(e.gravity_direction.x()) << ", " << yamlNumber(e.gravity_direction.y())
-      << ", " << yamlNumber(e.gravity_direction.z()) << "]\n"
-      << "axial_law: " << toString(p.model.axial_law) << "\n"
-      << "max_tension: " << yamlNumber(p.model.max_tension) << "\n"
-      << "solver:\n"
-      << "  method: " << toString(p.solver_kind) << "\n"
-      << "  nodes: " << p.solver.nodes << "\n"
-      << "  tolerance: " << yamlNumber(p.solver.tolerance) << "\n"
-      << "  max_iterations: " << p.solver.max_iterations << "\n"
-      << "  min_stretch: " << yamlNumber(p.solver.min_stretch) << "\n"
+  out << toLimbYaml(LimbFile{p.model, p.solver, p.solver_kind})
       << "publish_rate: " << yamlNumber(p.publish_rate) << "\n"
       << "world_frame: " << p.world_frame << "\n"
       << "base_frame: " << p.base_frame << "\n"
@@ -91,57 +56,43 @@ std::string toYaml(const LimbSimParameters& p) {
   return out.str();
 }
 
+namespace {
+
+// readLimbModel's visitor of the limb file's fields (limb_file_fields.hpp): each key under the prefix, read from the
+// parameter server.
+class RosFieldReader {
+ public:
+  RosFieldReader(ros_params::Reader& reader, const ros::NodeHandle& nh, const std::string& prefix)
+      : reader_(reader), nh_(nh), prefix_(prefix) {}
+  void real(const char* key, double& value) { reader_.get(prefix_ + key, value); }
+  void integer(const char* key, int& value) { reader_.get(prefix_ + key, value); }
+  void reals(const char* key, double* values, std::size_t n) { reader_.getArray(prefix_ + key, values, n); }
+  template <typename Enum, std::size_t N>
+  void choice(const char* key, Enum& value, const EnumName<Enum> (&names)[N]) {
+    std::string name = nameOf(value, names);
+    reader_.get(prefix_ + key, name);
+    std::string allowed;
+    for (std::size_t i = 0; i < N; ++i) {
+      if (name == names[i].name) {
+        value = names[i].value;
+        return;
+      }
+      allowed += (i == 0 ? "'" : i + 1 == N ? " or '" : ", '") + std::string(names[i].name) + "'";
+    }
+    throw ParameterError("parameter " + nh_.resolveName(prefix_ + key) + " = '" + name + "' must be " + allowed);
+  }
+
+ private:
+  ros_params::Reader& reader_;
+  const ros::NodeHandle& nh_;
+  const std::string& prefix_;
+};
+
+}  // namespace
+
 void readLimbModel(ros_params::Reader& r, const ros::NodeHandle& private_nh, const std::string& prefix,
                    LimbModel& model, SolverOptions& solver, SolverKind& solver_kind) {
-  LimbGeometry& g = model.geometry;
-  r.get(prefix + "geometry/length", g.length);
-  r.get(prefix + "geometry/base_diameter", g.base_diameter);
-  r.get(prefix + "geometry/tip_diameter", g.tip_diameter);
-  r.get(prefix + "geometry/tendon_offset_base", g.tendon_offset_base);
-  r.get(prefix + "geometry/tendon_offset_tip", g.tendon_offset_tip);
-  double angles[kTendonCount];
-  for (int i = 0; i < kTendonCount; ++i) angles[i] = g.tendon_angle[i];
-  r.getArray(prefix + "geometry/tendon_angles", angles);
-  for (int i = 0; i < kTendonCount; ++i) g.tendon_angle[i] = angles[i];
-
-  LimbMaterial& m = model.material;
-  r.get(prefix + "material/youngs_modulus", m.youngs_modulus);
-  r.get(prefix + "material/poisson_ratio", m.poisson_ratio);
-  r.get(prefix + "material/density", m.density);
-
-  Environment& e = model.environment;
-  r.get(prefix + "environment/fluid_density", e.fluid_density);
-  r.get(prefix + "environment/gravity", e.gravity);
-  double direction[3] = {e.gravity_direction.x(), e.gravity_direction.y(), e.gravity_direction.z()};
-  r.getArray(prefix + "environment/gravity_direction", direction);
-  e.gravity_direction = Eigen::Vector3d(direction[0], direction[1], direction[2]);
-
-  std::string axial_law = toString(model.axial_law);
-  r.get(prefix + "axial_law", axial_law);
-  if (axial_law == "inextensible") {
-    model.axial_law = AxialLaw::kInextensible;
-  } else if (axial_law == "extensible") {
-    model.axial_law = AxialLaw::kExtensible;
-  } else {
-    throw ParameterError("parameter " + private_nh.resolveName(prefix + "axial_law") + " = '" + axial_law +
-                         "' must be 'inextensible' or 'extensible'");
-  }
-  r.get(prefix + "max_tension", model.max_tension);
-
-  std::string method = toString(solver_kind);
-  r.get(prefix + "solver/method", method);
-  if (method == "two_stage") {
-    solver_kind = SolverKind::kTwoStage;
-  } else if (method == "shooting") {
-    solver_kind = SolverKind::kShooting;
-  } else {
-    throw ParameterError("parameter " + private_nh.resolveName(prefix + "solver/method") + " = '" + method +
-                         "' must be 'two_stage' or 'shooting'");
-  }
-  r.get(prefix + "solver/nodes", solver.nodes);
-  r.get(prefix + "solver/tolerance", solver.tolerance);
-  r.get(prefix + "solver/max_iterations", solver.max_iterations);
-  r.get(prefix + "solver/min_stretch", solver.min_stretch);
+  visitLimbFields(model, solver, solver_kind, RosFieldReader(r, private_nh, prefix));
 }
 
 LimbSimParameters loadFromROS(const ros::NodeHandle& private_nh) {
@@ -153,7 +104,6 @@ LimbSimParameters loadFromROS(const ros::NodeHandle& private_nh) {
   r.get("base_frame", p.base_frame);
   r.get("tip_frame", p.tip_frame);
   r.get("markers/tube_sides", p.tube_sides);
-
   for (const std::string& key : r.unknownKeys()) {
     ROS_WARN("limb_sim_node: ignoring unknown parameter %s (typo?)", key.c_str());
   }
