@@ -1,7 +1,8 @@
 // Fuzzes the weights loader: readWeights on each input as a file, and again with the input's last four bytes
 // replaced by the CRC-32 of the bytes before them, so that mutations reach the configuration and tensor checks
-// behind the CRC (a 300-byte file with a valid CRC made the old loader allocate gigabytes). An accepted file is
-// turned into its predictor, which must predict finite tensions or refuse with an error.
+// behind the CRC (a 300-byte file with a valid CRC made the old loader allocate gigabytes) and the metadata section
+// of version 2 (corpus: *_v2*.ktw). An accepted file is turned into its predictor, which must predict finite
+// tensions or refuse with an error.
 #include <unistd.h>
 
 #include <filesystem>
@@ -57,7 +58,8 @@ bool load(const std::string& bytes) {
 int main(int argc, char** argv) {
   kt_fuzz::Target target;
   target.name = "weights_file";
-  target.dictionary = {"KTWEIGHT", "tok_emb.weight", "pos_emb", "blocks.0.", "norm.input_std", "fc.0.weight"};
+  target.dictionary = {"KTWEIGHT",       "tok_emb.weight", "pos_emb", "blocks.0.",
+                       "norm.input_std", "fc.0.weight",    "limb",    "created_by"};
   target.run = [](const std::string& input) {
     bool accepted = load(input);
     if (input.size() >= 4) {
