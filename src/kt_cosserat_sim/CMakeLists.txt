@@ -8,7 +8,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp kt_msgs geometry_msgs visualization_msgs tf2_ros tf2_msgs)
+find_package(catkin REQUIRED COMPONENTS roscpp kt_msgs geometry_msgs visualization_msgs tf2_ros tf2_msgs sensor_msgs)
 find_package(Eigen3 REQUIRED)
 
 catkin_package(
@@ -103,6 +103,7 @@ add_library(kt_limb_sim_adapter STATIC
   src/node/limb_sim_parameters.cpp
   src/node/limb_state_conversions.cpp
   src/node/rod_markers.cpp
+  src/node/sensor_outputs.cpp
 )
 target_include_directories(kt_limb_sim_adapter PUBLIC src/node ${catkin_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(kt_limb_sim_adapter PUBLIC kt_cosserat_model kt_limb_file kt_ros_node_helpers ${catkin_LIBRARIES}
@@ -115,12 +116,13 @@ install(TARGETS limb_sim_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATI
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  # Units, no master: conversions, markers, URDF reading, parameter validation.
+  # Units, no master: conversions, markers, URDF reading, parameter validation, the mocap-like sampler and delay.
   catkin_add_gtest(test_limb_sim_units
     test/test_limb_state_conversions.cpp
     test/test_rod_markers.cpp
     test/test_limb_description.cpp
     test/test_limb_sim_parameters.cpp
+    test/test_sensor_outputs.cpp
   )
   if(TARGET test_limb_sim_units)
     target_link_libraries(test_limb_sim_units kt_limb_sim_adapter GTest::gtest_main)
@@ -136,6 +138,43 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/limb_sim_node.test DEPENDENCIES limb_sim_node test_limb_sim_node)
   add_rostest(test/limb_sim_failed_solve.test DEPENDENCIES limb_sim_node test_limb_sim_node)
   add_rostest(test/limb_sim_rate.test DEPENDENCIES limb_sim_node)
+endif()
+
+# ---- kt_calibrate ----
+# Fits the limb model to measured tips (docs/calibration.md). kt_calibration: the ROS-free core (Ceres from Debian's
+# libceres-dev, Eigen, the forward solver), the CSV samples and the quasi-static pairing; kt_calibration_bag: the bag
+# reader (rosbag and the messages); kt_calibrate_cli: the tool's flags and run, also called in-process by the tests
+# (it checks a written URDF with limb_sim_node's reader).
+find_package(Ceres REQUIRED)
+find_package(rosbag REQUIRED)
+find_package(sensor_msgs REQUIRED)
+add_library(kt_calibration STATIC tools/calibration.cpp tools/calibration_samples.cpp)
+target_include_directories(kt_calibration PUBLIC tools)
+target_link_libraries(kt_calibration PUBLIC kt_cli_tools kt_limb_file Ceres::ceres)
+add_library(kt_calibration_bag STATIC tools/calibration_bag.cpp)
+target_include_directories(kt_calibration_bag PUBLIC ${catkin_INCLUDE_DIRS} ${rosbag_INCLUDE_DIRS}
+                           ${sensor_msgs_INCLUDE_DIRS})
+target_link_libraries(kt_calibration_bag PUBLIC kt_calibration ${rosbag_LIBRARIES} ${catkin_LIBRARIES})
+add_dependencies(kt_calibration_bag ${catkin_EXPORTED_TARGETS})
+add_library(kt_calibrate_cli STATIC tools/calibrate_cli.cpp)
+target_link_libraries(kt_calibrate_cli PUBLIC kt_calibration_bag kt_limb_sim_adapter)
+add_executable(kt_calibrate tools/kt_calibrate.cpp)
+target_link_libraries(kt_calibrate kt_calibrate_cli)
+install(TARGETS kt_calibrate RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  # The fit (recovery, mount, every refusal), the CSV reader and the pairing rule: test_calibration; the tool end to
+  # end on a CSV and on a bag written by the test: test_calibrate_cli.
+  catkin_add_gtest(test_calibration test/test_calibration.cpp)
+  if(TARGET test_calibration)
+    target_link_libraries(test_calibration kt_calibration GTest::gtest_main)
+  endif()
+  catkin_add_gtest(test_calibrate_cli test/test_calibrate_cli.cpp)
+  if(TARGET test_calibrate_cli)
+    target_link_libraries(test_calibrate_cli kt_calibrate_cli GTest::gtest_main)
+    target_compile_definitions(test_calibrate_cli PRIVATE KT_CALIBRATE_BINARY="$<TARGET_FILE:kt_calibrate>")
+    add_dependencies(test_calibrate_cli kt_calibrate)
+  endif()
 endif()
 
 # ---- benchmarks ----

@@ -18,6 +18,8 @@
   <depend>visualization_msgs</depend>
   <depend>tf2_ros</depend>
   <depend>tf2_msgs</depend>
+  <!-- kt/tendon_states (JointState), the load-cell-like output of the real-limb path -->
+  <depend>sensor_msgs</depend>
   <depend>urdfdom</depend>
   <depend>hdf5</depend>
   <!-- the limb file (limb_file.hpp): rosdep key yaml-cpp, Debian libyaml-cpp-dev -->

@@ -1,11 +1,12 @@
 // limb_sim_node: the simulated limb. A thin ROS adapter over the kt_cosserat_sim library: tendon commands in,
 // the solved shape out as a LimbState, the tip pose, tf and rviz markers. Everything that builds messages lives in
 // limb_state_conversions.cpp and rod_markers.cpp; parameters in limb_sim_parameters.cpp; the URDF in
-// limb_description.cpp.
+// limb_description.cpp; the optional sensor-like outputs (mocap tip, tendon tensions) in sensor_outputs.cpp.
 #include "limb_description.hpp"
 #include "limb_sim_parameters.hpp"
 #include "limb_state_conversions.hpp"
 #include "rod_markers.hpp"
+#include "sensor_outputs.hpp"
 
 #include "kt_cosserat_sim/forward_solver.hpp"
 
@@ -13,6 +14,7 @@
 #include <kt_msgs/LimbState.h>
 #include <kt_msgs/TendonForces.h>
 #include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
 #include <tf2_ros/static_transform_broadcaster.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <visualization_msgs/MarkerArray.h>
@@ -22,6 +24,7 @@
 #include <exception>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -67,6 +70,7 @@ class LimbSimNode {
     if (params_.publish_rate > 0.0) {
       timer_ = nh.createTimer(ros::Duration(1.0 / params_.publish_rate), &LimbSimNode::onTimer, this);
     }
+    startSensorOutputs(nh);
     const Eigen::Vector3d tip = shape_.tipPosition();
     ROS_INFO(
         "limb_sim_node: L = %.4g m, %d nodes, %s solver, %s axial law, gravity %.4g m/s^2, max tension %.4g N; "
@@ -122,6 +126,53 @@ class LimbSimNode {
 
   void onTimer(const ros::TimerEvent&) { publishState(); }
 
+  // kt/mocap/tip and kt/tendon_states, what a motion-capture system and load cells on a real limb would publish
+  // (kt_bringup/docs/real_limb.md). Each sample describes the current shape and is stamped when it is taken.
+  void startSensorOutputs(ros::NodeHandle& nh) {
+    const MocapOptions& mocap = params_.mocap;
+    if (mocap.enabled) {
+      mocap_frame_ = mocap.frame.empty() ? params_.world_frame : mocap.frame;
+      const Eigen::Isometry3d frame_T_base =
+          mocap_frame_ == params_.world_frame ? description_.world_T_base : Eigen::Isometry3d::Identity();
+      mocap_sampler_.emplace(mocap, frame_T_base);
+      mocap_delay_.emplace(static_cast<std::size_t>(mocap.delaySamples()));
+      mocap_pub_ = nh.advertise<geometry_msgs::PoseStamped>("kt/mocap/tip", 100);
+      mocap_timer_ = nh.createTimer(ros::Duration(1.0 / mocap.rate), &LimbSimNode::onMocapTimer, this);
+      ROS_INFO(
+          "limb_sim_node: mocap-like tip on %s at %.4g Hz in %s, noise %.4g m per axis, delay %.4g s (%d samples), "
+          "marker at (%.4g, %.4g, %.4g) m in %s",
+          mocap_pub_.getTopic().c_str(), mocap.rate, mocap_frame_.c_str(), mocap.noise_std,
+          mocap.delaySamples() / mocap.rate, mocap.delaySamples(), mocap.marker_offset.x(), mocap.marker_offset.y(),
+          mocap.marker_offset.z(), params_.tip_frame.c_str());
+    }
+    if (params_.tendon_states.enabled) {
+      tendon_pub_ = nh.advertise<sensor_msgs::JointState>("kt/tendon_states", 100);
+      tendon_timer_ =
+          nh.createTimer(ros::Duration(1.0 / params_.tendon_states.rate), &LimbSimNode::onTendonTimer, this);
+      ROS_INFO("limb_sim_node: tendon tensions on %s at %.4g Hz", tendon_pub_.getTopic().c_str(),
+               params_.tendon_states.rate);
+    }
+  }
+
+  void onMocapTimer(const ros::TimerEvent&) {
+    geometry_msgs::PoseStamped marker;
+    marker.header.stamp = ros::Time::now();
+    marker.header.frame_id = mocap_frame_;
+    marker.pose = toPose(mocap_sampler_->sample(tipTransform(shape_)));
+    if (std::optional<geometry_msgs::PoseStamped> due = mocap_delay_->push(std::move(marker))) {
+      mocap_pub_.publish(*due);
+    }
+  }
+
+  // The tensions applied now (the last accepted command, as in kt/limb_state), stamped now.
+  void onTendonTimer(const ros::TimerEvent&) {
+    sensor_msgs::JointState msg;
+    msg.header.stamp = ros::Time::now();
+    msg.name = {"tendon1", "tendon2", "tendon3", "tendon4"};
+    msg.effort.assign(attempt_.tensions.data(), attempt_.tensions.data() + kTendonCount);
+    tendon_pub_.publish(msg);
+  }
+
   // State, tip pose and the tip's tf, all stamped now: they describe the limb as it currently is.
   void publishState() {
     std_msgs::Header header;
@@ -167,6 +218,12 @@ class LimbSimNode {
   ros::Publisher state_pub_, tip_pub_, marker_pub_;
   ros::Subscriber command_sub_;
   ros::Timer timer_;
+
+  std::string mocap_frame_;
+  std::optional<MocapSampler> mocap_sampler_;
+  std::optional<DelayLine<geometry_msgs::PoseStamped>> mocap_delay_;
+  ros::Publisher mocap_pub_, tendon_pub_;
+  ros::Timer mocap_timer_, tendon_timer_;
   tf2_ros::TransformBroadcaster broadcaster_;
   tf2_ros::StaticTransformBroadcaster static_broadcaster_;
 };

@@ -41,6 +41,11 @@ std::optional<std::string> LimbSimParameters::validate() const {
     return "world_frame, base_frame and tip_frame must be three different frames";
   }
   if (tube_sides < 3) return "markers/tube_sides = " + std::to_string(tube_sides) + " must be at least 3";
+  if (auto problem = limb_sim::validate(mocap)) return *problem;
+  if (!mocap.frame.empty() && mocap.frame != world_frame && mocap.frame != base_frame) {
+    return "mocap/frame = '" + mocap.frame + "' must be world_frame or base_frame (empty: world_frame)";
+  }
+  if (auto problem = limb_sim::validate(tendon_states)) return *problem;
   return std::nullopt;
 }
 
@@ -52,7 +57,19 @@ std::string toYaml(const LimbSimParameters& p) {
       << "base_frame: " << p.base_frame << "\n"
       << "tip_frame: " << p.tip_frame << "\n"
       << "markers:\n"
-      << "  tube_sides: " << p.tube_sides << "\n";
+      << "  tube_sides: " << p.tube_sides << "\n"
+      << "mocap:\n"
+      << "  enabled: " << (p.mocap.enabled ? "true" : "false") << "\n"
+      << "  rate: " << yamlNumber(p.mocap.rate) << "\n"
+      << "  noise_std: " << yamlNumber(p.mocap.noise_std) << "\n"
+      << "  delay: " << yamlNumber(p.mocap.delay) << "\n"
+      << "  seed: " << p.mocap.seed << "\n"
+      << "  frame: \"" << p.mocap.frame << "\"\n"
+      << "  marker_offset: [" << yamlNumber(p.mocap.marker_offset.x()) << ", " << yamlNumber(p.mocap.marker_offset.y())
+      << ", " << yamlNumber(p.mocap.marker_offset.z()) << "]\n"
+      << "tendon_states:\n"
+      << "  enabled: " << (p.tendon_states.enabled ? "true" : "false") << "\n"
+      << "  rate: " << yamlNumber(p.tendon_states.rate) << "\n";
   return out.str();
 }
 
@@ -104,6 +121,18 @@ LimbSimParameters loadFromROS(const ros::NodeHandle& private_nh) {
   r.get("base_frame", p.base_frame);
   r.get("tip_frame", p.tip_frame);
   r.get("markers/tube_sides", p.tube_sides);
+  r.get("mocap/enabled", p.mocap.enabled);
+  r.get("mocap/rate", p.mocap.rate);
+  r.get("mocap/noise_std", p.mocap.noise_std);
+  r.get("mocap/delay", p.mocap.delay);
+  r.get("mocap/seed", p.mocap.seed);
+  r.get("mocap/frame", p.mocap.frame);
+  double marker_offset[3] = {p.mocap.marker_offset.x(), p.mocap.marker_offset.y(), p.mocap.marker_offset.z()};
+  r.getArray("mocap/marker_offset", marker_offset);
+  p.mocap.marker_offset = Eigen::Vector3d(marker_offset[0], marker_offset[1], marker_offset[2]);
+  r.get("tendon_states/enabled", p.tendon_states.enabled);
+  r.get("tendon_states/rate", p.tendon_states.rate);
+
   for (const std::string& key : r.unknownKeys()) {
     ROS_WARN("limb_sim_node: ignoring unknown parameter %s (typo?)", key.c_str());
   }

@@ -5,6 +5,7 @@
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "kt_cosserat_sim/limb_parameters.hpp"
 #include "kt_cosserat_sim/ros_parameter_reader.hpp"
+#include "sensor_outputs.hpp"
 
 #include <optional>
 #include <stdexcept>
@@ -22,6 +23,9 @@ struct LimbSimParameters {
   std::string base_frame = "limb_base";
   std::string tip_frame = "limb_tip";
   int tube_sides = 16;  // vertices around the rod's marker tube
+  // Sensor-like outputs of the real-limb path (kt/mocap/tip, kt/tendon_states; sensor_outputs.hpp), off by default.
+  MocapOptions mocap;
+  TendonStateOptions tendon_states;
 
   // Describes the first problem found, or nothing when the set is usable (the library's validate() included).
   std::optional<std::string> validate() const;
