@@ -1,12 +1,15 @@
-# Parameters of limb_sim_node (kt_cosserat_sim), loaded into its private namespace by launch/limb_sim.launch.
-# SI units throughout (REP-103). The values are the specification of the limb (issue 2, "The limb model") and equal
-# the library's defaults (test/test_limb_yaml.py checks it against `rosrun kt_cosserat_sim limb_sim_node
-# --print-defaults`): a key left out keeps that default. Unknown keys are reported at start-up (typos), a key of
-# the wrong type stops the node. Numbers in exponent form need a dot and a signed exponent (7.0e+4): YAML 1.1
-# reads 70e3 as a string.
+# The limb file of the shipped limb: the limb model and its solver, read by every tool (--limb FILE: kt_forward,
+# kt_dataset, kt_ik, kt_evaluate, kt_calibrate) and loaded as parameters by limb_sim_node (~) and kt_inverse_node
+# (~model/) through launch/limb_sim.launch and launch/bringup.launch (limb:=FILE). Every field, its symbol, SI unit,
+# default and valid range: kt_cosserat_sim/docs/limb_file.md. The values are the specification of the limb
+# (issue 2, "The limb model") and equal the library's defaults (test/test_limb_yaml.py and test_limb_file check
+# it): a key left out keeps that default. An unknown key or a value of the wrong type stops the tools and the
+# nodes. Numbers as rosparam (YAML 1.1) reads them: exponent forms need a dot and a signed exponent (7.0e+4;
+# 70e3 is a string); deg(90) and rad(pi/2) are angles.
 #
-# The mount and the nominal shape are in urdf/limb.urdf (robot_description); geometry/length must equal the URDF's
-# nominal length.
+# The mount (where limb_base is in world) is in urdf/limb.urdf, not here (docs/limb_file.md, "The mount");
+# geometry/length must equal the URDF's nominal length. The node's own settings (rate, frames, markers) are in
+# config/limb_sim.yaml.
 
 geometry:
   length: 0.6                # L, nominal length of the rod, m
@@ -36,26 +39,3 @@ solver:
   tolerance: 1.0e-9          # equilibrium residual at which the gravity iteration stops, N m
   max_iterations: 200        # outer iterations of the gravity fixed point
   min_stretch: 0.1           # smallest admissible 1 + epsilon_3 of the extensible law, dimensionless
-
-publish_rate: 20.0           # Hz at which the last state, tip pose and tf are republished; 0: only on commands
-
-world_frame: world           # frames of the URDF: the mount's parent ...
-base_frame: limb_base        # ... the base section (frame of LimbState, tip_pose and markers) ...
-tip_frame: limb_tip          # ... and the tip (tf child of base_frame)
-
-markers:
-  tube_sides: 16             # vertices around each ring of the rviz tube (/kt/markers)
-
-# Sensor-like outputs for the real-limb path (kt_bringup/docs/real_limb.md), off by default: what a motion-capture
-# system and load cells on a real limb would publish, for limb_state_assembler (launch/real_limb.launch).
-mocap:
-  enabled: false             # publish kt/mocap/tip (geometry_msgs/PoseStamped): the marker's pose, stamped when taken
-  rate: 100.0                # Hz, samples per second
-  noise_std: 0.0             # m, standard deviation of the Gaussian noise on each axis of `frame`
-  delay: 0.0                 # s from a sample's stamp to its publication, rounded to whole periods 1/rate
-  seed: 0                    # of the noise generator (a run is reproducible)
-  frame: ""                  # frame of the pose: "" (world_frame), world_frame or base_frame
-  marker_offset: [0.0, 0.0, 0.0]  # m, the marker's position in tip_frame (the assembler's tip_offset is minus it)
-tendon_states:
-  enabled: false             # publish kt/tendon_states (sensor_msgs/JointState tendon1..4, effort = applied tension N)
-  rate: 100.0                # Hz

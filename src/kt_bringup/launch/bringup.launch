@@ -2,7 +2,9 @@
      to the limb out. No player, no rviz.
      Topics: kt/goal (geometry_msgs/PointStamped), kt/goal_path (nav_msgs/Path) in; kt/tendon_command,
      kt/ik_result (kt_msgs/IkResult), kt/ik_markers, /diagnostics out; service kt_inverse_node/reset (std_srvs/Trigger).
-     Example: roslaunch kt_bringup bringup.launch variant:=ffnn [respawn:=true]
+     The limb: `limb` (a limb file, kt_cosserat_sim/docs/limb_file.md) is the IK model's (kt_inverse_node ~model/)
+     and the simulated limb's; `sim_limb` gives the simulated limb another one (a model mismatch).
+     Example: roslaunch kt_bringup bringup.launch variant:=ffnn [limb:=my_limb.yaml] [respawn:=true]
               rostopic pub -1 /kt/goal geometry_msgs/PointStamped \
                 '{header: {frame_id: limb_base}, point: {x: 0.212509, y: 0.070823, z: 0.177035}}' -->
 <launch>
@@ -11,14 +13,18 @@
   <arg name="model" default="config"
        doc="weights file (overrides the config); config: the config's model_file (its &quot;&quot;: the variant's shipped model)"/>
   <arg name="steps_per_waypoint" default="1" doc="model steps per waypoint (overrides the config)"/>
-  <arg name="ik_model" default="none"
-       doc="YAML of the IK model's limb parameters (limb.yaml's keys) loaded into kt_inverse_node's ~model/; none: the library's defaults (limb.yaml's)"/>
+  <arg name="limb" default="$(find kt_bringup)/config/limb.yaml"
+       doc="limb file of the IK model (kt_inverse_node's ~model/) and, unless sim_limb is given, of the simulated limb"/>
+  <arg name="sim_limb" default="$(arg limb)" doc="limb file of the simulated limb (default: limb)"/>
+  <arg name="ik_model" default="$(arg limb)"
+       doc="older name: a limb file for kt_inverse_node's ~model/ only (default: limb); none: the library's defaults"/>
   <arg name="respawn" default="false"
        doc="restart limb_sim_node and kt_inverse_node whenever one exits (a crash, rosnode kill); each recovers"/>
   <arg name="required" default="$(eval not respawn)"
        doc="end the whole launch when either node exits; default: true unless respawn (roslaunch allows one)"/>
 
   <include file="$(find kt_bringup)/launch/limb_sim.launch">
+    <arg name="limb" value="$(arg sim_limb)"/>
     <arg name="respawn" value="$(arg respawn)"/>
     <arg name="required" value="$(arg required)"/>
   </include>

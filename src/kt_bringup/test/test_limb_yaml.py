@@ -1,7 +1,9 @@
 #!/usr/bin/env python3
-"""config/limb.yaml is the limb's specification: it must name every parameter of limb_sim_node, with exactly the
-value the library uses by default (which `limb_sim_node --print-defaults` prints), so that the shipped config and
-the library cannot drift apart. Offline: no ROS graph."""
+"""config/limb.yaml (the limb file: model and solver) and config/limb_sim.yaml (limb_sim_node's own parameters)
+together name every parameter of limb_sim_node, each in one of them, with exactly the value the library uses by
+default (which `limb_sim_node --print-defaults` prints), so that the shipped configs and the library cannot drift
+apart; the limb file holds the limb's keys only (those of the library's limb file, the first block that
+--print-defaults prints, up to publish_rate). Offline: no ROS graph."""
 import os
 import subprocess
 import sys
@@ -11,6 +13,7 @@ import yaml
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 LIMB_YAML = os.path.join(HERE, '..', 'config', 'limb.yaml')
+LIMB_SIM_YAML = os.path.join(HERE, '..', 'config', 'limb_sim.yaml')
 
 
 def find_limb_sim_node():
@@ -38,11 +41,21 @@ class LimbYaml(unittest.TestCase):
                         'limb_sim_node (kt_cosserat_sim) is not built; build the workspace first')
         printed = subprocess.run([node, '--print-defaults'], check=True, capture_output=True, text=True).stdout
         self.defaults = flatten(yaml.safe_load(printed))
+        # --print-defaults writes the limb file's layout first (toLimbYaml), then the node's keys from publish_rate.
+        self.limb_keys = set(flatten(yaml.safe_load(printed[:printed.index('publish_rate:')])))
         with open(LIMB_YAML) as f:
-            self.config = flatten(yaml.safe_load(f))
+            self.limb = flatten(yaml.safe_load(f))
+        with open(LIMB_SIM_YAML) as f:
+            self.node = flatten(yaml.safe_load(f))
+        self.config = dict(self.limb)
+        self.config.update(self.node)
 
     def test_names_every_parameter(self):
         self.assertEqual(sorted(self.config), sorted(self.defaults))
+
+    def test_the_limb_file_holds_the_limb_and_limb_sim_yaml_the_rest(self):
+        self.assertEqual(sorted(self.limb), sorted(self.limb_keys))
+        self.assertEqual(sorted(self.node), sorted(set(self.defaults) - self.limb_keys))
 
     def test_values_are_the_library_defaults(self):
         for key, default in sorted(self.defaults.items()):

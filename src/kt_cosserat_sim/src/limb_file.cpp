@@ -325,7 +325,9 @@ class FileReader {
       if (const auto value = yamlIntValue(text)) return *value;
       fail(key, node, "'" + text + "' is out of range");
     }
-    if (text.size() > 4 && text.back() == ')' && (text.compare(0, 4, "deg(") == 0 || text.compare(0, 4, "rad(") == 0)) {
+    // rosparam's implicit resolvers ^deg\([^\)]*\)$ and ^rad\([^\)]*\)$: no ')' inside.
+    if (text.size() > 4 && text.find(')') == text.size() - 1 &&
+        (text.compare(0, 4, "deg(") == 0 || text.compare(0, 4, "rad(") == 0)) {
       return angle(key, node, text[0] == 'd', text.substr(4, text.size() - 5));
     }
     if (isYamlNull(text)) fail(key, node, "has no value");
