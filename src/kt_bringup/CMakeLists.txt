@@ -8,7 +8,8 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp kt_msgs visualization_msgs std_srvs kt_inverse geometry_msgs rosbag)
+find_package(catkin REQUIRED COMPONENTS roscpp kt_msgs visualization_msgs std_srvs kt_inverse geometry_msgs rosbag
+             sensor_msgs diagnostic_msgs tf2_ros tf2_eigen message_filters)
 
 catkin_package(CATKIN_DEPENDS roscpp kt_msgs visualization_msgs std_srvs)
 
@@ -155,4 +156,29 @@ if(CATKIN_ENABLE_TESTING)
   endif()
   # Goals at 10 Hz from waypoint_player through bringup.launch: one tendon command per goal (hztest).
   add_rostest(test/command_rate.test DEPENDENCIES waypoint_player)
+endif()
+
+# ---- sensor inputs of a real limb ----
+# limb_state_assembler: a mocap tip (PoseStamped) and load-cell tensions (JointState or TendonForces) to
+# kt/limb_state; a thin node over the ROS-free kt_limb_state_assembler (checks, staleness, health) and the
+# message_filters pairing (tip_tension_pairing.hpp). docs/real_limb.md, launch/real_limb.launch.
+add_library(kt_limb_state_assembler STATIC src/sensors/limb_state_assembler.cpp)
+target_include_directories(kt_limb_state_assembler PUBLIC src/sensors)
+target_link_libraries(kt_limb_state_assembler PUBLIC kt_cosserat_model)  # its Eigen include directory
+add_executable(limb_state_assembler src/sensors/limb_state_assembler_node.cpp src/sensors/assembler_parameters.cpp)
+target_include_directories(limb_state_assembler PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(limb_state_assembler kt_limb_state_assembler kt_ros_node_helpers ${catkin_LIBRARIES})
+add_dependencies(limb_state_assembler ${catkin_EXPORTED_TARGETS})
+install(TARGETS limb_state_assembler RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  # No master: the checks (names, bad input, stamps), the tip offset, pairing limits and staleness, the health;
+  # the approximate-time pairing over message_filters.
+  catkin_add_gtest(test_limb_state_assembler test/sensors/test_limb_state_assembler.cpp
+                   test/sensors/test_tip_tension_pairing.cpp)
+  if(TARGET test_limb_state_assembler)
+    target_include_directories(test_limb_state_assembler PRIVATE ${catkin_INCLUDE_DIRS})
+    target_link_libraries(test_limb_state_assembler kt_limb_state_assembler ${catkin_LIBRARIES} GTest::gtest_main)
+    add_dependencies(test_limb_state_assembler ${catkin_EXPORTED_TARGETS})
+  endif()
 endif()

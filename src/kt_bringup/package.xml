@@ -25,6 +25,12 @@
   <depend>geometry_msgs</depend>
   <depend>rosbag</depend>
   <build_depend>kt_cosserat_sim</build_depend>
+  <!-- sensor inputs: limb_state_assembler (mocap PoseStamped + JointState/TendonForces -> LimbState) -->
+  <depend>sensor_msgs</depend>
+  <depend>diagnostic_msgs</depend>
+  <depend>tf2_ros</depend>
+  <depend>tf2_eigen</depend>
+  <depend>message_filters</depend>
   <exec_depend>kt_cosserat_sim</exec_depend>
   <exec_depend>kt_inverse</exec_depend>
   <exec_depend>roslaunch</exec_depend>
