@@ -61,7 +61,7 @@ find_package(Torch REQUIRED)  # libtorch-dev: /usr/share/cmake/Torch
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 add_library(kt_trainer_data STATIC trainer/train_config.cpp trainer/training_data.cpp)
 target_include_directories(kt_trainer_data PUBLIC trainer)
-target_link_libraries(kt_trainer_data PUBLIC kt_dataset_hdf5)
+target_link_libraries(kt_trainer_data PUBLIC kt_dataset_hdf5 kt_limb_file kt_inverse_runtime)
 add_library(kt_trainer STATIC trainer/torch_models.cpp trainer/train.cpp)
 target_link_libraries(kt_trainer PUBLIC kt_trainer_data kt_inverse_runtime kt_inverse_plot ${TORCH_LIBRARIES})
 add_executable(kt_train trainer/kt_train.cpp)
@@ -95,7 +95,11 @@ add_executable(kt_ik tools/kt_ik.cpp)
 target_link_libraries(kt_ik kt_ik_tools)
 add_executable(kt_evaluate tools/kt_evaluate.cpp)
 target_link_libraries(kt_evaluate kt_ik_tools kt_dataset_hdf5 kt_inverse_plot)
-install(TARGETS kt_ik kt_evaluate RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# kt_weights_info: a weights file's version, kind, configuration, parameters, CRC and metadata (the limb it was
+# trained for); --set-limb stamps a file with a limb file's limb (docs/kt_weights_format.md).
+add_executable(kt_weights_info tools/kt_weights_info.cpp)
+target_link_libraries(kt_weights_info kt_inverse_runtime kt_limb_file kt_output_file)
+install(TARGETS kt_ik kt_evaluate kt_weights_info RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY models/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/models)
 if(CATKIN_ENABLE_TESTING)
   # The kt_ik contract on streams and as a process (random weights; the shipped models load and run).
@@ -104,6 +108,16 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(test_kt_ik kt_ik_tools GTest::gtest_main)
     target_compile_definitions(test_kt_ik PRIVATE KT_IK_BINARY="$<TARGET_FILE:kt_ik>")
     add_dependencies(test_kt_ik kt_ik)
+  endif()
+  # kt_weights_info as a process (the report, --set-limb and its refusals); the shipped models carry
+  # kt_bringup/config/limb.yaml's limb and the tensors of the version 1 files they were stamped from.
+  catkin_add_gtest(test_kt_weights_info test/test_weights_info.cpp)
+  if(TARGET test_kt_weights_info)
+    target_link_libraries(test_kt_weights_info kt_inverse_runtime kt_limb_file kt_output_file GTest::gtest_main)
+    target_compile_definitions(test_kt_weights_info PRIVATE KT_WEIGHTS_INFO_BINARY="$<TARGET_FILE:kt_weights_info>"
+                               KT_LIMB_YAML="${CMAKE_CURRENT_SOURCE_DIR}/../kt_bringup/config/limb.yaml"
+                               KT_INVERSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
+    add_dependencies(test_kt_weights_info kt_weights_info)
   endif()
   # The evaluation's statistics and closed loop on a small dataset, kt_evaluate's outputs.
   catkin_add_gtest(test_kt_evaluate test/test_evaluation.cpp)
@@ -130,9 +144,13 @@ target_include_directories(kt_inverse_closed_loop PUBLIC src/node)
 target_link_libraries(kt_inverse_closed_loop PUBLIC kt_inverse_runtime kt_inverse_refiner)
 add_library(kt_inverse_node_adapter STATIC src/node/inverse_node_parameters.cpp src/node/ik_markers.cpp
             src/node/ik_result.cpp)
+# kt_inverse_model_limb: the model file's limb against the IK model (model_limb_check.hpp); ROS-free.
+add_library(kt_inverse_model_limb STATIC src/node/model_limb_check.cpp)
+target_include_directories(kt_inverse_model_limb PUBLIC src/node)
+target_link_libraries(kt_inverse_model_limb PUBLIC kt_inverse_runtime kt_limb_file)
 target_include_directories(kt_inverse_node_adapter PUBLIC ${catkin_INCLUDE_DIRS})
-target_link_libraries(kt_inverse_node_adapter PUBLIC kt_inverse_executor kt_inverse_closed_loop kt_limb_sim_adapter
-                      kt_ros_node_helpers ${catkin_LIBRARIES})
+target_link_libraries(kt_inverse_node_adapter PUBLIC kt_inverse_executor kt_inverse_closed_loop kt_inverse_model_limb
+                      kt_limb_sim_adapter kt_ros_node_helpers ${catkin_LIBRARIES})
 add_dependencies(kt_inverse_node_adapter ${catkin_EXPORTED_TARGETS})
 add_executable(kt_inverse_node src/node/inverse_node.cpp)
 target_link_libraries(kt_inverse_node kt_inverse_node_adapter)
@@ -144,9 +162,9 @@ install(TARGETS kt_inverse_node kt_inverse_latency RUNTIME DESTINATION ${CATKIN_
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   # No master: the bounded newest-wins queue, the sequence-gap count, the executor's steps/tolerance/queue over
-  # small random models, the goal range, the parameters' validation and the markers.
+  # small random models, the goal range, the parameters' validation, the markers and the model limb check.
   catkin_add_gtest(test_kt_inverse_node_units test/test_goal_queue.cpp test/test_sequence_gaps.cpp
-                   test/test_waypoint_executor.cpp test/ros/test_node_units.cpp)
+                   test/test_waypoint_executor.cpp test/ros/test_node_units.cpp test/test_model_limb_check.cpp)
   if(TARGET test_kt_inverse_node_units)
     target_link_libraries(test_kt_inverse_node_units kt_inverse_node_adapter GTest::gtest_main)
   endif()

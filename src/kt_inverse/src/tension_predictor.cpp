@@ -45,17 +45,17 @@ class FfnnPredictor final : public TensionPredictor {
 
 }  // namespace
 
-std::unique_ptr<TensionPredictor> makePredictor(const WeightsFile& w, const std::string& source) {
+std::unique_ptr<TensionPredictor> makePredictor(const WeightsFile& w, const std::string& source,
+                                                std::optional<ModelKind> expected) {
+  if (expected && w.kind != *expected)
+    throw std::runtime_error(source + ": holds a " + variantName(w.kind) + " model, not the " + variantName(*expected) +
+                             " model asked for");
   if (w.kind == ModelKind::kFfnn) return std::make_unique<FfnnPredictor>(w, source);
   return std::make_unique<GptPredictor>(w, source);
 }
 
 std::unique_ptr<TensionPredictor> loadPredictor(const std::string& path, std::optional<ModelKind> expected) {
-  const WeightsFile w = readWeights(path);
-  if (expected && w.kind != *expected)
-    throw std::runtime_error(path + ": holds a " + variantName(w.kind) + " model, not the " + variantName(*expected) +
-                             " model asked for");
-  return makePredictor(w, path);
+  return makePredictor(readWeights(path), path, expected);
 }
 
 std::string variantName(ModelKind kind) {

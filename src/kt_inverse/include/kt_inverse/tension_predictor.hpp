@@ -33,9 +33,11 @@ class TensionPredictor {
 };
 
 /// The predictor of a weights file of any kind (the runtimes validate it; std::runtime_error "<source>: ...").
-std::unique_ptr<TensionPredictor> makePredictor(const WeightsFile& w, const std::string& source);
-/// readWeights(path) then makePredictor. With `expected` set, a file of another kind is refused with a message
-/// naming the file, its kind and the expected one.
+/// With `expected` set, a file of another kind is refused with a message naming the file, its kind and the
+/// expected one.
+std::unique_ptr<TensionPredictor> makePredictor(const WeightsFile& w, const std::string& source,
+                                                std::optional<ModelKind> expected = std::nullopt);
+/// readWeights(path) then makePredictor.
 std::unique_ptr<TensionPredictor> loadPredictor(const std::string& path,
                                                 std::optional<ModelKind> expected = std::nullopt);
 

@@ -24,6 +24,9 @@
 // - With steps_per_waypoint > 1, the next step runs when a limb state stamped later than the command arrives, until
 //   the tip is within tolerance of the goal or the steps are used; then the next queued waypoint starts.
 // - ~reset (std_srvs/Trigger) clears the model's history and the queue.
+// - The limb the model was trained for (its weights file's metadata) is compared with the IK model (~model/) once,
+//   at start-up: a difference is a warning naming every parameter and a /diagnostics WARN ("kt_inverse_node:
+//   model limb", one value per parameter); a model that records no limb cannot be checked (said once, status OK).
 #include "closed_loop_ik.hpp"
 #include "ik_markers.hpp"
 #include "ik_result.hpp"
@@ -58,6 +61,7 @@ namespace inverse_node {
 namespace {
 
 constexpr const char* kDiagnosticName = "kt_inverse_node: inverse kinematics";
+constexpr const char* kModelLimbDiagnosticName = "kt_inverse_node: model limb";
 // kt/goal's subscriber queue: a second of a 1 kHz goal stream waits there while the model steps in the callback;
 // what overflows it is counted as lost (header.seq gaps), and memory stays bounded (~0.1 MB).
 constexpr std::uint32_t kGoalSubscriberQueue = 1000;
@@ -85,7 +89,7 @@ class InverseNode {
  public:
   InverseNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const InverseNodeParameters& params)
       : params_(params),
-        executor_(makeInverseModel(params, closed_loop_), params.executorOptions()),
+        executor_(makeInverseModel(params, closed_loop_, limb_check_), params.executorOptions()),
         tf_listener_(tf_buffer_) {
     // Latched: a command is a set-point, and a limb that connects after it was published (at start-up, the first
     // goal can beat the limb's connection) must still receive it.
@@ -107,6 +111,11 @@ class InverseNode {
         variantName(params_.variant).c_str(), params_.modelPath().c_str(), params_.steps_per_waypoint,
         params_.tolerance, params_.max_tension, params_.goal_queue_size, goal_sub_.getTopic().c_str(),
         path_sub_.getTopic().c_str(), command_pub_.getTopic().c_str());
+    if (limb_check_.result == ModelLimbCheck::Result::kSame)
+      ROS_INFO("kt_inverse_node: %s", limb_check_.message.c_str());
+    else
+      ROS_WARN("kt_inverse_node: %s", limb_check_.message.c_str());
+    model_limb_status_ = modelLimbStatus();
   }
 
  private:
@@ -264,7 +273,9 @@ class InverseNode {
     outcome.steps = result.ended_steps;
     outcome.tension = commanded_tension_;
     if (result.ended_steps > 0) outcome.model = commanded_;
+    // The tip the executor judged the waypoint by (averaged over average_samples states), else the latest state's.
     outcome.measured_tip = trail_.empty() ? Eigen::Vector3d::Constant(std::nan("")) : trail_.back();
+    if (result.finished_tip) outcome.measured_tip = *result.finished_tip;
     outcome.failure = result.error;
     last_result_ = makeIkResult(outcome, params_.tolerance, params_.base_frame);
     ik_result_pub_.publish(*last_result_);
@@ -294,6 +305,24 @@ class InverseNode {
     last_rejection_ = "frame '" + frame + "': " + problem;
     ROS_WARN_THROTTLE(1.0, "kt_inverse_node: rejected goal in frame '%s': %s (%lu rejected so far)", frame.c_str(),
                       problem.c_str(), rejected_);
+  }
+
+  // The /diagnostics status of the start-up limb check (it does not change while the node runs).
+  diagnostic_msgs::DiagnosticStatus modelLimbStatus() const {
+    diagnostic_msgs::DiagnosticStatus status;
+    status.name = kModelLimbDiagnosticName;
+    status.hardware_id = params_.base_frame;
+    const bool different = limb_check_.result == ModelLimbCheck::Result::kDifferent;
+    status.level = different ? diagnostic_msgs::DiagnosticStatus::WARN : diagnostic_msgs::DiagnosticStatus::OK;
+    status.message = limb_check_.message.substr(0, limb_check_.message.find('\n'));
+    status.values.push_back(keyValue("model_file", params_.modelPath()));
+    for (const auto& d : limb_check_.differences) {
+      std::string line = kt_cosserat_sim::describeDifferences({d}, "model", "IK model");
+      line = line.substr(d.key.size() + 2);  // "key: " is the KeyValue's key
+      if (!line.empty() && line.back() == '\n') line.pop_back();
+      status.values.push_back(keyValue(d.key, line));
+    }
+    return status;
   }
 
   void onDiagnostics(const ros::TimerEvent&) {
@@ -356,13 +385,26 @@ class InverseNode {
         keyValue("last_rejection", last_rejection_.empty() ? "none" : last_rejection_),
         keyValue("last_model_failure", last_model_failure_.empty() ? "none" : last_model_failure_),
         keyValue("refine", params_.refine ? redundancyName(params_.refiner) : "off"),
+        keyValue("model_limb", modelLimbSummary()),
         keyValue("last_goal_result",
                  last_result_ ? (last_result_->message.empty() ? "reached" : last_result_->message) : "none yet"),
     };
     diagnostic_msgs::DiagnosticArray array;
     array.header.stamp = ros::Time::now();
     array.status.push_back(status);
+    array.status.push_back(model_limb_status_);
     diagnostics_pub_.publish(array);
+  }
+
+  std::string modelLimbSummary() const {
+    switch (limb_check_.result) {
+      case ModelLimbCheck::Result::kSame: return "the IK model's";
+      case ModelLimbCheck::Result::kDifferent: break;
+      case ModelLimbCheck::Result::kUnknown: return "not recorded or unreadable: not checked";
+    }
+    std::string keys;
+    for (const auto& d : limb_check_.differences) keys += (keys.empty() ? "" : ", ") + d.key;
+    return "differs from the IK model's: " + keys;
   }
 
   // Markers at most at 10 Hz: a flood of states or goals must not flood rviz.
@@ -381,6 +423,7 @@ class InverseNode {
 
   InverseNodeParameters params_;
   ClosedLoopIk* closed_loop_ = nullptr;  // inside executor_ when ~refine is on (set by its initialiser)
+  ModelLimbCheck limb_check_;            // set by executor_'s initialiser
   WaypointExecutor executor_;
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
@@ -388,6 +431,7 @@ class InverseNode {
   ros::Subscriber goal_sub_, path_sub_, state_sub_;
   ros::ServiceServer reset_srv_;
   ros::Timer diagnostics_timer_, marker_timer_;
+  diagnostic_msgs::DiagnosticStatus model_limb_status_;
 
   LatencyStats latency_;
   std::optional<double> tracking_error_;

@@ -1,6 +1,7 @@
 #include "inverse_node_parameters.hpp"
 
 #include "closed_loop_ik.hpp"
+#include "kt_inverse/weights_file.hpp"
 #include "limb_sim_parameters.hpp"
 
 #include <ros/console.h>
@@ -38,6 +39,7 @@ ExecutorOptions InverseNodeParameters::executorOptions() const {
   o.queue_size = static_cast<std::size_t>(goal_queue_size);
   o.command_match_tolerance = command_match_tolerance;
   o.state_timeout = state_timeout;
+  o.average_samples = average_samples;
   return o;
 }
 
@@ -55,6 +57,9 @@ std::optional<std::string> InverseNodeParameters::validate() const {
     std::ostringstream out;
     out << "command_match_tolerance = " << command_match_tolerance << " N must be non-negative and finite";
     return out.str();
+  }
+  if (average_samples < 1 || average_samples > 1000) {
+    return "average_samples = " + std::to_string(average_samples) + " must be in [1, 1000]";
   }
   if (goal_queue_size < 1) return "goal_queue_size = " + std::to_string(goal_queue_size) + " must be at least 1";
   if (trail_length < 2) return "trail_length = " + std::to_string(trail_length) + " must be at least 2 (a line)";
@@ -88,9 +93,12 @@ std::optional<std::string> InverseNodeParameters::validate() const {
   return std::nullopt;
 }
 
-std::unique_ptr<TensionPredictor> makeInverseModel(const InverseNodeParameters& p, ClosedLoopIk*& closed_loop) {
+std::unique_ptr<TensionPredictor> makeInverseModel(const InverseNodeParameters& p, ClosedLoopIk*& closed_loop,
+                                                   ModelLimbCheck& limb_check) {
   closed_loop = nullptr;
-  std::unique_ptr<TensionPredictor> learned = loadPredictor(p.modelPath(), p.variant);
+  const WeightsFile weights = readWeights(p.modelPath());
+  limb_check = checkModelLimb(weights.metadata, p.model, p.modelPath());
+  std::unique_ptr<TensionPredictor> learned = makePredictor(weights, p.modelPath(), p.variant);
   if (!p.refine) return learned;
   kt_cosserat_sim::LimbModel model = p.model;
   model.max_tension = p.max_tension;  // the box of the refinement
@@ -120,6 +128,7 @@ InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh) {
   r.get("tf_timeout", p.tf_timeout);
   r.get("command_match_tolerance", p.command_match_tolerance);
   r.get("state_timeout", p.state_timeout);
+  r.get("average_samples", p.average_samples);
   r.get("max_goal_distance", p.max_goal_distance);
   r.get("refine", p.refine);
   std::string redundancy = redundancyName(p.refiner);

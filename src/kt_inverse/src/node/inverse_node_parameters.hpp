@@ -3,6 +3,7 @@
 #pragma once
 
 #include "closed_loop_corrector.hpp"
+#include "model_limb_check.hpp"
 #include "waypoint_executor.hpp"
 
 #include "kt_inverse/model_config.hpp"
@@ -31,6 +32,7 @@ struct InverseNodeParameters {
   double tf_timeout = 0.0;  // s a goal's transform may wait for tf; short, it runs in the subscriber callback
   double command_match_tolerance = 1e-6;  // N; a limb state answers a command when it reports these tensions
   double state_timeout = 1.0;             // s; after this any newer limb state answers the command
+  int average_samples = 1;  // limb states answering a command averaged before it is judged (noisy measured tips)
   // m; goals farther than this from base_frame's origin are rejected before the model. Twice the length of the
   // shipped limb (0.6 m): a goal beyond its reach still runs (the model gives its best tensions), an absurd one
   // (1e38 m) would only drive the model outside anything it was trained on.
@@ -55,9 +57,11 @@ struct InverseNodeParameters {
 };
 
 /// The inverse model the parameters describe: ClosedLoopIk over the learned model when `refine`, else the learned
-/// model alone. `closed_loop` is set to the ClosedLoopIk (owned by the result), or null. Throws what the loaders and
+/// model alone. `closed_loop` is set to the ClosedLoopIk (owned by the result), or null; `limb_check` to the
+/// comparison of the limb the model file records with the IK model (`model`). Throws what the loaders and
 /// constructors throw.
-std::unique_ptr<TensionPredictor> makeInverseModel(const InverseNodeParameters& parameters, ClosedLoopIk*& closed_loop);
+std::unique_ptr<TensionPredictor> makeInverseModel(const InverseNodeParameters& parameters, ClosedLoopIk*& closed_loop,
+                                                   ModelLimbCheck& limb_check);
 
 // The shared exception of the nodes' parameter reading (wrong type, unknown variant, failed validation).
 using ParameterError = kt_cosserat_sim::ros_params::ParameterError;
