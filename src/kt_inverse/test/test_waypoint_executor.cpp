@@ -313,3 +313,91 @@ TEST(WaypointExecutor, TransformerHistoryAndReset) {
   const std::vector<Eigen::Vector4d> second = run(2000);
   for (std::size_t i = 0; i < first.size(); ++i) EXPECT_TRUE(first[i].isApprox(second[i], 1e-12)) << i;
 }
+
+// Noisy measured tips (average_samples): a command is judged by the mean of the states that answer it, so noise of
+// +-1 mm around a tip 1.5 mm from the goal neither triggers a correction nor is reported as the error.
+namespace {
+
+Measurement answer(double x, const Eigen::Vector4d& tension, std::int64_t stamp) {
+  Measurement m = measurement(x, stamp);
+  m.tension = tension;
+  return m;
+}
+
+}  // namespace
+
+TEST(WaypointExecutor, OneNoisyStateIsChasedWithoutAveraging) {
+  ExecutorOptions o;
+  o.steps_per_waypoint = 3;
+  o.tolerance = 0.002;
+  Fixture f(o);
+  f.executor.onMeasurement(measurement(0.6, 0), 1);
+  const auto first = f.executor.addWaypoints({waypoint(0.3, 7)}, 10);
+  ASSERT_TRUE(first && first->command);
+  const auto r = f.executor.onMeasurement(answer(0.3025, first->command->tension, 11), 12);  // 1.5 mm + 1 mm noise
+  ASSERT_TRUE(r.command) << "a single sample 2.5 mm off is corrected";
+  EXPECT_EQ(r.command->step, 2);
+}
+
+TEST(WaypointExecutor, AveragesTheStatesThatAnswerACommandBeforeJudgingIt) {
+  ExecutorOptions o;
+  o.steps_per_waypoint = 3;
+  o.tolerance = 0.002;
+  o.average_samples = 4;
+  Fixture f(o);
+  f.executor.onMeasurement(measurement(0.6, 0), 1);
+  const auto first = f.executor.addWaypoints({waypoint(0.3, 7)}, 10);
+  ASSERT_TRUE(first && first->command);
+  const Eigen::Vector4d T = first->command->tension;
+  std::int64_t t = 11;
+  // Not counted: a state from before the command, and a later one of the old shape (other tensions).
+  EXPECT_FALSE(f.executor.onMeasurement(answer(0.9, T, 9), t++).command);
+  EXPECT_FALSE(f.executor.onMeasurement(measurement(0.9, t), t).command);
+  ++t;
+  for (const double noise : {0.001, -0.001, 0.001}) {
+    const auto r = f.executor.onMeasurement(answer(0.3015 + noise, T, t), t);
+    ++t;
+    EXPECT_FALSE(r.command || r.finished_error) << "judged before its samples are in";
+  }
+  const auto r = f.executor.onMeasurement(answer(0.3015 - 0.001, T, t), t);
+  ++t;
+  ASSERT_TRUE(r.finished_error);
+  EXPECT_NEAR(*r.finished_error, 0.0015, 1e-12);
+  ASSERT_TRUE(r.finished_tip);
+  EXPECT_NEAR(r.finished_tip->x(), 0.3015, 1e-12);
+  EXPECT_FALSE(r.command);
+  EXPECT_FALSE(f.executor.busy());
+  EXPECT_EQ(f.state.calls, 1) << "no correction";
+}
+
+TEST(WaypointExecutor, ACorrectionStartsFromTheMeanAndAveragesAfresh) {
+  ExecutorOptions o;
+  o.steps_per_waypoint = 3;
+  o.tolerance = 0.002;
+  o.average_samples = 2;
+  Fixture f(o);
+  f.executor.onMeasurement(measurement(0.6, 0), 1);
+  auto r = *f.executor.addWaypoints({waypoint(0.3, 7)}, 10);
+  ASSERT_TRUE(r.command);
+  std::int64_t t = 11;
+  f.executor.onMeasurement(answer(0.306, r.command->tension, t), t);
+  ++t;
+  r = f.executor.onMeasurement(answer(0.304, r.command->tension, t), t);  // mean 0.305: 5 mm off
+  ++t;
+  ASSERT_TRUE(r.command);
+  EXPECT_EQ(r.command->step, 2);
+  EXPECT_NEAR(f.state.tips.back().x(), 0.305, 1e-12) << "the predictor steps from the mean";
+  const Eigen::Vector4d T2 = r.command->tension;
+  EXPECT_FALSE(f.executor.onMeasurement(answer(0.3005, T2, t), t).finished_error) << "a new command: new samples";
+  ++t;
+  r = f.executor.onMeasurement(answer(0.2995, T2, t), t);
+  ASSERT_TRUE(r.finished_error);
+  EXPECT_NEAR(*r.finished_error, 0.0, 1e-12);
+}
+
+TEST(WaypointExecutor, AverageSamplesMustBePositive) {
+  ExecutorOptions o;
+  o.average_samples = 0;
+  FakeState s;
+  EXPECT_THROW(WaypointExecutor(std::make_unique<FakePredictor>(s), o), std::invalid_argument);
+}

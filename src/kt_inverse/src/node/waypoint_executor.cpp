@@ -15,6 +15,7 @@ const ExecutorOptions& checked(const ExecutorOptions& o) {
   if (!(o.max_tension > 0.0)) throw std::invalid_argument("max_tension must be positive");
   if (!(o.command_match_tolerance >= 0.0)) throw std::invalid_argument("command_match_tolerance must be >= 0");
   if (!(o.state_timeout > 0.0)) throw std::invalid_argument("state_timeout must be positive");
+  if (o.average_samples < 1) throw std::invalid_argument("average_samples must be at least 1");
   return o;
 }
 
@@ -59,12 +60,20 @@ WaypointExecutor::Result WaypointExecutor::onMeasurement(const Measurement& m, s
     const bool answers = (m.tension - command_tension_).cwiseAbs().maxCoeff() <= options_.command_match_tolerance;
     const bool overdue = static_cast<double>(now_ns - command_ns_) > options_.state_timeout * 1e9;
     if (!answers && !overdue) return result;  // a republished state of the old shape
-    const double error = (m.tip - active_->target).norm();
+    ++answers_;
+    answer_tip_sum_ += m.tip;
+    answer_tension_sum_ += m.tension;
+    if (answers_ < options_.average_samples) return result;
+    // The mean of the answers is the measurement of this command: the next step starts from it.
+    latest_->tip = answer_tip_sum_ / answers_;
+    latest_->tension = answer_tension_sum_ / answers_;
+    const double error = (latest_->tip - active_->target).norm();
     if (error > options_.tolerance && steps_done_ < options_.steps_per_waypoint) {
       step(now_ns, result);
       return result;
     }
     result.finished_error = error;
+    result.finished_tip = latest_->tip;
     result.ended = *active_;
     result.ended_steps = steps_done_;
     active_.reset();
@@ -93,6 +102,9 @@ void WaypointExecutor::step(std::int64_t now_ns, Result& result) {
     if (!T.allFinite()) throw std::runtime_error("the model predicted non-finite tensions");
     ++steps_done_;
     command_ns_ = now_ns;
+    answers_ = 0;
+    answer_tip_sum_.setZero();
+    answer_tension_sum_.setZero();
     command_tension_ = clampTensions(T, options_.max_tension);
     result.command = Command{command_tension_, *active_, steps_done_};
   } catch (const std::exception& e) {

@@ -10,6 +10,12 @@
 // state_timeout. Other measurements update the state but do not end or repeat a step. All stamps are nanoseconds
 // on the clock of the measurements (ros::Time in the node).
 //
+// Noise: a measured tip (motion capture, ~1 mm) must not be chased. With average_samples = N > 1 a command is
+// judged, and the next step computed, from the mean of the first N states that answer it (tips and tensions),
+// which divides the noise's standard deviation by sqrt(N). The filter belongs here, not in the sensor path: only
+// the executor knows which states describe the settled limb after one command; a moving average over the stream
+// would mix the shapes before and after it.
+//
 // A model step that fails (the predictor throws, or returns non-finite tensions against its contract) abandons its
 // waypoint and nothing is commanded; the predictor leaves its history as before the failed step, so one bad step
 // cannot degrade the goals after it.
@@ -57,6 +63,7 @@ struct ExecutorOptions {
   std::size_t queue_size = 16;
   double command_match_tolerance = 1e-6;  // N; a state answers the command when its tensions are this close
   double state_timeout = 1.0;             // s; after this, any later-stamped state answers the command
+  int average_samples = 1;                // states answering a command that are averaged before it is judged
 };
 
 /// Why `target` (m, base frame) cannot be a waypoint: a coordinate that is not finite, or a distance from the base
@@ -73,7 +80,8 @@ class WaypointExecutor {
   /// waypoint was abandoned), how many queued waypoints were dropped to make room.
   struct Result {
     std::optional<Command> command;
-    std::optional<double> finished_error;  // |measured tip - target| of the waypoint that just ended, m
+    std::optional<double> finished_error;         // |measured tip - target| of the waypoint that just ended, m
+    std::optional<Eigen::Vector3d> finished_tip;  // that measured tip (the mean of average_samples states), m
     std::optional<std::string> error;
     std::size_t dropped = 0;
     std::optional<Waypoint> ended;  // the waypoint that finished (finished_error) or was abandoned (error)
@@ -108,6 +116,10 @@ class WaypointExecutor {
   int steps_done_ = 0;
   std::int64_t command_ns_ = 0;                                // when the active waypoint's last command was issued
   Eigen::Vector4d command_tension_ = Eigen::Vector4d::Zero();  // what it commanded
+  // The states that answered the last command so far (average_samples): their count and sums.
+  int answers_ = 0;
+  Eigen::Vector3d answer_tip_sum_ = Eigen::Vector3d::Zero();
+  Eigen::Vector4d answer_tension_sum_ = Eigen::Vector4d::Zero();
 };
 
 }  // namespace inverse_node
