@@ -13,6 +13,7 @@ base_frame: limb_base      # frame of the model, the commands and the markers; g
 tf_timeout: 0.0            # s a goal's tf lookup may wait (0 to 0.1): it runs in the subscriber callback
 command_match_tolerance: 1.0e-6  # N: a limb state answers a command when it reports the commanded tensions this closely
 state_timeout: 1.0         # s: after this, any newer limb state answers the command (a limb reporting measured tensions)
+average_samples: 1         # limb states answering a command averaged before it is judged: >1 for a noisy measured tip
 max_goal_distance: 1.2     # m from base_frame's origin (twice the limb's 0.6 m): farther goals are rejected before the model
 # Exact inverse kinematics (kt_inverse/src/node/closed_loop_ik.hpp, docs/exact_ik.md): the learned model's answer is
 # only the warm start; it is refined on the IK model below until the model's tip reaches the goal (or, for a goal
