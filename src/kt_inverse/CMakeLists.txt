@@ -202,7 +202,9 @@ if(CATKIN_ENABLE_TESTING)
   if(TARGET tests)
     add_dependencies(tests test_ik_result)
   endif()
-  foreach(test_file inverse_node_mismatch_stiff inverse_node_mismatch_soft inverse_node_ik_result)
+  # The model trained for another limb than the IK model's: the "model limb" WARN, goals still reached.
+  foreach(test_file inverse_node_mismatch_stiff inverse_node_mismatch_soft inverse_node_ik_result
+                    inverse_node_model_limb)
     add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_ik_result limb_sim_node)
   endforeach()
 endif()

@@ -36,12 +36,13 @@ TEST(ModelLimbCheck, EveryDifferingParameterIsNamedWithBothValues) {
   EXPECT_EQ(c.result, ModelLimbCheck::Result::kDifferent);
   ASSERT_EQ(c.differences.size(), 2u);
   EXPECT_NE(c.message.find("model m.ktw was trained for another limb than the IK model's (~model/): 2 parameter(s) "
-                           "differ\n"),
+                           "differ:\n  "),
             std::string::npos)
       << c.message;
-  EXPECT_NE(c.message.find("material/youngs_modulus: 70000 (model) vs 84000 (IK model), +20 %"), std::string::npos)
+  EXPECT_NE(c.message.find("\n  material/youngs_modulus: 70000 (model) vs 84000 (IK model), +20 %"), std::string::npos)
       << c.message;
-  EXPECT_NE(c.message.find("geometry/tendon_offset_base: 0.02 (model) vs 0.022 (IK model), +10 %"), std::string::npos)
+  EXPECT_NE(c.message.find("\n  geometry/tendon_offset_base: 0.02 (model) vs 0.022 (IK model), +10 %"),
+            std::string::npos)
       << c.message;
   EXPECT_NE(c.message.back(), '\n');
 }

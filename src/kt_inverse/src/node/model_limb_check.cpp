@@ -2,6 +2,8 @@
 
 #include "kt_inverse/weights_file.hpp"
 
+#include <algorithm>
+
 namespace kt_inverse {
 namespace inverse_node {
 
@@ -34,9 +36,12 @@ ModelLimbCheck checkModelLimb(const std::map<std::string, std::string>& metadata
   }
   check.result = ModelLimbCheck::Result::kDifferent;
   check.message = "model " + model_path + " was trained for another limb than the IK model's (~model/): " +
-                  std::to_string(check.differences.size()) + " parameter(s) differ\n" +
-                  kt_cosserat_sim::describeDifferences(check.differences, "model", "IK model");
-  if (check.message.back() == '\n') check.message.pop_back();
+                  std::to_string(check.differences.size()) + " parameter(s) differ:";
+  const std::string lines = kt_cosserat_sim::describeDifferences(check.differences, "model", "IK model");
+  for (std::size_t start = 0, end; start < lines.size(); start = end + 1) {
+    end = std::min(lines.find('\n', start), lines.size());
+    check.message += "\n  " + lines.substr(start, end - start);
+  }
   return check;
 }
 

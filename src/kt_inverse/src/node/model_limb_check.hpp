@@ -21,7 +21,7 @@ struct ModelLimbCheck {
   };
   Result result = Result::kUnknown;
   std::vector<kt_cosserat_sim::LimbParameterDifference> differences;
-  // For the log and /diagnostics: one line; for kDifferent followed by describeDifferences' lines.
+  // For the log and /diagnostics: one line; for kDifferent followed by describeDifferences' lines, indented.
   std::string message;
 };
 

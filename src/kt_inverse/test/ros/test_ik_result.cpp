@@ -1,9 +1,11 @@
 // rostest node for kt_inverse_node's exact IK (inverse_node_mismatch_*.test, inverse_node_ik_result.test): goals
 // reached through closed-loop correction on a simulated limb whose Young's modulus differs from the IK model's,
 // kt/ik_result per waypoint, an unreachable goal reported (IkResult, /diagnostics WARN, nearest-reachable marker),
-// a NaN goal answered with nothing.
+// a NaN goal answered with nothing, the node's check of its model's limb against its IK model.
 //   ~limb_youngs_modulus (Pa): the simulated limb's, to compute goals it reaches (its tips for known tensions)
 //   ~max_commands: the commands a goal may take (1 + correction steps)
+//   ~model_limb_difference: the parameter the node's "model limb" status names (WARN), or "" (the default) when
+//                           the model was trained for its IK model's limb (OK)
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "wait_for.hpp"
 
@@ -31,6 +33,7 @@ namespace {
 
 const ros::Duration kTimeout(30.0);
 constexpr const char* kDiagnosticName = "kt_inverse_node: inverse kinematics";
+constexpr const char* kModelLimbDiagnosticName = "kt_inverse_node: model limb";
 
 class Harness {
  public:
@@ -114,6 +117,16 @@ class Harness {
     });
   }
 
+  // The node's latest "model limb" status, once one arrived.
+  std::optional<diagnostic_msgs::DiagnosticStatus> modelLimbStatus() {
+    waitFor([&] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      return model_limb_.has_value();
+    });
+    std::lock_guard<std::mutex> lock(mutex_);
+    return model_limb_;
+  }
+
   bool markerShown(const std::string& ns) {
     return waitFor([&] {
       std::lock_guard<std::mutex> lock(mutex_);
@@ -149,6 +162,7 @@ class Harness {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& s : msg->status) {
       if (s.name == kDiagnosticName) diagnostics_.emplace_back(ros::Time::now(), s);
+      if (s.name == kModelLimbDiagnosticName) model_limb_ = s;
     }
   }
   void onMarkers(const visualization_msgs::MarkerArray::ConstPtr& msg) {
@@ -163,6 +177,7 @@ class Harness {
   std::vector<kt_msgs::TendonForces> commands_;
   std::optional<kt_msgs::LimbState> state_;
   std::vector<std::pair<ros::Time, diagnostic_msgs::DiagnosticStatus>> diagnostics_;
+  std::optional<diagnostic_msgs::DiagnosticStatus> model_limb_;
   std::optional<visualization_msgs::MarkerArray> markers_;
 };
 
@@ -219,6 +234,29 @@ TEST(IkResult, UnreachableGoalIsReportedWithTheNearestDistance) {
     return s.level == diagnostic_msgs::DiagnosticStatus::WARN && s.message.find("unreachable") != std::string::npos;
   })) << "no /diagnostics WARN naming the unreachable goal";
   EXPECT_TRUE(harness->markerShown("nearest_reachable"));
+}
+
+// The shipped model records the default limb (models/README.md); the node compares it with its IK model (~model/).
+TEST(ModelLimb, TheNodeComparesItsModelsLimbWithItsIkModel) {
+  std::string difference;
+  ros::NodeHandle("~").getParam("model_limb_difference", difference);
+  const std::optional<diagnostic_msgs::DiagnosticStatus> status = harness->modelLimbStatus();
+  ASSERT_TRUE(status.has_value()) << "no \"" << kModelLimbDiagnosticName << "\" status on /diagnostics";
+  if (difference.empty()) {
+    EXPECT_EQ(status->level, diagnostic_msgs::DiagnosticStatus::OK) << status->message;
+    EXPECT_NE(status->message.find("was trained for the IK model's limb"), std::string::npos) << status->message;
+    return;
+  }
+  EXPECT_EQ(status->level, diagnostic_msgs::DiagnosticStatus::WARN) << status->message;
+  EXPECT_NE(status->message.find("was trained for another limb than the IK model's"), std::string::npos)
+      << status->message;
+  bool named = false;
+  for (const auto& kv : status->values) {
+    if (kv.key != difference) continue;
+    named = true;
+    EXPECT_NE(kv.value.find("(model) vs"), std::string::npos) << kv.value;
+  }
+  EXPECT_TRUE(named) << "the status does not name " << difference;
 }
 
 TEST(IkResult, NanGoalPublishesNothing) {
