@@ -24,6 +24,9 @@
   <depend>hdf5</depend>
   <!-- the limb file (limb_file.hpp): rosdep key yaml-cpp, Debian libyaml-cpp-dev -->
   <depend>yaml-cpp</depend>
+  <!-- kt_calibrate: Ceres Solver (rosdep key libceres-dev, Debian libceres-dev) and its bag input -->
+  <depend>libceres-dev</depend>
+  <depend>rosbag</depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
 </package>

@@ -1,0 +1,345 @@
+#include "calibrate_cli.hpp"
+
+#include "calibration_bag.hpp"
+#include "limb_description.hpp"
+#include "output_file.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <ostream>
+#include <sstream>
+
+namespace kt_cosserat_sim {
+namespace cli {
+namespace {
+
+FlagResult stringFlag(const std::string& flag, ArgCursor& cursor, std::string& target, std::string& error) {
+  const auto value = cursor.value();
+  if (!value || value->empty()) {
+    error = flag + " needs a value";
+    return FlagResult::kError;
+  }
+  target = *value;
+  return FlagResult::kParsed;
+}
+
+template <class Number, class Parse>
+FlagResult numberFlag(const std::string& flag, ArgCursor& cursor, Number& target, Parse parse, Number lo, Number hi,
+                      std::string& error) {
+  const auto value = cursor.value();
+  const auto number = value ? parse(*value) : std::nullopt;
+  if (!number || !(*number >= lo && *number <= hi)) {
+    std::ostringstream out;
+    out << flag << ": '" << value.value_or("") << "' is not a number in [" << lo << ", " << hi << "]";
+    error = out.str();
+    return FlagResult::kError;
+  }
+  target = *number;
+  return FlagResult::kParsed;
+}
+
+FlagResult parseOwnFlag(const std::string& flag, ArgCursor& cursor, CalibrateOptions& o, std::string& error) {
+  if (flag == "--csv") return stringFlag(flag, cursor, o.csv, error);
+  if (flag == "--bag") return stringFlag(flag, cursor, o.bag, error);
+  if (flag == "--tension-topic") return stringFlag(flag, cursor, o.tension_topic, error);
+  if (flag == "--tip-topic") return stringFlag(flag, cursor, o.tip_topic, error);
+  if (flag == "--out") return stringFlag(flag, cursor, o.out, error);
+  if (flag == "--urdf-out") return stringFlag(flag, cursor, o.urdf_out, error);
+  if (flag == "--report") return stringFlag(flag, cursor, o.report, error);
+  if (flag == "--mount-frame") return stringFlag(flag, cursor, o.mount_frame, error);
+  if (flag == "--settle") return numberFlag(flag, cursor, o.pairing.settle, parseFiniteDouble, 0.0, 3600.0, error);
+  if (flag == "--tension-tolerance") {
+    return numberFlag(flag, cursor, o.pairing.tolerance, parseFiniteDouble, 0.0, 1000.0, error);
+  }
+  if (flag == "--min-tips") return numberFlag(flag, cursor, o.pairing.min_tips, parseInt, 1, 1000000, error);
+  if (flag == "--threads") return numberFlag(flag, cursor, o.fit.threads, parseInt, 1, 256, error);
+  if (flag == "--max-iterations") return numberFlag(flag, cursor, o.fit.max_iterations, parseInt, 1, 10000, error);
+  if (flag == "--max-failed-fraction") {
+    return numberFlag(flag, cursor, o.fit.max_failed_fraction, parseFiniteDouble, 0.0, 1.0, error);
+  }
+  if (flag == "--fit" || flag == "--loss") {
+    std::string text;
+    if (stringFlag(flag, cursor, text, error) == FlagResult::kError) return FlagResult::kError;
+    try {
+      if (flag == "--fit") {
+        o.fit.fit = calibration::parseFitList(text);
+      } else {
+        o.fit.loss = calibration::parseLoss(text);
+      }
+    } catch (const std::invalid_argument& e) {
+      error = flag + ": " + e.what();
+      return FlagResult::kError;
+    }
+    return FlagResult::kParsed;
+  }
+  if (flag == "--force") {
+    if (cursor.hasInlineValue()) {
+      error = "--force takes no value";
+      return FlagResult::kError;
+    }
+    o.force = true;
+    return FlagResult::kParsed;
+  }
+  return FlagResult::kNotAModelFlag;
+}
+
+bool fitsMount(const CalibrateOptions& o) {
+  return std::find(o.fit.fit.begin(), o.fit.fit.end(), calibration::Parameter::kMount) != o.fit.fit.end();
+}
+
+LimbFile startLimb(const ModelFlags& flags) { return LimbFile{flags.model(), flags.solverOptions(), {}}; }
+
+std::string millimetres(double metres) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(3) << metres * 1e3;
+  return out.str();
+}
+
+void printStats(std::ostream& out, const char* label, const calibration::ResidualStats& s) {
+  out << label << "mean " << millimetres(s.mean) << " mm, p95 " << millimetres(s.p95) << " mm, max "
+      << millimetres(s.max) << " mm (" << s.count << " samples)\n";
+}
+
+void printValues(std::ostream& out, const calibration::CalibrationResult& r) {
+  out << "fitted values (standard error; start; bounds):\n";
+  for (const calibration::FittedValue& v : r.values) {
+    out << "  " << std::left << std::setw(28) << v.key << std::right << std::setprecision(6) << v.value << " " << v.unit
+        << " +- " << std::setprecision(2) << v.standard_error << std::setprecision(6) << "  (start " << v.start;
+    if (v.key.rfind("mount/", 0) != 0) out << ", x" << std::setprecision(5) << v.value / v.start;
+    out << std::setprecision(6) << "; [" << v.lower << ", " << v.upper << "]" << (v.at_bound ? ", AT A BOUND" : "")
+        << ")\n";
+  }
+}
+
+void writeReport(std::ostream& out, const std::vector<calibration::Sample>& samples,
+                 const calibration::CalibrationResult& r) {
+  std::vector<double> before(samples.size(), NAN), after(samples.size(), NAN);
+  std::vector<bool> used(samples.size(), false);
+  for (std::size_t i = 0; i < r.used.size(); ++i) {
+    used[r.used[i]] = true;
+    before[r.used[i]] = r.errors_before[i];
+    after[r.used[i]] = r.errors_after[i];
+  }
+  out << "sample,source,T1,T2,T3,T4,x,y,z,used,error_before_mm,error_after_mm\n" << std::setprecision(12);
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const calibration::Sample& s = samples[k];
+    out << k << ",\"" << s.where << "\"";
+    for (int i = 0; i < kTendonCount; ++i) out << "," << s.tensions(i);
+    out << "," << s.tip.x() << "," << s.tip.y() << "," << s.tip.z() << "," << (used[k] ? 1 : 0) << ","
+        << before[k] * 1e3 << "," << after[k] * 1e3 << "\n";
+  }
+}
+
+}  // namespace
+
+CalibrateArgs parseCalibrateArgs(const std::vector<std::string>& args) {
+  CalibrateArgs result;
+  CalibrateOptions& o = result.options;
+  result.error =
+      parseToolArgs(args, o.model, o.help, [&](const std::string& flag, ArgCursor& cursor, std::string& error) {
+        return parseOwnFlag(flag, cursor, o, error);
+      });
+  if (!result.error.empty() || o.help) return result;
+  if (o.csv.empty() == o.bag.empty()) {
+    result.error = "give the samples with exactly one of --csv FILE and --bag FILE";
+  } else if (o.fit.fit.empty()) {
+    result.error = "--fit LIST is required (e.g. --fit youngs_modulus,tendon_offset_base,tendon_offset_tip)";
+  } else if (!o.urdf_out.empty() && !fitsMount(o)) {
+    result.error = "--urdf-out needs the mount in --fit";
+  }
+  return result;
+}
+
+std::string calibrateUsage(const std::string& program) {
+  const CalibrateOptions defaults;
+  const calibration::PairingOptions& pairing = defaults.pairing;
+  const calibration::CalibrationOptions& fit = defaults.fit;
+  std::ostringstream out;
+  out << "usage: " << program << " (--csv FILE | --bag FILE) --fit LIST [options]\n"
+      << "\n"
+      << "Fits limb parameters to measured tips by bounded nonlinear least squares through the forward model\n"
+      << "(Ceres Solver, Levenberg-Marquardt, central differences). Prints the progress per iteration, the fitted\n"
+      << "values with standard errors and the tip errors before and after (mean, p95, max); writes the limb file.\n"
+      << "\n"
+      << "samples:\n"
+      << "  --csv FILE             lines \"T1 T2 T3 T4 x y z\": tensions in N, tip in m (commas and/or blanks; '#'\n"
+      << "                         comments; an optional header line)\n"
+      << "  --bag FILE             a recording, paired quasi-statically: each hold of constant tensions gives one\n"
+      << "                         sample, the mean of the tips from --settle after the change to the next change\n"
+      << "  --tension-topic T      kt_msgs/TendonForces or sensor_msgs/JointState (effort of tendon1..tendon4)\n"
+      << "                         (default " << defaults.tension_topic << ")\n"
+      << "  --tip-topic T          geometry_msgs/PoseStamped or kt_msgs/LimbState (default " << defaults.tip_topic
+      << ")\n"
+      << "  --settle S             seconds after a tension change before tips count (default " << pairing.settle
+      << ")\n"
+      << "  --tension-tolerance N  a hold's tensions stay within N newtons of its first (default " << pairing.tolerance
+      << ")\n"
+      << "  --min-tips N           a hold with fewer settled tips gives no sample (default " << pairing.min_tips
+      << ")\n"
+      << "  Without the mount in --fit the tips must be in limb_base.\n"
+      << "\n"
+      << "fit:\n"
+      << "  --fit LIST             comma-separated, from: youngs_modulus (bounds [0.1, 10] x start),\n"
+      << "                         tendon_offset_base, tendon_offset_tip (from 0.1 x start to 0.98 x the section's\n"
+      << "                         radius), density (the net weight with the fluid density fixed; [0.5, 2] x start),\n"
+      << "                         mount (pose of limb_base in the tips' frame, 6 unknowns: within 2 limb lengths and\n"
+      << "                         1 rad of the rigid alignment of the start limb's tips). The tendons' friction is\n"
+      << "                         not modelled by the simulator yet (issue 11), so it cannot be fitted.\n"
+      << "  --loss L               squared (default), huber:A or cauchy:A with A the tip error in metres where the\n"
+      << "                         robust loss starts (e.g. huber:0.002)\n"
+      << "  --threads N            threads evaluating the samples (default " << fit.threads << ")\n"
+      << "  --max-iterations N     Levenberg-Marquardt iterations (default " << fit.max_iterations << ")\n"
+      << "  --max-failed-fraction F  share of the samples the start limb may fail to solve (dropped with a\n"
+      << "                         warning; default " << fit.max_failed_fraction << ")\n"
+      << "  Refused (exit 2): fewer than " << calibration::kSamplesPerParameter
+      << " samples per unknown; a non-finite value, a negative or above\n"
+      << "  max-tension tension, a tip beyond reach (not in metres, or in another frame without the mount); more\n"
+      << "  failed solves than allowed; parameters the data do not determine (reciprocal condition number of the\n"
+      << "  normalised Jacobian below " << calibration::kMinReciprocalCondition
+      << "): the entangled parameters are printed instead of values.\n"
+      << "\n"
+      << "start limb (the file first, then the flags override it):\n"
+      << modelFlagsHelp() << "\n"
+      << "outputs (checked before the fit; never one of the inputs):\n"
+      << "  --out FILE             the calibrated limb file (the start limb with the fitted values)\n"
+      << "  --urdf-out FILE        with the mount fitted: a URDF of the mount (--mount-frame -> limb_base) and the\n"
+      << "                         nominal shape, as limb_sim_node reads it\n"
+      << "  --mount-frame NAME     the URDF's parent link (default: the bag's tip frame, else world)\n"
+      << "  --report FILE          per-sample tensions, tips and tip errors before and after, CSV\n"
+      << forceFlagHelp() << "  --help                 print this help and exit\n"
+      << "\n"
+      << "exit status: 0 fitted, 1 usage error, 2 refused or failed (the reason on stderr).\n";
+  return out.str();
+}
+
+std::string calibratedUrdf(const Eigen::Isometry3d& mount, double length, const std::string& parent) {
+  std::ostringstream xml;
+  xml << std::setprecision(17) << "<?xml version=\"1.0\"?>\n"
+      << "<!-- Written by kt_calibrate: the fitted mount (" << parent
+      << " -> limb_base) and the nominal shape (limb_base -> limb_tip, floating: limb_sim_node publishes the solved\n"
+      << "     tip). Frames and conventions as in kt_bringup/urdf/limb.urdf. -->\n"
+      << "<robot name=\"kt_soft_limb\">\n"
+      << "  <link name=\"" << parent << "\"/>\n"
+      << "  <link name=\"limb_base\"/>\n"
+      << "  <link name=\"limb_tip\"/>\n"
+      << "  <joint name=\"limb_mount\" type=\"fixed\">\n"
+      << "    <parent link=\"" << parent << "\"/>\n"
+      << "    <child link=\"limb_base\"/>\n"
+      << "    " << calibration::formatUrdfOrigin(calibration::toUrdfOrigin(mount)) << "\n"
+      << "  </joint>\n"
+      << "  <joint name=\"limb_nominal_shape\" type=\"floating\">\n"
+      << "    <parent link=\"limb_base\"/>\n"
+      << "    <child link=\"limb_tip\"/>\n"
+      << "    <origin xyz=\"" << length << " 0 0\" rpy=\"0 0 0\"/>\n"
+      << "  </joint>\n"
+      << "</robot>\n";
+  const limb_sim::LimbDescription read = limb_sim::parseLimbDescription(xml.str(), parent, "limb_base", "limb_tip");
+  limb_sim::checkNominalShape(read, length);
+  if (!read.world_T_base.isApprox(mount, 1e-9)) {
+    throw std::logic_error("the URDF's mount does not read back as the fitted one");
+  }
+  return xml.str();
+}
+
+int runCalibrate(const CalibrateOptions& options, std::ostream& out, std::ostream& err) {
+  // Each output may be neither an input (the samples) nor another output.
+  const std::string input = options.csv.empty() ? options.bag : options.csv;
+  const std::vector<std::string> outputs = {options.out, options.urdf_out, options.report};
+  const auto target = [&](std::size_t k) {
+    OutputTarget t{outputs[k], options.force, {input}};
+    for (std::size_t other = 0; other < outputs.size(); ++other) {
+      if (other != k && !outputs[other].empty()) t.inputs.push_back(outputs[other]);
+    }
+    return t;
+  };
+  for (std::size_t k = 0; k < outputs.size(); ++k) {
+    if (outputs[k].empty()) continue;
+    if (auto problem = outputProblem(target(k))) {
+      err << "kt_calibrate: " << *problem << '\n';
+      return 1;
+    }
+  }
+
+  std::vector<calibration::Sample> samples;
+  std::string tip_frame;
+  try {
+    if (!options.csv.empty()) {
+      std::ifstream file(options.csv);
+      if (!file) throw calibration::SampleError(options.csv + ": cannot be read");
+      samples = calibration::readSamplesCsv(file, options.csv);
+    } else {
+      const calibration::BagSeries series =
+          calibration::readCalibrationBag(options.bag, options.tension_topic, options.tip_topic);
+      const calibration::Pairing pairing = calibration::pairQuasiStatic(series.tensions, series.tips, options.pairing);
+      err << "kt_calibrate: " << options.bag << ": " << series.tensions.size() << " tension and " << series.tips.size()
+          << " tip messages (frame '" << series.tip_frame << "'), " << pairing.holds << " holds, "
+          << pairing.samples.size() << " samples (" << pairing.holds_unsettled << " holds without "
+          << options.pairing.min_tips << " tips after " << options.pairing.settle << " s)\n";
+      samples = pairing.samples;
+      tip_frame = series.tip_frame;
+      if (samples.empty()) throw calibration::SampleError(options.bag + ": no hold gave a sample");
+    }
+  } catch (const calibration::SampleError& e) {
+    err << "kt_calibrate: " << e.what() << '\n';
+    return 2;
+  }
+
+  calibration::CalibrationOptions fit = options.fit;
+  fit.warning = [&](const std::string& message) { err << "kt_calibrate: warning: " << message << '\n'; };
+  fit.progress = [&](const calibration::Progress& p) {
+    err << "iteration " << std::setw(3) << p.iteration << ": cost " << std::setprecision(6) << p.cost
+        << ", mean tip error " << millimetres(p.mean_tip_error) << " mm, " << std::fixed << std::setprecision(1)
+        << p.seconds << " s" << std::defaultfloat << '\n';
+  };
+  const LimbFile start = startLimb(options.model);
+  err << "kt_calibrate: " << samples.size() << " samples, fitting";
+  for (calibration::Parameter p : fit.fit) err << " " << calibration::toString(p);
+  err << " (" << calibration::scalarCount(fit.fit) << " unknowns), " << fit.threads << " thread"
+      << (fit.threads == 1 ? "" : "s") << '\n';
+  calibration::CalibrationResult result;
+  try {
+    result = calibration::calibrate(start, samples, fit);
+  } catch (const calibration::CalibrationError& e) {
+    err << "kt_calibrate: refused: " << e.what() << '\n';
+    return 2;
+  }
+
+  printValues(out, result);
+  printStats(out, "tip error before: ", result.before);
+  printStats(out, "tip error after:  ", result.after);
+  out << "samples: " << samples.size() << " read, " << result.used.size() << " used, " << result.dropped.size()
+      << " dropped (the start limb did not solve them)\n"
+      << "reciprocal condition number of the normalised Jacobian: " << std::setprecision(3)
+      << result.reciprocal_condition << "\n"
+      << result.iterations << " iterations, " << std::fixed << std::setprecision(2) << result.seconds << " s; "
+      << std::defaultfloat << result.termination << '\n';
+  const std::string parent = !options.mount_frame.empty() ? options.mount_frame
+                             : !tip_frame.empty()         ? tip_frame
+                                                          : "world";
+  if (result.mount) {
+    out << "mount (" << parent
+        << " -> limb_base): " << calibration::formatUrdfOrigin(calibration::toUrdfOrigin(*result.mount)) << '\n';
+  }
+  try {
+    if (!options.out.empty()) {
+      writeOutputBytes(target(0), toLimbYaml(result.limb));
+      out << "wrote " << options.out << '\n';
+    }
+    if (!options.urdf_out.empty()) {
+      writeOutputBytes(target(1), calibratedUrdf(*result.mount, result.limb.model.geometry.length, parent));
+      out << "wrote " << options.urdf_out << '\n';
+    }
+    if (!options.report.empty()) {
+      writeOutputStream(target(2), [&](std::ostream& file) { writeReport(file, samples, result); });
+      out << "wrote " << options.report << '\n';
+    }
+  } catch (const std::exception& e) {
+    err << "kt_calibrate: " << e.what() << '\n';
+    return 2;
+  }
+  return 0;
+}
+
+}  // namespace cli
+}  // namespace kt_cosserat_sim

@@ -1,0 +1,602 @@
+#include "calibration.hpp"
+
+#include "kt_cosserat_sim/forward_solver.hpp"
+
+#include <ceres/ceres.h>
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <iomanip>
+#include <memory>
+#include <sstream>
+
+namespace kt_cosserat_sim {
+namespace calibration {
+namespace {
+
+constexpr double kMillimetresPerMetre = 1000.0;  // residuals are in mm: a cost of O(1) at the noise level
+// Bounds of the scaled variables of the model parameters (x = v / v0): E and the density within [0.1, 10] and
+// [0.5, 2] of the start; the offsets from 0.1 of the start up to 0.98 of the section's radius (validate() requires
+// them strictly inside it).
+constexpr double kYoungsLower = 0.1, kYoungsUpper = 10.0;
+constexpr double kDensityLower = 0.5, kDensityUpper = 2.0;
+constexpr double kOffsetLower = 0.1, kOffsetRadiusShare = 0.98;
+// The mount may move by up to two limb lengths and turn by up to 1 rad about each axis from its start.
+constexpr double kMountTranslationRange = 2.0;  // limb lengths
+constexpr double kMountRotationRange = 1.0;     // rad
+// Tips beyond this many limb lengths from the base (or, with the mount fitted, from the tips' centroid) cannot be
+// the limb's: a wrong unit (mm) or a wrong frame.
+constexpr double kMaxTipReach = 1.5;
+constexpr double kMaxTipSpread = 2.0;
+
+struct ModelEntry {
+  Parameter parameter;
+  std::string key;
+  double start;  // v0, SI
+  double lower;  // bounds of v, SI
+  double upper;
+};
+
+// The fitted subset: which scaled variable is which parameter, and how a point of the variables becomes a limb.
+class ParameterMap {
+ public:
+  ParameterMap(const LimbFile& start, const std::vector<Parameter>& fit) : start_(start) {
+    const LimbGeometry& g = start.model.geometry;
+    for (Parameter p : fit) {
+      switch (p) {
+        case Parameter::kYoungsModulus: {
+          const double E = start.model.material.youngs_modulus;
+          model_.push_back({p, "material/youngs_modulus", E, kYoungsLower * E, kYoungsUpper * E});
+          break;
+        }
+        case Parameter::kTendonOffsetBase:
+          addOffset(p, "geometry/tendon_offset_base", g.tendon_offset_base, 0.5 * g.base_diameter);
+          break;
+        case Parameter::kTendonOffsetTip:
+          addOffset(p, "geometry/tendon_offset_tip", g.tendon_offset_tip, 0.5 * g.tip_diameter);
+          break;
+        case Parameter::kDensity: {
+          const double rho = start.model.material.density;
+          model_.push_back({p, "material/density", rho, kDensityLower * rho, kDensityUpper * rho});
+          break;
+        }
+        case Parameter::kMount: mount_ = true; break;
+      }
+    }
+  }
+
+  const std::vector<ModelEntry>& model() const { return model_; }
+  bool hasMount() const { return mount_; }
+  double length() const { return start_.model.geometry.length; }
+
+  LimbFile limb(const double* x) const {
+    LimbFile limb = start_;
+    for (std::size_t k = 0; k < model_.size(); ++k) value(limb.model, model_[k].parameter) = model_[k].start * x[k];
+    return limb;
+  }
+
+  // x = 1 + (t - t0) / L for the translation, x = 1 + delta for the rotation R = R0 exp([delta]x).
+  Eigen::Isometry3d mount(const Eigen::Isometry3d& start, const double* x) const {
+    const Eigen::Vector3d t =
+        start.translation() + length() * (Eigen::Vector3d(x[0], x[1], x[2]) - Eigen::Vector3d::Ones());
+    const Eigen::Vector3d delta = Eigen::Vector3d(x[3], x[4], x[5]) - Eigen::Vector3d::Ones();
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    pose.translation() = t;
+    pose.linear() = start.linear() * rotation(delta);
+    return pose;
+  }
+
+  static Eigen::Matrix3d rotation(const Eigen::Vector3d& delta) {
+    const double angle = delta.norm();
+    if (angle == 0.0) return Eigen::Matrix3d::Identity();
+    return Eigen::AngleAxisd(angle, delta / angle).toRotationMatrix();
+  }
+
+ private:
+  void addOffset(Parameter p, const char* key, double start, double radius) {
+    if (!(start > 0.0)) {
+      throw CalibrationError(std::string(key) +
+                             " is 0 in the start limb: it cannot be fitted (it is scaled by its "
+                             "start value); start from a positive offset");
+    }
+    model_.push_back({p, key, start, kOffsetLower * start, kOffsetRadiusShare * radius});
+  }
+
+  static double& value(LimbModel& model, Parameter p) {
+    switch (p) {
+      case Parameter::kYoungsModulus: return model.material.youngs_modulus;
+      case Parameter::kTendonOffsetBase: return model.geometry.tendon_offset_base;
+      case Parameter::kTendonOffsetTip: return model.geometry.tendon_offset_tip;
+      case Parameter::kDensity: return model.material.density;
+      case Parameter::kMount: break;
+    }
+    throw std::logic_error("the mount is not a model parameter");
+  }
+
+  LimbFile start_;
+  std::vector<ModelEntry> model_;
+  bool mount_ = false;
+};
+
+// The tip p(L) in limb_base of a cold solve (every evaluation from the straight rod: the result depends on the
+// parameters only, not on the order of evaluation, which the central differences and the threads need).
+std::optional<Eigen::Vector3d> solveTip(const LimbFile& limb, const Tensions& tensions, std::string* message) {
+  try {
+    const std::unique_ptr<ForwardSolver> solver = makeForwardSolver(limb.model, limb.solver, limb.solver_kind);
+    const RodSolution solution = solver->solve(tensions);
+    if (solution.converged) return solution.tipPosition();
+    if (message) *message = solution.message.empty() ? toString(solution.status) : solution.message;
+  } catch (const std::invalid_argument& e) {
+    if (message) *message = e.what();
+  }
+  return std::nullopt;
+}
+
+// e = R p(L) + t - q, in mm. Parameter blocks: the model's scaled variables (when any are fitted), then the mount's.
+class TipResidual {
+ public:
+  TipResidual(const ParameterMap& map, const Eigen::Isometry3d& mount_start, const Sample& sample)
+      : map_(map), mount_start_(mount_start), sample_(sample) {}
+
+  bool operator()(double const* const* x, double* residual) const {
+    const std::size_t n = map_.model().size();
+    const double* model_x = n > 0 ? x[0] : nullptr;
+    // The rod depends on the model block only: the mount's central differences (12 evaluations) reuse it.
+    if (!tip_ || !std::equal(model_x, model_x + n, last_model_x_.begin())) {
+      tip_ = solveTip(map_.limb(model_x), sample_.tensions, nullptr);
+      last_model_x_.assign(model_x, model_x + n);
+    }
+    if (!tip_) return false;
+    Eigen::Vector3d predicted = *tip_;
+    if (map_.hasMount()) predicted = map_.mount(mount_start_, x[n > 0 ? 1 : 0]) * predicted;
+    Eigen::Vector3d::Map(residual) = kMillimetresPerMetre * (predicted - sample_.tip);
+    return true;
+  }
+
+ private:
+  const ParameterMap& map_;
+  Eigen::Isometry3d mount_start_;
+  Sample sample_;
+  mutable std::vector<double> last_model_x_;
+  mutable std::optional<Eigen::Vector3d> tip_;
+};
+
+// Forwards to the numeric-differentiation cost function and keeps |e| of the last evaluation with a Jacobian: Ceres
+// evaluates the Jacobian at each accepted point, so at the end of an iteration these are the current tip errors
+// (the progress line needs them without solving the samples again).
+class RecordingCost : public ceres::CostFunction {
+ public:
+  RecordingCost(std::unique_ptr<ceres::CostFunction> cost, double* error_mm)
+      : cost_(std::move(cost)), error_(error_mm) {
+    *mutable_parameter_block_sizes() = cost_->parameter_block_sizes();
+    set_num_residuals(cost_->num_residuals());
+  }
+  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+    const bool ok = cost_->Evaluate(parameters, residuals, jacobians);
+    if (ok && jacobians != nullptr) *error_ = Eigen::Vector3d::Map(residuals).norm();
+    return ok;
+  }
+
+ private:
+  std::unique_ptr<ceres::CostFunction> cost_;
+  double* error_;
+};
+
+class ProgressCallback : public ceres::IterationCallback {
+ public:
+  ProgressCallback(const std::vector<double>& errors_mm, std::function<void(const Progress&)> report)
+      : errors_(errors_mm), report_(std::move(report)) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    double sum = 0.0;
+    for (double e : errors_) sum += e;
+    Progress progress;
+    progress.iteration = summary.iteration;
+    progress.cost = summary.cost;
+    progress.mean_tip_error = sum / static_cast<double>(errors_.size()) / kMillimetresPerMetre;
+    progress.seconds = summary.cumulative_time_in_seconds;
+    report_(progress);
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const std::vector<double>& errors_;
+  std::function<void(const Progress&)> report_;
+};
+
+std::unique_ptr<ceres::LossFunction> makeLoss(const Loss& loss) {
+  const double a = loss.scale * kMillimetresPerMetre;
+  switch (loss.kind) {
+    case LossKind::kSquared: return nullptr;
+    case LossKind::kHuber: return std::make_unique<ceres::HuberLoss>(a);
+    case LossKind::kCauchy: return std::make_unique<ceres::CauchyLoss>(a);
+  }
+  return nullptr;
+}
+
+void checkSamples(const LimbFile& start, const std::vector<Sample>& samples, const CalibrationOptions& options) {
+  const int unknowns = scalarCount(options.fit);
+  const std::size_t needed = static_cast<std::size_t>(kSamplesPerParameter * unknowns);
+  if (samples.size() < needed) {
+    std::ostringstream out;
+    out << "too few samples: " << samples.size() << " for " << unknowns << " unknown" << (unknowns == 1 ? "" : "s")
+        << " (at least " << kSamplesPerParameter << " per unknown, " << needed << "; the mount counts 6)";
+    throw CalibrationError(out.str());
+  }
+  const double L = start.model.geometry.length;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const Sample& s : samples) {
+    if (auto problem = validateTensions(s.tensions, start.model.max_tension)) {
+      throw CalibrationError(s.where + ": " + *problem);
+    }
+    if (!s.tip.allFinite()) throw CalibrationError(s.where + ": the tip is not finite");
+    centroid += s.tip;
+  }
+  centroid /= static_cast<double>(samples.size());
+  const bool mount = std::count(options.fit.begin(), options.fit.end(), Parameter::kMount) > 0;
+  const Eigen::Vector3d origin = mount ? centroid : Eigen::Vector3d::Zero();
+  const double reach = (mount ? kMaxTipSpread : kMaxTipReach) * L;
+  for (const Sample& s : samples) {
+    const double distance = (s.tip - origin).norm();
+    if (distance > reach) {
+      std::ostringstream out;
+      out << s.where << ": the tip is " << distance << " m from "
+          << (mount ? "the tips' centroid" : "the base (limb_base; fit the mount for another frame)") << ", more than "
+          << reach << " m for a limb of " << L << " m: tips must be in metres";
+      throw CalibrationError(out.str());
+    }
+  }
+}
+
+// The names of the scaled variables, in the order of the Jacobian's columns.
+std::vector<std::string> variableNames(const ParameterMap& map) {
+  std::vector<std::string> names;
+  for (const ModelEntry& e : map.model()) names.push_back(toString(e.parameter));
+  if (map.hasMount()) {
+    for (const char* n : {"mount x", "mount y", "mount z", "mount rotation x", "mount rotation y", "mount rotation z"})
+      names.emplace_back(n);
+  }
+  return names;
+}
+
+// Refuses when the column-normalised Jacobian is (nearly) rank-deficient, naming the parameters of the direction the
+// data do not see. Returns the reciprocal condition number.
+double checkIdentifiable(const Eigen::MatrixXd& J, const std::vector<std::string>& names) {
+  Eigen::MatrixXd normalised = J;
+  for (Eigen::Index c = 0; c < J.cols(); ++c) {
+    const double norm = J.col(c).norm();
+    if (!(norm > 0.0)) {
+      throw CalibrationError("the data do not determine " + names[static_cast<std::size_t>(c)] +
+                             ": the tips do not change with it");
+    }
+    normalised.col(c) /= norm;
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(normalised, Eigen::ComputeThinV);
+  const Eigen::VectorXd& sigma = svd.singularValues();
+  const double rcond = sigma(sigma.size() - 1) / sigma(0);
+  if (rcond >= kMinReciprocalCondition) return rcond;
+  const Eigen::VectorXd direction = svd.matrixV().col(sigma.size() - 1);
+  std::ostringstream out;
+  out << "the data do not determine these parameters separately: the Jacobian's reciprocal condition number is "
+      << std::setprecision(3) << rcond << " (at least " << kMinReciprocalCondition
+      << " needed); the tips barely change along the direction";
+  for (Eigen::Index c = 0; c < direction.size(); ++c) {
+    if (std::abs(direction(c)) < 0.1) continue;
+    out << " " << std::showpos << std::setprecision(2) << direction(c) << std::noshowpos << " "
+        << names[static_cast<std::size_t>(c)];
+  }
+  out << " (relative changes); fit fewer of them or add samples that tell them apart";
+  throw CalibrationError(out.str());
+}
+
+Eigen::MatrixXd denseJacobian(const ceres::CRSMatrix& crs) {
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(crs.num_rows, crs.num_cols);
+  for (int r = 0; r < crs.num_rows; ++r) {
+    for (int k = crs.rows[static_cast<std::size_t>(r)]; k < crs.rows[static_cast<std::size_t>(r) + 1]; ++k) {
+      J(r, crs.cols[static_cast<std::size_t>(k)]) = crs.values[static_cast<std::size_t>(k)];
+    }
+  }
+  return J;
+}
+
+}  // namespace
+
+const char* toString(Parameter parameter) {
+  switch (parameter) {
+    case Parameter::kYoungsModulus: return "youngs_modulus";
+    case Parameter::kTendonOffsetBase: return "tendon_offset_base";
+    case Parameter::kTendonOffsetTip: return "tendon_offset_tip";
+    case Parameter::kDensity: return "density";
+    case Parameter::kMount: return "mount";
+  }
+  return "?";
+}
+
+std::vector<Parameter> parseFitList(const std::string& text) {
+  const Parameter all[] = {Parameter::kYoungsModulus, Parameter::kTendonOffsetBase, Parameter::kTendonOffsetTip,
+                           Parameter::kDensity, Parameter::kMount};
+  std::vector<Parameter> fit;
+  std::stringstream in(text);
+  std::string name;
+  while (std::getline(in, name, ',')) {
+    const auto known = std::find_if(std::begin(all), std::end(all), [&](Parameter p) { return name == toString(p); });
+    if (known == std::end(all)) {
+      throw std::invalid_argument("unknown parameter '" + name +
+                                  "' (youngs_modulus, tendon_offset_base, tendon_offset_tip, density, mount)");
+    }
+    if (std::find(fit.begin(), fit.end(), *known) != fit.end()) {
+      throw std::invalid_argument("parameter '" + name + "' given twice");
+    }
+    fit.push_back(*known);
+  }
+  if (fit.empty() || (!text.empty() && text.back() == ',')) {
+    throw std::invalid_argument("the fit list '" + text + "' must name parameters separated by commas");
+  }
+  return fit;
+}
+
+int scalarCount(const std::vector<Parameter>& fit) {
+  int count = 0;
+  for (Parameter p : fit) count += p == Parameter::kMount ? 6 : 1;
+  return count;
+}
+
+Loss parseLoss(const std::string& text) {
+  if (text == "squared") return {};
+  const auto colon = text.find(':');
+  const std::string kind = text.substr(0, colon);
+  Loss loss;
+  if (kind == "huber") {
+    loss.kind = LossKind::kHuber;
+  } else if (kind == "cauchy") {
+    loss.kind = LossKind::kCauchy;
+  } else {
+    throw std::invalid_argument("unknown loss '" + text + "' (squared, huber:A or cauchy:A with A in metres)");
+  }
+  const std::string scale = colon == std::string::npos ? std::string() : text.substr(colon + 1);
+  char* end = nullptr;
+  loss.scale = std::strtod(scale.c_str(), &end);
+  if (scale.empty() || *end != '\0' || !std::isfinite(loss.scale) || loss.scale <= 0.0) {
+    throw std::invalid_argument("loss '" + text + "': the scale after ':' must be a positive number of metres");
+  }
+  return loss;
+}
+
+std::optional<std::string> validate(const CalibrationOptions& options) {
+  if (options.fit.empty()) return std::string("nothing to fit");
+  for (std::size_t i = 0; i < options.fit.size(); ++i) {
+    if (std::count(options.fit.begin(), options.fit.end(), options.fit[i]) > 1) {
+      return std::string("parameter ") + toString(options.fit[i]) + " given twice";
+    }
+  }
+  if (options.threads < 1 || options.threads > 256) return std::string("threads must be in [1, 256]");
+  if (options.max_iterations < 1) return std::string("max_iterations must be at least 1");
+  if (!(options.max_failed_fraction >= 0.0 && options.max_failed_fraction <= 1.0)) {
+    return std::string("max_failed_fraction must be in [0, 1]");
+  }
+  if (options.loss.kind != LossKind::kSquared && !(std::isfinite(options.loss.scale) && options.loss.scale > 0.0)) {
+    return std::string("the robust loss needs a positive, finite scale");
+  }
+  return std::nullopt;
+}
+
+ResidualStats residualStats(const std::vector<double>& errors) {
+  std::vector<double> sorted;
+  for (double e : errors) {
+    if (std::isfinite(e)) sorted.push_back(e);
+  }
+  ResidualStats stats;
+  stats.count = sorted.size();
+  if (sorted.empty()) return stats;
+  std::sort(sorted.begin(), sorted.end());
+  for (double e : sorted) stats.mean += e;
+  stats.mean /= static_cast<double>(sorted.size());
+  const auto rank = static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(sorted.size())));
+  stats.p95 = sorted[std::max<std::size_t>(rank, 1) - 1];
+  stats.max = sorted.back();
+  return stats;
+}
+
+CalibrationResult calibrate(const LimbFile& start, const std::vector<Sample>& samples,
+                            const CalibrationOptions& options) {
+  if (auto problem = validate(options)) throw std::invalid_argument(*problem);
+  if (auto problem = validate(start.model)) throw std::invalid_argument("start limb: " + *problem);
+  checkSamples(start, samples, options);
+  const ParameterMap map(start, options.fit);
+  const auto clock_start = std::chrono::steady_clock::now();
+
+  // The start limb's tips; samples it cannot solve are dropped.
+  CalibrationResult result;
+  std::vector<Eigen::Vector3d> start_tips;
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    std::string message;
+    if (auto tip = solveTip(start, samples[k].tensions, &message)) {
+      result.used.push_back(k);
+      start_tips.push_back(*tip);
+    } else {
+      result.dropped.push_back(k);
+      if (options.warning) options.warning(samples[k].where + ": the start limb does not solve it (" + message + ")");
+    }
+  }
+  const double failed = static_cast<double>(result.dropped.size()) / static_cast<double>(samples.size());
+  if (failed > options.max_failed_fraction) {
+    std::ostringstream out;
+    out << "the start limb does not solve " << result.dropped.size() << " of " << samples.size()
+        << " samples, more than the share " << options.max_failed_fraction << " that may be dropped";
+    throw CalibrationError(out.str());
+  }
+  if (result.used.size() < static_cast<std::size_t>(kSamplesPerParameter * scalarCount(options.fit))) {
+    throw CalibrationError("too few samples left after dropping those the start limb does not solve");
+  }
+
+  // The mount's start: the rigid alignment (Umeyama without scale) of the start tips onto the measured ones.
+  Eigen::Isometry3d mount_start = Eigen::Isometry3d::Identity();
+  if (map.hasMount()) {
+    Eigen::Matrix3Xd from(3, static_cast<Eigen::Index>(result.used.size()));
+    Eigen::Matrix3Xd to(3, from.cols());
+    for (std::size_t i = 0; i < result.used.size(); ++i) {
+      from.col(static_cast<Eigen::Index>(i)) = start_tips[i];
+      to.col(static_cast<Eigen::Index>(i)) = samples[result.used[i]].tip;
+    }
+    mount_start.matrix() = Eigen::umeyama(from, to, false);
+  }
+  for (std::size_t i = 0; i < result.used.size(); ++i) {
+    result.errors_before.push_back((mount_start * start_tips[i] - samples[result.used[i]].tip).norm());
+  }
+  result.before = residualStats(result.errors_before);
+
+  // The problem: scaled variables at 1, bounds, one residual block per used sample.
+  std::vector<double> model_x(map.model().size(), 1.0);
+  std::vector<double> mount_x(map.hasMount() ? 6 : 0, 1.0);
+  std::vector<double*> blocks;
+  if (!model_x.empty()) blocks.push_back(model_x.data());
+  if (!mount_x.empty()) blocks.push_back(mount_x.data());
+  ceres::Problem::Options problem_options;
+  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  const std::unique_ptr<ceres::LossFunction> loss = makeLoss(options.loss);
+  std::vector<double> current_errors_mm(result.used.size(), 0.0);
+  ceres::NumericDiffOptions diff_options;
+  diff_options.relative_step_size = kRelativeStep;
+  for (std::size_t i = 0; i < result.used.size(); ++i) {
+    auto cost = std::make_unique<ceres::DynamicNumericDiffCostFunction<TipResidual, ceres::CENTRAL>>(
+        new TipResidual(map, mount_start, samples[result.used[i]]), ceres::TAKE_OWNERSHIP, diff_options);
+    if (!model_x.empty()) cost->AddParameterBlock(static_cast<int>(model_x.size()));
+    if (!mount_x.empty()) cost->AddParameterBlock(6);
+    cost->SetNumResiduals(3);
+    problem.AddResidualBlock(new RecordingCost(std::move(cost), &current_errors_mm[i]), loss.get(), blocks);
+  }
+  for (std::size_t k = 0; k < map.model().size(); ++k) {
+    const ModelEntry& e = map.model()[k];
+    problem.SetParameterLowerBound(model_x.data(), static_cast<int>(k), e.lower / e.start);
+    problem.SetParameterUpperBound(model_x.data(), static_cast<int>(k), e.upper / e.start);
+  }
+  for (int k = 0; k < static_cast<int>(mount_x.size()); ++k) {
+    const double range = k < 3 ? kMountTranslationRange : kMountRotationRange;
+    problem.SetParameterLowerBound(mount_x.data(), k, 1.0 - range);
+    problem.SetParameterUpperBound(mount_x.data(), k, 1.0 + range);
+  }
+
+  ceres::Solver::Options solver_options;
+  solver_options.minimizer_type = ceres::TRUST_REGION;
+  solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.num_threads = options.threads;
+  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.logging_type = ceres::SILENT;
+  std::unique_ptr<ProgressCallback> callback;
+  if (options.progress) {
+    callback = std::make_unique<ProgressCallback>(current_errors_mm, options.progress);
+    solver_options.callbacks.push_back(callback.get());
+  }
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &problem, &summary);
+  result.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  result.termination = summary.message;
+  if (!summary.IsSolutionUsable()) throw CalibrationError("the fit failed: " + summary.message);
+
+  // Residuals and Jacobian at the solution, without the loss: the tip errors and the identifiability check.
+  ceres::Problem::EvaluateOptions evaluate_options;
+  evaluate_options.apply_loss_function = false;
+  evaluate_options.num_threads = options.threads;
+  std::vector<double> residuals;
+  ceres::CRSMatrix crs;
+  if (!problem.Evaluate(evaluate_options, nullptr, &residuals, nullptr, &crs)) {
+    throw CalibrationError("the fitted limb does not solve every sample");
+  }
+  for (std::size_t i = 0; i < result.used.size(); ++i) {
+    result.errors_after.push_back(Eigen::Vector3d::Map(&residuals[3 * i]).norm() / kMillimetresPerMetre);
+  }
+  result.after = residualStats(result.errors_after);
+  result.reciprocal_condition = checkIdentifiable(denseJacobian(crs), variableNames(map));
+
+  // Covariance of the scaled variables, times the residual variance s^2 = 2 cost / (3N - P) (mm^2).
+  ceres::Covariance::Options covariance_options;
+  covariance_options.algorithm_type = ceres::DENSE_SVD;
+  covariance_options.num_threads = options.threads;
+  ceres::Covariance covariance(covariance_options);
+  std::vector<std::pair<const double*, const double*>> pairs;
+  for (std::size_t a = 0; a < blocks.size(); ++a) {
+    for (std::size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);  // (b, a) is a duplicate
+  }
+  const int unknowns = scalarCount(options.fit);
+  const std::vector<const double*> const_blocks(blocks.begin(), blocks.end());
+  Eigen::MatrixXd C(unknowns, unknowns);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> C_row(unknowns, unknowns);
+  if (!covariance.Compute(pairs, &problem) || !covariance.GetCovarianceMatrix(const_blocks, C_row.data())) {
+    throw CalibrationError("the covariance of the fitted parameters cannot be computed (rank-deficient Jacobian)");
+  }
+  const double dof = static_cast<double>(3 * result.used.size()) - unknowns;
+  C = C_row * (2.0 * summary.final_cost / std::max(dof, 1.0));
+
+  result.limb = map.limb(model_x.data());
+  for (std::size_t k = 0; k < map.model().size(); ++k) {
+    const ModelEntry& e = map.model()[k];
+    FittedValue v;
+    v.key = e.key;
+    v.unit = e.parameter == Parameter::kYoungsModulus ? "Pa" : e.parameter == Parameter::kDensity ? "kg/m^3" : "m";
+    v.start = e.start;
+    v.value = e.start * model_x[k];
+    v.standard_error = e.start * std::sqrt(C(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k)));
+    v.lower = e.lower;
+    v.upper = e.upper;
+    result.values.push_back(v);
+  }
+  if (map.hasMount()) {
+    result.mount = map.mount(mount_start, mount_x.data());
+    const Eigen::Index offset = static_cast<Eigen::Index>(map.model().size());
+    const char* keys[] = {"mount/x", "mount/y", "mount/z", "mount/rotation_x", "mount/rotation_y", "mount/rotation_z"};
+    for (int k = 0; k < 6; ++k) {
+      const double scale = k < 3 ? map.length() : 1.0;
+      const double range = (k < 3 ? kMountTranslationRange : kMountRotationRange) * scale;
+      FittedValue v;
+      v.key = keys[k];
+      v.unit = k < 3 ? "m" : "rad";
+      v.start = k < 3 ? mount_start.translation()(k) : 0.0;
+      v.value = v.start + scale * (mount_x[static_cast<std::size_t>(k)] - 1.0);
+      v.standard_error = scale * std::sqrt(C(offset + k, offset + k));
+      v.lower = v.start - range;
+      v.upper = v.start + range;
+      result.values.push_back(v);
+    }
+  }
+  for (FittedValue& v : result.values) {
+    const double margin = 1e-6 * (v.upper - v.lower);
+    v.at_bound = v.value <= v.lower + margin || v.value >= v.upper - margin;
+    if (v.at_bound && options.warning) {
+      options.warning(v.key + " ended at its bound: the data ask for a value beyond [" + std::to_string(v.lower) +
+                      ", " + std::to_string(v.upper) + "] " + v.unit);
+    }
+  }
+  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
+  return result;
+}
+
+UrdfOrigin toUrdfOrigin(const Eigen::Isometry3d& pose) {
+  const Eigen::Matrix3d R = pose.linear();
+  UrdfOrigin origin;
+  origin.xyz = pose.translation();
+  // R = Rz(yaw) Ry(pitch) Rx(roll). At pitch = +-pi/2 (the hanging mount of urdf/limb.urdf) roll and yaw turn about
+  // the same axis: roll is set to 0 and the whole turn goes to yaw.
+  const double cos_pitch = std::hypot(R(0, 0), R(1, 0));
+  origin.rpy.y() = std::atan2(-R(2, 0), cos_pitch);
+  if (cos_pitch > 1e-12) {
+    origin.rpy.x() = std::atan2(R(2, 1), R(2, 2));
+    origin.rpy.z() = std::atan2(R(1, 0), R(0, 0));
+  } else {
+    origin.rpy.x() = 0.0;
+    origin.rpy.z() = std::atan2(-R(0, 1), R(1, 1));
+  }
+  return origin;
+}
+
+std::string formatUrdfOrigin(const UrdfOrigin& origin) {
+  std::ostringstream out;
+  out << std::setprecision(17) << "<origin xyz=\"" << origin.xyz.x() << " " << origin.xyz.y() << " " << origin.xyz.z()
+      << "\" rpy=\"" << origin.rpy.x() << " " << origin.rpy.y() << " " << origin.rpy.z() << "\"/>";
+  return out.str();
+}
+
+}  // namespace calibration
+}  // namespace kt_cosserat_sim
