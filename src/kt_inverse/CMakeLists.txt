@@ -129,6 +129,18 @@ if(CATKIN_ENABLE_TESTING)
   endif()
 endif()
 
+# ---- the pipeline (docs/pipeline.md) ----
+# kt_make_model (Python, no ROS graph): limb file -> kt_dataset -> kt_train -> kt_evaluate -> an installed model
+# folder (bringup.launch model_dir:=DIR), resumable.
+catkin_install_python(PROGRAMS scripts/kt_make_model DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+if(CATKIN_ENABLE_TESTING)
+  # End to end on a tiny configuration: the installed folder, resume after --epochs-this-run / SIGINT / SIGTERM
+  # (the dataset kept), changed inputs refused unless --force, bad arguments (Python unittest, like kt_add_pyunit).
+  catkin_run_tests_target("pyunit" test_kt_make_model "pyunit-test_kt_make_model.xml"
+    COMMAND "${PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test/test_kt_make_model.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pyunit-test_kt_make_model.xml"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+endif()
+
 # ---- ROS node ----
 # kt_inverse_node: a thin ROS adapter (src/node/inverse_node.cpp) over kt_inverse_runtime, no libtorch. The
 # execution logic (goal queue, steps, tolerance) is ROS-free in kt_inverse_executor and unit-tested without a

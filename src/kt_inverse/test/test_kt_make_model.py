@@ -1,0 +1,269 @@
+#!/usr/bin/python3
+"""kt_make_model (scripts/kt_make_model) end to end on a tiny configuration: the installed folder is complete and
+loadable, a second call has nothing to do, interruptions (--epochs-this-run, SIGINT of the process group as Ctrl-C
+sends it, SIGTERM of the pipeline alone as kill does) resume without regenerating the dataset, changed inputs are
+refused unless --force (which keeps the stages they do not affect), bad arguments are refused before anything is
+written. No ROS graph; the tools come from the devel space."""
+import hashlib
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+import unittest
+
+import yaml
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+KT_MAKE_MODEL = os.path.join(HERE, '..', 'scripts', 'kt_make_model')
+LIMB_YAML = os.path.join(HERE, '..', '..', 'kt_bringup', 'config', 'limb.yaml')
+# A few seconds per run: 30 episodes x 20 steps, the FFNN for 3 epochs, the evaluation on 3 test episodes.
+TINY_DATA = ['--config', 'ffnn', '--episodes', '30', '--steps', '20', '--eval-episodes', '3']
+TINY = TINY_DATA + ['--set', 'epochs=3']
+INSTALLED = ['model.ktw', 'limb.yaml', 'inverse_node.yaml', 'evaluation.md', 'fig5_ffnn.png', 'loss_history.csv',
+             'loss_history.png', 'manifest.yaml', 'logs/dataset.log', 'logs/train.log', 'logs/evaluate.log',
+             'logs/check.log']
+
+
+def find_tool(package, name):
+    from catkin.find_in_workspaces import find_in_workspaces
+    found = find_in_workspaces(['libexec'], project=package, path=name, first_match_only=True)
+    return found[0] if found else None
+
+
+def make_model(*args, timeout=300):
+    return subprocess.run([KT_MAKE_MODEL] + list(args), capture_output=True, text=True, timeout=timeout)
+
+
+def sha256(path):
+    with open(path, 'rb') as f:
+        return hashlib.sha256(f.read()).hexdigest()
+
+
+def kt_dataset_runs(folder):
+    """How many times kt_dataset ran for this folder: each run heads its log with '# <time>  <command>'."""
+    with open(os.path.join(folder, 'logs', 'dataset.log')) as f:
+        return sum(1 for line in f if line.startswith('# ') and 'kt_dataset' in line)
+
+
+class KtMakeModel(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.mkdtemp(prefix='kt_make_model_test.')
+        cls.limb = os.path.join(cls.tmp, 'limb.yaml')
+        shutil.copyfile(LIMB_YAML, cls.limb)
+        # Another limb: Young's modulus x 1.25.
+        with open(LIMB_YAML) as f:
+            text = f.read()
+        stiff, count = re.subn(r'youngs_modulus: *70000\.0', 'youngs_modulus: 87500.0', text)
+        assert count == 1, 'config/limb.yaml has no "youngs_modulus: 70000.0"'
+        cls.stiff_limb = os.path.join(cls.tmp, 'stiff_limb.yaml')
+        with open(cls.stiff_limb, 'w') as f:
+            f.write(stiff)
+        # One complete folder the tests copy (a few seconds each run).
+        cls.complete = os.path.join(cls.tmp, 'complete')
+        cls.first = make_model('--limb', cls.limb, '--out-dir', cls.complete, *TINY)
+
+    @classmethod
+    def tearDownClass(cls):
+        shutil.rmtree(cls.tmp, ignore_errors=True)
+
+    def copy_of_complete(self, name):
+        self.assertEqual(self.first.returncode, 0, self.first.stdout + self.first.stderr)
+        folder = os.path.join(self.tmp, name)
+        shutil.copytree(self.complete, folder)
+        return folder
+
+    def assertRun(self, result, status, *needles):
+        output = result.stdout + result.stderr
+        self.assertEqual(result.returncode, status, output)
+        for needle in needles:
+            self.assertIn(needle, output)
+
+    def test_end_to_end_installs_a_complete_loadable_folder(self):
+        self.assertRun(self.first, 0, '[1/4 dataset]', '[2/4 train] epoch 3/3', '[3/4 evaluate] done',
+                       '[4/4 install]', 'model_dir:=' + self.complete)
+        for name in INSTALLED:
+            self.assertTrue(os.path.isfile(os.path.join(self.complete, name)), name)
+        self.assertEqual(sha256(os.path.join(self.complete, 'limb.yaml')), sha256(self.limb))
+        with open(os.path.join(self.complete, 'inverse_node.yaml')) as f:
+            self.assertEqual(yaml.safe_load(f), {'variant': 'ffnn'})
+        with open(os.path.join(self.complete, 'manifest.yaml')) as f:
+            manifest = yaml.safe_load(f)
+        self.assertEqual(manifest['model']['variant'], 'ffnn')
+        self.assertEqual(manifest['model']['sha256'], sha256(os.path.join(self.complete, 'model.ktw')))
+        self.assertEqual(manifest['dataset']['episodes'], 30)
+        self.assertEqual(manifest['dataset']['steps'], 20)
+        self.assertEqual(manifest['training']['epochs'], 3)
+        self.assertLess(manifest['training']['test_loss'], manifest['training']['initial_test_loss'])
+        closed_loop = manifest['evaluation']['closed_loop_mm']
+        self.assertGreater(closed_loop['mean_distance'], 0.0)
+        self.assertLess(manifest['evaluation']['refined_mm']['mean_distance'], 0.1)
+        self.assertLess(manifest['check']['tip_error_mm'], 0.1)
+        self.assertEqual(manifest['inputs']['dataset']['limb_sha256'], sha256(self.limb))
+        # The installed model runs in kt_ik with the installed limb (what the node loads): a tip the limb reaches
+        # (the dataset's, at the tensions 3 9 1 4 N of the README's example) within 0.01 mm.
+        kt_ik = find_tool('kt_inverse', 'kt_ik')
+        ik = subprocess.run([kt_ik, '--model', os.path.join(self.complete, 'model.ktw'), '--limb',
+                             os.path.join(self.complete, 'limb.yaml')], input='0.212509 0.070823 0.177035\n',
+                            capture_output=True, text=True, timeout=60)
+        self.assertEqual(ik.returncode, 0, ik.stderr)
+        fields = [float(v) for v in ik.stdout.split()]
+        self.assertEqual(len(fields), 7, ik.stdout)
+        self.assertLess(max(abs(a - b) for a, b in zip(fields[4:], (0.212509, 0.070823, 0.177035))), 1e-5)
+
+    def test_second_call_has_nothing_to_do(self):
+        folder = self.copy_of_complete('again')
+        before = {name: os.stat(os.path.join(folder, name)).st_mtime_ns for name in INSTALLED}
+        self.assertRun(make_model('--limb', self.limb, '--out-dir', folder, *TINY), 0, 'nothing to do')
+        self.assertEqual(before, {name: os.stat(os.path.join(folder, name)).st_mtime_ns for name in INSTALLED})
+        # An installed file removed: reinstalled (evaluation redone), the dataset and the training kept.
+        os.remove(os.path.join(folder, 'model.ktw'))
+        self.assertRun(make_model('--limb', self.limb, '--out-dir', folder, *TINY), 0, 'installing them again',
+                       '[1/4 dataset] kept', '[2/4 train] kept', '[4/4 install]')
+        self.assertTrue(os.path.isfile(os.path.join(folder, 'model.ktw')))
+        self.assertEqual(kt_dataset_runs(folder), 1)
+
+    def test_resume_after_epochs_this_run(self):
+        folder = os.path.join(self.tmp, 'paused')
+        args = ['--limb', self.limb, '--out-dir', folder] + TINY_DATA + ['--set', 'epochs=4']
+        self.assertRun(make_model(*(args + ['--epochs-this-run', '2'])), 3, 'stopped after epoch 2 of 4')
+        self.assertFalse(os.path.exists(os.path.join(folder, 'manifest.yaml')))
+        dataset = os.path.join(folder, 'work', 'dataset.h5')
+        inode = os.stat(dataset).st_ino, os.stat(dataset).st_mtime_ns
+        self.assertRun(make_model(*args), 0, '[1/4 dataset] kept', 'resumed from', 'after epoch 2',
+                       '[2/4 train] epoch 4/4')
+        self.assertEqual(inode, (os.stat(dataset).st_ino, os.stat(dataset).st_mtime_ns))
+        self.assertEqual(kt_dataset_runs(folder), 1)
+        with open(os.path.join(folder, 'manifest.yaml')) as f:
+            self.assertEqual(yaml.safe_load(f)['training']['epochs'], 4)
+
+    def start_and_stop(self, args, ready, stop):
+        """Starts kt_make_model in a process group of its own (as a shell runs a command), calls stop(process) once
+        ready(output so far) holds, returns (exit status, output)."""
+        proc = subprocess.Popen([KT_MAKE_MODEL] + args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                start_new_session=True)
+        output = []
+        reader = threading.Thread(target=lambda: output.extend(proc.stdout), daemon=True)
+        reader.start()
+        try:
+            deadline = time.monotonic() + 120
+            while not ready(''.join(output)):
+                self.assertIsNone(proc.poll(), 'kt_make_model ended before it was stopped:\n' + ''.join(output))
+                self.assertLess(time.monotonic(), deadline, ''.join(output))
+                time.sleep(0.01)
+            stop(proc)
+            status = proc.wait(timeout=120)
+            reader.join(timeout=10)
+            return status, ''.join(output)
+        finally:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+
+    def test_resume_after_sigint_and_kill(self):
+        folder = os.path.join(self.tmp, 'interrupted')
+        checkpoint = os.path.join(folder, 'work', 'train', 'checkpoint.pt')
+        # 150 short epochs (tens of ms each with the checkpoint and the plot): the training still runs when the
+        # signal comes, which each time waits for an event of the run, not for a time.
+        args = ['--limb', self.limb, '--out-dir', folder] + TINY_DATA + ['--set', 'epochs=150']
+        # Ctrl-C (SIGINT to the process group) once the first epoch is checkpointed.
+        status, output = self.start_and_stop(args, lambda out: os.path.exists(checkpoint),
+                                             lambda p: os.killpg(p.pid, signal.SIGINT))
+        self.assertEqual(status, 130, output)
+        self.assertIn('interrupted (SIGINT) in stage train', output)
+        # kill (SIGTERM of kt_make_model alone) once the resumed training runs: it ends kt_train too.
+        status, output = self.start_and_stop(
+            args, lambda out: re.search(r'resumed from .*\n(.*\n)*.*\[2/4 train\] epoch [1-9]', out),
+            lambda p: p.send_signal(signal.SIGTERM))
+        self.assertEqual(status, 143, output)
+        self.assertIn('[1/4 dataset] kept', output)
+        self.assertIn('interrupted (SIGTERM) in stage train', output)
+        with open(os.path.join(folder, 'work', 'state.json')) as f:
+            self.assertNotIn('train', json.load(f)['done'])
+        # The last call finishes the run; the training continued from a checkpoint each time.
+        self.assertRun(make_model(*args), 0, '[1/4 dataset] kept', 'resumed from', '[2/4 train] epoch 150/150')
+        with open(os.path.join(folder, 'logs', 'train.log')) as f:
+            self.assertEqual(len(re.findall(r'^resumed from .* after epoch [1-9]', f.read(), re.M)), 2)
+        self.assertEqual(kt_dataset_runs(folder), 1)
+        with open(os.path.join(folder, 'manifest.yaml')) as f:
+            self.assertEqual(yaml.safe_load(f)['training']['epochs'], 150)
+
+    def test_changed_inputs_are_refused_unless_force(self):
+        folder = self.copy_of_complete('changed')
+        state = os.path.join(folder, 'work', 'state.json')
+        with open(state) as f:
+            recorded = f.read()
+        # Another limb file: the dataset (and everything after it) would be redone.
+        self.assertRun(make_model('--limb', self.stiff_limb, '--out-dir', folder, *TINY), 1,
+                       'the inputs differ', 'dataset limb_sha256', '--force')
+        # Another configuration key: the training would be redone.
+        self.assertRun(make_model('--limb', self.limb, '--out-dir', folder, *(TINY + ['--set', 'lr=2e-3'])), 1,
+                       'train set:', 'its train would be redone')
+        with open(state) as f:
+            self.assertEqual(f.read(), recorded)
+        # --force redoes the training and keeps the dataset, whose inputs did not change.
+        self.assertRun(make_model('--limb', self.limb, '--out-dir', folder, '--force', *(TINY + ['--set', 'lr=2e-3'])),
+                       0, 'redoing from the train stage', '[1/4 dataset] kept', '[2/4 train] epoch 3/3')
+        self.assertEqual(kt_dataset_runs(folder), 1)
+        # The evaluation's inputs alone changing needs no --force: the evaluation is redone on every call.
+        all_test_episodes = TINY_DATA[:-2] + ['--set', 'epochs=3', '--set', 'lr=2e-3']
+        self.assertRun(make_model('--limb', self.limb, '--out-dir', folder, *all_test_episodes), 0,
+                       'redoing from the evaluate stage', '[2/4 train] kept', '[3/4 evaluate] done')
+        # --force with another limb: everything again, the folder's limb.yaml is the new one.
+        self.assertRun(make_model('--limb', self.stiff_limb, '--out-dir', folder, '--force', *TINY), 0,
+                       'redoing from the dataset stage')
+        self.assertEqual(sha256(os.path.join(folder, 'limb.yaml')), sha256(self.stiff_limb))
+        self.assertEqual(kt_dataset_runs(folder), 2)
+
+    def test_bad_arguments_are_refused_before_writing(self):
+        folder = os.path.join(self.tmp, 'never')
+        bad_limb = os.path.join(self.tmp, 'bad_limb.yaml')
+        with open(bad_limb, 'w') as f:
+            f.write('material:\n  youngs_modulus: -5.0\n')
+        cases = [
+            ([], 'the following arguments are required: --limb, --out-dir'),
+            (['--limb', self.limb], 'required: --out-dir'),
+            (['--limb', os.path.join(self.tmp, 'missing.yaml'), '--out-dir', folder], 'no such file'),
+            (['--limb', bad_limb, '--out-dir', folder], 'is refused by kt_forward'),
+            (['--limb', self.limb, '--out-dir', folder, '--config', 'no_such_config'], 'no such configuration'),
+            (['--limb', self.limb, '--out-dir', folder, '--config', '/no/such.cfg'], 'no such file'),
+            (['--limb', self.limb, '--out-dir', folder, '--episodes', '0'], '0 is not positive'),
+            (['--limb', self.limb, '--out-dir', folder, '--episodes', 'many'], "'many' is not an integer"),
+            (['--limb', self.limb, '--out-dir', folder, '--steps', '1'], 'at least 2'),
+            (['--limb', self.limb, '--out-dir', folder, '--seed', '-1'], 'non-negative'),
+            (['--limb', self.limb, '--out-dir', folder, '--step', '0.5'], '--step is for --mode walk only'),
+            (['--limb', self.limb, '--out-dir', folder, '--mode', 'walk', '--step', 'nan'], 'positive and finite'),
+            (['--limb', self.limb, '--out-dir', folder, '--set', 'epochs'], 'expected KEY=VALUE'),
+            (['--limb', self.limb, '--out-dir', folder, '--mode', 'spiral'], 'invalid choice'),
+            (['--limb', self.limb, '--out-dir', self.limb], 'is not a folder'),
+        ]
+        for args, message in cases:
+            result = make_model(*args)
+            self.assertEqual(result.returncode, 1, (args, result.stdout, result.stderr))
+            self.assertIn(message, result.stderr, args)
+            self.assertFalse(os.path.exists(folder), args)
+        # A folder with other files is not taken over without --force.
+        other = os.path.join(self.tmp, 'other')
+        os.makedirs(other)
+        with open(os.path.join(other, 'notes.txt'), 'w') as f:
+            f.write('mine\n')
+        self.assertRun(make_model('--limb', self.limb, '--out-dir', other, *TINY), 1, 'holds no kt_make_model run')
+        self.assertEqual(os.listdir(other), ['notes.txt'])
+        # A bad configuration key fails the training stage (exit 2); the dataset is kept for the corrected call.
+        typo = os.path.join(self.tmp, 'typo')
+        self.assertRun(make_model('--limb', self.limb, '--out-dir', typo, *(TINY + ['--set', 'epochz=3'])), 2,
+                       "unknown key 'epochz'", 'run the same command again')
+        self.assertRun(make_model('--limb', self.limb, '--out-dir', typo, *TINY), 0, 'redoing from the train stage',
+                       '[1/4 dataset] kept')
+        self.assertEqual(kt_dataset_runs(typo), 1)
+
+
+if __name__ == '__main__':
+    import rosunit
+    rosunit.unitrun('kt_inverse', 'test_kt_make_model', KtMakeModel)
