@@ -56,7 +56,7 @@ add_library(kt_cli_tools STATIC
   tools/table_one.cpp
 )
 target_include_directories(kt_cli_tools PUBLIC tools)
-target_link_libraries(kt_cli_tools PUBLIC kt_cosserat_model kt_output_file Threads::Threads)
+target_link_libraries(kt_cli_tools PUBLIC kt_cosserat_model kt_limb_file kt_output_file Threads::Threads)
 add_library(kt_dataset_hdf5 STATIC tools/dataset_hdf5.cpp)
 target_include_directories(kt_dataset_hdf5 SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(kt_dataset_hdf5 PUBLIC ${HDF5_DEFINITIONS} ${HDF5_CXX_DEFINITIONS})

@@ -255,7 +255,7 @@ TEST(ParseDatasetArgs, DefaultsAndFlags) {
   EXPECT_EQ(200, args.options.config.steps);
   EXPECT_EQ(2, args.options.config.threads);
   EXPECT_EQ(TensionMode::kUniform, args.options.config.mode);
-  EXPECT_DOUBLE_EQ(9.81, args.options.config.model.gravity);
+  EXPECT_DOUBLE_EQ(9.81, args.options.config.model.model().environment.gravity);
 
   args = parseDatasetArgs({"--episodes", "7", "--seed=123", "--mode", "walk", "--step", "0.25", "--threads", "3",
                            "--out", "x.h5", "--gravity", "0", "--quiet"});
@@ -266,7 +266,7 @@ TEST(ParseDatasetArgs, DefaultsAndFlags) {
   EXPECT_DOUBLE_EQ(0.25, args.options.config.walk_step);
   EXPECT_EQ(3, args.options.config.threads);
   EXPECT_EQ("x.h5", args.options.out);
-  EXPECT_DOUBLE_EQ(0.0, args.options.config.model.gravity);
+  EXPECT_DOUBLE_EQ(0.0, args.options.config.model.model().environment.gravity);
   EXPECT_TRUE(args.options.quiet);
 
   EXPECT_EQ("--step applies to --mode walk only", parseDatasetArgs({"--step", "0.3"}).error);
@@ -427,7 +427,12 @@ TEST(KtDatasetBinary, SmallRunGivesAReadableFileWithTheDocumentedLayout) {
   int steps = 0;
   root.openAttribute("steps").read(H5::PredType::NATIVE_INT, &steps);
   EXPECT_EQ(200, steps);
+  long long version = 0;
+  root.openAttribute("format_version").read(H5::PredType::NATIVE_LLONG, &version);
+  EXPECT_EQ(kDatasetFormatVersion, version);
+  EXPECT_EQ(toLimbYaml(LimbFile{}), stringAttribute(root, "limb_yaml"));  // the defaults, as the run used them
   file.close();
+  EXPECT_EQ(toLimbYaml(LimbFile{}), dataset.limb_yaml);
 
   for (const char* name : {"/small.h5", "/out", "/err"}) std::remove((dir + name).c_str());
   rmdir(dir.c_str());
@@ -515,5 +520,70 @@ TEST(KtDatasetBinary, BadNumbersAreUsageErrorsAndCreateNothing) {
   const auto coarse = runDataset(out + "--nodes 5");
   EXPECT_EQ(0, coarse.run.status) << coarse.run.err;
   EXPECT_NE(std::string::npos, coarse.run.err.find("warning: --nodes 5 is below 22")) << coarse.run.err;
+  runProcess("rm -rf '" + dir + "'", "");
+}
+
+// ---- the limb of the data (format version 2) ----
+
+TEST(KtDatasetBinary, StoresTheLimbFileOfTheRunAndReadsItBack) {
+  const std::string dir = temporaryDirectory();
+  const std::string limb_path = dir + "/stiff.yaml";
+  std::ofstream(limb_path) << "material:\n  youngs_modulus: 87500.0\ngeometry:\n  tendon_offset_tip: 0.003575\n";
+  const std::string path = dir + "/stiff.h5";
+  const DatasetBinaryRun run = runDataset("--limb '" + limb_path + "' --gravity 9.0 --out '" + path + "'");
+  ASSERT_EQ(0, run.run.status) << run.command << "\n" << run.run.err;
+  const Dataset dataset = readDatasetHdf5(path);
+  const LimbFile stored = parseLimbYaml(dataset.limb_yaml, "limb_yaml");
+  LimbFile expected = readLimbFile(limb_path);
+  expected.model.environment.gravity = 9.0;  // the flag over the file
+  EXPECT_EQ(toLimbYaml(expected), toLimbYaml(stored));
+  EXPECT_EQ(87500.0, stored.model.material.youngs_modulus);
+  // The data are the stiffer limb's: its rest-to-loaded tips differ from the default limb's.
+  DatasetConfig config;
+  config.episodes = 3;
+  config.steps = 4;
+  config.seed = 1;
+  config.threads = 1;
+  const Dataset defaults = generateDataset(config);
+  config.model.limb = expected;
+  const Dataset stiff = generateDataset(config);
+  EXPECT_TRUE(bitwiseEqual(stiff.tip_position, dataset.tip_position));
+  EXPECT_FALSE(bitwiseEqual(defaults.tip_position, dataset.tip_position));
+
+  const DatasetBinaryRun bad = runDataset("--limb '" + dir + "' --out '" + dir + "/bad.h5'");
+  EXPECT_EQ(1, bad.run.status);
+  EXPECT_NE(std::string::npos, bad.run.err.find(dir + ": is a directory")) << bad.run.err;
+  EXPECT_NE(0, access((dir + "/bad.h5").c_str(), F_OK));
+  runProcess("rm -rf '" + dir + "'", "");
+}
+
+// Files of format version 1 have no limb_yaml: they still load, with an empty limb_yaml. A limb_yaml that is not a
+// limb file is refused with the file named.
+TEST(DatasetHdf5, AFileWithoutALimbLoadsAndABrokenLimbIsRefused) {
+  DatasetConfig config = smallConfig();
+  config.episodes = 2;
+  config.steps = 3;
+  const Dataset dataset = generateDataset(config);
+  const std::string dir = temporaryDirectory();
+  const std::string path = dir + "/set.h5";
+  writeDatasetHdf5({path, false, {}, false}, dataset, config);
+  {
+    H5::H5File file(path, H5F_ACC_RDWR);
+    file.openGroup("/").removeAttr("limb_yaml");
+  }
+  EXPECT_EQ("", readDatasetHdf5(path).limb_yaml);
+  {
+    H5::H5File file(path, H5F_ACC_RDWR);
+    H5::Group root = file.openGroup("/");
+    H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+    root.createAttribute("limb_yaml", type, H5::DataSpace(H5S_SCALAR)).write(type, std::string("material: [1"));
+  }
+  try {
+    readDatasetHdf5(path);
+    ADD_FAILURE() << "a broken limb_yaml was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string::npos, std::string(e.what()).find(path + ": attribute limb_yaml: malformed YAML"))
+        << e.what();
+  }
   runProcess("rm -rf '" + dir + "'", "");
 }

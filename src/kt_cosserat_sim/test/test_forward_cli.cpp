@@ -118,11 +118,13 @@ TEST(ParseTensionLine, RejectsNonFiniteNegativeAndTooLargeTensions) {
 TEST(ParseForwardArgs, DefaultsFollowTheContract) {
   const ForwardArgs args = parseForwardArgs({});
   ASSERT_TRUE(args.error.empty()) << args.error;
-  EXPECT_DOUBLE_EQ(1000.0, args.options.model.fluid_density);
-  EXPECT_DOUBLE_EQ(9.81, args.options.model.gravity);
-  EXPECT_DOUBLE_EQ(10.0, args.options.model.max_tension);
-  EXPECT_EQ(SolverOptions{}.nodes, args.options.model.nodes);
-  EXPECT_FALSE(args.options.model.extensible);
+  const LimbFile limb = args.options.model.effectiveLimb();
+  EXPECT_DOUBLE_EQ(1000.0, limb.model.environment.fluid_density);
+  EXPECT_DOUBLE_EQ(9.81, limb.model.environment.gravity);
+  EXPECT_DOUBLE_EQ(10.0, limb.model.max_tension);
+  EXPECT_EQ(SolverOptions{}.nodes, limb.solver.nodes);
+  EXPECT_EQ(AxialLaw::kInextensible, limb.model.axial_law);
+  EXPECT_TRUE(args.options.model.limb_path.empty());
   EXPECT_FALSE(args.options.backbone);
   EXPECT_FALSE(args.options.help);
 }
@@ -131,12 +133,12 @@ TEST(ParseForwardArgs, ReadsEveryFlagInBothSpellings) {
   const ForwardArgs args = parseForwardArgs(
       {"--fluid-density", "998.2", "--gravity=0", "--nodes", "81", "--extensible", "--backbone", "--max-tension=12.5"});
   ASSERT_TRUE(args.error.empty()) << args.error;
-  EXPECT_DOUBLE_EQ(998.2, args.options.model.fluid_density);
-  EXPECT_DOUBLE_EQ(0.0, args.options.model.gravity);
-  EXPECT_EQ(81, args.options.model.nodes);
-  EXPECT_TRUE(args.options.model.extensible);
+  const LimbFile limb = args.options.model.effectiveLimb();
+  EXPECT_DOUBLE_EQ(998.2, limb.model.environment.fluid_density);
+  EXPECT_DOUBLE_EQ(0.0, limb.model.environment.gravity);
+  EXPECT_EQ(81, limb.solver.nodes);
   EXPECT_TRUE(args.options.backbone);
-  EXPECT_DOUBLE_EQ(12.5, args.options.model.max_tension);
+  EXPECT_DOUBLE_EQ(12.5, limb.model.max_tension);
   EXPECT_EQ(AxialLaw::kExtensible, args.options.model.model().axial_law);
   EXPECT_FALSE(args.options.model.model().environment.hasGravity());
 }
@@ -390,4 +392,91 @@ TEST(KtForwardBinary, UsageErrorsExitOneBeforeReadingInput) {
   for (const char* flag : {"--fluid-density", "--gravity", "--nodes", "--extensible", "--backbone", "--max-tension"}) {
     EXPECT_NE(std::string::npos, help.out.find(flag)) << flag;
   }
+}
+
+// ---- the limb file (--limb FILE) ----
+
+namespace {
+
+// A limb file in a fresh temporary folder; removed with the folder.
+class LimbFileFixture : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    char pattern[] = "/tmp/test_forward_cli.XXXXXX";
+    ASSERT_NE(nullptr, mkdtemp(pattern));
+    dir_ = pattern;
+  }
+  void TearDown() override { runProcess("rm -rf '" + dir_ + "'", ""); }
+  std::string write(const std::string& name, const std::string& text) {
+    const std::string path = dir_ + "/" + name;
+    std::ofstream(path) << text;
+    return path;
+  }
+  std::string dir_;
+};
+
+}  // namespace
+
+TEST_F(LimbFileFixture, TheFileReplacesTheDefaultsAndTheFlagsReplaceTheFileInAnyOrder) {
+  const std::string stiff =
+      write("stiff.yaml", "material:\n  youngs_modulus: 87500.0\nenvironment:\n  gravity: 5.0\nsolver:\n  nodes: 30\n");
+  for (const std::vector<std::string>& order : {std::vector<std::string>{"--limb", stiff, "--gravity", "0"},
+                                                std::vector<std::string>{"--gravity=0", "--limb=" + stiff}}) {
+    const ForwardArgs args = parseForwardArgs(order);
+    ASSERT_TRUE(args.error.empty()) << args.error;
+    const LimbFile limb = args.options.model.effectiveLimb();
+    EXPECT_EQ(87500.0, limb.model.material.youngs_modulus);
+    EXPECT_EQ(0.0, limb.model.environment.gravity);  // the flag, not the file's 5
+    EXPECT_EQ(30, limb.solver.nodes);
+    EXPECT_EQ(stiff, args.options.model.limb_path);
+  }
+}
+
+TEST_F(LimbFileFixture, ABadFileIsAUsageErrorWithTheFilesMessage) {
+  const std::string typo = write("typo.yaml", "material:\n  youngs_modulu: 87500.0\n");
+  EXPECT_EQ(typo +
+                ": material/youngs_modulu: unknown key (a typo? the keys are listed in "
+                "kt_cosserat_sim/docs/limb_file.md) (line 2)",
+            parseForwardArgs({"--limb", typo}).error);
+  EXPECT_EQ("--limb needs a limb file", parseForwardArgs({"--limb"}).error);
+  const std::string good = write("good.yaml", "");
+  EXPECT_EQ("--limb given twice ('" + good + "' and 'b')", parseForwardArgs({"--limb", good, "--limb", "b"}).error);
+  // The flags' limits still hold over a valid file; a file's own value outside them is the file's business.
+  EXPECT_NE(std::string::npos, parseForwardArgs({"--limb", good, "--gravity", "500"}).error.find("--gravity 500"));
+
+  const ProcessResult run = runBinary("--limb '" + typo + "'", "1 0 0 0\n");
+  EXPECT_EQ(1, run.status);
+  EXPECT_TRUE(run.out.empty()) << run.out;
+  EXPECT_NE(std::string::npos, run.err.find(typo + ": material/youngs_modulu: unknown key")) << run.err;
+  const ProcessResult invalid =
+      runBinary("--limb '" + write("soft.yaml", "material:\n  youngs_modulus: -1.0\n") + "'", "");
+  EXPECT_EQ(1, invalid.status);
+  EXPECT_NE(std::string::npos, invalid.err.find("invalid limb: youngs_modulus = -1 must be positive")) << invalid.err;
+  EXPECT_EQ(1, runBinary("--limb '" + dir_ + "'", "").status);  // a folder
+}
+
+// A limb 25 % stiffer bends less: kt_forward --limb gives the library's tip for that limb, digit for digit.
+TEST_F(LimbFileFixture, AStifferLimbFileMovesTheTipAsTheLibrarySays) {
+  const std::string stiff = write("stiff.yaml", "material:\n  youngs_modulus: 87500.0\n");
+  const ProcessResult base = runBinary("", "5 0 0 0\n");
+  const ProcessResult run = runBinary("--limb '" + stiff + "'", "5 0 0 0\n");
+  ASSERT_EQ(0, run.status) << run.err;
+  ASSERT_EQ(0, base.status) << base.err;
+  LimbModel model;
+  model.material.youngs_modulus = 87500.0;
+  const RodSolution expected = makeForwardSolver(model, SolverOptions{})->solve(Tensions(5, 0, 0, 0));
+  ASSERT_TRUE(expected.converged);
+  EXPECT_EQ(formatPoint(expected.tipPosition()), lines(run.out).at(0));
+  EXPECT_GT((parsePoint(lines(run.out).at(0)) - parsePoint(lines(base.out).at(0))).norm(), 1e-3);
+}
+
+TEST_F(LimbFileFixture, PrintLimbWritesTheEffectiveLimbFile) {
+  const std::string stiff = write("stiff.yaml", "material:\n  youngs_modulus: 87500.0\n");
+  const ProcessResult printed = runBinary("--limb '" + stiff + "' --extensible --print-limb", "");
+  ASSERT_EQ(0, printed.status) << printed.err;
+  const LimbFile limb = parseLimbYaml(printed.out, "printed");
+  EXPECT_EQ(87500.0, limb.model.material.youngs_modulus);
+  EXPECT_EQ(AxialLaw::kExtensible, limb.model.axial_law);
+  EXPECT_EQ(toLimbYaml(LimbFile{}), runBinary("--print-limb", "").out);
+  EXPECT_NE(std::string::npos, runBinary("--help", "").out.find("--limb FILE"));
 }

@@ -33,11 +33,12 @@ std::optional<std::string> validate(const DatasetConfig& config) {
   if (config.threads < 1 || config.threads > kMaxThreads) {
     return "threads must be in [1, " + std::to_string(kMaxThreads) + "]";
   }
+  const double max_tension = config.model.model().max_tension;
   if (config.mode == TensionMode::kWalk &&
-      !(std::isfinite(config.walk_step) && config.walk_step > 0.0 && config.walk_step <= config.model.max_tension)) {
+      !(std::isfinite(config.walk_step) && config.walk_step > 0.0 && config.walk_step <= max_tension)) {
     std::ostringstream out;
     out << "the walk step " << config.walk_step << " N must be positive and at most the maximum tension ("
-        << config.model.max_tension << " N)";
+        << max_tension << " N)";
     return out.str();
   }
   if (!(config.test_fraction >= 0.0 && config.test_fraction <= 1.0)) return "the test fraction must be in [0, 1]";
@@ -99,7 +100,7 @@ double reflectInto(double x, double hi) {
 }
 
 std::vector<Tensions> episodeTensions(const DatasetConfig& config, int episode) {
-  const double hi = config.model.max_tension;
+  const double hi = config.model.model().max_tension;
   std::vector<Tensions> tensions(static_cast<std::size_t>(config.steps), Tensions::Zero());
   EpisodeRandom random(config.seed, static_cast<std::uint64_t>(episode));
   for (std::size_t s = 1; s < tensions.size(); ++s) {
@@ -154,6 +155,7 @@ Dataset generateDataset(const DatasetConfig& config, const ProgressCallback& pro
   if (auto problem = validate(config)) throw std::invalid_argument(*problem);
   const LimbModel model = config.model.model();
   const SolverOptions options = config.model.solverOptions();
+  const SolverKind kind = config.model.solverKind();
 
   Dataset dataset;
   dataset.episodes = config.episodes;
@@ -166,7 +168,7 @@ Dataset generateDataset(const DatasetConfig& config, const ProgressCallback& pro
   dataset.residual.assign(steps, 0.0);
   dataset.split = assignSplit(config.episodes, config.test_fraction, config.seed);
   {
-    auto solver = makeForwardSolver(model, options);
+    auto solver = makeForwardSolver(model, options, kind);
     const RodSolution rest = solver->solve(Tensions::Zero());
     dataset.rest_tip = rest.p.empty() ? Eigen::Vector3d(model.geometry.length, 0.0, 0.0) : rest.tipPosition();
   }
@@ -182,7 +184,7 @@ Dataset generateDataset(const DatasetConfig& config, const ProgressCallback& pro
 
   auto work = [&](int worker) {
     try {
-      auto solver = makeForwardSolver(model, options);
+      auto solver = makeForwardSolver(model, options, kind);
       for (int e; (e = next_episode.fetch_add(1)) < config.episodes;) {
         solveEpisode(*solver, config, e, dataset, failures[static_cast<std::size_t>(worker)]);
         done.fetch_add(1);

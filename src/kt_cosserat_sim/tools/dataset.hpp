@@ -67,8 +67,9 @@ struct Dataset {
   std::vector<double> residual;          // [episodes, steps], N m
   std::vector<std::uint8_t> split;       // [episodes], 0 train, 1 test
   Eigen::Vector3d rest_tip = Eigen::Vector3d::Zero();  // tip at zero tensions, m
-  std::vector<StepFailure> failures;                   // ordered by episode and step; at most kMaxRecordedFailures
-  std::size_t failure_count = 0;                       // all non-converged steps
+  std::string limb_yaml;  // the limb file (toLimbYaml) the data were made with; empty in files before format 2
+  std::vector<StepFailure> failures;  // ordered by episode and step; at most kMaxRecordedFailures
+  std::size_t failure_count = 0;      // all non-converged steps
 
   static constexpr std::size_t kMaxRecordedFailures = 1000;
 

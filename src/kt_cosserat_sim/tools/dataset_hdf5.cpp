@@ -72,6 +72,22 @@ std::vector<T> readArray(H5::H5File& file, const std::string& path, const char* 
   return data;
 }
 
+// The limb_yaml attribute, which must be a limb file (a crafted or damaged one is refused here, not later in kt_train
+// or the node that would read it from the weights file).
+std::string readLimbYaml(const H5::Group& root, const std::string& path) {
+  H5::Attribute attribute = root.openAttribute("limb_yaml");
+  if (attribute.getTypeClass() != H5T_STRING)
+    throw std::runtime_error(path + ": the attribute limb_yaml is not a string");
+  std::string text;
+  attribute.read(attribute.getStrType(), text);
+  try {
+    parseLimbYaml(text, path + ": attribute limb_yaml");
+  } catch (const LimbFileError& e) {
+    throw std::runtime_error(e.what());
+  }
+  return text;
+}
+
 }  // namespace
 
 std::string encodeDatasetHdf5(const Dataset& dataset, const DatasetConfig& config) {
@@ -99,7 +115,8 @@ std::string encodeDatasetHdf5(const Dataset& dataset, const DatasetConfig& confi
                "per episode: 0 train, 1 test (80/20 by a shuffle seeded with the root attribute seed)");
 
     H5::Group root = file.openGroup("/");
-    const LimbModel model = config.model.model();
+    const LimbFile limb = config.model.effectiveLimb();
+    const LimbModel& model = limb.model;
     writeString(root, "generator", "kt_dataset (kt_cosserat_sim)");
     writeInt(root, "format_version", kDatasetFormatVersion);
     writeInt(root, "episodes", dataset.episodes);
@@ -108,9 +125,9 @@ std::string encodeDatasetHdf5(const Dataset& dataset, const DatasetConfig& confi
     writeString(root, "mode", toString(config.mode));
     writeDouble(root, "walk_step", config.mode == TensionMode::kWalk ? config.walk_step : 0.0);
     writeDouble(root, "test_fraction", config.test_fraction);
-    writeString(root, "solver", "two-stage");
-    writeInt(root, "nodes", config.model.nodes);
-    writeString(root, "axial_law", config.model.extensible ? "extensible" : "inextensible");
+    writeString(root, "solver", limb.solver_kind == SolverKind::kShooting ? "shooting" : "two-stage");
+    writeInt(root, "nodes", limb.solver.nodes);
+    writeString(root, "axial_law", model.axial_law == AxialLaw::kExtensible ? "extensible" : "inextensible");
     writeDouble(root, "max_tension", model.max_tension);
     writeDouble(root, "length", model.geometry.length);
     writeDouble(root, "base_diameter", model.geometry.base_diameter);
@@ -124,6 +141,9 @@ std::string encodeDatasetHdf5(const Dataset& dataset, const DatasetConfig& confi
     writeDouble(root, "gravity", model.environment.gravity);
     writeVector(root, "gravity_direction", model.environment.gravity_direction);
     writeVector(root, "rest_tip", dataset.rest_tip);
+    // The whole limb as a limb file (toLimbYaml; format version 2): what kt_train copies into the weights file and
+    // `kt_forward --limb` reads back, the attributes above being a summary of it for h5py users.
+    writeString(root, "limb_yaml", toLimbYaml(limb));
     writeString(root, "frame", "limb_base");
     writeString(root, "units",
                 "SI: tensions N, positions and lengths m, densities kg/m^3, gravity m/s^2, modulus Pa, residual N m");
@@ -170,8 +190,10 @@ Dataset readDatasetHdf5(const std::string& path) {
     expect("residual", {E, S});
     dataset.split = readArray<std::uint8_t>(file, path, "split", H5::PredType::NATIVE_UINT8, dims);
     expect("split", {E});
-    H5::Attribute rest = file.openGroup("/").openAttribute("rest_tip");
+    H5::Group root = file.openGroup("/");
+    H5::Attribute rest = root.openAttribute("rest_tip");
     rest.read(H5::PredType::NATIVE_DOUBLE, dataset.rest_tip.data());
+    if (root.attrExists("limb_yaml")) dataset.limb_yaml = readLimbYaml(root, path);
     for (std::uint8_t c : dataset.converged) dataset.failure_count += c ? 0 : 1;
     return dataset;
   } catch (const H5::Exception& e) {

@@ -18,7 +18,8 @@
 namespace kt_cosserat_sim {
 namespace cli {
 
-constexpr int kDatasetFormatVersion = 1;
+// 2: the root attribute limb_yaml (the limb file of the data); version 1 files have none and still load.
+constexpr int kDatasetFormatVersion = 2;
 
 // The HDF5 file as bytes, built in memory. Throws std::runtime_error on failure.
 std::string encodeDatasetHdf5(const Dataset& dataset, const DatasetConfig& config);
@@ -27,7 +28,8 @@ std::string encodeDatasetHdf5(const Dataset& dataset, const DatasetConfig& confi
 // Throws std::runtime_error on failure.
 void writeDatasetHdf5(const OutputTarget& target, const Dataset& dataset, const DatasetConfig& config);
 
-// Reads the arrays back (not the failure messages); throws std::runtime_error on failure.
+// Reads the arrays and the limb_yaml attribute back (not the failure messages); throws std::runtime_error on
+// failure.
 Dataset readDatasetHdf5(const std::string& path);
 
 }  // namespace cli

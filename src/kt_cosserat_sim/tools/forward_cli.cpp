@@ -14,12 +14,15 @@ ForwardArgs parseForwardArgs(const std::vector<std::string>& args) {
   ForwardArgs result;
   result.error = parseToolArgs(args, result.options.model, result.options.help,
                                [&](const std::string& flag, ArgCursor& cursor, std::string& error) {
-                                 if (flag != "--backbone") return FlagResult::kNotAModelFlag;
+                                 bool* target = flag == "--backbone"     ? &result.options.backbone
+                                                : flag == "--print-limb" ? &result.options.print_limb
+                                                                         : nullptr;
+                                 if (!target) return FlagResult::kNotAModelFlag;
                                  if (cursor.hasInlineValue()) {
-                                   error = "--backbone takes no value";
+                                   error = flag + " takes no value";
                                    return FlagResult::kError;
                                  }
-                                 result.options.backbone = true;
+                                 *target = true;
                                  return FlagResult::kParsed;
                                });
   return result;
@@ -38,6 +41,7 @@ std::string forwardUsage(const std::string& program) {
       << modelFlagsHelp()
       << "  --backbone             print every backbone node instead of the tip: one \"x y z\" line per node,\n"
       << "                         base to tip, then an empty line, per configuration\n"
+      << "  --print-limb           print the limb file of the run (--limb with the flags applied) and exit\n"
       << "  --help                 print this help and exit\n"
       << "\n"
       << "A malformed line, a non-finite, negative or above --max-tension tension, or a failed solve prints\n"
@@ -85,12 +89,13 @@ std::string formatPoint(const Eigen::Vector3d& point) {
 }
 
 int runForward(const ForwardOptions& options, std::istream& in, std::ostream& out, std::ostream& err) {
-  auto solver = makeForwardSolver(options.model.model(), options.model.solverOptions());
+  const LimbFile limb = options.model.effectiveLimb();
+  auto solver = makeForwardSolver(limb.model, limb.solver, limb.solver_kind);
   int status = 0;
   long line_number = 0;
   for (std::string line; std::getline(in, line);) {
     ++line_number;
-    const TensionLine parsed = parseTensionLine(line, options.model.max_tension);
+    const TensionLine parsed = parseTensionLine(line, limb.model.max_tension);
     if (parsed.kind == TensionLine::Kind::kSkip) continue;
     if (parsed.kind == TensionLine::Kind::kError) {
       err << "line " << line_number << ": " << parsed.problem << '\n' << std::flush;

@@ -31,6 +31,7 @@ namespace cli {
 struct ForwardOptions {
   ModelFlags model;
   bool backbone = false;
+  bool print_limb = false;  // print the effective limb file (--limb and the model flags applied) and exit
   bool help = false;
 };
 

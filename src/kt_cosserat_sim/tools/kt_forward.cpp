@@ -17,6 +17,10 @@ int main(int argc, char** argv) {
     std::cerr << program << ": " << args.error << "\nTry '" << program << " --help'.\n";
     return 1;
   }
+  if (args.options.print_limb) {
+    std::cout << kt_cosserat_sim::toLimbYaml(args.options.model.effectiveLimb());
+    return 0;
+  }
   if (auto warning = args.options.model.accuracyWarning()) std::cerr << program << ": warning: " << *warning << '\n';
   try {
     return cli::runForward(args.options, std::cin, std::cout, std::cerr);

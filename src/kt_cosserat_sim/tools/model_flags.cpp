@@ -45,30 +45,28 @@ std::optional<unsigned long long> parseUnsigned(const std::string& text) {
   return value;
 }
 
-LimbModel ModelFlags::model() const {
-  LimbModel model;
-  model.environment.fluid_density = fluid_density;
-  model.environment.gravity = gravity;
-  model.axial_law = extensible ? AxialLaw::kExtensible : AxialLaw::kInextensible;
-  model.max_tension = max_tension;
-  return model;
-}
-
-SolverOptions ModelFlags::solverOptions() const {
-  SolverOptions options;
-  options.nodes = nodes;
-  return options;
+LimbFile ModelFlags::effectiveLimb() const {
+  LimbFile effective = limb;
+  Environment& environment = effective.model.environment;
+  if (fluid_density) environment.fluid_density = *fluid_density;
+  if (gravity) environment.gravity = *gravity;
+  if (extensible) effective.model.axial_law = AxialLaw::kExtensible;
+  if (max_tension) effective.model.max_tension = *max_tension;
+  if (nodes) effective.solver.nodes = *nodes;
+  return effective;
 }
 
 std::optional<std::string> ModelFlags::validate() const {
-  if (auto problem = kt_cosserat_sim::validate(model())) return problem;
-  return kt_cosserat_sim::validate(solverOptions());
+  const LimbFile effective = effectiveLimb();
+  if (auto problem = kt_cosserat_sim::validate(effective.model)) return problem;
+  return kt_cosserat_sim::validate(effective.solver);
 }
 
 std::optional<std::string> ModelFlags::accuracyWarning() const {
-  if (nodes >= kMinAccurateNodes) return std::nullopt;
-  return "--nodes " + std::to_string(nodes) + " is below " + std::to_string(kMinAccurateNodes) +
-         ": tips may be off by more than 0.05 mm (2.1 mm at 10 nodes, 278 mm at 2)";
+  const int count = solverOptions().nodes;
+  if (count >= kMinAccurateNodes) return std::nullopt;
+  return (nodes ? "--nodes " : "solver/nodes ") + std::to_string(count) + " is below " +
+         std::to_string(kMinAccurateNodes) + ": tips may be off by more than 0.05 mm (2.1 mm at 10 nodes, 278 mm at 2)";
 }
 
 std::string ArgCursor::next() {
@@ -96,7 +94,7 @@ std::optional<std::string> ArgCursor::value() {
 
 namespace {
 
-bool numberFlag(const std::string& flag, ArgCursor& cursor, double& target, std::string& error) {
+bool numberFlag(const std::string& flag, ArgCursor& cursor, std::optional<double>& target, std::string& error) {
   const auto text = cursor.value();
   if (!text) {
     error = flag + " needs a value";
@@ -116,7 +114,7 @@ bool numberFlag(const std::string& flag, ArgCursor& cursor, double& target, std:
 FlagResult parseModelFlag(const std::string& flag, ArgCursor& cursor, ModelFlags& flags, std::string& error) {
   struct NumberFlag {
     const char* name;
-    double* target;
+    std::optional<double>* target;
     bool zero_allowed;
     double max;
     const char* requirement;
@@ -131,13 +129,32 @@ FlagResult parseModelFlag(const std::string& flag, ArgCursor& cursor, ModelFlags
   for (const NumberFlag& number : numbers) {
     if (flag != number.name) continue;
     if (!numberFlag(flag, cursor, *number.target, error)) return FlagResult::kError;
-    const double value = *number.target;
+    const double value = **number.target;
     if (value < 0.0 || (value == 0.0 && !number.zero_allowed) || value > number.max) {
       std::ostringstream out;
       out << flag << " " << value << " " << number.requirement;
       error = out.str();
       return FlagResult::kError;
     }
+    return FlagResult::kParsed;
+  }
+  if (flag == "--limb") {
+    const auto path = cursor.value();
+    if (!path || path->empty()) {
+      error = "--limb needs a limb file";
+      return FlagResult::kError;
+    }
+    if (!flags.limb_path.empty()) {
+      error = "--limb given twice ('" + flags.limb_path + "' and '" + *path + "')";
+      return FlagResult::kError;
+    }
+    try {
+      flags.limb = readLimbFile(*path);
+    } catch (const LimbFileError& e) {
+      error = e.what();
+      return FlagResult::kError;
+    }
+    flags.limb_path = *path;
     return FlagResult::kParsed;
   }
   if (flag == "--nodes") {
@@ -166,18 +183,24 @@ FlagResult parseModelFlag(const std::string& flag, ArgCursor& cursor, ModelFlags
 }
 
 std::string modelFlagsHelp() {
-  const ModelFlags defaults;
+  const LimbFile defaults;
   std::ostringstream out;
-  out << "  --fluid-density KG_M3  density of the surrounding fluid (default " << defaults.fluid_density
-      << "; 0 = in air; at most " << ModelFlagLimits::kMaxFluidDensity << ")\n"
-      << "  --gravity M_S2         gravitational acceleration along +x of limb_base (default " << defaults.gravity
-      << "; 0 disables gravity; at most " << ModelFlagLimits::kMaxGravity << ")\n"
-      << "  --nodes N              backbone nodes from base to tip, both included (default " << defaults.nodes
+  out << "  --limb FILE            the limb file: geometry, material, environment, axial law, max tension, solver\n"
+      << "                         (kt_cosserat_sim/docs/limb_file.md); default: the library's limb, which is\n"
+      << "                         kt_bringup/config/limb.yaml. The defaults below are the library's; each flag below\n"
+      << "                         that is given replaces the file's value, whatever the order of the two\n"
+      << "  --fluid-density KG_M3  density of the surrounding fluid (default "
+      << defaults.model.environment.fluid_density << "; 0 = in air; at most " << ModelFlagLimits::kMaxFluidDensity
+      << ")\n"
+      << "  --gravity M_S2         gravitational acceleration along the limb file's gravity_direction (default "
+      << defaults.model.environment.gravity << "; 0 disables gravity; at most " << ModelFlagLimits::kMaxGravity << ")\n"
+      << "  --nodes N              backbone nodes from base to tip, both included (default " << defaults.solver.nodes
       << ", in [2, " << kMaxSolverNodes << "]);\n"
       << "                         below " << kMinAccurateNodes
       << " the tip may be off by more than 0.05 mm (a warning is printed)\n"
-      << "  --extensible           linear extensible axial law E A eps3 = n3 (default: inextensible)\n"
-      << "  --max-tension N        largest admissible tendon tension in newtons (default " << defaults.max_tension
+      << "  --extensible           linear extensible axial law E A eps3 = n3 (default: the file's axial_law,\n"
+      << "                         inextensible by default)\n"
+      << "  --max-tension N        largest admissible tendon tension in newtons (default " << defaults.model.max_tension
       << ", at most " << ModelFlagLimits::kMaxTension << ")\n"
       << "  numbers: decimal as strtod reads them; subnormals (1e-320) are accepted as finite values, magnitudes\n"
       << "           below them are 0, above the largest double infinite (rejected)\n";

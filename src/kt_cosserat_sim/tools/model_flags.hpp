@@ -1,7 +1,8 @@
-// Flags shared by the command-line tools (kt_forward, kt_dataset): the model and solver settings a user may change,
-// and strict parsing of numbers. Everything in SI units.
+// Flags shared by the command-line tools (kt_forward, kt_dataset, kt_ik, kt_evaluate, kt_calibrate): the limb file
+// (--limb FILE), the few model settings that have their own flag, and strict parsing of numbers. SI units.
 #pragma once
 
+#include "kt_cosserat_sim/limb_file.hpp"
 #include "kt_cosserat_sim/limb_parameters.hpp"
 
 #include <functional>
@@ -25,15 +26,24 @@ std::optional<double> parseFiniteDouble(const std::string& text);
 std::optional<int> parseInt(const std::string& text);
 std::optional<unsigned long long> parseUnsigned(const std::string& text);
 
+// The limb a tool runs: the library's defaults or the limb file of --limb FILE, and on top of it the older model
+// flags. Order rule: a model flag given replaces the file's value whatever the order of the two on the command line
+// (--gravity 0 --limb f.yaml is f.yaml in zero gravity); --extensible sets the extensible axial law (a file's
+// extensible law cannot be switched off by a flag: edit the file).
 struct ModelFlags {
-  double fluid_density = 1000.0;  // kg/m^3
-  double gravity = 9.81;          // m/s^2; 0 disables gravity
-  int nodes = SolverOptions{}.nodes;
-  bool extensible = false;
-  double max_tension = 10.0;  // N
+  LimbFile limb;                        // the defaults, or the file of --limb
+  std::string limb_path;                // the file of --limb; empty: the library's defaults
+  std::optional<double> fluid_density;  // --fluid-density, kg/m^3
+  std::optional<double> gravity;        // --gravity, m/s^2; 0 disables gravity
+  std::optional<int> nodes;             // --nodes
+  bool extensible = false;              // --extensible
+  std::optional<double> max_tension;    // --max-tension, N
 
-  LimbModel model() const;
-  SolverOptions solverOptions() const;
+  // The limb with the flags applied; model(), solverOptions() and solverKind() are its parts.
+  LimbFile effectiveLimb() const;
+  LimbModel model() const { return effectiveLimb().model; }
+  SolverOptions solverOptions() const { return effectiveLimb().solver; }
+  SolverKind solverKind() const { return limb.solver_kind; }
   // The first problem of the resulting model or solver options (e.g. --nodes 1), or nothing.
   std::optional<std::string> validate() const;
   // A warning for valid settings that give inaccurate answers (fewer than kMinAccurateNodes nodes), or nothing.
@@ -67,8 +77,9 @@ class ArgCursor {
 
 enum class FlagResult { kNotAModelFlag, kParsed, kError };
 
-// Consumes `flag` (already returned by cursor.next()) when it is one of the model flags
-// --fluid-density, --gravity, --nodes, --extensible, --max-tension; `error` describes a bad value.
+// Consumes `flag` (already returned by cursor.next()) when it is one of the model flags --limb (read at once: a
+// LimbFileError's message is the error), --fluid-density, --gravity, --nodes, --extensible, --max-tension; `error`
+// describes a bad value.
 FlagResult parseModelFlag(const std::string& flag, ArgCursor& cursor, ModelFlags& flags, std::string& error);
 
 // The argument loop of the simulator tools (kt_forward, kt_ik, kt_evaluate): --help / -h sets `help`; every other

@@ -207,6 +207,27 @@ TEST(KtEvaluateBinary, WritesTheReportFiguresAndRolloutsAndRejectsBadArguments) 
   const auto raw = runProcess(bin + " --data '" + kDir + "/d.h5' --model '" + f + "' --no-refine", "");
   EXPECT_EQ(0, raw.status) << raw.err;
   EXPECT_EQ(std::string::npos, raw.out.find("refinement |")) << raw.out;
+  EXPECT_EQ(std::string::npos, raw.err.find("another limb")) << raw.err;  // the dataset's own limb
+
+  // --limb: the closed loop runs the file's limb; the dataset's limb (the defaults) differs, which is said.
+  runProcess("printf 'material:\\n  youngs_modulus: 87500.0\\n' > '" + kDir + "/stiff.yaml'", "");
+  const std::string stiff_run = bin + " --data '" + kDir + "/d.h5' --model '" + f + "' --no-refine --limb '" + kDir;
+  const auto stiff = runProcess(stiff_run + "/stiff.yaml'", "");
+  EXPECT_EQ(0, stiff.status) << stiff.err;
+  EXPECT_NE(std::string::npos,
+            stiff.err.find("was made with another limb than the one evaluated (--limb and the model flags):\n"
+                           "material/youngs_modulus: 70000 (dataset) vs 87500 (evaluated), +25 %\n"))
+      << stiff.err;
+  // Table III's row (the closed loop through the simulator) changes with the limb.
+  auto tableThreeRow = [](const std::string& out) {
+    const auto row = out.find("| ffnn |", out.find("Table III"));
+    return row == std::string::npos ? std::string() : out.substr(row, out.find('\n', row) - row);
+  };
+  ASSERT_FALSE(tableThreeRow(raw.out).empty()) << raw.out;
+  EXPECT_NE(tableThreeRow(raw.out), tableThreeRow(stiff.out));
+  const auto bad_limb = runProcess(stiff_run + "'", "");  // a folder
+  EXPECT_EQ(1, bad_limb.status);
+  EXPECT_NE(std::string::npos, bad_limb.err.find(kDir + ": is a directory, not a limb file")) << bad_limb.err;
   runProcess("rm -rf '" + kDir + "'", "");
 }
 

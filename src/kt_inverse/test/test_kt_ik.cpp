@@ -119,11 +119,11 @@ TEST(RunIk, PrintsTheAppliedTensionsAndTheTipTheSimulatorReachesWithThem) {
       ASSERT_EQ(7u, v.size()) << run.out[i];
       const Eigen::Vector4d printed(v[0], v[1], v[2], v[3]);
       const Eigen::Vector3d goal(numbers(goals[i]).data());
-      const Eigen::Vector4d expected = clampTensions(reference->predict(tip, T, goal), flags.max_tension);
+      const Eigen::Vector4d expected = clampTensions(reference->predict(tip, T, goal), flags.model().max_tension);
       EXPECT_LT((printed - expected).cwiseAbs().maxCoeff(), 1e-6 * (1.0 + expected.cwiseAbs().maxCoeff()))
           << variantName(kind) << " step " << i;
       EXPECT_GE(printed.minCoeff(), 0.0);
-      EXPECT_LE(printed.maxCoeff(), flags.max_tension);
+      EXPECT_LE(printed.maxCoeff(), flags.model().max_tension);
       const kt_cosserat_sim::RodSolution rod = solver->solve(printed);
       ASSERT_TRUE(rod.converged);
       EXPECT_LT((rod.tipPosition() - Eigen::Vector3d(v[4], v[5], v[6])).norm(), 1e-7) << variantName(kind);
@@ -180,8 +180,8 @@ TEST(ParseIkArgs, AcceptsModelVariantAndSimulatorFlagsAndRejectsTheRest) {
   ASSERT_TRUE(ok.error.empty()) << ok.error;
   EXPECT_EQ("m.ktw", ok.options.model_file);
   EXPECT_EQ(ModelKind::kGptStream, ok.options.variant.value());
-  EXPECT_EQ(0.0, ok.options.model.gravity);
-  EXPECT_EQ(31, ok.options.model.nodes);
+  EXPECT_EQ(0.0, ok.options.model.model().environment.gravity);
+  EXPECT_EQ(31, ok.options.model.solverOptions().nodes);
   EXPECT_EQ("--variant: 'gpt' is not one of window, stream, ffnn", cli::parseIkArgs({"--variant", "gpt"}).error);
   EXPECT_EQ("--model needs a value", cli::parseIkArgs({"--model"}).error);
   EXPECT_EQ("unknown option '--bogus'", cli::parseIkArgs({"--bogus"}).error);
@@ -282,7 +282,7 @@ TEST(RunIk, RefinedTensionsReachTheGoalAndAnUnreachableGoalGetsItsNearestTip) {
     const Eigen::Vector4d printed(v[0], v[1], v[2], v[3]);
     const Eigen::Vector3d tip(v[4], v[5], v[6]);
     EXPECT_GE(printed.minCoeff(), 0.0);
-    EXPECT_LE(printed.maxCoeff(), options.model.max_tension);
+    EXPECT_LE(printed.maxCoeff(), options.model.model().max_tension);
     EXPECT_LT((solver->solve(printed).tipPosition() - tip).norm(), 1e-7);
     const double distance = (tip - goals[i]).norm();
     if (i == 0 || i == 3) {
@@ -344,4 +344,42 @@ TEST(KtIkBinary, MinimalTensionPullsLessThanTheRawModel) {
   EXPECT_EQ(3, unreachable.status);
   EXPECT_NE(std::string::npos, unreachable.err.find("line 1: unreachable, nearest reachable tip")) << unreachable.err;
   EXPECT_EQ(1u, lines(unreachable.out).size());
+}
+
+// --limb FILE: the simulated limb (and the refiner's model) is the file's. Tips of the stiffer limb (3 6 1 2 N and
+// 1 1 5 3 N) are off the default limb's reachable surface (its weight sags it differently: 8.6 mm away), and on the
+// file's limb's: kt_ik with --limb reaches them, without it reports them unreachable (exit 3).
+TEST(KtIkBinary, RunsTheLimbOfALimbFile) {
+  const std::string bin = std::string("'") + KT_IK_BINARY + "'";
+  const std::string limb = "/tmp/test_kt_ik_" + std::to_string(::getpid()) + "_stiff.yaml";
+  runProcess("printf 'material:\\n  youngs_modulus: 87500.0\\n' > '" + limb + "'", "");
+  kt_cosserat_sim::LimbModel stiff_model;
+  stiff_model.material.youngs_modulus = 87500.0;
+  auto solver = kt_cosserat_sim::makeForwardSolver(stiff_model, kt_cosserat_sim::SolverOptions{});
+  std::string goals;
+  std::vector<Eigen::Vector3d> tips;
+  for (const kt_cosserat_sim::Tensions& T :
+       {kt_cosserat_sim::Tensions(3, 6, 1, 2), kt_cosserat_sim::Tensions(1, 1, 5, 3)}) {
+    tips.push_back(solver->solve(T).tipPosition());
+    char line[128];
+    std::snprintf(line, sizeof line, "%.9f %.9f %.9f\n", tips.back().x(), tips.back().y(), tips.back().z());
+    goals += line;
+  }
+  const auto base = runProcess(bin + " --variant ffnn", goals);
+  const auto stiff = runProcess(bin + " --variant ffnn --limb '" + limb + "'", goals);
+  EXPECT_EQ(3, base.status) << base.err;
+  EXPECT_NE(std::string::npos, base.err.find("line 1: unreachable")) << base.err;
+  ASSERT_EQ(0, stiff.status) << stiff.err;
+  const std::vector<std::string> b = lines(stiff.out);
+  ASSERT_EQ(2u, b.size());
+  for (std::size_t i = 0; i < b.size(); ++i) {
+    const std::vector<double> v = numbers(b[i]);
+    ASSERT_EQ(7u, v.size());
+    EXPECT_LT((Eigen::Vector3d(v[4], v[5], v[6]) - tips[i]).norm(), 1e-5) << "goal " << i;
+  }
+  std::remove(limb.c_str());
+  const auto bad = runProcess(bin + " --limb '" + limb + "'", goals);  // removed: cannot open
+  EXPECT_EQ(1, bad.status);
+  EXPECT_NE(std::string::npos, bad.err.find(limb + ": cannot open: No such file or directory")) << bad.err;
+  EXPECT_TRUE(bad.out.empty());
 }

@@ -50,7 +50,7 @@ IkArgs parseIkArgs(const std::vector<std::string>& args) {
   if (result.error.empty() && !o.help) {
     if (o.nearest && !o.refine) {
       result.error = "--nearest needs the refinement (drop --no-refine)";
-    } else if (auto problem = validate(o.refiner, o.model.max_tension)) {
+    } else if (auto problem = validate(o.refiner, o.model.model().max_tension)) {
       result.error = "--redundancy: " + *problem;
     }
   }

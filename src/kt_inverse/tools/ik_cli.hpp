@@ -22,7 +22,7 @@
 //   flags   --model FILE (default: the shipped model of the variant), --variant window|stream|ffnn (default:
 //           kDefaultVariant, or the kind of --model), --refine (default) / --no-refine, --redundancy
 //           min_tension|min_change|pretension[=N] (default min_tension), --nearest, kt_forward's limb-model and
-//           simulator flags (--fluid-density, --gravity, --nodes, --extensible, --max-tension).
+//           simulator flags (--limb FILE, --fluid-density, --gravity, --nodes, --extensible, --max-tension).
 #pragma once
 
 #include <Eigen/Core>

@@ -7,10 +7,13 @@ namespace kt_inverse {
 
 IkRollout::IkRollout(std::unique_ptr<TensionPredictor> predictor, const kt_cosserat_sim::cli::ModelFlags& flags,
                      const std::optional<RefinerOptions>& refine)
-    : predictor_(std::move(predictor)), max_tension_(flags.max_tension), length_(flags.model().geometry.length) {
+    : predictor_(std::move(predictor)),
+      max_tension_(flags.model().max_tension),
+      length_(flags.model().geometry.length) {
   if (auto problem = flags.validate()) throw std::invalid_argument(*problem);
-  solver_ = kt_cosserat_sim::makeForwardSolver(flags.model(), flags.solverOptions());
-  if (refine) refiner_.emplace(flags.model(), flags.solverOptions(), *refine);
+  const kt_cosserat_sim::LimbFile limb = flags.effectiveLimb();
+  solver_ = kt_cosserat_sim::makeForwardSolver(limb.model, limb.solver, limb.solver_kind);
+  if (refine) refiner_.emplace(limb.model, limb.solver, *refine);
   const kt_cosserat_sim::RodSolution rest = solver_->solve(kt_cosserat_sim::Tensions::Zero());
   if (!rest.converged || rest.p.empty())
     throw std::runtime_error("the simulator cannot solve the rest state: " + rest.message);

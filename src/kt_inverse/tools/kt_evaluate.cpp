@@ -59,7 +59,19 @@ int usageError(const std::string& message) {
 
 int run(const Options& o) {
   const sim::Dataset data = sim::readDatasetHdf5(o.data);
-  if (auto problem = sim::validateValues(data, o.flags.max_tension)) throw std::runtime_error(o.data + ": " + *problem);
+  if (auto problem = sim::validateValues(data, o.flags.model().max_tension))
+    throw std::runtime_error(o.data + ": " + *problem);
+  // Evaluated in another limb than its data's, a model is measured against the wrong simulator: said, not refused
+  // (a deliberate mismatch is an experiment of its own).
+  if (!data.limb_yaml.empty()) {
+    const auto differences = kt_cosserat_sim::compareLimbModels(
+        kt_cosserat_sim::parseLimbYaml(data.limb_yaml, o.data).model, o.flags.model());
+    if (!differences.empty()) {
+      std::cerr << "kt_evaluate: warning: " << o.data
+                << " was made with another limb than the one evaluated (--limb and the model flags):\n"
+                << kt_cosserat_sim::describeDifferences(differences, "dataset", "evaluated");
+    }
+  }
   std::vector<std::string> models = o.models;
   if (models.empty())
     for (ModelKind k : {ModelKind::kGptWindow, ModelKind::kGptStream, ModelKind::kFfnn})
@@ -172,7 +184,8 @@ int main(int argc, char** argv) {
   if (o.data.empty()) return usageError("--data is required");
   if (o.evaluation.refine) {
     *o.evaluation.refine = redundancy;
-    if (auto problem = validate(redundancy, o.flags.max_tension)) return usageError("--redundancy: " + *problem);
+    if (auto problem = validate(redundancy, o.flags.model().max_tension))
+      return usageError("--redundancy: " + *problem);
   }
   if (auto warning = o.flags.accuracyWarning()) std::cerr << "kt_evaluate: warning: " << *warning << '\n';
   try {
