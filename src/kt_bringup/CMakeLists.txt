@@ -182,3 +182,17 @@ if(CATKIN_ENABLE_TESTING)
     add_dependencies(test_limb_state_assembler ${catkin_EXPORTED_TARGETS})
   endif()
 endif()
+
+if(CATKIN_ENABLE_TESTING)
+  # The real-limb path under rostest (launch/real_limb.launch): a simulated limb with E x1.2 behind a mocap-like tip
+  # (1 mm noise, 20 ms delay) and JointState tensions, the assembler, kt_inverse_node: goals within 2 mm of the true
+  # tip.
+  add_executable(test_real_limb EXCLUDE_FROM_ALL test/real_limb/test_real_limb.cpp)
+  target_include_directories(test_real_limb PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(test_real_limb kt_limb_file ${catkin_LIBRARIES} GTest::gtest)
+  add_dependencies(test_real_limb ${catkin_EXPORTED_TARGETS})
+  if(TARGET tests)
+    add_dependencies(tests test_real_limb limb_state_assembler)
+  endif()
+  add_rostest(test/real_limb/real_limb.test DEPENDENCIES limb_state_assembler test_real_limb)
+endif()

@@ -1,0 +1,224 @@
+// rostest node of real_limb.test: the whole real-limb path (launch/real_limb.launch) with a simulated limb whose
+// Young's modulus is x1.2 the IK model's, seen through a mocap-like tip (1 mm noise per axis, 20 ms delay) and
+// load-cell-like tensions: goals the limb reaches (its tips for known tensions) are reached within 2 mm of the TRUE
+// tip (kt/sim/limb_state, which nothing in the path reads), with the corrections counted.
+//   ~sim_limb: the simulated limb's limb file, to compute goals it reaches
+//   ~max_error (m): the largest true tip error allowed
+#include "kt_cosserat_sim/forward_solver.hpp"
+#include "kt_cosserat_sim/limb_file.hpp"
+
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <geometry_msgs/PointStamped.h>
+#include <gtest/gtest.h>
+#include <kt_msgs/IkResult.h>
+#include <kt_msgs/LimbState.h>
+#include <kt_msgs/TendonForces.h>
+#include <ros/ros.h>
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace {
+
+const ros::Duration kTimeout(60.0);
+
+bool waitFor(const std::function<bool()>& condition, ros::Duration timeout = kTimeout) {
+  const ros::Time end = ros::Time::now() + timeout;
+  while (ros::ok() && ros::Time::now() < end) {
+    if (condition()) return true;
+    ros::Duration(0.01).sleep();
+  }
+  return condition();
+}
+
+Eigen::Vector3d tipOf(const kt_msgs::LimbState& s) {
+  return Eigen::Vector3d(s.tip_pose.position.x, s.tip_pose.position.y, s.tip_pose.position.z);
+}
+
+class Harness {
+ public:
+  Harness() {
+    ros::NodeHandle nh;
+    goal_pub_ = nh.advertise<geometry_msgs::PointStamped>("kt/goal", 10);
+    subs_.push_back(nh.subscribe("kt/ik_result", 100, &Harness::onResult, this));
+    subs_.push_back(nh.subscribe("kt/limb_state", 10, &Harness::onAssembled, this));
+    subs_.push_back(nh.subscribe("kt/sim/limb_state", 100, &Harness::onTruth, this));
+    subs_.push_back(nh.subscribe("/diagnostics", 100, &Harness::onDiagnostics, this));
+    subs_.push_back(nh.subscribe("kt/tendon_command", 100, &Harness::onCommand, this));
+  }
+
+  // No goal before the whole path runs: the assembler has published a state, the IK node has one (its diagnostics
+  // no longer say it has none), the simulator's truth flows and the node listens for goals.
+  bool waitForPath() {
+    return waitFor([&] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      return assembled_ > 0 && truth_ && node_has_state_ && goal_pub_.getNumSubscribers() > 0 &&
+             subs_[0].getNumPublishers() > 0;
+    });
+  }
+
+  ros::Time sendGoal(const Eigen::Vector3d& p) {
+    geometry_msgs::PointStamped goal;
+    goal.header.stamp = ros::Time::now();
+    goal.header.frame_id = "limb_base";
+    goal.point.x = p.x();
+    goal.point.y = p.y();
+    goal.point.z = p.z();
+    goal_pub_.publish(goal);
+    return goal.header.stamp;
+  }
+
+  std::optional<kt_msgs::IkResult> resultFor(const ros::Time& stamp) {
+    std::optional<kt_msgs::IkResult> found;
+    waitFor([&] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const kt_msgs::IkResult& r : results_) {
+        if (r.header.stamp == stamp) found = r;
+      }
+      return found.has_value();
+    });
+    return found;
+  }
+
+  // The simulator's exact tip under the tensions `T` (its state once it has applied them).
+  std::optional<Eigen::Vector3d> trueTip(const boost::array<double, 4>& T) {
+    std::optional<Eigen::Vector3d> tip;
+    waitFor([&] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (truth_ && std::equal(T.begin(), T.end(), truth_->tension.begin())) tip = tipOf(*truth_);
+      return tip.has_value();
+    });
+    return tip;
+  }
+
+  // Every command of the goal stamped `stamp` with the simulator's true tip under it, one a line (a failure's story).
+  std::string history(const ros::Time& stamp, const Eigen::Vector3d& goal) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::string out;
+    for (const kt_msgs::TendonForces& c : commands_) {
+      if (c.header.stamp != stamp) continue;
+      char line[200];
+      std::snprintf(line, sizeof line, "  command (%.4f %.4f %.4f %.4f) N", c.tension[0], c.tension[1], c.tension[2],
+                    c.tension[3]);
+      out += line;
+      for (const kt_msgs::LimbState& t : truths_) {
+        if (!std::equal(c.tension.begin(), c.tension.end(), t.tension.begin())) continue;
+        std::snprintf(line, sizeof line, ": true tip %.3f mm from the goal", 1e3 * (tipOf(t) - goal).norm());
+        out += line;
+        break;
+      }
+      out += "\n";
+    }
+    return out;
+  }
+
+  std::optional<diagnostic_msgs::DiagnosticStatus> assemblerStatus() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return assembler_status_;
+  }
+
+ private:
+  void onResult(const kt_msgs::IkResult::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    results_.push_back(*msg);
+  }
+  void onAssembled(const kt_msgs::LimbState::ConstPtr&) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++assembled_;
+  }
+  void onTruth(const kt_msgs::LimbState::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    truth_ = *msg;
+    // One state per new tension set (the republished ones repeat it): a few dozen in the whole test.
+    if (truths_.empty() || !std::equal(msg->tension.begin(), msg->tension.end(), truths_.back().tension.begin())) {
+      truths_.push_back(*msg);
+    }
+  }
+  void onCommand(const kt_msgs::TendonForces::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    commands_.push_back(*msg);
+  }
+  void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& s : msg->status) {
+      if (s.name == "kt_inverse_node: inverse kinematics" && s.message.find("no limb state") == std::string::npos) {
+        node_has_state_ = true;
+      }
+      if (s.name == "limb_state_assembler: sensor inputs") assembler_status_ = s;
+    }
+  }
+
+  ros::Publisher goal_pub_;
+  std::vector<ros::Subscriber> subs_;
+  std::mutex mutex_;
+  std::vector<kt_msgs::IkResult> results_;
+  unsigned long assembled_ = 0;
+  std::optional<kt_msgs::LimbState> truth_;
+  std::vector<kt_msgs::LimbState> truths_;
+  std::vector<kt_msgs::TendonForces> commands_;
+  bool node_has_state_ = false;
+  std::optional<diagnostic_msgs::DiagnosticStatus> assembler_status_;
+};
+
+std::unique_ptr<Harness> harness;
+
+TEST(RealLimb, GoalsAreReachedWithinTwoMillimetresOfTheTrueTip) {
+  ros::NodeHandle pnh("~");
+  std::string sim_limb;
+  ASSERT_TRUE(pnh.getParam("sim_limb", sim_limb));
+  double max_error = 0.002;
+  pnh.getParam("max_error", max_error);
+  const kt_cosserat_sim::LimbFile limb = kt_cosserat_sim::readLimbFile(sim_limb);
+  const auto solver = kt_cosserat_sim::makeForwardSolver(limb.model, limb.solver, limb.solver_kind);
+  ASSERT_TRUE(harness->waitForPath()) << "the real-limb path did not start (assembler state, IK node's state)";
+
+  const std::vector<Eigen::Vector4d> tensions = {{3, 9, 1, 4}, {6, 2, 5, 1}, {1, 1, 8, 3}, {0, 5, 0, 0},
+                                                 {4, 0, 0, 6}, {0, 4, 2, 0}, {0, 3, 5, 0}, {5, 0, 1, 4}};
+  double sum = 0.0, max = 0.0;
+  int corrections = 0;
+  for (const Eigen::Vector4d& T : tensions) {
+    const kt_cosserat_sim::RodSolution s = solver->solve(T);
+    ASSERT_TRUE(s.converged) << s.message;
+    const Eigen::Vector3d goal = s.tipPosition();
+    const ros::Time stamp = harness->sendGoal(goal);
+    const std::optional<kt_msgs::IkResult> result = harness->resultFor(stamp);
+    ASSERT_TRUE(result.has_value()) << "no kt/ik_result for goal " << goal.transpose();
+    const std::optional<Eigen::Vector3d> truth = harness->trueTip(result->tension);
+    ASSERT_TRUE(truth.has_value()) << "the simulator never reported the last command's tensions";
+    const double error = (*truth - goal).norm();
+    std::printf("goal (%.4f %.4f %.4f): %d command(s), measured (averaged) error %.3f mm, true error %.3f mm, %s\n",
+                goal.x(), goal.y(), goal.z(), result->steps, 1e3 * result->error, 1e3 * error,
+                result->message.empty() ? "reached" : result->message.c_str());
+    EXPECT_LE(error, max_error) << "goal " << goal.transpose() << ":\n" << harness->history(stamp, goal);
+    sum += error;
+    max = std::max(max, error);
+    corrections += result->steps - 1;
+  }
+  std::printf("true tip error over %zu goals: mean %.3f mm, max %.3f mm; %d corrections (%.2f per goal)\n",
+              tensions.size(), 1e3 * sum / tensions.size(), 1e3 * max, corrections,
+              static_cast<double>(corrections) / tensions.size());
+  const std::optional<diagnostic_msgs::DiagnosticStatus> status = harness->assemblerStatus();
+  ASSERT_TRUE(status.has_value()) << "no /diagnostics from limb_state_assembler";
+  EXPECT_EQ(status->level, diagnostic_msgs::DiagnosticStatus::OK) << status->message;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "test_real_limb");
+  ros::AsyncSpinner spinner(2);
+  spinner.start();
+  harness = std::make_unique<Harness>();
+  const int result = RUN_ALL_TESTS();
+  harness.reset();
+  return result;
+}
