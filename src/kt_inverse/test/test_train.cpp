@@ -1,4 +1,5 @@
-// kt_train: the small configuration trains and its test loss falls, the export loads, resume continues.
+// kt_train: the small configuration trains and its test loss falls, the export loads and carries the dataset's limb
+// (weights metadata), resume continues (and refuses data of another limb), a dataset without a limb is a warning.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -12,11 +13,14 @@
 #include <string>
 #include <vector>
 
+#include "dataset_hdf5.hpp"
+#include "kt_cosserat_sim/limb_file.hpp"
 #include "kt_inverse/ffnn_runtime.hpp"
 #include "kt_inverse/gpt_runtime.hpp"
 #include "kt_inverse/plot.hpp"
 #include "kt_inverse/weights_file.hpp"
 #include "reference_forward.hpp"
+#include "train_config.hpp"
 
 namespace {
 
@@ -79,6 +83,14 @@ void expectRuntimeMatchesTorch(const std::string& path, int rows) {
   }
 }
 
+std::string readText(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// The limb kt_dataset stored in the file (toLimbYaml text).
+std::string datasetLimb(const std::string& path) { return kt_cosserat_sim::cli::readDatasetHdf5(path).limb_yaml; }
+
 class Train : public ::testing::Test {
  protected:
   // 40 episodes of a bounded random walk of the tensions (32 train, 8 test), a coarse 9-node rod: under a second.
@@ -120,6 +132,23 @@ TEST_F(Train, CiSmallTestLossFallsAndExportLoads) {
   EXPECT_EQ(w.gpt.n_layer, 2);
   EXPECT_NO_THROW(kt_inverse::validateTensors(w, out + "/ci_small.ktw"));
   expectRuntimeMatchesTorch(out + "/ci_small.ktw", 25);
+  // The metadata: the dataset's limb (its 9-node solver included), the configuration, the data.
+  const std::string limb = datasetLimb(kDir + "/data.h5");
+  ASSERT_FALSE(limb.empty());
+  EXPECT_EQ(w.version, 2u);
+  ASSERT_TRUE(w.metadata.count(kt_inverse::kLimbMetadataKey));
+  EXPECT_EQ(w.metadata.at(kt_inverse::kLimbMetadataKey), limb);
+  EXPECT_EQ(kt_cosserat_sim::parseLimbYaml(limb, "metadata").solver.nodes, 9);
+  EXPECT_EQ(w.metadata.at("limb_source"), "dataset " + kDir + "/data.h5");
+  EXPECT_EQ(w.metadata.at("created_by"), "kt_train --config ci_small");
+  EXPECT_EQ(w.metadata.at("dataset"), kDir + "/data.h5");
+  EXPECT_EQ(w.metadata.at("dataset_episodes"), "40");
+  const kt_inverse::trainer::TrainConfig config =
+      kt_inverse::trainer::parseTrainConfig(w.metadata.at("training_config"), "metadata");
+  EXPECT_EQ(config.n_layer, 2);
+  EXPECT_EQ(config.lr, 3e-3);
+  EXPECT_EQ(config.window_stride, 5);
+  EXPECT_EQ(readText(out + ".log").find("records no limb"), std::string::npos);
   std::ifstream log(out + ".log");
   std::stringstream ss;
   ss << log.rdbuf();
@@ -143,6 +172,42 @@ TEST_F(Train, ResumeContinuesTheEpochCount) {
   EXPECT_NE(ss.str().find("resumed"), std::string::npos) << ss.str();
   EXPECT_NE(ss.str().find("epoch 3/3"), std::string::npos) << ss.str();
   EXPECT_EQ(ss.str().find("epoch 1/3"), std::string::npos) << ss.str();
+  EXPECT_EQ(kt_inverse::readWeights(out + "/ci_small.ktw").metadata.at(kt_inverse::kLimbMetadataKey),
+            datasetLimb(kDir + "/data.h5"));
+}
+
+// A checkpoint records the limb of its data: resuming on data of another limb is refused, naming what differs.
+TEST_F(Train, ResumeOnDataOfAnotherLimbFails) {
+  const std::string out = kDir + "/other_limb", other = kDir + "/other_limb.h5";
+  ASSERT_EQ(run(std::string(KT_DATASET_BINARY) + " --mode walk --step 0.5 --episodes 40 --steps 76 --nodes 9 " +
+                "--seed 5 --gravity 9.0 --quiet --out " + other + " > /dev/null 2>&1"),
+            0);
+  const std::string base = kTrain + " --config ci_small --set epochs=2 --set n_layer=1 --out-dir " + out;
+  ASSERT_EQ(run(base + " --data " + kDir + "/data.h5 --epochs-this-run 1 > /dev/null 2>&1"), 0);
+  EXPECT_EQ(run(base + " --data " + other + " --resume > " + out + ".log 2>&1"), 1);
+  const std::string said = readText(out + ".log");
+  EXPECT_NE(said.find("cannot resume: the checkpoint was trained on data of another limb than " + other),
+            std::string::npos)
+      << said;
+  EXPECT_NE(said.find("environment/gravity: 9.81 (checkpoint) vs 9 (dataset)"), std::string::npos) << said;
+}
+
+// A dataset written before kt_dataset stored the limb (here: the attribute removed): a warning, no limb key.
+TEST_F(Train, ADatasetWithoutALimbGivesAWarningAndNoLimbKey) {
+  const std::string data = kDir + "/no_limb.h5", out = kDir + "/no_limb";
+  ASSERT_EQ(run("cp " + kDir + "/data.h5 " + data + " && /usr/bin/python3 -c \"import h5py; f = h5py.File('" + data +
+                "', 'a'); del f.attrs['limb_yaml']; f.close()\""),
+            0);
+  ASSERT_TRUE(datasetLimb(data).empty());
+  ASSERT_EQ(run(kTrain + " --config ci_small --set epochs=1 --set n_layer=1 --data " + data + " --out-dir " + out +
+                " > " + out + ".log 2>&1"),
+            0);
+  const std::string said = readText(out + ".log");
+  EXPECT_NE(said.find("kt_train: warning: " + data + " records no limb"), std::string::npos) << said;
+  const kt_inverse::WeightsFile w = kt_inverse::readWeights(out + "/ci_small.ktw");
+  EXPECT_FALSE(w.metadata.count(kt_inverse::kLimbMetadataKey));
+  EXPECT_FALSE(w.metadata.count("limb_source"));
+  EXPECT_EQ(w.metadata.at("dataset"), data);
 }
 
 TEST_F(Train, ResumeWithADifferentArchitectureFails) {

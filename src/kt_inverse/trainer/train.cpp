@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -129,6 +130,12 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
 
   // ---- data ----
   const Episodes episodes = readEpisodes(opt.data);
+  const std::map<std::string, std::string> metadata = trainingMetadata(c, opt.data, episodes);
+  if (episodes.limb_yaml.empty())
+    std::fprintf(stderr,
+                 "kt_train: warning: %s records no limb (a dataset written before kt_dataset stored one): %s will "
+                 "have no limb metadata, and kt_inverse_node cannot check it against its IK model\n",
+                 opt.data.c_str(), weights_path.c_str());
   const bool ffnn = c.model == "ffnn";
   const ModelKind kind =
       ffnn ? ModelKind::kFfnn : (c.model == "stream" ? ModelKind::kGptStream : ModelKind::kGptWindow);
@@ -238,6 +245,11 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
     in.read("optimizer", opt_in);
     optimizer.load(opt_in);
     in.read("epoch", ep);
+    c10::IValue limb;  // absent from checkpoints written before the weights file recorded the limb
+    if (in.try_read("limb", limb)) {
+      const std::string problem = resumeLimbProblem(limb.toStringRef(), opt.data, episodes);
+      if (!problem.empty()) throw std::runtime_error(problem);
+    }
     torch::Tensor hist;
     in.read("history", hist);
     for (int64_t r = 0; r < hist.size(0); ++r) {
@@ -313,6 +325,7 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
     optimizer.save(opt_out);
     out.write("optimizer", opt_out);
     out.write("epoch", c10::IValue(static_cast<int64_t>(epoch)));
+    out.write("limb", c10::IValue(episodes.limb_yaml));
     torch::Tensor hist = torch::empty({static_cast<int64_t>(history.size()), 5}, torch::kFloat64);
     for (size_t k = 0; k < history.size(); ++k) {
       const EpochRecord& h = history[k];
@@ -326,7 +339,9 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
     writeHistory(history_csv, history_png, history_title, history);
   }
 
-  writeWeights(weights_path, model.toWeights());  // toWeights validates against expectedTensors()
+  WeightsFile weights = model.toWeights();  // toWeights validates against expectedTensors()
+  weights.metadata = metadata;
+  writeWeights(weights_path, weights);
   writeHistory(history_csv, history_png, history_title, history);
   say("wrote " + weights_path + ", " + history_csv + ", " + history_png + ", " + checkpoint);
   return history;

@@ -139,5 +139,18 @@ std::string describe(const TrainConfig& c) {
   return o.str();
 }
 
+std::string toConfigText(const TrainConfig& c) {
+  std::ostringstream o;
+  o.precision(17);
+  o << "model = " << c.model << "\nn_layer = " << c.n_layer << "\nn_head = " << c.n_head << "\nn_embd = " << c.n_embd
+    << "\nblock_size = " << c.block_size << "\nseq_len = " << c.seq_len << "\nwindow_stride = " << c.window_stride
+    << "\nhidden = " << c.hidden << "\nepochs = " << c.epochs << "\nbatch_size = " << c.batch_size << "\nlr = " << c.lr
+    << "\nmin_lr = " << c.min_lr << "\nwarmup_fraction = " << c.warmup_fraction << "\nweight_decay = " << c.weight_decay
+    << "\nbeta1 = " << c.beta1 << "\nbeta2 = " << c.beta2 << "\ngrad_clip = " << c.grad_clip
+    << "\nmax_train_episodes = " << c.max_train_episodes << "\nmax_train_windows = " << c.max_train_windows
+    << "\nseed = " << c.seed << "\nthreads = " << c.threads << "\n";
+  return o.str();
+}
+
 }  // namespace trainer
 }  // namespace kt_inverse

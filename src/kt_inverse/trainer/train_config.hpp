@@ -46,6 +46,10 @@ std::string resolveConfigPath(const std::string& name_or_path, const std::string
 // Applies one "key=value" override (command line --set).
 void applyOverride(TrainConfig& config, const std::string& key_value);
 std::string describe(const TrainConfig& config);
+// Every key as `key = value` lines (the .cfg format; doubles with 17 significant digits), so that
+// parseTrainConfig(toConfigText(c)) gives c back (all but the name): what kt_train stores in the weights file's
+// "training_config" metadata.
+std::string toConfigText(const TrainConfig& config);
 
 }  // namespace trainer
 }  // namespace kt_inverse

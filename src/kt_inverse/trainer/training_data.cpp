@@ -1,11 +1,47 @@
 #include "training_data.hpp"
 
+#include "kt_cosserat_sim/limb_file.hpp"
+#include "kt_inverse/weights_file.hpp"
+
 #include <cmath>
 #include <stdexcept>
 
 namespace kt_inverse {
 namespace trainer {
 Episodes readEpisodes(const std::string& path) { return kt_cosserat_sim::cli::readDatasetHdf5(path); }
+
+std::map<std::string, std::string> trainingMetadata(const TrainConfig& config, const std::string& data_path,
+                                                    const Episodes& data) {
+  std::map<std::string, std::string> m;
+  if (!data.limb_yaml.empty()) {
+    if (data.limb_yaml.size() > MetadataLimits::kValueLength)  // found before training, not at the export
+      throw std::runtime_error(data_path + ": its limb description has " + std::to_string(data.limb_yaml.size()) +
+                               " bytes, more than a weights file's metadata value holds (" +
+                               std::to_string(MetadataLimits::kValueLength) + ")");
+    m[kLimbMetadataKey] = data.limb_yaml;
+    m["limb_source"] = "dataset " + data_path;
+  }
+  m["created_by"] = "kt_train --config " + config.name;
+  m["training_config"] = toConfigText(config);
+  m["dataset"] = data_path;
+  m["dataset_episodes"] = std::to_string(data.episodes);
+  return m;
+}
+
+std::string resumeLimbProblem(const std::string& checkpoint_limb, const std::string& data_path, const Episodes& data) {
+  if (checkpoint_limb.empty() || checkpoint_limb == data.limb_yaml) return "";
+  const std::string head = "cannot resume: the checkpoint was trained on data of another limb than " + data_path;
+  if (data.limb_yaml.empty()) return head + " (which records none)";
+  try {
+    const auto differences =
+        kt_cosserat_sim::compareLimbModels(kt_cosserat_sim::parseLimbYaml(checkpoint_limb, "checkpoint").model,
+                                           kt_cosserat_sim::parseLimbYaml(data.limb_yaml, data_path).model);
+    if (differences.empty()) return head + " (its solver options differ)";
+    return head + ":\n" + kt_cosserat_sim::describeDifferences(differences, "checkpoint", "dataset");
+  } catch (const kt_cosserat_sim::LimbFileError& e) {
+    return head + " (" + e.what() + ")";
+  }
+}
 
 namespace {
 bool usable(const Episodes& d, int e, int s) {

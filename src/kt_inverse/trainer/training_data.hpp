@@ -3,9 +3,11 @@
 #pragma once
 
 #include "dataset_hdf5.hpp"
+#include "train_config.hpp"
 
 #include <array>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -41,6 +43,17 @@ struct Samples {
   std::vector<float> targets;  // [count, 4]
 };
 Samples buildSamples(const Episodes& data, int split, int max_episodes = 0);
+
+// The weights file's metadata of a model trained with `config` on the dataset `data_path` (docs/kt_weights_format.md,
+// "Metadata"): limb (the dataset's limb_yaml) and limb_source when the dataset records a limb, created_by,
+// training_config, dataset, dataset_episodes. Throws std::runtime_error for a limb too long for the metadata.
+std::map<std::string, std::string> trainingMetadata(const TrainConfig& config, const std::string& data_path,
+                                                    const Episodes& data);
+
+// Why a run trained on a dataset of limb `checkpoint_limb` cannot go on with `data` (another limb: the parameters
+// that differ), or "" when it can (the same limb, or a checkpoint that recorded none). Both are toLimbYaml texts,
+// possibly empty.
+std::string resumeLimbProblem(const std::string& checkpoint_limb, const std::string& data_path, const Episodes& data);
 
 // Mean and population standard deviation (floored at 1e-8) of each column of a row-major [rows, cols] array.
 void columnStats(const std::vector<float>& values, int cols, std::vector<float>& mean, std::vector<float>& stddev);
