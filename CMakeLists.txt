@@ -77,6 +77,8 @@ if(CATKIN_ENABLE_TESTING)
 
   # Python unittests (stdlib + rosunit, no ROS graph): checks of the workspace scripts themselves.
   kt_add_pyunit(test/test_workspace_scripts.py)
+  # kt_make_model's folder in bringup.launch model_dir:= (the parameters, then the node on a master of its own).
+  kt_add_pyunit(test/test_model_dir.py)
 
   if(KT_SANITIZE)
     add_subdirectory(test/fuzz)
