@@ -6,6 +6,7 @@
 #include <ros/node_handle.h>
 
 #include <cstddef>
+#include <cstdlib>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -61,7 +62,7 @@ class Reader {
     if (!nh_.hasParam(key)) return;
     T read{};
     if (!nh_.getParam(key, read)) {
-      throw ParameterError("parameter " + nh_.resolveName(key) + " must be " + typeName<T>());
+      throw ParameterError("parameter " + nh_.resolveName(key) + " must be " + typeName<T>() + numberHint(key));
     }
     value = read;
   }
@@ -80,6 +81,17 @@ class Reader {
   template <std::size_t N>
   void getArray(const std::string& key, double (&values)[N]) {
     getArray(key, values, N);
+  }
+
+  // YAML 1.1 (rosparam) reads 70e3 and 1e-9 as strings: for a string that strtod reads whole, how to write it.
+  std::string numberHint(const std::string& key) const {
+    std::string text;
+    if (!nh_.getParam(key, text) || text.empty()) return "";
+    char* end = nullptr;
+    std::strtod(text.c_str(), &end);
+    if (*end != '\0') return "";
+    return ", is the string '" + text +
+           "' (YAML 1.1 reads an exponent form as a number only with a dot and a signed exponent: 7.0e+4, 1.0e-9)";
   }
 
   // Keys below the private namespace that nothing asked for: most likely typos.
