@@ -132,7 +132,9 @@ endif()
 # ---- the pipeline (docs/pipeline.md) ----
 # kt_make_model (Python, no ROS graph): limb file -> kt_dataset -> kt_train -> kt_evaluate -> an installed model
 # folder (bringup.launch model_dir:=DIR), resumable.
-catkin_install_python(PROGRAMS scripts/kt_make_model DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# rosrun finds the source script in the devel space: a catkin_install_python relay beside it would make rosrun ask
+# which of the two (it cannot tell the relay here, the workspace root being a package); /usr/bin/python3 already.
+install(PROGRAMS scripts/kt_make_model DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   # End to end on a tiny configuration: the installed folder, resume after --epochs-this-run / SIGINT / SIGTERM
   # (the dataset kept), changed inputs refused unless --force, bad arguments (Python unittest, like kt_add_pyunit).
