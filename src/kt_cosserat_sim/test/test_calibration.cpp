@@ -313,8 +313,9 @@ TEST(CalibrationRefusals, InvalidOptionsAndStartLimb) {
 }
 
 TEST(CalibrationUrdf, OriginRoundTripsIncludingTheHangingMount) {
-  for (const Eigen::Vector3d& rpy : {Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Vector3d(0, M_PI / 2, 0),
-                                     Eigen::Vector3d(0, -M_PI / 2, 0.4), Eigen::Vector3d(-3, 0.1, 2)}) {
+  for (const Eigen::Vector3d& rpy :
+       {Eigen::Vector3d(0.1, 0.2, 0.3), Eigen::Vector3d(0, M_PI / 2, 0), Eigen::Vector3d(0, -M_PI / 2, 0.4),
+        Eigen::Vector3d(-3, 0.1, 2), Eigen::Vector3d(0.3, M_PI / 2 - 1e-8, 0.2)}) {
     Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
     pose.translation() = Eigen::Vector3d(0.1, 0.2, 1.0);
     pose.linear() =

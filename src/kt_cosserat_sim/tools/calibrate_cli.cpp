@@ -236,8 +236,12 @@ std::string calibratedUrdf(const Eigen::Isometry3d& mount, double length, const 
       << "</robot>\n";
   const limb_sim::LimbDescription read = limb_sim::parseLimbDescription(xml.str(), parent, "limb_base", "limb_tip");
   limb_sim::checkNominalShape(read, length);
-  if (!read.world_T_base.isApprox(mount, 1e-9)) {
-    throw std::logic_error("the URDF's mount does not read back as the fitted one");
+  const double moved = (read.world_T_base.translation() - mount.translation()).norm();
+  const double turned = Eigen::AngleAxisd(read.world_T_base.linear().transpose() * mount.linear()).angle();
+  if (!(moved < 1e-9 && turned < 1e-9)) {
+    std::ostringstream out;
+    out << "the URDF's mount reads back " << moved << " m and " << turned << " rad from the fitted one";
+    throw std::logic_error(out.str());
   }
   return xml.str();
 }

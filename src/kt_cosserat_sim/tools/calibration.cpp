@@ -264,29 +264,34 @@ std::vector<std::string> variableNames(const ParameterMap& map) {
 // data do not see. Returns the reciprocal condition number.
 double checkIdentifiable(const Eigen::MatrixXd& J, const std::vector<std::string>& names) {
   Eigen::MatrixXd normalised = J;
+  Eigen::VectorXd norms(J.cols());
   for (Eigen::Index c = 0; c < J.cols(); ++c) {
-    const double norm = J.col(c).norm();
-    if (!(norm > 0.0)) {
+    norms(c) = J.col(c).norm();
+    if (!(norms(c) > 0.0)) {
       throw CalibrationError("the data do not determine " + names[static_cast<std::size_t>(c)] +
                              ": the tips do not change with it");
     }
-    normalised.col(c) /= norm;
+    normalised.col(c) /= norms(c);
   }
   const Eigen::JacobiSVD<Eigen::MatrixXd> svd(normalised, Eigen::ComputeThinV);
   const Eigen::VectorXd& sigma = svd.singularValues();
   const double rcond = sigma(sigma.size() - 1) / sigma(0);
   if (rcond >= kMinReciprocalCondition) return rcond;
-  const Eigen::VectorXd direction = svd.matrixV().col(sigma.size() - 1);
+  // The direction the tips barely see, back in the scaled variables (relative changes of the values), largest 1.
+  Eigen::VectorXd direction = svd.matrixV().col(sigma.size() - 1).cwiseQuotient(norms);
+  direction /= direction.cwiseAbs().maxCoeff();
   std::ostringstream out;
   out << "the data do not determine these parameters separately: the Jacobian's reciprocal condition number is "
       << std::setprecision(3) << rcond << " (at least " << kMinReciprocalCondition
-      << " needed); the tips barely change along the direction";
+      << " needed); the tips barely change when the values change together in the proportions";
   for (Eigen::Index c = 0; c < direction.size(); ++c) {
-    if (std::abs(direction(c)) < 0.1) continue;
+    if (std::abs(direction(c)) < 0.01) continue;
     out << " " << std::showpos << std::setprecision(2) << direction(c) << std::noshowpos << " "
         << names[static_cast<std::size_t>(c)];
   }
-  out << " (relative changes); fit fewer of them or add samples that tell them apart";
+  const bool mount = std::find(names.begin(), names.end(), "mount x") != names.end();
+  out << " (relative changes" << (mount ? "; the mount's translation in limb lengths, its rotation in rad" : "")
+      << "); fit fewer of them or add samples that tell them apart";
   throw CalibrationError(out.str());
 }
 
@@ -577,17 +582,17 @@ UrdfOrigin toUrdfOrigin(const Eigen::Isometry3d& pose) {
   const Eigen::Matrix3d R = pose.linear();
   UrdfOrigin origin;
   origin.xyz = pose.translation();
-  // R = Rz(yaw) Ry(pitch) Rx(roll). At pitch = +-pi/2 (the hanging mount of urdf/limb.urdf) roll and yaw turn about
-  // the same axis: roll is set to 0 and the whole turn goes to yaw.
-  const double cos_pitch = std::hypot(R(0, 0), R(1, 0));
-  origin.rpy.y() = std::atan2(-R(2, 0), cos_pitch);
-  if (cos_pitch > 1e-12) {
-    origin.rpy.x() = std::atan2(R(2, 1), R(2, 2));
-    origin.rpy.z() = std::atan2(R(1, 0), R(0, 0));
-  } else {
-    origin.rpy.x() = 0.0;
-    origin.rpy.z() = std::atan2(-R(0, 1), R(1, 1));
-  }
+  // R = Rz(yaw) Ry(pitch) Rx(roll). Near pitch = +-pi/2 (the hanging mount of urdf/limb.urdf) yaw's entries R(0,0)
+  // and R(1,0) are tiny and yaw is inaccurate (exactly there it is arbitrary: atan2(0, 0) = 0); roll is taken from
+  // what yaw and pitch leave, which turns the same axis there and absorbs yaw's error.
+  origin.rpy.y() = std::atan2(-R(2, 0), std::hypot(R(0, 0), R(1, 0)));
+  origin.rpy.z() = std::atan2(R(1, 0), R(0, 0));
+  const Eigen::Matrix3d rest = (Eigen::AngleAxisd(origin.rpy.z(), Eigen::Vector3d::UnitZ()) *
+                                Eigen::AngleAxisd(origin.rpy.y(), Eigen::Vector3d::UnitY()))
+                                   .toRotationMatrix()
+                                   .transpose() *
+                               R;
+  origin.rpy.x() = std::atan2(rest(2, 1), rest(2, 2));
   return origin;
 }
 
