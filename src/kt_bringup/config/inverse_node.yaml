@@ -13,7 +13,8 @@ base_frame: limb_base      # frame of the model, the commands and the markers; g
 tf_timeout: 0.0            # s a goal's tf lookup may wait (0 to 0.1): it runs in the subscriber callback
 command_match_tolerance: 1.0e-6  # N: a limb state answers a command when it reports the commanded tensions this closely
 state_timeout: 1.0         # s: after this, any newer limb state answers the command (a limb reporting measured tensions)
-average_samples: 1         # limb states answering a command averaged before it is judged: >1 for a noisy measured tip
+average_samples: 1         # limb states answering a command whose per-coordinate median judges it: >1 for a noisy tip
+settle_time: 0.0           # s after a command before the states answering it count (a real limb's motion to decay)
 max_goal_distance: 1.2     # m from base_frame's origin (twice the limb's 0.6 m): farther goals are rejected before the model
 # Exact inverse kinematics (kt_inverse/src/node/closed_loop_ik.hpp, docs/exact_ik.md): the learned model's answer is
 # only the warm start; it is refined on the IK model below until the model's tip reaches the goal (or, for a goal

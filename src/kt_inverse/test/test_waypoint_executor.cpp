@@ -314,8 +314,9 @@ TEST(WaypointExecutor, TransformerHistoryAndReset) {
   for (std::size_t i = 0; i < first.size(); ++i) EXPECT_TRUE(first[i].isApprox(second[i], 1e-12)) << i;
 }
 
-// Noisy measured tips (average_samples): a command is judged by the mean of the states that answer it, so noise of
-// +-1 mm around a tip 1.5 mm from the goal neither triggers a correction nor is reported as the error.
+// Noisy measured tips (average_samples): a command is judged by the median of the states that answer it, so noise
+// of +-1 mm around a tip 1.5 mm from the goal neither triggers a correction nor is reported as the error, and an
+// outlier (a tip from before the limb moved) does not move it.
 namespace {
 
 Measurement answer(double x, const Eigen::Vector4d& tension, std::int64_t stamp) {
@@ -339,7 +340,7 @@ TEST(WaypointExecutor, OneNoisyStateIsChasedWithoutAveraging) {
   EXPECT_EQ(r.command->step, 2);
 }
 
-TEST(WaypointExecutor, AveragesTheStatesThatAnswerACommandBeforeJudgingIt) {
+TEST(WaypointExecutor, JudgesACommandByTheMedianOfTheStatesThatAnswerIt) {
   ExecutorOptions o;
   o.steps_per_waypoint = 3;
   o.tolerance = 0.002;
@@ -370,7 +371,7 @@ TEST(WaypointExecutor, AveragesTheStatesThatAnswerACommandBeforeJudgingIt) {
   EXPECT_EQ(f.state.calls, 1) << "no correction";
 }
 
-TEST(WaypointExecutor, ACorrectionStartsFromTheMeanAndAveragesAfresh) {
+TEST(WaypointExecutor, ACorrectionStartsFromTheMedianAndAveragesAfresh) {
   ExecutorOptions o;
   o.steps_per_waypoint = 3;
   o.tolerance = 0.002;
@@ -386,7 +387,7 @@ TEST(WaypointExecutor, ACorrectionStartsFromTheMeanAndAveragesAfresh) {
   ++t;
   ASSERT_TRUE(r.command);
   EXPECT_EQ(r.command->step, 2);
-  EXPECT_NEAR(f.state.tips.back().x(), 0.305, 1e-12) << "the predictor steps from the mean";
+  EXPECT_NEAR(f.state.tips.back().x(), 0.305, 1e-12) << "the predictor steps from the median";
   const Eigen::Vector4d T2 = r.command->tension;
   EXPECT_FALSE(f.executor.onMeasurement(answer(0.3005, T2, t), t).finished_error) << "a new command: new samples";
   ++t;
@@ -395,9 +396,40 @@ TEST(WaypointExecutor, ACorrectionStartsFromTheMeanAndAveragesAfresh) {
   EXPECT_NEAR(*r.finished_error, 0.0, 1e-12);
 }
 
-TEST(WaypointExecutor, AverageSamplesMustBePositive) {
+TEST(WaypointExecutor, TheMedianIgnoresAnOutlierAndSettleTimeWaits) {
   ExecutorOptions o;
-  o.average_samples = 0;
+  o.steps_per_waypoint = 3;
+  o.tolerance = 0.002;
+  o.average_samples = 5;
+  o.settle_time = 1e-6;  // 1000 ns
+  Fixture f(o);
+  f.executor.onMeasurement(measurement(0.6, 0), 1);
+  const auto first = f.executor.addWaypoints({waypoint(0.3, 7)}, 10);
+  ASSERT_TRUE(first && first->command);
+  const Eigen::Vector4d T = first->command->tension;
+  // Stamped within the settle time after the command (issued at 10): not counted, however far off.
+  for (std::int64_t t = 11; t < 1010; t += 100) EXPECT_FALSE(f.executor.onMeasurement(answer(0.9, T, t), t).command);
+  std::int64_t t = 1010;
+  for (const double x : {0.3015, 0.302, 0.6, 0.301}) {  // 0.6: the limb before it moved
+    EXPECT_FALSE(f.executor.onMeasurement(answer(x, T, t), t).finished_error);
+    ++t;
+  }
+  const auto r = f.executor.onMeasurement(answer(0.3015, T, t), t);
+  ASSERT_TRUE(r.finished_error);
+  EXPECT_NEAR(*r.finished_error, 0.0015, 1e-12) << "the median of 0.301, 0.3015, 0.3015, 0.302, 0.6";
+  EXPECT_EQ(f.state.calls, 1) << "no correction";
+}
+
+TEST(WaypointExecutor, AveragingOptionsAreValidated) {
   FakeState s;
-  EXPECT_THROW(WaypointExecutor(std::make_unique<FakePredictor>(s), o), std::invalid_argument);
+  for (int samples : {0, 1001}) {
+    ExecutorOptions o;
+    o.average_samples = samples;
+    EXPECT_THROW(WaypointExecutor(std::make_unique<FakePredictor>(s), o), std::invalid_argument) << samples;
+  }
+  for (double settle : {-1.0, std::numeric_limits<double>::quiet_NaN()}) {
+    ExecutorOptions o;
+    o.settle_time = settle;
+    EXPECT_THROW(WaypointExecutor(std::make_unique<FakePredictor>(s), o), std::invalid_argument) << settle;
+  }
 }

@@ -40,6 +40,7 @@ ExecutorOptions InverseNodeParameters::executorOptions() const {
   o.command_match_tolerance = command_match_tolerance;
   o.state_timeout = state_timeout;
   o.average_samples = average_samples;
+  o.settle_time = settle_time;
   return o;
 }
 
@@ -60,6 +61,11 @@ std::optional<std::string> InverseNodeParameters::validate() const {
   }
   if (average_samples < 1 || average_samples > 1000) {
     return "average_samples = " + std::to_string(average_samples) + " must be in [1, 1000]";
+  }
+  if (!(settle_time >= 0.0 && settle_time <= 60.0)) {
+    std::ostringstream out;
+    out << "settle_time = " << settle_time << " s must be in [0, 60]";
+    return out.str();
   }
   if (goal_queue_size < 1) return "goal_queue_size = " + std::to_string(goal_queue_size) + " must be at least 1";
   if (trail_length < 2) return "trail_length = " + std::to_string(trail_length) + " must be at least 2 (a line)";
@@ -129,6 +135,7 @@ InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh) {
   r.get("command_match_tolerance", p.command_match_tolerance);
   r.get("state_timeout", p.state_timeout);
   r.get("average_samples", p.average_samples);
+  r.get("settle_time", p.settle_time);
   r.get("max_goal_distance", p.max_goal_distance);
   r.get("refine", p.refine);
   std::string redundancy = redundancyName(p.refiner);

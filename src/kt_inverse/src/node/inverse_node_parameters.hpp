@@ -32,7 +32,8 @@ struct InverseNodeParameters {
   double tf_timeout = 0.0;  // s a goal's transform may wait for tf; short, it runs in the subscriber callback
   double command_match_tolerance = 1e-6;  // N; a limb state answers a command when it reports these tensions
   double state_timeout = 1.0;             // s; after this any newer limb state answers the command
-  int average_samples = 1;  // limb states answering a command averaged before it is judged (noisy measured tips)
+  int average_samples = 1;   // limb states answering a command whose median is judged (noisy measured tips)
+  double settle_time = 0.0;  // s after a command before the states answering it count (a real limb's motion)
   // m; goals farther than this from base_frame's origin are rejected before the model. Twice the length of the
   // shipped limb (0.6 m): a goal beyond its reach still runs (the model gives its best tensions), an absurd one
   // (1e38 m) would only drive the model outside anything it was trained on.

@@ -1,5 +1,7 @@
 #include "waypoint_executor.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <exception>
 #include <sstream>
 #include <stdexcept>
@@ -15,7 +17,12 @@ const ExecutorOptions& checked(const ExecutorOptions& o) {
   if (!(o.max_tension > 0.0)) throw std::invalid_argument("max_tension must be positive");
   if (!(o.command_match_tolerance >= 0.0)) throw std::invalid_argument("command_match_tolerance must be >= 0");
   if (!(o.state_timeout > 0.0)) throw std::invalid_argument("state_timeout must be positive");
-  if (o.average_samples < 1) throw std::invalid_argument("average_samples must be at least 1");
+  if (o.average_samples < 1 || o.average_samples > 1000) {
+    throw std::invalid_argument("average_samples must be in [1, 1000]");
+  }
+  if (!(o.settle_time >= 0.0) || !std::isfinite(o.settle_time)) {
+    throw std::invalid_argument("settle_time must be non-negative and finite");
+  }
   return o;
 }
 
@@ -41,6 +48,8 @@ std::optional<std::string> goalProblem(const Eigen::Vector3d& target, double max
 WaypointExecutor::WaypointExecutor(std::unique_ptr<TensionPredictor> predictor, const ExecutorOptions& options)
     : predictor_(std::move(predictor)), options_(checked(options)), queue_(options.queue_size) {
   if (!predictor_) throw std::invalid_argument("WaypointExecutor needs a predictor");
+  answers_.reserve(static_cast<std::size_t>(options_.average_samples));
+  scratch_.reserve(static_cast<std::size_t>(options_.average_samples));
 }
 
 std::optional<WaypointExecutor::Result> WaypointExecutor::addWaypoints(const std::vector<Waypoint>& waypoints,
@@ -60,13 +69,12 @@ WaypointExecutor::Result WaypointExecutor::onMeasurement(const Measurement& m, s
     const bool answers = (m.tension - command_tension_).cwiseAbs().maxCoeff() <= options_.command_match_tolerance;
     const bool overdue = static_cast<double>(now_ns - command_ns_) > options_.state_timeout * 1e9;
     if (!answers && !overdue) return result;  // a republished state of the old shape
-    ++answers_;
-    answer_tip_sum_ += m.tip;
-    answer_tension_sum_ += m.tension;
-    if (answers_ < options_.average_samples) return result;
-    // The mean of the answers is the measurement of this command: the next step starts from it.
-    latest_->tip = answer_tip_sum_ / answers_;
-    latest_->tension = answer_tension_sum_ / answers_;
+    if (static_cast<double>(m.stamp_ns - command_ns_) < options_.settle_time * 1e9) return result;  // still moving
+    answers_.push_back(m);
+    if (answers_.size() < static_cast<std::size_t>(options_.average_samples)) return result;
+    // The median of the answers is the measurement of this command: the next step starts from it.
+    for (int i = 0; i < 3; ++i) latest_->tip(i) = median([i](const Measurement& a) { return a.tip(i); });
+    for (int i = 0; i < 4; ++i) latest_->tension(i) = median([i](const Measurement& a) { return a.tension(i); });
     const double error = (latest_->tip - active_->target).norm();
     if (error > options_.tolerance && steps_done_ < options_.steps_per_waypoint) {
       step(now_ns, result);
@@ -89,6 +97,17 @@ void WaypointExecutor::reset() {
   steps_done_ = 0;
 }
 
+template <typename Coordinate>
+double WaypointExecutor::median(Coordinate coordinate) {
+  scratch_.clear();
+  for (const Measurement& a : answers_) scratch_.push_back(coordinate(a));
+  const std::size_t n = scratch_.size(), mid = n / 2;
+  std::nth_element(scratch_.begin(), scratch_.begin() + mid, scratch_.end());
+  if (n % 2 == 1) return scratch_[mid];
+  // Even count: the mean of the two middle values; the lower one is the largest of the lower half.
+  return 0.5 * (scratch_[mid] + *std::max_element(scratch_.begin(), scratch_.begin() + mid));
+}
+
 void WaypointExecutor::startNext(std::int64_t now_ns, Result& result) {
   if (queue_.empty()) return;
   active_ = queue_.pop();
@@ -102,9 +121,7 @@ void WaypointExecutor::step(std::int64_t now_ns, Result& result) {
     if (!T.allFinite()) throw std::runtime_error("the model predicted non-finite tensions");
     ++steps_done_;
     command_ns_ = now_ns;
-    answers_ = 0;
-    answer_tip_sum_.setZero();
-    answer_tension_sum_.setZero();
+    answers_.clear();
     command_tension_ = clampTensions(T, options_.max_tension);
     result.command = Command{command_tension_, *active_, steps_done_};
   } catch (const std::exception& e) {

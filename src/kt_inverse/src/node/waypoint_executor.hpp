@@ -11,10 +11,13 @@
 // on the clock of the measurements (ros::Time in the node).
 //
 // Noise: a measured tip (motion capture, ~1 mm) must not be chased. With average_samples = N > 1 a command is
-// judged, and the next step computed, from the mean of the first N states that answer it (tips and tensions),
-// which divides the noise's standard deviation by sqrt(N). The filter belongs here, not in the sensor path: only
-// the executor knows which states describe the settled limb after one command; a moving average over the stream
-// would mix the shapes before and after it.
+// judged, and the next step computed, from the first N states that answer it and are stamped at least
+// settle_time after it, averaged by their per-coordinate median (tips and tensions): it divides the noise's
+// standard deviation by about sqrt(N / (pi / 2)) and, unlike the mean, ignores a minority of outliers, e.g. a
+// tip sampled just before the limb moved paired with tensions sampled just after (measured: 1 in 750 assembled
+// states of real_limb.launch, 53 mm off). settle_time waits for a real limb's motion to decay. The filter belongs
+// here, not in the sensor path: only the executor knows which states describe the limb after one command; a
+// moving average over the stream would mix the shapes before and after it.
 //
 // A model step that fails (the predictor throws, or returns non-finite tensions against its contract) abandons its
 // waypoint and nothing is commanded; the predictor leaves its history as before the failed step, so one bad step
@@ -63,7 +66,8 @@ struct ExecutorOptions {
   std::size_t queue_size = 16;
   double command_match_tolerance = 1e-6;  // N; a state answers the command when its tensions are this close
   double state_timeout = 1.0;             // s; after this, any later-stamped state answers the command
-  int average_samples = 1;                // states answering a command that are averaged before it is judged
+  int average_samples = 1;                // states answering a command whose median is judged (at most 1000)
+  double settle_time = 0.0;               // s after a command before the states that answer it are counted
 };
 
 /// Why `target` (m, base frame) cannot be a waypoint: a coordinate that is not finite, or a distance from the base
@@ -107,6 +111,9 @@ class WaypointExecutor {
   // Steps the active waypoint from the latest measurement; abandons it (result.error) when the model fails.
   void step(std::int64_t now_ns, Result& result);
   void startNext(std::int64_t now_ns, Result& result);
+  // The median of one coordinate (a function of a Measurement) over answers_ (not empty).
+  template <typename Coordinate>
+  double median(Coordinate coordinate);
 
   std::unique_ptr<TensionPredictor> predictor_;
   ExecutorOptions options_;
@@ -116,10 +123,9 @@ class WaypointExecutor {
   int steps_done_ = 0;
   std::int64_t command_ns_ = 0;                                // when the active waypoint's last command was issued
   Eigen::Vector4d command_tension_ = Eigen::Vector4d::Zero();  // what it commanded
-  // The states that answered the last command so far (average_samples): their count and sums.
-  int answers_ = 0;
-  Eigen::Vector3d answer_tip_sum_ = Eigen::Vector3d::Zero();
-  Eigen::Vector4d answer_tension_sum_ = Eigen::Vector4d::Zero();
+  // The states that answered the last command so far (at most average_samples; reserved at construction).
+  std::vector<Measurement> answers_;
+  std::vector<double> scratch_;  // one coordinate of the answers, for its median
 };
 
 }  // namespace inverse_node
