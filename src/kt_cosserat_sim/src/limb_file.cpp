@@ -423,6 +423,15 @@ std::string yamlNumber(double value) {
   return text;
 }
 
+std::optional<std::string> validate(const LimbFile& limb) {
+  if (auto problem = validate(limb.model)) return problem;
+  if (auto problem = validate(limb.solver)) return "solver: " + *problem;
+  if (limb.solver_kind == SolverKind::kShooting && limb.model.axial_law != AxialLaw::kInextensible) {
+    return std::string("solver/method shooting implements the inextensible axial law only");
+  }
+  return std::nullopt;
+}
+
 LimbFile parseLimbYaml(const std::string& text, const std::string& source) {
   std::vector<YAML::Node> documents;
   try {
@@ -437,8 +446,7 @@ LimbFile parseLimbYaml(const std::string& text, const std::string& source) {
   FileReader reader(documents.empty() ? YAML::Node() : documents.front(), source);
   visitLimbFields(limb.model, limb.solver, limb.solver_kind, reader);
   reader.rejectUnknownKeys();
-  if (auto problem = validate(limb.model)) throw LimbFileError(source + ": invalid limb: " + *problem);
-  if (auto problem = validate(limb.solver)) throw LimbFileError(source + ": invalid solver: " + *problem);
+  if (auto problem = validate(limb)) throw LimbFileError(source + ": invalid limb: " + *problem);
   return limb;
 }
 

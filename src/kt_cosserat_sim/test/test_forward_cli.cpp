@@ -453,6 +453,9 @@ TEST_F(LimbFileFixture, ABadFileIsAUsageErrorWithTheFilesMessage) {
   EXPECT_EQ(1, invalid.status);
   EXPECT_NE(std::string::npos, invalid.err.find("invalid limb: youngs_modulus = -1 must be positive")) << invalid.err;
   EXPECT_EQ(1, runBinary("--limb '" + dir_ + "'", "").status);  // a folder
+  const std::string shooting = write("shooting.yaml", "solver:\n  method: shooting\n");
+  EXPECT_NE(std::string::npos,
+            parseForwardArgs({"--limb", shooting, "--extensible"}).error.find("inextensible axial law only"));
 }
 
 // A limb 25 % stiffer bends less: kt_forward --limb gives the library's tip for that limb, digit for digit.

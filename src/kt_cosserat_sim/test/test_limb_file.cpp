@@ -125,7 +125,8 @@ TEST(LimbFile, RandomLimbsRoundTripBitForBit) {
     limb.model.environment.gravity_direction = Eigen::Vector3d(unit(random) - 0.5, -unit(random), 1e-300);
     limb.model.axial_law = trial % 2 ? AxialLaw::kExtensible : AxialLaw::kInextensible;
     limb.model.max_tension = scaled(10.0);
-    limb.solver_kind = trial % 3 ? SolverKind::kTwoStage : SolverKind::kShooting;
+    // Shooting solves the inextensible law only.
+    limb.solver_kind = trial % 3 || trial % 2 ? SolverKind::kTwoStage : SolverKind::kShooting;
     limb.solver.nodes = 2 + static_cast<int>(random() % 1000);
     limb.solver.tolerance = scaled(1e-9);
     limb.solver.max_iterations = 1 + static_cast<int>(random() % 1000);
@@ -193,7 +194,9 @@ TEST(LimbFile, AnInvalidLimbIsRefusedByValidate) {
   EXPECT_TRUE(contains(error, "invalid limb")) << error;
   EXPECT_TRUE(contains(error, "youngs_modulus = -70000 must be positive")) << error;
   EXPECT_TRUE(contains(parseError("geometry:\n  tendon_offset_tip: 0.02\n"), "inside the tip cross-section"));
-  EXPECT_TRUE(contains(parseError("solver:\n  nodes: 1\n"), "invalid solver: nodes = 1"));
+  EXPECT_TRUE(contains(parseError("solver:\n  nodes: 1\n"), "invalid limb: solver: nodes = 1"));
+  EXPECT_TRUE(contains(parseError("axial_law: extensible\nsolver:\n  method: shooting\n"),
+                       "shooting implements the inextensible axial law only"));
   EXPECT_TRUE(contains(parseError("geometry:\n  length: .nan\n"), "length = nan"));
 }
 

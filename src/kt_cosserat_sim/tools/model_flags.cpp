@@ -56,11 +56,7 @@ LimbFile ModelFlags::effectiveLimb() const {
   return effective;
 }
 
-std::optional<std::string> ModelFlags::validate() const {
-  const LimbFile effective = effectiveLimb();
-  if (auto problem = kt_cosserat_sim::validate(effective.model)) return problem;
-  return kt_cosserat_sim::validate(effective.solver);
-}
+std::optional<std::string> ModelFlags::validate() const { return kt_cosserat_sim::validate(effectiveLimb()); }
 
 std::optional<std::string> ModelFlags::accuracyWarning() const {
   const int count = solverOptions().nodes;

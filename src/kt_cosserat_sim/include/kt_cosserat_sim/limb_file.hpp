@@ -7,6 +7,7 @@
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "kt_cosserat_sim/limb_parameters.hpp"
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -23,6 +24,10 @@ class LimbFileError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+// The first problem of a limb: validate() of the model and of the solver options, then the combination (the
+// shooting solver implements the inextensible law only). Nothing when it is usable.
+std::optional<std::string> validate(const LimbFile& limb);
 
 // Parses the text of a limb file. Absent keys keep the library's defaults (the specification); an unknown key (a
 // typo), a value of the wrong type or list length, an unknown axial law or solver method, malformed YAML or a set
