@@ -39,7 +39,8 @@ if(CATKIN_ENABLE_TESTING)
   # The launch files parse and name existing packages, nodes and files.
   roslaunch_add_file_check(launch)
 
-  # config/limb.yaml holds every parameter of limb_sim_node at the library's default (Python unittest, offline;
+  # config/limb.yaml (the limb file) and config/limb_sim.yaml (the node's own keys) hold every parameter of
+  # limb_sim_node, each in one of them, at the library's default (Python unittest, offline;
   # registered like the workspace's kt_add_pyunit, which this package cannot rely on when built alone).
   catkin_run_tests_target("pyunit" test_limb_yaml "pyunit-test_limb_yaml.xml"
     COMMAND "${PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test/test_limb_yaml.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pyunit-test_limb_yaml.xml"

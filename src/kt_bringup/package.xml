@@ -3,11 +3,12 @@
   <name>kt_bringup</name>
   <version>0.1.0</version>
   <description>
-    Bring-up of the simulated soft limb: its URDF (mount and nominal shape), its parameters (config/limb.yaml),
-    launch files for the simulator (limb_sim.launch), the inverse-kinematics demo (demo.launch), recording and
-    replaying sessions (record.launch, replay.launch) and the tendon demo (tendon_demo.launch); waypoint_player (goal
-    trajectories), tracking_report_node and kt_bag_report (tracking error live and from a bag), and
-    tendon_sequence_player, which drives the limb through a scripted tendon sequence and records the tip per step.
+    Bring-up of the simulated soft limb: its URDF (mount and nominal shape), its limb file (config/limb.yaml) and the
+    simulator's own parameters (config/limb_sim.yaml), launch files for the simulator (limb_sim.launch), the
+    inverse-kinematics demo (demo.launch), recording and replaying sessions (record.launch, replay.launch) and the
+    tendon demo (tendon_demo.launch); waypoint_player (goal trajectories), tracking_report_node and kt_bag_report
+    (tracking error live and from a bag), and tendon_sequence_player, which drives the limb through a scripted tendon
+    sequence and records the tip per step.
   </description>
   <maintainer email="dev@kt.local">KT developers</maintainer>
   <license>BSD-3-Clause</license>

@@ -28,8 +28,8 @@ pretension: 0.0            # N, the co-contraction level of each pair with redun
 feedback:
   gain: 1.0                # fraction of each correction step taken, (0, 1]
   max_step: 1.0            # N, largest change of the pair differences (T1 - T3, T2 - T4) per correction step
-# model: the IK model, the limb as this node believes it is, with limb.yaml's keys (geometry/..., material/...,
-# environment/..., axial_law, max_tension >= the max_tension above, solver/... with method two_stage). Absent keys
-# keep the library's defaults, which are limb.yaml's; bringup.launch's ik_model:=<file> loads a file there, e.g.
-# the limb's YAML with another Young's modulus to set up a model mismatch (limb.yaml's node keys -- publish_rate,
-# frames, markers -- are then reported as unknown and ignored).
+# model: the IK model, the limb as this node believes it is: a limb file (kt_cosserat_sim/docs/limb_file.md; keys
+# geometry/..., material/..., environment/..., axial_law, max_tension >= the max_tension above, solver/... with
+# method two_stage). Absent keys keep the library's defaults, which are config/limb.yaml's; bringup.launch's
+# limb:=<file> loads a limb file there (and into the simulated limb), ik_model:=<file> there only, e.g. a limb
+# with another Young's modulus to set up a model mismatch.
