@@ -180,6 +180,11 @@ TEST(CalibrateCli, FitsACsvAndWritesTheLimbFileAndReport) {
       calibrate("--csv '" + csv + "' --limb '" + dir + "/truth.yaml' --fit youngs_modulus");
   ASSERT_EQ(from_truth.status, 0) << from_truth.err;
   EXPECT_NE(from_truth.out.find("tip error before: mean 0.000 mm"), std::string::npos) << from_truth.out;
+  // Calibrating a limb file in place needs a new name: the start limb is an input.
+  EXPECT_EQ(calibrate("--csv '" + csv + "' --limb '" + dir + "/truth.yaml' --fit youngs_modulus --force --out '" + dir +
+                      "/truth.yaml'")
+                .status,
+            1);
   std::filesystem::remove_all(dir);
 }
 

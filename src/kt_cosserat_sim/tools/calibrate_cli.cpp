@@ -88,8 +88,6 @@ bool fitsMount(const CalibrateOptions& o) {
   return std::find(o.fit.fit.begin(), o.fit.fit.end(), calibration::Parameter::kMount) != o.fit.fit.end();
 }
 
-LimbFile startLimb(const ModelFlags& flags) { return LimbFile{flags.model(), flags.solverOptions(), {}}; }
-
 std::string millimetres(double metres) {
   std::ostringstream out;
   out << std::fixed << std::setprecision(3) << metres * 1e3;
@@ -247,11 +245,12 @@ std::string calibratedUrdf(const Eigen::Isometry3d& mount, double length, const 
 }
 
 int runCalibrate(const CalibrateOptions& options, std::ostream& out, std::ostream& err) {
-  // Each output may be neither an input (the samples) nor another output.
+  // Each output may be neither an input (the samples, the start limb file) nor another output.
   const std::string input = options.csv.empty() ? options.bag : options.csv;
   const std::vector<std::string> outputs = {options.out, options.urdf_out, options.report};
   const auto target = [&](std::size_t k) {
     OutputTarget t{outputs[k], options.force, {input}};
+    if (!options.model.limb_path.empty()) t.inputs.push_back(options.model.limb_path);
     for (std::size_t other = 0; other < outputs.size(); ++other) {
       if (other != k && !outputs[other].empty()) t.inputs.push_back(outputs[other]);
     }
@@ -296,7 +295,7 @@ int runCalibrate(const CalibrateOptions& options, std::ostream& out, std::ostrea
         << ", mean tip error " << millimetres(p.mean_tip_error) << " mm, " << std::fixed << std::setprecision(1)
         << p.seconds << " s" << std::defaultfloat << '\n';
   };
-  const LimbFile start = startLimb(options.model);
+  const LimbFile start = options.model.effectiveLimb();
   err << "kt_calibrate: " << samples.size() << " samples, fitting";
   for (calibration::Parameter p : fit.fit) err << " " << calibration::toString(p);
   err << " (" << calibration::scalarCount(fit.fit) << " unknowns), " << fit.threads << " thread"
