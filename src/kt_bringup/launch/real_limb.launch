@@ -5,7 +5,7 @@
      kt/tendon_states (JointState tendon1..4). Its own exact state is moved to kt/sim/limb_state (ground truth for
      tests; nothing in the path reads it). limb_state_assembler pairs the two into kt/limb_state; kt_inverse_node
      (exact IK: refine and closed-loop correction on) turns goals into kt/tendon_command and judges each command
-     by the mean of `average_samples` states.
+     by the median of `average_samples` states.
      A real limb: simulate:=false, and your drivers publish kt/mocap/tip (any frame tf2 can transform to limb_base;
      a marker off the tip: tip_offset) and kt/tendon_states (or kt/tendon_forces, tension_source:=tendon_forces),
      and apply kt/tendon_command; tf must know the marker's frame (e.g. the mount world -> limb_base).
@@ -24,7 +24,8 @@
   <arg name="tension_source" default="joint_state" doc="joint_state (kt/tendon_states) or tendon_forces (kt/tendon_forces)"/>
   <arg name="tip_offset" default="[0.0, 0.0, 0.0]" doc="m, the tip in the marker's frame"/>
   <arg name="config" default="$(find kt_bringup)/config/inverse_node.yaml" doc="YAML of kt_inverse_node's parameters"/>
-  <arg name="average_samples" default="20" doc="states averaged per command (noise / sqrt(N))"/>
+  <arg name="average_samples" default="20" doc="states per command whose median judges it (noise / ~sqrt(N / 1.57))"/>
+  <arg name="settle_time" default="0.0" doc="s after a command before its states count (a real limb: its settling time)"/>
   <arg name="steps_per_waypoint" default="10" doc="commands per goal: the refined one and its corrections"/>
   <arg name="tolerance" default="0.001" doc="m, a goal ends when the averaged measured tip is this close"/>
   <arg name="required" default="true" doc="end the launch when a node exits"/>
@@ -59,5 +60,6 @@
     <param name="steps_per_waypoint" value="$(arg steps_per_waypoint)"/>
     <param name="tolerance" value="$(arg tolerance)"/>
     <param name="average_samples" value="$(arg average_samples)"/>
+    <param name="settle_time" value="$(arg settle_time)"/>
   </node>
 </launch>

@@ -1,7 +1,8 @@
 // rostest node of real_limb.test: the whole real-limb path (launch/real_limb.launch) with a simulated limb whose
 // Young's modulus is x1.2 the IK model's, seen through a mocap-like tip (1 mm noise per axis, 20 ms delay) and
 // load-cell-like tensions: goals the limb reaches (its tips for known tensions) are reached within 2 mm of the TRUE
-// tip (kt/sim/limb_state, which nothing in the path reads), with the corrections counted.
+// tip (kt/sim/limb_state, which nothing in the path reads), with the corrections counted; malformed sensor
+// messages are reported on /diagnostics and the good streams still serve.
 //   ~sim_limb: the simulated limb's limb file, to compute goals it reaches
 //   ~max_error (m): the largest true tip error allowed
 #include "kt_cosserat_sim/forward_solver.hpp"
@@ -9,15 +10,18 @@
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PointStamped.h>
+#include <geometry_msgs/PoseStamped.h>
 #include <gtest/gtest.h>
 #include <kt_msgs/IkResult.h>
 #include <kt_msgs/LimbState.h>
 #include <kt_msgs/TendonForces.h>
 #include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
 
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <memory>
@@ -48,6 +52,8 @@ class Harness {
   Harness() {
     ros::NodeHandle nh;
     goal_pub_ = nh.advertise<geometry_msgs::PointStamped>("kt/goal", 10);
+    bad_tip_pub_ = nh.advertise<geometry_msgs::PoseStamped>("kt/mocap/tip", 10);
+    bad_tension_pub_ = nh.advertise<sensor_msgs::JointState>("kt/tendon_states", 10);
     subs_.push_back(nh.subscribe("kt/ik_result", 100, &Harness::onResult, this));
     subs_.push_back(nh.subscribe("kt/limb_state", 10, &Harness::onAssembled, this));
     subs_.push_back(nh.subscribe("kt/sim/limb_state", 100, &Harness::onTruth, this));
@@ -125,6 +131,41 @@ class Harness {
     return assembler_status_;
   }
 
+  // Malformed sensor messages beside the good streams: a JointState without the tendons, a NaN tip, a tip in a
+  // frame tf2 does not know. Returns once the assembler's node is connected to both publishers.
+  bool sendBadSensorMessages() {
+    if (!waitFor([&] { return bad_tip_pub_.getNumSubscribers() > 0 && bad_tension_pub_.getNumSubscribers() > 0; })) {
+      return false;
+    }
+    sensor_msgs::JointState joints;
+    joints.header.stamp = ros::Time::now();
+    joints.name = {"elbow", "wrist"};
+    joints.effort = {1.0, 2.0};
+    bad_tension_pub_.publish(joints);
+    geometry_msgs::PoseStamped tip;
+    tip.header.stamp = ros::Time::now();
+    tip.header.frame_id = "world";
+    tip.pose.position.x = std::nan("");
+    tip.pose.orientation.w = 1.0;
+    bad_tip_pub_.publish(tip);
+    tip.header.frame_id = "camera";
+    tip.pose.position.x = 0.5;
+    bad_tip_pub_.publish(tip);
+    return true;
+  }
+
+  // An assembler report received after `after` that satisfies `condition`.
+  bool assemblerReports(const ros::Time& after,
+                        const std::function<bool(const diagnostic_msgs::DiagnosticStatus&)>& condition) {
+    return waitFor([&] {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const auto& [at, status] : assembler_reports_) {
+        if (at > after && condition(status)) return true;
+      }
+      return false;
+    });
+  }
+
  private:
   void onResult(const kt_msgs::IkResult::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -152,11 +193,14 @@ class Harness {
       if (s.name == "kt_inverse_node: inverse kinematics" && s.message.find("no limb state") == std::string::npos) {
         node_has_state_ = true;
       }
-      if (s.name == "limb_state_assembler: sensor inputs") assembler_status_ = s;
+      if (s.name == "limb_state_assembler: sensor inputs") {
+        assembler_status_ = s;
+        assembler_reports_.emplace_back(ros::Time::now(), s);
+      }
     }
   }
 
-  ros::Publisher goal_pub_;
+  ros::Publisher goal_pub_, bad_tip_pub_, bad_tension_pub_;
   std::vector<ros::Subscriber> subs_;
   std::mutex mutex_;
   std::vector<kt_msgs::IkResult> results_;
@@ -166,6 +210,7 @@ class Harness {
   std::vector<kt_msgs::TendonForces> commands_;
   bool node_has_state_ = false;
   std::optional<diagnostic_msgs::DiagnosticStatus> assembler_status_;
+  std::vector<std::pair<ros::Time, diagnostic_msgs::DiagnosticStatus>> assembler_reports_;
 };
 
 std::unique_ptr<Harness> harness;
@@ -208,6 +253,32 @@ TEST(RealLimb, GoalsAreReachedWithinTwoMillimetresOfTheTrueTip) {
   const std::optional<diagnostic_msgs::DiagnosticStatus> status = harness->assemblerStatus();
   ASSERT_TRUE(status.has_value()) << "no /diagnostics from limb_state_assembler";
   EXPECT_EQ(status->level, diagnostic_msgs::DiagnosticStatus::OK) << status->message;
+}
+
+// Bad messages are reported (/diagnostics ERROR naming the reason) and leave the path working: a goal afterwards is
+// still reached through the good streams.
+TEST(RealLimb, MalformedSensorMessagesAreReportedAndTheGoodOnesStillServe) {
+  ASSERT_TRUE(harness->waitForPath());
+  const ros::Time sent = ros::Time::now();
+  ASSERT_TRUE(harness->sendBadSensorMessages());
+  EXPECT_TRUE(harness->assemblerReports(sent, [](const diagnostic_msgs::DiagnosticStatus& s) {
+    return s.level == diagnostic_msgs::DiagnosticStatus::ERROR &&
+           s.message.find("malformed message(s) rejected") != std::string::npos;
+  })) << "no /diagnostics ERROR from the assembler for the malformed messages";
+  ros::NodeHandle pnh("~");
+  std::string sim_limb;
+  ASSERT_TRUE(pnh.getParam("sim_limb", sim_limb));
+  const kt_cosserat_sim::LimbFile limb = kt_cosserat_sim::readLimbFile(sim_limb);
+  const kt_cosserat_sim::RodSolution s =
+      kt_cosserat_sim::makeForwardSolver(limb.model, limb.solver, limb.solver_kind)->solve(Eigen::Vector4d(2, 4, 0, 1));
+  ASSERT_TRUE(s.converged) << s.message;
+  const std::optional<kt_msgs::IkResult> result = harness->resultFor(harness->sendGoal(s.tipPosition()));
+  ASSERT_TRUE(result.has_value());
+  EXPECT_EQ(result->status, kt_msgs::IkResult::REACHED) << result->message;
+  const ros::Time after = ros::Time::now();
+  EXPECT_TRUE(harness->assemblerReports(after, [](const diagnostic_msgs::DiagnosticStatus& s) {
+    return s.level == diagnostic_msgs::DiagnosticStatus::OK;
+  })) << "the assembler's reports did not return to OK";
 }
 
 }  // namespace
