@@ -196,4 +196,6 @@ if(CATKIN_ENABLE_TESTING)
     add_dependencies(tests test_real_limb limb_state_assembler)
   endif()
   add_rostest(test/real_limb/real_limb.test DEPENDENCIES limb_state_assembler test_real_limb)
+  # The same with the marker off the tip (tip_offset) and the mocap pose in limb_base.
+  add_rostest(test/real_limb/real_limb_offset.test DEPENDENCIES limb_state_assembler test_real_limb)
 endif()

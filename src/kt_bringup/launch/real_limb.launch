@@ -21,6 +21,8 @@
   <arg name="delay" default="0.02" doc="s from a mocap sample's stamp to its publication (whole periods of mocap_rate)"/>
   <arg name="mocap_rate" default="100.0" doc="Hz of the simulated mocap and load cells"/>
   <arg name="seed" default="1" doc="of the simulated mocap noise"/>
+  <arg name="mocap_frame" default="" doc="frame of the simulated mocap pose: empty (world) or limb_base"/>
+  <arg name="marker_offset" default="[0.0, 0.0, 0.0]" doc="m, the simulated marker in limb_tip (tip_offset: its negative)"/>
   <arg name="tension_source" default="joint_state" doc="joint_state (kt/tendon_states) or tendon_forces (kt/tendon_forces)"/>
   <arg name="tip_offset" default="[0.0, 0.0, 0.0]" doc="m, the tip in the marker's frame"/>
   <arg name="config" default="$(find kt_bringup)/config/inverse_node.yaml" doc="YAML of kt_inverse_node's parameters"/>
@@ -42,6 +44,8 @@
       <param name="mocap/noise_std" value="$(arg noise)"/>
       <param name="mocap/delay" value="$(arg delay)"/>
       <param name="mocap/seed" value="$(arg seed)"/>
+      <param name="mocap/frame" value="$(arg mocap_frame)"/>
+      <rosparam param="mocap/marker_offset" subst_value="true">$(arg marker_offset)</rosparam>
       <param name="tendon_states/enabled" value="true"/>
       <param name="tendon_states/rate" value="$(arg mocap_rate)"/>
     </node>
