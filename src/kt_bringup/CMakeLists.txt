@@ -198,4 +198,13 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/real_limb/real_limb.test DEPENDENCIES limb_state_assembler test_real_limb)
   # The same with the marker off the tip (tip_offset) and the mocap pose in limb_base.
   add_rostest(test/real_limb/real_limb_offset.test DEPENDENCIES limb_state_assembler test_real_limb)
+  # The assembler alone: TendonForces tensions, tips through tf2 with an offset, no tips -> no state and a WARN.
+  add_executable(test_assembler_node EXCLUDE_FROM_ALL test/sensors/test_assembler_node.cpp)
+  target_include_directories(test_assembler_node PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(test_assembler_node ${catkin_LIBRARIES} GTest::gtest)
+  add_dependencies(test_assembler_node ${catkin_EXPORTED_TARGETS})
+  if(TARGET tests)
+    add_dependencies(tests test_assembler_node)
+  endif()
+  add_rostest(test/sensors/limb_state_assembler.test DEPENDENCIES limb_state_assembler test_assembler_node)
 endif()
