@@ -1,6 +1,6 @@
 # The fuzz runs of issue 8 (tools/sanitize.sh; only in a -DKT_SANITIZE=ON build). One executable per target over
 # the deterministic mutation driver (fuzz_driver.hpp), each a plain ctest test: the seeds of corpus/<target>/ and a
-# fixed number of mutations from a fixed seed; any finding fails it. The iteration counts keep the five runs at
+# fixed number of mutations from a fixed seed; any finding fails it. The iteration counts keep the runs at
 # about two minutes together (docs/sanitizers_and_fuzzing.md).
 add_library(kt_fuzz_driver STATIC fuzz_driver.cpp)
 target_compile_features(kt_fuzz_driver PUBLIC cxx_std_17)
@@ -28,3 +28,4 @@ kt_add_fuzz_target(waypoints 300000 kt_waypoints)
 kt_add_fuzz_target(tendon_sequence 100000 kt_tendon_sequence)
 kt_add_fuzz_target(tool_lines 200000 kt_cli_tools kt_ik_tools)
 kt_add_fuzz_target(tool_flags 200000 kt_cli_tools kt_ik_tools)
+kt_add_fuzz_target(limb_file 30000 kt_limb_file)

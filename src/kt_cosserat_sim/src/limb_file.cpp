@@ -2,6 +2,7 @@
 
 #include "kt_cosserat_sim/limb_file_fields.hpp"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <fcntl.h>
@@ -20,7 +21,6 @@
 #include <limits>
 #include <map>
 #include <optional>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -36,17 +36,87 @@ constexpr double kPi = 3.14159265358979323846;
 // only when it matches PyYAML's implicit resolvers below (70e3 and 1e-9 do not: strings), and rosparam adds the
 // angles deg(x) and rad(expression). The file reader accepts exactly these numbers, so that a limb file that works
 // with a tool also works in a launch file; yaml-cpp alone (YAML 1.2) would take 70e3.
-const std::regex& yamlIntPattern() {
-  static const std::regex pattern(
-      "[-+]?0b[0-1_]+|[-+]?0[0-7_]+|[-+]?(?:0|[1-9][0-9_]*)|[-+]?0x[0-9a-fA-F_]+|[-+]?[1-9][0-9_]*(?::[0-5]?[0-9])+");
-  return pattern;
+// A cursor over a scalar, for the patterns below.
+struct Scan {
+  const std::string& text;
+  std::size_t at = 0;
+  bool end() const { return at == text.size(); }
+  // Takes one character of `set` (a NUL byte is in no set).
+  bool one(const char* set) {
+    if (at < text.size() && text[at] != '\0' && std::strchr(set, text[at])) {
+      ++at;
+      return true;
+    }
+    return false;
+  }
+  std::size_t many(const char* set) {
+    std::size_t n = 0;
+    while (one(set)) ++n;
+    return n;
+  }
+};
+
+constexpr const char* kDigits = "0123456789";
+constexpr const char* kDigitsOrUnderscore = "0123456789_";
+
+// (?::[0-5]?[0-9])+, PyYAML's sexagesimal tail. Taking two digits whenever the first is 0-5 is what the regular
+// expression matches: what may follow the tail (':', '.' or the end) is never a digit.
+bool sexagesimalTail(Scan& c) {
+  int groups = 0;
+  while (c.one(":")) {
+    const bool two = c.at + 1 < c.text.size() && c.text[c.at] >= '0' && c.text[c.at] <= '5' &&
+                     std::isdigit(static_cast<unsigned char>(c.text[c.at + 1]));
+    if (two) {
+      c.at += 2;
+    } else if (!c.one(kDigits)) {
+      return false;
+    }
+    ++groups;
+  }
+  return groups > 0;
 }
 
-const std::regex& yamlFloatPattern() {
-  static const std::regex pattern(
-      "[-+]?(?:[0-9][0-9_]*)\\.[0-9_]*(?:[eE][-+][0-9]+)?|\\.[0-9][0-9_]*(?:[eE][-+][0-9]+)?"
-      "|[-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+\\.[0-9_]*|[-+]?\\.(?:inf|Inf|INF)|\\.(?:nan|NaN|NAN)");
-  return pattern;
+// (?:[eE][-+][0-9]+)?: false only for an exponent that is there and malformed.
+bool optionalExponent(Scan& c) { return !c.one("eE") || (c.one("-+") && c.many(kDigits) > 0); }
+
+// PyYAML's int resolver: [-+]?0b[0-1_]+ | [-+]?0[0-7_]+ | [-+]?(?:0|[1-9][0-9_]*) | [-+]?0x[0-9a-fA-F_]+ |
+// [-+]?[1-9][0-9_]*(?::[0-5]?[0-9])+
+bool isYamlInt(const std::string& text) {
+  Scan c{text};
+  c.one("-+");
+  if (c.one("0")) {
+    if (c.end()) return true;
+    if (c.one("b")) return c.many("01_") > 0 && c.end();
+    if (c.one("x")) return c.many("0123456789abcdefABCDEF_") > 0 && c.end();
+    return c.many("01234567_") > 0 && c.end();
+  }
+  if (!c.one("123456789")) return false;
+  c.many(kDigitsOrUnderscore);
+  return c.end() || (sexagesimalTail(c) && c.end());
+}
+
+// PyYAML's float resolver: [-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+][0-9]+)? | \.[0-9][0-9_]*(?:[eE][-+][0-9]+)? |
+// [-+]?[0-9][0-9_]*(?::[0-5]?[0-9])+\.[0-9_]* | [-+]?\.(?:inf|Inf|INF) | \.(?:nan|NaN|NAN)
+bool isYamlFloat(const std::string& text) {
+  if (text == ".nan" || text == ".NaN" || text == ".NAN") return true;
+  Scan c{text};
+  const bool sign = c.one("-+");
+  const std::string rest = text.substr(c.at);
+  if (rest == ".inf" || rest == ".Inf" || rest == ".INF") return true;
+  if (c.one(".")) {  // .5: no sign in PyYAML's pattern
+    if (sign || !c.one(kDigits)) return false;
+    c.many(kDigitsOrUnderscore);
+    return optionalExponent(c) && c.end();
+  }
+  if (!c.one(kDigits)) return false;
+  c.many(kDigitsOrUnderscore);
+  if (!c.one(".")) {
+    if (!sexagesimalTail(c) || !c.one(".")) return false;
+    c.many(kDigitsOrUnderscore);
+    return c.end();
+  }
+  c.many(kDigitsOrUnderscore);
+  return optionalExponent(c) && c.end();
 }
 
 bool isYamlNull(const std::string& s) { return s.empty() || s == "~" || s == "null" || s == "Null" || s == "NULL"; }
@@ -80,7 +150,7 @@ double sexagesimal(const std::string& s) {
   return value;
 }
 
-// The value of a scalar matching yamlIntPattern, as PyYAML's construct_yaml_int computes it; nullopt beyond the
+// The value of a scalar that isYamlInt, as PyYAML's construct_yaml_int computes it; nullopt beyond the
 // range of a double's integers (the fields are ints and doubles; rosparam's XML-RPC ints are 32 bits).
 std::optional<double> yamlIntValue(const std::string& text) {
   std::string s = withoutUnderscores(text);
@@ -98,7 +168,7 @@ std::optional<double> yamlIntValue(const std::string& text) {
   return sign * static_cast<double>(value);
 }
 
-// The value of a scalar matching yamlFloatPattern, as PyYAML's construct_yaml_float computes it.
+// The value of a scalar that isYamlFloat, as PyYAML's construct_yaml_float computes it.
 double yamlFloatValue(const std::string& text) {
   std::string s = withoutUnderscores(text);
   std::string lower = s;
@@ -320,8 +390,8 @@ class FileReader {
     if (tag != "?") {
       fail(key, node, "must be a number, is " + (tag == "!" ? "the quoted string '" + text + "'" : "tagged " + tag));
     }
-    if (std::regex_match(text, yamlFloatPattern())) return yamlFloatValue(text);
-    if (std::regex_match(text, yamlIntPattern())) {
+    if (isYamlFloat(text)) return yamlFloatValue(text);
+    if (isYamlInt(text)) {
       if (const auto value = yamlIntValue(text)) return *value;
       fail(key, node, "'" + text + "' is out of range");
     }
@@ -355,6 +425,28 @@ class FileReader {
   std::map<std::string, YAML::Node> keys_;
   std::set<std::string> used_;
 };
+
+// The documents of `text`, counted up to 2. yaml-cpp 0.7's LoadAll never returns on some inputs (a lone ","): its
+// parser reports one more document without consuming any input, and LoadAll collects them until memory runs out
+// (24 GB in 3 minutes, found by fuzz_limb_file). The parser is therefore asked for two documents at most.
+int countDocuments(const std::string& text) {
+  struct Ignore : YAML::EventHandler {
+    void OnDocumentStart(const YAML::Mark&) override {}
+    void OnDocumentEnd() override {}
+    void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+    void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+    void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnSequenceEnd() override {}
+    void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnMapEnd() override {}
+  } ignore;
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  int documents = 0;
+  while (documents < 2 && parser.HandleNextDocument(ignore)) ++documents;
+  return documents;
+}
 
 // ---- writing ----
 class YamlWriter {
@@ -433,17 +525,17 @@ std::optional<std::string> validate(const LimbFile& limb) {
 }
 
 LimbFile parseLimbYaml(const std::string& text, const std::string& source) {
-  std::vector<YAML::Node> documents;
+  YAML::Node root;
   try {
-    documents = YAML::LoadAll(text);
+    if (countDocuments(text) > 1)
+      throw LimbFileError(source + ": holds more than one YAML document; a limb file is one");
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     const std::string line = e.mark.is_null() ? "" : " (line " + std::to_string(e.mark.line + 1) + ")";
     throw LimbFileError(source + ": malformed YAML: " + e.msg + line);
   }
-  if (documents.size() > 1)
-    throw LimbFileError(source + ": holds " + std::to_string(documents.size()) + " YAML documents; a limb file is one");
   LimbFile limb;
-  FileReader reader(documents.empty() ? YAML::Node() : documents.front(), source);
+  FileReader reader(root, source);
   visitLimbFields(limb.model, limb.solver, limb.solver_kind, reader);
   reader.rejectUnknownKeys();
   if (auto problem = validate(limb)) throw LimbFileError(source + ": invalid limb: " + *problem);

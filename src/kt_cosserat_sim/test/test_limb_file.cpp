@@ -179,7 +179,7 @@ TEST(LimbFile, WrongTypesAreNamed) {
   EXPECT_TRUE(contains(parseError("geometry: 0.6\n"), "geometry: must be a map"));
   EXPECT_TRUE(contains(parseError("- 1\n- 2\n"), "must be a map of keys"));
   EXPECT_TRUE(contains(parseError("geometry:\n  length: 0.6\n  length: 0.7\n"), "duplicate key"));
-  EXPECT_TRUE(contains(parseError("a: 1\n---\nb: 2\n"), "2 YAML documents"));
+  EXPECT_TRUE(contains(parseError("a: 1\n---\nb: 2\n"), "more than one YAML document"));
 }
 
 TEST(LimbFile, AListMustHaveItsLength) {
@@ -203,6 +203,9 @@ TEST(LimbFile, AnInvalidLimbIsRefusedByValidate) {
 TEST(LimbFile, MalformedYamlIsAnError) {
   EXPECT_TRUE(contains(parseError("geometry: [1, 2\n"), "limb.yaml: malformed YAML"));
   EXPECT_TRUE(contains(parseError("geometry:\n  length: 0.6\n bad indent: 1\n"), "malformed YAML"));
+  // yaml-cpp's LoadAll loops on a lone comma, collecting empty documents until memory runs out (fuzz_limb_file).
+  EXPECT_FALSE(parseError(",").empty());
+  EXPECT_FALSE(parseError("geometry:\n  length: 0.6\n,\n").empty());
   // Deep nesting is refused by yaml-cpp's depth guard, not by a stack overflow.
   EXPECT_TRUE(contains(parseError(std::string(100000, '[')), "malformed YAML"));
 }

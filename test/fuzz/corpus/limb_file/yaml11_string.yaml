@@ -1,0 +1,2 @@
+material:
+  youngs_modulus: 70e3
