@@ -254,18 +254,30 @@ TEST(CalibrateCli, BagWithCommandsAndMocapTipsFitsTheMountAndWritesItsUrdf) {
 TEST(CalibrateCli, BagWithMeasuredTensionsAndLimbStates) {
   const std::string dir = temporaryDirectory();
   const LimbFile truth = stiffer();
-  writeBag(dir + "/run.bag", measure(truth, 10, 4), true, Eigen::Isometry3d::Identity(), "limb_base");
+  writeBag(dir + "/run.bag", measure(truth, 24, 4), true, Eigen::Isometry3d::Identity(), "limb_base");
   const ProcessResult run = calibrate("--bag '" + dir +
                                       "/run.bag' --tension-topic /kt/tendon_states --tip-topic /kt/limb_state "
                                       "--fit youngs_modulus --out '" +
                                       dir + "/limb.yaml'");
   ASSERT_EQ(run.status, 0) << run.err;
-  EXPECT_NE(run.err.find("400 tension and 400 tip messages (frame 'limb_base'), 10 holds, 10 samples"),
+  EXPECT_NE(run.err.find("960 tension and 960 tip messages (frame 'limb_base'), 24 holds, 24 samples"),
             std::string::npos)
       << run.err;
   // The mean measured tension of a hold is the commanded one (the load-cell noise averages out).
   EXPECT_NEAR(readLimbFile(dir + "/limb.yaml").model.material.youngs_modulus, truth.model.material.youngs_modulus,
               0.001 * truth.model.material.youngs_modulus);
+
+  // A mount from limb_base to limb_base is no URDF: refused before any file is written, with the way out.
+  const std::string base = "--bag '" + dir +
+                           "/run.bag' --tension-topic /kt/tendon_states --tip-topic /kt/limb_state "
+                           "--fit youngs_modulus,mount --urdf-out '" +
+                           dir + "/mount.urdf' --out '" + dir + "/mounted.yaml'";
+  const ProcessResult self = calibrate(base);
+  EXPECT_EQ(self.status, 2);
+  EXPECT_NE(self.err.find("name it with --mount-frame"), std::string::npos) << self.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/mounted.yaml"));
+  EXPECT_EQ(calibrate(base + " --mount-frame world").status, 0);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/mount.urdf"));
   std::filesystem::remove_all(dir);
 }
 

@@ -212,6 +212,10 @@ std::string calibrateUsage(const std::string& program) {
 }
 
 std::string calibratedUrdf(const Eigen::Isometry3d& mount, double length, const std::string& parent) {
+  if (parent == "limb_base" || parent == "limb_tip") {
+    throw std::invalid_argument("the mount's parent link cannot be " + parent +
+                                " (the tips were in the limb's own frame): name it with --mount-frame");
+  }
   std::ostringstream xml;
   xml << std::setprecision(17) << "<?xml version=\"1.0\"?>\n"
       << "<!-- Written by kt_calibrate: the fitted mount (" << parent
@@ -325,12 +329,15 @@ int runCalibrate(const CalibrateOptions& options, std::ostream& out, std::ostrea
         << " -> limb_base): " << calibration::formatUrdfOrigin(calibration::toUrdfOrigin(*result.mount)) << '\n';
   }
   try {
+    // The URDF is made (and checked) before any file is written: a bad parent link leaves no half of the outputs.
+    const std::string urdf =
+        options.urdf_out.empty() ? "" : calibratedUrdf(*result.mount, result.limb.model.geometry.length, parent);
     if (!options.out.empty()) {
       writeOutputBytes(target(0), toLimbYaml(result.limb));
       out << "wrote " << options.out << '\n';
     }
     if (!options.urdf_out.empty()) {
-      writeOutputBytes(target(1), calibratedUrdf(*result.mount, result.limb.model.geometry.length, parent));
+      writeOutputBytes(target(1), urdf);
       out << "wrote " << options.urdf_out << '\n';
     }
     if (!options.report.empty()) {

@@ -1,5 +1,7 @@
 #include "calibration.hpp"
 
+#include "model_flags.hpp"
+
 #include "kt_cosserat_sim/forward_solver.hpp"
 
 #include <ceres/ceres.h>
@@ -360,11 +362,11 @@ Loss parseLoss(const std::string& text) {
     throw std::invalid_argument("unknown loss '" + text + "' (squared, huber:A or cauchy:A with A in metres)");
   }
   const std::string scale = colon == std::string::npos ? std::string() : text.substr(colon + 1);
-  char* end = nullptr;
-  loss.scale = std::strtod(scale.c_str(), &end);
-  if (scale.empty() || *end != '\0' || !std::isfinite(loss.scale) || loss.scale <= 0.0) {
+  const std::optional<double> value = cli::parseFiniteDouble(scale);
+  if (!value || *value <= 0.0) {
     throw std::invalid_argument("loss '" + text + "': the scale after ':' must be a positive number of metres");
   }
+  loss.scale = *value;
   return loss;
 }
 
@@ -527,13 +529,12 @@ CalibrationResult calibrate(const LimbFile& start, const std::vector<Sample>& sa
   }
   const int unknowns = scalarCount(options.fit);
   const std::vector<const double*> const_blocks(blocks.begin(), blocks.end());
-  Eigen::MatrixXd C(unknowns, unknowns);
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> C_row(unknowns, unknowns);
   if (!covariance.Compute(pairs, &problem) || !covariance.GetCovarianceMatrix(const_blocks, C_row.data())) {
     throw CalibrationError("the covariance of the fitted parameters cannot be computed (rank-deficient Jacobian)");
   }
   const double dof = static_cast<double>(3 * result.used.size()) - unknowns;
-  C = C_row * (2.0 * summary.final_cost / std::max(dof, 1.0));
+  const Eigen::MatrixXd C = C_row * (2.0 * summary.final_cost / std::max(dof, 1.0));
 
   result.limb = map.limb(model_x.data());
   for (std::size_t k = 0; k < map.model().size(); ++k) {
