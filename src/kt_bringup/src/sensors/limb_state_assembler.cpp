@@ -1,6 +1,8 @@
 #include "limb_state_assembler.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <sstream>
 #include <stdexcept>
 
