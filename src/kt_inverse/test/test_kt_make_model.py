@@ -230,6 +230,7 @@ class KtMakeModel(unittest.TestCase):
             ([], 'the following arguments are required: --limb, --out-dir'),
             (['--limb', self.limb], 'required: --out-dir'),
             (['--limb', os.path.join(self.tmp, 'missing.yaml'), '--out-dir', folder], 'no such file'),
+            (['--limb', self.tmp, '--out-dir', folder], 'not a regular file'),
             (['--limb', bad_limb, '--out-dir', folder], 'is refused by kt_forward'),
             (['--limb', self.limb, '--out-dir', folder, '--config', 'no_such_config'], 'no such configuration'),
             (['--limb', self.limb, '--out-dir', folder, '--config', '/no/such.cfg'], 'no such file'),
@@ -255,6 +256,15 @@ class KtMakeModel(unittest.TestCase):
             f.write('mine\n')
         self.assertRun(make_model('--limb', self.limb, '--out-dir', other, *TINY), 1, 'holds no kt_make_model run')
         self.assertEqual(os.listdir(other), ['notes.txt'])
+        # With --force the run writes its files beside them, but never replaces a work/ or logs/ of someone else.
+        os.makedirs(os.path.join(other, 'logs'))
+        self.assertRun(make_model('--limb', self.limb, '--out-dir', other, '--force', *TINY), 1,
+                       'is not a kt_make_model run')
+        self.assertEqual(sorted(os.listdir(other)), ['logs', 'notes.txt'])
+        os.rmdir(os.path.join(other, 'logs'))
+        self.assertRun(make_model('--limb', self.limb, '--out-dir', other, '--force', *TINY), 0, '[4/4 install]')
+        with open(os.path.join(other, 'notes.txt')) as f:
+            self.assertEqual(f.read(), 'mine\n')
         # A bad configuration key fails the training stage (exit 2); the dataset is kept for the corrected call.
         typo = os.path.join(self.tmp, 'typo')
         self.assertRun(make_model('--limb', self.limb, '--out-dir', typo, *(TINY + ['--set', 'epochz=3'])), 2,
