@@ -106,6 +106,12 @@ TEST(CalibrationCsv, RefusesMalformedLinesNonFiniteValuesAndEmptyFiles) {
   EXPECT_NE(csvError("1 2 3 4 0.5 1e999 0\n").find("y '1e999'"), std::string::npos);
   // A mistyped number on the first line is an error, not a header.
   EXPECT_NE(csvError("1 2 3 4x 0.5 0.1 0\n").find("T4 '4x'"), std::string::npos);
+  // Bounded memory: a line without end, more samples than a fit can take.
+  EXPECT_NE(csvError("1 2 3 4 0.5 0.1 0\n" + std::string(5000, ' ')).find("test.csv:2: a line longer than 4096"),
+            std::string::npos);
+  std::string many;
+  for (std::size_t k = 0; k <= kMaxSamples; ++k) many += "1 2 3 4 0.5 0.1 0\n";
+  EXPECT_NE(csvError(many).find("test.csv:100001: more than 100000 samples"), std::string::npos);
   EXPECT_NE(csvError("").find("no samples"), std::string::npos);
   EXPECT_NE(csvError("# only a comment\n\n").find("no samples"), std::string::npos);
   EXPECT_NE(csvError("T1 T2 T3 T4 x y z\n").find("no samples"), std::string::npos);

@@ -226,6 +226,10 @@ void checkSamples(const LimbFile& start, const std::vector<Sample>& samples, con
         << " (at least " << kSamplesPerParameter << " per unknown, " << needed << "; the mount counts 6)";
     throw CalibrationError(out.str());
   }
+  if (samples.size() > kMaxSamples) {
+    throw CalibrationError("too many samples: " + std::to_string(samples.size()) + " (at most " +
+                           std::to_string(kMaxSamples) + ")");
+  }
   const double L = start.model.geometry.length;
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
   for (const Sample& s : samples) {

@@ -39,6 +39,20 @@ std::vector<std::string> splitFields(const std::string& line) {
   return fields;
 }
 
+// std::getline without a bound: a file without newlines would be read into memory whole. False at the end of input;
+// throws SampleError for a line longer than kMaxCsvLineLength.
+bool readLine(std::istream& in, std::string& line, const std::string& where) {
+  line.clear();
+  for (int c = in.get(); c != std::char_traits<char>::eof(); c = in.get()) {
+    if (c == '\n') return true;
+    if (line.size() == kMaxCsvLineLength) {
+      throw SampleError(where + ": a line longer than " + std::to_string(kMaxCsvLineLength) + " characters");
+    }
+    line.push_back(static_cast<char>(c));
+  }
+  return !line.empty();
+}
+
 }  // namespace
 
 std::vector<Sample> readSamplesCsv(std::istream& in, const std::string& source) {
@@ -47,7 +61,7 @@ std::vector<Sample> readSamplesCsv(std::istream& in, const std::string& source) 
   std::string line;
   int number = 0;
   bool first = true;
-  while (std::getline(in, line)) {
+  while (readLine(in, line, source + ":" + std::to_string(number + 1))) {
     ++number;
     const std::string where = source + ":" + std::to_string(number);
     const auto hash = line.find('#');
@@ -75,6 +89,9 @@ std::vector<Sample> readSamplesCsv(std::istream& in, const std::string& source) 
     s.tensions << values[0], values[1], values[2], values[3];
     s.tip << values[4], values[5], values[6];
     s.where = where;
+    if (samples.size() == kMaxSamples) {
+      throw SampleError(where + ": more than " + std::to_string(kMaxSamples) + " samples");
+    }
     samples.push_back(s);
   }
   if (in.bad()) throw SampleError(source + ": read error");
