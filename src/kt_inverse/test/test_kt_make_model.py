@@ -11,7 +11,6 @@ import re
 import shutil
 import signal
 import subprocess
-import sys
 import tempfile
 import threading
 import time
@@ -236,6 +235,7 @@ class KtMakeModel(unittest.TestCase):
             (['--limb', self.limb, '--out-dir', folder, '--config', '/no/such.cfg'], 'no such file'),
             (['--limb', self.limb, '--out-dir', folder, '--episodes', '0'], '0 is not positive'),
             (['--limb', self.limb, '--out-dir', folder, '--episodes', 'many'], "'many' is not an integer"),
+            (['--limb', self.limb, '--out-dir', folder, '--episodes', '2'], 'at least 3'),
             (['--limb', self.limb, '--out-dir', folder, '--steps', '1'], 'at least 2'),
             (['--limb', self.limb, '--out-dir', folder, '--seed', '-1'], 'non-negative'),
             (['--limb', self.limb, '--out-dir', folder, '--step', '0.5'], '--step is for --mode walk only'),
@@ -268,7 +268,7 @@ class KtMakeModel(unittest.TestCase):
         # A bad configuration key fails the training stage (exit 2); the dataset is kept for the corrected call.
         typo = os.path.join(self.tmp, 'typo')
         self.assertRun(make_model('--limb', self.limb, '--out-dir', typo, *(TINY + ['--set', 'epochz=3'])), 2,
-                       "unknown key 'epochz'", 'run the same command again')
+                       "unknown key 'epochz'", 'the finished stages are kept')
         self.assertRun(make_model('--limb', self.limb, '--out-dir', typo, *TINY), 0, 'redoing from the train stage',
                        '[1/4 dataset] kept')
         self.assertEqual(kt_dataset_runs(typo), 1)
