@@ -6,7 +6,6 @@
 #include <ros/console.h>
 #include <ros/node_handle.h>
 
-#include <charconv>
 #include <cmath>
 #include <sstream>
 #include <vector>
@@ -51,8 +50,8 @@ std::optional<std::string> LimbSimParameters::validate() const {
 
 std::string toYaml(const LimbSimParameters& p) {
   std::ostringstream out;
-  out << toLimbYaml(LimbFile{p.model, p.solver, p.solver_kind})
-      << "publish_rate: " << yamlNumber(p.publish_rate) << "\n"
+  out << toLimbYaml(LimbFile{p.model, p.solver, p.solver_kind}) << "publish_rate: " << yamlNumber(p.publish_rate)
+      << "\n"
       << "world_frame: " << p.world_frame << "\n"
       << "base_frame: " << p.base_frame << "\n"
       << "tip_frame: " << p.tip_frame << "\n"

@@ -39,15 +39,16 @@ using ParameterError = ros_params::ParameterError;
 // the wrong type or on a set that fails validate().
 LimbSimParameters loadFromROS(const ros::NodeHandle& private_nh);
 
-// Reads the limb model and its solver from the keys of limb.yaml's geometry, material, environment, axial_law,
-// max_tension and solver blocks, each under `prefix` ("" here; "model/" for kt_inverse_node's IK model, which is
-// configured apart from the simulated limb). Absent keys keep the values passed in; a present one of the wrong type
-// or an unknown axial law / solver method throws ParameterError. No validation: the caller validates its whole set.
+// Reads the limb model and its solver from the keys of a limb file (kt_cosserat_sim/docs/limb_file.md; the field list
+// of limb_file_fields.hpp, which the file reader walks too), each under `prefix` ("" here; "model/" for
+// kt_inverse_node's IK model, which is configured apart from the simulated limb). Absent keys keep the values passed
+// in; a present one of the wrong type or an unknown axial law / solver method throws ParameterError. No validation:
+// the caller validates its whole set.
 void readLimbModel(ros_params::Reader& r, const ros::NodeHandle& private_nh, const std::string& prefix,
                    LimbModel& model, SolverOptions& solver, SolverKind& solver_kind);
 
-// The parameter set as YAML in the layout of kt_bringup/config/limb.yaml (exact decimal values), e.g. to print the
-// defaults: `limb_sim_node --print-defaults`.
+// The parameter set as YAML (exact decimal values): the limb file (toLimbYaml, kt_bringup/config/limb.yaml's layout),
+// then the node's own keys (config/limb_sim.yaml's), e.g. to print the defaults: `limb_sim_node --print-defaults`.
 std::string toYaml(const LimbSimParameters& parameters);
 
 const char* toString(SolverKind kind);
