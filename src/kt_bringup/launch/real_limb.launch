@@ -9,12 +9,15 @@
      A real limb: simulate:=false, and your drivers publish kt/mocap/tip (any frame tf2 can transform to limb_base;
      a marker off the tip: tip_offset) and kt/tendon_states (or kt/tendon_forces, tension_source:=tendon_forces),
      and apply kt/tendon_command; tf must know the marker's frame (e.g. the mount world -> limb_base).
-     Example: roslaunch kt_bringup real_limb.launch [noise:=0.001] [delay:=0.02] [sim_limb:=my_limb.yaml]
+     Example: roslaunch kt_bringup real_limb.launch [noise:=0.001] [delay:=0.02] [sim_limb:=my_limb.yaml] [model_dir:=DIR]
               rostopic pub -1 /kt/goal geometry_msgs/PointStamped \
                 '{header: {frame_id: limb_base}, point: {x: 0.212509, y: 0.070823, z: 0.177035}}' -->
 <launch>
   <arg name="simulate" default="true" doc="run limb_sim_node as the limb; false: your sensor drivers and actuators"/>
-  <arg name="limb" default="$(find kt_bringup)/config/limb.yaml" doc="limb file of the IK model (kt_inverse_node ~model/)"/>
+  <arg name="model_dir" default=""
+       doc="a model folder of kt_make_model (kt_inverse/docs/pipeline.md): its model.ktw, variant and limb.yaml; empty: the config's model"/>
+  <arg name="limb" default="$(eval str(model_dir) + '/limb.yaml' if model_dir else find('kt_bringup') + '/config/limb.yaml')"
+       doc="limb file of the IK model (kt_inverse_node ~model/); default: model_dir's limb.yaml, else config/limb.yaml"/>
   <arg name="sim_limb" default="$(find kt_bringup)/config/limb_stiffer.yaml" doc="limb file of the simulated limb"/>
   <arg name="urdf" default="$(find kt_bringup)/urdf/limb.urdf" doc="URDF of the mount (world -> limb_base)"/>
   <arg name="noise" default="0.001" doc="m, standard deviation of the simulated mocap noise per axis"/>
@@ -59,6 +62,8 @@
 
   <node pkg="kt_inverse" type="kt_inverse_node" name="kt_inverse_node" output="screen" required="$(arg required)">
     <rosparam command="load" file="$(arg config)"/>
+    <rosparam if="$(eval model_dir != '')" command="load" file="$(arg model_dir)/inverse_node.yaml"/>
+    <param if="$(eval model_dir != '')" name="model_file" value="$(arg model_dir)/model.ktw"/>
     <rosparam command="load" ns="model" file="$(arg limb)"/>
     <param name="refine" value="true"/>
     <param name="steps_per_waypoint" value="$(arg steps_per_waypoint)"/>
