@@ -103,7 +103,8 @@ class ParameterMap {
                              " is 0 in the start limb: it cannot be fitted (it is scaled by its "
                              "start value); start from a positive offset");
     }
-    model_.push_back({p, key, start, kOffsetLower * start, kOffsetRadiusShare * radius});
+    // A start beyond 0.98 of the radius (valid, if unusual) stays inside the bounds.
+    model_.push_back({p, key, start, kOffsetLower * start, std::max(kOffsetRadiusShare * radius, start)});
   }
 
   static double& value(LimbModel& model, Parameter p) {
