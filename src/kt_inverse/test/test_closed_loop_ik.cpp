@@ -1,8 +1,8 @@
 // ClosedLoopIk against a simulated limb (the Cosserat model, in water), driven as the executor drives it: one call
 // per command, the state after the command fed back. On a limb equal to the IK model the first command reaches the
 // goal; on limbs with Young's modulus x1.2 and x0.8 five corrections reach it within 0.5 mm (the goals are the limb's
-// tips); an unreachable goal is reported with its nearest distance; bad input changes nothing. The errors per step are
-// written to the test log (the mismatch figures).
+// tips), a strongly bent goal near the stiffer limb's fold included; an unreachable goal is reported with its nearest
+// distance; bad input changes nothing. The errors per step are written to the test log (the mismatch figures).
 #include "closed_loop_ik.hpp"
 
 #include "kt_cosserat_sim/forward_solver.hpp"
@@ -96,6 +96,23 @@ TEST(ClosedLoopIk, MismatchedLimbsAreReachedWithinHalfAMillimetreInFiveCorrectio
       EXPECT_EQ(ik->last()->corrections, 5);
     }
   }
+}
+
+// A strongly bent goal: the stiffer limb's tip for (0, 2, 4, 7) N, off the model's surface. The model's nearest
+// tensions lie near the limb's fold (its tip barely moves there, and the wrong way); the corrector must learn that
+// weak response instead of refusing it, and then walks back along the limb's surface onto the goal.
+TEST(ClosedLoopIk, StronglyBentGoalNearTheLimbsFoldIsReachedWithinHalfAMillimetreInFiveCorrections) {
+  auto ik = makeIk();
+  SimulatedLimb limb(1.2);
+  Eigen::Vector4d T = Eigen::Vector4d::Zero();
+  const Eigen::Vector3d goal = limb.tip(Eigen::Vector4d(0, 2, 4, 7));
+  const std::vector<double> errors = drive(*ik, limb, goal, 6, T);
+  std::printf("Young's modulus x1.2, goal of (0, 2, 4, 7) N: error after each command, mm:");
+  for (const double e : errors) std::printf(" %.4f", 1e3 * e);
+  std::printf("\n");
+  EXPECT_GT(errors.front(), 1e-2) << "the goal must start far off for this test to mean anything";
+  EXPECT_LT(errors.back(), 5e-4);
+  EXPECT_EQ(ik->last()->corrections, 5);
 }
 
 TEST(ClosedLoopIk, UnreachableGoalReportsTheNearestDistance) {

@@ -225,8 +225,8 @@ TEST(RealLimb, GoalsAreReachedWithinTwoMillimetresOfTheTrueTip) {
   const auto solver = kt_cosserat_sim::makeForwardSolver(limb.model, limb.solver, limb.solver_kind);
   ASSERT_TRUE(harness->waitForPath()) << "the real-limb path did not start (assembler state, IK node's state)";
 
-  const std::vector<Eigen::Vector4d> tensions = {{3, 9, 1, 4}, {6, 2, 5, 1}, {1, 1, 8, 3}, {0, 5, 0, 0},
-                                                 {4, 0, 0, 6}, {0, 4, 2, 0}, {0, 3, 5, 0}, {5, 0, 1, 4}};
+  const std::vector<Eigen::Vector4d> tensions = {{3, 9, 1, 4}, {6, 2, 5, 1}, {1, 1, 8, 3}, {0, 5, 0, 0}, {4, 0, 0, 6},
+                                                 {0, 4, 2, 0}, {0, 3, 5, 0}, {5, 0, 1, 4}, {0, 2, 4, 7}};
   double sum = 0.0, max = 0.0;
   int corrections = 0;
   for (const Eigen::Vector4d& T : tensions) {

@@ -27,9 +27,14 @@
 // grew is undone: the next one starts again from the best command so far with a quarter of the radius (the limb is at
 // steady state, so going back is possible), and a successful one doubles it (up to max_step). An update of J is skipped
 // when the step was below min_secant_step (the difference would be noise) or when it would take a singular value of J
-// outside [kMinGain, kMaxGain] times the model's (a limb that responds five times more or less than its model is not a
-// mismatch to learn). Each pair's co-contraction is held at the level the redundancy resolution chose (`co_contraction`
-// of start()): T_i = c + max(d, 0), T_{i+2} = c + max(-d, 0).
+// outside [kMinGain, kMaxGain] times the model's (a limb that responds five times more than its model is not a
+// mismatch to learn). The lower bound is far lower: near a fold of the limb's tip surface (strongly bent shapes, where
+// more bending curls the tip back) the limb's response in one direction passes through zero, and a softer model can
+// respond ten times more there (measured: 0.0023 against 0.026 m/N for the tip of (0, 2, 4, 7) N on a limb with
+// Young's modulus x1.2). Refusing that secant keeps the model's Jacobian, whose step points the wrong way, and
+// repeats the failed command; the bound only has to keep the estimate of rank 2, the trust region bounds the step a
+// weak direction asks for. Each pair's co-contraction is held at the level the redundancy resolution chose
+// (`co_contraction` of start()): T_i = c + max(d, 0), T_{i+2} = c + max(-d, 0).
 #pragma once
 
 #include <Eigen/Core>
@@ -50,7 +55,7 @@ using TipJacobian = Eigen::Matrix<double, 3, 2>;  // d tip / d (T1 - T3, T2 - T4
 class ClosedLoopCorrector {
  public:
   /// The accepted singular values of the estimate relative to the model's (dimensionless).
-  static constexpr double kMinGain = 0.2;
+  static constexpr double kMinGain = 0.01;
   static constexpr double kMaxGain = 5.0;
 
   /// Throws std::invalid_argument for a gain outside (0, 1], a max_step or max_tension (N) that is not positive and
