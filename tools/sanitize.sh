@@ -23,7 +23,7 @@ fi
 # test_kt_inverse_no_allocation is left out: it replaces malloc, which ASan's allocator must own.
 gtests=(test_cosserat_model test_output_file test_forward_cli test_dataset test_kt_inverse_weights test_kt_inverse_runtime
   test_kt_inverse_plot test_kt_inverse_refiner test_kt_inverse_closed_loop test_kt_ik test_kt_evaluate test_tendon_sequence
-  test_waypoints test_kt_weights_info test_limb_file)
+  test_waypoints test_kt_weights_info test_limb_file test_limb_state_assembler)
 regex="^(fuzz_.*|_ctest_.*_gtest_($(IFS='|'; echo "${gtests[*]}")))\$"
 
 start=$SECONDS
