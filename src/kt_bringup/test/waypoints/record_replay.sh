@@ -46,11 +46,15 @@ stop() {
   wait "$1" || true
 }
 
-# Waits until node $1 has come and gone (rosbag play exits at the end of the bag), at most $2 s.
+# Waits until node $1 has come and gone (rosbag play exits at the end of the bag), at most $2 s. A failed
+# `rosnode list` says nothing, and grep reads a captured list: `rosnode list | grep -q` under pipefail fails when grep
+# exits at its match and rosnode gets SIGPIPE, which read as "gone" and once ended a replay early in CI.
 wait_node_done() {
-  local seen=0
+  local seen=0 nodes
   for _ in $(seq $(($2 * 5))); do
-    if rosnode list 2>/dev/null | grep -qx "$1"; then seen=1; elif [ $seen = 1 ]; then return 0; fi
+    if nodes=$(rosnode list 2>/dev/null); then
+      if grep -qx "$1" <<<"$nodes"; then seen=1; elif [ $seen = 1 ]; then return 0; fi
+    fi
     sleep 0.2
   done
   fail "node $1 did not finish within $2 s (seen: $seen)"
