@@ -7,10 +7,10 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
-#include <random>
 #include <string>
 
 #include "kt_cosserat_sim/limb_file.hpp"
+#include "kt_inverse/random_weights.hpp"
 #include "kt_inverse/tension_predictor.hpp"
 #include "kt_inverse/weights_file.hpp"
 #include "run_process.hpp"
@@ -29,19 +29,9 @@ std::string slurp(const std::string& p) {
 }
 
 WeightsFile randomFfnn() {
-  WeightsFile w;
-  w.kind = ModelKind::kFfnn;
-  w.ffnn.hidden = 8;
-  std::mt19937 rng(3);
-  std::normal_distribution<float> n(0.0f, 0.2f);
-  for (const auto& s : expectedTensors(w)) {
-    NamedTensor t{s.name, s.shape, {}};
-    std::size_t count = 1;
-    for (auto d : s.shape) count *= d;
-    for (std::size_t i = 0; i < count; ++i) t.data.push_back(s.name.find("_std") != std::string::npos ? 1.5f : n(rng));
-    w.tensors.push_back(std::move(t));
-  }
-  return w;
+  FfnnConfig ffnn;
+  ffnn.hidden = 8;
+  return randomWeights(ModelKind::kFfnn, GptConfig{}, ffnn, 3);
 }
 
 // A limb file: the default limb with Young's modulus 84 kPa (x 1.2).
