@@ -196,8 +196,13 @@ if(CATKIN_ENABLE_TESTING)
   # The node under rostest with the simulated limb: reaching goals (limb_base, world, limb_tip), rejections, an
   # absurd goal, paths, reset, a goal flood and its accounting, the limb state's rate (hztest), no limb state yet,
   # limb_sim_node killed and respawned (bringup.launch respawn:=true).
+  # The rostest nodes' shared pieces (test/ros/rostest_support.hpp: the polling wait, the harness main), also
+  # linked by kt_bringup's rostest nodes.
+  add_library(kt_rostest_support INTERFACE)
+  target_include_directories(kt_rostest_support INTERFACE test/ros ${catkin_INCLUDE_DIRS})
+  target_link_libraries(kt_rostest_support INTERFACE ${catkin_LIBRARIES} GTest::gtest)
   add_executable(test_inverse_node EXCLUDE_FROM_ALL test/ros/test_inverse_node.cpp)
-  target_link_libraries(test_inverse_node kt_inverse_runtime ${catkin_LIBRARIES} GTest::gtest)
+  target_link_libraries(test_inverse_node kt_inverse_runtime kt_rostest_support)
   target_include_directories(test_inverse_node PRIVATE ${catkin_INCLUDE_DIRS})
   add_dependencies(test_inverse_node ${catkin_EXPORTED_TARGETS})
   if(TARGET tests)
@@ -210,7 +215,7 @@ if(CATKIN_ENABLE_TESTING)
   # Exact IK under rostest: closed-loop correction on limbs with Young's modulus x1.2 / x0.8 (0.5 mm in 5
   # corrections), kt/ik_result, an unreachable goal (diagnostics WARN, nearest-reachable marker), a NaN goal.
   add_executable(test_ik_result EXCLUDE_FROM_ALL test/ros/test_ik_result.cpp)
-  target_link_libraries(test_ik_result kt_cosserat_model ${catkin_LIBRARIES} GTest::gtest)
+  target_link_libraries(test_ik_result kt_cosserat_model kt_rostest_support)
   target_include_directories(test_ik_result PRIVATE ${catkin_INCLUDE_DIRS})
   add_dependencies(test_ik_result ${catkin_EXPORTED_TARGETS})
   if(TARGET tests)

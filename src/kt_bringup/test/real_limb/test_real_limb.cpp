@@ -7,6 +7,7 @@
 //   ~max_error (m): the largest true tip error allowed
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "kt_cosserat_sim/limb_file.hpp"
+#include "rostest_support.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PointStamped.h>
@@ -35,12 +36,7 @@ namespace {
 const ros::Duration kTimeout(60.0);
 
 bool waitFor(const std::function<bool()>& condition, ros::Duration timeout = kTimeout) {
-  const ros::Time end = ros::Time::now() + timeout;
-  while (ros::ok() && ros::Time::now() < end) {
-    if (condition()) return true;
-    ros::Duration(0.01).sleep();
-  }
-  return condition();
+  return kt_inverse::test::waitFor(condition, timeout);
 }
 
 Eigen::Vector3d tipOf(const kt_msgs::LimbState& s) {
@@ -283,13 +279,4 @@ TEST(RealLimb, MalformedSensorMessagesAreReportedAndTheGoodOnesStillServe) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "test_real_limb");
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  harness = std::make_unique<Harness>();
-  const int result = RUN_ALL_TESTS();
-  harness.reset();
-  return result;
-}
+int main(int argc, char** argv) { return kt_inverse::test::runWithHarness(argc, argv, "test_real_limb", harness); }

@@ -2,6 +2,8 @@
 // tensions (tension_source tendon_forces) and tips in `world` (a static transform world -> limb_base broadcast
 // here, tip_offset in the marker's frame): the published state is the tip in limb_base with the offset, the paired
 // tensions and the tip's stamp; with the tips stopped, no state is published and /diagnostics warns.
+#include "rostest_support.hpp"
+
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TransformStamped.h>
@@ -22,12 +24,7 @@
 namespace {
 
 bool waitFor(const std::function<bool()>& condition, double seconds) {
-  const ros::Time end = ros::Time::now() + ros::Duration(seconds);
-  while (ros::ok() && ros::Time::now() < end) {
-    if (condition()) return true;
-    ros::Duration(0.01).sleep();
-  }
-  return condition();
+  return kt_inverse::test::waitFor(condition, ros::Duration(seconds));
 }
 
 struct Received {

@@ -7,7 +7,7 @@
 //   ~model_limb_difference: the parameter the node's "model limb" status names (WARN), or "" (the default) when
 //                           the model was trained for its IK model's limb (OK)
 #include "kt_cosserat_sim/forward_solver.hpp"
-#include "wait_for.hpp"
+#include "rostest_support.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PointStamped.h>
@@ -277,13 +277,4 @@ TEST(IkResult, NanGoalPublishesNothing) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "test_ik_result");
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  harness = std::make_unique<Harness>();
-  const int result = RUN_ALL_TESTS();
-  harness.reset();
-  return result;
-}
+int main(int argc, char** argv) { return kt_inverse::test::runWithHarness(argc, argv, "test_ik_result", harness); }

@@ -4,7 +4,7 @@
 // paths, reset, a goal flood and its accounting, limb_sim_node killed and respawned, and the node without a limb
 // state.
 #include "kt_inverse/tension_predictor.hpp"
-#include "wait_for.hpp"
+#include "rostest_support.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PointStamped.h>
@@ -573,13 +573,4 @@ TEST(NoState, RejectedUntilTheLimbReports) {
   EXPECT_TRUE(harness->commandWithStamp(stamp));
 }
 
-int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "test_inverse_node");
-  ros::AsyncSpinner spinner(2);
-  spinner.start();
-  harness = std::make_unique<Harness>();
-  const int result = RUN_ALL_TESTS();
-  harness.reset();
-  return result;
-}
+int main(int argc, char** argv) { return kt_inverse::test::runWithHarness(argc, argv, "test_inverse_node", harness); }
