@@ -601,18 +601,20 @@ std::vector<LimbParameterDifference> compareLimbModels(const LimbModel& a, const
   return differences;
 }
 
+std::string LimbParameterDifference::describe(const std::string& a_name, const std::string& b_name) const {
+  std::string text = formatValue(a) + " (" + a_name + ") vs " + formatValue(b) + " (" + b_name + ")";
+  // The change from a to b: "+25 %" for a Young's modulus x 1.25.
+  if (a != 0.0 && std::isfinite(a) && std::isfinite(b)) {
+    const double percent = 100.0 * (b - a) / std::abs(a);
+    text += ", " + std::string(percent > 0 ? "+" : "") + formatValue(percent) + " %";
+  }
+  return text;
+}
+
 std::string describeDifferences(const std::vector<LimbParameterDifference>& differences, const std::string& a_name,
                                 const std::string& b_name) {
   std::string text;
-  for (const LimbParameterDifference& d : differences) {
-    text += d.key + ": " + formatValue(d.a) + " (" + a_name + ") vs " + formatValue(d.b) + " (" + b_name + ")";
-    // The change from a to b: "+25 %" for a Young's modulus x 1.25.
-    if (d.a != 0.0 && std::isfinite(d.a) && std::isfinite(d.b)) {
-      const double percent = 100.0 * (d.b - d.a) / std::abs(d.a);
-      text += ", " + std::string(percent > 0 ? "+" : "") + formatValue(percent) + " %";
-    }
-    text += "\n";
-  }
+  for (const LimbParameterDifference& d : differences) text += d.key + ": " + d.describe(a_name, b_name) + "\n";
   return text;
 }
 

@@ -53,13 +53,15 @@ struct LimbParameterDifference {
   double a = 0.0;
   double b = 0.0;
   double relative() const;  // |a - b| / max(|a|, |b|), 0 when both are 0
+  // Both values and the signed change from a to b, without the key: "70000 (a) vs 87500 (b), +25 %".
+  std::string describe(const std::string& a_name, const std::string& b_name) const;
 };
 
 // Every LimbModel parameter (not the solver options) whose values differ by more than relative_tolerance.
 std::vector<LimbParameterDifference> compareLimbModels(const LimbModel& a, const LimbModel& b,
                                                        double relative_tolerance = 1e-9);
 
-// Human-readable, one difference a line: "material/youngs_modulus: 70000 (a) vs 87500 (b), 25 %".
+// Human-readable, one difference a line: "material/youngs_modulus: 70000 (a) vs 87500 (b), +25 %".
 std::string describeDifferences(const std::vector<LimbParameterDifference>& differences, const std::string& a_name,
                                 const std::string& b_name);
 

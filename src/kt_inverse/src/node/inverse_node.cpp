@@ -316,12 +316,8 @@ class InverseNode {
     status.level = different ? diagnostic_msgs::DiagnosticStatus::WARN : diagnostic_msgs::DiagnosticStatus::OK;
     status.message = limb_check_.message.substr(0, limb_check_.message.find('\n'));
     status.values.push_back(keyValue("model_file", params_.modelPath()));
-    for (const auto& d : limb_check_.differences) {
-      std::string line = kt_cosserat_sim::describeDifferences({d}, "model", "IK model");
-      line = line.substr(d.key.size() + 2);  // "key: " is the KeyValue's key
-      if (!line.empty() && line.back() == '\n') line.pop_back();
-      status.values.push_back(keyValue(d.key, line));
-    }
+    for (const auto& d : limb_check_.differences)
+      status.values.push_back(keyValue(d.key, d.describe("model", "IK model")));
     return status;
   }
 
