@@ -1,4 +1,5 @@
-// kt_dataset: the tension protocols, the seeded split, thread-count independence, the Table I statistics on a
+// kt_dataset: the tension protocols (the paper's iid one as it was, walk, point_to_point, reversal, mixture), the
+// seeded split, thread-count independence, the Table I statistics on a
 // hand-computed set, the HDF5 layout, and a small run of the built binary read back.
 #include "dataset.hpp"
 #include "dataset_cli.hpp"
@@ -12,12 +13,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <numeric>
+#include <set>
 #include <sstream>
 
 using namespace kt_cosserat_sim;
@@ -88,7 +91,7 @@ TEST(EpisodeTensions, UniformStartsAtRestAndStaysInRange) {
 TEST(EpisodeTensions, WalkMovesInSmallStepsWithinBounds) {
   DatasetConfig config;
   config.mode = TensionMode::kWalk;
-  config.walk_step = 0.2;
+  config.shape.walk_step_min = config.shape.walk_step_max = 0.2;
   const auto tensions = episodeTensions(config, 0);
   EXPECT_EQ(Tensions::Zero(), tensions[0]);
   double largest = 0.0;
@@ -99,6 +102,205 @@ TEST(EpisodeTensions, WalkMovesInSmallStepsWithinBounds) {
   }
   EXPECT_LT(largest, 6 * 0.2);
   EXPECT_GT(largest, 0.1);
+}
+
+namespace {
+
+// FNV-1a of the tensions of episodes 0..4 of 40 steps, seed 7, in (episode, step, tendon) order.
+std::uint64_t tensionHash(const DatasetConfig& config) {
+  std::uint64_t hash = 0xcbf29ce484222325ull;
+  for (int e = 0; e < 5; ++e) {
+    for (const Tensions& T : episodeTensions(config, e)) {
+      const auto* bytes = reinterpret_cast<const unsigned char*>(T.data());
+      for (std::size_t b = 0; b < sizeof(double) * 4; ++b) hash = (hash ^ bytes[b]) * 0x100000001b3ull;
+    }
+  }
+  return hash;
+}
+
+DatasetConfig trajectoryConfig(TensionMode mode) {
+  DatasetConfig config;
+  config.mode = mode;
+  config.steps = 200;
+  config.seed = 21;
+  return config;
+}
+
+}  // namespace
+
+// The hashes are of kt_dataset at commit 5de1d77, before the trajectory modes (its episodeTensions, copied into a
+// program of its own): the paper's protocol and the walk of one fixed step give the same bits as then.
+TEST(EpisodeTensions, IidAndTheFixedStepWalkAreTheFormerProtocols) {
+  DatasetConfig config;
+  config.steps = 40;
+  config.seed = 7;
+  EXPECT_EQ(0xfbc7d57e24aa2b55ull, tensionHash(config));
+  EXPECT_EQ(0x1.1eaa89d0c47a4p+3, episodeTensions(config, 0)[1](0));
+  config.mode = TensionMode::kWalk;
+  config.shape.walk_step_min = config.shape.walk_step_max = 0.5;
+  EXPECT_EQ(0xa59f90adcc144137ull, tensionHash(config));
+  EXPECT_EQ(0x1.4405cfa72aa0bp+1, episodeTensions(config, 4)[39](3));
+  EXPECT_EQ(TensionMode::kIid, parseTensionMode("uniform"));  // the former name
+}
+
+// walk: each episode its own increment scale in [0.1, 1] N (log-uniform), increments of that scale (bounded,
+// except where reflected at 0 or 10 N), and tensions strongly correlated from step to step (iid ones are not).
+TEST(EpisodeTensions, WalkHasBoundedCorrelatedStepsOfAnEpisodeScale) {
+  const DatasetConfig config = trajectoryConfig(TensionMode::kWalk);
+  double smallest = 1.0, largest = 0.0;
+  for (int e = 0; e < 100; ++e) {
+    const double sigma = walkStep(config, e);
+    ASSERT_GE(sigma, 0.1);
+    ASSERT_LE(sigma, 1.0);
+    smallest = std::min(smallest, sigma);
+    largest = std::max(largest, sigma);
+    const auto tensions = episodeTensions(config, e);
+    double squares = 0.0;
+    int count = 0;
+    for (std::size_t s = 1; s < tensions.size(); ++s) {
+      for (int i = 0; i < 4; ++i) {
+        const double before = tensions[s - 1](i), now = tensions[s](i);
+        ASSERT_GE(now, 0.0);
+        ASSERT_LE(now, 10.0);
+        if (before > 6 * sigma && before < 10.0 - 6 * sigma && now > 0.0 && now < 10.0) {
+          EXPECT_LE(std::abs(now - before), 6 * sigma) << "episode " << e << " step " << s;
+          squares += (now - before) * (now - before);
+          ++count;
+        }
+      }
+    }
+    if (count > 300) {
+      EXPECT_NEAR(sigma, std::sqrt(squares / count), 0.15 * sigma) << "episode " << e;
+    }
+  }
+  EXPECT_LT(smallest, 0.15);
+  EXPECT_GT(largest, 0.7);
+  // Lag-1 correlation of the tensions over the episodes, against the iid protocol's.
+  const auto correlation = [](const DatasetConfig& c) {
+    double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+    int n = 0;
+    for (int e = 0; e < 50; ++e) {
+      const auto tensions = episodeTensions(c, e);
+      for (std::size_t s = 2; s < tensions.size(); ++s) {
+        for (int i = 0; i < 4; ++i) {
+          const double x = tensions[s - 1](i), y = tensions[s](i);
+          sx += x, sy += y, sxx += x * x, syy += y * y, sxy += x * y, ++n;
+        }
+      }
+    }
+    return (sxy / n - sx / n * sy / n) / std::sqrt((sxx / n - sx / n * sx / n) * (syy / n - sy / n * sy / n));
+  };
+  EXPECT_GT(correlation(config), 0.95);
+  EXPECT_LT(std::abs(correlation(trajectoryConfig(TensionMode::kIid))), 0.05);
+}
+
+// point_to_point: runs of moving steps (the ramps, 5-30 steps, minimum jerk: every tendon monotone, starting and
+// ending slowly) alternate with runs of identical steps (the dwell, 1-20 steps after the step that reaches the
+// set-point).
+TEST(EpisodeTensions, PointToPointRampsSmoothlyAndDwellsOnTheSetPoint) {
+  const DatasetConfig config = trajectoryConfig(TensionMode::kPointToPoint);
+  int ramps = 0;
+  for (int e = 0; e < 40; ++e) {
+    const auto tensions = episodeTensions(config, e);
+    std::size_t s = 1;
+    while (s < tensions.size()) {
+      const std::size_t start = s;
+      while (s < tensions.size() && tensions[s] != tensions[s - 1]) ++s;
+      const std::size_t ramp_end = s;  // first step equal to its predecessor, or the end
+      while (s < tensions.size() && tensions[s] == tensions[s - 1]) ++s;
+      const std::size_t length = ramp_end - start, dwell = s - ramp_end;
+      if (s == tensions.size()) break;  // the last move or dwell is cut by the episode's end
+      ++ramps;
+      EXPECT_GE(length, 5u) << "episode " << e << " step " << start;
+      EXPECT_LE(length, 30u) << "episode " << e << " step " << start;
+      EXPECT_GE(dwell, 1u);
+      EXPECT_LE(dwell, 20u);
+      double first = 0.0, last = 0.0, peak = 0.0;
+      for (std::size_t k = start; k < ramp_end; ++k) {
+        const Tensions step = tensions[k] - tensions[k - 1];
+        const Tensions whole = tensions[ramp_end - 1] - tensions[start - 1];
+        for (int i = 0; i < 4; ++i) EXPECT_GE(step(i) * whole(i), -1e-24) << "not monotone: episode " << e;
+        peak = std::max(peak, step.norm());
+        if (k == start) first = step.norm();
+        last = step.norm();
+      }
+      EXPECT_LE(first, 0.2 * peak);
+      EXPECT_LE(last, 0.2 * peak);
+      EXPECT_GE(tensions[ramp_end - 1].minCoeff(), 0.0);
+      EXPECT_LE(tensions[ramp_end - 1].maxCoeff(), 10.0);
+    }
+  }
+  EXPECT_GT(ramps, 200);
+  EXPECT_DOUBLE_EQ(0.0, minimumJerk(0.0));
+  EXPECT_EQ(1.0, minimumJerk(1.0));
+  EXPECT_DOUBLE_EQ(0.5, minimumJerk(0.5));
+}
+
+// reversal: the episode returns to rest (all zero) again and again; between two rests every tendon rises and then
+// falls (never rises again), some by a subset moving together, some by an antagonistic pair swapped.
+TEST(EpisodeTensions, ReversalRampsUpThenBackDown) {
+  const DatasetConfig config = trajectoryConfig(TensionMode::kReversal);
+  int cycles = 0, swaps = 0, together = 0;
+  for (int e = 0; e < 40; ++e) {
+    const auto tensions = episodeTensions(config, e);
+    std::vector<std::size_t> rests;
+    for (std::size_t s = 0; s < tensions.size(); ++s) {
+      if ((tensions[s].array() == 0.0).all()) rests.push_back(s);
+    }
+    for (std::size_t j = 1; j < rests.size(); ++j) {  // the cycle from rest rests[j - 1] to rest rests[j]
+      ++cycles;
+      std::vector<int> moving;
+      std::array<std::size_t, 4> peak_step{};
+      for (int i = 0; i < 4; ++i) {
+        bool falling = false;
+        double top = 0.0;
+        for (std::size_t k = rests[j - 1] + 1; k <= rests[j]; ++k) {
+          const double change = tensions[k](i) - tensions[k - 1](i);
+          EXPECT_FALSE(falling && change > 0.0) << "tendon " << i + 1 << " rises again: episode " << e << " step " << k;
+          falling = falling || change < 0.0;
+          if (tensions[k](i) > top) top = tensions[k](i), peak_step[static_cast<std::size_t>(i)] = k;
+        }
+        if (top > 0.0) {
+          moving.push_back(i);
+          EXPECT_GE(top, 2.0 - 1e-9);  // reversal_peak_min 0.2 of 10 N
+        }
+      }
+      ASSERT_FALSE(moving.empty());
+      const bool peaks_apart = moving.size() == 2 && peak_step[static_cast<std::size_t>(moving[0])] !=
+                                                         peak_step[static_cast<std::size_t>(moving[1])];
+      if (peaks_apart) {
+        ++swaps;
+        EXPECT_EQ(moving[0] + 2, moving[1]) << "a swap of tendons that do not face each other: episode " << e;
+      }
+      together += moving.size() >= 3 ? 1 : 0;
+    }
+  }
+  EXPECT_GT(cycles, 100);
+  EXPECT_GT(swaps, 10);
+  EXPECT_GT(together, 10);
+}
+
+// mixture: the four protocols in shares of 25 % (2000 episodes: a standard error of 1 %), each episode the same as
+// that episode of a run of its own protocol.
+TEST(EpisodeTensions, MixtureDrawsEachProtocolInItsShare) {
+  DatasetConfig config = trajectoryConfig(TensionMode::kMixture);
+  std::array<int, 4> counts{};
+  for (int e = 0; e < 2000; ++e) {
+    const TensionMode mode = episodeMode(config, e);
+    ASSERT_NE(TensionMode::kMixture, mode);
+    ++counts[static_cast<std::size_t>(mode)];
+  }
+  for (int count : counts) EXPECT_NEAR(0.25, count / 2000.0, 0.04);
+  for (int e = 0; e < 12; ++e) {
+    DatasetConfig single = config;
+    single.mode = episodeMode(config, e);
+    EXPECT_EQ(episodeTensions(single, e), episodeTensions(config, e)) << "episode " << e;
+  }
+  config.seed = 22;
+  int changed = 0;
+  for (int e = 0; e < 20; ++e)
+    changed += episodeMode(config, e) != episodeMode(trajectoryConfig(TensionMode::kMixture), e);
+  EXPECT_GT(changed, 5);
 }
 
 TEST(ReflectInto, FoldsIntoTheInterval) {
@@ -139,6 +341,23 @@ TEST(GenerateDataset, IsIndependentOfTheThreadCount) {
   }
   config.seed = 100;
   EXPECT_FALSE(bitwiseEqual(one.tensions, generateDataset(config).tensions));
+}
+
+TEST(GenerateDataset, TrajectoryModesAreIndependentOfTheThreadCount) {
+  DatasetConfig config = smallConfig();
+  config.mode = TensionMode::kMixture;
+  config.episodes = 8;
+  config.threads = 1;
+  const Dataset one = generateDataset(config);
+  config.threads = 3;
+  const Dataset three = generateDataset(config);
+  EXPECT_TRUE(bitwiseEqual(one.tensions, three.tensions));
+  EXPECT_TRUE(bitwiseEqual(one.tip_position, three.tip_position));
+  EXPECT_TRUE(bitwiseEqual(one.mode, three.mode));
+  for (int e = 0; e < config.episodes; ++e) {
+    EXPECT_EQ(static_cast<std::uint8_t>(episodeMode(config, e)), one.mode[static_cast<std::size_t>(e)]);
+  }
+  EXPECT_EQ(0u, one.failure_count);
 }
 
 TEST(GenerateDataset, FirstStepIsTheRestStateAndEveryStepIsSolved) {
@@ -254,7 +473,7 @@ TEST(ParseDatasetArgs, DefaultsAndFlags) {
   EXPECT_EQ(1000, args.options.config.episodes);
   EXPECT_EQ(200, args.options.config.steps);
   EXPECT_EQ(2, args.options.config.threads);
-  EXPECT_EQ(TensionMode::kUniform, args.options.config.mode);
+  EXPECT_EQ(TensionMode::kIid, args.options.config.mode);
   EXPECT_DOUBLE_EQ(9.81, args.options.config.model.model().environment.gravity);
 
   args = parseDatasetArgs({"--episodes", "7", "--seed=123", "--mode", "walk", "--step", "0.25", "--threads", "3",
@@ -263,17 +482,51 @@ TEST(ParseDatasetArgs, DefaultsAndFlags) {
   EXPECT_EQ(7, args.options.config.episodes);
   EXPECT_EQ(123u, args.options.config.seed);
   EXPECT_EQ(TensionMode::kWalk, args.options.config.mode);
-  EXPECT_DOUBLE_EQ(0.25, args.options.config.walk_step);
+  EXPECT_DOUBLE_EQ(0.25, args.options.config.shape.walk_step_min);
+  EXPECT_DOUBLE_EQ(0.25, args.options.config.shape.walk_step_max);
   EXPECT_EQ(3, args.options.config.threads);
   EXPECT_EQ("x.h5", args.options.out);
   EXPECT_DOUBLE_EQ(0.0, args.options.config.model.model().environment.gravity);
   EXPECT_TRUE(args.options.quiet);
 
-  EXPECT_EQ("--step applies to --mode walk only", parseDatasetArgs({"--step", "0.3"}).error);
+  EXPECT_EQ("--step and --step-range apply to --mode walk and mixture only", parseDatasetArgs({"--step", "0.3"}).error);
   EXPECT_EQ("--threads: '0' is not a positive integer", parseDatasetArgs({"--threads", "0"}).error);
-  EXPECT_EQ("--mode: 'gauss' is neither 'uniform' nor 'walk'", parseDatasetArgs({"--mode", "gauss"}).error);
   EXPECT_EQ("--seed: '-1' is not a non-negative integer", parseDatasetArgs({"--seed", "-1"}).error);
   EXPECT_EQ("unknown option '--episode'", parseDatasetArgs({"--episode", "3"}).error);
+}
+
+TEST(ParseDatasetArgs, TrajectoryModes) {
+  const auto mode = [](const std::string& name) { return parseDatasetArgs({"--mode", name}).options.config.mode; };
+  EXPECT_EQ(TensionMode::kIid, mode("iid"));
+  EXPECT_EQ(TensionMode::kIid, mode("uniform"));
+  EXPECT_EQ(TensionMode::kPointToPoint, mode("point_to_point"));
+  EXPECT_EQ(TensionMode::kReversal, mode("reversal"));
+  EXPECT_EQ(TensionMode::kMixture, mode("mixture"));
+  EXPECT_EQ("--mode: 'gauss' is not one of iid, walk, point_to_point, reversal, mixture",
+            parseDatasetArgs({"--mode", "gauss"}).error);
+  EXPECT_EQ("--mode: 'Walk' is not one of iid, walk, point_to_point, reversal, mixture",
+            parseDatasetArgs({"--mode", "Walk"}).error);
+  const DatasetArgs range = parseDatasetArgs({"--mode", "mixture", "--step-range", "0.2:0.4"});
+  ASSERT_EQ("", range.error);
+  EXPECT_EQ(0.2, range.options.config.shape.walk_step_min);
+  EXPECT_EQ(0.4, range.options.config.shape.walk_step_max);
+  for (const char* bad : {"0.4:0.2", "0.2", "0:1", "a:b", "0.2:inf", ":1"}) {
+    EXPECT_EQ(std::string("--step-range: '") + bad + "' is not LO:HI newtons with 0 < LO <= HI",
+              parseDatasetArgs({"--mode", "walk", "--step-range", bad}).error);
+  }
+  EXPECT_EQ("the walk steps [0.5, 20] N must be positive, in order and at most the maximum tension (10 N)",
+            parseDatasetArgs({"--mode", "walk", "--step-range", "0.5:20"}).error);
+  EXPECT_EQ("--step and --step-range apply to --mode walk and mixture only",
+            parseDatasetArgs({"--mode", "point_to_point", "--step-range", "0.2:0.4"}).error);
+  DatasetConfig config;
+  config.shape.ramp_steps_min = 0;
+  EXPECT_EQ("the ramp steps [0, 30] must be in order within [1, 100000]", validate(config));
+  config = DatasetConfig();
+  config.shape.dwell_steps_max = 0;
+  EXPECT_EQ("the dwell steps [1, 0] must be in order within [1, 100000]", validate(config));
+  config = DatasetConfig();
+  config.shape.reversal_peak_min = 1.5;
+  EXPECT_EQ("the smallest reversal peak must be in (0, 1] of the maximum tension", validate(config));
 }
 
 TEST(FormatProgress, ShowsCountRateAndEta) {
@@ -308,6 +561,54 @@ TEST(DatasetHdf5, RoundTripsIncludingFailedSteps) {
   EXPECT_EQ("set.h5\n", runProcess("ls -A '" + dir + "'", "").out);  // no temporary left
   std::remove(path.c_str());
   rmdir(dir.c_str());
+}
+
+// Format 3: /mode per episode, read back; a file without it (format 2 and before) is of its root attribute's mode;
+// a code that names no protocol is refused.
+TEST(DatasetHdf5, StoresTheModeOfEachEpisode) {
+  DatasetConfig config = smallConfig();
+  config.mode = TensionMode::kMixture;
+  config.episodes = 12;
+  config.steps = 3;
+  const Dataset dataset = generateDataset(config);
+  const std::string dir = temporaryDirectory();
+  const std::string path = dir + "/set.h5";
+  writeDatasetHdf5({path, false, {}, false}, dataset, config);
+  const Dataset read = readDatasetHdf5(path);
+  EXPECT_TRUE(bitwiseEqual(dataset.mode, read.mode));
+  EXPECT_GT(std::set<std::uint8_t>(read.mode.begin(), read.mode.end()).size(), 2u);
+  {
+    H5::H5File file(path, H5F_ACC_RDWR);
+    H5::DataSet mode = file.openDataSet("mode");
+    EXPECT_EQ("1", stringAttribute(mode, "units"));
+    EXPECT_EQ("per episode: its tension protocol, 0 iid, 1 walk, 2 point_to_point, 3 reversal",
+              stringAttribute(mode, "description"));
+    EXPECT_EQ("mixture", stringAttribute(file.openGroup("/"), "mode"));
+    const std::uint8_t bad[12] = {0, 1, 2, 3, 4, 0, 0, 0, 0, 0, 0, 0};
+    mode.write(bad, H5::PredType::NATIVE_UINT8);
+  }
+  try {
+    readDatasetHdf5(path);
+    ADD_FAILURE() << "a mode code 4 was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(path + ": /mode holds 4, not one of 0 iid, 1 walk, 2 point_to_point, 3 reversal", e.what());
+  }
+  for (const char* former : {"walk", "uniform"}) {
+    {
+      H5::H5File file(path, H5F_ACC_RDWR);
+      if (file.nameExists("mode")) file.unlink("mode");
+      H5::Group root = file.openGroup("/");
+      root.removeAttr("mode");
+      H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+      root.createAttribute("mode", type, H5::DataSpace(H5S_SCALAR)).write(type, std::string(former));
+    }
+    EXPECT_EQ(std::vector<std::uint8_t>(12, std::string(former) == "walk" ? 1 : 0), readDatasetHdf5(path).mode);
+  }
+  Dataset bad = dataset;
+  bad.mode[3] = 5;
+  ASSERT_TRUE(validateValues(bad, 10.0));
+  EXPECT_EQ("episode 3: mode 5 is not one of 0 iid, 1 walk, 2 point_to_point, 3 reversal", *validateValues(bad, 10.0));
+  runProcess("rm -rf '" + dir + "'", "");
 }
 
 TEST(DatasetHdf5, ReportsAnUnwritablePath) {
@@ -364,7 +665,7 @@ TEST(DatasetValues, RejectsImplausibleTensionsAndTips) {
 
 TEST(ParseDatasetArgs, BoundsEveryNumber) {
   const auto error = [](std::vector<std::string> args) { return parseDatasetArgs(args).error; };
-  EXPECT_EQ("the walk step 1e+308 N must be positive and at most the maximum tension (10 N)",
+  EXPECT_EQ("the walk steps [1e+308, 1e+308] N must be positive, in order and at most the maximum tension (10 N)",
             error({"--mode", "walk", "--step", "1e308"}));
   EXPECT_EQ("--step: 'inf' is not a positive number of newtons", error({"--mode", "walk", "--step", "inf"}));
   EXPECT_EQ("--fluid-density 1e+308 must be in [0, 25000] kg/m^3", error({"--fluid-density", "1e308"}));
@@ -416,7 +717,9 @@ TEST(KtDatasetBinary, SmallRunGivesAReadableFileWithTheDocumentedLayout) {
   EXPECT_EQ("N", stringAttribute(file.openDataSet("tensions"), "units"));
   EXPECT_EQ(1u, file.openDataSet("converged").getDataType().getSize());
   const H5::Group root = file.openGroup("/");
-  EXPECT_EQ("uniform", stringAttribute(root, "mode"));
+  EXPECT_EQ("iid", stringAttribute(root, "mode"));
+  EXPECT_EQ("0 iid, 1 walk, 2 point_to_point, 3 reversal", stringAttribute(root, "mode_codes"));
+  EXPECT_EQ(std::vector<std::uint8_t>(5, 0), dataset.mode);
   EXPECT_EQ("inextensible", stringAttribute(root, "axial_law"));
   unsigned long long seed = 0;
   root.openAttribute("seed").read(H5::PredType::NATIVE_ULLONG, &seed);
@@ -510,8 +813,9 @@ TEST(KtDatasetBinary, AFailedWriteIsAnErrorWithTheOldFileIntactAndNoTemporary) {
 TEST(KtDatasetBinary, BadNumbersAreUsageErrorsAndCreateNothing) {
   const std::string dir = temporaryDirectory();
   const std::string out = "--out '" + dir + "/x.h5' ";
-  for (const char* flags : {"--mode walk --step 1e308", "--fluid-density 1e308", "--gravity 1e308",
-                            "--nodes 2147483647", "--episodes 100000 --steps 1000"}) {
+  for (const char* flags :
+       {"--mode walk --step 1e308", "--fluid-density 1e308", "--gravity 1e308", "--nodes 2147483647",
+        "--episodes 100000 --steps 1000", "--mode gauss", "--mode reversal --step 0.5"}) {
     const auto refused = runDataset(out + flags);
     EXPECT_EQ(1, refused.run.status) << flags;
     EXPECT_NE(std::string::npos, refused.run.err.find("Try ")) << flags << ": " << refused.run.err;

@@ -17,10 +17,30 @@ namespace cli {
 
 const char* toString(TensionMode mode) {
   switch (mode) {
-    case TensionMode::kUniform: return "uniform";
+    case TensionMode::kIid: return "iid";
     case TensionMode::kWalk: return "walk";
+    case TensionMode::kPointToPoint: return "point_to_point";
+    case TensionMode::kReversal: return "reversal";
+    case TensionMode::kMixture: return "mixture";
   }
   return "unknown";
+}
+
+std::optional<TensionMode> parseTensionMode(const std::string& text) {
+  if (text == "uniform") return TensionMode::kIid;
+  for (TensionMode mode : {TensionMode::kIid, TensionMode::kWalk, TensionMode::kPointToPoint, TensionMode::kReversal,
+                           TensionMode::kMixture}) {
+    if (text == toString(mode)) return mode;
+  }
+  return std::nullopt;
+}
+
+std::string modeCodes() {
+  std::string codes;
+  for (int code = 0; code < kEpisodeModeCount; ++code) {
+    codes += (code > 0 ? ", " : "") + std::to_string(code) + " " + toString(static_cast<TensionMode>(code));
+  }
+  return codes;
 }
 
 std::optional<std::string> validate(const DatasetConfig& config) {
@@ -34,12 +54,23 @@ std::optional<std::string> validate(const DatasetConfig& config) {
     return "threads must be in [1, " + std::to_string(kMaxThreads) + "]";
   }
   const double max_tension = config.model.model().max_tension;
-  if (config.mode == TensionMode::kWalk &&
-      !(std::isfinite(config.walk_step) && config.walk_step > 0.0 && config.walk_step <= max_tension)) {
+  const TrajectoryShape& shape = config.shape;
+  if (!(std::isfinite(shape.walk_step_min) && std::isfinite(shape.walk_step_max) && shape.walk_step_min > 0.0 &&
+        shape.walk_step_min <= shape.walk_step_max && shape.walk_step_max <= max_tension)) {
     std::ostringstream out;
-    out << "the walk step " << config.walk_step << " N must be positive and at most the maximum tension ("
-        << max_tension << " N)";
+    out << "the walk steps [" << shape.walk_step_min << ", " << shape.walk_step_max
+        << "] N must be positive, in order and at most the maximum tension (" << max_tension << " N)";
     return out.str();
+  }
+  const auto range = [](const char* name, int lo, int hi) -> std::optional<std::string> {
+    if (lo >= 1 && lo <= hi && hi <= kMaxShapeSteps) return std::nullopt;
+    return std::string("the ") + name + " [" + std::to_string(lo) + ", " + std::to_string(hi) +
+           "] must be in order within [1, " + std::to_string(kMaxShapeSteps) + "]";
+  };
+  if (auto problem = range("ramp steps", shape.ramp_steps_min, shape.ramp_steps_max)) return problem;
+  if (auto problem = range("dwell steps", shape.dwell_steps_min, shape.dwell_steps_max)) return problem;
+  if (!(shape.reversal_peak_min > 0.0 && shape.reversal_peak_min <= 1.0)) {
+    return "the smallest reversal peak must be in (0, 1] of the maximum tension";
   }
   if (!(config.test_fraction >= 0.0 && config.test_fraction <= 1.0)) return "the test fraction must be in [0, 1]";
   return config.model.validate();
@@ -49,12 +80,17 @@ std::optional<std::string> validateValues(const Dataset& dataset, double max_ten
   const std::size_t steps =
       static_cast<std::size_t>(std::max(0, dataset.episodes)) * static_cast<std::size_t>(std::max(0, dataset.steps));
   if (dataset.tensions.size() != 4 * steps || dataset.tip_position.size() != 3 * steps ||
-      dataset.converged.size() != steps || dataset.split.size() != static_cast<std::size_t>(dataset.episodes)) {
+      dataset.converged.size() != steps || dataset.split.size() != static_cast<std::size_t>(dataset.episodes) ||
+      dataset.mode.size() != static_cast<std::size_t>(dataset.episodes)) {
     return std::string("the arrays do not match episodes x steps");
   }
   for (int e = 0; e < dataset.episodes; ++e) {
     const auto where = [&](int s) { return "episode " + std::to_string(e) + " step " + std::to_string(s) + ": "; };
     if (dataset.split[static_cast<std::size_t>(e)] > 1) return "episode " + std::to_string(e) + ": split is not 0 or 1";
+    if (dataset.mode[static_cast<std::size_t>(e)] >= kEpisodeModeCount) {
+      return "episode " + std::to_string(e) + ": mode " + std::to_string(dataset.mode[static_cast<std::size_t>(e)]) +
+             " is not one of " + modeCodes();
+    }
     for (int s = 0; s < dataset.steps; ++s) {
       if (auto problem = validateTensions(dataset.tension(e, s), max_tension)) return where(s) + *problem;
       if (dataset.converged[dataset.stepIndex(e, s)] && !dataset.tip(e, s).allFinite()) {
@@ -99,18 +135,116 @@ double reflectInto(double x, double hi) {
   return y > hi ? period - y : y;
 }
 
+EpisodeRandom episodeRandom(std::uint64_t seed, int episode, EpisodeStream stream) {
+  return EpisodeRandom(seed, (static_cast<std::uint64_t>(stream) << 32) + static_cast<std::uint64_t>(episode));
+}
+
+TensionMode episodeMode(const DatasetConfig& config, int episode) {
+  if (config.mode != TensionMode::kMixture) return config.mode;
+  const double u = episodeRandom(config.seed, episode, EpisodeStream::kMixtureChoice).uniform();
+  return static_cast<TensionMode>(std::min(kEpisodeModeCount - 1, static_cast<int>(u / kMixtureShare)));
+}
+
+double walkStep(const DatasetConfig& config, int episode) {
+  // Log-uniform: as many episodes between 0.1 and 0.3 N as between 0.3 and 0.9 N, so that slow and fast walks are
+  // equally represented; for equal ends pow(1, u) = 1 gives the end itself.
+  const double u = episodeRandom(config.seed, episode, EpisodeStream::kWalkScale).uniform();
+  const TrajectoryShape& shape = config.shape;
+  return shape.walk_step_min * std::pow(shape.walk_step_max / shape.walk_step_min, u);
+}
+
+double minimumJerk(double tau) { return tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau)); }
+
+namespace {
+
+// Uniform integer in [lo, hi] (uniform() < 1, so never above hi).
+int uniformInt(EpisodeRandom& random, int lo, int hi) {
+  return lo + static_cast<int>(random.uniform() * static_cast<double>(hi - lo + 1));
+}
+
+// Tensions (1 - a) from + a to at steps s, s + 1, ... for a = profile(k / steps), k = 1..steps, cut at the episode's
+// end; returns the next step. Written as (1 - a) from + a to, not from + a (to - from), so that a = 1 gives `to`
+// exactly (a dwell then repeats the same bits).
+template <typename Profile>
+std::size_t ramp(std::vector<Tensions>& tensions, std::size_t s, const Tensions& from, const Tensions& to, int steps,
+                 Profile profile) {
+  for (int k = 1; k <= steps && s < tensions.size(); ++k, ++s) {
+    const double a = profile(static_cast<double>(k) / static_cast<double>(steps));
+    tensions[s] = (1.0 - a) * from + a * to;
+  }
+  return s;
+}
+
+double linear(double tau) { return tau; }
+
+void pointToPoint(const DatasetConfig& config, double hi, EpisodeRandom& random, std::vector<Tensions>& tensions) {
+  const TrajectoryShape& shape = config.shape;
+  for (std::size_t s = 1; s < tensions.size();) {
+    const Tensions from = tensions[s - 1];
+    Tensions to;
+    for (int i = 0; i < kTendonCount; ++i) to(i) = std::min(hi, random.uniform() * hi);
+    const int ramp_steps = uniformInt(random, shape.ramp_steps_min, shape.ramp_steps_max);
+    const int dwell_steps = uniformInt(random, shape.dwell_steps_min, shape.dwell_steps_max);
+    s = ramp(tensions, s, from, to, ramp_steps, minimumJerk);
+    for (int k = 0; k < dwell_steps && s < tensions.size(); ++k, ++s) tensions[s] = to;
+  }
+}
+
+// Cycles from rest and back to rest (all zero), the tensions of a tendon rising and then falling linearly, so that
+// every tendon that moves is pulled and then released: either a drawn non-empty subset of the tendons up to their
+// peaks and back down together, or an antagonistic pair swapped (tendon i up; i down while i + 2 goes up; i + 2 down).
+void reversal(const DatasetConfig& config, double hi, EpisodeRandom& random, std::vector<Tensions>& tensions) {
+  const TrajectoryShape& shape = config.shape;
+  const Tensions rest = Tensions::Zero();
+  for (std::size_t s = 1; s < tensions.size();) {
+    const int steps = uniformInt(random, shape.ramp_steps_min, shape.ramp_steps_max);
+    Tensions peak;
+    for (int i = 0; i < kTendonCount; ++i) {
+      peak(i) = hi * (shape.reversal_peak_min + (1.0 - shape.reversal_peak_min) * random.uniform());
+    }
+    if (random.uniform() < kReversalPairSwapShare) {
+      const int first = uniformInt(random, 0, kTendonCount - 1);
+      const int second = (first + 2) % kTendonCount;  // tendons 1-3 and 2-4 face each other (tendon_angle)
+      Tensions up = rest, swapped = rest;
+      up(first) = peak(first);
+      swapped(second) = peak(second);
+      s = ramp(tensions, s, rest, up, steps, linear);
+      s = ramp(tensions, s, up, swapped, steps, linear);
+      s = ramp(tensions, s, swapped, rest, steps, linear);
+    } else {
+      const int subset = uniformInt(random, 1, (1 << kTendonCount) - 1);
+      Tensions top = rest;
+      for (int i = 0; i < kTendonCount; ++i) top(i) = (subset >> i) & 1 ? peak(i) : 0.0;
+      s = ramp(tensions, s, rest, top, steps, linear);
+      s = ramp(tensions, s, top, rest, steps, linear);
+    }
+  }
+}
+
+}  // namespace
+
 std::vector<Tensions> episodeTensions(const DatasetConfig& config, int episode) {
   const double hi = config.model.model().max_tension;
   std::vector<Tensions> tensions(static_cast<std::size_t>(config.steps), Tensions::Zero());
-  EpisodeRandom random(config.seed, static_cast<std::uint64_t>(episode));
-  for (std::size_t s = 1; s < tensions.size(); ++s) {
-    for (int i = 0; i < kTendonCount; ++i) {
-      if (config.mode == TensionMode::kUniform) {
-        tensions[s](i) = std::min(hi, random.uniform() * hi);
-      } else {
-        tensions[s](i) = reflectInto(tensions[s - 1](i) + config.walk_step * random.gaussian(), hi);
+  EpisodeRandom random = episodeRandom(config.seed, episode, EpisodeStream::kTensions);
+  switch (episodeMode(config, episode)) {
+    case TensionMode::kIid:
+      for (std::size_t s = 1; s < tensions.size(); ++s) {
+        for (int i = 0; i < kTendonCount; ++i) tensions[s](i) = std::min(hi, random.uniform() * hi);
       }
+      break;
+    case TensionMode::kWalk: {
+      const double sigma = walkStep(config, episode);
+      for (std::size_t s = 1; s < tensions.size(); ++s) {
+        for (int i = 0; i < kTendonCount; ++i) {
+          tensions[s](i) = reflectInto(tensions[s - 1](i) + sigma * random.gaussian(), hi);
+        }
+      }
+      break;
     }
+    case TensionMode::kPointToPoint: pointToPoint(config, hi, random, tensions); break;
+    case TensionMode::kReversal: reversal(config, hi, random, tensions); break;
+    case TensionMode::kMixture: break;  // episodeMode never returns it
   }
   return tensions;
 }
@@ -134,6 +268,7 @@ void solveEpisode(ForwardSolver& solver, const DatasetConfig& config, int episod
                   std::vector<StepFailure>& failures) {
   solver.resetWarmStart();
   const std::vector<Tensions> tensions = episodeTensions(config, episode);
+  dataset.mode[static_cast<std::size_t>(episode)] = static_cast<std::uint8_t>(episodeMode(config, episode));
   for (int s = 0; s < config.steps; ++s) {
     const Tensions& T = tensions[static_cast<std::size_t>(s)];
     const RodSolution solution = solver.solve(T);
@@ -167,6 +302,7 @@ Dataset generateDataset(const DatasetConfig& config, const ProgressCallback& pro
   dataset.iterations.assign(steps, 0);
   dataset.residual.assign(steps, 0.0);
   dataset.split = assignSplit(config.episodes, config.test_fraction, config.seed);
+  dataset.mode.assign(static_cast<std::size_t>(config.episodes), 0);
   {
     auto solver = makeForwardSolver(model, options, kind);
     const RodSolution rest = solver->solve(Tensions::Zero());

@@ -1,7 +1,7 @@
 // Generation of the forward-kinematics dataset of the paper (section III-B): episodes of steps, each episode starting
-// at rest, tendon tensions drawn per step, the tip recorded per step. Deterministic for a seed whatever the number
-// of threads: every episode has its own random stream (derived from the seed and the episode index) and is solved
-// from rest by one solver in order.
+// at rest, tendon tensions set per step by the episode's protocol, the tip recorded per step. Deterministic for a seed
+// whatever the number of threads: every episode has its own random streams (derived from the seed and the episode
+// index) and is solved from rest by one solver in order.
 #pragma once
 
 #include "model_flags.hpp"
@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <random>
 #include <string>
 #include <vector>
@@ -19,19 +20,48 @@
 namespace kt_cosserat_sim {
 namespace cli {
 
-enum class TensionMode {
-  kUniform,  // every tension of every step independently uniform in [0, max_tension] (the paper's protocol)
-  kWalk,     // bounded random walk: Gaussian increments of walk_step newtons, reflected into [0, max_tension]
+// The tension protocol of a run. The first four are also the per-episode codes of the file's /mode (kIid = 0 ...
+// kReversal = 3); kMixture only selects one of them per episode.
+enum class TensionMode : std::uint8_t {
+  kIid = 0,   // every tension of every step independently uniform in [0, max_tension] (the paper's protocol)
+  kWalk = 1,  // bounded random walk: Gaussian increments of a per-episode scale, reflected into [0, max_tension]
+  kPointToPoint = 2,  // set-points joined by minimum-jerk ramps, each held for a dwell
+  kReversal = 3,      // cycles from rest: tendons ramped linearly up then back down, or an antagonistic pair swapped
+  kMixture = 4,       // each episode one of the four above, drawn with kMixtureShare each
 };
+constexpr int kEpisodeModeCount = 4;                  // the codes an episode can carry (kIid..kReversal)
+constexpr double kMixtureShare = 0.25;                // of each episode mode in kMixture
+constexpr double kReversalPairSwapShare = 1.0 / 3.0;  // reversal cycles that swap an antagonistic pair
 
+// "iid", "walk", "point_to_point", "reversal", "mixture".
 const char* toString(TensionMode mode);
+// The mode named `text` (the names above; "uniform", today's name of the paper's protocol, is iid).
+std::optional<TensionMode> parseTensionMode(const std::string& text);
+// "0 iid, 1 walk, 2 point_to_point, 3 reversal": the root attribute mode_codes of the file.
+std::string modeCodes();
+
+// Shapes of the trajectory protocols (steps are solver steps, tensions N).
+struct TrajectoryShape {
+  // walk: an episode's increment standard deviation sigma is log-uniform in [walk_step_min, walk_step_max] (equal:
+  // every episode that sigma, the former `--step SIGMA` walk exactly).
+  double walk_step_min = 0.1;
+  double walk_step_max = 1.0;
+  // point_to_point: a ramp lasts a uniform integer number of steps in [ramp_steps_min, ramp_steps_max], then the
+  // set-point is held for one in [dwell_steps_min, dwell_steps_max]. reversal: each half of a cycle (up, down, swap)
+  // lasts a number of steps in the ramp range, its peak is uniform in [reversal_peak_min, 1] x max_tension.
+  int ramp_steps_min = 5;
+  int ramp_steps_max = 30;
+  int dwell_steps_min = 1;
+  int dwell_steps_max = 20;
+  double reversal_peak_min = 0.2;
+};
 
 struct DatasetConfig {
   int episodes = 1000;
   int steps = 200;  // per episode, the rest state (all tensions 0) included as step 0
   std::uint64_t seed = 1;
-  TensionMode mode = TensionMode::kUniform;
-  double walk_step = 0.5;  // N, standard deviation of one walk increment
+  TensionMode mode = TensionMode::kIid;
+  TrajectoryShape shape;
   int threads = 2;
   double test_fraction = 0.2;      // share of the episodes in the test split
   ModelFlags model;                // tensions are drawn in [0, model.max_tension]
@@ -43,9 +73,11 @@ struct DatasetConfig {
 // kMaxDatasetSteps bounds a run to about 2 GB.
 constexpr std::size_t kMaxDatasetSteps = 10'000'000;
 constexpr int kMaxThreads = 256;
+constexpr int kMaxShapeSteps = 100000;
 
-// The first problem of the configuration: counts and limits above, a walk step in (0, max_tension] (a larger
-// increment only scrambles the reflection; 1e308 made every tension NaN), the model flags.
+// The first problem of the configuration: counts and limits above, walk steps 0 < min <= max <= max_tension (a larger
+// increment only scrambles the reflection; 1e308 made every tension NaN), ramp and dwell ranges 1 <= min <= max <=
+// kMaxShapeSteps, a reversal peak in (0, 1], the model flags.
 std::optional<std::string> validate(const DatasetConfig& config);
 
 // One step that the solver did not solve (converged = false).
@@ -66,6 +98,7 @@ struct Dataset {
   std::vector<std::int32_t> iterations;  // [episodes, steps]
   std::vector<double> residual;          // [episodes, steps], N m
   std::vector<std::uint8_t> split;       // [episodes], 0 train, 1 test
+  std::vector<std::uint8_t> mode;        // [episodes], TensionMode code 0..3 of the episode's protocol
   Eigen::Vector3d rest_tip = Eigen::Vector3d::Zero();  // tip at zero tensions, m
   std::string limb_yaml;  // the limb file (toLimbYaml) the data were made with; empty in files before format 2
   std::vector<StepFailure> failures;  // ordered by episode and step; at most kMaxRecordedFailures
@@ -84,7 +117,7 @@ struct Dataset {
 
 // The first implausible value of a dataset read from a file (which anyone may have written): a tension that
 // validateTensions rejects for `max_tension` (non-finite, negative, 1e300 N), a non-finite tip of a converged step,
-// a split other than 0 or 1, arrays of the wrong size. Nothing when the data are usable.
+// a split other than 0 or 1, a mode above 3, arrays of the wrong size. Nothing when the data are usable.
 std::optional<std::string> validateValues(const Dataset& dataset, double max_tension);
 
 // The random stream of one episode: std::mt19937_64 (its output is fixed by the C++ standard) seeded from
@@ -107,8 +140,25 @@ std::uint64_t splitMix64(std::uint64_t x);
 // x folded into [0, hi] by reflection at 0 and hi.
 double reflectInto(double x, double hi);
 
+// The random streams of an episode: stream (k << 32) + episode of the seed, k = 0 the tensions (the only one the
+// paper's protocol uses, as before the trajectory modes), 1 the walk's scale, 2 the mixture's choice of mode. Apart,
+// so that a mixture's episode is the same as that episode of a run of its mode, and a walk of one fixed scale is the
+// walk of formerly.
+enum class EpisodeStream : std::uint64_t { kTensions = 0, kWalkScale = 1, kMixtureChoice = 2 };
+EpisodeRandom episodeRandom(std::uint64_t seed, int episode, EpisodeStream stream);
+
+// The protocol of one episode (config.mode, or for kMixture the one its stream draws): never kMixture.
+TensionMode episodeMode(const DatasetConfig& config, int episode);
+
+// The walk's increment standard deviation of one episode, N.
+double walkStep(const DatasetConfig& config, int episode);
+
 // The tensions of every step of one episode; step 0 is the rest state (all zero).
 std::vector<Tensions> episodeTensions(const DatasetConfig& config, int episode);
+
+// The minimum-jerk profile s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 (Flash & Hogan 1985) for tau in [0, 1]: s(0) = 0,
+// s(1) = 1, zero velocity and acceleration at both ends, monotone.
+double minimumJerk(double tau);
 
 // Train/test assignment of each episode (0 train, 1 test): round(test_fraction * episodes) episodes chosen by a
 // Fisher-Yates shuffle seeded with `seed` are in the test split.

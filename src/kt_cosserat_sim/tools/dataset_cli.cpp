@@ -55,14 +55,12 @@ DatasetArgs parseDatasetArgs(const std::vector<std::string>& args) {
     } else if (flag == "--mode") {
       const auto text = needValue(flag);
       if (!text) return result;
-      if (*text == "uniform") {
-        config.mode = TensionMode::kUniform;
-      } else if (*text == "walk") {
-        config.mode = TensionMode::kWalk;
-      } else {
-        result.error = "--mode: '" + *text + "' is neither 'uniform' nor 'walk'";
+      const auto mode = parseTensionMode(*text);
+      if (!mode) {
+        result.error = "--mode: '" + *text + "' is not one of iid, walk, point_to_point, reversal, mixture";
         return result;
       }
+      config.mode = *mode;
     } else if (flag == "--step") {
       const auto text = needValue(flag);
       if (!text) return result;
@@ -71,7 +69,20 @@ DatasetArgs parseDatasetArgs(const std::vector<std::string>& args) {
         result.error = "--step: '" + *text + "' is not a positive number of newtons";
         return result;
       }
-      config.walk_step = *value;
+      config.shape.walk_step_min = config.shape.walk_step_max = *value;
+      step_given = true;
+    } else if (flag == "--step-range") {
+      const auto text = needValue(flag);
+      if (!text) return result;
+      const std::size_t colon = text->find(':');
+      const auto lo = parseFiniteDouble(text->substr(0, colon));
+      const auto hi = colon == std::string::npos ? std::nullopt : parseFiniteDouble(text->substr(colon + 1));
+      if (!lo || !hi || *lo <= 0.0 || *hi < *lo) {
+        result.error = "--step-range: '" + *text + "' is not LO:HI newtons with 0 < LO <= HI";
+        return result;
+      }
+      config.shape.walk_step_min = *lo;
+      config.shape.walk_step_max = *hi;
       step_given = true;
     } else if (flag == "--out") {
       const auto text = needValue(flag);
@@ -97,8 +108,8 @@ DatasetArgs parseDatasetArgs(const std::vector<std::string>& args) {
     }
   }
   if (options.help) return result;
-  if (step_given && config.mode != TensionMode::kWalk) {
-    result.error = "--step applies to --mode walk only";
+  if (step_given && config.mode != TensionMode::kWalk && config.mode != TensionMode::kMixture) {
+    result.error = "--step and --step-range apply to --mode walk and mixture only";
   } else if (auto problem = validate(config)) {
     result.error = *problem;
   } else if (auto refused = outputProblem(options.outputTarget())) {
@@ -120,10 +131,23 @@ std::string datasetUsage(const std::string& program) {
       << "  --episodes N           number of episodes (default " << defaults.config.episodes << ")\n"
       << "  --steps N              steps per episode, the rest state included (default " << defaults.config.steps
       << ")\n"
-      << "  --mode uniform|walk    uniform: every tension of every step independently uniform in [0, max-tension]\n"
-      << "                         (default, the paper's protocol); walk: bounded random walk\n"
-      << "  --step SIGMA           walk only: standard deviation of a step's increment, N (default "
-      << defaults.config.walk_step << ", at most --max-tension); reflected into [0, max-tension]\n"
+      << "  --mode MODE            the tension protocol of the episodes (default iid):\n"
+      << "                         iid (or uniform): every tension of every step independently uniform in\n"
+      << "                           [0, max-tension], the paper's protocol;\n"
+      << "                         walk: bounded random walk, Gaussian increments of an episode's standard deviation\n"
+      << "                           (log-uniform in --step-range), reflected into [0, max-tension];\n"
+      << "                         point_to_point: uniform set-points joined by minimum-jerk ramps of "
+      << defaults.config.shape.ramp_steps_min << "-" << defaults.config.shape.ramp_steps_max << " steps,\n"
+      << "                           each held for " << defaults.config.shape.dwell_steps_min << "-"
+      << defaults.config.shape.dwell_steps_max << " steps;\n"
+      << "                         reversal: cycles from rest, tendons ramped linearly up and back down, or an\n"
+      << "                           antagonistic pair swapped;\n"
+      << "                         mixture: each episode one of the four, " << 100.0 * kMixtureShare
+      << " % each, drawn from the seed\n"
+      << "  --step-range LO:HI     walk episodes: range of the increment standard deviation, N (default "
+      << defaults.config.shape.walk_step_min << ":" << defaults.config.shape.walk_step_max
+      << ", HI at most --max-tension)\n"
+      << "  --step SIGMA           walk episodes: every episode SIGMA N (--step-range SIGMA:SIGMA)\n"
       << "  --seed S               random seed, non-negative integer (default " << defaults.config.seed
       << "); the data depend on the seed only, not on --threads\n"
       << "  --threads N            worker threads, each with its own solver (default " << defaults.config.threads

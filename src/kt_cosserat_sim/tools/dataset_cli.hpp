@@ -1,6 +1,7 @@
 // kt_dataset: command-line front end of the dataset generator (dataset.hpp) and its HDF5 writer.
-//   kt_dataset [--episodes N] [--steps N] [--seed S] [--mode uniform|walk] [--step SIGMA] [--threads N]
-//              [--out FILE] [--force] [--quiet] [model flags as kt_forward]
+//   kt_dataset [--episodes N] [--steps N] [--seed S] [--mode iid|walk|point_to_point|reversal|mixture]
+//              [--step SIGMA | --step-range LO:HI] [--threads N] [--out FILE] [--force] [--quiet]
+//              [model flags as kt_forward]
 // Exit status: 0 written (also with non-converged steps, which are warned about and recorded with converged = 0),
 // 1 usage error (an --out that output_file.hpp refuses included: checked before the generation) or a failure to
 // write the file.

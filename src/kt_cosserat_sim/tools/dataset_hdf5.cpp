@@ -72,6 +72,16 @@ std::vector<T> readArray(H5::H5File& file, const std::string& path, const char* 
   return data;
 }
 
+std::string stringAttribute(const H5::Group& root, const std::string& path, const char* name) {
+  H5::Attribute attribute = root.openAttribute(name);
+  if (attribute.getTypeClass() != H5T_STRING) {
+    throw std::runtime_error(path + ": the attribute " + name + " is not a string");
+  }
+  std::string text;
+  attribute.read(attribute.getStrType(), text);
+  return text;
+}
+
 // The limb_yaml attribute, which must be a limb file (a crafted or damaged one is refused here, not later in kt_train
 // or the node that would read it from the weights file).
 std::string readLimbYaml(const H5::Group& root, const std::string& path) {
@@ -113,6 +123,8 @@ std::string encodeDatasetHdf5(const Dataset& dataset, const DatasetConfig& confi
                "largest equilibrium (moment) residual of a cut at the end of the solve");
     writeArray(file, "split", dataset.split, {E}, H5::PredType::STD_U8LE, H5::PredType::NATIVE_UINT8, "1",
                "per episode: 0 train, 1 test (80/20 by a shuffle seeded with the root attribute seed)");
+    writeArray(file, "mode", dataset.mode, {E}, H5::PredType::STD_U8LE, H5::PredType::NATIVE_UINT8, "1",
+               "per episode: its tension protocol, " + modeCodes());
 
     H5::Group root = file.openGroup("/");
     const LimbFile limb = config.model.effectiveLimb();
@@ -123,7 +135,15 @@ std::string encodeDatasetHdf5(const Dataset& dataset, const DatasetConfig& confi
     writeInt(root, "steps", dataset.steps);
     writeUnsigned(root, "seed", config.seed);
     writeString(root, "mode", toString(config.mode));
-    writeDouble(root, "walk_step", config.mode == TensionMode::kWalk ? config.walk_step : 0.0);
+    writeString(root, "mode_codes", modeCodes());
+    const TrajectoryShape& shape = config.shape;
+    writeDouble(root, "walk_step_min", shape.walk_step_min);
+    writeDouble(root, "walk_step_max", shape.walk_step_max);
+    writeInt(root, "ramp_steps_min", shape.ramp_steps_min);
+    writeInt(root, "ramp_steps_max", shape.ramp_steps_max);
+    writeInt(root, "dwell_steps_min", shape.dwell_steps_min);
+    writeInt(root, "dwell_steps_max", shape.dwell_steps_max);
+    writeDouble(root, "reversal_peak_min", shape.reversal_peak_min);
     writeDouble(root, "test_fraction", config.test_fraction);
     writeString(root, "solver", limb.solver_kind == SolverKind::kShooting ? "shooting" : "two-stage");
     writeInt(root, "nodes", limb.solver.nodes);
@@ -191,6 +211,20 @@ Dataset readDatasetHdf5(const std::string& path) {
     dataset.split = readArray<std::uint8_t>(file, path, "split", H5::PredType::NATIVE_UINT8, dims);
     expect("split", {E});
     H5::Group root = file.openGroup("/");
+    if (file.nameExists("mode")) {
+      dataset.mode = readArray<std::uint8_t>(file, path, "mode", H5::PredType::NATIVE_UINT8, dims);
+      expect("mode", {E});
+      for (std::uint8_t code : dataset.mode) {
+        if (code >= kEpisodeModeCount) {
+          throw std::runtime_error(path + ": /mode holds " + std::to_string(code) + ", not one of " + modeCodes());
+        }
+      }
+    } else {
+      // Before format 3 a run had one protocol, named by the root attribute mode ("uniform" or "walk").
+      const bool walk = root.attrExists("mode") && stringAttribute(root, path, "mode") == "walk";
+      dataset.mode.assign(static_cast<std::size_t>(E),
+                          static_cast<std::uint8_t>(walk ? TensionMode::kWalk : TensionMode::kIid));
+    }
     H5::Attribute rest = root.openAttribute("rest_tip");
     rest.read(H5::PredType::NATIVE_DOUBLE, dataset.rest_tip.data());
     if (root.attrExists("limb_yaml")) dataset.limb_yaml = readLimbYaml(root, path);
