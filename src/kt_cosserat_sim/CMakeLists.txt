@@ -27,6 +27,7 @@ add_library(kt_cosserat_model
   src/section_equilibrium.cpp
   src/shooting_solver.cpp
   src/tapered_rod.cpp
+  src/tendon_friction.cpp
   src/two_stage_solver.cpp
 )
 target_include_directories(kt_cosserat_model PUBLIC include ${EIGEN3_INCLUDE_DIRS})
@@ -201,6 +202,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_equilibrium.cpp
     test/test_extensible_law.cpp
     test/test_solver_properties.cpp
+    test/test_tendon_friction.cpp
     test/test_worked_examples.cpp
   )
   # Debian's catkin_add_gtest links GTest::gtest only (no main()): gtest_main supplies it.

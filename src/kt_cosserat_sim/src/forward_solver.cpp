@@ -13,7 +13,10 @@ RodSolution ForwardSolver::solve(const Tensions& tensions) {
     rejected.message = *problem;
     return rejected;
   }
-  return solveValid(tensions);
+  const FrictionState next = nextFrictionState(friction_state_, tensions);
+  RodSolution solution = solveValid(tensions, next.sliding);
+  if (solution.converged) friction_state_ = next;
+  return solution;
 }
 
 std::unique_ptr<ForwardSolver> makeForwardSolver(const LimbModel& model, const SolverOptions& options,

@@ -521,6 +521,9 @@ std::optional<std::string> validate(const LimbFile& limb) {
   if (limb.solver_kind == SolverKind::kShooting && limb.model.axial_law != AxialLaw::kInextensible) {
     return std::string("solver/method shooting implements the inextensible axial law only");
   }
+  if (limb.solver_kind == SolverKind::kShooting && limb.model.tendon_friction != 0.0) {
+    return std::string("solver/method shooting implements frictionless tendons only (tendon_friction 0)");
+  }
   return std::nullopt;
 }
 

@@ -52,6 +52,9 @@ std::optional<std::string> validate(const LimbModel& model) {
   if (!std::isfinite(mat.poisson_ratio) || mat.poisson_ratio <= -1.0 || mat.poisson_ratio > 0.5) {
     return describe("poisson_ratio", mat.poisson_ratio, "in (-1, 0.5]");
   }
+  if (!(model.tendon_friction >= 0.0 && model.tendon_friction <= 1.0)) {
+    return describe("tendon_friction", model.tendon_friction, "in [0, 1]");
+  }
   if (env.hasGravity() && !(env.gravity_direction.allFinite() && env.gravity_direction.norm() > 0.0)) {
     return std::string("gravity_direction must be a finite non-zero vector");
   }

@@ -68,6 +68,9 @@ ShootingSolver::ShootingSolver(const LimbModel& model, const SolverOptions& opti
     : ForwardSolver(model.max_tension), rod_(model), options_(options), steps_per_interval_(steps_per_interval) {
   if (auto problem = validate(model)) throw std::invalid_argument(*problem);
   if (auto problem = validate(options)) throw std::invalid_argument(*problem);
+  if (model.tendon_friction != 0.0) {
+    throw std::invalid_argument("the shooting solver implements frictionless tendons only (tendon_friction 0)");
+  }
   if (model.axial_law != AxialLaw::kInextensible) {
     throw std::invalid_argument("the shooting solver implements the inextensible law only");
   }
@@ -148,7 +151,7 @@ bool ShootingSolver::newton(const Tensions& tensions, Unknowns& x, int& iteratio
   return false;
 }
 
-RodSolution ShootingSolver::solveValid(const Tensions& tensions) {
+RodSolution ShootingSolver::solveValid(const Tensions& tensions, const SlidingDirections& /*sliding*/) {
   RodSolution solution;
   solution.tensions = tensions;
   // After a large change of the tensions the previous base state can lie outside Newton's basin: fall back to the
@@ -197,6 +200,7 @@ RodSolution ShootingSolver::solveValid(const Tensions& tensions) {
     solution.n.push_back(y.n);
     solution.m.push_back(y.R * c.K.cwiseProduct(y.u));
     for (int i = 0; i < kTendonCount; ++i) solution.tendon_paths[i].push_back(y.p + y.R * c.r[i]);
+    solution.tendon_tension.push_back(tensions);
   }
   has_warm_ = true;
   warm_ = x;

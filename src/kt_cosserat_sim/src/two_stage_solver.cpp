@@ -3,6 +3,7 @@
 #include "kt_cosserat_sim/base_frame.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <Eigen/Dense>
 #include <sstream>
 #include <stdexcept>
@@ -42,6 +43,8 @@ TwoStageSolver::TwoStageSolver(const LimbModel& model, const SolverOptions& opti
     weight_beyond_.push_back(rod_.weightBeyond(s));
   }
   warm_ = straightState();
+  const double largest_offset = std::max(model.geometry.tendon_offset_base, model.geometry.tendon_offset_tip);
+  tension_scale_ = largest_offset > 0.0 ? largest_offset : 1.0;
 }
 
 TwoStageSolver::State TwoStageSolver::straightState() const {
@@ -91,8 +94,28 @@ void TwoStageSolver::computeLoads(const State& state, std::vector<SectionLoad>& 
   }
 }
 
-bool TwoStageSolver::solveStrains(const Tensions& tensions, const std::vector<SectionLoad>& loads, StrainGuess guess,
-                                  State& state, RodSolution& solution) const {
+// The capstan law T_i(s) = T_i(0) exp(-/+ mu theta_i(s)) (tendon_friction.hpp) on the fine grid, theta_i summed
+// over the angles between the successive unit tangents R t_i of the tendon path.
+void TwoStageSolver::capstanProfile(const State& state, const Tensions& tensions, const SlidingDirections& sliding,
+                                    std::vector<Tensions>& tension) const {
+  tension.assign(sections_.size(), tensions);
+  const double mu = rod_.model().tendon_friction;
+  if (mu == 0.0) return;
+  Tensions theta = Tensions::Zero();
+  std::array<Eigen::Vector3d, kTendonCount> previous;
+  for (std::size_t j = 0; j < sections_.size(); ++j) {
+    const auto tangents = tendonTangents(sections_[j], state.strain[j]);
+    for (int i = 0; i < kTendonCount; ++i) {
+      const Eigen::Vector3d t = state.pose[j].R * tangents[i];
+      if (j > 0) theta(i) += std::atan2(previous[i].cross(t).norm(), previous[i].dot(t));
+      previous[i] = t;
+      tension[j](i) = capstanTension(tensions(i), sliding[i], mu, theta(i));
+    }
+  }
+}
+
+bool TwoStageSolver::solveStrains(const std::vector<Tensions>& tension, const std::vector<SectionLoad>& loads,
+                                  StrainGuess guess, State& state, RodSolution& solution) const {
   const LimbModel& model = rod_.model();
   const std::size_t last = sections_.size() - 1;
   for (std::size_t j = last + 1; j-- > 0;) {
@@ -102,7 +125,7 @@ bool TwoStageSolver::solveStrains(const Tensions& tensions, const std::vector<Se
       state.strain[j].stretch = 2.0 * state.strain[j + 1].stretch - state.strain[j + 2].stretch;
     }
     double residual = 0.0;
-    const SectionSolveResult result = solveSectionStrain(sections_[j], tensions, loads[j], model.axial_law,
+    const SectionSolveResult result = solveSectionStrain(sections_[j], tension[j], loads[j], model.axial_law,
                                                          options_.min_stretch, state.strain[j], residual);
     solution.residual = std::max(solution.residual, residual);
     if (result == SectionSolveResult::kStretchOutOfRange) {
@@ -145,7 +168,7 @@ void TwoStageSolver::integratePoses(State& state) const {
   }
 }
 
-RodSolution TwoStageSolver::solveValid(const Tensions& tensions) {
+RodSolution TwoStageSolver::solveValid(const Tensions& tensions, const SlidingDirections& sliding) {
   RodSolution solution;
   solution.tensions = tensions;
   // Warm start along a sequence of nearby commands; after a jump of the tensions (the dataset's uniform draws) the
@@ -154,56 +177,73 @@ RodSolution TwoStageSolver::solveValid(const Tensions& tensions) {
   State state = near_previous ? warm_ : straightState();
   // Differences of earlier gravity iterates approximate the Jacobian of the fixed-point map; along a smooth
   // sequence of commands the previous solve's still hold, after a jump they do not.
-  if (!near_previous) anderson_ = AndersonHistory{};
+  // A tendon that turned round has another fixed-point map: the history of the old one does not hold.
+  const bool friction = rod_.model().tendon_friction > 0.0;
+  if (!near_previous || (friction && sliding != warm_sliding_)) anderson_ = AndersonHistory{};
   std::vector<SectionLoad> loads(sections_.size());
+  std::vector<Tensions> tension;
+  capstanProfile(state, tensions, sliding, tension);
   const bool gravity = rod_.model().environment.hasGravity() && weight_beyond_.front() != 0.0;
-  if (!gravity) {
+  if (!gravity && !friction) {
     solution.iterations = 1;
-    if (!solveStrains(tensions, loads, StrainGuess::kFromNeighbours, state, solution)) return solution;
+    if (!solveStrains(tension, loads, StrainGuess::kFromNeighbours, state, solution)) return solution;
     integratePoses(state);
-  } else if (!iterateGravity(tensions, state, loads, solution)) {
+  } else if (!iterateFixedPoint(tensions, sliding, state, loads, tension, solution)) {
     anderson_ = AndersonHistory{};  // like the warm start, the history only survives successful solves
     return solution;
   }
-  RodSolution assembled = assemble(tensions, state, loads);
+  RodSolution assembled = assemble(tensions, state, loads, tension);
   assembled.iterations = solution.iterations;
   assembled.residual = solution.residual;
   warm_ = std::move(state);
   warm_tensions_ = tensions;
+  warm_sliding_ = sliding;
   return assembled;
 }
 
-// The fixed point loads = G(loads), G = distal loads of the shape that the loads produce (stages one and two),
-// accelerated with Anderson mixing over the last few iterates (Walker & Ni 2011): the plain iteration converges
-// linearly at a rate of about 0.4 for this limb, Anderson mixing in a few iterations.
-bool TwoStageSolver::iterateGravity(const Tensions& tensions, State& state, std::vector<SectionLoad>& loads,
-                                    RodSolution& solution) {
+// The fixed point (loads, tension) = G(loads, tension), G = the distal loads and the capstan tension profile of the
+// shape that the loads and tensions produce (stages one and two), accelerated with Anderson mixing over the last few
+// iterates (Walker & Ni 2011): the plain iteration converges linearly at a rate of about 0.4 for this limb, Anderson
+// mixing in a few iterations. Without gravity the loads stay zero; without friction the profile is constant and not
+// part of the iterate.
+bool TwoStageSolver::iterateFixedPoint(const Tensions& tensions, const SlidingDirections& sliding, State& state,
+                                       std::vector<SectionLoad>& loads, std::vector<Tensions>& tension,
+                                       RodSolution& solution) {
   constexpr int kHistory = 5;
   const std::size_t points = sections_.size();
   const bool extensible = rod_.model().axial_law == AxialLaw::kExtensible;
+  const bool gravity = rod_.model().environment.hasGravity() && weight_beyond_.front() != 0.0;
+  const bool friction = rod_.model().tendon_friction > 0.0;
   const Eigen::Index per_point = extensible ? 6 : 3;
-  auto pack = [&](const std::vector<SectionLoad>& l, Eigen::VectorXd& x) {
-    x.resize(per_point * points);
+  const Eigen::Index profile_start = per_point * static_cast<Eigen::Index>(points);
+  const Eigen::Index profile_size = friction ? kTendonCount * static_cast<Eigen::Index>(points) : 0;
+  auto pack = [&](const std::vector<SectionLoad>& l, const std::vector<Tensions>& T, Eigen::VectorXd& x) {
+    x.resize(profile_start + profile_size);
     for (std::size_t j = 0; j < points; ++j) {
       x.segment<3>(per_point * j) = l[j].moment;
       if (extensible) x.segment<3>(per_point * j + 3) = l[j].force;
+      if (friction) x.segment<kTendonCount>(profile_start + kTendonCount * j) = tension_scale_ * T[j];
     }
   };
-  auto unpack = [&](const Eigen::VectorXd& x, std::vector<SectionLoad>& l) {
+  auto unpack = [&](const Eigen::VectorXd& x, std::vector<SectionLoad>& l, std::vector<Tensions>& T) {
     for (std::size_t j = 0; j < points; ++j) {
       l[j].moment = x.segment<3>(per_point * j);
       if (extensible) l[j].force = x.segment<3>(per_point * j + 3);
+      // Mixing may extrapolate a tension below zero, where no tendon can be: its cut equation has no solution.
+      if (friction) T[j] = (x.segment<kTendonCount>(profile_start + kTendonCount * j) / tension_scale_).cwiseMax(0.0);
     }
   };
+  // The largest change of a moment, or of a tension times the lever arm (the moment it makes), N m.
   auto largestMomentChange = [&](const Eigen::VectorXd& f) {
     double largest = 0.0;
     for (std::size_t j = 0; j < points; ++j) largest = std::max(largest, f.segment<3>(per_point * j).norm());
+    if (friction) largest = std::max(largest, f.tail(profile_size).lpNorm<Eigen::Infinity>());
     return largest;
   };
 
-  computeLoads(state, loads);
+  if (gravity) computeLoads(state, loads);
   Eigen::VectorXd x, y, f, y_previous, f_previous;
-  pack(loads, x);
+  pack(loads, tension, x);
   Eigen::MatrixXd& dF = anderson_.dF;
   Eigen::MatrixXd& dG = anderson_.dG;
   if (dF.rows() != x.size()) {
@@ -211,20 +251,23 @@ bool TwoStageSolver::iterateGravity(const Tensions& tensions, State& state, std:
     dG.resize(x.size(), 0);
   }
   std::vector<SectionLoad> shape_loads(points);
+  std::vector<Tensions> shape_tension;
   for (int iteration = 1; iteration <= options_.max_iterations; ++iteration) {
     solution.iterations = iteration;
     solution.residual = 0.0;
-    unpack(x, loads);
+    unpack(x, loads, tension);
     const StrainGuess guess = iteration == 1 ? StrainGuess::kFromNeighbours : StrainGuess::kPrevious;
-    if (!solveStrains(tensions, loads, guess, state, solution)) return false;
+    if (!solveStrains(tension, loads, guess, state, solution)) return false;
     integratePoses(state);
-    computeLoads(state, shape_loads);
-    pack(shape_loads, y);
+    if (gravity) computeLoads(state, shape_loads);
+    capstanProfile(state, tensions, sliding, shape_tension);
+    pack(shape_loads, shape_tension, y);
     f = y - x;
     // The shape is in equilibrium with `loads`; its own distal loads differ from them by the residual.
     solution.residual = std::max(solution.residual, largestMomentChange(f));
     if (solution.residual < options_.tolerance) {
       loads.swap(shape_loads);
+      tension.swap(shape_tension);
       return true;
     }
     if (iteration > 1) {
@@ -253,14 +296,15 @@ bool TwoStageSolver::iterateGravity(const Tensions& tensions, State& state, std:
   }
   solution.status = SolveStatus::kNotConverged;
   std::ostringstream out;
-  out << "gravity iteration did not converge in " << options_.max_iterations << " iterations (residual "
-      << solution.residual << " N m)";
+  out << (friction ? "gravity and friction iteration" : "gravity iteration") << " did not converge in "
+      << options_.max_iterations << " iterations (residual " << solution.residual << " N m)";
   solution.message = out.str();
   return false;
 }
 
 RodSolution TwoStageSolver::assemble(const Tensions& tensions, const State& state,
-                                     const std::vector<SectionLoad>& loads) const {
+                                     const std::vector<SectionLoad>& loads,
+                                     const std::vector<Tensions>& tension) const {
   RodSolution solution;
   solution.status = SolveStatus::kConverged;
   solution.converged = true;
@@ -280,10 +324,12 @@ RodSolution TwoStageSolver::assemble(const Tensions& tensions, const State& stat
     solution.stretch.push_back(strain.stretch);
     const auto tangents = tendonTangents(section, strain);
     Eigen::Vector3d n_body = loads[j].force;
+    // Eq. 2 integrated over [s, L] with the local tension T_i(s) at the cut (section_equilibrium.hpp).
     for (int i = 0; i < kTendonCount; ++i) {
-      n_body -= tensions(i) * tangents[i];
+      n_body -= tension[j](i) * tangents[i];
       solution.tendon_paths[i].push_back(pose.p + pose.R * section.r[i]);
     }
+    solution.tendon_tension.push_back(tension[j]);
     solution.n.push_back(pose.R * n_body);
     solution.m.push_back(pose.R * section.K.cwiseProduct(strain.kappa));
   }

@@ -198,6 +198,16 @@ TEST(LimbFile, AnInvalidLimbIsRefusedByValidate) {
   EXPECT_TRUE(contains(parseError("axial_law: extensible\nsolver:\n  method: shooting\n"),
                        "shooting implements the inextensible axial law only"));
   EXPECT_TRUE(contains(parseError("geometry:\n  length: .nan\n"), "length = nan"));
+  EXPECT_TRUE(contains(parseError("tendon_friction: 1.5\n"), "tendon_friction = 1.5 must be in [0, 1]"));
+  EXPECT_TRUE(contains(parseError("tendon_friction: 0.2\nsolver:\n  method: shooting\n"),
+                       "shooting implements frictionless tendons only"));
+}
+
+TEST(LimbFile, TendonFrictionIsReadAndWritten) {
+  LimbFile expected;
+  expected.model.tendon_friction = 0.2;
+  EXPECT_EQ(bits(parseLimbYaml("tendon_friction: 0.2\n", "x")), bits(expected));
+  EXPECT_TRUE(contains(toLimbYaml(expected), "\ntendon_friction: 0.2\naxial_law: inextensible\n"));
 }
 
 TEST(LimbFile, MalformedYamlIsAnError) {

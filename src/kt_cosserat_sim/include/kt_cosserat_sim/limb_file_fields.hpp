@@ -57,6 +57,7 @@ void visitLimbModelFields(Model& model, Visitor&& visitor) {
   visitor.real("environment/gravity", e.gravity);
   visitor.reals("environment/gravity_direction", e.gravity_direction.data(),
                 static_cast<std::size_t>(e.gravity_direction.size()));
+  visitor.real("tendon_friction", model.tendon_friction);
   visitor.choice("axial_law", model.axial_law, kAxialLawNames);
   visitor.real("max_tension", model.max_tension);
 }

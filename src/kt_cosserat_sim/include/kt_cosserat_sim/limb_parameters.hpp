@@ -51,6 +51,9 @@ struct LimbModel {
   Environment environment;
   AxialLaw axial_law = AxialLaw::kInextensible;
   double max_tension = 10.0;  // upper bound of a valid tendon tension, newtons
+  // mu, the capstan friction coefficient of the tendons in their sheaths (tendon_friction.hpp), in [0, 1];
+  // 0, the default, is the paper's frictionless tendons.
+  double tendon_friction = 0.0;
 };
 
 // Backbone node counts. kMaxSolverNodes bounds the grid (2 (nodes - 1) + 1 sections; 1e5 nodes take about 3 s a

@@ -39,6 +39,9 @@ struct RodSolution {
   std::vector<Eigen::Vector3d> n;
   std::vector<Eigen::Vector3d> m;
   std::array<std::vector<Eigen::Vector3d>, kTendonCount> tendon_paths;
+  // T_i(s) along each tendon: `tensions` at every node without friction, the capstan law with it
+  // (tendon_friction.hpp).
+  std::vector<Tensions> tendon_tension;
 
   const Eigen::Vector3d& tipPosition() const { return p.back(); }
   const Eigen::Matrix3d& tipOrientation() const { return R.back(); }

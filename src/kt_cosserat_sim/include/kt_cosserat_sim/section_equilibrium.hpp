@@ -11,6 +11,9 @@
 //   K kappa + sum_i T_i r_i x q_i/|q_i| = R^T M_g,      E A epsilon_3 = e3 . (R^T F_g - sum_i T_i q_i/|q_i|)
 // where q_i = R^T p_i' = (1 + epsilon_3)(e3 + kappa x r_i) + dr_i/ds is the tendon tangent (eq. 1 applied to
 // p_i = p + R r_i).
+// With tendon friction (tendon_friction.hpp) the same free body holds: the friction between a tendon and its sheath
+// is internal to it, so the cut carries the local tension T_i(s), and these equations hold with T_i = T_i(s)
+// (the point load at the disc with T_i(L)); `tensions` is then the tension profile's value at this section.
 #pragma once
 
 #include "kt_cosserat_sim/limb_parameters.hpp"

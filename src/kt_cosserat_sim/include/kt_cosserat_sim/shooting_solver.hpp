@@ -8,7 +8,8 @@
 // with q_i = e3 + u x r_i + r_i', t_i = q_i/|q_i|, P_i = (I - t_i t_i^T)/|q_i|, a_i = u x t_i + P_i (u x r_i'),
 // B_i = -P_i [r_i]x. The tip boundary conditions are the point force and moment of the tendon terminations:
 //   n(L) = -sum_i T_i R t_i(L),   K u(L) = -sum_i T_i r_i x t_i(L).
-// Newton's method on the six unknowns n(0), u(0) enforces them. Inextensible law only.
+// Newton's method on the six unknowns n(0), u(0) enforces them. Inextensible law and frictionless tendons only: the
+// capstan tension T_i(s) would make the T_i' t_i term of f_i depend on |t_i'|, nonlinear in u' (tendon_friction.hpp).
 #pragma once
 
 #include "kt_cosserat_sim/forward_solver.hpp"
@@ -25,7 +26,7 @@ class ShootingSolver final : public ForwardSolver {
   void resetWarmStart() override { has_warm_ = false; }
 
  protected:
-  RodSolution solveValid(const Tensions& tensions) override;
+  RodSolution solveValid(const Tensions& tensions, const SlidingDirections& sliding) override;
 
  private:
   using Unknowns = Eigen::Matrix<double, 6, 1>;

@@ -9,6 +9,14 @@
 // g' = g xi, xi = (v, u) with v = (1 + epsilon_3) e3 and u = (1 + epsilon_3) kappa (eq. 1), is integrated over each
 // interval with the fourth-order Magnus step exp(h/6 (xi_0 + 4 xi_m + xi_1) + h^2/12 [xi_0, xi_1]), exact for a
 // constant-curvature interval; the distal weight integrals use Simpson's rule on the same points.
+//
+// Tendon friction (tendon_friction.hpp): the cut at s_j carries the local tension T_i(s_j) = T_i(0) exp(-/+ mu
+// theta_i(s_j)), and theta_i, the angle wrapped by the tendon path from the base, depends on the shape proximal to
+// s_j, which stage one has not solved yet. The tension profile joins the distal loads in the fixed point of the two
+// stages: stage one with the profile of the current shape, stage two, the profile of the new shape, iterated (with
+// the same Anderson mixing) until neither the loads nor the profile change. theta_i is accumulated over the fine
+// grid as the angle between successive unit tangents R t_i (exact for a tendon that turns in one plane, second order
+// in h otherwise). Without friction the profile is T_i everywhere and nothing is iterated for it.
 #pragma once
 
 #include "kt_cosserat_sim/forward_solver.hpp"
@@ -29,7 +37,7 @@ class TwoStageSolver final : public ForwardSolver {
   void resetWarmStart() override;
 
  protected:
-  RodSolution solveValid(const Tensions& tensions) override;
+  RodSolution solveValid(const Tensions& tensions, const SlidingDirections& sliding) override;
 
  private:
   // Everything on the fine grid of 2 (N - 1) + 1 points: nodes at even, midpoints at odd indices.
@@ -40,18 +48,24 @@ class TwoStageSolver final : public ForwardSolver {
 
   State straightState() const;
   void computeLoads(const State& state, std::vector<SectionLoad>& loads) const;
+  // T_i(s_j) of the capstan law along the shape of `state` for the base tensions `tensions`.
+  void capstanProfile(const State& state, const Tensions& tensions, const SlidingDirections& sliding,
+                      std::vector<Tensions>& tension) const;
   // Where Newton's method at each section starts: the previous solution there, or extrapolated from the two
   // distal sections just solved (better when the tensions changed).
   enum class StrainGuess { kPrevious, kFromNeighbours };
 
-  // Stage one; returns false and sets `solution` when a section cannot be solved.
-  bool solveStrains(const Tensions& tensions, const std::vector<SectionLoad>& loads, StrainGuess guess, State& state,
-                    RodSolution& solution) const;
-  // Stages one and two iterated to the fixed point of the shape-dependent weight; `loads` ends as the loads of the
-  // final shape.
-  bool iterateGravity(const Tensions& tensions, State& state, std::vector<SectionLoad>& loads, RodSolution& solution);
+  // Stage one with the tension profile `tension` (T_i(s_j) at each point); returns false and sets `solution` when a
+  // section cannot be solved.
+  bool solveStrains(const std::vector<Tensions>& tension, const std::vector<SectionLoad>& loads, StrainGuess guess,
+                    State& state, RodSolution& solution) const;
+  // Stages one and two iterated to the fixed point of the shape-dependent weight and (with friction) tension
+  // profile; `loads` and `tension` end as those of the final shape.
+  bool iterateFixedPoint(const Tensions& tensions, const SlidingDirections& sliding, State& state,
+                         std::vector<SectionLoad>& loads, std::vector<Tensions>& tension, RodSolution& solution);
   void integratePoses(State& state) const;
-  RodSolution assemble(const Tensions& tensions, const State& state, const std::vector<SectionLoad>& loads) const;
+  RodSolution assemble(const Tensions& tensions, const State& state, const std::vector<SectionLoad>& loads,
+                       const std::vector<Tensions>& tension) const;
 
   TaperedRod rod_;
   SolverOptions options_;
@@ -59,7 +73,11 @@ class TwoStageSolver final : public ForwardSolver {
   std::vector<CrossSection> sections_;
   std::vector<double> weight_beyond_;  // W(s_j)
   State warm_;
-  Tensions warm_tensions_ = Tensions::Zero();  // the tensions warm_ was solved for
+  Tensions warm_tensions_ = Tensions::Zero();                 // the tensions warm_ was solved for
+  SlidingDirections warm_sliding_ = FrictionState{}.sliding;  // and the sliding directions
+  // The tension profile enters the fixed point scaled by the largest tendon offset, as the moment (N m) that a
+  // tension error makes: Anderson's least squares and the tolerance then weigh it like the loads.
+  double tension_scale_;
   struct AndersonHistory {
     Eigen::MatrixXd dF;  // differences of the residuals G(x) - x of successive iterates
     Eigen::MatrixXd dG;  // differences of G(x)
