@@ -32,6 +32,7 @@ environment:
 
 axial_law: inextensible      # inextensible (epsilon_3 = 0, the paper's) or extensible (E A epsilon_3 = n_3)
 max_tension: 10.0            # largest tendon tension, N; commands above it are clamped with a warning
+tendon_friction: 0.0         # mu of the capstan law, in [0, 1]; 0: frictionless tendons (the paper's)
 
 solver:
   method: two_stage          # two_stage (the paper's scheme) or shooting (Rucker & Webster, verification path)

@@ -155,6 +155,9 @@ TEST(ParseForwardArgs, ReportsBadFlags) {
       {{"--fluid-density", "nan"}, "--fluid-density: 'nan' is not a finite number"},
       {{"--max-tension", "0"}, "--max-tension 0 must be in (0, 1000] N"},
       {{"--max-tension", "1e300"}, "--max-tension 1e+300 must be in (0, 1000] N"},
+      {{"--tendon-friction", "1.5"}, "--tendon-friction 1.5 must be in [0, 1]"},
+      {{"--tendon-friction", "-0.1"}, "--tendon-friction -0.1 must be in [0, 1]"},
+      {{"--tendon-friction", "nan"}, "--tendon-friction: 'nan' is not a finite number"},
       {{"--nodes", "1"}, "--nodes: '1' is not an integer in [2, 100000]"},
       {{"--nodes", "4.5"}, "--nodes: '4.5' is not an integer in [2, 100000]"},
       {{"--nodes", "2147483647"}, "--nodes: '2147483647' is not an integer in [2, 100000]"},
@@ -330,6 +333,23 @@ TEST(KtForwardBinary, GravityZeroDiffersFromTheDefault) {
   EXPECT_GT((parsePoint(lines(off.out).at(0)) - parsePoint(lines(on.out).at(0))).norm(), 0.01);
 }
 
+// Tendon friction: the friction state goes from line to line, so 3 N reached from below (pulled) and from above
+// (released) are two shapes; without friction they are one, and repeating a line keeps its direction.
+TEST(KtForwardBinary, TendonFrictionCarriesTheSlidingDirectionFromLineToLine) {
+  const char* input = "0 0 0 0\n3 0 0 0\n5 0 0 0\n3 0 0 0\n3 0 0 0\n";
+  const ProcessResult with = runBinary("--tendon-friction 0.2", input);
+  const ProcessResult without = runBinary("--tendon-friction 0", input);
+  ASSERT_EQ(0, with.status) << with.err;
+  ASSERT_EQ(0, without.status) << without.err;
+  const auto a = lines(with.out);
+  const auto b = lines(without.out);
+  ASSERT_EQ(5u, a.size());
+  ASSERT_EQ(5u, b.size());
+  EXPECT_LT(parsePoint(a[3]).x(), parsePoint(a[1]).x() - 1e-3);  // released bends further than pulled
+  EXPECT_LT((parsePoint(a[4]) - parsePoint(a[3])).norm(), 1e-8);
+  EXPECT_LT((parsePoint(b[3]) - parsePoint(b[1])).norm(), 1e-8);
+}
+
 TEST(KtForwardBinary, BackbonePrintsEveryNodeThenAnEmptyLine) {
   const ProcessResult tip = runBinary("--nodes 11", "1 0 0 0\n0 0 2 1\n");
   const ProcessResult backbone = runBinary("--nodes 11 --backbone", "1 0 0 0\nbad\n0 0 2 1\n");
@@ -389,7 +409,8 @@ TEST(KtForwardBinary, UsageErrorsExitOneBeforeReadingInput) {
   const ProcessResult help = runBinary("--help", "");
   EXPECT_EQ(0, help.status);
   EXPECT_EQ(0u, help.out.rfind("usage: ", 0)) << help.out;
-  for (const char* flag : {"--fluid-density", "--gravity", "--nodes", "--extensible", "--backbone", "--max-tension"}) {
+  for (const char* flag : {"--fluid-density", "--gravity", "--nodes", "--extensible", "--backbone", "--max-tension",
+                           "--tendon-friction"}) {
     EXPECT_NE(std::string::npos, help.out.find(flag)) << flag;
   }
 }
@@ -456,6 +477,8 @@ TEST_F(LimbFileFixture, ABadFileIsAUsageErrorWithTheFilesMessage) {
   const std::string shooting = write("shooting.yaml", "solver:\n  method: shooting\n");
   EXPECT_NE(std::string::npos,
             parseForwardArgs({"--limb", shooting, "--extensible"}).error.find("inextensible axial law only"));
+  EXPECT_NE(std::string::npos, parseForwardArgs({"--limb", shooting, "--tendon-friction", "0.2"})
+                                   .error.find("shooting implements frictionless tendons only"));
 }
 
 // A limb 25 % stiffer bends less: kt_forward --limb gives the library's tip for that limb, digit for digit.

@@ -52,6 +52,7 @@ LimbFile ModelFlags::effectiveLimb() const {
   if (gravity) environment.gravity = *gravity;
   if (extensible) effective.model.axial_law = AxialLaw::kExtensible;
   if (max_tension) effective.model.max_tension = *max_tension;
+  if (tendon_friction) effective.model.tendon_friction = *tendon_friction;
   if (nodes) effective.solver.nodes = *nodes;
   return effective;
 }
@@ -121,6 +122,7 @@ FlagResult parseModelFlag(const std::string& flag, ArgCursor& cursor, ModelFlags
       {"--gravity", &flags.gravity, true, ModelFlagLimits::kMaxGravity,
        "must be in [0, 100] m/s^2 (0 disables gravity)"},
       {"--max-tension", &flags.max_tension, false, ModelFlagLimits::kMaxTension, "must be in (0, 1000] N"},
+      {"--tendon-friction", &flags.tendon_friction, true, 1.0, "must be in [0, 1]"},
   };
   for (const NumberFlag& number : numbers) {
     if (flag != number.name) continue;
@@ -198,6 +200,9 @@ std::string modelFlagsHelp() {
       << "                         inextensible by default)\n"
       << "  --max-tension N        largest admissible tendon tension in newtons (default " << defaults.model.max_tension
       << ", at most " << ModelFlagLimits::kMaxTension << ")\n"
+      << "  --tendon-friction MU   capstan friction of the tendons in their sheaths, mu in [0, 1] (default "
+      << defaults.model.tendon_friction << ": frictionless); with it the shape depends on whether each tendon was\n"
+      << "                         last pulled or released (kt_cosserat_sim/docs/limb_model.md)\n"
       << "  numbers: decimal as strtod reads them; subnormals (1e-320) are accepted as finite values, magnitudes\n"
       << "           below them are 0, above the largest double infinite (rejected)\n";
   return out.str();

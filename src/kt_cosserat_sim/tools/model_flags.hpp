@@ -31,13 +31,14 @@ std::optional<unsigned long long> parseUnsigned(const std::string& text);
 // (--gravity 0 --limb f.yaml is f.yaml in zero gravity); --extensible sets the extensible axial law (a file's
 // extensible law cannot be switched off by a flag: edit the file).
 struct ModelFlags {
-  LimbFile limb;                        // the defaults, or the file of --limb
-  std::string limb_path;                // the file of --limb; empty: the library's defaults
-  std::optional<double> fluid_density;  // --fluid-density, kg/m^3
-  std::optional<double> gravity;        // --gravity, m/s^2; 0 disables gravity
-  std::optional<int> nodes;             // --nodes
-  bool extensible = false;              // --extensible
-  std::optional<double> max_tension;    // --max-tension, N
+  LimbFile limb;                          // the defaults, or the file of --limb
+  std::string limb_path;                  // the file of --limb; empty: the library's defaults
+  std::optional<double> fluid_density;    // --fluid-density, kg/m^3
+  std::optional<double> gravity;          // --gravity, m/s^2; 0 disables gravity
+  std::optional<int> nodes;               // --nodes
+  bool extensible = false;                // --extensible
+  std::optional<double> max_tension;      // --max-tension, N
+  std::optional<double> tendon_friction;  // --tendon-friction, mu of the capstan law (tendon_friction.hpp)
 
   // The limb with the flags applied; model(), solverOptions() and solverKind() are its parts.
   LimbFile effectiveLimb() const;
@@ -78,7 +79,8 @@ class ArgCursor {
 enum class FlagResult { kNotAModelFlag, kParsed, kError };
 
 // Consumes `flag` (already returned by cursor.next()) when it is one of the model flags --limb (read at once: a
-// LimbFileError's message is the error), --fluid-density, --gravity, --nodes, --extensible, --max-tension; `error`
+// LimbFileError's message is the error), --fluid-density, --gravity, --nodes, --extensible, --max-tension,
+// --tendon-friction; `error`
 // describes a bad value.
 FlagResult parseModelFlag(const std::string& flag, ArgCursor& cursor, ModelFlags& flags, std::string& error);
 
