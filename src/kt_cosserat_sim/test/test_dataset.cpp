@@ -347,6 +347,7 @@ TEST(GenerateDataset, TrajectoryModesAreIndependentOfTheThreadCount) {
   DatasetConfig config = smallConfig();
   config.mode = TensionMode::kMixture;
   config.episodes = 8;
+  config.seed = 1;  // its first 8 episodes hold all four protocols (seed 99's only two)
   config.threads = 1;
   const Dataset one = generateDataset(config);
   config.threads = 3;
@@ -354,6 +355,7 @@ TEST(GenerateDataset, TrajectoryModesAreIndependentOfTheThreadCount) {
   EXPECT_TRUE(bitwiseEqual(one.tensions, three.tensions));
   EXPECT_TRUE(bitwiseEqual(one.tip_position, three.tip_position));
   EXPECT_TRUE(bitwiseEqual(one.mode, three.mode));
+  EXPECT_EQ(4u, std::set<std::uint8_t>(one.mode.begin(), one.mode.end()).size()) << "every protocol in the mixture";
   for (int e = 0; e < config.episodes; ++e) {
     EXPECT_EQ(static_cast<std::uint8_t>(episodeMode(config, e)), one.mode[static_cast<std::size_t>(e)]);
   }
