@@ -362,6 +362,27 @@ TEST(GenerateDataset, TrajectoryModesAreIndependentOfTheThreadCount) {
   EXPECT_EQ(0u, one.failure_count);
 }
 
+// With tendon friction a solver carries the sliding directions from solve to solve, also from one episode to the
+// next on a thread; each episode's data must still be its own: as from a fresh solver, whatever the thread count.
+TEST(GenerateDataset, WithTendonFrictionEachEpisodeStartsAtRest) {
+  DatasetConfig config = smallConfig();
+  config.mode = TensionMode::kReversal;
+  config.episodes = 4;
+  config.steps = 30;
+  config.model.tendon_friction = 0.2;
+  config.threads = 1;
+  const Dataset one = generateDataset(config);
+  config.threads = 3;
+  EXPECT_TRUE(bitwiseEqual(one.tip_position, generateDataset(config).tip_position));
+  auto solver = makeForwardSolver(config.model.model(), config.model.solverOptions());
+  const auto tensions = episodeTensions(config, 3);
+  for (int s = 0; s < config.steps; ++s) {
+    EXPECT_EQ(one.tip(3, s), solver->solve(tensions[static_cast<std::size_t>(s)]).tipPosition()) << "step " << s;
+  }
+  config.model.tendon_friction = 0.0;
+  EXPECT_GT((generateDataset(config).tip(3, 29) - one.tip(3, 29)).norm(), 1e-6);  // friction changes the tips
+}
+
 TEST(GenerateDataset, FirstStepIsTheRestStateAndEveryStepIsSolved) {
   DatasetConfig config = smallConfig();
   const Dataset dataset = generateDataset(config);
@@ -729,6 +750,9 @@ TEST(KtDatasetBinary, SmallRunGivesAReadableFileWithTheDocumentedLayout) {
   double gravity = 0.0;
   root.openAttribute("gravity").read(H5::PredType::NATIVE_DOUBLE, &gravity);
   EXPECT_DOUBLE_EQ(9.81, gravity);
+  double friction = -1.0;
+  root.openAttribute("tendon_friction").read(H5::PredType::NATIVE_DOUBLE, &friction);
+  EXPECT_EQ(0.0, friction);
   int steps = 0;
   root.openAttribute("steps").read(H5::PredType::NATIVE_INT, &steps);
   EXPECT_EQ(200, steps);

@@ -149,6 +149,7 @@ std::string encodeDatasetHdf5(const Dataset& dataset, const DatasetConfig& confi
     writeInt(root, "nodes", limb.solver.nodes);
     writeString(root, "axial_law", model.axial_law == AxialLaw::kExtensible ? "extensible" : "inextensible");
     writeDouble(root, "max_tension", model.max_tension);
+    writeDouble(root, "tendon_friction", model.tendon_friction);
     writeDouble(root, "length", model.geometry.length);
     writeDouble(root, "base_diameter", model.geometry.base_diameter);
     writeDouble(root, "tip_diameter", model.geometry.tip_diameter);
