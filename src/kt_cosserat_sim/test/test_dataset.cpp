@@ -541,6 +541,10 @@ TEST(ParseDatasetArgs, TrajectoryModes) {
             parseDatasetArgs({"--mode", "walk", "--step-range", "0.5:20"}).error);
   EXPECT_EQ("--step and --step-range apply to --mode walk and mixture only",
             parseDatasetArgs({"--mode", "point_to_point", "--step-range", "0.2:0.4"}).error);
+  // The default walk range (up to 1 N) limits --max-tension only where walks are drawn.
+  EXPECT_EQ("", parseDatasetArgs({"--max-tension", "0.5"}).error);
+  EXPECT_EQ("the walk steps [0.1, 1] N must be positive, in order and at most the maximum tension (0.5 N)",
+            parseDatasetArgs({"--mode", "mixture", "--max-tension", "0.5"}).error);
   DatasetConfig config;
   config.shape.ramp_steps_min = 0;
   EXPECT_EQ("the ramp steps [0, 30] must be in order within [1, 100000]", validate(config));

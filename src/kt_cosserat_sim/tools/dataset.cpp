@@ -55,7 +55,10 @@ std::optional<std::string> validate(const DatasetConfig& config) {
   }
   const double max_tension = config.model.model().max_tension;
   const TrajectoryShape& shape = config.shape;
-  if (!(std::isfinite(shape.walk_step_min) && std::isfinite(shape.walk_step_max) && shape.walk_step_min > 0.0 &&
+  // Only where walks are drawn: the default range is not to refuse an iid run with --max-tension below 1 N.
+  const bool walks = config.mode == TensionMode::kWalk || config.mode == TensionMode::kMixture;
+  if (walks &&
+      !(std::isfinite(shape.walk_step_min) && std::isfinite(shape.walk_step_max) && shape.walk_step_min > 0.0 &&
         shape.walk_step_min <= shape.walk_step_max && shape.walk_step_max <= max_tension)) {
     std::ostringstream out;
     out << "the walk steps [" << shape.walk_step_min << ", " << shape.walk_step_max

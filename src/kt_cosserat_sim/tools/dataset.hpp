@@ -75,9 +75,9 @@ constexpr std::size_t kMaxDatasetSteps = 10'000'000;
 constexpr int kMaxThreads = 256;
 constexpr int kMaxShapeSteps = 100000;
 
-// The first problem of the configuration: counts and limits above, walk steps 0 < min <= max <= max_tension (a larger
-// increment only scrambles the reflection; 1e308 made every tension NaN), ramp and dwell ranges 1 <= min <= max <=
-// kMaxShapeSteps, a reversal peak in (0, 1], the model flags.
+// The first problem of the configuration: counts and limits above; in walk and mixture runs the walk steps,
+// 0 < min <= max <= max_tension (a larger increment only scrambles the reflection; 1e308 made every tension NaN); ramp
+// and dwell ranges 1 <= min <= max <= kMaxShapeSteps; a reversal peak in (0, 1]; the model flags.
 std::optional<std::string> validate(const DatasetConfig& config);
 
 // One step that the solver did not solve (converged = false).
