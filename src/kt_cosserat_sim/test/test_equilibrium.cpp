@@ -1,12 +1,16 @@
 // Cut equilibrium of the solved shape, checked from the reported backbone alone: at every node the internal force
 // and moment balance the net weight of the distal part (integrated here from the reported positions) and the
-// tendon tensions acting along the tendon tangents at the cut; with the extensible law, E A epsilon_3 = n_3.
+// tendon tensions acting along the tendon tangents at the cut; with the extensible law, E A epsilon_3 = n_3. With
+// tendon friction the tension at the cut is the local T_i(s), which follows the capstan law along the tendon path.
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "kt_cosserat_sim/tapered_rod.hpp"
 
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+
+#include <array>
+#include <cmath>
 
 using namespace kt_cosserat_sim;
 
@@ -59,6 +63,9 @@ void expectCutEquilibrium(const LimbModel& model, const Tensions& T, double forc
   ASSERT_TRUE(solution.converged) << solution.message;
   const TaperedRod rod(model);
   const std::vector<CutLoad> weight = distalWeight(rod, solution);
+  const double mu = model.tendon_friction;
+  Tensions theta = Tensions::Zero();  // the angle each tendon path has wrapped from the base, summed node to node
+  std::array<Eigen::Vector3d, kTendonCount> previous_tangent;
   for (std::size_t k = 0; k < solution.nodeCount(); ++k) {
     const CrossSection c = rod.section(solution.s[k]);
     const Eigen::Matrix3d& R = solution.R[k];
@@ -70,8 +77,14 @@ void expectCutEquilibrium(const LimbModel& model, const Tensions& T, double forc
       // p_i' = R ((1 + epsilon_3)(e3 + kappa x r_i) + r_i')
       const Eigen::Vector3d t =
           (R * (stretch * (Eigen::Vector3d::UnitZ() + kappa.cross(c.r[i])) + c.dr_ds[i])).normalized();
-      force += T(i) * t;
-      moment += T(i) * (R * c.r[i]).cross(t);
+      const double tension = solution.tendon_tension[k](i);
+      force += tension * t;
+      moment += tension * (R * c.r[i]).cross(t);
+      if (k > 0) theta(i) += std::atan2(previous_tangent[i].cross(t).norm(), previous_tangent[i].dot(t));
+      previous_tangent[i] = t;
+      // T_i(s) = T_i(0) exp(-mu theta_i(s)): every tendon of a solve from rest is pulled. theta here is summed over
+      // the reported nodes only (the solver also uses the midpoints): second order in h.
+      EXPECT_NEAR(tension, T(i) * std::exp(-mu * theta(i)), 1e-5 * T(i)) << "node " << k << ", tendon " << i + 1;
     }
     // Rod material's internal force and moment plus the tendons' pull balance the distal weight.
     force += solution.n[k];
@@ -98,6 +111,17 @@ TEST(CutEquilibrium, HoldsAtEveryNodeWithoutGravity) {
 TEST(CutEquilibrium, HoldsAtEveryNodeWithGravity) {
   for (const Tensions& T : {Tensions(5, 0, 0, 0), Tensions(3, 9, 1, 4), Tensions(0, 2, 10, 7)}) {
     expectCutEquilibrium(LimbModel{}, T, 1e-8, 1e-8);
+  }
+}
+
+TEST(CutEquilibrium, HoldsWithTendonFrictionAndItsTensionFollowsTheCapstanLaw) {
+  for (const double gravity : {0.0, 9.81}) {
+    LimbModel model;
+    model.environment.gravity = gravity;
+    model.tendon_friction = 0.3;
+    for (const Tensions& T : {Tensions(5, 0, 0, 0), Tensions(3, 9, 1, 4), Tensions(0, 2, 10, 7)}) {
+      expectCutEquilibrium(model, T, 1e-8, 1e-8);
+    }
   }
 }
 
