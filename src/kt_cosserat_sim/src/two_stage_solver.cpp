@@ -252,6 +252,7 @@ bool TwoStageSolver::iterateFixedPoint(const Tensions& tensions, const SlidingDi
   }
   std::vector<SectionLoad> shape_loads(points);
   std::vector<Tensions> shape_tension;
+  double previous_residual = 0.0;
   for (int iteration = 1; iteration <= options_.max_iterations; ++iteration) {
     solution.iterations = iteration;
     solution.residual = 0.0;
@@ -269,6 +270,18 @@ bool TwoStageSolver::iterateFixedPoint(const Tensions& tensions, const SlidingDi
       loads.swap(shape_loads);
       tension.swap(shape_tension);
       return true;
+    }
+    // With friction a mixed step can overshoot to a profile far from that of any shape (a released tension grows with
+    // the wrap it causes): when the residual grows, the history is dropped and half the plain step is taken.
+    const bool overshot = friction && iteration > 1 && solution.residual > previous_residual;
+    previous_residual = solution.residual;
+    if (overshot) {
+      dF.resize(x.size(), 0);
+      dG.resize(x.size(), 0);
+      y_previous = y;
+      f_previous = f;
+      x += 0.5 * f;
+      continue;
     }
     if (iteration > 1) {
       if (dF.cols() == kHistory) {

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 #include <stdexcept>
 #include <vector>
 
@@ -281,4 +282,21 @@ TEST(FrictionSolver, RampingTendonOneUpAndDownMakesAHysteresisLoop) {
   double gap_frictionless = 0.0;
   EXPECT_LT(std::abs(loopArea(0.0, gap_frictionless)), 1e-8);
   EXPECT_LT(gap_frictionless, 1e-8);
+}
+
+// A random walk of the four tensions (0.5 N standard deviation a step, reflected into [0, 10] N) at mu = 0.2 in
+// water, the kind of sequence the trajectory episodes are: every step converges.
+TEST(FrictionSolver, EveryStepOfAWalkConverges) {
+  auto solver = makeForwardSolver(withFriction(LimbModel{}, 0.2), SolverOptions{});
+  std::mt19937 random(11);
+  std::normal_distribution<double> step(0.0, 0.5);
+  Tensions T = Tensions::Zero();
+  for (int k = 0; k < 200; ++k) {
+    for (int i = 0; i < kTendonCount; ++i) {
+      const double moved = std::abs(T(i) + step(random));
+      T(i) = moved > 10.0 ? 20.0 - moved : moved;
+    }
+    const RodSolution solution = solver->solve(T);
+    ASSERT_TRUE(solution.converged) << "step " << k << ": " << solution.message;
+  }
 }
