@@ -99,7 +99,13 @@ target_link_libraries(kt_evaluate kt_ik_tools kt_dataset_hdf5 kt_inverse_plot)
 # trained for); --set-limb stamps a file with a limb file's limb (docs/kt_weights_format.md).
 add_executable(kt_weights_info tools/kt_weights_info.cpp)
 target_link_libraries(kt_weights_info kt_inverse_runtime kt_limb_file kt_output_file)
-install(TARGETS kt_ik kt_evaluate kt_weights_info RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# kt_plot_csv: a line chart of two columns of a CSV file (the hysteresis figure of kt_cosserat_sim's limb_model.md).
+add_library(kt_plot_csv_tools STATIC tools/plot_csv.cpp)
+target_include_directories(kt_plot_csv_tools PUBLIC tools)
+target_link_libraries(kt_plot_csv_tools PUBLIC kt_inverse_plot kt_cli_tools)
+add_executable(kt_plot_csv tools/kt_plot_csv.cpp)
+target_link_libraries(kt_plot_csv kt_plot_csv_tools kt_output_file)
+install(TARGETS kt_ik kt_evaluate kt_weights_info kt_plot_csv RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY models/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/models)
 if(CATKIN_ENABLE_TESTING)
   # The kt_ik contract on streams and as a process (random weights; the shipped models load and run).
@@ -118,6 +124,13 @@ if(CATKIN_ENABLE_TESTING)
                                KT_LIMB_YAML="${CMAKE_CURRENT_SOURCE_DIR}/../kt_bringup/config/limb.yaml"
                                KT_INVERSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
     add_dependencies(test_kt_weights_info kt_weights_info)
+  endif()
+  # kt_plot_csv's CSV reading and series (csvChart), a rendered chart, the tool's refusals.
+  catkin_add_gtest(test_kt_plot_csv test/test_plot_csv.cpp)
+  if(TARGET test_kt_plot_csv)
+    target_link_libraries(test_kt_plot_csv kt_plot_csv_tools GTest::gtest_main)
+    target_compile_definitions(test_kt_plot_csv PRIVATE KT_PLOT_CSV_BINARY="$<TARGET_FILE:kt_plot_csv>")
+    add_dependencies(test_kt_plot_csv kt_plot_csv)
   endif()
   # The evaluation's statistics and closed loop on a small dataset, kt_evaluate's outputs.
   catkin_add_gtest(test_kt_evaluate test/test_evaluation.cpp)
