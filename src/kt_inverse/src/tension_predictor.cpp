@@ -1,13 +1,22 @@
 #include "kt_inverse/tension_predictor.hpp"
 
+#include <algorithm>
 #include <cstdlib>
+#include <filesystem>
 #include <stdexcept>
+#include <system_error>
 
 #include "kt_inverse/ffnn_runtime.hpp"
 #include "kt_inverse/gpt_runtime.hpp"
 
 namespace kt_inverse {
 namespace {
+
+const std::string kModelSuffix = ".ktw";
+
+bool endsWith(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
 
 void requireFinite(const Eigen::Vector3d& r, const Eigen::Vector4d& T, const Eigen::Vector3d& r_d) {
   if (!r.allFinite()) throw std::invalid_argument("current tip position is not finite");
@@ -73,11 +82,41 @@ std::optional<ModelKind> parseVariant(const std::string& name) {
   return std::nullopt;
 }
 
-std::string shippedModelPath(ModelKind kind) {
+std::string shippedModelDir() {
   const char* env = std::getenv("KT_INVERSE_MODEL_DIR");
-  const std::string dir = env && *env ? env : KT_INVERSE_MODEL_DIR;
-  const std::string file = kind == ModelKind::kFfnn ? "ffnn.ktw" : "kt_" + variantName(kind) + ".ktw";
-  return dir + "/" + file;
+  return env && *env ? env : KT_INVERSE_MODEL_DIR;
+}
+
+std::string shippedModelPath(ModelKind kind) {
+  const std::string name = kind == ModelKind::kFfnn ? "ffnn" : "kt_" + variantName(kind);
+  return shippedModelDir() + "/" + name + kModelSuffix;
+}
+
+std::vector<std::string> shippedModelNames() {
+  std::vector<std::string> names;
+  std::error_code error;
+  for (std::filesystem::directory_iterator it(shippedModelDir(), error), end; !error && it != end;
+       it.increment(error)) {
+    const std::string file = it->path().filename().string();
+    if (endsWith(file, kModelSuffix) && file.size() > kModelSuffix.size() && it->is_regular_file(error))
+      names.push_back(file.substr(0, file.size() - kModelSuffix.size()));
+  }
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::string resolveModelPath(const std::string& name_or_file) {
+  if (name_or_file.empty()) throw std::invalid_argument("empty model name or file");
+  if (name_or_file.find('/') != std::string::npos || endsWith(name_or_file, kModelSuffix)) return name_or_file;
+  const std::string path = shippedModelDir() + "/" + name_or_file + kModelSuffix;
+  std::error_code error;
+  if (std::filesystem::is_regular_file(path, error)) return path;
+  const std::vector<std::string> names = shippedModelNames();
+  std::string message = "model '" + name_or_file + "' is not a shipped model's name (no " + path + "); the models in " +
+                        shippedModelDir() + " are: ";
+  for (std::size_t i = 0; i < names.size(); ++i) message += (i ? ", " : "") + names[i];
+  if (names.empty()) message += "none";
+  throw std::invalid_argument(message + " (a file path has a '/' or ends in " + kModelSuffix + ")");
 }
 
 Eigen::Vector4d clampTensions(const Eigen::Vector4d& T, double max_tension) {

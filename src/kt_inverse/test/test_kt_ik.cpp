@@ -4,6 +4,7 @@
 // the goal, unreachable goals answered with their nearest reachable tip (stderr line, exit 3), --nearest.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cstdio>
@@ -173,6 +174,49 @@ TEST(TensionPredictor, VariantNamesRoundTripAndShippedPathsFollowTheEnvironment)
   EXPECT_EQ("/some/dir/ffnn.ktw", shippedModelPath(ModelKind::kFfnn));
   ::unsetenv("KT_INVERSE_MODEL_DIR");
   EXPECT_NE(std::string::npos, shippedModelPath(ModelKind::kGptWindow).find("/models/kt_window.ktw"));
+}
+
+// --model NAME: the .ktw files of the model folder by name; a '/' or the .ktw suffix makes a path; an unknown name is
+// refused with the names there are. kt_ik runs a named model with the variant of its file.
+TEST(ModelNames, ResolveInTheModelFolderAndAnUnknownNameListsThem) {
+  const std::string dir = "/tmp/test_kt_ik_models_" + std::to_string(::getpid());
+  ASSERT_EQ(0, ::mkdir(dir.c_str(), 0700));
+  writeWeights(dir + "/ffnn_mixture.ktw", smallWeights(ModelKind::kFfnn));
+  writeWeights(dir + "/kt_stream_mixture_mu02.ktw", smallWeights(ModelKind::kGptStream));
+  std::FILE* notes = std::fopen((dir + "/README.md").c_str(), "w");
+  ASSERT_NE(nullptr, notes);
+  std::fclose(notes);
+  ::setenv("KT_INVERSE_MODEL_DIR", dir.c_str(), 1);
+  EXPECT_EQ(dir, shippedModelDir());
+  EXPECT_EQ((std::vector<std::string>{"ffnn_mixture", "kt_stream_mixture_mu02"}), shippedModelNames());
+  EXPECT_EQ(dir + "/ffnn_mixture.ktw", resolveModelPath("ffnn_mixture"));
+  EXPECT_EQ("elsewhere.ktw", resolveModelPath("elsewhere.ktw"));
+  EXPECT_EQ("./ffnn_mixture", resolveModelPath("./ffnn_mixture"));
+  EXPECT_EQ(dir + "/ffnn_mixture.ktw", cli::resolveModel(cli::parseIkArgs({"--model", "ffnn_mixture"}).options).first);
+  try {
+    resolveModelPath("kt_stream_mixture_mu2");
+    ADD_FAILURE() << "an unknown name resolved";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ("model 'kt_stream_mixture_mu2' is not a shipped model's name (no " + dir +
+                  "/kt_stream_mixture_mu2.ktw); the models in " + dir +
+                  " are: ffnn_mixture, kt_stream_mixture_mu02 (a file path has a '/' or ends in .ktw)",
+              e.what());
+  }
+  EXPECT_THROW(resolveModelPath(""), std::invalid_argument);
+
+  const std::string bin = std::string("'") + KT_IK_BINARY + "'";
+  const auto named = runProcess(bin + " --model ffnn_mixture --no-refine", kGoals);
+  EXPECT_EQ(0, named.status) << named.err;
+  EXPECT_EQ(3u, lines(named.out).size()) << named.out;
+  const auto unknown = runProcess(bin + " --model kt_stream_mixture_mu2", kGoals);
+  EXPECT_EQ(1, unknown.status);
+  EXPECT_NE(std::string::npos, unknown.err.find("are: ffnn_mixture, kt_stream_mixture_mu02")) << unknown.err;
+  EXPECT_TRUE(unknown.out.empty());
+  ::unsetenv("KT_INVERSE_MODEL_DIR");
+  for (const char* file : {"/ffnn_mixture.ktw", "/kt_stream_mixture_mu02.ktw", "/README.md"})
+    std::remove((dir + file).c_str());
+  ::rmdir(dir.c_str());
+  EXPECT_TRUE(shippedModelNames().size() >= 3u);  // the package's kt_stream, kt_window, ffnn at least
 }
 
 TEST(ParseIkArgs, AcceptsModelVariantAndSimulatorFlagsAndRejectsTheRest) {

@@ -68,8 +68,10 @@ std::string ikUsage(const std::string& program) {
       << "achieved tip (m), which are the next goal's state. Blank lines and '#' comments are skipped.\n"
       << "\n"
       << "options:\n"
-      << "  --model FILE           weights file (kt_train's export; default: the shipped model of the variant,\n"
-      << "                         " << shippedModelPath(kDefaultVariant) << " for the default)\n"
+      << "  --model NAME|FILE      a shipped model's name (" << shippedModelDir() << "/NAME.ktw: kt_stream,\n"
+      << "                         kt_stream_mixture_mu02, ...; models/README.md) or a weights file (a path with\n"
+      << "                         a '/' or the .ktw suffix); default: the shipped model of the variant,\n"
+      << "                         " << shippedModelPath(kDefaultVariant) << " for the default\n"
       << "  --variant V            window (the paper's transformer), stream (KT-stream) or ffnn (the baseline);\n"
       << "                         default " << variantName(kDefaultVariant) << ", or the kind of --model\n"
       << "  --refine               refine the model's tensions on the limb model so that the tip reaches the goal\n"
@@ -91,7 +93,7 @@ std::string ikUsage(const std::string& program) {
 }
 
 std::pair<std::string, std::optional<ModelKind>> resolveModel(const IkOptions& options) {
-  if (!options.model_file.empty()) return {options.model_file, options.variant};
+  if (!options.model_file.empty()) return {resolveModelPath(options.model_file), options.variant};
   const ModelKind kind = options.variant.value_or(kDefaultVariant);
   return {shippedModelPath(kind), kind};
 }

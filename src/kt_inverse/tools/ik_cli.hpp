@@ -19,10 +19,11 @@
 //   exit    0 all lines good and reached; 2 some line rejected or failed (the others still processed in order);
 //           3 no line rejected but some goal unreachable (answered with its nearest reachable tip); 1 usage error
 //           or a model file that cannot be loaded, before any input is read.
-//   flags   --model FILE (default: the shipped model of the variant), --variant window|stream|ffnn (default:
-//           kDefaultVariant, or the kind of --model), --refine (default) / --no-refine, --redundancy
-//           min_tension|min_change|pretension[=N] (default min_tension), --nearest, kt_forward's limb-model and
-//           simulator flags (--limb FILE, --fluid-density, --gravity, --nodes, --extensible, --max-tension).
+//   flags   --model NAME|FILE (resolveModelPath; default: the shipped model of the variant), --variant
+//           window|stream|ffnn (default: kDefaultVariant, or the kind of --model), --refine (default) /
+//           --no-refine, --redundancy min_tension|min_change|pretension[=N] (default min_tension), --nearest,
+//           kt_forward's limb-model and simulator flags (--limb FILE, --fluid-density, --gravity, --nodes,
+//           --extensible, --max-tension).
 #pragma once
 
 #include <Eigen/Core>
@@ -59,7 +60,8 @@ struct IkArgs {
 IkArgs parseIkArgs(const std::vector<std::string>& args);
 std::string ikUsage(const std::string& program);
 
-/// The model file and the kind it must hold (none when only --model was given).
+/// The model file (--model resolved by resolveModelPath, which throws std::invalid_argument for an unknown name)
+/// and the kind it must hold (none when only --model was given).
 std::pair<std::string, std::optional<ModelKind>> resolveModel(const IkOptions& options);
 
 struct GoalLine {

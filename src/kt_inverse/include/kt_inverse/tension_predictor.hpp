@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "kt_inverse/prediction_error.hpp"
 #include "kt_inverse/weights_file.hpp"
@@ -49,9 +50,22 @@ std::optional<ModelKind> parseVariant(const std::string& name);
 /// evaluation (README, "Tables II-III").
 constexpr ModelKind kDefaultVariant = ModelKind::kGptStream;
 
-/// The trained model shipped with the package for a variant: <model dir>/kt_window.ktw, kt_stream.ktw, ffnn.ktw.
-/// The model dir is $KT_INVERSE_MODEL_DIR when set, otherwise the package's models/ directory.
+/// The folder of the shipped models: $KT_INVERSE_MODEL_DIR when set, otherwise the package's models/ directory.
+std::string shippedModelDir();
+
+/// The paper's trained model of a variant, shipped with the package: <model dir>/kt_window.ktw, kt_stream.ktw,
+/// ffnn.ktw (the names kt_window, kt_stream, ffnn).
 std::string shippedModelPath(ModelKind kind);
+
+/// The names of the shipped models: every <NAME>.ktw of shippedModelDir(), sorted (models/README.md lists them).
+/// Empty when the folder cannot be read.
+std::vector<std::string> shippedModelNames();
+
+/// What the tools' --model and the node's model_file take: a file path or a shipped model's name. A value with a
+/// '/' or ending in ".ktw" is a path and comes back as it is (a file of another name in the current directory:
+/// ./NAME); any other value is a name, <model dir>/<NAME>.ktw. Throws std::invalid_argument for an empty value or
+/// an unknown name, the message listing the names there are. The model's variant is the file's, not the name's.
+std::string resolveModelPath(const std::string& name_or_file);
 
 /// Each tension clamped into [0, max_tension] (N): tendons only pull, and the actuators have a limit.
 Eigen::Vector4d clampTensions(const Eigen::Vector4d& T, double max_tension);

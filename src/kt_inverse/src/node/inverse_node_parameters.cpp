@@ -28,7 +28,7 @@ std::string positiveFinite(const char* name, double value, const char* unit) {
 }  // namespace
 
 std::string InverseNodeParameters::modelPath() const {
-  return model_file.empty() ? shippedModelPath(variant) : model_file;
+  return model_file.empty() ? shippedModelPath(variant) : resolveModelPath(model_file);
 }
 
 ExecutorOptions InverseNodeParameters::executorOptions() const {
@@ -91,12 +91,29 @@ std::optional<std::string> InverseNodeParameters::validate() const {
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
-  const std::string path = modelPath();
+  std::string path;
+  try {
+    path = modelPath();
+  } catch (const std::invalid_argument& e) {
+    return "model_file: " + std::string(e.what());
+  }
   if (!std::ifstream(path, std::ios::binary)) {
     return "model file '" + path + "' (variant " + variantName(variant) + ") cannot be read" +
            (model_file.empty() ? " (the shipped model of this variant; set ~model_file)" : "");
   }
   return std::nullopt;
+}
+
+std::optional<std::string> adoptModelVariant(InverseNodeParameters& p) {
+  // ~variant picks the paper's shipped model when model_file is empty; a given model (a file or a shipped model's
+  // name) brings its own, whatever the config and the launch files set ~variant to.
+  if (p.model_file.empty()) return std::nullopt;
+  const ModelKind kind = readWeights(p.modelPath()).kind;
+  if (kind == p.variant) return std::nullopt;
+  const std::string note = p.modelPath() + " holds a " + variantName(kind) + " model, the variant run (~variant " +
+                           variantName(p.variant) + " only picks the shipped model when model_file is empty)";
+  p.variant = kind;
+  return note;
 }
 
 std::unique_ptr<TensionPredictor> makeInverseModel(const InverseNodeParameters& p, ClosedLoopIk*& closed_loop,
@@ -160,6 +177,7 @@ InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh) {
     ROS_WARN("kt_inverse_node: ignoring unknown parameter %s (typo?)", key.c_str());
   }
   if (auto problem = p.validate()) throw ParameterError("invalid parameters: " + *problem);
+  if (auto note = adoptModelVariant(p)) ROS_INFO("kt_inverse_node: %s", note->c_str());
   return p;
 }
 

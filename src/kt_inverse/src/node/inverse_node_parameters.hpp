@@ -21,8 +21,8 @@ namespace inverse_node {
 class ClosedLoopIk;
 
 struct InverseNodeParameters {
-  ModelKind variant = kDefaultVariant;
-  std::string model_file;  // empty: shippedModelPath(variant)
+  ModelKind variant = kDefaultVariant;  // with model_file: the file's kind (adoptModelVariant)
+  std::string model_file;  // a file or a shipped model's name (resolveModelPath); empty: shippedModelPath(variant)
   int steps_per_waypoint = 1;
   double tolerance = 0.002;   // m
   double max_tension = 10.0;  // N
@@ -50,12 +50,17 @@ struct InverseNodeParameters {
   kt_cosserat_sim::LimbModel model;
   kt_cosserat_sim::SolverOptions solver;
 
-  /// model_file, or the shipped model of the variant when it is empty.
+  /// model_file resolved (resolveModelPath: throws std::invalid_argument for an unknown name), or the shipped model
+  /// of the variant when it is empty.
   std::string modelPath() const;
   ExecutorOptions executorOptions() const;
   /// Describes the first problem found (the model file unreadable included), or nothing when the set is usable.
   std::optional<std::string> validate() const;
 };
+
+/// With model_file set, sets `variant` to the model file's kind (readWeights; throws what it throws) and returns a
+/// note for the log when that changed it; nothing without model_file. loadFromROS calls it after validate().
+std::optional<std::string> adoptModelVariant(InverseNodeParameters& parameters);
 
 /// The inverse model the parameters describe: ClosedLoopIk over the learned model when `refine`, else the learned
 /// model alone. `closed_loop` is set to the ClosedLoopIk (owned by the result), or null; `limb_check` to the
@@ -68,7 +73,8 @@ std::unique_ptr<TensionPredictor> makeInverseModel(const InverseNodeParameters& 
 using ParameterError = kt_cosserat_sim::ros_params::ParameterError;
 
 /// Reads every parameter from `private_nh` (absent ones keep the defaults), warns about unknown keys (typos) and
-/// throws ParameterError on a parameter of the wrong type, an unknown variant or a set that fails validate().
+/// throws ParameterError on a parameter of the wrong type, an unknown variant or a set that fails validate(). With
+/// model_file set, the variant is the model file's kind (adoptModelVariant).
 InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh);
 
 }  // namespace inverse_node

@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <string>
 
 using namespace kt_inverse;
@@ -74,6 +76,33 @@ TEST_F(Parameters, NamesTheProblem) {
   expectProblem("max_goal_distance");
   p_.model_file = "/nonexistent/model.ktw";
   expectProblem("/nonexistent/model.ktw");
+}
+
+// ~model_file takes a shipped model's name (resolveModelPath), an unknown one is a named problem, and the model's
+// variant is the file's whatever ~variant says (bringup.launch model:=NAME).
+TEST_F(Parameters, ModelByNameAndItsVariant) {
+  const std::string dir = ::testing::TempDir() + "kt_inverse_node_units_models";
+  std::filesystem::create_directories(dir);
+  writeWeights(dir + "/ffnn_mixture_mu02.ktw", randomWeights(ModelKind::kFfnn, GptConfig{}, FfnnConfig{3, 8, 1, 4}, 2));
+  ::setenv("KT_INVERSE_MODEL_DIR", dir.c_str(), 1);
+  p_.variant = ModelKind::kGptStream;
+  p_.model_file = "ffnn_mixture_mu02";
+  EXPECT_EQ(problem(), "");
+  EXPECT_EQ(p_.modelPath(), dir + "/ffnn_mixture_mu02.ktw");
+  const std::optional<std::string> note = adoptModelVariant(p_);
+  EXPECT_EQ(p_.variant, ModelKind::kFfnn);
+  ASSERT_TRUE(note);
+  EXPECT_NE(note->find("holds a ffnn model"), std::string::npos) << *note;
+  EXPECT_FALSE(adoptModelVariant(p_));  // already the file's
+  p_.model_file = "ffnn_mixture";
+  EXPECT_NE(problem().find("model_file: model 'ffnn_mixture' is not a shipped model's name"), std::string::npos)
+      << problem();
+  EXPECT_NE(problem().find("are: ffnn_mixture_mu02"), std::string::npos) << problem();
+  InverseNodeParameters shipped;
+  EXPECT_FALSE(adoptModelVariant(shipped));  // no model_file: the variant's shipped model
+  EXPECT_EQ(shipped.variant, kDefaultVariant);
+  ::unsetenv("KT_INVERSE_MODEL_DIR");
+  std::remove((dir + "/ffnn_mixture_mu02.ktw").c_str());
 }
 
 TEST(IkMarkers, GoalAndTrail) {
