@@ -10,12 +10,15 @@
      a marker off the tip: tip_offset) and kt/tendon_states (or kt/tendon_forces, tension_source:=tendon_forces),
      and apply kt/tendon_command; tf must know the marker's frame (e.g. the mount world -> limb_base).
      Example: roslaunch kt_bringup real_limb.launch [noise:=0.001] [delay:=0.02] [sim_limb:=my_limb.yaml] [model_dir:=DIR]
+              roslaunch kt_bringup real_limb.launch model:=kt_stream_mixture_mu02
               rostopic pub -1 /kt/goal geometry_msgs/PointStamped \
                 '{header: {frame_id: limb_base}, point: {x: 0.212509, y: 0.070823, z: 0.177035}}' -->
 <launch>
   <arg name="simulate" default="true" doc="run limb_sim_node as the limb; false: your sensor drivers and actuators"/>
   <arg name="model_dir" default=""
        doc="a model folder of kt_make_model (kt_inverse/docs/pipeline.md): its model.ktw, variant and limb.yaml; empty: the config's model"/>
+  <arg name="model" default="config"
+       doc="a shipped model's name (kt_inverse/models/README.md) or a weights file, run with the variant it holds (over model_dir's model.ktw); config: model_dir's, else the config's model"/>
   <arg name="limb" default="$(eval str(model_dir) + '/limb.yaml' if model_dir else find('kt_bringup') + '/config/limb.yaml')"
        doc="limb file of the IK model (kt_inverse_node ~model/); default: model_dir's limb.yaml, else config/limb.yaml"/>
   <arg name="sim_limb" default="$(find kt_bringup)/config/limb_stiffer.yaml" doc="limb file of the simulated limb"/>
@@ -64,6 +67,7 @@
     <rosparam command="load" file="$(arg config)"/>
     <rosparam if="$(eval model_dir != '')" command="load" file="$(arg model_dir)/inverse_node.yaml"/>
     <param if="$(eval model_dir != '')" name="model_file" value="$(arg model_dir)/model.ktw"/>
+    <param if="$(eval model != 'config')" name="model_file" value="$(arg model)"/>
     <rosparam command="load" ns="model" file="$(arg limb)"/>
     <param name="refine" value="true"/>
     <param name="steps_per_waypoint" value="$(arg steps_per_waypoint)"/>

@@ -8,7 +8,7 @@
   <arg name="record" default="none" doc="bag of the replay's goals, commands and limb states; none: no recording"/>
   <arg name="delay" default="1.0" doc="s between the inverse node subscribing and the first goal"/>
   <arg name="variant" default="stream" doc="inverse model: window, stream or ffnn"/>
-  <arg name="model" default="config" doc="weights file; config: inverse_node.yaml's (the shipped model of the variant)"/>
+  <arg name="model" default="config" doc="a shipped model's name or a weights file (bringup.launch's model); config: inverse_node.yaml's (the shipped model of the variant)"/>
   <arg name="steps_per_waypoint" default="1" doc="model steps per waypoint"/>
 
   <include file="$(find kt_bringup)/launch/bringup.launch">
