@@ -1,12 +1,17 @@
 // kt_evaluate: the statistics of Tables II-III against a direct computation, the closed loop against IkRollout,
-// skipped and limited episodes, the report, and the tool's outputs (Markdown, PNG, CSV) and errors.
+// skipped and limited episodes, the grouping by protocol, the tension smoothness, the simulator taken from the
+// dataset (tendon friction included), the output names, the report and summary.csv, and the tool's outputs
+// (Markdown, PNG, CSV) and errors.
 #include <gtest/gtest.h>
 
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -27,13 +32,13 @@ namespace {
 
 const std::string kDir = "/tmp/kt_test_evaluate_" + std::to_string(::getpid());
 
-WeightsFile smallWeights(ModelKind kind) {
+WeightsFile smallWeights(ModelKind kind, unsigned seed = 11) {
   GptConfig g;
   g.block_size = 5;
   g.n_layer = 1;
   g.n_head = 2;
   g.n_embd = 16;
-  return randomWeights(kind, g, {}, 11);
+  return randomWeights(kind, g, {}, seed);
 }
 
 // 10 episodes x 12 steps (2 test episodes), generated once by the real kt_dataset.
@@ -66,10 +71,12 @@ TEST(Evaluation, TableTwoIsTheMeanAndStdOfTheAbsoluteForceErrorOnTheTestSplit) {
   Eigen::Vector4d mean = Eigen::Vector4d::Zero(), var = Eigen::Vector4d::Zero();
   for (const auto& a : errors) mean += a / errors.size();
   for (const auto& a : errors) var += (a - mean).cwiseAbs2() / errors.size();
-  EXPECT_EQ(2, r.episodes);
-  EXPECT_EQ(22, r.force.count);
-  EXPECT_LT((r.force.mean - mean).cwiseAbs().maxCoeff(), 1e-9);
-  EXPECT_LT((r.force.std - var.cwiseSqrt()).cwiseAbs().maxCoeff(), 1e-9);
+  ASSERT_EQ(1u, r.protocols.size());
+  EXPECT_EQ(TensionMode::kIid, r.tables().protocol);
+  EXPECT_EQ(2, r.tables().episodes);
+  EXPECT_EQ(22, r.tables().force.count);
+  EXPECT_LT((r.tables().force.mean - mean).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((r.tables().force.std - var.cwiseSqrt()).cwiseAbs().maxCoeff(), 1e-9);
 }
 
 TEST(Evaluation, TableThreeIsTheClosedLoopFromTheRestState) {
@@ -81,6 +88,7 @@ TEST(Evaluation, TableThreeIsTheClosedLoopFromTheRestState) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   long count = 0;
   std::size_t k = 0;
+  std::vector<double> distances;
   for (int e = 0; e < d.episodes; ++e) {
     if (d.split[e] != 1) continue;
     rollout.reset();
@@ -91,13 +99,23 @@ TEST(Evaluation, TableThreeIsTheClosedLoopFromTheRestState) {
       EXPECT_LT((s.tip - r.steps[k].tip).norm(), 1e-12);
       if (!s.solved) continue;
       sum += (s.tip - d.tip(e, n + 1)).cwiseAbs();
+      distances.push_back((s.tip - d.tip(e, n + 1)).norm());
       ++count;
     }
   }
   EXPECT_EQ(k, r.steps.size());
-  EXPECT_EQ(count, r.position.count);
-  EXPECT_LT((r.position.mean - sum / count).cwiseAbs().maxCoeff(), 1e-12);
-  EXPECT_EQ(11u, r.figure_desired.size() + static_cast<std::size_t>(r.failed_solves));  // the first test episode
+  const PositionStats& p = r.tables().closed_loop.position;
+  EXPECT_EQ(count, p.axes.count);
+  EXPECT_LT((p.axes.mean - sum / count).cwiseAbs().maxCoeff(), 1e-12);
+  // p95 by nearest rank, max and mean of the Euclidean distances.
+  std::sort(distances.begin(), distances.end());
+  EXPECT_EQ(distances.back(), p.max_distance);
+  EXPECT_EQ(distances[static_cast<std::size_t>(0.95 * static_cast<double>(distances.size()))], p.p95_distance);
+  double distance_sum = 0.0;
+  for (double x : distances) distance_sum += x;
+  EXPECT_NEAR(distance_sum / static_cast<double>(distances.size()), p.mean_distance, 1e-15);
+  EXPECT_LE(p.mean_distance, p.p95_distance);
+  EXPECT_EQ(11u, r.figure_desired.size() + static_cast<std::size_t>(p.failed_solves));  // the first test episode
   EXPECT_GT(r.predict_us_mean, 0.0);
 }
 
@@ -109,8 +127,8 @@ TEST(Evaluation, LimitsTheEpisodesAndSkipsUnsolvedOnes) {
   EvaluationOptions all;
   const ModelEvaluation r =
       evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, ModelFlags{}, all);
-  EXPECT_EQ(1, r.episodes);
-  EXPECT_EQ(1, r.skipped_episodes);
+  EXPECT_EQ(1, r.tables().episodes);
+  EXPECT_EQ(1, r.tables().skipped_episodes);
   EvaluationOptions one;
   one.max_episodes = 1;
   EXPECT_THROW(evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, ModelFlags{}, one),
@@ -129,26 +147,29 @@ TEST(Evaluation, RefinedRowsReachEveryTestGoalAndReportTimeAndTensions) {
   const Dataset& d = smallDataset();
   const ModelEvaluation r =
       evaluateModel(makePredictor(smallWeights(ModelKind::kGptStream), "s"), "s", d, ModelFlags{}, EvaluationOptions{});
-  ASSERT_TRUE(r.refined.has_value());
-  const ModelEvaluation::Refined& f = *r.refined;
-  EXPECT_EQ("min_tension", f.redundancy);
+  ASSERT_TRUE(r.refinement.has_value());
+  ASSERT_TRUE(r.tables().refined.has_value());
+  const ModelEvaluation::RefinementCost& c = *r.refinement;
+  const LoopEvaluation& f = *r.tables().refined;
+  EXPECT_EQ("min_tension", c.redundancy);
   // The test goals are tips of the same model: all reachable, reached within 0.01 mm (the tolerance: 1 um).
   EXPECT_EQ(0, f.unreachable);
-  EXPECT_EQ(0, f.failed_solves);
-  EXPECT_EQ(r.position.count, f.position.count);
-  EXPECT_LE(f.max_distance, RefinerOptions{}.tip_tolerance + 1e-8);
-  EXPECT_LE(f.mean_distance, f.max_distance);
-  EXPECT_GT(f.refine_us_median, 0.0);
-  EXPECT_GE(f.refine_us_p99, f.refine_us_median);
-  EXPECT_GT(f.solves_mean, 1.0);
+  EXPECT_EQ(0, f.position.failed_solves);
+  EXPECT_EQ(r.tables().closed_loop.position.axes.count, f.position.axes.count);
+  EXPECT_LE(f.position.max_distance, RefinerOptions{}.tip_tolerance + 1e-8);
+  EXPECT_LE(f.position.mean_distance, f.position.max_distance);
+  EXPECT_LE(f.position.p95_distance, f.position.max_distance);
+  EXPECT_GT(c.refine_us_median, 0.0);
+  EXPECT_GE(c.refine_us_p99, c.refine_us_median);
+  EXPECT_GT(c.solves_mean, 1.0);
   // Tension statistics of both loops: the raw ones recomputed from the rollout CSV's applied tensions.
   double mean = 0.0, co = 0.0;
   for (const ModelEvaluation::Step& s : r.steps) {
     mean += s.applied.mean();
     co += std::min(s.applied(0), s.applied(2)) + std::min(s.applied(1), s.applied(3));
   }
-  EXPECT_NEAR(mean / static_cast<double>(r.steps.size()), r.tensions.mean, 1e-12);
-  EXPECT_NEAR(co / static_cast<double>(r.steps.size()), r.tensions.co_contraction, 1e-12);
+  EXPECT_NEAR(mean / static_cast<double>(r.steps.size()), r.tables().closed_loop.tensions.mean, 1e-12);
+  EXPECT_NEAR(co / static_cast<double>(r.steps.size()), r.tables().closed_loop.tensions.co_contraction, 1e-12);
   EXPECT_GE(f.tensions.co_contraction, 0.0);
   // Least tension: below the mean of the tensions that made the goals (which reach them too).
   double own = 0.0;
@@ -165,8 +186,275 @@ TEST(Evaluation, RefinedRowsReachEveryTestGoalAndReportTimeAndTensions) {
   raw.refine.reset();
   const ModelEvaluation without =
       evaluateModel(makePredictor(smallWeights(ModelKind::kGptStream), "s"), "s", d, ModelFlags{}, raw);
-  EXPECT_FALSE(without.refined.has_value());
+  EXPECT_FALSE(without.refinement.has_value());
+  EXPECT_FALSE(without.tables().refined.has_value());
   EXPECT_EQ(std::string::npos, formatEvaluationReport({without}, "d.h5").find("with refinement"));
+}
+
+// The small dataset with its 2 test episodes relabelled walk and reversal, and 2 train episodes relabelled too.
+Dataset relabelled(const std::vector<TensionMode>& test_modes) {
+  Dataset d = smallDataset();
+  std::size_t k = 0;
+  for (int e = 0; e < d.episodes; ++e) {
+    if (d.split[e] == 1)
+      d.mode[e] = static_cast<std::uint8_t>(test_modes.at(k++));
+    else
+      d.mode[e] = static_cast<std::uint8_t>(TensionMode::kPointToPoint);  // train episodes are never evaluated
+  }
+  return d;
+}
+
+TEST(Evaluation, GroupsTheTestEpisodesByTheirModeAndReportsEachProtocol) {
+  const Dataset d = relabelled({TensionMode::kReversal, TensionMode::kWalk});
+  const auto present = testProtocols(d);
+  ASSERT_EQ(2u, present.size());
+  EXPECT_EQ(TensionMode::kWalk, present[0].first);  // code order
+  EXPECT_EQ(1, present[0].second);
+  EXPECT_EQ(TensionMode::kReversal, present[1].first);
+  EvaluationOptions options;
+  options.refine.reset();
+  const ModelEvaluation r =
+      evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, ModelFlags{}, options);
+  ASSERT_EQ(2u, r.protocols.size());
+  EXPECT_EQ(TensionMode::kWalk, r.protocols[0].protocol);
+  EXPECT_EQ(TensionMode::kReversal, r.protocols[1].protocol);
+  EXPECT_EQ(0u, r.tables_protocol);  // no iid: the first protocol
+  // Each protocol holds exactly its episode: the force error of that episode alone, its 11 closed-loop steps.
+  auto ffnn = makePredictor(smallWeights(ModelKind::kFfnn), "f");
+  for (const ProtocolEvaluation& p : r.protocols) {
+    EXPECT_EQ(1, p.episodes);
+    int episode = -1;
+    for (int e = 0; e < d.episodes; ++e)
+      if (d.split[e] == 1 && d.mode[e] == static_cast<std::uint8_t>(p.protocol)) episode = e;
+    ASSERT_GE(episode, 0);
+    Eigen::Vector4d mean = Eigen::Vector4d::Zero();
+    for (int n = 0; n + 1 < d.steps; ++n)
+      mean +=
+          (ffnn->predict(d.tip(episode, n), d.tension(episode, n), d.tip(episode, n + 1)) - d.tension(episode, n + 1))
+              .cwiseAbs() /
+          (d.steps - 1);
+    EXPECT_LT((p.force.mean - mean).cwiseAbs().maxCoeff(), 1e-9) << toString(p.protocol);
+    EXPECT_EQ(11, p.closed_loop.position.axes.count + p.closed_loop.position.failed_solves);
+  }
+  for (const ModelEvaluation::Step& s : r.steps) EXPECT_EQ(static_cast<std::uint8_t>(s.protocol), d.mode[s.episode]);
+  // One protocol asked for: the same figures as that protocol's of the whole evaluation.
+  options.protocols = {TensionMode::kReversal};
+  const ModelEvaluation reversal =
+      evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, ModelFlags{}, options);
+  ASSERT_EQ(1u, reversal.protocols.size());
+  EXPECT_EQ(r.protocols[1].force.mean, reversal.protocols[0].force.mean);
+  EXPECT_EQ(r.protocols[1].closed_loop.position.axes.mean, reversal.protocols[0].closed_loop.position.axes.mean);
+  EXPECT_EQ(11u, reversal.steps.size());
+
+  const std::string report = formatEvaluationReport({r}, "d.h5");
+  for (const char* text : {"Tables II-III and Fig. 5: the test episodes of protocol walk (the dataset has no iid",
+                           "Force error per protocol", "| ffnn | walk | 1 |", "| ffnn | reversal | 1 |",
+                           "Positioning error per protocol", "Tensions per protocol"})
+    EXPECT_NE(std::string::npos, report.find(text)) << text << "\n" << report;
+}
+
+TEST(Evaluation, ParsesAndSelectsProtocolsAndRefusesUnknownOrAbsentOnes) {
+  std::string error;
+  const auto all = parseProtocols("all", error);
+  ASSERT_TRUE(all.has_value());
+  EXPECT_TRUE(all->empty());
+  const auto two = parseProtocols("reversal,iid", error);
+  ASSERT_TRUE(two.has_value());
+  EXPECT_EQ((std::vector<TensionMode>{TensionMode::kReversal, TensionMode::kIid}), *two);
+  for (const char* bad : {"mixture", "walks", "", "iid,", "iid,iid"}) {
+    error.clear();
+    EXPECT_FALSE(parseProtocols(bad, error).has_value()) << bad;
+    EXPECT_FALSE(error.empty()) << bad;
+  }
+  parseProtocols("iid,walk,bogus", error);
+  EXPECT_EQ(0u, error.find("unknown protocol 'bogus'")) << error;
+  parseProtocols("walk,walk", error);
+  EXPECT_EQ("protocol 'walk' given twice", error);
+
+  const Dataset& d = smallDataset();  // iid only
+  EXPECT_EQ(std::vector<TensionMode>{TensionMode::kIid}, selectProtocols(d, {}));
+  try {
+    selectProtocols(d, {TensionMode::kIid, TensionMode::kWalk});
+    FAIL() << "walk is absent";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string("protocol walk: no test episode of the dataset has it (test episodes by protocol: iid 2)"),
+              e.what());
+  }
+  EvaluationOptions walk;
+  walk.protocols = {TensionMode::kWalk};
+  EXPECT_THROW(evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, ModelFlags{}, walk),
+               std::runtime_error);
+}
+
+TEST(Evaluation, TensionSmoothnessIsTheMeanAndMaxChangePerStepOfTheAppliedAndOfTheDatasetsTensions) {
+  // A known reference sequence: tendon 1 rises by 0.5 N a step from rest, tendon 3 alternates 0 / 2 N, the others
+  // stay 0 (the teacher-forced figures only read the dataset's tensions; the closed loop reads the tips).
+  Dataset d = smallDataset();
+  for (int e = 0; e < d.episodes; ++e)
+    for (int n = 0; n < d.steps; ++n) {
+      Eigen::Map<Eigen::Vector4d> T(&d.tensions[4 * d.stepIndex(e, n)]);
+      T << 0.5 * n, 0.0, n % 2 == 1 ? 2.0 : 0.0, 0.0;
+    }
+  EvaluationOptions options;
+  options.refine.reset();
+  const ModelEvaluation r =
+      evaluateModel(makePredictor(smallWeights(ModelKind::kGptStream), "s"), "s", d, ModelFlags{}, options);
+  const TensionStats& ref = r.tables().reference;
+  EXPECT_EQ(22, ref.count);
+  EXPECT_LT((ref.change_mean - Eigen::Vector4d(0.5, 0.0, 2.0, 0.0)).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(Eigen::Vector4d(0.5, 0.0, 2.0, 0.0), ref.change_max);
+  EXPECT_DOUBLE_EQ(0.625, ref.changeMean());
+  EXPECT_EQ(2.0, ref.changeMax());
+  // Steps 1..11: T1 = 0.5 n (mean 3), T3 = 2 on the 6 odd steps; mean tension (3 + 12 / 11) / 4.
+  EXPECT_NEAR((3.0 + 12.0 / 11.0) / 4.0, ref.mean, 1e-12);
+
+  // The closed loop's: recomputed from its applied tensions, each step against the one before (rest first).
+  Eigen::Vector4d sum = Eigen::Vector4d::Zero(), max = Eigen::Vector4d::Zero(), previous = Eigen::Vector4d::Zero();
+  long count = 0;
+  for (const ModelEvaluation::Step& s : r.steps) {
+    if (s.step == 0) previous.setZero();
+    if (!s.solved) continue;
+    const Eigen::Vector4d change = (s.applied - previous).cwiseAbs();
+    sum += change;
+    max = max.cwiseMax(change);
+    previous = s.applied;
+    ++count;
+  }
+  const TensionStats& loop = r.tables().closed_loop.tensions;
+  ASSERT_EQ(count, loop.count);
+  EXPECT_LT((loop.change_mean - sum / count).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_EQ(max, loop.change_max);
+  EXPECT_GT(loop.changeMax(), 0.0);
+}
+
+TEST(Evaluation, SimulatesTheDatasetsLimbWithItsFrictionUnlessTheFlagsSayOtherwise) {
+  const std::string path = kDir + "/mu.h5";
+  const auto made = runProcess("mkdir -p '" + kDir + "' && '" + KT_DATASET_BINARY +
+                                   "' --mode walk --episodes 10 --steps 12 --seed 3 --tendon-friction 0.2 --quiet "
+                                   "--out '" +
+                                   path + "'",
+                               "");
+  ASSERT_EQ(0, made.status) << made.err;
+  const Dataset d = kt_cosserat_sim::cli::readDatasetHdf5(path);
+  const EvaluationSimulator own = resolveSimulator(d, path, ModelFlags{});
+  EXPECT_EQ(0.2, own.flags.model().tendon_friction);
+  EXPECT_TRUE(own.differences.empty()) << own.differences;
+  EXPECT_NE(std::string::npos, own.description.find("the dataset's limb")) << own.description;
+  EXPECT_NE(std::string::npos, own.description.find("tendon friction mu = 0.2")) << own.description;
+
+  // A flag still wins, and the difference is said.
+  ModelFlags frictionless;
+  frictionless.tendon_friction = 0.0;
+  const EvaluationSimulator off = resolveSimulator(d, path, frictionless);
+  EXPECT_EQ(0.0, off.flags.model().tendon_friction);
+  EXPECT_NE(std::string::npos, off.differences.find("tendon_friction: 0.2 (dataset) vs 0 (evaluated)"))
+      << off.differences;
+  EXPECT_NE(std::string::npos, off.description.find("with the model flags on top")) << off.description;
+  EXPECT_NE(std::string::npos, off.description.find("It differs from the dataset's limb: ")) << off.description;
+
+  // A file without its limb (format 1): the library's defaults, said.
+  Dataset old = d;
+  old.limb_yaml.clear();
+  const EvaluationSimulator defaults = resolveSimulator(old, path, ModelFlags{});
+  EXPECT_EQ(0.0, defaults.flags.model().tendon_friction);
+  EXPECT_NE(std::string::npos, defaults.description.find("the dataset records no limb")) << defaults.description;
+
+  // The closed loop runs with the friction: it is IkRollout's with the dataset's limb, and not the frictionless one.
+  EvaluationOptions options;
+  options.refine.reset();
+  const ModelEvaluation with =
+      evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, own.flags, options);
+  const ModelEvaluation without =
+      evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, off.flags, options);
+  IkRollout rollout(makePredictor(smallWeights(ModelKind::kFfnn), "f"), own.flags);
+  std::size_t k = 0;
+  bool differs = false;
+  for (int e = 0; e < d.episodes; ++e) {
+    if (d.split[e] != 1) continue;
+    rollout.reset();
+    for (int n = 0; n + 1 < d.steps; ++n, ++k) {
+      const RolloutStep s = rollout.step(d.tip(e, n + 1));
+      ASSERT_LT(k, with.steps.size());
+      EXPECT_LT((s.tip - with.steps[k].tip).norm(), 1e-12) << "episode " << e << " step " << n;
+      differs = differs || (with.steps[k].tip - without.steps[k].tip).norm() > 1e-6;
+    }
+  }
+  EXPECT_TRUE(differs) << "friction 0.2 and 0 gave the same closed loop";
+}
+
+TEST(Evaluation, OutputNamesAreTheVariantUnlessSeveralModelsShareIt) {
+  EXPECT_EQ((std::vector<std::string>{"window", "stream", "ffnn"}),
+            outputNames({"window", "stream", "ffnn"}, {"a/x.ktw", "b/x.ktw", "c/x.ktw"}));
+  EXPECT_EQ((std::vector<std::string>{"stream_kt_stream_mixture", "stream_kt_stream_mixture_mu02", "ffnn"}),
+            outputNames({"stream", "stream", "ffnn"},
+                        {"/m/kt_stream_mixture.ktw", "/m/kt_stream_mixture_mu02.ktw", "/m/ffnn.ktw"}));
+  EXPECT_EQ((std::vector<std::string>{"stream_model_1", "stream_model_2", "stream_my_model_v2"}),
+            outputNames({"stream", "stream", "stream"}, {"run1/model.ktw", "run2/model.ktw", "my model,v2.ktw"}));
+  EXPECT_THROW(outputNames({"ffnn", "ffnn", "ffnn"}, {"a/m.ktw", "b/m.ktw", "m_1.ktw"}), std::runtime_error);
+}
+
+TEST(Evaluation, SummaryCsvHoldsEveryFigureInLongFormatInSiUnits) {
+  const Dataset d = relabelled({TensionMode::kIid, TensionMode::kWalk});
+  ModelEvaluation r = evaluateModel(makePredictor(smallWeights(ModelKind::kGptStream), "s"), "dir,1/s.ktw", d,
+                                    ModelFlags{}, EvaluationOptions{});
+  const std::string csv = formatSummaryCsv({r});
+  std::istringstream lines(csv);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ("model_file,variant,protocol,loop,metric,value,unit", line);
+  std::map<std::string, std::string> values;  // "protocol,loop,metric" -> "value,unit"
+  while (std::getline(lines, line)) {
+    const std::string prefix = "\"dir,1/s.ktw\",stream,";  // quoted: the file name holds a comma
+    ASSERT_EQ(0u, line.find(prefix)) << line;
+    const std::string rest = line.substr(prefix.size());
+    std::vector<std::string> f;
+    std::stringstream fields(rest);
+    for (std::string x; std::getline(fields, x, ',');) f.push_back(x);
+    ASSERT_EQ(5u, f.size()) << line;
+    EXPECT_TRUE(values.emplace(f[0] + "," + f[1] + "," + f[2], f[3] + "," + f[4]).second) << "repeated: " << line;
+  }
+  const auto value = [&](const std::string& key) {
+    const auto it = values.find(key);
+    EXPECT_NE(values.end(), it) << key;
+    return it == values.end() ? NAN : std::stod(it->second.substr(0, it->second.find(',')));
+  };
+  const auto unit = [&](const std::string& key) {
+    const auto it = values.find(key);
+    return it == values.end() ? std::string() : it->second.substr(it->second.find(',') + 1);
+  };
+  // The values are printed with 9 significant digits.
+  const auto expectValue = [&](double expected, const std::string& key, const std::string& expected_unit) {
+    EXPECT_NEAR(expected, value(key), 1e-8 * std::abs(expected)) << key;
+    EXPECT_EQ(expected_unit, unit(key)) << key;
+  };
+  const ProtocolEvaluation& walk = r.protocols[1];
+  ASSERT_EQ(TensionMode::kWalk, walk.protocol);
+  expectValue(walk.force.mean(2), "walk,teacher_forced,force_mae_T3", "N");
+  expectValue(walk.force_difference.std(1), "walk,teacher_forced,force_std_T2-T4", "N");
+  expectValue(1.0, "walk,teacher_forced,episodes", "1");
+  expectValue(walk.closed_loop.position.p95_distance, "walk,closed_loop,distance_p95", "m");  // m, not the report's mm
+  expectValue(walk.closed_loop.position.axes.mean(1), "walk,closed_loop,position_mae_y", "m");
+  expectValue(walk.refined->position.max_distance, "walk,refined,distance_max", "m");
+  expectValue(walk.reference.changeMax(), "walk,teacher_forced,reference_dT_max", "N");
+  expectValue(walk.closed_loop.tensions.changeMean(), "walk,closed_loop,dT_mean", "N");
+  expectValue(walk.closed_loop.tensions.change_max(3), "walk,closed_loop,dT_max_T4", "N");
+  expectValue(r.protocols[0].closed_loop.tensions.mean, "iid,closed_loop,tension_mean", "N");
+  expectValue(0.0, "iid,refined,unreachable", "1");
+  expectValue(1e-6 * r.predict_us_median, "all,teacher_forced,predict_time_median", "s");
+  EXPECT_EQ(values.end(), values.find("iid,closed_loop,unreachable"));  // the raw loop does not refine
+  // Every per-protocol row of one protocol has its twin in the other: the same metrics for each.
+  int iid = 0, walks = 0;
+  for (const auto& kv : values) {
+    if (kv.first.rfind("iid,", 0) == 0) ++iid;
+    if (kv.first.rfind("walk,", 0) == 0) ++walks;
+  }
+  EXPECT_EQ(iid, walks);
+  EXPECT_GT(iid, 60);
+
+  EvaluationOptions raw;
+  raw.refine.reset();
+  r = evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, ModelFlags{}, raw);
+  EXPECT_EQ(std::string::npos, formatSummaryCsv({r}).find(",refined,"));
 }
 
 TEST(KtEvaluateBinary, WritesTheReportFiguresAndRolloutsAndRejectsBadArguments) {
@@ -273,5 +561,81 @@ TEST(KtEvaluateBinary, CreatesTheFolderChecksTheFilesBeforeEvaluatingAndRefusesI
       implausible.err.find("huge.h5: episode 1 step 2: tension of tendon 1 is 1e+300 N, above the maximum of 10 N"))
       << implausible.err;
   EXPECT_EQ("", implausible.out);
+  runProcess("rm -rf '" + kDir + "'", "");
+}
+
+// Issue 11: a mixture made with tendon friction, evaluated per protocol on its own limb, two KT-streams from two
+// files in one run; refusals of an unknown and of an absent protocol.
+TEST(KtEvaluateBinary, EvaluatesEachProtocolOnTheDatasetsFrictionAndTellsTwoModelsOfOneVariantApart) {
+  const std::string bin = std::string("'") + KT_EVALUATE_BINARY + "'";
+  const std::string data = kDir + "/mu.h5", a = kDir + "/a.ktw", b = kDir + "/b.ktw", out = kDir + "/eval";
+  const auto made = runProcess("mkdir -p '" + kDir + "' && '" + KT_DATASET_BINARY +
+                                   "' --mode mixture --episodes 20 --steps 10 --seed 4 --tendon-friction 0.2 --quiet "
+                                   "--out '" +
+                                   data + "'",
+                               "");
+  ASSERT_EQ(0, made.status) << made.err;
+  const auto present = testProtocols(kt_cosserat_sim::cli::readDatasetHdf5(data));
+  ASSERT_GE(present.size(), 2u) << "the seed must give a test split of several protocols";
+  writeWeights(a, smallWeights(ModelKind::kGptStream, 1));
+  writeWeights(b, smallWeights(ModelKind::kGptStream, 2));
+  const std::string base = bin + " --data '" + data + "' --model '" + a + "' --model '" + b + "' --no-refine";
+  const auto run = runProcess(base + " --out-dir '" + out + "'", "");
+  ASSERT_EQ(0, run.status) << run.err;
+  EXPECT_EQ(std::string::npos, run.err.find("another limb")) << run.err;
+  EXPECT_NE(std::string::npos, run.out.find("Simulator of the closed loops: the dataset's limb (its limb_yaml), "
+                                            "tendon friction mu = 0.2"))
+      << run.out;
+  const std::string summary = readWholeFile(out + "/summary.csv");
+  for (const char* name : {"stream_a", "stream_b"}) {
+    EXPECT_EQ(0u, readWholeFile(out + "/rollout_" + std::string(name) + ".csv").find("episode,step"));
+    EXPECT_EQ("\x89PNG", readWholeFile(out + "/fig5_" + std::string(name) + ".png").substr(0, 4));
+    for (const auto& [mode, count] : present) {
+      const std::string protocol = toString(mode);
+      EXPECT_NE(std::string::npos,
+                run.out.find("| " + std::string(name) + " | " + protocol + " | " + std::to_string(count) + " |"))
+          << name << " " << protocol << "\n"
+          << run.out;
+      const std::string file = std::string(name) == "stream_a" ? a : b;
+      EXPECT_NE(std::string::npos, summary.find(file + ",stream," + protocol + ",teacher_forced,episodes," +
+                                                std::to_string(count) + ",1\n"))
+          << file << " " << protocol;
+    }
+  }
+  // The two models' rows differ (their weights do): they are not one model reported twice.
+  const auto row = [&](const std::string& name) {
+    const auto at = run.out.find("| " + name + " | ", run.out.find("Positioning error per protocol"));
+    if (at == std::string::npos) return std::string();
+    const std::size_t cells = at + name.size() + 2;  // after "| <name>"
+    return run.out.substr(cells, run.out.find('\n', at) - cells);
+  };
+  ASSERT_FALSE(row("stream_a").empty());
+  EXPECT_NE(row("stream_a"), row("stream_b"));
+
+  // A flag against the dataset's friction wins, warned and reported.
+  const auto frictionless = runProcess(base + " --tendon-friction 0", "");
+  EXPECT_EQ(0, frictionless.status) << frictionless.err;
+  EXPECT_NE(std::string::npos, frictionless.err.find("tendon_friction: 0.2 (dataset) vs 0 (evaluated)"))
+      << frictionless.err;
+  EXPECT_NE(std::string::npos, frictionless.out.find("It differs from the dataset's limb: tendon_friction: 0.2"))
+      << frictionless.out;
+
+  // One protocol; an unknown one; one the dataset does not have.
+  const std::string one = toString(present.back().first);
+  const auto only = runProcess(base + " --protocol " + one, "");
+  EXPECT_EQ(0, only.status) << only.err;
+  EXPECT_EQ(std::string::npos, only.out.find("| stream_a | " + std::string(toString(present.front().first)) + " |"))
+      << only.out;
+  const auto unknown = runProcess(base + " --protocol iid,mixture", "");
+  EXPECT_EQ(1, unknown.status);
+  EXPECT_NE(std::string::npos, unknown.err.find("--protocol: unknown protocol 'mixture'")) << unknown.err;
+  kt_cosserat_sim::cli::writeDatasetHdf5({kDir + "/iid.h5", true, {}, false}, smallDataset(), {});
+  const auto absent = runProcess(bin + " --data '" + kDir + "/iid.h5' --model '" + a + "' --protocol reversal", "");
+  EXPECT_EQ(1, absent.status);
+  EXPECT_NE(std::string::npos,
+            absent.err.find("protocol reversal: no test episode of the dataset has it (test episodes by protocol: "
+                            "iid 2)"))
+      << absent.err;
+  EXPECT_EQ("", absent.out);
   runProcess("rm -rf '" + kDir + "'", "");
 }

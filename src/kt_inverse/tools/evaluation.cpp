@@ -1,6 +1,7 @@
 #include "evaluation.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -43,18 +44,30 @@ class AbsErrorAccumulator {
 
 class TensionAccumulator {
  public:
-  void add(const Eigen::Vector4d& T) {
+  /// `previous`: the tensions of the step before (the rest state's, 0, before a sequence's first).
+  void add(const Eigen::Vector4d& T, const Eigen::Vector4d& previous) {
     ++count_;
     sum_ += T.mean();
     co_ += std::min(T(0), T(2)) + std::min(T(1), T(3));
+    const Eigen::Vector4d change = (T - previous).cwiseAbs();
+    change_sum_ += change;
+    change_max_ = change_max_.cwiseMax(change);
   }
   TensionStats stats() const {
-    const double n = count_ > 0 ? static_cast<double>(count_) : NAN;
-    return {sum_ / n, co_ / n, count_};
+    TensionStats s;
+    s.count = count_;
+    if (count_ == 0) return s;
+    const double n = static_cast<double>(count_);
+    s.mean = sum_ / n;
+    s.co_contraction = co_ / n;
+    s.change_mean = change_sum_ / n;
+    s.change_max = change_max_;
+    return s;
   }
 
  private:
   double sum_ = 0, co_ = 0;
+  Eigen::Vector4d change_sum_ = Eigen::Vector4d::Zero(), change_max_ = Eigen::Vector4d::Zero();
   long count_ = 0;
 };
 
@@ -66,41 +79,220 @@ double quantile(std::vector<double>& values, double q) {
   return values[k];
 }
 
+class PositionAccumulator {
+ public:
+  void add(const Eigen::Vector3d& tip, const Eigen::Vector3d& goal) {
+    axes_.add(tip - goal);
+    distances_.push_back((tip - goal).norm());
+  }
+  void fail() { ++failed_; }
+  PositionStats stats() const {
+    PositionStats s;
+    s.axes = axes_.stats();
+    s.failed_solves = failed_;
+    if (distances_.empty()) return s;
+    std::vector<double> d = distances_;
+    double sum = 0.0;
+    for (double x : d) sum += x;
+    s.mean_distance = sum / static_cast<double>(d.size());
+    s.max_distance = *std::max_element(d.begin(), d.end());
+    s.p95_distance = quantile(d, 0.95);
+    return s;
+  }
+
+ private:
+  AbsErrorAccumulator axes_{3};
+  std::vector<double> distances_;
+  long failed_ = 0;
+};
+
+struct LoopAccumulator {
+  PositionAccumulator position;
+  TensionAccumulator tensions;
+  long unreachable = 0;
+  LoopEvaluation result() const { return {position.stats(), tensions.stats(), unreachable}; }
+};
+
+struct ProtocolAccumulator {
+  int episodes = 0, skipped = 0;
+  AbsErrorAccumulator force{4}, force_difference{2};
+  TensionAccumulator reference;
+  LoopAccumulator raw, refined;
+};
+
 bool usableEpisode(const Dataset& d, int e) {
   for (int s = 0; s < d.steps; ++s)
     if (!d.converged[d.stepIndex(e, s)] || !d.tip(e, s).allFinite()) return false;
   return true;
 }
 
+std::string protocolCounts(const Dataset& data) {
+  std::string text;
+  for (const auto& [mode, count] : testProtocols(data))
+    text +=
+        (text.empty() ? "" : ", ") + std::string(kt_cosserat_sim::cli::toString(mode)) + " " + std::to_string(count);
+  return text.empty() ? "none" : text;
+}
+
+// A closed loop over one episode from the rest state; `on_step` sees each step and the tensions before it.
+template <class OnStep>
+void runLoop(IkRollout& rollout, bool refining, const Dataset& data, int e, const OnStep& on_step) {
+  rollout.setRefining(refining);
+  rollout.reset();
+  for (int n = 0; n + 1 < data.steps; ++n) {
+    const Eigen::Vector4d previous = rollout.tensions();
+    const Eigen::Vector3d goal = data.tip(e, n + 1);
+    const Clock::time_point t0 = Clock::now();
+    const RolloutStep s = rollout.step(goal);
+    on_step(n, goal, s, previous, microseconds(Clock::now() - t0));
+  }
+}
+
 }  // namespace
+
+std::vector<std::pair<TensionMode, int>> testProtocols(const Dataset& data) {
+  std::vector<int> counts(kt_cosserat_sim::cli::kEpisodeModeCount, 0);
+  for (int e = 0; e < data.episodes; ++e) {
+    const std::size_t k = static_cast<std::size_t>(e);
+    if (data.split[k] == 1 && data.mode[k] < counts.size()) ++counts[data.mode[k]];
+  }
+  std::vector<std::pair<TensionMode, int>> present;
+  for (std::size_t code = 0; code < counts.size(); ++code)
+    if (counts[code] > 0) present.emplace_back(static_cast<TensionMode>(code), counts[code]);
+  return present;
+}
+
+std::optional<std::vector<TensionMode>> parseProtocols(const std::string& text, std::string& error) {
+  std::vector<TensionMode> protocols;
+  if (text == "all") return protocols;
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', begin);
+    const std::string name = text.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin);
+    const std::optional<TensionMode> mode = kt_cosserat_sim::cli::parseTensionMode(name);
+    if (!mode || *mode == TensionMode::kMixture) {
+      error = "unknown protocol '" + name + "' (iid, walk, point_to_point, reversal, a comma-separated list of them, " +
+              "or all)";
+      return std::nullopt;
+    }
+    if (std::find(protocols.begin(), protocols.end(), *mode) != protocols.end()) {
+      error = "protocol '" + name + "' given twice";
+      return std::nullopt;
+    }
+    protocols.push_back(*mode);
+    if (comma == std::string::npos) return protocols;
+    begin = comma + 1;
+  }
+}
+
+std::vector<TensionMode> selectProtocols(const Dataset& data, const std::vector<TensionMode>& requested) {
+  const auto present = testProtocols(data);
+  std::vector<TensionMode> selected;
+  if (requested.empty()) {
+    for (const auto& p : present) selected.push_back(p.first);
+    if (selected.empty()) throw std::runtime_error("the dataset has no test episode");
+    return selected;
+  }
+  for (TensionMode mode : requested) {
+    if (std::none_of(present.begin(), present.end(), [&](const auto& p) { return p.first == mode; })) {
+      throw std::runtime_error(
+          std::string("protocol ") + kt_cosserat_sim::cli::toString(mode) +
+          ": no test episode of the dataset has it (test episodes by protocol: " + protocolCounts(data) + ")");
+    }
+  }
+  return requested;
+}
+
+EvaluationSimulator resolveSimulator(const Dataset& data, const std::string& data_path,
+                                     const kt_cosserat_sim::cli::ModelFlags& given) {
+  EvaluationSimulator s;
+  s.flags = given;
+  std::optional<kt_cosserat_sim::LimbFile> recorded;
+  if (!data.limb_yaml.empty()) recorded = kt_cosserat_sim::parseLimbYaml(data.limb_yaml, data_path + " (limb_yaml)");
+  std::string source;
+  if (!given.limb_path.empty()) {
+    source = "the limb file " + given.limb_path;
+  } else if (recorded) {
+    s.flags.limb = *recorded;
+    source = "the dataset's limb (its limb_yaml)";
+  } else {
+    source = "the library's default limb (the dataset records no limb)";
+  }
+  const kt_cosserat_sim::LimbModel evaluated = s.flags.model();
+  if (recorded) {
+    const auto differences = kt_cosserat_sim::compareLimbModels(recorded->model, evaluated);
+    if (!differences.empty()) s.differences = kt_cosserat_sim::describeDifferences(differences, "dataset", "evaluated");
+  }
+  const bool flagged = given.fluid_density || given.gravity || given.nodes || given.extensible || given.max_tension ||
+                       given.tendon_friction;
+  char mu[64];
+  std::snprintf(mu, sizeof mu, "tendon friction mu = %g", evaluated.tendon_friction);
+  s.description = "Simulator of the closed loops: " + source + (flagged ? " with the model flags on top" : "") + ", " +
+                  mu + (evaluated.tendon_friction > 0 ? " (the friction state carried step to step)" : "") + ".";
+  if (!s.differences.empty()) {
+    // describeDifferences' lines, joined into the report's one line.
+    std::string joined;
+    for (char c : s.differences) joined += c == '\n' ? std::string("; ") : std::string(1, c);
+    while (!joined.empty() && (joined.back() == ' ' || joined.back() == ';')) joined.pop_back();
+    s.description += " It differs from the dataset's limb: " + joined + ".";
+  }
+  return s;
+}
+
+std::vector<std::string> outputNames(const std::vector<std::string>& variants, const std::vector<std::string>& files) {
+  const auto stem = [](const std::string& path) {
+    std::string base = path.substr(path.find_last_of('/') == std::string::npos ? 0 : path.find_last_of('/') + 1);
+    const std::size_t dot = base.find_last_of('.');
+    if (dot != std::string::npos && dot > 0) base.resize(dot);
+    for (char& c : base)
+      if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '_' && c != '-') c = '_';
+    return base;
+  };
+  const auto count = [](const std::vector<std::string>& v, const std::string& x) {
+    return std::count(v.begin(), v.end(), x);
+  };
+  std::vector<std::string> names(variants.size());
+  for (std::size_t i = 0; i < variants.size(); ++i)
+    names[i] = count(variants, variants[i]) == 1 ? variants[i] : variants[i] + "_" + stem(files[i]);
+  std::vector<std::string> unique = names;
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (count(names, names[i]) > 1) unique[i] = names[i] + "_" + std::to_string(i + 1);
+  for (const std::string& name : unique)
+    if (count(unique, name) > 1) throw std::runtime_error("two models would have the same output name " + name);
+  return unique;
+}
 
 ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const std::string& model_file,
                               const Dataset& data, const kt_cosserat_sim::cli::ModelFlags& flags,
                               const EvaluationOptions& options) {
+  const std::vector<TensionMode> protocols = selectProtocols(data, options.protocols);
   ModelEvaluation r;
   r.variant = variantName(predictor->kind());
+  r.name = r.variant;
   r.model_file = model_file;
+  const auto iid = std::find(protocols.begin(), protocols.end(), TensionMode::kIid);
+  r.tables_protocol = iid == protocols.end() ? 0 : static_cast<std::size_t>(iid - protocols.begin());
   IkRollout rollout(std::move(predictor), flags, options.refine);
   TensionPredictor& model = rollout.predictor();
-  TensionAccumulator tensions, refined_tensions;
-  AbsErrorAccumulator refined_position(3);
-  std::vector<double> refine_us;
-  double refined_distance_sum = 0.0, refined_distance_max = 0.0, solves_sum = 0.0;
-  long unreachable = 0, refined_failed = 0;
-
-  AbsErrorAccumulator force(4), force_difference(2), position(3);
-  std::vector<double> predict_us;
-  double distance_sum = 0.0, loop_us_sum = 0.0;
+  std::vector<ProtocolAccumulator> acc(protocols.size());
+  std::vector<double> predict_us, refine_us;
+  double loop_us_sum = 0.0, solves_sum = 0.0;
   long loop_steps = 0;
+  int figure_episodes = 0;
   for (int e = 0; e < data.episodes; ++e) {
     if (data.split[static_cast<std::size_t>(e)] != 1) continue;
-    if (options.max_episodes > 0 && r.episodes + r.skipped_episodes >= options.max_episodes) break;
+    const auto it = std::find(protocols.begin(), protocols.end(), static_cast<TensionMode>(data.mode[e]));
+    if (it == protocols.end()) continue;
+    const std::size_t k = static_cast<std::size_t>(it - protocols.begin());
+    ProtocolAccumulator& p = acc[k];
+    if (options.max_episodes > 0 && p.episodes + p.skipped >= options.max_episodes) continue;
     if (!usableEpisode(data, e)) {
-      ++r.skipped_episodes;
+      ++p.skipped;
       continue;
     }
-    const bool in_figure = r.episodes < options.figure_episodes;
-    ++r.episodes;
+    ++p.episodes;
+    const bool in_figure = k == r.tables_protocol && figure_episodes < options.figure_episodes;
+    if (in_figure) ++figure_episodes;
 
     // Table II: the dataset's states, the model's forces for the next tip.
     model.reset();
@@ -109,82 +301,75 @@ ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const
       const Eigen::Vector4d T_d = model.predict(data.tip(e, n), data.tension(e, n), data.tip(e, n + 1));
       predict_us.push_back(microseconds(Clock::now() - t0));
       const Eigen::Vector4d error = T_d - data.tension(e, n + 1);
-      force.add(error);
-      force_difference.add(Eigen::Vector2d(error(0) - error(2), error(1) - error(3)));
+      p.force.add(error);
+      p.force_difference.add(Eigen::Vector2d(error(0) - error(2), error(1) - error(3)));
+      p.reference.add(data.tension(e, n + 1), data.tension(e, n));
     }
 
     // Table III: closed loop from the rest state.
-    rollout.setRefining(false);
-    rollout.reset();
-    for (int n = 0; n + 1 < data.steps; ++n) {
-      const Eigen::Vector3d goal = data.tip(e, n + 1);
-      const Clock::time_point t0 = Clock::now();
-      const RolloutStep s = rollout.step(goal);
-      loop_us_sum += microseconds(Clock::now() - t0);
-      ++loop_steps;
-      r.steps.push_back({e, n, goal, s.tip, s.predicted, s.tensions, s.solved});
-      if (!s.solved) {
-        ++r.failed_solves;
-        continue;
-      }
-      position.add(s.tip - goal);
-      distance_sum += (s.tip - goal).norm();
-      tensions.add(s.tensions);
-      if (in_figure) {
-        r.figure_desired.push_back(goal);
-        r.figure_achieved.push_back(s.tip);
-      }
-    }
+    runLoop(rollout, false, data, e,
+            [&](int n, const Eigen::Vector3d& goal, const RolloutStep& s, const Eigen::Vector4d& previous, double us) {
+              loop_us_sum += us;
+              ++loop_steps;
+              r.steps.push_back({e, protocols[k], n, goal, s.tip, s.predicted, s.tensions, s.solved});
+              if (!s.solved) {
+                p.raw.position.fail();
+                return;
+              }
+              p.raw.position.add(s.tip, goal);
+              p.raw.tensions.add(s.tensions, previous);
+              if (in_figure) {
+                r.figure_desired.push_back(goal);
+                r.figure_achieved.push_back(s.tip);
+              }
+            });
     if (!options.refine) continue;
 
     // The same closed loop, every step refined.
-    rollout.setRefining(true);
-    rollout.reset();
-    for (int n = 0; n + 1 < data.steps; ++n) {
-      const Eigen::Vector3d goal = data.tip(e, n + 1);
-      const RolloutStep s = rollout.step(goal);
-      refine_us.push_back(s.refine_us);
-      solves_sum += s.refined->solves;
-      if (!s.refined->reachable) ++unreachable;
-      if (!s.solved) {
-        ++refined_failed;
-        continue;
-      }
-      const double distance = (s.tip - goal).norm();
-      refined_position.add(s.tip - goal);
-      refined_distance_sum += distance;
-      refined_distance_max = std::max(refined_distance_max, distance);
-      refined_tensions.add(s.tensions);
-    }
+    runLoop(rollout, true, data, e,
+            [&](int, const Eigen::Vector3d& goal, const RolloutStep& s, const Eigen::Vector4d& previous, double) {
+              refine_us.push_back(s.refine_us);
+              solves_sum += s.refined->solves;
+              if (!s.refined->reachable) ++p.refined.unreachable;
+              if (!s.solved) {
+                p.refined.position.fail();
+                return;
+              }
+              p.refined.position.add(s.tip, goal);
+              p.refined.tensions.add(s.tensions, previous);
+            });
   }
-  if (r.episodes == 0) throw std::runtime_error("no usable test episode in the dataset");
-  r.force = force.stats();
-  r.force_difference = force_difference.stats();
-  r.position = position.stats();
-  r.mean_distance = position.stats().count > 0 ? distance_sum / static_cast<double>(position.stats().count) : NAN;
+  for (std::size_t k = 0; k < protocols.size(); ++k) {
+    const ProtocolAccumulator& a = acc[k];
+    const char* name = kt_cosserat_sim::cli::toString(protocols[k]);
+    if (a.episodes == 0) {
+      throw std::runtime_error(std::string("protocol ") + name + ": no usable test episode (" +
+                               std::to_string(a.skipped) + " with a step the dataset's solver did not solve)");
+    }
+    ProtocolEvaluation& p = r.protocols.emplace_back();
+    p.protocol = protocols[k];
+    p.episodes = a.episodes;
+    p.skipped_episodes = a.skipped;
+    p.force = a.force.stats();
+    p.force_difference = a.force_difference.stats();
+    p.reference = a.reference.stats();
+    p.closed_loop = a.raw.result();
+    if (options.refine) p.refined = a.refined.result();
+  }
   r.loop_us_mean = loop_us_sum / static_cast<double>(loop_steps);
-  r.tensions = tensions.stats();
   if (options.refine) {
-    ModelEvaluation::Refined& f = r.refined.emplace();
-    f.redundancy = redundancyName(*options.refine);
-    f.position = refined_position.stats();
-    const double reached = static_cast<double>(f.position.count);
-    f.mean_distance = f.position.count > 0 ? refined_distance_sum / reached : NAN;
-    f.max_distance = refined_distance_max;
-    f.unreachable = unreachable;
-    f.failed_solves = refined_failed;
-    f.solves_mean = refine_us.empty() ? NAN : solves_sum / static_cast<double>(refine_us.size());
-    f.refine_us_median = quantile(refine_us, 0.5);
-    f.refine_us_p99 = quantile(refine_us, 0.99);
-    f.tensions = refined_tensions.stats();
+    ModelEvaluation::RefinementCost& c = r.refinement.emplace();
+    c.redundancy = redundancyName(*options.refine);
+    c.solves_mean = refine_us.empty() ? NAN : solves_sum / static_cast<double>(refine_us.size());
+    c.refine_us_median = quantile(refine_us, 0.5);
+    c.refine_us_p99 = quantile(refine_us, 0.99);
   }
   double sum = 0.0, sq = 0.0;
   for (double t : predict_us) sum += t;
   r.predict_us_mean = sum / static_cast<double>(predict_us.size());
   for (double t : predict_us) sq += (t - r.predict_us_mean) * (t - r.predict_us_mean);
   r.predict_us_std = std::sqrt(sq / static_cast<double>(predict_us.size()));
-  std::nth_element(predict_us.begin(), predict_us.begin() + static_cast<long>(predict_us.size() / 2), predict_us.end());
-  r.predict_us_median = predict_us[predict_us.size() / 2];
+  r.predict_us_median = quantile(predict_us, 0.5);
   return r;
 }
 
@@ -196,60 +381,78 @@ std::string pm(double mean, double std, int decimals) {
   return b;
 }
 
+std::string fixed(double value, int decimals) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%.*f", decimals, value);
+  return b;
+}
+
 }  // namespace
 
-std::string formatEvaluationReport(const std::vector<ModelEvaluation>& results, const std::string& dataset) {
+std::string formatEvaluationReport(const std::vector<ModelEvaluation>& results, const std::string& dataset,
+                                   const std::string& simulator) {
   std::ostringstream o;
   o << "Evaluation on the test split of " << dataset << "\n\n";
+  if (!simulator.empty()) o << simulator << "\n\n";
+  if (!results.empty()) {
+    const ProtocolEvaluation& t = results.front().tables();
+    o << "Tables II-III and Fig. 5: the test episodes of protocol " << kt_cosserat_sim::cli::toString(t.protocol)
+      << (t.protocol == TensionMode::kIid ? " (the paper's)" : " (the dataset has no iid test episode)")
+      << "; every protocol in the tables after the runtimes.\n\n";
+  }
   o << "Table II: tendon force error, MAE ± std (N); the model given the dataset's states.\n\n"
     << "| Model | T1 | T2 | T3 | T4 | T1 - T3 | T2 - T4 | episodes |\n|:--|--:|--:|--:|--:|--:|--:|--:|\n"
     << "| paper: FFNN | 0.81 ± 0.7 | 0.82 ± 0.7 | 0.82 ± 0.7 | 0.81 ± 0.7 | | | |\n"
     << "| paper: KT | 0.55 ± 0.2 | 0.55 ± 0.2 | 0.55 ± 0.2 | 0.55 ± 0.2 | | | |\n";
-  for (const ModelEvaluation& r : results) {
-    o << "| " << r.variant;
-    for (int i = 0; i < 4; ++i) o << " | " << pm(r.force.mean(i), r.force.std(i), 2);
-    for (int i = 0; i < 2; ++i) o << " | " << pm(r.force_difference.mean(i), r.force_difference.std(i), 2);
-    o << " | " << r.episodes << " |\n";
-  }
+  const auto forceCells = [&](const ProtocolEvaluation& p) {
+    std::string cells;
+    for (int i = 0; i < 4; ++i) cells += " | " + pm(p.force.mean(i), p.force.std(i), 2);
+    for (int i = 0; i < 2; ++i) cells += " | " + pm(p.force_difference.mean(i), p.force_difference.std(i), 2);
+    return cells;
+  };
+  for (const ModelEvaluation& r : results)
+    o << "| " << r.name << forceCells(r.tables()) << " | " << r.tables().episodes << " |\n";
   o << "\nTable III: positioning error, MAE ± std (mm); predicted forces applied by the simulator, closed loop.\n\n"
     << "| Model | x | y | z | mean distance | failed solves |\n|:--|--:|--:|--:|--:|--:|\n"
     << "| paper: FFNN | 6.1 ± 5.1 | 4.8 ± 3.7 | 4.9 ± 4.1 | | |\n"
     << "| paper: KT | 3.5 ± 3.1 | 2.5 ± 2.2 | 2.8 ± 2.5 | | |\n";
+  const auto axisCells = [](const PositionStats& p, int decimals) {
+    std::string cells;
+    for (int i = 0; i < 3; ++i) cells += " | " + pm(1e3 * p.axes.mean(i), 1e3 * p.axes.std(i), decimals);
+    return cells;
+  };
   for (const ModelEvaluation& r : results) {
-    o << "| " << r.variant;
-    for (int i = 0; i < 3; ++i) o << " | " << pm(1e3 * r.position.mean(i), 1e3 * r.position.std(i), 2);
-    char d[32];
-    std::snprintf(d, sizeof d, "%.2f", 1e3 * r.mean_distance);
-    o << " | " << d << " | " << r.failed_solves << " |\n";
+    const PositionStats& p = r.tables().closed_loop.position;
+    o << "| " << r.name << axisCells(p, 2) << " | " << fixed(1e3 * p.mean_distance, 2) << " | " << p.failed_solves
+      << " |\n";
   }
-  const auto refined = std::find_if(results.begin(), results.end(), [](const ModelEvaluation& r) { return r.refined; });
+  const auto refined =
+      std::find_if(results.begin(), results.end(), [](const ModelEvaluation& r) { return r.refinement; });
   if (refined != results.end()) {
     o << "\nTable III with refinement: positioning error, MAE ± std (mm); each step's prediction refined on the limb "
          "model (TipRefiner, "
-      << refined->refined->redundancy << "), closed loop.\n\n"
+      << refined->refinement->redundancy << "), closed loop.\n\n"
       << "| Model | x | y | z | mean distance | max distance | unreachable | failed solves |\n"
       << "|:--|--:|--:|--:|--:|--:|--:|--:|\n";
     for (const ModelEvaluation& r : results) {
-      if (!r.refined) continue;
-      const ModelEvaluation::Refined& f = *r.refined;
-      o << "| " << r.variant << " + refinement";
-      for (int i = 0; i < 3; ++i) o << " | " << pm(1e3 * f.position.mean(i), 1e3 * f.position.std(i), 5);
-      char d[96];
-      std::snprintf(d, sizeof d, " | %.5f | %.5f | %ld | %ld |\n", 1e3 * f.mean_distance, 1e3 * f.max_distance,
-                    f.unreachable, f.failed_solves);
-      o << d;
+      if (!r.refinement) continue;
+      const LoopEvaluation& f = *r.tables().refined;
+      o << "| " << r.name << " + refinement" << axisCells(f.position, 5) << " | "
+        << fixed(1e3 * f.position.mean_distance, 5) << " | " << fixed(1e3 * f.position.max_distance, 5) << " | "
+        << f.unreachable << " | " << f.position.failed_solves << " |\n";
     }
-    o << "\nRefinement per goal (this machine, one thread) and the applied tensions (N): mean tension, mean "
-         "co-contraction min(T1, T3) + min(T2, T4).\n\n"
+    o << "\nRefinement per goal (this machine, one thread; all protocols) and the applied tensions (N): mean tension, "
+         "mean co-contraction min(T1, T3) + min(T2, T4).\n\n"
       << "| Model | median (µs) | p99 (µs) | solves | mean tension: raw | refined | co-contraction: raw | refined |\n"
       << "|:--|--:|--:|--:|--:|--:|--:|--:|\n";
     for (const ModelEvaluation& r : results) {
-      if (!r.refined) continue;
-      const ModelEvaluation::Refined& f = *r.refined;
+      if (!r.refinement) continue;
+      const ModelEvaluation::RefinementCost& c = *r.refinement;
+      const TensionStats &raw = r.tables().closed_loop.tensions, &f = r.tables().refined->tensions;
       char b[256];
-      std::snprintf(b, sizeof b, "| %s | %.0f | %.0f | %.1f | %.2f | %.2f | %.2f | %.2f |\n", r.variant.c_str(),
-                    f.refine_us_median, f.refine_us_p99, f.solves_mean, r.tensions.mean, f.tensions.mean,
-                    r.tensions.co_contraction, f.tensions.co_contraction);
+      std::snprintf(b, sizeof b, "| %s | %.0f | %.0f | %.1f | %.2f | %.2f | %.2f | %.2f |\n", r.name.c_str(),
+                    c.refine_us_median, c.refine_us_p99, c.solves_mean, raw.mean, f.mean, raw.co_contraction,
+                    f.co_contraction);
       o << b;
     }
   }
@@ -257,26 +460,161 @@ std::string formatEvaluationReport(const std::vector<ModelEvaluation>& results, 
     << "| Model | mean ± std | median | closed-loop step (model + simulator) |\n|:--|--:|--:|--:|\n";
   for (const ModelEvaluation& r : results) {
     char b[160];
-    std::snprintf(b, sizeof b, "| %s | %.1f ± %.1f | %.1f | %.1f |\n", r.variant.c_str(), r.predict_us_mean,
+    std::snprintf(b, sizeof b, "| %s | %.1f ± %.1f | %.1f | %.1f |\n", r.name.c_str(), r.predict_us_mean,
                   r.predict_us_std, r.predict_us_median, r.loop_us_mean);
     o << b;
   }
+
+  // Per protocol: the model's row for each of its protocols.
+  const auto eachProtocol = [&](const auto& row) {
+    for (const ModelEvaluation& r : results)
+      for (const ProtocolEvaluation& p : r.protocols) row(r, p, kt_cosserat_sim::cli::toString(p.protocol));
+  };
+  o << "\nForce error per protocol, MAE ± std (N); the model given the dataset's states (teacher forced).\n\n"
+    << "| Model | protocol | episodes | T1 | T2 | T3 | T4 | T1 - T3 | T2 - T4 |\n"
+    << "|:--|:--|--:|--:|--:|--:|--:|--:|--:|\n";
+  eachProtocol([&](const ModelEvaluation& r, const ProtocolEvaluation& p, const char* name) {
+    o << "| " << r.name << " | " << name << " | " << p.episodes << forceCells(p) << " |\n";
+  });
+  const auto positionRow = [&](const std::string& model, const char* name, const LoopEvaluation& l, int decimals,
+                               bool refined_loop) {
+    const PositionStats& q = l.position;
+    o << "| " << model << " | " << name << axisCells(q, decimals) << " | " << fixed(1e3 * q.mean_distance, decimals)
+      << " | " << fixed(1e3 * q.p95_distance, decimals) << " | " << fixed(1e3 * q.max_distance, decimals);
+    if (refined_loop) o << " | " << l.unreachable;
+    o << " | " << q.failed_solves << " |\n";
+  };
+  o << "\nPositioning error per protocol, MAE ± std, mean, p95 and max distance (mm); closed loop through the "
+       "simulator.\n\n"
+    << "| Model | protocol | x | y | z | mean distance | p95 distance | max distance | failed solves |\n"
+    << "|:--|:--|--:|--:|--:|--:|--:|--:|--:|\n";
+  eachProtocol([&](const ModelEvaluation& r, const ProtocolEvaluation& p, const char* name) {
+    positionRow(r.name, name, p.closed_loop, 2, false);
+  });
+  if (refined != results.end()) {
+    o << "\nPositioning error per protocol with refinement (mm); closed loop.\n\n"
+      << "| Model | protocol | x | y | z | mean distance | p95 distance | max distance | unreachable | failed solves "
+         "|\n"
+      << "|:--|:--|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+    eachProtocol([&](const ModelEvaluation& r, const ProtocolEvaluation& p, const char* name) {
+      if (p.refined) positionRow(r.name + " + refinement", name, *p.refined, 5, true);
+    });
+  }
+  o << "\nTensions per protocol (N): the mean tension and the smoothness, mean and max ΔT = |T(n) - T(n-1)| per step "
+       "(pooled over the tendons), of the closed loop's applied tensions, the refined loop's and the dataset's own "
+       "tensions of the same goals.\n\n"
+    << "| Model | protocol | mean T: loop | refined | dataset | mean ΔT: loop | refined | dataset | max ΔT: loop | "
+       "refined | dataset |\n"
+    << "|:--|:--|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+  eachProtocol([&](const ModelEvaluation& r, const ProtocolEvaluation& p, const char* name) {
+    const TensionStats& l = p.closed_loop.tensions;
+    const TensionStats* f = p.refined ? &p.refined->tensions : nullptr;
+    const TensionStats& d = p.reference;
+    const auto refinedCell = [&](double value, int decimals) { return f ? fixed(value, decimals) : std::string("-"); };
+    o << "| " << r.name << " | " << name << " | " << fixed(l.mean, 2) << " | " << refinedCell(f ? f->mean : 0, 2)
+      << " | " << fixed(d.mean, 2) << " | " << fixed(l.changeMean(), 3) << " | "
+      << refinedCell(f ? f->changeMean() : 0, 3) << " | " << fixed(d.changeMean(), 3) << " | "
+      << fixed(l.changeMax(), 3) << " | " << refinedCell(f ? f->changeMax() : 0, 3) << " | " << fixed(d.changeMax(), 3)
+      << " |\n";
+  });
   return o.str();
 }
 
 void writeRolloutCsv(const kt_cosserat_sim::cli::OutputTarget& target, const ModelEvaluation& result) {
   kt_cosserat_sim::cli::writeOutputStream(target, [&](std::ostream& out) {
-    out << "episode,step,goal_x,goal_y,goal_z,tip_x,tip_y,tip_z,pred_T1,pred_T2,pred_T3,pred_T4,T1,T2,T3,T4,solved\n";
+    out << "episode,step,goal_x,goal_y,goal_z,tip_x,tip_y,tip_z,pred_T1,pred_T2,pred_T3,pred_T4,T1,T2,T3,T4,solved,"
+           "protocol\n";
     char line[512];
     for (const ModelEvaluation::Step& s : result.steps) {
       std::snprintf(line, sizeof line,
-                    "%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d\n", s.episode,
+                    "%d,%d,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%d,%s\n", s.episode,
                     s.step, s.goal.x(), s.goal.y(), s.goal.z(), s.tip.x(), s.tip.y(), s.tip.z(), s.predicted(0),
                     s.predicted(1), s.predicted(2), s.predicted(3), s.applied(0), s.applied(1), s.applied(2),
-                    s.applied(3), s.solved ? 1 : 0);
+                    s.applied(3), s.solved ? 1 : 0, kt_cosserat_sim::cli::toString(s.protocol));
       out << line;
     }
   });
+}
+
+namespace {
+
+// A CSV field, quoted (RFC 4180) when it holds a comma, a quote or a line break.
+std::string csvField(const std::string& text) {
+  if (text.find_first_of(",\"\r\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
+}  // namespace
+
+std::string formatSummaryCsv(const std::vector<ModelEvaluation>& results) {
+  std::ostringstream o;
+  o << "model_file,variant,protocol,loop,metric,value,unit\n";
+  static const char* const kTendon[] = {"T1", "T2", "T3", "T4"};
+  static const char* const kPair[] = {"T1-T3", "T2-T4"};
+  static const char* const kAxis[] = {"x", "y", "z"};
+  for (const ModelEvaluation& r : results) {
+    const std::string prefix = csvField(r.model_file) + "," + csvField(r.variant) + ",";
+    const auto row = [&](const std::string& protocol, const char* loop, const std::string& metric, double value,
+                         const char* unit) {
+      char v[40];
+      std::snprintf(v, sizeof v, "%.9g", value);
+      o << prefix << protocol << "," << loop << "," << metric << "," << v << "," << unit << "\n";
+    };
+    const auto tensionRows = [&](const std::string& protocol, const char* loop, const std::string& pre,
+                                 const TensionStats& t) {
+      row(protocol, loop, pre + "tension_mean", t.mean, "N");
+      row(protocol, loop, pre + "co_contraction_mean", t.co_contraction, "N");
+      row(protocol, loop, pre + "dT_mean", t.changeMean(), "N");
+      row(protocol, loop, pre + "dT_max", t.changeMax(), "N");
+      for (int i = 0; i < 4; ++i) {
+        row(protocol, loop, pre + "dT_mean_" + kTendon[i], t.change_mean(i), "N");
+        row(protocol, loop, pre + "dT_max_" + kTendon[i], t.change_max(i), "N");
+      }
+      row(protocol, loop, pre + "tension_steps", static_cast<double>(t.count), "1");
+    };
+    const auto loopRows = [&](const std::string& protocol, const char* loop, const LoopEvaluation& l) {
+      const PositionStats& q = l.position;
+      for (int i = 0; i < 3; ++i) {
+        row(protocol, loop, std::string("position_mae_") + kAxis[i], q.axes.mean(i), "m");
+        row(protocol, loop, std::string("position_std_") + kAxis[i], q.axes.std(i), "m");
+      }
+      row(protocol, loop, "distance_mean", q.mean_distance, "m");
+      row(protocol, loop, "distance_p95", q.p95_distance, "m");
+      row(protocol, loop, "distance_max", q.max_distance, "m");
+      row(protocol, loop, "solved_steps", static_cast<double>(q.axes.count), "1");
+      row(protocol, loop, "failed_solves", static_cast<double>(q.failed_solves), "1");
+      if (std::string(loop) == "refined") row(protocol, loop, "unreachable", static_cast<double>(l.unreachable), "1");
+      tensionRows(protocol, loop, "", l.tensions);
+    };
+    for (const ProtocolEvaluation& p : r.protocols) {
+      const std::string protocol = kt_cosserat_sim::cli::toString(p.protocol);
+      row(protocol, "teacher_forced", "episodes", p.episodes, "1");
+      row(protocol, "teacher_forced", "skipped_episodes", p.skipped_episodes, "1");
+      for (int i = 0; i < 4; ++i) {
+        row(protocol, "teacher_forced", std::string("force_mae_") + kTendon[i], p.force.mean(i), "N");
+        row(protocol, "teacher_forced", std::string("force_std_") + kTendon[i], p.force.std(i), "N");
+      }
+      for (int i = 0; i < 2; ++i) {
+        row(protocol, "teacher_forced", std::string("force_mae_") + kPair[i], p.force_difference.mean(i), "N");
+        row(protocol, "teacher_forced", std::string("force_std_") + kPair[i], p.force_difference.std(i), "N");
+      }
+      tensionRows(protocol, "teacher_forced", "reference_", p.reference);
+      loopRows(protocol, "closed_loop", p.closed_loop);
+      if (p.refined) loopRows(protocol, "refined", *p.refined);
+    }
+    row("all", "teacher_forced", "predict_time_mean", 1e-6 * r.predict_us_mean, "s");
+    row("all", "teacher_forced", "predict_time_std", 1e-6 * r.predict_us_std, "s");
+    row("all", "teacher_forced", "predict_time_median", 1e-6 * r.predict_us_median, "s");
+    row("all", "closed_loop", "step_time_mean", 1e-6 * r.loop_us_mean, "s");
+    if (r.refinement) {
+      row("all", "refined", "refine_time_median", 1e-6 * r.refinement->refine_us_median, "s");
+      row("all", "refined", "refine_time_p99", 1e-6 * r.refinement->refine_us_p99, "s");
+      row("all", "refined", "refine_solves_mean", r.refinement->solves_mean, "1");
+    }
+  }
+  return o.str();
 }
 
 }  // namespace kt_inverse

@@ -1,12 +1,12 @@
-// kt_evaluate: the paper's Tables II-III, the runtime comparison and Fig. 5 on the test split of a kt_dataset file.
+// kt_evaluate: the paper's Tables II-III, the runtime comparison and Fig. 5 on the test split of a kt_dataset file,
+// and the same figures per protocol (the episodes' /mode) with the tension smoothness.
 //
-//   kt_evaluate --data kt_dataset.h5 [--model FILE ...] [--episodes N] [--figure-episodes N] [--out-dir DIR]
-//               [--force] [--no-refine] [--redundancy R]
-//               [simulator flags, as given to kt_dataset]
+//   kt_evaluate --data kt_dataset.h5 [--model NAME|FILE ...] [--protocol LIST|all] [--episodes N]
+//               [--figure-episodes N] [--out-dir DIR] [--force] [--no-refine] [--redundancy R]
+//               [simulator flags; default: the dataset's limb]
 //
 // Without --model: the three shipped models (window, stream, ffnn). The report (Markdown) goes to stdout and, with
-// --out-dir, to DIR/evaluation.md beside DIR/fig5_<variant>.png and DIR/rollout_<variant>.csv.
-#include <algorithm>
+// --out-dir, to DIR/evaluation.md beside DIR/summary.csv, DIR/fig5_<name>.png and DIR/rollout_<name>.csv.
 #include <exception>
 #include <iostream>
 #include <memory>
@@ -38,19 +38,29 @@ const char* const kUsage =
     "error, the dataset's states given), Table III (positioning error, the predicted forces applied by the simulator\n"
     "in closed loop from the rest state), the same closed loop with every step refined on the limb model\n"
     "(TipRefiner: docs/exact_ik.md) with its time per goal and the tensions, the time per prediction, and Fig. 5\n"
-    "(desired vs achieved tips, without refinement).\n"
+    "(desired vs achieved tips, without refinement); each per protocol, the test episodes grouped by their /mode,\n"
+    "with the tension smoothness (mean and max |dT| per step) of the closed loops and of the dataset.\n"
     "\n"
     "options:\n"
     "  --data FILE            kt_dataset HDF5 file (its test split is used; tensions outside [0, --max-tension]\n"
     "                         or non-finite values are refused)\n"
-    "  --model FILE           a weights file (repeatable; default: the shipped window, stream and ffnn models)\n"
-    "  --episodes N           use the first N test episodes (default: all)\n"
-    "  --figure-episodes N    test episodes drawn in Fig. 5 (default 1)\n"
+    "  --model NAME|FILE      a shipped model's name (kt_stream_mixture, ...: models/README.md) or a weights\n"
+    "                         file (a '/' or the .ktw suffix); repeatable; default: the shipped kt_window,\n"
+    "                         kt_stream and ffnn models. A model is named by its variant, or\n"
+    "                         <variant>_<file stem> where several share a variant\n"
+    "  --protocol LIST|all    the protocols evaluated: a comma-separated list of iid, walk, point_to_point,\n"
+    "                         reversal (each must have test episodes), or all (default: those of the test split)\n"
+    "  --episodes N           use the first N test episodes of each protocol (default: all)\n"
+    "  --figure-episodes N    test episodes drawn in Fig. 5 (default 1; of iid, else of the first protocol)\n"
     "  --no-refine            skip the rows with refinement\n"
     "  --redundancy R         the refinement's min_tension (default), min_change or pretension[=N]\n"
-    "  --out-dir DIR          also write DIR/evaluation.md, DIR/fig5_<variant>.png, DIR/rollout_<variant>.csv\n"
+    "  --out-dir DIR          also write DIR/evaluation.md, DIR/summary.csv (every figure, long format, SI),\n"
+    "                         DIR/fig5_<name>.png, DIR/rollout_<name>.csv\n"
     "                         (DIR is created if missing; the files are checked before the evaluation starts,\n"
-    "                         existing ones are refused without --force)\n";
+    "                         existing ones are refused without --force)\n"
+    "\n"
+    "The simulator of the closed loops is the dataset's limb (limb_yaml, tendon friction included) unless --limb\n"
+    "gives another; the model flags apply on top. A limb other than the dataset's is warned about and reported.\n";
 
 int usageError(const std::string& message) {
   std::cerr << "kt_evaluate: " << message << "\nTry 'kt_evaluate --help'.\n";
@@ -58,26 +68,33 @@ int usageError(const std::string& message) {
 }
 
 int run(const Options& o) {
-  const sim::Dataset data = sim::readDatasetHdf5(o.data);
-  if (auto problem = sim::validateValues(data, o.flags.model().max_tension))
-    throw std::runtime_error(o.data + ": " + *problem);
-  // Evaluated in another limb than its data's, a model is measured against the wrong simulator: said, not refused
-  // (a deliberate mismatch is an experiment of its own).
-  if (!data.limb_yaml.empty()) {
-    const auto differences = kt_cosserat_sim::compareLimbModels(
-        kt_cosserat_sim::parseLimbYaml(data.limb_yaml, o.data).model, o.flags.model());
-    if (!differences.empty()) {
-      std::cerr << "kt_evaluate: warning: " << o.data
-                << " was made with another limb than the one evaluated (--limb and the model flags):\n"
-                << kt_cosserat_sim::describeDifferences(differences, "dataset", "evaluated");
-    }
-  }
-  std::vector<std::string> models = o.models;
+  // Names resolved first: an unknown one is refused before the dataset is read.
+  std::vector<std::string> models;
+  for (const std::string& name_or_file : o.models) models.push_back(resolveModelPath(name_or_file));
   if (models.empty())
     for (ModelKind k : {ModelKind::kGptWindow, ModelKind::kGptStream, ModelKind::kFfnn})
       models.push_back(shippedModelPath(k));
+  const sim::Dataset data = sim::readDatasetHdf5(o.data);
+  const EvaluationSimulator simulator = resolveSimulator(data, o.data, o.flags);
+  if (auto problem = sim::validateValues(data, simulator.flags.model().max_tension))
+    throw std::runtime_error(o.data + ": " + *problem);
+  if (auto warning = simulator.flags.accuracyWarning()) std::cerr << "kt_evaluate: warning: " << *warning << '\n';
+  // Evaluated in another limb than its data's, a model is measured against the wrong simulator: said, not refused
+  // (a deliberate mismatch is an experiment of its own).
+  if (!simulator.differences.empty()) {
+    std::cerr << "kt_evaluate: warning: " << o.data
+              << " was made with another limb than the one evaluated (--limb and the model flags):\n"
+              << simulator.differences;
+  }
+  EvaluationOptions evaluation = o.evaluation;
+  evaluation.protocols = selectProtocols(data, evaluation.protocols);
   std::vector<std::unique_ptr<TensionPredictor>> predictors;
-  for (const std::string& path : models) predictors.push_back(loadPredictor(path));
+  std::vector<std::string> variants;
+  for (const std::string& path : models) {
+    predictors.push_back(loadPredictor(path));
+    variants.push_back(variantName(predictors.back()->kind()));
+  }
+  const std::vector<std::string> names = outputNames(variants, models);
 
   // Every output is checked before the evaluation, which takes minutes: a refused file must not throw that away.
   std::vector<std::string> inputs = models;
@@ -86,39 +103,37 @@ int run(const Options& o) {
     return sim::OutputTarget{o.out_dir + "/" + name, o.force, inputs, true};
   };
   if (!o.out_dir.empty()) {
-    std::vector<std::string> names = {"evaluation.md"};
-    for (const auto& predictor : predictors) {
-      const std::string variant = variantName(predictor->kind());
-      for (const std::string& name : {"rollout_" + variant + ".csv", "fig5_" + variant + ".png"}) {
-        if (std::find(names.begin(), names.end(), name) != names.end()) {
-          throw std::runtime_error("--out-dir: two models of variant " + variant + " would write the same " + name);
-        }
-        names.push_back(name);
-      }
-    }
+    std::vector<std::string> files = {"evaluation.md", "summary.csv"};
     for (const std::string& name : names) {
-      if (auto problem = sim::outputProblem(target(name))) throw std::runtime_error("--out-dir: " + *problem);
+      files.push_back("rollout_" + name + ".csv");
+      files.push_back("fig5_" + name + ".png");
+    }
+    for (const std::string& file : files) {
+      if (auto problem = sim::outputProblem(target(file))) throw std::runtime_error("--out-dir: " + *problem);
     }
   }
 
   std::vector<ModelEvaluation> results;
   for (std::size_t i = 0; i < models.size(); ++i) {
     std::cerr << "kt_evaluate: " << models[i] << " ...\n";
-    results.push_back(evaluateModel(std::move(predictors[i]), models[i], data, o.flags, o.evaluation));
+    results.push_back(evaluateModel(std::move(predictors[i]), models[i], data, simulator.flags, evaluation));
+    results.back().name = names[i];
   }
-  const std::string report = formatEvaluationReport(results, o.data);
+  const std::string report = formatEvaluationReport(results, o.data, simulator.description);
   std::cout << report << std::flush;
   if (o.out_dir.empty()) return 0;
   sim::writeOutputBytes(target("evaluation.md"), report);
+  sim::writeOutputBytes(target("summary.csv"), formatSummaryCsv(results));
   for (const ModelEvaluation& r : results) {
-    writeRolloutCsv(target("rollout_" + r.variant + ".csv"), r);
-    sim::writeOutputFile(target("fig5_" + r.variant + ".png"), [&](const std::string& temporary) {
+    writeRolloutCsv(target("rollout_" + r.name + ".csv"), r);
+    sim::writeOutputFile(target("fig5_" + r.name + ".png"), [&](const std::string& temporary) {
       plot::writeTipScatterPng(temporary, r.figure_desired, r.figure_achieved,
-                               "desired vs achieved tip, " + r.variant + " (" +
-                                   std::to_string(o.evaluation.figure_episodes) + " test episode(s))");
+                               "desired vs achieved tip, " + r.name + " (" +
+                                   std::to_string(o.evaluation.figure_episodes) + " test episode(s), " +
+                                   sim::toString(r.tables().protocol) + ")");
     });
   }
-  std::cerr << "kt_evaluate: wrote " << o.out_dir << "/evaluation.md, fig5_*.png, rollout_*.csv\n";
+  std::cerr << "kt_evaluate: wrote " << o.out_dir << "/evaluation.md, summary.csv, fig5_*.png, rollout_*.csv\n";
   return 0;
 }
 
@@ -148,7 +163,7 @@ int main(int argc, char** argv) {
                              return sim::FlagResult::kParsed;
                            }
                            if (flag != "--data" && flag != "--model" && flag != "--out-dir" && flag != "--episodes" &&
-                               flag != "--figure-episodes" && flag != "--redundancy")
+                               flag != "--figure-episodes" && flag != "--redundancy" && flag != "--protocol")
                              return sim::FlagResult::kNotAModelFlag;
                            const std::optional<std::string> value = cursor.value();
                            if (!value || value->empty()) {
@@ -159,6 +174,13 @@ int main(int argc, char** argv) {
                              o.data = *value;
                            } else if (flag == "--model") {
                              o.models.push_back(*value);
+                           } else if (flag == "--protocol") {
+                             const auto protocols = parseProtocols(*value, problem);
+                             if (!protocols) {
+                               problem = "--protocol: " + problem;
+                               return sim::FlagResult::kError;
+                             }
+                             o.evaluation.protocols = *protocols;
                            } else if (flag == "--out-dir") {
                              o.out_dir = *value;
                            } else if (flag == "--redundancy") {
@@ -187,7 +209,6 @@ int main(int argc, char** argv) {
     if (auto problem = validate(redundancy, o.flags.model().max_tension))
       return usageError("--redundancy: " + *problem);
   }
-  if (auto warning = o.flags.accuracyWarning()) std::cerr << "kt_evaluate: warning: " << *warning << '\n';
   try {
     return run(o);
   } catch (const std::exception& e) {
