@@ -220,6 +220,48 @@ class KtMakeModel(unittest.TestCase):
         self.assertEqual(sha256(os.path.join(folder, 'limb.yaml')), sha256(self.stiff_limb))
         self.assertEqual(kt_dataset_runs(folder), 2)
 
+    def test_trajectory_mode_and_tendon_friction(self):
+        """--mode and --tendon-friction reach kt_dataset and kt_evaluate, the dataset records them, the installed
+        limb.yaml is the limb file with that tendon_friction (what the node's IK model loads); another mu is a changed
+        dataset input."""
+        import h5py
+        folder = os.path.join(self.tmp, 'friction')
+        args = ['--limb', self.limb, '--out-dir', folder, '--config', 'ffnn', '--episodes', '10', '--steps', '10',
+                '--eval-episodes', '1', '--set', 'epochs=1', '--mode', 'walk', '--step-range', '0.2:0.5']
+        self.assertRun(make_model(*(args + ['--tendon-friction', '0.1'])), 0, '(walk)', '[4/4 install]')
+        with h5py.File(os.path.join(folder, 'work', 'dataset.h5'), 'r') as f:
+            self.assertEqual(str(f.attrs['mode']), 'walk')
+            self.assertEqual(float(f.attrs['tendon_friction']), 0.1)
+            self.assertEqual(set(f['mode'][:].tolist()), {1})
+        with open(self.limb) as f:
+            expected = yaml.safe_load(f)
+        expected['tendon_friction'] = 0.1
+        with open(os.path.join(folder, 'limb.yaml')) as f:
+            self.assertEqual(yaml.safe_load(f), expected)
+        with open(os.path.join(folder, 'manifest.yaml')) as f:
+            manifest = yaml.safe_load(f)
+        self.assertEqual(manifest['inputs']['dataset']['tendon_friction'], 0.1)
+        self.assertEqual(manifest['inputs']['dataset']['step_range'], '0.2:0.5')
+        self.assertEqual(manifest['limb']['tendon_friction'], 0.1)
+        for log, needles in (('dataset.log', ['--mode walk', '--tendon-friction 0.1', '--step-range 0.2:0.5']),
+                             ('evaluate.log', ['--tendon-friction 0.1'])):
+            with open(os.path.join(folder, 'logs', log)) as f:
+                command = next(line for line in f if line.startswith('# '))
+            for needle in needles:
+                self.assertIn(needle, command)
+        self.assertRun(make_model(*(args + ['--tendon-friction', '0.2'])), 1, 'dataset tendon_friction: 0.1 -> 0.2')
+        # A limb file without the key gets it appended; 'uniform' is iid (what kt_dataset records for it).
+        bare = os.path.join(self.tmp, 'bare_limb.yaml')
+        with open(bare, 'w') as f:
+            f.write('material:\n  youngs_modulus: 70000.0')
+        folder = os.path.join(self.tmp, 'friction_iid')
+        self.assertRun(make_model('--limb', bare, '--out-dir', folder, '--config', 'ffnn', '--episodes', '10',
+                                  '--steps', '10', '--eval-episodes', '1', '--set', 'epochs=1', '--mode', 'uniform',
+                                  '--tendon-friction', '0.00001'), 0, '(iid)', '[4/4 install]')
+        with open(os.path.join(folder, 'limb.yaml')) as f:
+            self.assertEqual(f.read(), 'material:\n  youngs_modulus: 70000.0\n'
+                                       'tendon_friction: 0.00001  # kt_make_model --tendon-friction\n')
+
     def test_bad_arguments_are_refused_before_writing(self):
         folder = os.path.join(self.tmp, 'never')
         bad_limb = os.path.join(self.tmp, 'bad_limb.yaml')
@@ -238,8 +280,16 @@ class KtMakeModel(unittest.TestCase):
             (['--limb', self.limb, '--out-dir', folder, '--episodes', '2'], 'at least 3'),
             (['--limb', self.limb, '--out-dir', folder, '--steps', '1'], 'at least 2'),
             (['--limb', self.limb, '--out-dir', folder, '--seed', '-1'], 'non-negative'),
-            (['--limb', self.limb, '--out-dir', folder, '--step', '0.5'], '--step is for --mode walk only'),
+            (['--limb', self.limb, '--out-dir', folder, '--step', '0.5'], '--step is for --mode walk or mixture only'),
             (['--limb', self.limb, '--out-dir', folder, '--mode', 'walk', '--step', 'nan'], 'positive and finite'),
+            (['--limb', self.limb, '--out-dir', folder, '--mode', 'reversal', '--step-range', '0.1:1'],
+             '--step-range is for --mode walk or mixture only'),
+            (['--limb', self.limb, '--out-dir', folder, '--mode', 'walk', '--step-range', '1:0.1'], 'expected LO:HI'),
+            (['--limb', self.limb, '--out-dir', folder, '--mode', 'mixture', '--step-range', '0.1'], 'expected LO:HI'),
+            (['--limb', self.limb, '--out-dir', folder, '--mode', 'walk', '--step', '0.5', '--step-range', '0.1:1'],
+             'give one'),
+            (['--limb', self.limb, '--out-dir', folder, '--tendon-friction', '1.5'], 'must be in [0, 1]'),
+            (['--limb', self.limb, '--out-dir', folder, '--tendon-friction', 'nan'], 'must be in [0, 1]'),
             (['--limb', self.limb, '--out-dir', folder, '--set', 'epochs'], 'expected KEY=VALUE'),
             (['--limb', self.limb, '--out-dir', folder, '--mode', 'spiral'], 'invalid choice'),
             (['--limb', self.limb, '--out-dir', self.limb], 'is not a folder'),
