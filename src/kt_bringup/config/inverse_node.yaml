@@ -3,7 +3,8 @@
 # wrong type, an unknown variant, an unreadable model file or a value out of range stops the node. SI units.
 
 variant: stream            # stream (KT-stream, ALiBi; kt_inverse's default) | window (the paper's KT) | ffnn (baseline)
-model_file: ""             # weights file (.ktw); "" = the shipped model of the variant, kt_inverse/models/
+model_file: ""             # weights file (.ktw) or a shipped model's name (kt_inverse/models/README.md), run with
+                           # the variant it holds; "" = the shipped model of the variant above
 steps_per_waypoint: 1      # model steps per waypoint (the paper: 1); more repeat the step from the measured state
 tolerance: 0.002           # m; with steps left, a waypoint ends once the measured tip is this close to it
 max_tension: 10.0          # N; every commanded tension is clamped into [0, max_tension]
