@@ -55,8 +55,8 @@ class ModelDir(unittest.TestCase):
     def setUp(self):
         self.assertEqual(self.made.returncode, 0, self.made.stdout + self.made.stderr)
 
-    def dump_params(self, *args):
-        out = subprocess.run(['roslaunch', '--dump-params', 'kt_bringup', 'bringup.launch'] + list(args),
+    def dump_params(self, *args, launch='bringup.launch'):
+        out = subprocess.run(['roslaunch', '--dump-params', 'kt_bringup', launch] + list(args),
                              capture_output=True, text=True, timeout=60)
         self.assertEqual(out.returncode, 0, out.stderr)
         return yaml.safe_load(out.stdout)
@@ -75,6 +75,15 @@ class ModelDir(unittest.TestCase):
         params = self.dump_params()
         self.assertEqual(params['/kt_inverse_node/variant'], 'stream')
         self.assertEqual(params['/kt_inverse_node/model/material/youngs_modulus'], 70000.0)
+        # model:= a shipped model's name (the node resolves it and runs its file's variant) or a file, on both
+        # launch files; on real_limb.launch it wins over model_dir's model.ktw as on bringup.launch.
+        for launch in ('bringup.launch', 'real_limb.launch'):
+            params = self.dump_params('model:=ffnn_mixture_mu02', launch=launch)
+            self.assertEqual(params['/kt_inverse_node/model_file'], 'ffnn_mixture_mu02', launch)
+            params = self.dump_params('model_dir:=' + self.dir, 'model:=kt_stream', launch=launch)
+            self.assertEqual(params['/kt_inverse_node/model_file'], 'kt_stream', launch)
+            self.assertEqual(params['/kt_inverse_node/model/material/youngs_modulus'], STIFF_E, launch)
+        self.assertEqual(self.dump_params(launch='real_limb.launch')['/kt_inverse_node/model_file'], '')
 
     def test_node_runs_the_installed_model(self):
         port = free_port()
