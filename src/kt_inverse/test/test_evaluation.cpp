@@ -280,6 +280,9 @@ TEST(Evaluation, ParsesAndSelectsProtocolsAndRefusesUnknownOrAbsentOnes) {
     EXPECT_EQ(std::string("protocol walk: no test episode of the dataset has it (test episodes by protocol: iid 2)"),
               e.what());
   }
+  Dataset no_test = d;
+  no_test.split.assign(no_test.split.size(), 0);
+  EXPECT_THROW(selectProtocols(no_test, {}), std::runtime_error);
   EvaluationOptions walk;
   walk.protocols = {TensionMode::kWalk};
   EXPECT_THROW(evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, ModelFlags{}, walk),

@@ -41,6 +41,9 @@ const char* const kUsage =
     "(desired vs achieved tips, without refinement); each per protocol, the test episodes grouped by their /mode,\n"
     "with the tension smoothness (mean and max |dT| per step) of the closed loops and of the dataset.\n"
     "\n"
+    "The simulator of the closed loops is the dataset's limb (limb_yaml, tendon friction included) unless --limb\n"
+    "gives another; the model flags apply on top. A limb other than the dataset's is warned about and reported.\n"
+    "\n"
     "options:\n"
     "  --data FILE            kt_dataset HDF5 file (its test split is used; tensions outside [0, --max-tension]\n"
     "                         or non-finite values are refused)\n"
@@ -57,10 +60,7 @@ const char* const kUsage =
     "  --out-dir DIR          also write DIR/evaluation.md, DIR/summary.csv (every figure, long format, SI),\n"
     "                         DIR/fig5_<name>.png, DIR/rollout_<name>.csv\n"
     "                         (DIR is created if missing; the files are checked before the evaluation starts,\n"
-    "                         existing ones are refused without --force)\n"
-    "\n"
-    "The simulator of the closed loops is the dataset's limb (limb_yaml, tendon friction included) unless --limb\n"
-    "gives another; the model flags apply on top. A limb other than the dataset's is warned about and reported.\n";
+    "                         existing ones are refused without --force)\n";
 
 int usageError(const std::string& message) {
   std::cerr << "kt_evaluate: " << message << "\nTry 'kt_evaluate --help'.\n";
