@@ -131,8 +131,11 @@ TEST(Evaluation, LimitsTheEpisodesAndSkipsUnsolvedOnes) {
   EXPECT_EQ(1, r.tables().skipped_episodes);
   EvaluationOptions one;
   one.max_episodes = 1;
+  std::vector<std::pair<int, int>> progress;
+  one.progress = [&](int done, int total) { progress.emplace_back(done, total); };
   EXPECT_THROW(evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, ModelFlags{}, one),
                std::runtime_error);  // the only allowed episode is the skipped one
+  EXPECT_EQ((std::vector<std::pair<int, int>>{{1, 1}}), progress);
 }
 
 TEST(Evaluation, TheReportHasBothTablesAndTheRuntimesBesideThePapers) {
@@ -213,8 +216,12 @@ TEST(Evaluation, GroupsTheTestEpisodesByTheirModeAndReportsEachProtocol) {
   EXPECT_EQ(TensionMode::kReversal, present[1].first);
   EvaluationOptions options;
   options.refine.reset();
+  std::vector<std::pair<int, int>> progress;
+  options.progress = [&](int done, int total) { progress.emplace_back(done, total); };
   const ModelEvaluation r =
       evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, ModelFlags{}, options);
+  EXPECT_EQ((std::vector<std::pair<int, int>>{{1, 2}, {2, 2}}), progress);
+  options.progress = nullptr;
   ASSERT_EQ(2u, r.protocols.size());
   EXPECT_EQ(TensionMode::kWalk, r.protocols[0].protocol);
   EXPECT_EQ(TensionMode::kReversal, r.protocols[1].protocol);

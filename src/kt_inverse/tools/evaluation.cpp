@@ -275,6 +275,17 @@ ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const
   IkRollout rollout(std::move(predictor), flags, options.refine);
   TensionPredictor& model = rollout.predictor();
   std::vector<ProtocolAccumulator> acc(protocols.size());
+  int total = 0;
+  for (const auto& [mode, count] : testProtocols(data))
+    if (std::find(protocols.begin(), protocols.end(), mode) != protocols.end())
+      total += options.max_episodes > 0 ? std::min(count, options.max_episodes) : count;
+  const auto done = [&] {
+    if (options.progress) {
+      int n = 0;
+      for (const ProtocolAccumulator& a : acc) n += a.episodes + a.skipped;
+      options.progress(n, total);
+    }
+  };
   std::vector<double> predict_us, refine_us;
   double loop_us_sum = 0.0, solves_sum = 0.0;
   long loop_steps = 0;
@@ -288,6 +299,7 @@ ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const
     if (options.max_episodes > 0 && p.episodes + p.skipped >= options.max_episodes) continue;
     if (!usableEpisode(data, e)) {
       ++p.skipped;
+      done();
       continue;
     }
     ++p.episodes;
@@ -323,7 +335,10 @@ ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const
                 r.figure_achieved.push_back(s.tip);
               }
             });
-    if (!options.refine) continue;
+    if (!options.refine) {
+      done();
+      continue;
+    }
 
     // The same closed loop, every step refined.
     runLoop(rollout, true, data, e,
@@ -338,6 +353,7 @@ ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const
               p.refined.position.add(s.tip, goal);
               p.refined.tensions.add(s.tensions, previous);
             });
+    done();
   }
   for (std::size_t k = 0; k < protocols.size(); ++k) {
     const ProtocolAccumulator& a = acc[k];

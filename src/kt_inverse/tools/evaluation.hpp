@@ -16,6 +16,7 @@
 #include <Eigen/Core>
 
 #include <cmath>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -43,6 +44,9 @@ struct EvaluationOptions {
   std::vector<TensionMode> protocols;
   /// The refiner of the "with refinement" rows; none: those rows are not evaluated.
   std::optional<RefinerOptions> refine = RefinerOptions{};
+  /// Called after each evaluated or skipped test episode with the episodes done and the total (an evaluation takes
+  /// minutes, with refinement on a friction dataset tens of minutes).
+  std::function<void(int done, int total)> progress;
 };
 
 /// A tension sequence (N): the mean tension, the mean co-contraction min(T1, T3) + min(T2, T4) (the common mode that

@@ -7,6 +7,7 @@
 //
 // Without --model: the three shipped models (window, stream, ffnn). The report (Markdown) goes to stdout and, with
 // --out-dir, to DIR/evaluation.md beside DIR/summary.csv, DIR/fig5_<name>.png and DIR/rollout_<name>.csv.
+#include <chrono>
 #include <exception>
 #include <iostream>
 #include <memory>
@@ -88,6 +89,14 @@ int run(const Options& o) {
   }
   EvaluationOptions evaluation = o.evaluation;
   evaluation.protocols = selectProtocols(data, evaluation.protocols);
+  // A line every 30 s at most: the report comes only at the end.
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point last_progress = Clock::now();
+  evaluation.progress = [&](int done, int total) {
+    if (Clock::now() - last_progress < std::chrono::seconds(30) && done < total) return;
+    last_progress = Clock::now();
+    std::cerr << "kt_evaluate:   " << done << " of " << total << " test episodes\n";
+  };
   std::vector<std::unique_ptr<TensionPredictor>> predictors;
   std::vector<std::string> variants;
   for (const std::string& path : models) {
