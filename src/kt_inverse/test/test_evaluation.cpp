@@ -255,7 +255,7 @@ TEST(Evaluation, GroupsTheTestEpisodesByTheirModeAndReportsEachProtocol) {
 
   const std::string report = formatEvaluationReport({r}, "d.h5");
   for (const char* text : {"Tables II-III and Fig. 5: the test episodes of protocol walk (the dataset has no iid",
-                           "Force error per protocol", "| ffnn | walk | 1 |", "| ffnn | reversal | 1 |",
+                           "Force error per protocol", "| ffnn | walk | 1 | 0 |", "| ffnn | reversal | 1 | 0 |",
                            "Positioning error per protocol", "Tensions per protocol"})
     EXPECT_NE(std::string::npos, report.find(text)) << text << "\n" << report;
 }

@@ -486,11 +486,14 @@ std::string formatEvaluationReport(const std::vector<ModelEvaluation>& results, 
     for (const ModelEvaluation& r : results)
       for (const ProtocolEvaluation& p : r.protocols) row(r, p, kt_cosserat_sim::cli::toString(p.protocol));
   };
-  o << "\nForce error per protocol, MAE ± std (N); the model given the dataset's states (teacher forced).\n\n"
-    << "| Model | protocol | episodes | T1 | T2 | T3 | T4 | T1 - T3 | T2 - T4 |\n"
-    << "|:--|:--|--:|--:|--:|--:|--:|--:|--:|\n";
+  o << "\nForce error per protocol, MAE ± std (N); the model given the dataset's states (teacher forced); skipped: "
+       "test "
+       "episodes with a step the dataset's solver did not solve (in no table).\n\n"
+    << "| Model | protocol | episodes | skipped | T1 | T2 | T3 | T4 | T1 - T3 | T2 - T4 |\n"
+    << "|:--|:--|--:|--:|--:|--:|--:|--:|--:|--:|\n";
   eachProtocol([&](const ModelEvaluation& r, const ProtocolEvaluation& p, const char* name) {
-    o << "| " << r.name << " | " << name << " | " << p.episodes << forceCells(p) << " |\n";
+    o << "| " << r.name << " | " << name << " | " << p.episodes << " | " << p.skipped_episodes << forceCells(p)
+      << " |\n";
   });
   const auto positionRow = [&](const std::string& model, const char* name, const LoopEvaluation& l, int decimals,
                                bool refined_loop) {
