@@ -50,6 +50,29 @@
 // answer farther than reach_tolerance is kNearest. Against local minima of |e| (seen: in water, a bend of constant
 // direction curls the tip back along its path) an unreachable answer is retried from up to `restarts` other starts (the
 // previous command, then the best points of a coarse grid of pair differences) and the best is kept.
+//
+// Tendon friction (LimbModel::tendon_friction = mu > 0, kt_cosserat_sim/tendon_friction.hpp). The tip then depends
+// on the friction state S the command is applied from: f_S(T) = f_sigma(T) with sigma the sliding directions of
+// nextFrictionState(S, T) (tendon i pulled where T_i > b_i, released where T_i < b_i, S's direction where T_i = b_i,
+// b = S's base tensions), and f_sigma(T) the tip with the directions fixed at sigma, smooth in T. f_S is not smooth
+// where a T_i crosses b_i: the capstan factor along tendon i changes from exp(+mu theta) to exp(-mu theta), so the
+// tip jumps (by centimetres; the dead band of a real tendon shrunk to a point). A forward difference across b_i
+// measures that jump, not a derivative, and the goals of a walk, close to the current tip, put T_i next to b_i: the
+// common case. Hence the refinement works on the smooth pieces: the piece of sigma is the box with T_i in [b_i, T_max]
+// for a pulled tendon and [0, b_i] for a released one (a side whose direction is not S's stays kKinkMargin off b_i,
+// where the tendon would keep S's direction; from b_i = 0 a tendon can only be pulled), and on it f_S = f_sigma. Every
+// trial solve of a piece is made with the state (sigma, T) for its own T, which keeps sigma whatever T is, so no
+// solve depends on the trials before it. The search above runs on one piece at a time with the piece as its box:
+// every answer is consistent with its directions by construction. Order: the pieces ranked by their linearised
+// answer at the state, |f_sigma(b) + J D - r_d| minimised over D on the piece's side of b (the box QP of step (2),
+// J measured on S's own piece: 4 solves, and one solve of f_sigma(b) per piece), searched in that order without
+// restarts until one reaches the goal; a reached answer held at a piece edge next to a base tension is also searched
+// across that edge (its secondary objective may be lower there: a slack tendon released instead of held at b_i), the
+// better kept. When no piece reaches the goal, the restarts, on the piece of the nearest answer first, then on the
+// others, until one reaches it. In a pair whose tendons slide opposite ways the co-contraction no longer cancels
+// (kCoContractionReach does not hold), so stage B runs wherever stage A stops. Goals in the dead band of the state
+// (the tip of T_1 = 5.8 N pulled, from a tendon pulled up to 6 N) are unreachable: the nearest tip is the answer.
+// Without friction there is one search on the plain solver (the state is not touched).
 #include "kt_inverse/tip_refiner.hpp"
 
 #include <Eigen/Dense>
@@ -86,9 +109,12 @@ constexpr double kCoContractionReach = 2e-4;
 // Stage B's steps of the secondary objective once the tip is within tip_tolerance: its optimum is then settled to
 // within the solver's noise (the co-contraction is determined only to tip_tolerance / 1e-5 m/N), more steps wander.
 constexpr int kSettlingSteps = 1;
-constexpr int kStartGrid = 9;
-constexpr double kLocalShift = 0.5;  // N, the restarts' shift of a pair difference around the first answer // points
-                                     // per pair difference of the restarts' grid (spacing T_max / 4)
+constexpr int kStartGrid = 9;        // points per pair difference of the restarts' grid (spacing T_max / 4)
+constexpr double kLocalShift = 0.5;  // N, the restarts' shift of a pair difference around the first answer
+// With friction: the margin (N) by which a piece whose direction differs from the state's stays off the base tension:
+// at T_i = b_i the tendon keeps the state's direction. 1e-7 N moves the tip by at most about 5e-8 m, within
+// tip_tolerance.
+constexpr double kKinkMargin = 1e-7;
 constexpr double kInitialDamping = 1e-6;   // mu relative to the mean eigenvalue of J^T J: nearly Gauss-Newton
 constexpr double kRejectedDamping = 1e-2;  // the least relative mu after a rejected step: a shorter, gradient-like step
 
@@ -120,19 +146,20 @@ double secondary(const RefinerOptions& o, const Vector4d& T, const Vector4d& T_p
   return 0.0;
 }
 
-// Step (1): the minimiser of phi(T + D0 + t n) over the t that keep T + D0 + t n in [0, max]^4, or nothing when no t
-// does. phi is quadratic between the break points where a pair's smaller tendon changes, so the minimum is among
-// the interval's ends, the break points and the vertex of the parabola through each piece's ends and midpoint.
+// Step (1): the minimiser of phi(T + D0 + t n) over the t that keep T + D0 + t n in [lower, upper], or nothing when no
+// t does. phi is quadratic between the break points where a pair's smaller tendon changes, so the minimum is among the
+// interval's ends, the break points and the vertex of the parabola through each piece's ends and midpoint.
 std::optional<Vector4d> nullSpaceStep(const RefinerOptions& o, const Vector4d& T, const Vector4d& T_prev,
-                                      const Vector4d& D0, const Vector4d& n, double max_tension) {
+                                      const Vector4d& D0, const Vector4d& n, const Vector4d& lower,
+                                      const Vector4d& upper) {
   double lo = -std::numeric_limits<double>::infinity(), hi = std::numeric_limits<double>::infinity();
   for (int i = 0; i < 4; ++i) {
     const double a = T(i) + D0(i);  // T_i + D0_i + t n_i in [0, max]
     if (std::abs(n(i)) < 1e-15) {
-      if (a < 0.0 || a > max_tension) return std::nullopt;
+      if (a < lower(i) || a > upper(i)) return std::nullopt;
       continue;
     }
-    double t0 = -a / n(i), t1 = (max_tension - a) / n(i);
+    double t0 = (lower(i) - a) / n(i), t1 = (upper(i) - a) / n(i);
     if (t0 > t1) std::swap(t0, t1);
     lo = std::max(lo, t0);
     hi = std::min(hi, t1);
@@ -295,6 +322,16 @@ struct TipRefiner::Solver {
     }
     return rod.tipPosition();
   }
+  // The tip of T applied from the friction state `state`.
+  std::optional<Vector3d> tipFrom(const Vector4d& T, const kt_cosserat_sim::FrictionState& state) {
+    forward->setFrictionState(state);
+    return tip(T);
+  }
+  // f_sigma(T) of the file comment: the tip of T with every tendon sliding as `sliding` says, whatever T is. The
+  // state's base tensions are T itself, and a tendon whose tension is unchanged keeps its direction.
+  std::optional<Vector3d> tipSliding(const Vector4d& T, const kt_cosserat_sim::SlidingDirections& sliding) {
+    return tipFrom(T, kt_cosserat_sim::FrictionState{sliding, T});
+  }
 };
 
 namespace {
@@ -303,24 +340,42 @@ using Vector2d = Eigen::Vector2d;
 // The model's tip for tensions in the box; nothing when the forward solver fails.
 using TipFunction = std::function<std::optional<Vector3d>(const Vector4d&)>;
 using SurfaceJacobian = Eigen::Matrix<double, 3, 2>;
+// Where the answer's tensions may lie: [0, T_max]^4, or, with friction, one sliding-direction piece of it; and how
+// far from stage A's surface the co-contractions can move the tip (stage B is tried within that distance).
+struct Box {
+  Vector4d lower, upper;
+  double co_contraction_reach = kCoContractionReach;
+};
 
 // One start of the iteration of the file comment: stage A on the surface of the policy's co-contraction, then, when
 // the goal is not reached there (or for kMinChange), stage B in all four tensions.
 class Iteration {
  public:
-  Iteration(const RefinerOptions& o, double max_tension, const Vector3d& r_d, const Vector4d& T_prev, TipFunction tip)
-      : o_(o), max_(max_tension), r_d_(r_d), T_prev_(T_prev), tip_(std::move(tip)) {}
+  Iteration(const RefinerOptions& o, double max_tension, const Box& box, const Vector3d& r_d, const Vector4d& T_prev,
+            TipFunction tip)
+      : o_(o),
+        max_(max_tension),
+        lo_(box.lower),
+        hi_(box.upper),
+        co_contraction_reach_(box.co_contraction_reach),
+        r_d_(r_d),
+        T_prev_(T_prev),
+        tip_(std::move(tip)) {}
 
   RefineResult run(const Vector4d& start) {
     RefineResult result;
-    const Vector4d T0 = start.cwiseMax(0.0).cwiseMin(max_);
+    const Vector4d T0 = start.cwiseMax(lo_).cwiseMin(hi_);
     // Stage A's co-contraction c_k of each pair: 0, N, or the previous command's.
     for (int k = 0; k < 2; ++k) {
       const auto& pair = kPairs[static_cast<std::size_t>(k)];
       c_(k) = o_.redundancy == Redundancy::kMinTension   ? 0.0
               : o_.redundancy == Redundancy::kPretension ? o_.pretension
                                                          : std::min(T_prev_(pair[0]), T_prev_(pair[1]));
-      d_(k) = std::clamp(T0(pair[0]) - T0(pair[1]), -(max_ - c_(k)), max_ - c_(k));
+      // The range of d_k on the surface: T_a = c_k + d_k <= upper_a, T_b = c_k - d_k <= upper_b (always holding 0: an
+      // upper bound below c_k, with friction, clamps the surface's tensions instead).
+      d_lo_(k) = std::min(-(hi_(pair[1]) - c_(k)), 0.0);
+      d_hi_(k) = std::max(hi_(pair[0]) - c_(k), 0.0);
+      d_(k) = std::clamp(T0(pair[0]) - T0(pair[1]), d_lo_(k), d_hi_(k));
     }
     T_ = surfaceTensions(d_);
     result.tensions = T_;
@@ -336,7 +391,7 @@ class Iteration {
     // stage A converges slowly, stage B's tensions have no kink.
     bool converged = surfaceStage(result);
     const double distance = (r_d_ - f_).norm();
-    if (distance <= kCoContractionReach && (o_.redundancy == Redundancy::kMinChange || distance > o_.tip_tolerance))
+    if (distance <= co_contraction_reach_ && (o_.redundancy == Redundancy::kMinChange || distance > o_.tip_tolerance))
       converged = fullStage(result);
     return finish(result, converged ? RefineStatus::kReached : RefineStatus::kNotConverged,
                   converged ? "" : "iteration limit reached");
@@ -351,15 +406,15 @@ class Iteration {
       T(pair[0]) = c_(k) + std::max(d(k), 0.0);
       T(pair[1]) = c_(k) + std::max(-d(k), 0.0);
     }
-    return T.cwiseMax(0.0).cwiseMin(max_);
+    return T.cwiseMax(lo_).cwiseMin(hi_);
   }
 
-  // Stage A: min |e(T(d))|^2 over |d_k| <= max - c_k, Levenberg-Marquardt (step (2) in two variables). Its
-  // Jacobian df/dd by forward differences, away from d_k = 0 (the active tendon kept), then Broyden updates.
-  // Ends when |e| <= tip_tolerance, when the predicted tip change |J delta| is below tip_tolerance / 10, or when
-  // no step lowers |e| even with a fresh Jacobian. Returns whether it ended so (not at the iteration limit).
+  // Stage A: min |e(T(d))|^2 over d in [d_lo, d_hi] (|d_k| <= max - c_k without friction), Levenberg-Marquardt (step
+  // (2) in two variables). Its Jacobian df/dd by forward differences, away from d_k = 0 (the active tendon kept), then
+  // Broyden updates. Ends when |e| <= tip_tolerance, when the predicted tip change |J delta| is below tip_tolerance /
+  // 10, or when no step lowers |e| even with a fresh Jacobian. Returns whether it ended so (not at the iteration
+  // limit).
   bool surfaceStage(RefineResult& result) {
-    const Vector2d hi(max_ - c_(0), max_ - c_(1));
     if (!surfaceJacobian()) return false;
     double mu = kInitialDamping * (Jd_.transpose() * Jd_).trace() / 2.0;
     for (int k = 0; k < o_.max_iterations; ++k, ++result.iterations) {
@@ -368,7 +423,7 @@ class Iteration {
       if (distance <= o_.tip_tolerance) return true;
       bool accepted = false;
       for (int attempt = 0; attempt <= kMaxHalvings && !accepted; ++attempt) {
-        const Vector2d delta = boxLeastSquares<2>(Jd_, e, mu, Vector2d(-hi - d_), Vector2d(hi - d_));
+        const Vector2d delta = boxLeastSquares<2>(Jd_, e, mu, Vector2d(d_lo_ - d_), Vector2d(d_hi_ - d_));
         if ((Jd_ * delta).norm() <= 0.1 * o_.tip_tolerance) {
           if (surface_fresh_) return true;  // stationary
           if (!surfaceJacobian()) return false;
@@ -407,7 +462,7 @@ class Iteration {
   bool surfaceJacobian() {
     for (int k = 0; k < 2; ++k) {
       double h = d_(k) >= 0.0 ? kStepTension : -kStepTension;
-      if (std::abs(d_(k) + h) > max_ - c_(k)) h = -h;
+      if (d_(k) + h > d_hi_(k) || d_(k) + h < d_lo_(k)) h = -h;
       Vector2d d = d_;
       d(k) += h;
       const std::optional<Vector3d> f = tip_(surfaceTensions(d));
@@ -438,7 +493,7 @@ class Iteration {
       const bool phase1 = D.has_value();
       const auto leastSquaresStep = [&] {
         if (mu < 0.0) mu = kInitialDamping * (J_.transpose() * J_).trace() / 4.0;
-        return boxLeastSquares<4>(J_, e, mu, Vector4d(-T_), Vector4d(Vector4d::Constant(max_) - T_));
+        return boxLeastSquares<4>(J_, e, mu, Vector4d(lo_ - T_), Vector4d(hi_ - T_));
       };
       if (!phase1) D = leastSquaresStep();
       if (phase1 ? distance <= o_.tip_tolerance && D->lpNorm<Eigen::Infinity>() <= o_.tension_tolerance
@@ -447,7 +502,7 @@ class Iteration {
       // Trial steps: a fresh Jacobian first, then halving.
       bool accepted = false;
       for (int attempt = 0; attempt <= kMaxHalvings + 1 && !accepted; ++attempt) {
-        const Vector4d T_trial = (T_ + *D).cwiseMax(0.0).cwiseMin(max_);
+        const Vector4d T_trial = (T_ + *D).cwiseMax(lo_).cwiseMin(hi_);
         const std::optional<Vector3d> f_trial = tip_(T_trial);
         if (f_trial) {
           const double trial_distance = (r_d_ - *f_trial).norm();
@@ -505,7 +560,7 @@ class Iteration {
     if (!(n.squaredNorm() > 1e-18 * std::pow(JJt.trace(), 3))) return std::nullopt;
     n.normalize();
     const Vector4d D0 = J_.transpose() * JJt.inverse() * e;
-    return nullSpaceStep(o_, T_, T_prev_, D0, n, max_);
+    return nullSpaceStep(o_, T_, T_prev_, D0, n, lo_, hi_);
   }
 
   // Step (4) of the file comment: 6 solves from (T_, f_).
@@ -541,11 +596,13 @@ class Iteration {
   }
 
   const RefinerOptions& o_;
-  double max_;
+  double max_;        // the box of the forward model, where the finite differences may step
+  Vector4d lo_, hi_;  // the box of the answer (Box)
+  double co_contraction_reach_;
   Vector3d r_d_;
   Vector4d T_prev_;
   TipFunction tip_;
-  Vector2d c_ = Vector2d::Zero(), d_ = Vector2d::Zero();
+  Vector2d c_ = Vector2d::Zero(), d_ = Vector2d::Zero(), d_lo_ = Vector2d::Zero(), d_hi_ = Vector2d::Zero();
   Vector4d T_ = Vector4d::Zero();
   Vector3d f_ = Vector3d::Zero();
   SurfaceJacobian Jd_ = SurfaceJacobian::Zero();
@@ -553,11 +610,104 @@ class Iteration {
   bool jacobian_fresh_ = false, surface_fresh_ = false;  // J_, Jd_ measured at T_ (not Broyden-updated since)
 };
 
+// The nearest-tip search of the file comment on one tip function: the iteration from T0, then, for an unreachable
+// answer, the restarts. The result's solves are left to the caller (it owns the solver's counter).
+RefineResult search(const RefinerOptions& options, double max_tension, const Box& box, const Vector3d& r_d,
+                    const Vector4d& T0, const Vector4d& T_prev, const TipFunction& tip) {
+  RefineResult best = Iteration(options, max_tension, box, r_d, T_prev, tip).run(T0);
+  if (best.status == RefineStatus::kSolverFailed || best.reachable || options.restarts == 0) return best;
+  // Other starts against local minima of |e| (the map d -> tip folds: in water a bend of constant direction
+  // curls the tip back along its path), until one reaches the goal or `restarts` are used: the previous command;
+  // the first answer with each pair difference shifted by kLocalShift (near a fold the goal can lie just beyond
+  // the edge of the sheet found first and on another sheet close by: seen 0.79 mm from the first answer, 0.4 N
+  // away); then the best points, from separate neighbourhoods, of a coarse grid of pair differences without
+  // co-contraction (kStartGrid^2 solves in serpentine order, each warm-starting the next).
+  const auto fromDifferences = [](double d1, double d2) {
+    return Vector4d(std::max(d1, 0.0), std::max(d2, 0.0), std::max(-d1, 0.0), std::max(-d2, 0.0));
+  };
+  int iterations = best.iterations, used = 0;
+  std::vector<Vector4d> tried;
+  const auto tryStart = [&](const Vector4d& start) {
+    if (best.reachable || used >= options.restarts) return;
+    ++used;
+    tried.push_back(start);
+    RefineResult candidate = Iteration(options, max_tension, box, r_d, T_prev, tip).run(start);
+    iterations += candidate.iterations;
+    if (candidate.status != RefineStatus::kSolverFailed && candidate.distance < best.distance) best = candidate;
+  };
+  if ((T_prev - T0).lpNorm<Eigen::Infinity>() > 1e-3) tryStart(T_prev);
+  const double d1 = best.tensions(0) - best.tensions(2), d2 = best.tensions(1) - best.tensions(3);
+  for (const Vector2d& shift : {Vector2d(-1, 0), Vector2d(1, 0), Vector2d(0, -1), Vector2d(0, 1)})
+    tryStart(fromDifferences(d1 + kLocalShift * shift(0), d2 + kLocalShift * shift(1)));
+  if (!best.reachable && used < options.restarts) {
+    struct GridPoint {
+      double distance;
+      Vector4d T;
+    };
+    std::vector<GridPoint> grid;
+    for (int i = 0; i < kStartGrid; ++i)
+      for (int step = 0; step < kStartGrid; ++step) {
+        const int j = i % 2 ? kStartGrid - 1 - step : step;
+        const Vector4d T = fromDifferences(max_tension * (2.0 * i / (kStartGrid - 1) - 1.0),
+                                           max_tension * (2.0 * j / (kStartGrid - 1) - 1.0));
+        if (const std::optional<Vector3d> f = tip(T)) grid.push_back({(*f - r_d).norm(), T});
+      }
+    std::sort(grid.begin(), grid.end(), [](const GridPoint& a, const GridPoint& b) { return a.distance < b.distance; });
+    const double spacing = 2.0 * max_tension / (kStartGrid - 1);
+    for (const GridPoint& g : grid) {
+      bool separate = true;
+      for (const Vector4d& s : tried) separate = separate && (g.T - s).lpNorm<Eigen::Infinity>() > 1.5 * spacing;
+      if (separate) tryStart(g.T);
+    }
+  }
+  best.iterations = iterations;
+  return best;
+}
+
+// The piece of the box where tendon i slides as sliding[i] when applied from `state` (file comment, "Tendon
+// friction"): pulled T_i >= b_i, released T_i <= b_i, the side of a direction other than the state's open (T_i = b_i
+// keeps the state's direction), kKinkMargin off b_i. A released side below zero keeps T_i = 0 (zero tension is the same
+// either way); a direction whose side is empty (pulled from b_i = T_max) becomes the state's.
+Box frictionPiece(const kt_cosserat_sim::FrictionState& state, kt_cosserat_sim::SlidingDirections& sliding,
+                  double max_tension) {
+  Box box{Vector4d::Zero(), Vector4d::Constant(max_tension)};
+  for (int i = 0; i < 4; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const double b = state.base_tensions(i), margin = sliding[k] == state.sliding[k] ? 0.0 : kKinkMargin;
+    if (sliding[k] == kt_cosserat_sim::TendonSliding::kPulled && b + margin > max_tension)
+      sliding[k] = state.sliding[k];
+    if (sliding[k] == kt_cosserat_sim::TendonSliding::kPulled)
+      box.lower(i) = sliding[k] == state.sliding[k] ? b : b + margin;
+    else
+      box.upper(i) = std::max(sliding[k] == state.sliding[k] ? b : b - margin, 0.0);
+  }
+  // A pair whose tendons slide opposite ways: its co-contraction no longer cancels (the released tendon's tension
+  // grows along it, the pulled one's decays), and moves the tip by centimetres (measured: 5 cm for 4 N at mu = 0.2), so
+  // stage B may be needed anywhere.
+  for (const auto& pair : kPairs)
+    if (sliding[static_cast<std::size_t>(pair[0])] != sliding[static_cast<std::size_t>(pair[1])] &&
+        box.upper(pair[0]) > 0.0 && box.upper(pair[1]) > 0.0)
+      box.co_contraction_reach = std::numeric_limits<double>::infinity();
+  return box;
+}
+
+// The answer of a pass is better than the best so far: reached before not, then the lower secondary objective
+// among reached ones, the smaller distance among the others.
+bool better(const RefinerOptions& o, const RefineResult& a, const RefineResult& b, const Vector4d& T_prev) {
+  const bool a_reached = a.status == RefineStatus::kReached, b_reached = b.status == RefineStatus::kReached;
+  if (a_reached != b_reached) return a_reached;
+  if (a_reached) return secondary(o, a.tensions, T_prev) < secondary(o, b.tensions, T_prev);
+  return a.distance < b.distance;
+}
+
 }  // namespace
 
 TipRefiner::TipRefiner(const kt_cosserat_sim::LimbModel& model, const kt_cosserat_sim::SolverOptions& solver,
                        const RefinerOptions& options)
-    : options_(options), max_tension_(model.max_tension), solver_(std::make_unique<Solver>()) {
+    : options_(options),
+      max_tension_(model.max_tension),
+      friction_(model.tendon_friction > 0.0),
+      solver_(std::make_unique<Solver>()) {
   if (auto problem = kt_cosserat_sim::validate(model)) throw std::invalid_argument("limb model: " + *problem);
   if (auto problem = kt_cosserat_sim::validate(solver)) throw std::invalid_argument("solver options: " + *problem);
   if (auto problem = validate(options, model.max_tension)) throw std::invalid_argument("refiner: " + *problem);
@@ -568,76 +718,167 @@ TipRefiner::~TipRefiner() = default;
 TipRefiner::TipRefiner(TipRefiner&&) noexcept = default;
 TipRefiner& TipRefiner::operator=(TipRefiner&&) noexcept = default;
 
-std::optional<Eigen::Vector3d> TipRefiner::tip(const Eigen::Vector4d& tensions) {
-  if (auto problem = kt_cosserat_sim::validateTensions(tensions, max_tension_)) throw std::invalid_argument(*problem);
-  return solver_->tip(tensions);
+namespace {
+
+void checkState(const kt_cosserat_sim::FrictionState& state, double max_tension, const char* caller) {
+  if (auto problem = kt_cosserat_sim::validateTensions(state.base_tensions, max_tension))
+    throw std::invalid_argument(std::string(caller) + ": the friction state's base tensions: " + *problem);
 }
 
-RefineResult TipRefiner::refine(const Eigen::Vector3d& r_d, const Eigen::Vector4d& T0, const Eigen::Vector4d& T_prev) {
+}  // namespace
+
+std::optional<Eigen::Vector3d> TipRefiner::tip(const Eigen::Vector4d& tensions,
+                                               const kt_cosserat_sim::FrictionState& state) {
+  if (auto problem = kt_cosserat_sim::validateTensions(tensions, max_tension_)) throw std::invalid_argument(*problem);
+  checkState(state, max_tension_, "tip");
+  return solver_->tipFrom(tensions, state);
+}
+
+// The pieces of sliding directions (file comment, "Tendon friction"), ranked, then searched in that order.
+RefineResult TipRefiner::refineWithFriction(const Vector3d& r_d, const Vector4d& T0, const Vector4d& T_prev,
+                                            const kt_cosserat_sim::FrictionState& state) {
+  using kt_cosserat_sim::SlidingDirections;
+  using kt_cosserat_sim::TendonSliding;
+  const Vector4d& b = state.base_tensions;
+  const auto tipOn = [this](const SlidingDirections& sliding) {
+    return [this, sliding](const Vector4d& T) { return solver_->tipSliding(T, sliding); };
+  };
+  // Every piece: the tendons with tension may slide either way, from zero tension a tendon can only be pulled.
+  std::vector<SlidingDirections> pieces;
+  for (int mask = 0; mask < 16; ++mask) {
+    SlidingDirections sliding = state.sliding;
+    bool valid = true;
+    for (int i = 0; i < 4; ++i) {
+      if (!(mask & (1 << i))) continue;
+      valid = valid && b(i) > 0.0;
+      auto& direction = sliding[static_cast<std::size_t>(i)];
+      direction = direction == TendonSliding::kPulled ? TendonSliding::kReleased : TendonSliding::kPulled;
+    }
+    if (valid) pieces.push_back(sliding);
+  }
+  // Ranking: the linearised answer of each piece at the state, f_sigma(b) + J D = r_d with D on the piece's side of
+  // b (the box QP of step (2)), J measured once on the state's own piece (4 solves), f_sigma(b) one solve per piece.
+  // The goal of a small step is then searched first on the piece that reaches it, without trying the others.
+  const SlidingDirections& own = state.sliding;
+  const std::optional<Vector3d> f_own = solver_->tipSliding(b, own);
+  if (!f_own) {
+    RefineResult failed;
+    failed.tensions = T0.cwiseMax(0.0).cwiseMin(max_tension_);
+    failed.tip.setConstant(std::numeric_limits<double>::quiet_NaN());
+    failed.distance = std::numeric_limits<double>::quiet_NaN();
+    failed.message = "the forward model failed for the state's tensions " + describe(b) + ": " + solver_->last_problem;
+    return failed;
+  }
+  Jacobian J;
+  for (int i = 0; i < 4; ++i) {
+    Vector4d T = b;
+    const double h = b(i) + kStepTension <= max_tension_ ? kStepTension : -kStepTension;
+    T(i) += h;
+    const std::optional<Vector3d> f = solver_->tipSliding(T, own);
+    J.col(i) = f ? Vector3d((*f - *f_own) / h) : Vector3d::Zero();
+  }
+  struct Ranked {
+    double predicted;  // m, |f_sigma(b) + J D - r_d|
+    SlidingDirections sliding;
+    Box box;
+    Vector4d start;  // b + D
+  };
+  std::vector<Ranked> ranked;
+  const double mu = kInitialDamping * (J.transpose() * J).trace() / 4.0;
+  for (SlidingDirections sliding : pieces) {
+    const Box box = frictionPiece(state, sliding, max_tension_);
+    const std::optional<Vector3d> f = sliding == own ? f_own : solver_->tipSliding(b, sliding);
+    if (!f) continue;
+    const Vector3d e = r_d - *f;
+    const Vector4d D = boxLeastSquares<4>(J, e, mu, Vector4d(box.lower - b), Vector4d(box.upper - b));
+    ranked.push_back({(J * D - e).norm(), sliding, box, b + D});
+  }
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const Ranked& x, const Ranked& y) { return x.predicted < y.predicted; });
+
+  // Round 1: the pieces in that order without restarts, until one reaches the goal; a reached answer held at an edge
+  // next to a base tension is also tried across it (the secondary objective may be lower there). Round 2, when none
+  // reached it: with the restarts, on the piece of the nearest answer first, then on the others in order, until one
+  // reaches it (an unreachable goal: its nearest tip over every piece).
+  RefinerOptions first_round = options_;
+  first_round.restarts = 0;
+  int iterations = 0, passes = 0;
+  std::optional<RefineResult> best;
+  std::optional<Ranked> best_piece;
+  std::vector<SlidingDirections> tried;
+  const auto searchPiece = [&](const Ranked& piece, const RefinerOptions& options, const Vector4d& start) {
+    ++passes;
+    RefineResult pass = search(options, max_tension_, piece.box, r_d, start, T_prev, tipOn(piece.sliding));
+    iterations += pass.iterations;
+    if (pass.status != RefineStatus::kSolverFailed && (!best || better(options_, pass, *best, T_prev))) {
+      best = pass;
+      best_piece = piece;
+    }
+    return pass;
+  };
+  for (const Ranked& piece : ranked) {
+    if (std::find(tried.begin(), tried.end(), piece.sliding) != tried.end()) continue;
+    tried.push_back(piece.sliding);
+    const RefineResult pass = searchPiece(piece, first_round, piece.start);
+    if (pass.status != RefineStatus::kReached) continue;
+    SlidingDirections across = piece.sliding;
+    for (int i = 0; i < 4; ++i) {
+      const auto k = static_cast<std::size_t>(i);
+      const bool pulled = piece.sliding[k] == TendonSliding::kPulled;
+      const bool at_edge = pulled ? piece.box.lower(i) > 0.0 && pass.tensions(i) <= piece.box.lower(i)
+                                  : piece.box.upper(i) > 0.0 && pass.tensions(i) >= piece.box.upper(i);
+      if (at_edge) across[k] = pulled ? TendonSliding::kReleased : TendonSliding::kPulled;
+    }
+    const Box across_box = frictionPiece(state, across, max_tension_);
+    if (std::find(tried.begin(), tried.end(), across) == tried.end()) {
+      tried.push_back(across);
+      searchPiece(Ranked{0.0, across, across_box, pass.tensions}, first_round, pass.tensions);
+    }
+    break;
+  }
+  if (best && best->status != RefineStatus::kReached && options_.restarts > 0) {
+    const Ranked nearest = *best_piece;
+    searchPiece(nearest, options_, best->tensions);
+    for (const Ranked& piece : ranked) {
+      if (best->status == RefineStatus::kReached) break;
+      if (piece.sliding != nearest.sliding) searchPiece(piece, options_, piece.start);
+    }
+  }
+  if (!best) {
+    RefineResult failed;
+    failed.tensions = T0.cwiseMax(0.0).cwiseMin(max_tension_);
+    failed.tip.setConstant(std::numeric_limits<double>::quiet_NaN());
+    failed.distance = std::numeric_limits<double>::quiet_NaN();
+    best = failed;
+  }
+  best->iterations = iterations;
+  best->direction_passes = passes;
+  return *best;
+}
+
+RefineResult TipRefiner::refine(const Eigen::Vector3d& r_d, const Eigen::Vector4d& T0, const Eigen::Vector4d& T_prev,
+                                const kt_cosserat_sim::FrictionState& state) {
   if (!finite(r_d)) throw std::invalid_argument("refine: the goal (" + describe(r_d) + ") is not finite");
   if (!finite(T0)) throw std::invalid_argument("refine: the initial tensions (" + describe(T0) + ") are not finite");
   if (!finite(T_prev))
     throw std::invalid_argument("refine: the previous tensions (" + describe(T_prev) + ") are not finite");
+  checkState(state, max_tension_, "refine");
   const int solves_before = solver_->solves;
-  const TipFunction tip = [this](const Vector4d& T) { return solver_->tip(T); };
-
-  RefineResult best = Iteration(options_, max_tension_, r_d, T_prev, tip).run(T0);
-  if (best.status == RefineStatus::kSolverFailed) {
-    best.message =
-        "the forward model failed for the initial tensions " + describe(best.tensions) + ": " + solver_->last_problem;
-    best.solves = solver_->solves - solves_before;
-    return best;
+  RefineResult result;
+  if (!friction_) {
+    // Without friction the tip does not depend on the state: the solver runs as it always did (no state set).
+    result = search(options_, max_tension_, Box{Vector4d::Zero(), Vector4d::Constant(max_tension_)}, r_d, T0, T_prev,
+                    [this](const Vector4d& T) { return solver_->tip(T); });
+    result.direction_passes = 1;
+  } else {
+    result = refineWithFriction(r_d, T0, T_prev, state);
   }
-  if (!best.reachable && options_.restarts > 0) {
-    // Other starts against local minima of |e| (the map d -> tip folds: in water a bend of constant direction
-    // curls the tip back along its path), until one reaches the goal or `restarts` are used: the previous command;
-    // the first answer with each pair difference shifted by kLocalShift (near a fold the goal can lie just beyond
-    // the edge of the sheet found first and on another sheet close by: seen 0.79 mm from the first answer, 0.4 N
-    // away); then the best points, from separate neighbourhoods, of a coarse grid of pair differences without
-    // co-contraction (kStartGrid^2 solves in serpentine order, each warm-starting the next).
-    const auto fromDifferences = [](double d1, double d2) {
-      return Vector4d(std::max(d1, 0.0), std::max(d2, 0.0), std::max(-d1, 0.0), std::max(-d2, 0.0));
-    };
-    int iterations = best.iterations, used = 0;
-    std::vector<Vector4d> tried;
-    const auto tryStart = [&](const Vector4d& start) {
-      if (best.reachable || used >= options_.restarts) return;
-      ++used;
-      tried.push_back(start);
-      RefineResult candidate = Iteration(options_, max_tension_, r_d, T_prev, tip).run(start);
-      iterations += candidate.iterations;
-      if (candidate.status != RefineStatus::kSolverFailed && candidate.distance < best.distance) best = candidate;
-    };
-    if ((T_prev - T0).lpNorm<Eigen::Infinity>() > 1e-3) tryStart(T_prev);
-    const double d1 = best.tensions(0) - best.tensions(2), d2 = best.tensions(1) - best.tensions(3);
-    for (const Vector2d& shift : {Vector2d(-1, 0), Vector2d(1, 0), Vector2d(0, -1), Vector2d(0, 1)})
-      tryStart(fromDifferences(d1 + kLocalShift * shift(0), d2 + kLocalShift * shift(1)));
-    if (!best.reachable && used < options_.restarts) {
-      struct GridPoint {
-        double distance;
-        Vector4d T;
-      };
-      std::vector<GridPoint> grid;
-      for (int i = 0; i < kStartGrid; ++i)
-        for (int step = 0; step < kStartGrid; ++step) {
-          const int j = i % 2 ? kStartGrid - 1 - step : step;
-          const Vector4d T = fromDifferences(max_tension_ * (2.0 * i / (kStartGrid - 1) - 1.0),
-                                             max_tension_ * (2.0 * j / (kStartGrid - 1) - 1.0));
-          if (const std::optional<Vector3d> f = solver_->tip(T)) grid.push_back({(*f - r_d).norm(), T});
-        }
-      std::sort(grid.begin(), grid.end(),
-                [](const GridPoint& a, const GridPoint& b) { return a.distance < b.distance; });
-      const double spacing = 2.0 * max_tension_ / (kStartGrid - 1);
-      for (const GridPoint& g : grid) {
-        bool separate = true;
-        for (const Vector4d& s : tried) separate = separate && (g.T - s).lpNorm<Eigen::Infinity>() > 1.5 * spacing;
-        if (separate) tryStart(g.T);
-      }
-    }
-    best.iterations = iterations;
-  }
-  best.solves = solver_->solves - solves_before;
-  return best;
+  if (result.status == RefineStatus::kSolverFailed && result.message.empty())
+    result.message =
+        "the forward model failed for the initial tensions " + describe(result.tensions) + ": " + solver_->last_problem;
+  result.friction_state = kt_cosserat_sim::nextFrictionState(state, result.tensions);
+  result.solves = solver_->solves - solves_before;
+  return result;
 }
 
 }  // namespace kt_inverse

@@ -9,12 +9,15 @@
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <string>
+#include <tuple>
 #include <vector>
 
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "kt_inverse/tip_refiner.hpp"
 
 using namespace kt_inverse;
+using Eigen::Vector2d;
 using Eigen::Vector3d;
 using Eigen::Vector4d;
 
@@ -262,4 +265,187 @@ TEST(TipRefiner, RejectsBadInputWithAClearMessage) {
   EXPECT_FALSE(parseRedundancy("pretension", parsed).has_value());
   EXPECT_EQ(parsed.pretension, 0.0);
   EXPECT_EQ(redundancyName(parsed), "pretension=0");
+}
+
+// Without friction the refinement is the one from before the friction state was added (at 89db120): the same tensions
+// and tips bit for bit, after the same work, on a sequence of goals of one refiner (its warm start carried) for
+// min_tension and min_change, and on an unreachable goal (the restarts); a friction state passed changes nothing.
+TEST(TipRefiner, WithoutFrictionTheResultsAreThoseOfBeforeBitForBit) {
+  struct Expected {
+    int iterations, solves;
+    Vector4d tensions;
+    Vector3d tip;
+  };
+  const Vector4d known[] = {Vector4d(3, 0, 0, 2), Vector4d(1.5, 4, 2.5, 0.5), Vector4d(0, 2.5, 6, 0)};
+  const Vector4d guesses[] = {Vector4d(2.5, 0.5, 0.2, 2.4), Vector4d(1, 3, 2, 1), Vector4d(0.5, 2, 5, 0.5)};
+  const Expected min_tension[] = {
+      {5, 8, Vector4d(0x1.80000c25e589p+1, 0x0p+0, 0x0p+0, 0x1.00000c1eefb03p+1),
+       Vector3d(0x1.3bf2b73b9206cp-2, 0x1.c9a8e97bf78f2p-3, -0x1.311c4f8eb7999p-3)},
+      {12, 21, Vector4d(0x0p+0, 0x1.07bd545a496e3p+2, 0x1.fffb784fb243fp-1, 0x1.3de9420577255p-1),
+       Vector3d(0x1.386f845534384p-2, -0x1.2d43d1bd3cecp-4, 0x1.079abab1bf082p-2)},
+      {27, 39, Vector4d(0x0p+0, 0x1.400042fae251fp+1, 0x1.80004ece49f13p+2, 0x0p+0),
+       Vector3d(0x1.ad2aa14248d4fp-3, -0x1.4faf82ac9c67cp-3, 0x1.17c07002bfdb6p-4)}};
+  const Expected min_change[] = {
+      {13, 23, Vector4d(0x1.80000262285dp+1, 0x1.bdcb0d9f83601p-17, 0x1.12e9e64338f0fp-22, 0x1.000070917de77p+1),
+       Vector3d(0x1.3bf2c4165f421p-2, 0x1.c9a8f0422eac6p-3, -0x1.311c5063952ccp-3)},
+      {12, 28, Vector4d(0x1.20d4726112b14p+0, 0x1.01e3ed416b02ep+2, 0x1.1069f217cad76p+1, 0x1.0f1f1fc2a1132p-1),
+       Vector3d(0x1.386f89da70606p-2, -0x1.2d43d9616638fp-4, 0x1.079abb8edc615p-2)},
+      {29, 48, Vector4d(0x1.20d4726112b14p+0, 0x1.83c6a5083d28cp+1, 0x1.c8350e9b41ccfp+2, 0x1.0f1f1fc2a1132p-1),
+       Vector3d(0x1.ad2989ebbb87ep-3, -0x1.4faea3ff9a1adp-3, 0x1.17bfb3d00590fp-4)}};
+  const auto expectSame = [](const RefineResult& r, const Expected& e) {
+    EXPECT_EQ(r.status, RefineStatus::kReached) << r.message;
+    EXPECT_EQ(r.iterations, e.iterations);
+    EXPECT_EQ(r.solves, e.solves);
+    EXPECT_EQ(r.direction_passes, 1);
+    for (int i = 0; i < 4; ++i) EXPECT_EQ(r.tensions(i), e.tensions(i)) << "tendon " << i + 1;
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(r.tip(i), e.tip(i)) << "axis " << i;
+  };
+  // Not the rest state: without friction it must not matter.
+  kt_cosserat_sim::FrictionState state;
+  state.sliding[1] = kt_cosserat_sim::TendonSliding::kReleased;
+  state.base_tensions = Vector4d(2, 7, 1, 0);
+  auto goals = kt_cosserat_sim::makeForwardSolver(kModel, kSolver);
+  for (const char* name : {"min_tension", "min_change"}) {
+    TipRefiner refiner(kModel, kSolver, withRedundancy(name));
+    Vector4d previous(1, 1, 1, 1);
+    for (int i = 0; i < 3; ++i) {
+      const Vector3d goal = goals->solve(known[i]).tipPosition();
+      const RefineResult r =
+          refiner.refine(goal, guesses[i], previous, i == 1 ? state : kt_cosserat_sim::FrictionState{});
+      SCOPED_TRACE(std::string(name) + " goal " + std::to_string(i));
+      expectSame(r, (std::string(name) == "min_tension" ? min_tension : min_change)[i]);
+      const kt_cosserat_sim::FrictionState next =
+          kt_cosserat_sim::nextFrictionState(i == 1 ? state : kt_cosserat_sim::FrictionState{}, r.tensions);
+      EXPECT_EQ(r.friction_state.base_tensions, next.base_tensions);
+      EXPECT_TRUE(r.friction_state.sliding == next.sliding);
+      previous = r.tensions;
+    }
+  }
+  TipRefiner far(kModel, kSolver, RefinerOptions{});
+  const RefineResult r = far.refine(Vector3d(0.3, 0, 0), Vector4d(5, 5, 5, 5), Vector4d(5, 5, 5, 5), state);
+  EXPECT_EQ(r.status, RefineStatus::kNearest);
+  EXPECT_EQ(r.iterations, 128);
+  EXPECT_EQ(r.solves, 313);
+  EXPECT_EQ(r.tensions, Vector4d(0x1.63528864f460fp+2, 0x0p+0, 0x0p+0, 0x1.6361bdd4685fp+1));
+  EXPECT_EQ(r.tip, Vector3d(0x1.af4d5aed0c715p-3, 0x1.43171d6a55b11p-3, -0x1.43284f836a096p-4));
+}
+
+namespace {
+
+kt_cosserat_sim::LimbModel withFriction(double mu) {
+  kt_cosserat_sim::LimbModel model = kModel;
+  model.tendon_friction = mu;
+  return model;
+}
+
+// The friction state after commanding `tendon1` (N) in order to tendon 1 from rest, the others slack.
+kt_cosserat_sim::FrictionState historyOfTendon1(const kt_cosserat_sim::LimbModel& model,
+                                                const std::vector<double>& tendon1) {
+  auto solver = kt_cosserat_sim::makeForwardSolver(model, kSolver);
+  for (double T : tendon1) EXPECT_TRUE(solver->solve(Vector4d(T, 0, 0, 0)).converged);
+  return solver->frictionState();
+}
+
+// The tip of T applied from `state`, by a solver of its own.
+Vector3d tipFrom(const kt_cosserat_sim::LimbModel& model, const kt_cosserat_sim::FrictionState& state,
+                 const Vector4d& T) {
+  auto solver = kt_cosserat_sim::makeForwardSolver(model, kSolver);
+  solver->setFrictionState(state);
+  const kt_cosserat_sim::RodSolution rod = solver->solve(T);
+  EXPECT_TRUE(rod.converged) << rod.message;
+  return rod.tipPosition();
+}
+
+}  // namespace
+
+// mu = 0.2. History A: tendon 1 pulled up to 6 N (pulled at 6 N); history B: pulled to 9 N and released down to 5.5 N
+// (released at 5.5 N). Commanding T1 = 5.8 N moves the tip to different places after A (tendon 1 released: its
+// tension grows along it) and after B (pulled: it decays): two goals, the tips of (5.8, 0.3, 0, 0) N after A and after
+// B. Each is reached from its own history with those tensions, and is unreachable from the other one (it lies in that
+// state's dead band, as the brute force of limb_model.md's hysteresis loop shows: about 1 cm away), where the nearest
+// tip is reported. A goal beyond both states (T1 = 6.5 N, pulled either way) gets the same tensions from both. Every
+// answer is checked from its own state by an independent solver, and the friction state reported is the one the
+// command leaves.
+TEST(TipRefinerFriction, TheAnswerDependsOnTheHistoryAndReachesTheGoalFromItsOwnState) {
+  const kt_cosserat_sim::LimbModel model = withFriction(0.2);
+  const kt_cosserat_sim::FrictionState A = historyOfTendon1(model, {1, 2, 3, 4, 5, 6});
+  const kt_cosserat_sim::FrictionState B = historyOfTendon1(model, {1, 3, 5, 7, 9, 7, 5.5});
+  ASSERT_EQ(A.sliding[0], kt_cosserat_sim::TendonSliding::kPulled);
+  ASSERT_EQ(B.sliding[0], kt_cosserat_sim::TendonSliding::kReleased);
+  const Vector4d command(5.8, 0.3, 0, 0);
+  const Vector3d after_A = tipFrom(model, A, command), after_B = tipFrom(model, B, command);
+  ASSERT_GT((after_A - after_B).norm(), 0.01);  // the hysteresis: the same command, tips centimetres apart
+  const RefinerOptions o;
+  TipRefiner refiner(model, kSolver, o);
+  const auto check = [&](const kt_cosserat_sim::FrictionState& state, const Vector3d& goal) {
+    // Started from the state's own tensions (a walk's previous command) as the guess.
+    const RefineResult r = refiner.refine(goal, state.base_tensions, state.base_tensions, state);
+    EXPECT_NEAR((tipFrom(model, state, r.tensions) - goal).norm(), r.distance, 1e-7);
+    const kt_cosserat_sim::FrictionState next = kt_cosserat_sim::nextFrictionState(state, r.tensions);
+    EXPECT_EQ(r.friction_state.base_tensions, next.base_tensions);
+    EXPECT_TRUE(r.friction_state.sliding == next.sliding);
+    return r;
+  };
+  for (const auto& [own, other, goal] : {std::make_tuple(A, B, after_A), std::make_tuple(B, A, after_B)}) {
+    const RefineResult reached = check(own, goal);
+    EXPECT_EQ(reached.status, RefineStatus::kReached) << reached.message;
+    EXPECT_LE(reached.distance, o.tip_tolerance);
+    EXPECT_LE((reached.tensions - command).lpNorm<Eigen::Infinity>(), 1e-3) << reached.tensions.transpose();
+    const RefineResult dead_band = check(other, goal);
+    EXPECT_EQ(dead_band.status, RefineStatus::kNearest) << dead_band.message;
+    EXPECT_GT(dead_band.distance, 5e-3);
+    EXPECT_GT((dead_band.tensions - reached.tensions).lpNorm<Eigen::Infinity>(), 0.1);
+  }
+  const Vector3d beyond = tipFrom(model, A, Vector4d(6.5, 0.3, 0, 0));
+  const RefineResult from_A = check(A, beyond), from_B = check(B, beyond);
+  EXPECT_EQ(from_A.status, RefineStatus::kReached) << from_A.message;
+  EXPECT_EQ(from_B.status, RefineStatus::kReached) << from_B.message;
+  EXPECT_LE((from_A.tensions - from_B.tensions).lpNorm<Eigen::Infinity>(), 1e-3);
+}
+
+// A walk of goals under mu = 0.2, each the tip of a small tension step without co-contraction applied from the state
+// the walk's own commands left (so that it is reachable): the refiner, fed the state its previous answers left,
+// reaches every goal within tip_tolerance on the friction model, from that state (checked independently), whatever
+// direction each tendon moves in; a goal asked twice (a dwell) keeps its tensions (to 1e-4 N: not across a kink).
+TEST(TipRefinerFriction, AWalkOfGoalsIsReachedFromTheCarriedState) {
+  const kt_cosserat_sim::LimbModel model = withFriction(0.2);
+  TipRefiner refiner(model, kSolver, RefinerOptions{});
+  std::mt19937 random(5);
+  std::uniform_real_distribution<double> step(-0.4, 0.4);
+  Vector2d d(2.0, -1.0);
+  kt_cosserat_sim::FrictionState state;  // the refiner's answers applied in order
+  Vector4d previous = Vector4d::Zero();
+  int reversals = 0;
+  for (int k = 0; k < 25; ++k) {
+    const Vector2d d_next = (d + Vector2d(step(random), step(random))).cwiseMax(-6.0).cwiseMin(6.0);
+    reversals += (d_next - d).dot(d) < 0.0;
+    d = d_next;
+    const Vector4d T(std::max(d(0), 0.0), std::max(d(1), 0.0), std::max(-d(0), 0.0), std::max(-d(1), 0.0));
+    const Vector3d goal = tipFrom(model, state, T);
+    for (int repeat = 0; repeat < (k % 10 == 9 ? 2 : 1); ++repeat) {
+      const RefineResult r = refiner.refine(goal, previous, previous, state);
+      ASSERT_EQ(r.status, RefineStatus::kReached) << "step " << k << ": " << r.message;
+      EXPECT_LE((tipFrom(model, state, r.tensions) - goal).norm(), RefinerOptions{}.tip_tolerance + 1e-8) << k;
+      if (repeat == 1) {
+        EXPECT_LE((r.tensions - previous).lpNorm<Eigen::Infinity>(), 1e-4) << k;
+      }
+      state = r.friction_state;
+      previous = r.tensions;
+    }
+  }
+  EXPECT_GT(reversals, 3);  // tendons changed direction along the walk
+}
+
+TEST(TipRefinerFriction, AFrictionStateOutsideTheBoxIsRefused) {
+  TipRefiner refiner(withFriction(0.2), kSolver, RefinerOptions{});
+  kt_cosserat_sim::FrictionState state;
+  state.base_tensions(2) = std::numeric_limits<double>::quiet_NaN();
+  try {
+    refiner.refine(Vector3d(0.5, 0, 0), Vector4d::Zero(), Vector4d::Zero(), state);
+    ADD_FAILURE() << "a non-finite friction state was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("friction state"), std::string::npos) << e.what();
+  }
+  state.base_tensions = Vector4d(0, 0, 11, 0);
+  EXPECT_THROW(refiner.tip(Vector4d::Zero(), state), std::invalid_argument);
 }

@@ -1,8 +1,10 @@
 // Exact inverse kinematics on the Cosserat model (issue 9): tendon tensions in the box [0, T_max] whose model tip
 // reaches a goal r_d, found from a learned guess by a bounded Gauss-Newton / SQP iteration on the forward solver,
 // the redundancy of the four tendons resolved by a selectable secondary objective, and goals outside the reachable
-// set answered with the nearest reachable tip. The method, its equations and its convergence criteria are described
-// in tip_refiner.cpp and docs/exact_ik.md. Eigen and kt_cosserat_sim only, no ROS.
+// set answered with the nearest reachable tip. With tendon friction (LimbModel::tendon_friction > 0) the model's tip
+// depends on the limb's friction state too (tendon_friction.hpp): the refinement is made from the state the limb is in
+// when the command is sent and reports the state the command leaves it in. The method, its equations and its
+// convergence criteria are described in tip_refiner.cpp and docs/exact_ik.md. Eigen and kt_cosserat_sim only, no ROS.
 #pragma once
 
 #include <Eigen/Core>
@@ -61,7 +63,12 @@ struct RefineResult {
   double distance = 0.0;  ///< m, |tip - r_d|: for an unreachable goal the distance to the nearest reachable tip
   int iterations = 0;     ///< outer iterations, all starts together
   int solves = 0;         ///< forward solves, all starts together
-  std::string message;    ///< why, for kNotConverged and kSolverFailed; empty otherwise
+  /// Sliding-direction patterns the refinement worked on (with friction: see tip_refiner.cpp); 1 without friction.
+  int direction_passes = 0;
+  /// The friction state after `tensions` are applied from the refinement's state: nextFrictionState(state, tensions)
+  /// (also for kSolverFailed, whose tensions are the clamped guess), for the caller to carry to the next command.
+  kt_cosserat_sim::FrictionState friction_state;
+  std::string message;  ///< why, for kNotConverged and kSolverFailed; empty otherwise
 };
 
 class TipRefiner {
@@ -75,22 +82,32 @@ class TipRefiner {
 
   /// Tensions that reach the goal r_d (m, limb_base), starting from the guess T0 (N; e.g. a TensionPredictor's
   /// output, clamped into the box here). T_prev (N) is the previous command, used by kMinChange (and as one of the
-  /// restarts). Throws std::invalid_argument for a non-finite r_d, T0 or T_prev. The forward solver stays warm
-  /// from its last solve (near the result's tensions), so a sequence of nearby goals is cheap.
-  RefineResult refine(const Eigen::Vector3d& r_d, const Eigen::Vector4d& T0, const Eigen::Vector4d& T_prev);
-  /// refine() with T_prev = T0.
+  /// restarts). `state` is the limb's friction state when the command is sent (the one the previous command left,
+  /// RefineResult::friction_state; default: at rest): every trial solve starts from it, so the answer does not depend
+  /// on the refinement's own trials. Without friction it changes nothing. Throws std::invalid_argument for a
+  /// non-finite r_d, T0 or T_prev, or a state whose base tensions are not within the box. The forward solver stays
+  /// warm from its last solve (near the result's tensions), so a sequence of nearby goals is cheap.
+  RefineResult refine(const Eigen::Vector3d& r_d, const Eigen::Vector4d& T0, const Eigen::Vector4d& T_prev,
+                      const kt_cosserat_sim::FrictionState& state = kt_cosserat_sim::FrictionState{});
+  /// refine() with T_prev = T0, from rest.
   RefineResult refine(const Eigen::Vector3d& r_d, const Eigen::Vector4d& T0) { return refine(r_d, T0, T0); }
 
-  /// The model's tip (m) for tensions in the box (std::invalid_argument otherwise); nullopt when the solver fails.
-  std::optional<Eigen::Vector3d> tip(const Eigen::Vector4d& tensions);
+  /// The model's tip (m) for tensions in the box applied from the friction state `state` (default: at rest; the
+  /// same validation as refine()), std::invalid_argument otherwise; nullopt when the solver fails.
+  std::optional<Eigen::Vector3d> tip(const Eigen::Vector4d& tensions,
+                                     const kt_cosserat_sim::FrictionState& state = kt_cosserat_sim::FrictionState{});
 
   const RefinerOptions& options() const { return options_; }
   double maxTension() const { return max_tension_; }
 
  private:
   struct Solver;
+  // refine() on a limb with tendon friction (tip_refiner.cpp).
+  RefineResult refineWithFriction(const Eigen::Vector3d& r_d, const Eigen::Vector4d& T0, const Eigen::Vector4d& T_prev,
+                                  const kt_cosserat_sim::FrictionState& state);
   RefinerOptions options_;
   double max_tension_;
+  bool friction_;  // tendon_friction > 0: the tip depends on the friction state
   std::unique_ptr<Solver> solver_;
 };
 
