@@ -465,6 +465,12 @@ class Iteration {
       if (d_(k) + h > d_hi_(k) || d_(k) + h < d_lo_(k)) h = -h;
       Vector2d d = d_;
       d(k) += h;
+      // With friction a piece's bound can hold the active tendon (released at its base tension): the other way,
+      // or the column would be zero and stage A could not move d_k.
+      if (surfaceTensions(d) == T_) {
+        h = -h;
+        d(k) = d_(k) + h;
+      }
       const std::optional<Vector3d> f = tip_(surfaceTensions(d));
       if (!f) return false;
       Jd_.col(k) = (*f - f_) / h;
@@ -666,20 +672,23 @@ RefineResult search(const RefinerOptions& options, double max_tension, const Box
 
 // The piece of the box where tendon i slides as sliding[i] when applied from `state` (file comment, "Tendon
 // friction"): pulled T_i >= b_i, released T_i <= b_i, the side of a direction other than the state's open (T_i = b_i
-// keeps the state's direction), kKinkMargin off b_i. A released side below zero keeps T_i = 0 (zero tension is the same
-// either way); a direction whose side is empty (pulled from b_i = T_max) becomes the state's.
+// keeps the state's direction), kKinkMargin off b_i. sliding is made valid first: a tendon at zero tension is pulled
+// (from zero a tension can only rise; at zero the direction does not matter), one at T_max released.
 Box frictionPiece(const kt_cosserat_sim::FrictionState& state, kt_cosserat_sim::SlidingDirections& sliding,
                   double max_tension) {
+  using kt_cosserat_sim::TendonSliding;
   Box box{Vector4d::Zero(), Vector4d::Constant(max_tension)};
   for (int i = 0; i < 4; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    const double b = state.base_tensions(i), margin = sliding[k] == state.sliding[k] ? 0.0 : kKinkMargin;
-    if (sliding[k] == kt_cosserat_sim::TendonSliding::kPulled && b + margin > max_tension)
-      sliding[k] = state.sliding[k];
-    if (sliding[k] == kt_cosserat_sim::TendonSliding::kPulled)
-      box.lower(i) = sliding[k] == state.sliding[k] ? b : b + margin;
+    const double b = state.base_tensions(i);
+    if (b == 0.0) sliding[k] = TendonSliding::kPulled;
+    if (b == max_tension) sliding[k] = TendonSliding::kReleased;
+    if (b == 0.0) continue;  // [0, T_max]
+    const double margin = sliding[k] == state.sliding[k] ? 0.0 : kKinkMargin;
+    if (sliding[k] == TendonSliding::kPulled)
+      box.lower(i) = std::min(b + margin, max_tension);
     else
-      box.upper(i) = std::max(sliding[k] == state.sliding[k] ? b : b - margin, 0.0);
+      box.upper(i) = std::max(b - margin, 0.0);
   }
   // A pair whose tendons slide opposite ways: its co-contraction no longer cancels (the released tendon's tension
   // grows along it, the pulled one's decays), and moves the tip by centimetres (measured: 5 cm for 4 N at mu = 0.2), so

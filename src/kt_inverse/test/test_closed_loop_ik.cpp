@@ -28,9 +28,10 @@ const Eigen::Vector4d kGoalTensions[] = {{3, 9, 1, 4}, {6, 2, 5, 1}, {1, 1, 8, 3
 
 class SimulatedLimb {
  public:
-  explicit SimulatedLimb(double modulus_scale) {
+  explicit SimulatedLimb(double modulus_scale, double tendon_friction = 0.0) {
     LimbModel model;
     model.material.youngs_modulus *= modulus_scale;
+    model.tendon_friction = tendon_friction;
     solver_ = kt_cosserat_sim::makeForwardSolver(model, SolverOptions{});
   }
   Eigen::Vector3d tip(const Eigen::Vector4d& T) {
@@ -38,6 +39,7 @@ class SimulatedLimb {
     EXPECT_TRUE(s.converged) << s.message;
     return s.tipPosition();
   }
+  const kt_cosserat_sim::FrictionState& frictionState() const { return solver_->frictionState(); }
 
  private:
   std::unique_ptr<kt_cosserat_sim::ForwardSolver> solver_;
@@ -145,6 +147,53 @@ TEST(ClosedLoopIk, BadInputIsRefusedAndChangesNothing) {
   EXPECT_EQ(ik->last()->corrections, before.corrections);
   EXPECT_THROW(ClosedLoopIk(nullptr, LimbModel{}, SolverOptions{}, RefinerOptions{}, FeedbackOptions{}),
                std::invalid_argument);
+}
+
+// With tendon friction (mu = 0.2, on the IK model and on the limb) the IK model carries the friction state of the
+// commands it returned: after every command, first or correction, it is the limb's (which applied the same commands);
+// the model tip of each command is its tip from the state before it (an independent solver); on the matched limb the
+// first command reaches each goal of a walk (tips of small steps applied from the limb's state, tendons moving both
+// ways); on a stiffer limb the corrections run from the carried state; reset() puts it back at rest.
+TEST(ClosedLoopIk, WithFrictionTheIkModelCarriesTheStateOfItsCommands) {
+  LimbModel model;
+  model.tendon_friction = 0.2;
+  ClosedLoopIk ik(loadPredictor(shippedModelPath(ModelKind::kFfnn)), model, SolverOptions{}, RefinerOptions{},
+                  FeedbackOptions{});
+  // The tip of T applied from `state` on the model with Young's modulus x scale, by a solver of its own.
+  const auto tipFrom = [&](const kt_cosserat_sim::FrictionState& state, const Eigen::Vector4d& T, double scale = 1.0) {
+    LimbModel scaled = model;
+    scaled.material.youngs_modulus *= scale;
+    auto solver = kt_cosserat_sim::makeForwardSolver(scaled, SolverOptions{});
+    solver->setFrictionState(state);
+    return solver->solve(T).tipPosition();
+  };
+  const auto sameState = [](const kt_cosserat_sim::FrictionState& a, const kt_cosserat_sim::FrictionState& b) {
+    return a.base_tensions == b.base_tensions && a.sliding == b.sliding;
+  };
+  const Eigen::Vector4d walk[] = {{2, 0, 0, 1}, {2.4, 0.3, 0, 0}, {2.1, 0.6, 0, 0}, {1.8, 0.2, 0, 0}, {2.2, 0, 0, 0.3}};
+  for (const double scale : {1.0, 1.2}) {
+    SimulatedLimb limb(scale, 0.2);  // at rest, as the IK model after reset()
+    ik.reset();
+    Eigen::Vector4d T = Eigen::Vector4d::Zero();
+    Eigen::Vector3d tip = limb.tip(T);
+    for (const Eigen::Vector4d& tensions : walk) {
+      const Eigen::Vector3d goal = tipFrom(limb.frictionState(), tensions, scale);
+      for (int command = 0; command < (scale == 1.0 ? 1 : 3); ++command) {
+        const kt_cosserat_sim::FrictionState before = ik.frictionState();
+        T = ik.predict(tip, T, goal);
+        tip = limb.tip(T);
+        EXPECT_TRUE(sameState(ik.frictionState(), limb.frictionState())) << "scale " << scale << ", " << T.transpose();
+        EXPECT_TRUE(sameState(ik.frictionState(), kt_cosserat_sim::nextFrictionState(before, T)));
+        EXPECT_LT((ik.last()->model_tip - tipFrom(before, T)).norm(), 1e-7) << "command " << command;
+        if (scale == 1.0) {
+          EXPECT_LT((tip - goal).norm(), 1e-5) << tensions.transpose();
+        }
+      }
+    }
+  }
+  EXPECT_FALSE(sameState(ik.frictionState(), kt_cosserat_sim::FrictionState{}));
+  ik.reset();
+  EXPECT_TRUE(sameState(ik.frictionState(), kt_cosserat_sim::FrictionState{}));
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <sstream>
 #include <string>
@@ -426,4 +427,39 @@ TEST(KtIkBinary, RunsTheLimbOfALimbFile) {
   EXPECT_EQ(1, bad.status);
   EXPECT_NE(std::string::npos, bad.err.find(limb + ": cannot open: No such file or directory")) << bad.err;
   EXPECT_TRUE(bad.out.empty());
+}
+
+// With tendon friction (mu = 0.2) the rollout refines each step from the simulator's friction state and carries that
+// state to the next step: a walk of goals (small tension steps without co-contraction, both ways, each applied from
+// the rollout's own state so that it is reachable) is reached at every step within the refiner's tolerance, by the
+// simulator's tip; the state after each step is the one its tensions leave; reset() puts it back at rest.
+TEST(IkRollout, WithFrictionAWalkOfGoalsIsReachedFromTheCarriedState) {
+  ModelFlags flags;
+  flags.tendon_friction = 0.2;
+  IkRollout rollout(makePredictor(smallWeights(ModelKind::kFfnn), "ffnn"), flags, RefinerOptions{});
+  auto goals = kt_cosserat_sim::makeForwardSolver(flags.model(), flags.solverOptions());
+  const double steps[][2] = {{1.0, 0.5},   {0.3, 0.2}, {0.2, -0.3}, {-0.4, -0.2}, {-0.3, 0.4}, {0.5, 0.1},
+                             {-0.2, -0.5}, {0.1, 0.3}, {-0.3, 0.2}, {0.4, -0.1},  {0.2, 0.2},  {-0.5, -0.3}};
+  Eigen::Vector2d d(1.5, -0.5);
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const auto& s : steps) {
+      d += Eigen::Vector2d(s[0], s[1]);
+      const Eigen::Vector4d T(std::max(d(0), 0.0), std::max(d(1), 0.0), std::max(-d(0), 0.0), std::max(-d(1), 0.0));
+      const kt_cosserat_sim::FrictionState before = rollout.frictionState();
+      goals->setFrictionState(before);
+      const Eigen::Vector3d goal = goals->solve(T).tipPosition();
+      const RolloutStep step = rollout.step(goal);
+      ASSERT_TRUE(step.solved) << step.problem;
+      ASSERT_TRUE(step.refined.has_value());
+      EXPECT_EQ(RefineStatus::kReached, step.refined->status) << step.refined->message;
+      EXPECT_LT((step.tip - goal).norm(), RefinerOptions{}.tip_tolerance + 1e-8) << d.transpose();
+      const kt_cosserat_sim::FrictionState after = kt_cosserat_sim::nextFrictionState(before, step.tensions);
+      EXPECT_EQ(after.base_tensions, rollout.frictionState().base_tensions);
+      EXPECT_TRUE(after.sliding == rollout.frictionState().sliding);
+    }
+    rollout.reset();  // the second pass from rest again
+    EXPECT_EQ(Eigen::Vector4d::Zero(), rollout.frictionState().base_tensions);
+    EXPECT_TRUE(rollout.frictionState().sliding == kt_cosserat_sim::FrictionState{}.sliding);
+    d = Eigen::Vector2d(1.5, -0.5);
+  }
 }

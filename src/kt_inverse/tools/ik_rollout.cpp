@@ -28,8 +28,10 @@ void IkRollout::setRefining(bool on) {
 
 void IkRollout::reset() {
   predictor_->reset();
-  // A sequence does not depend on what ran before it (kt_evaluate interleaves raw and refined loops).
+  // A sequence does not depend on what ran before it (kt_evaluate interleaves raw and refined loops): the limb at rest,
+  // its tendons too (with friction, the shape depends on how the tensions got where they are).
   solver_->resetWarmStart();
+  solver_->setFrictionState(kt_cosserat_sim::FrictionState{});
   tip_ = rest_tip_;
   tensions_.setZero();
 }
@@ -40,7 +42,8 @@ RolloutStep IkRollout::step(const Eigen::Vector3d& goal) {
   s.tensions = clampTensions(s.predicted, max_tension_);
   if (refines()) {
     const auto t0 = std::chrono::steady_clock::now();
-    s.refined = refiner_->refine(goal, s.tensions, tensions_);
+    // From the simulator's friction state: the state the limb is in when this command is sent.
+    s.refined = refiner_->refine(goal, s.tensions, tensions_, solver_->frictionState());
     s.refine_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     // A refiner whose model failed for the guess leaves the clamped prediction (the simulator then says why).
     if (s.refined->status != RefineStatus::kSolverFailed) s.tensions = s.refined->tensions;

@@ -1,7 +1,8 @@
 // The closed loop of the paper's evaluation (section V) and of kt_ik: the model predicts T_d from the current
 // state s(n) = [r(n), T(n)] and the goal r_d(n); T_d is clamped into [0, max_tension]; optionally the TipRefiner
 // makes it exact on the model (T_d its warm start, T(n) the previous command); the simulator applies the result;
-// the applied tensions and the simulator's tip become the next state.
+// the applied tensions and the simulator's tip become the next state. With tendon friction the simulator's friction
+// state (its sliding directions) is carried from step to step as well, and the refiner works from it.
 #pragma once
 
 #include <Eigen/Core>
@@ -38,14 +39,19 @@ class IkRollout {
 
   /// Switches the refinement given to the constructor off or back on (std::logic_error when none was given).
   void setRefining(bool on);
-  /// Back to the rest state: tensions 0, the rest tip, the model's history cleared.
+  /// Back to the rest state: tensions 0, the rest tip, the model's history cleared, the friction state at rest
+  /// (FrictionState{}).
   void reset();
-  /// One waypoint. goal must be finite (std::invalid_argument otherwise).
+  /// One waypoint. goal must be finite (std::invalid_argument otherwise). The refinement starts from the simulator's
+  /// friction state, and the simulator's solve advances it; a step the simulator cannot solve leaves it (and the
+  /// state) unchanged.
   RolloutStep step(const Eigen::Vector3d& goal);
 
   const Eigen::Vector3d& tip() const { return tip_; }
   const Eigen::Vector4d& tensions() const { return tensions_; }
   const Eigen::Vector3d& restTip() const { return rest_tip_; }
+  /// The simulator's friction state: the one the next step's command is applied from.
+  const kt_cosserat_sim::FrictionState& frictionState() const { return solver_->frictionState(); }
   double limbLength() const { return length_; }
   bool refines() const { return refiner_.has_value() && refining_; }
   TensionPredictor& predictor() { return *predictor_; }

@@ -26,6 +26,7 @@ void ClosedLoopIk::reset() {
   guess_->reset();
   corrector_.reset();
   last_.reset();
+  friction_ = kt_cosserat_sim::FrictionState{};
 }
 
 Eigen::Vector4d ClosedLoopIk::predict(const Eigen::Vector3d& r, const Eigen::Vector4d& T, const Eigen::Vector3d& r_d) {
@@ -40,10 +41,11 @@ IkStep ClosedLoopIk::first(const Eigen::Vector3d& r, const Eigen::Vector4d& T, c
   const double max_tension = refiner_.maxTension();
   const Eigen::Vector4d guess = clampTensions(guess_->predict(r, T, r_d), max_tension);
   const Eigen::Vector4d previous = last_ ? last_->tensions : clampTensions(T, max_tension);
-  const RefineResult refined = refiner_.refine(r_d, guess, previous);
+  const RefineResult refined = refiner_.refine(r_d, guess, previous, friction_);
   if (refined.status == RefineStatus::kSolverFailed) {
     throw std::runtime_error("the IK model could not be solved: " + refined.message);
   }
+  friction_ = refined.friction_state;
   IkStep step;
   step.goal = r_d;
   step.tensions = refined.tensions;
@@ -63,8 +65,9 @@ IkStep ClosedLoopIk::correction(const Eigen::Vector3d& r) {
                      coContraction(step.tensions));
   }
   step.tensions = corrector_.correct(r);
-  const std::optional<Eigen::Vector3d> tip = refiner_.tip(step.tensions);
+  const std::optional<Eigen::Vector3d> tip = refiner_.tip(step.tensions, friction_);
   if (!tip) throw std::runtime_error("the IK model could not be solved for the corrected command");
+  friction_ = kt_cosserat_sim::nextFrictionState(friction_, step.tensions);
   step.model_tip = *tip;
   const double distance = (*tip - step.goal).norm();
   step.nearest_distance = std::min(step.nearest_distance, distance);
@@ -83,7 +86,9 @@ TipJacobian ClosedLoopIk::modelJacobian(const Eigen::Vector4d& at, const Eigen::
     const double step = at(tendon) + kJacobianStep <= refiner_.maxTension() ? kJacobianStep : -kJacobianStep;
     Eigen::Vector4d T = at;
     T(tendon) += step;
-    const std::optional<Eigen::Vector3d> moved = refiner_.tip(T);
+    // On the model's smooth piece of the directions the command left (friction_): a state whose base tensions are T
+    // keeps them whatever side of `at` T lies on, so the difference does not straddle a kink (tip_refiner.cpp).
+    const std::optional<Eigen::Vector3d> moved = refiner_.tip(T, kt_cosserat_sim::FrictionState{friction_.sliding, T});
     if (!moved) throw std::runtime_error("the IK model could not be solved for its tip Jacobian");
     J.col(pair) = sign * (*moved - tip) / step;
   }

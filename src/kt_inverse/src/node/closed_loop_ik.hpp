@@ -11,6 +11,9 @@
 //   is not stepped again (its history holds one step per goal). One forward solve gives the model's tip of each
 //   corrected command, for the report.
 // A goal sent twice in a row therefore continues correcting, which is what a repeated set-point asks for.
+// With tendon friction (the IK model's tendon_friction > 0) the IK model carries the friction state of the commands
+// returned (each one advances it; reset() puts it back at rest, the limb's state at start-up): the refinement, the
+// model tip of a correction and the corrector's first Jacobian are taken from it. Without friction nothing changes.
 // last() tells what the model side of the last command was (the node's kt/ik_result and markers).
 #pragma once
 
@@ -46,7 +49,8 @@ class ClosedLoopIk : public TensionPredictor {
                const FeedbackOptions& feedback);
 
   ModelKind kind() const override { return guess_->kind(); }
-  /// Resets the learned model's history, the corrector's mismatch estimate and the goal.
+  /// Resets the learned model's history, the corrector's mismatch estimate, the goal and the IK model's friction state
+  /// (to rest).
   void reset() override;
   /// See the file comment. Throws std::invalid_argument for a non-finite input (nothing changes then), what the
   /// learned model throws, and std::runtime_error when the IK model cannot be solved. Every model tip is
@@ -55,6 +59,8 @@ class ClosedLoopIk : public TensionPredictor {
   Eigen::Vector4d predict(const Eigen::Vector3d& r, const Eigen::Vector4d& T, const Eigen::Vector3d& r_d) override;
 
   const std::optional<IkStep>& last() const { return last_; }
+  /// The IK model's friction state after the commands returned so far (at rest after construction and reset()).
+  const kt_cosserat_sim::FrictionState& frictionState() const { return friction_; }
 
  private:
   // Tension step of the Jacobian's finite differences, N (tip steps of 0.05 to 0.15 mm, far above the solver's
@@ -62,7 +68,8 @@ class ClosedLoopIk : public TensionPredictor {
   static constexpr double kJacobianStep = 1e-3;
   IkStep first(const Eigen::Vector3d& r, const Eigen::Vector4d& T, const Eigen::Vector3d& r_d);
   IkStep correction(const Eigen::Vector3d& r);
-  // d tip / d (T1 - T3, T2 - T4) of the IK model at `at` (its tip `tip`), by forward differences.
+  // d tip / d (T1 - T3, T2 - T4) of the IK model at `at` (its tip `tip`, the command that left friction_), by forward
+  // differences.
   TipJacobian modelJacobian(const Eigen::Vector4d& at, const Eigen::Vector3d& tip);
   // The co-contraction per pair that the redundancy resolution asks for near the command T.
   Eigen::Vector2d coContraction(const Eigen::Vector4d& T) const;
@@ -71,6 +78,7 @@ class ClosedLoopIk : public TensionPredictor {
   TipRefiner refiner_;
   ClosedLoopCorrector corrector_;
   std::optional<IkStep> last_;
+  kt_cosserat_sim::FrictionState friction_;  // of the IK model, after the commands returned
 };
 
 }  // namespace inverse_node
