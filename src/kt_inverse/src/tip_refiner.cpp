@@ -700,10 +700,16 @@ Box frictionPiece(const kt_cosserat_sim::FrictionState& state, kt_cosserat_sim::
   return box;
 }
 
-// The answer of a pass is better than the best so far: reached before not, then the lower secondary objective
-// among reached ones, the smaller distance among the others.
+// A piece's answer within tip_tolerance of the goal (a stage can also end stationary a little farther, within
+// reach_tolerance, which counts as reached; with friction the next piece may do better).
+bool hit(const RefinerOptions& o, const RefineResult& r) {
+  return r.status == RefineStatus::kReached && r.distance <= o.tip_tolerance;
+}
+
+// The answer of a pass is better than the best so far: a hit before not, then the lower secondary objective among
+// hits, the smaller distance among the others.
 bool better(const RefinerOptions& o, const RefineResult& a, const RefineResult& b, const Vector4d& T_prev) {
-  const bool a_reached = a.status == RefineStatus::kReached, b_reached = b.status == RefineStatus::kReached;
+  const bool a_reached = hit(o, a), b_reached = hit(o, b);
   if (a_reached != b_reached) return a_reached;
   if (a_reached) return secondary(o, a.tensions, T_prev) < secondary(o, b.tensions, T_prev);
   return a.distance < b.distance;
@@ -829,7 +835,7 @@ RefineResult TipRefiner::refineWithFriction(const Vector3d& r_d, const Vector4d&
     if (std::find(tried.begin(), tried.end(), piece.sliding) != tried.end()) continue;
     tried.push_back(piece.sliding);
     const RefineResult pass = searchPiece(piece, first_round, piece.start);
-    if (pass.status != RefineStatus::kReached) continue;
+    if (!hit(options_, pass)) continue;
     SlidingDirections across = piece.sliding;
     for (int i = 0; i < 4; ++i) {
       const auto k = static_cast<std::size_t>(i);
@@ -845,11 +851,11 @@ RefineResult TipRefiner::refineWithFriction(const Vector3d& r_d, const Vector4d&
     }
     break;
   }
-  if (best && best->status != RefineStatus::kReached && options_.restarts > 0) {
+  if (best && !hit(options_, *best) && options_.restarts > 0) {
     const Ranked nearest = *best_piece;
     searchPiece(nearest, options_, best->tensions);
     for (const Ranked& piece : ranked) {
-      if (best->status == RefineStatus::kReached) break;
+      if (hit(options_, *best)) break;
       if (piece.sliding != nearest.sliding) searchPiece(piece, options_, piece.start);
     }
   }
