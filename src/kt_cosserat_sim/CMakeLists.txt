@@ -203,6 +203,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_extensible_law.cpp
     test/test_solver_properties.cpp
     test/test_tendon_friction.cpp
+    test/test_tendon_stick.cpp
     test/test_worked_examples.cpp
   )
   # Debian's catkin_add_gtest links GTest::gtest only (no main()): gtest_main supplies it.

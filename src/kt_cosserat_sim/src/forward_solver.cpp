@@ -3,6 +3,10 @@
 #include "kt_cosserat_sim/shooting_solver.hpp"
 #include "kt_cosserat_sim/two_stage_solver.hpp"
 
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
 namespace kt_cosserat_sim {
 
 RodSolution ForwardSolver::solve(const Tensions& tensions) {
@@ -13,10 +17,29 @@ RodSolution ForwardSolver::solve(const Tensions& tensions) {
     rejected.message = *problem;
     return rejected;
   }
-  const FrictionState next = nextFrictionState(friction_state_, tensions);
-  RodSolution solution = solveValid(tensions, next.sliding);
-  if (solution.converged) friction_state_ = next;
+  FrictionState next = nextFrictionState(friction_state_, tensions);
+  RodSolution solution = solveValid(tensions, friction_state_, next);
+  if (solution.converged) friction_state_ = std::move(next);
   return solution;
+}
+
+void ForwardSolver::setFrictionState(const FrictionState& state) {
+  const std::size_t points = state.profile.size();
+  if (points != 0 && points != profile_points_) {
+    std::ostringstream out;
+    out << "friction state: the tension profile has " << points << " points, this solver's grid " << profile_points_
+        << (profile_points_ == 0 ? " (it records no profile)" : "");
+    throw std::invalid_argument(out.str());
+  }
+  for (std::size_t j = 0; j < points; ++j) {
+    if (!state.profile[j].allFinite() || (state.profile[j].array() < 0.0).any()) {
+      std::ostringstream out;
+      out << "friction state: the tension profile at point " << j << " is not finite and non-negative ("
+          << state.profile[j].transpose() << ")";
+      throw std::invalid_argument(out.str());
+    }
+  }
+  friction_state_ = state;
 }
 
 std::unique_ptr<ForwardSolver> makeForwardSolver(const LimbModel& model, const SolverOptions& options,

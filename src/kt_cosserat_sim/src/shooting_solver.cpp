@@ -65,7 +65,7 @@ RodState derivative(const TaperedRod& rod, double s, const RodState& y, const Te
 }  // namespace
 
 ShootingSolver::ShootingSolver(const LimbModel& model, const SolverOptions& options, int steps_per_interval)
-    : ForwardSolver(model.max_tension), rod_(model), options_(options), steps_per_interval_(steps_per_interval) {
+    : ForwardSolver(model.max_tension, 0), rod_(model), options_(options), steps_per_interval_(steps_per_interval) {
   if (auto problem = validate(model)) throw std::invalid_argument(*problem);
   if (auto problem = validate(options)) throw std::invalid_argument(*problem);
   if (model.tendon_friction != 0.0) {
@@ -151,7 +151,8 @@ bool ShootingSolver::newton(const Tensions& tensions, Unknowns& x, int& iteratio
   return false;
 }
 
-RodSolution ShootingSolver::solveValid(const Tensions& tensions, const SlidingDirections& /*sliding*/) {
+RodSolution ShootingSolver::solveValid(const Tensions& tensions, const FrictionState& /*previous*/,
+                                       FrictionState& /*next*/) {
   RodSolution solution;
   solution.tensions = tensions;
   // After a large change of the tensions the previous base state can lie outside Newton's basin: fall back to the

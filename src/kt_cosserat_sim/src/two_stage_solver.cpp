@@ -30,7 +30,9 @@ Twist bracket(const Twist& a, const Twist& b) { return {a.w.cross(b.v) - b.w.cro
 }  // namespace
 
 TwoStageSolver::TwoStageSolver(const LimbModel& model, const SolverOptions& options)
-    : ForwardSolver(model.max_tension), rod_(model), options_(options) {
+    : ForwardSolver(model.max_tension, 2 * static_cast<std::size_t>(std::max(options.nodes - 1, 0)) + 1),
+      rod_(model),
+      options_(options) {
   if (auto problem = validate(model)) throw std::invalid_argument(*problem);
   if (auto problem = validate(options)) throw std::invalid_argument(*problem);
   h_ = model.geometry.length / (options.nodes - 1);
@@ -95,21 +97,30 @@ void TwoStageSolver::computeLoads(const State& state, std::vector<SectionLoad>& 
 }
 
 // The capstan law T_i(s) = T_i(0) exp(-/+ mu theta_i(s)) (tendon_friction.hpp) on the fine grid, theta_i summed
-// over the angles between the successive unit tangents R t_i of the tendon path.
-void TwoStageSolver::capstanProfile(const State& state, const Tensions& tensions, const SlidingDirections& sliding,
-                                    std::vector<Tensions>& tension) const {
+// over the angles between the successive unit tangents R t_i of the tendon path, with the stick rule against the
+// previous profile: a tendon whose base tension is unchanged keeps it, another slides only where the law lies below
+// (released) or above (pulled) it. Without a previous profile every tendon slides along its whole length.
+void TwoStageSolver::capstanProfile(const State& state, const Tensions& tensions, const FrictionState& previous,
+                                    const SlidingDirections& sliding, std::vector<Tensions>& tension) const {
   tension.assign(sections_.size(), tensions);
   const double mu = rod_.model().tendon_friction;
   if (mu == 0.0) return;
   Tensions theta = Tensions::Zero();
-  std::array<Eigen::Vector3d, kTendonCount> previous;
+  std::array<Eigen::Vector3d, kTendonCount> last_tangent;
   for (std::size_t j = 0; j < sections_.size(); ++j) {
     const auto tangents = tendonTangents(sections_[j], state.strain[j]);
     for (int i = 0; i < kTendonCount; ++i) {
       const Eigen::Vector3d t = state.pose[j].R * tangents[i];
-      if (j > 0) theta(i) += std::atan2(previous[i].cross(t).norm(), previous[i].dot(t));
-      previous[i] = t;
-      tension[j](i) = capstanTension(tensions(i), sliding[i], mu, theta(i));
+      if (j > 0) theta(i) += std::atan2(last_tangent[i].cross(t).norm(), last_tangent[i].dot(t));
+      last_tangent[i] = t;
+      const double capstan = capstanTension(tensions(i), sliding[i], mu, theta(i));
+      if (previous.profile.empty()) {
+        tension[j](i) = capstan;
+      } else if (tensions(i) == previous.base_tensions(i)) {
+        tension[j](i) = previous.profile[j](i);
+      } else {
+        tension[j](i) = stickSlipTension(capstan, sliding[i], previous.profile[j](i));
+      }
     }
   }
 }
@@ -168,7 +179,8 @@ void TwoStageSolver::integratePoses(State& state) const {
   }
 }
 
-RodSolution TwoStageSolver::solveValid(const Tensions& tensions, const SlidingDirections& sliding) {
+RodSolution TwoStageSolver::solveValid(const Tensions& tensions, const FrictionState& previous, FrictionState& next) {
+  const SlidingDirections& sliding = next.sliding;
   RodSolution solution;
   solution.tensions = tensions;
   // Warm start along a sequence of nearby commands; after a jump of the tensions (the dataset's uniform draws) the
@@ -182,13 +194,13 @@ RodSolution TwoStageSolver::solveValid(const Tensions& tensions, const SlidingDi
   if (!near_previous || (friction && sliding != warm_sliding_)) anderson_ = AndersonHistory{};
   std::vector<SectionLoad> loads(sections_.size());
   std::vector<Tensions> tension;
-  capstanProfile(state, tensions, sliding, tension);
+  capstanProfile(state, tensions, previous, sliding, tension);
   const bool gravity = rod_.model().environment.hasGravity() && weight_beyond_.front() != 0.0;
   if (!gravity && !friction) {
     solution.iterations = 1;
     if (!solveStrains(tension, loads, StrainGuess::kFromNeighbours, state, solution)) return solution;
     integratePoses(state);
-  } else if (!iterateFixedPoint(tensions, sliding, state, loads, tension, solution)) {
+  } else if (!iterateFixedPoint(tensions, previous, sliding, state, loads, tension, solution)) {
     anderson_ = AndersonHistory{};  // like the warm start, the history only survives successful solves
     return solution;
   }
@@ -198,6 +210,12 @@ RodSolution TwoStageSolver::solveValid(const Tensions& tensions, const SlidingDi
   warm_ = std::move(state);
   warm_tensions_ = tensions;
   warm_sliding_ = sliding;
+  // The profile is the limb's memory for the stick rule; without friction there is none to keep.
+  if (friction) {
+    next.profile = std::move(tension);
+  } else {
+    next.profile.clear();
+  }
   return assembled;
 }
 
@@ -206,9 +224,9 @@ RodSolution TwoStageSolver::solveValid(const Tensions& tensions, const SlidingDi
 // iterates (Walker & Ni 2011): the plain iteration converges linearly at a rate of about 0.4 for this limb, Anderson
 // mixing in a few iterations. Without gravity the loads stay zero; without friction the profile is constant and not
 // part of the iterate.
-bool TwoStageSolver::iterateFixedPoint(const Tensions& tensions, const SlidingDirections& sliding, State& state,
-                                       std::vector<SectionLoad>& loads, std::vector<Tensions>& tension,
-                                       RodSolution& solution) {
+bool TwoStageSolver::iterateFixedPoint(const Tensions& tensions, const FrictionState& previous,
+                                       const SlidingDirections& sliding, State& state, std::vector<SectionLoad>& loads,
+                                       std::vector<Tensions>& tension, RodSolution& solution) {
   constexpr int kHistory = 5;
   const std::size_t points = sections_.size();
   const bool extensible = rod_.model().axial_law == AxialLaw::kExtensible;
@@ -261,7 +279,7 @@ bool TwoStageSolver::iterateFixedPoint(const Tensions& tensions, const SlidingDi
     if (!solveStrains(tension, loads, guess, state, solution)) return false;
     integratePoses(state);
     if (gravity) computeLoads(state, shape_loads);
-    capstanProfile(state, tensions, sliding, shape_tension);
+    capstanProfile(state, tensions, previous, sliding, shape_tension);
     pack(shape_loads, shape_tension, y);
     f = y - x;
     // The shape is in equilibrium with `loads`; its own distal loads differ from them by the residual.

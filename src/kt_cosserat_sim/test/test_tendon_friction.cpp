@@ -227,21 +227,37 @@ INSTANTIATE_TEST_SUITE_P(EachTendon, CapstanArc,
                                             ::testing::Values(kPulled, kReleased)));
 
 // The friction state the solver carries: the same command gives another shape when it was reached by pulling than
-// by releasing, and repeating a command keeps the shape of the direction it came with.
+// by releasing, and repeating a command keeps the shape of the state it came with.
 TEST(FrictionSolver, TheShapeDependsOnTheDirectionTheTensionCameFrom) {
   auto solver = makeForwardSolver(withFriction(LimbModel{}, 0.2), SolverOptions{});
   ASSERT_TRUE(solver->solve(Tensions(2, 0, 0, 0)).converged);
   const RodSolution pulled = solver->solve(Tensions(3, 0, 0, 0));
   ASSERT_TRUE(pulled.converged) << pulled.message;
   EXPECT_EQ(solver->frictionState().sliding[0], kPulled);
-  ASSERT_TRUE(solver->solve(Tensions(4, 0, 0, 0)).converged);
+  const RodSolution at_four = solver->solve(Tensions(4, 0, 0, 0));
+  ASSERT_TRUE(at_four.converged) << at_four.message;
   const RodSolution released = solver->solve(Tensions(3, 0, 0, 0));
   ASSERT_TRUE(released.converged) << released.message;
   EXPECT_EQ(solver->frictionState().sliding[0], kReleased);
-  // Released, the tension grows toward the tip: more bending, the tip nearer the base along the rest axis x.
-  EXPECT_LT(released.tipPosition().x(), pulled.tipPosition().x() - 1e-3);
+  // Released from 4 N, the tendon slides from the base out to where 3 e^{mu theta} meets the profile the pull to
+  // 4 N left, 4 e^{-mu theta4}, and sticks beyond it with that profile: min(4 e^{-mu theta4}, 3 e^{mu theta}). So
+  // its tension nowhere exceeds the 4 N profile, the sliding piece is a run from the base, and the tip keeps the
+  // tip tension of 4 N, which exceeds the 3 N pulled one (4 e^{-mu theta4(L)} > 3 e^{-mu theta3(L)}).
+  EXPECT_EQ(released.tendon_tension.front()(0), 3.0);
+  bool sticking = false;
+  for (std::size_t k = 0; k < released.nodeCount(); ++k) {
+    const double stuck = at_four.tendon_tension[k](0);
+    EXPECT_LE(released.tendon_tension[k](0), stuck) << "node " << k;
+    if (released.tendon_tension[k](0) == stuck) sticking = true;
+    if (sticking) {
+      EXPECT_EQ(released.tendon_tension[k](0), stuck) << "slides again at node " << k;
+    }
+  }
+  EXPECT_EQ(released.tendon_tension.back()(0), at_four.tendon_tension.back()(0));
   EXPECT_LT(pulled.tendon_tension.back()(0), 3.0);
-  EXPECT_GT(released.tendon_tension.back()(0), 3.0);
+  EXPECT_GT(released.tendon_tension.back()(0), pulled.tendon_tension.back()(0));
+  // The higher tension of the released tendon bends the limb more: the tip nearer the base along the rest axis x.
+  EXPECT_LT(released.tipPosition().x(), pulled.tipPosition().x() - 1e-3);
   const RodSolution repeated = solver->solve(Tensions(3, 0, 0, 0));
   ASSERT_TRUE(repeated.converged);
   EXPECT_EQ(solver->frictionState().sliding[0], kReleased);

@@ -269,9 +269,10 @@ std::vector<std::uint8_t> assignSplit(int episodes, double test_fraction, std::u
 
 void solveEpisode(ForwardSolver& solver, const DatasetConfig& config, int episode, Dataset& dataset,
                   std::vector<StepFailure>& failures) {
-  // With tendon friction the solver keeps each tendon's sliding direction from its previous episode; the rest step
-  // that opens every episode makes it irrelevant (a tendon at zero tension carries no friction, and from there a
-  // tension that rises is pulled), so the data do not depend on which thread solved what.
+  // With tendon friction the solver keeps each tendon's friction state (sliding direction and tension profile) from
+  // its previous episode; the rest step that opens every episode makes it irrelevant (a tendon released to zero
+  // tension keeps a zero profile, and from there a tension that rises is pulled by the plain capstan law), so the
+  // data do not depend on which thread solved what.
   solver.resetWarmStart();
   const std::vector<Tensions> tensions = episodeTensions(config, episode);
   dataset.mode[static_cast<std::size_t>(episode)] = static_cast<std::uint8_t>(episodeMode(config, episode));

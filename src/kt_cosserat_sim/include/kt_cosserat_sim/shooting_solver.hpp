@@ -26,7 +26,7 @@ class ShootingSolver final : public ForwardSolver {
   void resetWarmStart() override { has_warm_ = false; }
 
  protected:
-  RodSolution solveValid(const Tensions& tensions, const SlidingDirections& sliding) override;
+  RodSolution solveValid(const Tensions& tensions, const FrictionState& previous, FrictionState& next) override;
 
  private:
   using Unknowns = Eigen::Matrix<double, 6, 1>;

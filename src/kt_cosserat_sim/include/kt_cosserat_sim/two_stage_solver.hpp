@@ -16,7 +16,9 @@
 // stages: stage one with the profile of the current shape, stage two, the profile of the new shape, iterated (with
 // the same Anderson mixing) until neither the loads nor the profile change. theta_i is accumulated over the fine
 // grid as the angle between successive unit tangents R t_i (exact for a tendon that turns in one plane, second order
-// in h otherwise). Without friction the profile is T_i everywhere and nothing is iterated for it.
+// in h otherwise). Where a tendon sticks the profile is the previous converged one (the stick rule of
+// tendon_friction.hpp), recorded on the same fine grid so that a tendon that keeps its base tension keeps exactly
+// the profile, midpoints included. Without friction the profile is T_i everywhere and nothing is iterated for it.
 #pragma once
 
 #include "kt_cosserat_sim/forward_solver.hpp"
@@ -37,7 +39,7 @@ class TwoStageSolver final : public ForwardSolver {
   void resetWarmStart() override;
 
  protected:
-  RodSolution solveValid(const Tensions& tensions, const SlidingDirections& sliding) override;
+  RodSolution solveValid(const Tensions& tensions, const FrictionState& previous, FrictionState& next) override;
 
  private:
   // Everything on the fine grid of 2 (N - 1) + 1 points: nodes at even, midpoints at odd indices.
@@ -48,9 +50,10 @@ class TwoStageSolver final : public ForwardSolver {
 
   State straightState() const;
   void computeLoads(const State& state, std::vector<SectionLoad>& loads) const;
-  // T_i(s_j) of the capstan law along the shape of `state` for the base tensions `tensions`.
-  void capstanProfile(const State& state, const Tensions& tensions, const SlidingDirections& sliding,
-                      std::vector<Tensions>& tension) const;
+  // T_i(s_j) along the shape of `state` for the base tensions `tensions` from the friction state `previous`: the
+  // capstan law of the directions `sliding` where the tendon slides, previous.profile where it sticks.
+  void capstanProfile(const State& state, const Tensions& tensions, const FrictionState& previous,
+                      const SlidingDirections& sliding, std::vector<Tensions>& tension) const;
   // Where Newton's method at each section starts: the previous solution there, or extrapolated from the two
   // distal sections just solved (better when the tensions changed).
   enum class StrainGuess { kPrevious, kFromNeighbours };
@@ -61,8 +64,9 @@ class TwoStageSolver final : public ForwardSolver {
                     State& state, RodSolution& solution) const;
   // Stages one and two iterated to the fixed point of the shape-dependent weight and (with friction) tension
   // profile; `loads` and `tension` end as those of the final shape.
-  bool iterateFixedPoint(const Tensions& tensions, const SlidingDirections& sliding, State& state,
-                         std::vector<SectionLoad>& loads, std::vector<Tensions>& tension, RodSolution& solution);
+  bool iterateFixedPoint(const Tensions& tensions, const FrictionState& previous, const SlidingDirections& sliding,
+                         State& state, std::vector<SectionLoad>& loads, std::vector<Tensions>& tension,
+                         RodSolution& solution);
   void integratePoses(State& state) const;
   RodSolution assemble(const Tensions& tensions, const State& state, const std::vector<SectionLoad>& loads,
                        const std::vector<Tensions>& tension) const;
