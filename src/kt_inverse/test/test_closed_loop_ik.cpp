@@ -187,8 +187,12 @@ TEST(ClosedLoopIk, WithFrictionTheIkModelCarriesTheStateOfItsCommands) {
         EXPECT_LT((ik.last()->model_tip - tipFrom(before, T)).norm(), 1e-7) << "command " << command;
         if (scale == 1.0) {
           EXPECT_LT((tip - goal).norm(), 1e-5) << tensions.transpose();
+        } else {
+          std::printf("%s%.4f", command == 0 ? "mu 0.2, Young's modulus x1.2: error after each command, mm: " : " ",
+                      1e3 * (tip - goal).norm());
         }
       }
+      if (scale != 1.0) std::printf("\n");
     }
   }
   EXPECT_FALSE(sameState(ik.frictionState(), kt_cosserat_sim::FrictionState{}));
