@@ -35,8 +35,9 @@ std::string forwardUsage(const std::string& program) {
       << "Forward kinematics of the four-tendon Cosserat limb. Reads one configuration per line from stdin,\n"
       << "\"T1 T2 T3 T4\" (tendon tensions in N, whitespace-separated), and prints the tip \"x y z\" in metres in\n"
       << "limb_base, one line per good configuration, 12 significant digits. Blank lines and '#' comments are\n"
-      << "skipped. Successive lines warm-start the solver and, with tendon friction, carry each tendon's sliding\n"
-      << "direction: pulled when its tension rose, released when it fell, its last direction when unchanged.\n"
+      << "skipped. Successive lines warm-start the solver and, with tendon friction, carry the friction state:\n"
+      << "each tendon pulled when its tension rose, released when it fell, its last direction when unchanged,\n"
+      << "and the tension it sticks at where it does not slide (limb_model.md).\n"
       << "\n"
       << "options:\n"
       << modelFlagsHelp()
