@@ -52,27 +52,28 @@
 // previous command, then the best points of a coarse grid of pair differences) and the best is kept.
 //
 // Tendon friction (LimbModel::tendon_friction = mu > 0, kt_cosserat_sim/tendon_friction.hpp). The tip then depends
-// on the friction state S the command is applied from: f_S(T) = f_sigma(T) with sigma the sliding directions of
-// nextFrictionState(S, T) (tendon i pulled where T_i > b_i, released where T_i < b_i, S's direction where T_i = b_i,
-// b = S's base tensions), and f_sigma(T) the tip with the directions fixed at sigma, smooth in T. f_S is not smooth
-// where a T_i crosses b_i: the capstan factor along tendon i changes from exp(+mu theta) to exp(-mu theta), so the
-// tip jumps (by centimetres; the dead band of a real tendon shrunk to a point). A forward difference across b_i
-// measures that jump, not a derivative, and the goals of a walk, close to the current tip, put T_i next to b_i: the
-// common case. Hence the refinement works on the smooth pieces: the piece of sigma is the box with T_i in [b_i, T_max]
-// for a pulled tendon and [0, b_i] for a released one (a side whose direction is not S's stays kKinkMargin off b_i,
-// where the tendon would keep S's direction; from b_i = 0 a tendon can only be pulled), and on it f_S = f_sigma. Every
-// trial solve of a piece is made with the state (sigma, T) for its own T, which keeps sigma whatever T is, so no
-// solve depends on the trials before it. The search above runs on one piece at a time with the piece as its box:
-// every answer is consistent with its directions by construction. Order: the pieces ranked by their linearised
-// answer at the state, |f_sigma(b) + J D - r_d| minimised over D on the piece's side of b (the box QP of step (2),
-// J measured on S's own piece: 4 solves, and one solve of f_sigma(b) per piece), searched in that order without
+// on the friction state S the command is applied from (each tendon's sliding direction, base tension b_i and tension
+// profile): f_S(T). Tendon i slides as pulled where T_i > b_i, released where T_i < b_i (S's direction at T_i = b_i),
+// and a released tendon first slides only near the base, the rest sticking (the stick rule): f_S is continuous but
+// not smooth where a T_i crosses b_i, its slope on the release side a fraction of that on the pull side. A forward
+// difference across b_i mixes the two, and the goals of a walk, close to the current tip, put T_i next to b_i: the
+// common case. Hence the refinement works on the pieces of fixed sliding directions sigma: the box with T_i in
+// [b_i, T_max] for a pulled tendon and [0, b_i] for a released one (a side whose direction is not S's stays
+// kKinkMargin off b_i, where the tendon keeps S's direction; from b_i = 0 a tendon can only be pulled), on which f_S
+// is smooth. Every trial solve starts from S itself (its state set before the solve), so no solve depends on the
+// trials before it, and the search above runs on one piece at a time with the piece as its box: its differences stay
+// inside it (freshJacobian, measureCoContraction and stage A's steps turn back at the piece's bounds), and every
+// answer is consistent with its directions. Order: the pieces ranked by their linearised answer at the state,
+// |f_S(b) + J_sigma D - r_d| minimised over D on the piece's side of b (the box QP of step (2); J_sigma's columns the
+// one-sided differences at b on each tendon's side: up to 9 solves for all pieces), searched in that order without
 // restarts until one reaches the goal; a reached answer held at a piece edge next to a base tension is also searched
-// across that edge (its secondary objective may be lower there: a slack tendon released instead of held at b_i), the
-// better kept. When no piece reaches the goal, the restarts, on the piece of the nearest answer first, then on the
-// others, until one reaches it. In a pair whose tendons slide opposite ways the co-contraction no longer cancels
-// (kCoContractionReach does not hold), so stage B runs wherever stage A stops. Goals in the dead band of the state
-// (the tip of T_1 = 5.8 N pulled, from a tendon pulled up to 6 N) are unreachable: the nearest tip is the answer.
-// Without friction there is one search on the plain solver (the state is not touched).
+// across that edge (its secondary objective may be lower there), the better kept. When no piece reaches the goal,
+// the restarts, on the piece of the nearest answer first, then on the others, until one reaches it. In a pair whose
+// tendons slide opposite ways the co-contraction no longer cancels (kCoContractionReach does not hold), so stage B
+// runs wherever stage A stops. The answer is solved once more from S: its tip is reported and the state it leaves
+// (with the profile) is RefineResult::friction_state. Some goals are out of reach from a state (a tip that needs a
+// distal tension the stuck part does not have): the nearest tip is the answer. Without friction there is one search
+// on the plain solver.
 #include "kt_inverse/tip_refiner.hpp"
 
 #include <Eigen/Dense>
@@ -327,11 +328,6 @@ struct TipRefiner::Solver {
     forward->setFrictionState(state);
     return tip(T);
   }
-  // f_sigma(T) of the file comment: the tip of T with every tendon sliding as `sliding` says, whatever T is. The
-  // state's base tensions are T itself, and a tendon whose tension is unchanged keeps its direction.
-  std::optional<Vector3d> tipSliding(const Vector4d& T, const kt_cosserat_sim::SlidingDirections& sliding) {
-    return tipFrom(T, kt_cosserat_sim::FrictionState{sliding, T});
-  }
 };
 
 namespace {
@@ -573,7 +569,8 @@ class Iteration {
   bool freshJacobian() {
     if (jacobian_fresh_) return true;
     for (int i = 0; i < 4; ++i) {
-      const double h = T_(i) + kStepTension <= max_ ? kStepTension : -kStepTension;
+      // Inside the box: with friction a piece's bound is a base tension, across which the tip has a kink.
+      const double h = T_(i) + kStepTension <= hi_(i) ? kStepTension : -kStepTension;
       Vector4d T = T_;
       T(i) += h;
       const std::optional<Vector3d> f = tip_(T);
@@ -590,9 +587,11 @@ class Iteration {
     for (const auto& pair : kPairs) {
       Vector4d g = Vector4d::Zero();
       g(pair[0]) = g(pair[1]) = 1.0;
-      const double h =
-          std::max(T_(pair[0]), T_(pair[1])) + kStepCommonMode <= max_ ? kStepCommonMode : -kStepCommonMode;
-      if (std::min(T_(pair[0]), T_(pair[1])) + h < 0.0) continue;  // a limb pinned at both bounds of this pair
+      const double h = T_(pair[0]) + kStepCommonMode <= hi_(pair[0]) && T_(pair[1]) + kStepCommonMode <= hi_(pair[1])
+                           ? kStepCommonMode
+                           : -kStepCommonMode;
+      // A limb pinned at both bounds of this pair (or, with friction, a piece too narrow for the step).
+      if (T_(pair[0]) + h < lo_(pair[0]) || T_(pair[1]) + h < lo_(pair[1])) continue;
       const std::optional<Vector3d> f = tip_(T_ + h * g);
       if (!f) return false;
       const Vector3d measured = (*f - f_) / h;
@@ -691,8 +690,8 @@ Box frictionPiece(const kt_cosserat_sim::FrictionState& state, kt_cosserat_sim::
       box.upper(i) = std::max(b - margin, 0.0);
   }
   // A pair whose tendons slide opposite ways: its co-contraction no longer cancels (the released tendon's tension
-  // grows along it, the pulled one's decays), and moves the tip by centimetres (measured: 5 cm for 4 N at mu = 0.2), so
-  // stage B may be needed anywhere.
+  // grows along it, the pulled one's decays), and can move the tip by centimetres (measured with the full-sliding law
+  // of before the stick rule: 5 cm for 4 N at mu = 0.2), so stage B may be needed anywhere.
   for (const auto& pair : kPairs)
     if (sliding[static_cast<std::size_t>(pair[0])] != sliding[static_cast<std::size_t>(pair[1])] &&
         box.upper(pair[0]) > 0.0 && box.upper(pair[1]) > 0.0)
@@ -733,20 +732,26 @@ TipRefiner::~TipRefiner() = default;
 TipRefiner::TipRefiner(TipRefiner&&) noexcept = default;
 TipRefiner& TipRefiner::operator=(TipRefiner&&) noexcept = default;
 
-namespace {
-
-void checkState(const kt_cosserat_sim::FrictionState& state, double max_tension, const char* caller) {
-  if (auto problem = kt_cosserat_sim::validateTensions(state.base_tensions, max_tension))
+// The friction state's base tensions in the box, its profile one the solver can take (ForwardSolver::
+// setFrictionState checks it; the solver keeps it, which changes nothing: every solve sets its own state).
+void TipRefiner::checkState(const kt_cosserat_sim::FrictionState& state, const char* caller) {
+  if (auto problem = kt_cosserat_sim::validateTensions(state.base_tensions, max_tension_))
     throw std::invalid_argument(std::string(caller) + ": the friction state's base tensions: " + *problem);
+  try {
+    solver_->forward->setFrictionState(state);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string(caller) + ": the friction state: " + e.what());
+  }
 }
 
-}  // namespace
-
 std::optional<Eigen::Vector3d> TipRefiner::tip(const Eigen::Vector4d& tensions,
-                                               const kt_cosserat_sim::FrictionState& state) {
+                                               const kt_cosserat_sim::FrictionState& state,
+                                               kt_cosserat_sim::FrictionState* after) {
   if (auto problem = kt_cosserat_sim::validateTensions(tensions, max_tension_)) throw std::invalid_argument(*problem);
-  checkState(state, max_tension_, "tip");
-  return solver_->tipFrom(tensions, state);
+  checkState(state, "tip");
+  const std::optional<Vector3d> f = solver_->tipFrom(tensions, state);
+  if (f && after) *after = solver_->forward->frictionState();
+  return f;
 }
 
 // The pieces of sliding directions (file comment, "Tendon friction"), ranked, then searched in that order.
@@ -755,9 +760,12 @@ RefineResult TipRefiner::refineWithFriction(const Vector3d& r_d, const Vector4d&
   using kt_cosserat_sim::SlidingDirections;
   using kt_cosserat_sim::TendonSliding;
   const Vector4d& b = state.base_tensions;
-  const auto tipOn = [this](const SlidingDirections& sliding) {
-    return [this, sliding](const Vector4d& T) { return solver_->tipSliding(T, sliding); };
-  };
+  // Every trial from `state` itself: on a piece, nextFrictionState gives the piece's directions.
+  const TipFunction tip = [this, &state](const Vector4d& T) { return solver_->tipFrom(T, state); };
+  RefineResult failed;
+  failed.tensions = T0.cwiseMax(0.0).cwiseMin(max_tension_);
+  failed.tip.setConstant(std::numeric_limits<double>::quiet_NaN());
+  failed.distance = std::numeric_limits<double>::quiet_NaN();
   // Every piece: the tendons with tension may slide either way, from zero tension a tendon can only be pulled.
   std::vector<SlidingDirections> pieces;
   for (int mask = 0; mask < 16; ++mask) {
@@ -771,40 +779,35 @@ RefineResult TipRefiner::refineWithFriction(const Vector3d& r_d, const Vector4d&
     }
     if (valid) pieces.push_back(sliding);
   }
-  // Ranking: the linearised answer of each piece at the state, f_sigma(b) + J D = r_d with D on the piece's side of
-  // b (the box QP of step (2)), J measured once on the state's own piece (4 solves), f_sigma(b) one solve per piece.
-  // The goal of a small step is then searched first on the piece that reaches it, without trying the others.
-  const SlidingDirections& own = state.sliding;
-  const std::optional<Vector3d> f_own = solver_->tipSliding(b, own);
-  if (!f_own) {
-    RefineResult failed;
-    failed.tensions = T0.cwiseMax(0.0).cwiseMin(max_tension_);
-    failed.tip.setConstant(std::numeric_limits<double>::quiet_NaN());
-    failed.distance = std::numeric_limits<double>::quiet_NaN();
-    failed.message = "the forward model failed for the state's tensions " + describe(b) + ": " + solver_->last_problem;
-    return failed;
-  }
-  Jacobian J;
+  // Ranking: the linearised answer of each piece at the state, f(b) + J_sigma D = r_d with D on the piece's side of b
+  // (the box QP of step (2)); J_sigma's column i is tendon i's one-sided difference on its side of b_i (pulling on,
+  // or releasing, which first only slides the tendon near the base): 1 + up to 8 solves for all pieces.
+  const std::optional<Vector3d> f_b = tip(b);
+  if (!f_b) return failed;
+  Jacobian J_pull = Jacobian::Zero(), J_release = Jacobian::Zero();
   for (int i = 0; i < 4; ++i) {
-    Vector4d T = b;
-    const double h = b(i) + kStepTension <= max_tension_ ? kStepTension : -kStepTension;
-    T(i) += h;
-    const std::optional<Vector3d> f = solver_->tipSliding(T, own);
-    J.col(i) = f ? Vector3d((*f - *f_own) / h) : Vector3d::Zero();
+    for (const double h : {kStepTension, -kStepTension}) {
+      if (b(i) + h < 0.0 || b(i) + h > max_tension_) continue;
+      Vector4d T = b;
+      T(i) += h;
+      const std::optional<Vector3d> f = tip(T);
+      if (f) (h > 0.0 ? J_pull : J_release).col(i) = (*f - *f_b) / h;
+    }
   }
   struct Ranked {
-    double predicted;  // m, |f_sigma(b) + J D - r_d|
+    double predicted;  // m, |f(b) + J_sigma D - r_d|
     SlidingDirections sliding;
     Box box;
     Vector4d start;  // b + D
   };
   std::vector<Ranked> ranked;
-  const double mu = kInitialDamping * (J.transpose() * J).trace() / 4.0;
   for (SlidingDirections sliding : pieces) {
     const Box box = frictionPiece(state, sliding, max_tension_);
-    const std::optional<Vector3d> f = sliding == own ? f_own : solver_->tipSliding(b, sliding);
-    if (!f) continue;
-    const Vector3d e = r_d - *f;
+    Jacobian J;
+    for (int i = 0; i < 4; ++i)
+      J.col(i) = sliding[static_cast<std::size_t>(i)] == TendonSliding::kPulled ? J_pull.col(i) : J_release.col(i);
+    const double mu = kInitialDamping * (J.transpose() * J).trace() / 4.0;
+    const Vector3d e = r_d - *f_b;
     const Vector4d D = boxLeastSquares<4>(J, e, mu, Vector4d(box.lower - b), Vector4d(box.upper - b));
     ranked.push_back({(J * D - e).norm(), sliding, box, b + D});
   }
@@ -823,7 +826,7 @@ RefineResult TipRefiner::refineWithFriction(const Vector3d& r_d, const Vector4d&
   std::vector<SlidingDirections> tried;
   const auto searchPiece = [&](const Ranked& piece, const RefinerOptions& options, const Vector4d& start) {
     ++passes;
-    RefineResult pass = search(options, max_tension_, piece.box, r_d, start, T_prev, tipOn(piece.sliding));
+    RefineResult pass = search(options, max_tension_, piece.box, r_d, start, T_prev, tip);
     iterations += pass.iterations;
     if (pass.status != RefineStatus::kSolverFailed && (!best || better(options_, pass, *best, T_prev))) {
       best = pass;
@@ -859,13 +862,7 @@ RefineResult TipRefiner::refineWithFriction(const Vector3d& r_d, const Vector4d&
       if (piece.sliding != nearest.sliding) searchPiece(piece, options_, piece.start);
     }
   }
-  if (!best) {
-    RefineResult failed;
-    failed.tensions = T0.cwiseMax(0.0).cwiseMin(max_tension_);
-    failed.tip.setConstant(std::numeric_limits<double>::quiet_NaN());
-    failed.distance = std::numeric_limits<double>::quiet_NaN();
-    best = failed;
-  }
+  if (!best) return failed;
   best->iterations = iterations;
   best->direction_passes = passes;
   return *best;
@@ -877,7 +874,7 @@ RefineResult TipRefiner::refine(const Eigen::Vector3d& r_d, const Eigen::Vector4
   if (!finite(T0)) throw std::invalid_argument("refine: the initial tensions (" + describe(T0) + ") are not finite");
   if (!finite(T_prev))
     throw std::invalid_argument("refine: the previous tensions (" + describe(T_prev) + ") are not finite");
-  checkState(state, max_tension_, "refine");
+  checkState(state, "refine");
   const int solves_before = solver_->solves;
   RefineResult result;
   if (!friction_) {
@@ -891,7 +888,17 @@ RefineResult TipRefiner::refine(const Eigen::Vector3d& r_d, const Eigen::Vector4
   if (result.status == RefineStatus::kSolverFailed && result.message.empty())
     result.message =
         "the forward model failed for the initial tensions " + describe(result.tensions) + ": " + solver_->last_problem;
-  result.friction_state = kt_cosserat_sim::nextFrictionState(state, result.tensions);
+  if (friction_ && result.status != RefineStatus::kSolverFailed) {
+    // The state the answer leaves, with the tension profile its solve records (tendon_friction.hpp): one more solve
+    // from `state`, whose tip is the one reported.
+    if (const std::optional<Vector3d> f = solver_->tipFrom(result.tensions, state)) {
+      result.tip = *f;
+      result.distance = (r_d - *f).norm();
+      result.friction_state = solver_->forward->frictionState();
+    }
+  } else {
+    result.friction_state = kt_cosserat_sim::nextFrictionState(state, result.tensions);
+  }
   result.solves = solver_->solves - solves_before;
   return result;
 }

@@ -10,7 +10,6 @@
 #include <random>
 #include <stdexcept>
 #include <string>
-#include <tuple>
 #include <vector>
 
 #include "kt_cosserat_sim/forward_solver.hpp"
@@ -358,55 +357,56 @@ Vector3d tipFrom(const kt_cosserat_sim::LimbModel& model, const kt_cosserat_sim:
 
 }  // namespace
 
-// mu = 0.2. History A: tendon 1 pulled up to 6 N (pulled at 6 N); history B: pulled to 9 N and released down to 5.5 N
-// (released at 5.5 N). Commanding T1 = 5.8 N moves the tip to different places after A (tendon 1 released: its
-// tension grows along it) and after B (pulled: it decays): two goals, the tips of (5.8, 0.3, 0, 0) N after A and after
-// B. Each is reached from its own history with those tensions, and is unreachable from the other one (it lies in that
-// state's dead band, as the brute force of limb_model.md's hysteresis loop shows: about 1 cm away), where the nearest
-// tip is reported. A goal beyond both states (T1 = 6.5 N, pulled either way) gets the same tensions from both. Every
-// answer is checked from its own state by an independent solver, and the friction state reported is the one the
-// command leaves.
+// mu = 0.2. History A: tendon 1 pulled up to 6 N; history B: pulled to 9 N and released down to 6 N (its distal part
+// sticks at the tensions of 9 N, tendon_friction.hpp). The tip of (4, 0.5, 0, 0) N commanded after A is reached from
+// both histories with different tensions (after B tendon 1 must be released less and tendon 3 pulled against the
+// stuck part), each answer reaching the goal from its own state to tip_tolerance, checked by an independent solver.
+// The tip of (5, 0.5, 0, 0) N commanded after B is reached from B and lies out of reach from A (centimetres), where
+// the nearest tip is reported. The friction state reported is the one the answer's solve leaves.
 TEST(TipRefinerFriction, TheAnswerDependsOnTheHistoryAndReachesTheGoalFromItsOwnState) {
   const kt_cosserat_sim::LimbModel model = withFriction(0.2);
   const kt_cosserat_sim::FrictionState A = historyOfTendon1(model, {1, 2, 3, 4, 5, 6});
-  const kt_cosserat_sim::FrictionState B = historyOfTendon1(model, {1, 3, 5, 7, 9, 7, 5.5});
+  const kt_cosserat_sim::FrictionState B = historyOfTendon1(model, {1, 3, 5, 7, 9, 7, 6});
   ASSERT_EQ(A.sliding[0], kt_cosserat_sim::TendonSliding::kPulled);
   ASSERT_EQ(B.sliding[0], kt_cosserat_sim::TendonSliding::kReleased);
-  const Vector4d command(5.8, 0.3, 0, 0);
-  const Vector3d after_A = tipFrom(model, A, command), after_B = tipFrom(model, B, command);
-  ASSERT_GT((after_A - after_B).norm(), 0.01);  // the hysteresis: the same command, tips centimetres apart
   const RefinerOptions o;
   TipRefiner refiner(model, kSolver, o);
   const auto check = [&](const kt_cosserat_sim::FrictionState& state, const Vector3d& goal) {
     // Started from the state's own tensions (a walk's previous command) as the guess.
     const RefineResult r = refiner.refine(goal, state.base_tensions, state.base_tensions, state);
-    EXPECT_NEAR((tipFrom(model, state, r.tensions) - goal).norm(), r.distance, 1e-7);
-    const kt_cosserat_sim::FrictionState next = kt_cosserat_sim::nextFrictionState(state, r.tensions);
-    EXPECT_EQ(r.friction_state.base_tensions, next.base_tensions);
-    EXPECT_TRUE(r.friction_state.sliding == next.sliding);
+    auto solver = kt_cosserat_sim::makeForwardSolver(model, kSolver);
+    solver->setFrictionState(state);
+    const kt_cosserat_sim::RodSolution rod = solver->solve(r.tensions);
+    EXPECT_TRUE(rod.converged) << rod.message;
+    EXPECT_NEAR((rod.tipPosition() - goal).norm(), r.distance, 1e-8);
+    EXPECT_EQ(r.friction_state.base_tensions, solver->frictionState().base_tensions);
+    EXPECT_TRUE(r.friction_state.sliding == solver->frictionState().sliding);
+    EXPECT_EQ(r.friction_state.profile.size(), solver->frictionState().profile.size());
     return r;
   };
-  for (const auto& [own, other, goal] : {std::make_tuple(A, B, after_A), std::make_tuple(B, A, after_B)}) {
-    const RefineResult reached = check(own, goal);
-    EXPECT_EQ(reached.status, RefineStatus::kReached) << reached.message;
-    EXPECT_LE(reached.distance, o.tip_tolerance);
-    EXPECT_LE((reached.tensions - command).lpNorm<Eigen::Infinity>(), 1e-3) << reached.tensions.transpose();
-    const RefineResult dead_band = check(other, goal);
-    EXPECT_EQ(dead_band.status, RefineStatus::kNearest) << dead_band.message;
-    EXPECT_GT(dead_band.distance, 5e-3);
-    EXPECT_GT((dead_band.tensions - reached.tensions).lpNorm<Eigen::Infinity>(), 0.1);
+  const Vector4d released(4, 0.5, 0, 0);
+  const Vector3d goal = tipFrom(model, A, released);
+  const RefineResult from_A = check(A, goal), from_B = check(B, goal);
+  for (const RefineResult* r : {&from_A, &from_B}) {
+    EXPECT_EQ(r->status, RefineStatus::kReached) << r->message;
+    EXPECT_LE(r->distance, o.tip_tolerance);
   }
-  const Vector3d beyond = tipFrom(model, A, Vector4d(6.5, 0.3, 0, 0));
-  const RefineResult from_A = check(A, beyond), from_B = check(B, beyond);
-  EXPECT_EQ(from_A.status, RefineStatus::kReached) << from_A.message;
-  EXPECT_EQ(from_B.status, RefineStatus::kReached) << from_B.message;
-  EXPECT_LE((from_A.tensions - from_B.tensions).lpNorm<Eigen::Infinity>(), 1e-3);
+  EXPECT_LE((from_A.tensions - released).lpNorm<Eigen::Infinity>(), 1e-3) << from_A.tensions.transpose();
+  EXPECT_GT((from_A.tensions - from_B.tensions).lpNorm<Eigen::Infinity>(), 0.5) << from_B.tensions.transpose();
+
+  const Vector4d after_B(5, 0.5, 0, 0);
+  const Vector3d goal_B = tipFrom(model, B, after_B);
+  const RefineResult own = check(B, goal_B), other = check(A, goal_B);
+  EXPECT_EQ(own.status, RefineStatus::kReached) << own.message;
+  EXPECT_LE((own.tensions - after_B).lpNorm<Eigen::Infinity>(), 1e-3) << own.tensions.transpose();
+  EXPECT_EQ(other.status, RefineStatus::kNearest) << other.message;
+  EXPECT_GT(other.distance, 5e-3);
 }
 
 // A walk of goals under mu = 0.2, each the tip of a small tension step without co-contraction applied from the state
 // the walk's own commands left (so that it is reachable): the refiner, fed the state its previous answers left,
 // reaches every goal within tip_tolerance on the friction model, from that state (checked independently), whatever
-// direction each tendon moves in; a goal asked twice (a dwell) keeps its tensions (to 1e-4 N: not across a kink).
+// direction each tendon moves in; a goal asked twice (a dwell) keeps its tensions to the refiner's tension_tolerance.
 TEST(TipRefinerFriction, AWalkOfGoalsIsReachedFromTheCarriedState) {
   const kt_cosserat_sim::LimbModel model = withFriction(0.2);
   TipRefiner refiner(model, kSolver, RefinerOptions{});
@@ -427,7 +427,7 @@ TEST(TipRefinerFriction, AWalkOfGoalsIsReachedFromTheCarriedState) {
       ASSERT_EQ(r.status, RefineStatus::kReached) << "step " << k << ": " << r.message;
       EXPECT_LE((tipFrom(model, state, r.tensions) - goal).norm(), RefinerOptions{}.tip_tolerance + 1e-8) << k;
       if (repeat == 1) {
-        EXPECT_LE((r.tensions - previous).lpNorm<Eigen::Infinity>(), 1e-4) << k;
+        EXPECT_LE((r.tensions - previous).lpNorm<Eigen::Infinity>(), RefinerOptions{}.tension_tolerance) << k;
       }
       state = r.friction_state;
       previous = r.tensions;
@@ -448,4 +448,12 @@ TEST(TipRefinerFriction, AFrictionStateOutsideTheBoxIsRefused) {
   }
   state.base_tensions = Vector4d(0, 0, 11, 0);
   EXPECT_THROW(refiner.tip(Vector4d::Zero(), state), std::invalid_argument);
+  state.base_tensions = Vector4d(1, 0, 0, 0);
+  state.profile = {kt_cosserat_sim::Tensions::Constant(1.0)};  // not the solver's grid
+  try {
+    refiner.refine(Vector3d(0.5, 0, 0), Vector4d::Zero(), Vector4d::Zero(), state);
+    ADD_FAILURE() << "a friction profile of the wrong size was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("friction state"), std::string::npos) << e.what();
+  }
 }

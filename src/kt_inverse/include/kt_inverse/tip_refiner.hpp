@@ -65,8 +65,10 @@ struct RefineResult {
   int solves = 0;         ///< forward solves, all starts together
   /// Sliding-direction patterns the refinement worked on (with friction: see tip_refiner.cpp); 1 without friction.
   int direction_passes = 0;
-  /// The friction state after `tensions` are applied from the refinement's state: nextFrictionState(state, tensions)
-  /// (also for kSolverFailed, whose tensions are the clamped guess), for the caller to carry to the next command.
+  /// The friction state after `tensions` are applied from the refinement's state, for the caller to carry to the next
+  /// command: with friction the state the answer's solve left (directions, base tensions and the tension profile);
+  /// without friction, and for kSolverFailed (whose tensions are the clamped guess), nextFrictionState(state,
+  /// tensions).
   kt_cosserat_sim::FrictionState friction_state;
   std::string message;  ///< why, for kNotConverged and kSolverFailed; empty otherwise
 };
@@ -93,9 +95,11 @@ class TipRefiner {
   RefineResult refine(const Eigen::Vector3d& r_d, const Eigen::Vector4d& T0) { return refine(r_d, T0, T0); }
 
   /// The model's tip (m) for tensions in the box applied from the friction state `state` (default: at rest; the
-  /// same validation as refine()), std::invalid_argument otherwise; nullopt when the solver fails.
+  /// same validation as refine()), std::invalid_argument otherwise; nullopt when the solver fails. `after`, when
+  /// given, receives the friction state the tensions leave (with the tension profile the solve records).
   std::optional<Eigen::Vector3d> tip(const Eigen::Vector4d& tensions,
-                                     const kt_cosserat_sim::FrictionState& state = kt_cosserat_sim::FrictionState{});
+                                     const kt_cosserat_sim::FrictionState& state = kt_cosserat_sim::FrictionState{},
+                                     kt_cosserat_sim::FrictionState* after = nullptr);
 
   const RefinerOptions& options() const { return options_; }
   double maxTension() const { return max_tension_; }
@@ -105,6 +109,8 @@ class TipRefiner {
   // refine() on a limb with tendon friction (tip_refiner.cpp).
   RefineResult refineWithFriction(const Eigen::Vector3d& r_d, const Eigen::Vector4d& T0, const Eigen::Vector4d& T_prev,
                                   const kt_cosserat_sim::FrictionState& state);
+  // Throws std::invalid_argument (naming `caller`) for a state refine() and tip() cannot start from.
+  void checkState(const kt_cosserat_sim::FrictionState& state, const char* caller);
   RefinerOptions options_;
   double max_tension_;
   bool friction_;  // tendon_friction > 0: the tip depends on the friction state

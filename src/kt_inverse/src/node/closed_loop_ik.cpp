@@ -65,9 +65,10 @@ IkStep ClosedLoopIk::correction(const Eigen::Vector3d& r) {
                      coContraction(step.tensions));
   }
   step.tensions = corrector_.correct(r);
-  const std::optional<Eigen::Vector3d> tip = refiner_.tip(step.tensions, friction_);
+  kt_cosserat_sim::FrictionState after;
+  const std::optional<Eigen::Vector3d> tip = refiner_.tip(step.tensions, friction_, &after);
   if (!tip) throw std::runtime_error("the IK model could not be solved for the corrected command");
-  friction_ = kt_cosserat_sim::nextFrictionState(friction_, step.tensions);
+  friction_ = after;
   step.model_tip = *tip;
   const double distance = (*tip - step.goal).norm();
   step.nearest_distance = std::min(step.nearest_distance, distance);
@@ -86,9 +87,9 @@ TipJacobian ClosedLoopIk::modelJacobian(const Eigen::Vector4d& at, const Eigen::
     const double step = at(tendon) + kJacobianStep <= refiner_.maxTension() ? kJacobianStep : -kJacobianStep;
     Eigen::Vector4d T = at;
     T(tendon) += step;
-    // On the model's smooth piece of the directions the command left (friction_): a state whose base tensions are T
-    // keeps them whatever side of `at` T lies on, so the difference does not straddle a kink (tip_refiner.cpp).
-    const std::optional<Eigen::Vector3d> moved = refiner_.tip(T, kt_cosserat_sim::FrictionState{friction_.sliding, T});
+    // From the state the command left (friction_, whose base tensions are `at`): with friction, the response to
+    // pulling the tendon on (one-sided: releasing it first only slides it near the base, tip_refiner.cpp).
+    const std::optional<Eigen::Vector3d> moved = refiner_.tip(T, friction_);
     if (!moved) throw std::runtime_error("the IK model could not be solved for its tip Jacobian");
     J.col(pair) = sign * (*moved - tip) / step;
   }

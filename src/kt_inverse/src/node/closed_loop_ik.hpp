@@ -69,7 +69,7 @@ class ClosedLoopIk : public TensionPredictor {
   IkStep first(const Eigen::Vector3d& r, const Eigen::Vector4d& T, const Eigen::Vector3d& r_d);
   IkStep correction(const Eigen::Vector3d& r);
   // d tip / d (T1 - T3, T2 - T4) of the IK model at `at` (its tip `tip`, the command that left friction_), by forward
-  // differences.
+  // differences from friction_.
   TipJacobian modelJacobian(const Eigen::Vector4d& at, const Eigen::Vector3d& tip);
   // The co-contraction per pair that the redundancy resolution asks for near the command T.
   Eigen::Vector2d coContraction(const Eigen::Vector4d& T) const;
