@@ -2,7 +2,8 @@
 // state s(n) = [r(n), T(n)] and the goal r_d(n); T_d is clamped into [0, max_tension]; optionally the TipRefiner
 // makes it exact on the model (T_d its warm start, T(n) the previous command); the simulator applies the result;
 // the applied tensions and the simulator's tip become the next state. With tendon friction the simulator's friction
-// state (its sliding directions) is carried from step to step as well, and the refiner works from it.
+// state (sliding directions, base tensions, tension profiles) is carried from step to step as well, and the refiner
+// works from it.
 #pragma once
 
 #include <Eigen/Core>
