@@ -23,7 +23,8 @@
 //           window|stream|ffnn (default: kDefaultVariant, or the kind of --model), --refine (default) /
 //           --no-refine, --redundancy min_tension|min_change|pretension[=N] (default min_tension), --nearest,
 //           kt_forward's limb-model and simulator flags (--limb FILE, --fluid-density, --gravity, --nodes,
-//           --extensible, --max-tension).
+//           --extensible, --max-tension, --tendon-friction MU: the simulator and the refinement then carry the
+//           friction state from line to line, IkRollout).
 #pragma once
 
 #include <Eigen/Core>
