@@ -159,7 +159,10 @@ TEST(ShippedModels, RecordTheDefaultLimbAndTheOriginalTensors) {
     WeightsFile w = readWeights(path);
     EXPECT_EQ(w.version, 2u) << path;
     ASSERT_TRUE(w.metadata.count(kLimbMetadataKey)) << path;
-    EXPECT_EQ(w.metadata.at(kLimbMetadataKey), limb_yaml) << path;
+    // Compared in canonical form: the stamp predates the limb file's tendon_friction key, whose default (0) it means.
+    EXPECT_EQ(kt_cosserat_sim::toLimbYaml(kt_cosserat_sim::parseLimbYaml(w.metadata.at(kLimbMetadataKey), path)),
+              limb_yaml)
+        << path;
     EXPECT_TRUE(
         kt_cosserat_sim::compareLimbModels(kt_cosserat_sim::LimbModel{},
                                            kt_cosserat_sim::parseLimbYaml(w.metadata.at(kLimbMetadataKey), path).model)
