@@ -41,12 +41,16 @@ WeightsFile smallWeights(ModelKind kind, unsigned seed = 11) {
   return randomWeights(kind, g, {}, seed);
 }
 
+// The real kt_dataset with `arguments`, quiet, writing `path` (in kDir).
+kt_cosserat_sim::cli::ProcessResult makeDataset(const std::string& path, const std::string& arguments) {
+  return runProcess(
+      "mkdir -p '" + kDir + "' && '" + KT_DATASET_BINARY + "' " + arguments + " --quiet --out '" + path + "'", "");
+}
+
 // 10 episodes x 12 steps (2 test episodes), generated once by the real kt_dataset.
 const Dataset& smallDataset() {
   static const Dataset d = [] {
-    const auto r = runProcess("mkdir -p '" + kDir + "' && '" + KT_DATASET_BINARY +
-                                  "' --episodes 10 --steps 12 --seed 5 --quiet --out '" + kDir + "/d.h5'",
-                              "");
+    const auto r = makeDataset(kDir + "/d.h5", "--episodes 10 --steps 12 --seed 5");
     EXPECT_EQ(0, r.status) << r.err;
     return kt_cosserat_sim::cli::readDatasetHdf5(kDir + "/d.h5");
   }();
@@ -339,11 +343,7 @@ TEST(Evaluation, TensionSmoothnessIsTheMeanAndMaxChangePerStepOfTheAppliedAndOfT
 
 TEST(Evaluation, SimulatesTheDatasetsLimbWithItsFrictionUnlessTheFlagsSayOtherwise) {
   const std::string path = kDir + "/mu.h5";
-  const auto made = runProcess("mkdir -p '" + kDir + "' && '" + KT_DATASET_BINARY +
-                                   "' --mode walk --episodes 10 --steps 12 --seed 3 --tendon-friction 0.2 --quiet "
-                                   "--out '" +
-                                   path + "'",
-                               "");
+  const auto made = makeDataset(path, "--mode walk --episodes 10 --steps 12 --seed 3 --tendon-friction 0.2");
   ASSERT_EQ(0, made.status) << made.err;
   const Dataset d = kt_cosserat_sim::cli::readDatasetHdf5(path);
   const EvaluationSimulator own = resolveSimulator(d, path, ModelFlags{});
@@ -579,11 +579,7 @@ TEST(KtEvaluateBinary, CreatesTheFolderChecksTheFilesBeforeEvaluatingAndRefusesI
 TEST(KtEvaluateBinary, EvaluatesEachProtocolOnTheDatasetsFrictionAndTellsTwoModelsOfOneVariantApart) {
   const std::string bin = std::string("'") + KT_EVALUATE_BINARY + "'";
   const std::string data = kDir + "/mu.h5", a = kDir + "/a.ktw", b = kDir + "/b.ktw", out = kDir + "/eval";
-  const auto made = runProcess("mkdir -p '" + kDir + "' && '" + KT_DATASET_BINARY +
-                                   "' --mode mixture --episodes 20 --steps 10 --seed 4 --tendon-friction 0.2 --quiet "
-                                   "--out '" +
-                                   data + "'",
-                               "");
+  const auto made = makeDataset(data, "--mode mixture --episodes 20 --steps 10 --seed 4 --tendon-friction 0.2");
   ASSERT_EQ(0, made.status) << made.err;
   const auto present = testProtocols(kt_cosserat_sim::cli::readDatasetHdf5(data));
   ASSERT_GE(present.size(), 2u) << "the seed must give a test split of several protocols";
