@@ -1,5 +1,6 @@
 // The calibration core: the CSV reader, the quasi-static pairing, the fit (parameters recovered from synthetic
-// measurements, the mount, a robust loss against outliers) and every refusal.
+// measurements, the mount, a robust loss against outliers, tendon friction from holds in time order) and every
+// refusal.
 #include "calibration.hpp"
 #include "calibration_samples.hpp"
 
@@ -148,6 +149,14 @@ TEST(CalibrationPairing, AveragesTheSettledTipsOfEachHold) {
   EXPECT_EQ(unsettled.holds_unsettled, 2);
   ASSERT_EQ(unsettled.samples.size(), 1u);
   EXPECT_DOUBLE_EQ(unsettled.samples[0].tip.x(), 3.0) << "the last hold lasts to the end of the recording";
+  // The sequence a fit with friction replays: every hold in time order, the unsettled ones as commands only.
+  ASSERT_EQ(unsettled.sequence.size(), 3u);
+  EXPECT_FALSE(unsettled.sequence[0].has_tip);
+  EXPECT_NEAR(unsettled.sequence[0].tensions(0), 1.002, 1e-12);
+  EXPECT_FALSE(unsettled.sequence[1].has_tip);
+  EXPECT_EQ(unsettled.sequence[1].tensions, Tensions(0, 2, 0, 0));
+  EXPECT_TRUE(unsettled.sequence[2].has_tip);
+  EXPECT_DOUBLE_EQ(unsettled.sequence[2].tip.x(), 3.0);
 
   EXPECT_THROW(pairQuasiStatic({tensions[1], tensions[0]}, tips, PairingOptions{}), std::invalid_argument);
   PairingOptions bad;
@@ -159,6 +168,8 @@ TEST(CalibrationOptionsParsing, FitListsAndLosses) {
   EXPECT_EQ(parseFitList("youngs_modulus,mount"),
             (std::vector<Parameter>{Parameter::kYoungsModulus, Parameter::kMount}));
   EXPECT_EQ(scalarCount(parseFitList("density,mount")), 7);
+  EXPECT_EQ(parseFitList("tendon_friction,youngs_modulus"),
+            (std::vector<Parameter>{Parameter::kTendonFriction, Parameter::kYoungsModulus}));
   for (const char* bad : {"", "youngs", "density,density", "density,", ",density", "friction"}) {
     EXPECT_THROW(parseFitList(bad), std::invalid_argument) << bad;
   }
@@ -316,6 +327,170 @@ TEST(CalibrationRefusals, InvalidOptionsAndStartLimb) {
   LimbFile no_offset;
   no_offset.model.geometry.tendon_offset_tip = 0.0;
   EXPECT_NE(refusal(no_offset, samples, fitOf("tendon_offset_tip")).find("cannot be fitted"), std::string::npos);
+}
+
+// Holds in time order from rest: each tendon pulled up to `peak` and released to 0 N (three steps each way), then a
+// random walk of all four tensions (N(0, 0.5 N) steps reflected into [0, peak]).
+std::vector<Tensions> cyclesAndWalk(int walk_steps, double peak, unsigned seed) {
+  std::vector<Tensions> holds;
+  for (int i = 0; i < kTendonCount; ++i) {
+    for (double share : {1.0 / 3, 2.0 / 3, 1.0, 2.0 / 3, 1.0 / 3, 0.0}) {
+      Tensions t = Tensions::Zero();
+      t(i) = share * peak;
+      holds.push_back(t);
+    }
+  }
+  std::mt19937_64 random(seed);
+  std::normal_distribution<double> step(0.0, 0.5);
+  Tensions t = Tensions::Zero();
+  for (int k = 0; k < walk_steps; ++k) {
+    for (int i = 0; i < kTendonCount; ++i) {
+      t(i) = std::abs(t(i) + step(random));
+      if (t(i) > peak) t(i) = 2.0 * peak - t(i);
+    }
+    holds.push_back(t);
+  }
+  return holds;
+}
+
+// The tips of `truth` commanded through `holds` in order by one solver (the friction state carried, as kt_forward
+// does), plus Gaussian noise of `sigma` per axis.
+std::vector<Sample> simulateHistory(const LimbFile& truth, const std::vector<Tensions>& holds, double sigma,
+                                    unsigned seed) {
+  std::mt19937_64 random(seed);
+  std::normal_distribution<double> noise(0.0, sigma);
+  const auto solver = makeForwardSolver(truth.model, truth.solver, truth.solver_kind);
+  std::vector<Sample> samples;
+  for (std::size_t k = 0; k < holds.size(); ++k) {
+    const RodSolution solution = solver->solve(holds[k]);
+    EXPECT_TRUE(solution.converged) << solution.message;
+    Sample s;
+    s.tensions = holds[k];
+    s.tip = solution.tipPosition() + Eigen::Vector3d(noise(random), noise(random), noise(random));
+    s.where = "hold " + std::to_string(k);
+    samples.push_back(s);
+  }
+  return samples;
+}
+
+LimbFile frictionLimb(double mu, double youngs_scale) {
+  LimbFile limb;
+  limb.model.tendon_friction = mu;
+  limb.model.material.youngs_modulus *= youngs_scale;
+  return limb;
+}
+
+TEST(CalibrationFriction, RecoversFrictionFromHoldsWithReleases) {
+  const LimbFile truth = frictionLimb(0.2, 1.0);
+  const std::vector<Sample> samples = simulateHistory(truth, cyclesAndWalk(12, 6.0, 1), 0.0003, 11);
+  const CalibrationResult r = calibrate(LimbFile{}, samples, fitOf("tendon_friction"));
+  const FittedValue& mu = valueOf(r, "tendon_friction");
+  EXPECT_EQ(mu.start, 0.0) << "the nominal limb is frictionless";
+  EXPECT_NEAR(mu.value, 0.2, 0.01);
+  EXPECT_GT(mu.standard_error, 0.0);
+  EXPECT_LT(mu.standard_error, 0.01);
+  EXPECT_LT(std::abs(mu.value - 0.2), 4.0 * mu.standard_error) << mu.value << " +- " << mu.standard_error;
+  EXPECT_EQ(r.limb.model.tendon_friction, mu.value);
+  EXPECT_EQ(r.used.size(), samples.size());
+  EXPECT_GT(r.before.mean, 0.005) << "friction moves the tips by millimetres";
+  EXPECT_LT(r.after.mean, 0.0006) << "the noise level (0.48 mm mean for 0.3 mm per axis)";
+}
+
+TEST(CalibrationFriction, FitsFrictionTogetherWithYoungsModulus) {
+  const LimbFile truth = frictionLimb(0.2, 1.2);
+  const std::vector<Sample> samples = simulateHistory(truth, cyclesAndWalk(16, 6.0, 2), 0.0005, 12);
+  std::vector<Progress> progress;
+  CalibrationOptions options = fitOf("youngs_modulus,tendon_friction");
+  options.progress = [&](const Progress& p) { progress.push_back(p); };
+  const CalibrationResult r = calibrate(LimbFile{}, samples, options);
+  const std::pair<const char*, double> expected[] = {{"material/youngs_modulus", truth.model.material.youngs_modulus},
+                                                     {"tendon_friction", 0.2}};
+  for (const auto& [key, value] : expected) {
+    const FittedValue& v = valueOf(r, key);
+    EXPECT_NEAR(v.value, value, 0.05 * value) << key;
+    EXPECT_LT(std::abs(v.value - value), 4.0 * v.standard_error) << key << " +- " << v.standard_error;
+    EXPECT_GT(v.standard_error, 0.0) << key;
+    EXPECT_FALSE(v.at_bound) << key;
+  }
+  EXPECT_GE(r.reciprocal_condition, kMinReciprocalCondition);
+  EXPECT_LT(r.after.mean, 0.001) << "the noise level (0.8 mm mean for 0.5 mm per axis)";
+  ASSERT_GE(progress.size(), 2u);
+  EXPECT_NEAR(progress.front().mean_tip_error, r.before.mean, 1e-9) << "iteration 0 is the start";
+}
+
+TEST(CalibrationFriction, AStartLimbWithFrictionReplaysTheHistory) {
+  // mu known (the start limb's) and E fitted: the holds are still replayed in time order. Independent solves of the
+  // same tensions would miss the released tips by millimetres and bias E.
+  const LimbFile truth = frictionLimb(0.2, 1.2);
+  const std::vector<Sample> samples = simulateHistory(truth, cyclesAndWalk(8, 6.0, 3), 0.0, 0);
+  const CalibrationResult r = calibrate(frictionLimb(0.2, 1.0), samples, fitOf("youngs_modulus"));
+  EXPECT_NEAR(valueOf(r, "material/youngs_modulus").value, truth.model.material.youngs_modulus,
+              1e-4 * truth.model.material.youngs_modulus);
+  EXPECT_LT(r.after.max, 1e-5) << "noise-free tips are fitted exactly";
+  EXPECT_EQ(r.limb.model.tendon_friction, 0.2);
+}
+
+TEST(CalibrationFriction, FrictionlessDataGiveMuZero) {
+  const std::vector<Sample> samples = simulateHistory(LimbFile{}, cyclesAndWalk(8, 6.0, 4), 0.0003, 13);
+  const CalibrationResult r = calibrate(LimbFile{}, samples, fitOf("tendon_friction"));
+  EXPECT_LT(valueOf(r, "tendon_friction").value, 0.01) << "mu = 0 is a valid answer, at the lower bound";
+}
+
+TEST(CalibrationFriction, RefusesDataWithoutReleasesThenFitsGoodData) {
+  const LimbFile truth = frictionLimb(0.2, 1.0);
+  const std::vector<Sample> good = simulateHistory(truth, cyclesAndWalk(4, 6.0, 5), 0.0003, 14);
+  const CalibrationResult first = calibrate(LimbFile{}, good, fitOf("tendon_friction"));
+
+  // Every tension only rises (from rest up a staircase): no hysteresis to see.
+  std::vector<Tensions> rising;
+  for (int k = 1; k <= 20; ++k) rising.push_back(Tensions(0.3 * k, 0.1 * k, 0.2 * (k / 2), 0.0));
+  const std::vector<Sample> monotone = simulateHistory(truth, rising, 0.0003, 15);
+  const std::string refused = refusal(LimbFile{}, monotone, fitOf("youngs_modulus,tendon_friction"));
+  EXPECT_NE(refused.find("cannot determine tendon_friction: no tendon is released"), std::string::npos) << refused;
+  EXPECT_NE(refused.find("record the holds in time order from rest with tendons pulled up and released"),
+            std::string::npos)
+      << refused;
+  // A drop below kMinFrictionRelease (a load cell's noise) is no release either.
+  std::vector<Sample> jitter = monotone;
+  jitter[10].tensions(0) = 2.95;  // 0.05 N below hold 9's 3 N
+  EXPECT_NE(refusal(LimbFile{}, jitter, fitOf("tendon_friction")).find("no tendon is released"), std::string::npos);
+  // Without tendon_friction in the fit the same data are fine (mu known from the start limb).
+  EXPECT_NO_THROW(calibrate(frictionLimb(0.2, 1.0), monotone, fitOf("youngs_modulus")));
+
+  // A robust loss needs a block per sample; the shooting solver has no friction.
+  CalibrationOptions robust = fitOf("tendon_friction");
+  robust.loss = parseLoss("huber:0.002");
+  EXPECT_NE(refusal(LimbFile{}, good, robust).find("robust loss is not available with tendon friction"),
+            std::string::npos);
+  LimbFile shooting;
+  shooting.solver_kind = SolverKind::kShooting;
+  EXPECT_NE(refusal(shooting, good, fitOf("tendon_friction")).find("solver/method shooting"), std::string::npos);
+
+  // After the refusals the good data get the same answer as before them.
+  const CalibrationResult again = calibrate(LimbFile{}, good, fitOf("tendon_friction"));
+  EXPECT_EQ(valueOf(again, "tendon_friction").value, valueOf(first, "tendon_friction").value);
+  EXPECT_EQ(valueOf(again, "tendon_friction").standard_error, valueOf(first, "tendon_friction").standard_error);
+  EXPECT_NEAR(valueOf(first, "tendon_friction").value, 0.2, 0.02);
+}
+
+TEST(CalibrationFriction, UnsettledHoldsAreReplayedAsCommands) {
+  // A short pull of tendon 1 to 6 N between two settled holds at 2 N: the limb went through it, so the second 2 N
+  // hold is a release. Replayed without it the fit could not match that tip.
+  const LimbFile truth = frictionLimb(0.2, 1.0);
+  std::vector<Tensions> holds = cyclesAndWalk(6, 6.0, 6);
+  for (double t1 : {2.0, 6.0, 2.0}) holds.push_back(Tensions(t1, 0.5, 0, 0));
+  std::vector<Sample> samples = simulateHistory(truth, holds, 0.0, 0);
+  samples[samples.size() - 2].has_tip = false;
+  samples[samples.size() - 2].tip = Eigen::Vector3d::Constant(NAN);  // not measured: never read
+  const CalibrationResult r = calibrate(LimbFile{}, samples, fitOf("tendon_friction"));
+  EXPECT_NEAR(valueOf(r, "tendon_friction").value, 0.2, 1e-4);
+  EXPECT_LT(r.after.max, 1e-5);
+  EXPECT_EQ(r.used.size(), samples.size() - 1);
+  EXPECT_EQ(std::count(r.used.begin(), r.used.end(), samples.size() - 2), 0);
+
+  samples.erase(samples.end() - 2);
+  EXPECT_GT(calibrate(LimbFile{}, samples, fitOf("tendon_friction")).after.max, 0.001)
+      << "without the short pull the last tip is not the limb's";
 }
 
 TEST(CalibrationUrdf, OriginRoundTripsIncludingTheHangingMount) {

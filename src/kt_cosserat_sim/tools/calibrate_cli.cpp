@@ -102,9 +102,10 @@ void printStats(std::ostream& out, const char* label, const calibration::Residua
 void printValues(std::ostream& out, const calibration::CalibrationResult& r) {
   out << "fitted values (standard error; start; bounds):\n";
   for (const calibration::FittedValue& v : r.values) {
-    out << "  " << std::left << std::setw(28) << v.key << std::right << std::setprecision(6) << v.value << " " << v.unit
-        << " +- " << std::setprecision(2) << v.standard_error << std::setprecision(6) << "  (start " << v.start;
-    if (v.key.rfind("mount/", 0) != 0) out << ", x" << std::setprecision(5) << v.value / v.start;
+    out << "  " << std::left << std::setw(28) << v.key << std::right << std::setprecision(6) << v.value
+        << (v.unit.empty() ? "" : " ") << v.unit << " +- " << std::setprecision(2) << v.standard_error
+        << std::setprecision(6) << "  (start " << v.start;
+    if (v.key.rfind("mount/", 0) != 0 && v.start != 0.0) out << ", x" << std::setprecision(5) << v.value / v.start;
     out << std::setprecision(6) << "; [" << v.lower << ", " << v.upper << "]" << (v.at_bound ? ", AT A BOUND" : "")
         << ")\n";
   }
@@ -122,10 +123,11 @@ void writeReport(std::ostream& out, const std::vector<calibration::Sample>& samp
   out << "sample,source,T1,T2,T3,T4,x,y,z,used,error_before_mm,error_after_mm\n" << std::setprecision(12);
   for (std::size_t k = 0; k < samples.size(); ++k) {
     const calibration::Sample& s = samples[k];
+    const Eigen::Vector3d tip = s.has_tip ? s.tip : Eigen::Vector3d::Constant(NAN);
     out << k << ",\"" << s.where << "\"";
     for (int i = 0; i < kTendonCount; ++i) out << "," << s.tensions(i);
-    out << "," << s.tip.x() << "," << s.tip.y() << "," << s.tip.z() << "," << (used[k] ? 1 : 0) << ","
-        << before[k] * 1e3 << "," << after[k] * 1e3 << "\n";
+    out << "," << tip.x() << "," << tip.y() << "," << tip.z() << "," << (used[k] ? 1 : 0) << "," << before[k] * 1e3
+        << "," << after[k] * 1e3 << "\n";
   }
 }
 
@@ -181,12 +183,19 @@ std::string calibrateUsage(const std::string& program) {
       << "  --fit LIST             comma-separated, from: youngs_modulus (bounds [0.1, 10] x start),\n"
       << "                         tendon_offset_base, tendon_offset_tip (from 0.1 x start to 0.98 x the section's\n"
       << "                         radius), density (the net weight with the fluid density fixed; [0.5, 2] x start),\n"
-      << "                         mount (pose of limb_base in the tips' frame, 6 unknowns: within 2 limb lengths and\n"
-      << "                         1 rad of the rigid alignment of the start limb's tips). The tendons' friction is\n"
-      << "                         not modelled by the simulator yet (issue 11), so it cannot be fitted.\n"
+      << "                         tendon_friction (the tendons' capstan friction mu, in [0, 1]), mount (pose of\n"
+      << "                         limb_base in the tips' frame, 6 unknowns: within 2 limb lengths and 1 rad of the\n"
+      << "                         rigid alignment of the start limb's tips)\n"
+      << "  With tendon_friction fitted, or a start limb with friction (--tendon-friction, the limb file), the shape\n"
+      << "  depends on the history: the CSV's lines (the bag's holds, unsettled ones included) are taken as holds in\n"
+      << "  time order from rest and replayed through one solver carrying the friction state. mu needs releases: a\n"
+      << "  recording in which no tendon's tension falls " << calibration::kMinFrictionRelease
+      << " N below an earlier value is refused; record pull-\n"
+      << "  release cycles or a random walk of the tensions.\n"
       << "  --loss L               squared (default), huber:A or cauchy:A with A the tip error in metres where the\n"
-      << "                         robust loss starts (e.g. huber:0.002)\n"
-      << "  --threads N            threads evaluating the samples (default " << fit.threads << ")\n"
+      << "                         robust loss starts (e.g. huber:0.002); squared only with friction\n"
+      << "  --threads N            threads evaluating the samples (with friction: the replays of a Jacobian)\n"
+      << "                         (default " << fit.threads << ")\n"
       << "  --max-iterations N     Levenberg-Marquardt iterations (default " << fit.max_iterations << ")\n"
       << "  --max-failed-fraction F  share of the samples the start limb may fail to solve (dropped with a\n"
       << "                         warning; default " << fit.max_failed_fraction << ")\n"
@@ -283,9 +292,11 @@ int runCalibrate(const CalibrateOptions& options, std::ostream& out, std::ostrea
           << " tip messages (frame '" << series.tip_frame << "'), " << pairing.holds << " holds, "
           << pairing.samples.size() << " samples (" << pairing.holds_unsettled << " holds without "
           << options.pairing.min_tips << " tips after " << options.pairing.settle << " s)\n";
-      samples = pairing.samples;
+      if (pairing.samples.empty()) throw calibration::SampleError(options.bag + ": no hold gave a sample");
+      // With friction the unsettled holds are commands the limb went through: replayed, without a residual.
+      samples = calibration::replaysInTimeOrder(options.model.effectiveLimb(), options.fit.fit) ? pairing.sequence
+                                                                                                : pairing.samples;
       tip_frame = series.tip_frame;
-      if (samples.empty()) throw calibration::SampleError(options.bag + ": no hold gave a sample");
     }
   } catch (const calibration::SampleError& e) {
     err << "kt_calibrate: " << e.what() << '\n';
@@ -300,10 +311,18 @@ int runCalibrate(const CalibrateOptions& options, std::ostream& out, std::ostrea
         << p.seconds << " s" << std::defaultfloat << '\n';
   };
   const LimbFile start = options.model.effectiveLimb();
-  err << "kt_calibrate: " << samples.size() << " samples, fitting";
+  const auto untipped = std::count_if(samples.begin(), samples.end(), [](const auto& s) { return !s.has_tip; });
+  const std::size_t measured = samples.size() - static_cast<std::size_t>(untipped);
+  err << "kt_calibrate: " << measured << " samples";
+  if (untipped > 0) err << " and " << untipped << " unsettled holds replayed as commands";
+  err << ", fitting";
   for (calibration::Parameter p : fit.fit) err << " " << calibration::toString(p);
   err << " (" << calibration::scalarCount(fit.fit) << " unknowns), " << fit.threads << " thread"
       << (fit.threads == 1 ? "" : "s") << '\n';
+  if (calibration::replaysInTimeOrder(start, fit.fit)) {
+    err << "kt_calibrate: tendon friction: the " << (options.csv.empty() ? "holds" : "lines")
+        << " are replayed in time order from rest, the friction state carried from each to the next\n";
+  }
   calibration::CalibrationResult result;
   try {
     result = calibration::calibrate(start, samples, fit);
@@ -315,7 +334,7 @@ int runCalibrate(const CalibrateOptions& options, std::ostream& out, std::ostrea
   printValues(out, result);
   printStats(out, "tip error before: ", result.before);
   printStats(out, "tip error after:  ", result.after);
-  out << "samples: " << samples.size() << " read, " << result.used.size() << " used, " << result.dropped.size()
+  out << "samples: " << measured << " read, " << result.used.size() << " used, " << result.dropped.size()
       << " dropped (the start limb did not solve them)\n"
       << "reciprocal condition number of the normalised Jacobian: " << std::setprecision(3)
       << result.reciprocal_condition << "\n"

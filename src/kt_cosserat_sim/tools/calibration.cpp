@@ -10,9 +10,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <iomanip>
 #include <memory>
 #include <sstream>
+#include <thread>
 
 namespace kt_cosserat_sim {
 namespace calibration {
@@ -25,6 +27,8 @@ constexpr double kMillimetresPerMetre = 1000.0;  // residuals are in mm: a cost 
 constexpr double kYoungsLower = 0.1, kYoungsUpper = 10.0;
 constexpr double kDensityLower = 0.5, kDensityUpper = 2.0;
 constexpr double kOffsetLower = 0.1, kOffsetRadiusShare = 0.98;
+// The friction coefficient's range, the limb model's (validate()).
+constexpr double kFrictionLower = 0.0, kFrictionUpper = 1.0;
 // The mount may move by up to two limb lengths and turn by up to 1 rad about each axis from its start.
 constexpr double kMountTranslationRange = 2.0;  // limb lengths
 constexpr double kMountRotationRange = 1.0;     // rad
@@ -33,12 +37,17 @@ constexpr double kMountRotationRange = 1.0;     // rad
 constexpr double kMaxTipReach = 1.5;
 constexpr double kMaxTipSpread = 2.0;
 
+// v = start + scale (x - 1) of the scaled variable x.
 struct ModelEntry {
   Parameter parameter;
   std::string key;
   double start;  // v0, SI
+  double scale;  // s: v0, or 1 for mu
   double lower;  // bounds of v, SI
   double upper;
+
+  double value(double x) const { return start + scale * (x - 1.0); }
+  double variable(double v) const { return 1.0 + (v - start) / scale; }
 };
 
 // The fitted subset: which scaled variable is which parameter, and how a point of the variables becomes a limb.
@@ -50,7 +59,7 @@ class ParameterMap {
       switch (p) {
         case Parameter::kYoungsModulus: {
           const double E = start.model.material.youngs_modulus;
-          model_.push_back({p, "material/youngs_modulus", E, kYoungsLower * E, kYoungsUpper * E});
+          model_.push_back({p, "material/youngs_modulus", E, E, kYoungsLower * E, kYoungsUpper * E});
           break;
         }
         case Parameter::kTendonOffsetBase:
@@ -61,9 +70,12 @@ class ParameterMap {
           break;
         case Parameter::kDensity: {
           const double rho = start.model.material.density;
-          model_.push_back({p, "material/density", rho, kDensityLower * rho, kDensityUpper * rho});
+          model_.push_back({p, "material/density", rho, rho, kDensityLower * rho, kDensityUpper * rho});
           break;
         }
+        case Parameter::kTendonFriction:
+          model_.push_back({p, "tendon_friction", start.model.tendon_friction, 1.0, kFrictionLower, kFrictionUpper});
+          break;
         case Parameter::kMount: mount_ = true; break;
       }
     }
@@ -75,7 +87,7 @@ class ParameterMap {
 
   LimbFile limb(const double* x) const {
     LimbFile limb = start_;
-    for (std::size_t k = 0; k < model_.size(); ++k) value(limb.model, model_[k].parameter) = model_[k].start * x[k];
+    for (std::size_t k = 0; k < model_.size(); ++k) value(limb.model, model_[k].parameter) = model_[k].value(x[k]);
     return limb;
   }
 
@@ -104,7 +116,7 @@ class ParameterMap {
                              "start value); start from a positive offset");
     }
     // A start beyond 0.98 of the radius (valid, if unusual) stays inside the bounds.
-    model_.push_back({p, key, start, kOffsetLower * start, std::max(kOffsetRadiusShare * radius, start)});
+    model_.push_back({p, key, start, start, kOffsetLower * start, std::max(kOffsetRadiusShare * radius, start)});
   }
 
   static double& value(LimbModel& model, Parameter p) {
@@ -113,6 +125,7 @@ class ParameterMap {
       case Parameter::kTendonOffsetBase: return model.geometry.tendon_offset_base;
       case Parameter::kTendonOffsetTip: return model.geometry.tendon_offset_tip;
       case Parameter::kDensity: return model.material.density;
+      case Parameter::kTendonFriction: return model.tendon_friction;
       case Parameter::kMount: break;
     }
     throw std::logic_error("the mount is not a model parameter");
@@ -166,25 +179,182 @@ class TipResidual {
   mutable std::optional<Eigen::Vector3d> tip_;
 };
 
-// Forwards to the numeric-differentiation cost function and keeps |e| of the last evaluation with a Jacobian: Ceres
-// evaluates the Jacobian at each accepted point, so at the end of an iteration these are the current tip errors
-// (the progress line needs them without solving the samples again).
+using Tips = std::vector<std::optional<Eigen::Vector3d>>;
+
+// The tips p(L) in limb_base of the samples commanded in order from rest through one solver, as the limb went
+// through them: each solve warm-starts from the previous one and carries its friction state (a failed solve leaves
+// both as they were and gives no tip). Deterministic for the parameters, so the differences see the parameters only.
+// `messages`, when given, gets each failure's reason.
+Tips replayTips(const LimbFile& limb, const std::vector<Sample>& samples, std::vector<std::string>* messages) {
+  Tips tips(samples.size());
+  if (messages) messages->assign(samples.size(), std::string());
+  std::unique_ptr<ForwardSolver> solver;
+  try {
+    solver = makeForwardSolver(limb.model, limb.solver, limb.solver_kind);
+  } catch (const std::invalid_argument& e) {
+    if (messages) messages->assign(samples.size(), e.what());
+    return tips;
+  }
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const RodSolution solution = solver->solve(samples[k].tensions);
+    if (solution.converged) {
+      tips[k] = solution.tipPosition();
+    } else if (messages) {
+      (*messages)[k] = solution.message.empty() ? toString(solution.status) : solution.message;
+    }
+  }
+  return tips;
+}
+
+// All residuals of a fit with friction, e_k = R p_k(L) + t - q_k in mm for the used samples, by one replay
+// (replayTips) of every sample; parameter blocks as TipResidual's. The Jacobian is its own finite differences: one
+// replay per side of each model variable, central with the step of kRelativeStep |x| (at least kRelativeStep), one-
+// sided where a side would leave the variable's bounds (mu = 0 is a valid start and a valid answer; the solver
+// refuses mu < 0); the replays of a Jacobian run on `threads` threads. The mount's columns reuse the replayed tips.
+class ReplayCost : public ceres::CostFunction {
+ public:
+  ReplayCost(const ParameterMap& map, const Eigen::Isometry3d& mount_start, const std::vector<Sample>& samples,
+             const std::vector<std::size_t>& used, int threads)
+      : map_(map), mount_start_(mount_start), samples_(samples), used_(used), threads_(threads) {
+    for (const ModelEntry& e : map.model()) {
+      lower_.push_back(e.variable(e.lower));
+      upper_.push_back(e.variable(e.upper));
+    }
+    if (!lower_.empty()) mutable_parameter_block_sizes()->push_back(static_cast<int>(lower_.size()));
+    if (map.hasMount()) mutable_parameter_block_sizes()->push_back(6);
+    set_num_residuals(static_cast<int>(3 * used.size()));
+  }
+
+  bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
+    const std::size_t n = lower_.size();
+    const std::vector<double> model_x = n > 0 ? std::vector<double>(x[0], x[0] + n) : std::vector<double>();
+    const double* mount_x = map_.hasMount() ? x[n > 0 ? 1 : 0] : nullptr;
+    // Ceres evaluates the Jacobian at the point whose residuals it has just evaluated: that replay is kept.
+    if (!evaluated_ || model_x != last_model_x_) {
+      last_tips_ = replay(model_x);
+      last_model_x_ = model_x;
+      evaluated_ = true;
+    }
+    if (!last_tips_) return false;
+    predict(*last_tips_, mount_x, residuals);
+    if (jacobians == nullptr) return true;
+    const int rows = num_residuals();
+    Eigen::VectorXd plus(rows), minus(rows);
+    if (n > 0 && jacobians[0] != nullptr) {
+      std::vector<std::vector<double>> points;
+      std::vector<double> steps;
+      for (std::size_t k = 0; k < n; ++k) {
+        const double h = kRelativeStep * std::max(1.0, std::abs(model_x[k]));
+        std::vector<double> hi = model_x, lo = model_x;
+        hi[k] = model_x[k] + h <= upper_[k] ? model_x[k] + h : model_x[k];
+        lo[k] = model_x[k] - h >= lower_[k] ? model_x[k] - h : model_x[k];
+        steps.push_back(hi[k] - lo[k]);
+        points.push_back(hi);
+        points.push_back(lo);
+      }
+      const std::vector<std::optional<Tips>> sides = replayAll(points, model_x);
+      for (std::size_t k = 0; k < n; ++k) {
+        const std::optional<Tips>& hi = sides[2 * k];
+        const std::optional<Tips>& lo = sides[2 * k + 1];
+        if (!(hi && lo && steps[k] > 0.0)) return false;
+        predict(*hi, mount_x, plus.data());
+        predict(*lo, mount_x, minus.data());
+        for (int r = 0; r < rows; ++r) jacobians[0][r * n + k] = (plus(r) - minus(r)) / steps[k];
+      }
+    }
+    if (mount_x != nullptr && jacobians[n > 0 ? 1 : 0] != nullptr) {
+      double* J = jacobians[n > 0 ? 1 : 0];
+      for (int k = 0; k < 6; ++k) {
+        const double h = kRelativeStep * std::max(1.0, std::abs(mount_x[k]));
+        double moved[6];
+        std::copy(mount_x, mount_x + 6, moved);
+        moved[k] = mount_x[k] + h;
+        predict(*last_tips_, moved, plus.data());
+        moved[k] = mount_x[k] - h;
+        predict(*last_tips_, moved, minus.data());
+        for (int r = 0; r < rows; ++r) J[r * 6 + k] = (plus(r) - minus(r)) / (2.0 * h);
+      }
+    }
+    return true;
+  }
+
+ private:
+  // The replay at a point of the model variables; nothing when a used sample fails there.
+  std::optional<Tips> replay(const std::vector<double>& model_x) const {
+    Tips tips = replayTips(map_.limb(model_x.data()), samples_, nullptr);
+    for (std::size_t k : used_) {
+      if (!tips[k]) return std::nullopt;
+    }
+    return tips;
+  }
+
+  // The replays of `points`, on up to threads_ threads; a point equal to `here` (a one-sided difference) reuses the
+  // replay kept there.
+  std::vector<std::optional<Tips>> replayAll(const std::vector<std::vector<double>>& points,
+                                             const std::vector<double>& here) const {
+    std::vector<std::optional<Tips>> results(points.size());
+    std::vector<std::exception_ptr> errors(points.size());
+    const auto work = [&](std::size_t first, std::size_t stride) {
+      for (std::size_t j = first; j < points.size(); j += stride) {
+        try {
+          results[j] = points[j] == here ? last_tips_ : replay(points[j]);
+        } catch (...) {
+          errors[j] = std::current_exception();
+        }
+      }
+    };
+    const std::size_t threads = std::min<std::size_t>(static_cast<std::size_t>(threads_), points.size());
+    std::vector<std::thread> pool;
+    for (std::size_t t = 1; t < threads; ++t) pool.emplace_back(work, t, threads);
+    work(0, std::max<std::size_t>(threads, 1));
+    for (std::thread& thread : pool) thread.join();
+    for (const std::exception_ptr& error : errors) {
+      if (error) std::rethrow_exception(error);
+    }
+    return results;
+  }
+
+  void predict(const Tips& tips, const double* mount_x, double* residuals) const {
+    const Eigen::Isometry3d mount =
+        mount_x != nullptr ? map_.mount(mount_start_, mount_x) : Eigen::Isometry3d::Identity();
+    for (std::size_t i = 0; i < used_.size(); ++i) {
+      const std::size_t k = used_[i];
+      Eigen::Vector3d::Map(residuals + 3 * i) = kMillimetresPerMetre * (mount * *tips[k] - samples_[k].tip);
+    }
+  }
+
+  const ParameterMap& map_;
+  Eigen::Isometry3d mount_start_;
+  const std::vector<Sample>& samples_;
+  std::vector<std::size_t> used_;
+  int threads_;
+  std::vector<double> lower_, upper_;  // bounds of the model variables
+  mutable bool evaluated_ = false;
+  mutable std::vector<double> last_model_x_;
+  mutable std::optional<Tips> last_tips_;
+};
+
+// Forwards to a cost function and keeps |e| of each sample of the last evaluation with a Jacobian (three residuals a
+// sample): Ceres evaluates the Jacobian at each accepted point, so at the end of an iteration these are the current
+// tip errors (the progress line needs them without solving the samples again).
 class RecordingCost : public ceres::CostFunction {
  public:
-  RecordingCost(std::unique_ptr<ceres::CostFunction> cost, double* error_mm)
-      : cost_(std::move(cost)), error_(error_mm) {
+  RecordingCost(std::unique_ptr<ceres::CostFunction> cost, double* errors_mm)
+      : cost_(std::move(cost)), errors_(errors_mm) {
     *mutable_parameter_block_sizes() = cost_->parameter_block_sizes();
     set_num_residuals(cost_->num_residuals());
   }
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
     const bool ok = cost_->Evaluate(parameters, residuals, jacobians);
-    if (ok && jacobians != nullptr) *error_ = Eigen::Vector3d::Map(residuals).norm();
+    if (ok && jacobians != nullptr) {
+      for (int i = 0; i < num_residuals() / 3; ++i) errors_[i] = Eigen::Vector3d::Map(residuals + 3 * i).norm();
+    }
     return ok;
   }
 
  private:
   std::unique_ptr<ceres::CostFunction> cost_;
-  double* error_;
+  double* errors_;
 };
 
 class ProgressCallback : public ceres::IterationCallback {
@@ -218,12 +388,34 @@ std::unique_ptr<ceres::LossFunction> makeLoss(const Loss& loss) {
   return nullptr;
 }
 
+// What to record so that the data determine tendon_friction, for its refusals.
+const char* const kFrictionRecordingHint =
+    "record the holds in time order from rest with tendons pulled up and released again (e.g. cycles 0 -> 6 -> 0 N "
+    "of each tendon, or a random walk of the tensions): friction shows as the gap between the tip reached by pulling "
+    "a tendon to a tension and by releasing it to the same tension";
+
+// Without a release mu only lowers the tension along a pulled tendon, which a softer limb or smaller offsets also do.
+void checkRelease(const std::vector<Sample>& samples) {
+  Tensions highest = Tensions::Zero();
+  for (const Sample& s : samples) {
+    if (((highest - s.tensions).array() >= kMinFrictionRelease).any()) return;
+    highest = highest.cwiseMax(s.tensions);
+  }
+  std::ostringstream out;
+  out << "the data cannot determine tendon_friction: no tendon is released (no tension falls " << kMinFrictionRelease
+      << " N or more below a value it had at an earlier sample), so there is no hysteresis to see; "
+      << kFrictionRecordingHint;
+  throw CalibrationError(out.str());
+}
+
 void checkSamples(const LimbFile& start, const std::vector<Sample>& samples, const CalibrationOptions& options) {
   const int unknowns = scalarCount(options.fit);
   const std::size_t needed = static_cast<std::size_t>(kSamplesPerParameter * unknowns);
-  if (samples.size() < needed) {
+  const auto measured = static_cast<std::size_t>(
+      std::count_if(samples.begin(), samples.end(), [](const Sample& s) { return s.has_tip; }));
+  if (measured < needed) {
     std::ostringstream out;
-    out << "too few samples: " << samples.size() << " for " << unknowns << " unknown" << (unknowns == 1 ? "" : "s")
+    out << "too few samples: " << measured << " for " << unknowns << " unknown" << (unknowns == 1 ? "" : "s")
         << " (at least " << kSamplesPerParameter << " per unknown, " << needed << "; the mount counts 6)";
     throw CalibrationError(out.str());
   }
@@ -237,22 +429,30 @@ void checkSamples(const LimbFile& start, const std::vector<Sample>& samples, con
     if (auto problem = validateTensions(s.tensions, start.model.max_tension)) {
       throw CalibrationError(s.where + ": " + *problem);
     }
+    if (!s.has_tip) continue;
     if (!s.tip.allFinite()) throw CalibrationError(s.where + ": the tip is not finite");
     centroid += s.tip;
   }
-  centroid /= static_cast<double>(samples.size());
+  centroid /= static_cast<double>(measured);
   const bool mount = std::count(options.fit.begin(), options.fit.end(), Parameter::kMount) > 0;
   const Eigen::Vector3d origin = mount ? centroid : Eigen::Vector3d::Zero();
   const double reach = (mount ? kMaxTipSpread : kMaxTipReach) * L;
   for (const Sample& s : samples) {
     const double distance = (s.tip - origin).norm();
-    if (distance > reach) {
+    if (s.has_tip && distance > reach) {
       std::ostringstream out;
       out << s.where << ": the tip is " << distance << " m from "
           << (mount ? "the tips' centroid" : "the base (limb_base; fit the mount for another frame)") << ", more than "
           << reach << " m for a limb of " << L << " m: tips must be in metres";
       throw CalibrationError(out.str());
     }
+  }
+  if (std::count(options.fit.begin(), options.fit.end(), Parameter::kTendonFriction) > 0) {
+    if (start.solver_kind == SolverKind::kShooting) {
+      throw CalibrationError(
+          "tendon_friction cannot be fitted with solver/method shooting (frictionless tendons only): use two_stage");
+    }
+    checkRelease(samples);
   }
 }
 
@@ -275,8 +475,10 @@ double checkIdentifiable(const Eigen::MatrixXd& J, const std::vector<std::string
   for (Eigen::Index c = 0; c < J.cols(); ++c) {
     norms(c) = J.col(c).norm();
     if (!(norms(c) > 0.0)) {
-      throw CalibrationError("the data do not determine " + names[static_cast<std::size_t>(c)] +
-                             ": the tips do not change with it");
+      const std::string& name = names[static_cast<std::size_t>(c)];
+      throw CalibrationError(
+          "the data do not determine " + name + ": the tips do not change with it" +
+          (name == toString(Parameter::kTendonFriction) ? std::string("; ") + kFrictionRecordingHint : std::string()));
     }
     normalised.col(c) /= norms(c);
   }
@@ -291,14 +493,18 @@ double checkIdentifiable(const Eigen::MatrixXd& J, const std::vector<std::string
   out << "the data do not determine these parameters separately: the Jacobian's reciprocal condition number is "
       << std::setprecision(3) << rcond << " (at least " << kMinReciprocalCondition
       << " needed); the tips barely change when the values change together in the proportions";
+  bool friction = false;
   for (Eigen::Index c = 0; c < direction.size(); ++c) {
     if (std::abs(direction(c)) < 0.01) continue;
-    out << " " << std::showpos << std::setprecision(2) << direction(c) << std::noshowpos << " "
-        << names[static_cast<std::size_t>(c)];
+    const std::string& name = names[static_cast<std::size_t>(c)];
+    out << " " << std::showpos << std::setprecision(2) << direction(c) << std::noshowpos << " " << name;
+    friction = friction || name == toString(Parameter::kTendonFriction);
   }
   const bool mount = std::find(names.begin(), names.end(), "mount x") != names.end();
   out << " (relative changes" << (mount ? "; the mount's translation in limb lengths, its rotation in rad" : "")
+      << (friction ? "; tendon_friction in absolute change of mu" : "")
       << "); fit fewer of them or add samples that tell them apart";
+  if (friction) out << "; for tendon_friction " << kFrictionRecordingHint;
   throw CalibrationError(out.str());
 }
 
@@ -320,6 +526,7 @@ const char* toString(Parameter parameter) {
     case Parameter::kTendonOffsetBase: return "tendon_offset_base";
     case Parameter::kTendonOffsetTip: return "tendon_offset_tip";
     case Parameter::kDensity: return "density";
+    case Parameter::kTendonFriction: return "tendon_friction";
     case Parameter::kMount: return "mount";
   }
   return "?";
@@ -327,15 +534,16 @@ const char* toString(Parameter parameter) {
 
 std::vector<Parameter> parseFitList(const std::string& text) {
   const Parameter all[] = {Parameter::kYoungsModulus, Parameter::kTendonOffsetBase, Parameter::kTendonOffsetTip,
-                           Parameter::kDensity, Parameter::kMount};
+                           Parameter::kDensity,       Parameter::kTendonFriction,   Parameter::kMount};
   std::vector<Parameter> fit;
   std::stringstream in(text);
   std::string name;
   while (std::getline(in, name, ',')) {
     const auto known = std::find_if(std::begin(all), std::end(all), [&](Parameter p) { return name == toString(p); });
     if (known == std::end(all)) {
-      throw std::invalid_argument("unknown parameter '" + name +
-                                  "' (youngs_modulus, tendon_offset_base, tendon_offset_tip, density, mount)");
+      throw std::invalid_argument(
+          "unknown parameter '" + name +
+          "' (youngs_modulus, tendon_offset_base, tendon_offset_tip, density, tendon_friction, mount)");
     }
     if (std::find(fit.begin(), fit.end(), *known) != fit.end()) {
       throw std::invalid_argument("parameter '" + name + "' given twice");
@@ -352,6 +560,10 @@ int scalarCount(const std::vector<Parameter>& fit) {
   int count = 0;
   for (Parameter p : fit) count += p == Parameter::kMount ? 6 : 1;
   return count;
+}
+
+bool replaysInTimeOrder(const LimbFile& start, const std::vector<Parameter>& fit) {
+  return start.model.tendon_friction > 0.0 || std::count(fit.begin(), fit.end(), Parameter::kTendonFriction) > 0;
 }
 
 Loss parseLoss(const std::string& text) {
@@ -415,26 +627,42 @@ CalibrationResult calibrate(const LimbFile& start, const std::vector<Sample>& sa
   if (auto problem = validate(options)) throw std::invalid_argument(*problem);
   if (auto problem = validate(start.model)) throw std::invalid_argument("start limb: " + *problem);
   checkSamples(start, samples, options);
+  // A robust loss weighs each sample's |e|^2; with friction all samples are one residual block, one rho.
+  if (replaysInTimeOrder(start, options.fit) && options.loss.kind != LossKind::kSquared) {
+    throw CalibrationError(
+        "a robust loss is not available with tendon friction (all samples are one residual block "
+        "of the replay); use the squared loss");
+  }
   const ParameterMap map(start, options.fit);
   const auto clock_start = std::chrono::steady_clock::now();
 
-  // The start limb's tips; samples it cannot solve are dropped.
+  // The start limb's tips (independent solves, or one replay in time order with friction); samples with a tip that
+  // it cannot solve are dropped.
+  const bool in_time_order = replaysInTimeOrder(start, options.fit);
   CalibrationResult result;
   std::vector<Eigen::Vector3d> start_tips;
+  std::vector<std::string> messages;
+  const Tips replayed = in_time_order ? replayTips(start, samples, &messages) : Tips();
+  std::size_t measured = 0;
   for (std::size_t k = 0; k < samples.size(); ++k) {
+    if (!samples[k].has_tip) continue;
+    ++measured;
     std::string message;
-    if (auto tip = solveTip(start, samples[k].tensions, &message)) {
+    const std::optional<Eigen::Vector3d> tip =
+        in_time_order ? replayed[k] : solveTip(start, samples[k].tensions, &message);
+    if (tip) {
       result.used.push_back(k);
       start_tips.push_back(*tip);
     } else {
       result.dropped.push_back(k);
+      if (in_time_order) message = messages[k];
       if (options.warning) options.warning(samples[k].where + ": the start limb does not solve it (" + message + ")");
     }
   }
-  const double failed = static_cast<double>(result.dropped.size()) / static_cast<double>(samples.size());
+  const double failed = static_cast<double>(result.dropped.size()) / static_cast<double>(measured);
   if (failed > options.max_failed_fraction) {
     std::ostringstream out;
-    out << "the start limb does not solve " << result.dropped.size() << " of " << samples.size()
+    out << "the start limb does not solve " << result.dropped.size() << " of " << measured
         << " samples, more than the share " << options.max_failed_fraction << " that may be dropped";
     throw CalibrationError(out.str());
   }
@@ -458,7 +686,7 @@ CalibrationResult calibrate(const LimbFile& start, const std::vector<Sample>& sa
   }
   result.before = residualStats(result.errors_before);
 
-  // The problem: scaled variables at 1, bounds, one residual block per used sample.
+  // The problem: scaled variables at 1, bounds, one residual block per used sample (all in one with friction).
   std::vector<double> model_x(map.model().size(), 1.0);
   std::vector<double> mount_x(map.hasMount() ? 6 : 0, 1.0);
   std::vector<double*> blocks;
@@ -471,7 +699,11 @@ CalibrationResult calibrate(const LimbFile& start, const std::vector<Sample>& sa
   std::vector<double> current_errors_mm(result.used.size(), 0.0);
   ceres::NumericDiffOptions diff_options;
   diff_options.relative_step_size = kRelativeStep;
-  for (std::size_t i = 0; i < result.used.size(); ++i) {
+  if (in_time_order) {
+    auto cost = std::make_unique<ReplayCost>(map, mount_start, samples, result.used, options.threads);
+    problem.AddResidualBlock(new RecordingCost(std::move(cost), current_errors_mm.data()), nullptr, blocks);
+  }
+  for (std::size_t i = 0; !in_time_order && i < result.used.size(); ++i) {
     auto cost = std::make_unique<ceres::DynamicNumericDiffCostFunction<TipResidual, ceres::CENTRAL>>(
         new TipResidual(map, mount_start, samples[result.used[i]]), ceres::TAKE_OWNERSHIP, diff_options);
     if (!model_x.empty()) cost->AddParameterBlock(static_cast<int>(model_x.size()));
@@ -481,8 +713,8 @@ CalibrationResult calibrate(const LimbFile& start, const std::vector<Sample>& sa
   }
   for (std::size_t k = 0; k < map.model().size(); ++k) {
     const ModelEntry& e = map.model()[k];
-    problem.SetParameterLowerBound(model_x.data(), static_cast<int>(k), e.lower / e.start);
-    problem.SetParameterUpperBound(model_x.data(), static_cast<int>(k), e.upper / e.start);
+    problem.SetParameterLowerBound(model_x.data(), static_cast<int>(k), e.variable(e.lower));
+    problem.SetParameterUpperBound(model_x.data(), static_cast<int>(k), e.variable(e.upper));
   }
   for (int k = 0; k < static_cast<int>(mount_x.size()); ++k) {
     const double range = k < 3 ? kMountTranslationRange : kMountRotationRange;
@@ -546,10 +778,13 @@ CalibrationResult calibrate(const LimbFile& start, const std::vector<Sample>& sa
     const ModelEntry& e = map.model()[k];
     FittedValue v;
     v.key = e.key;
-    v.unit = e.parameter == Parameter::kYoungsModulus ? "Pa" : e.parameter == Parameter::kDensity ? "kg/m^3" : "m";
+    v.unit = e.parameter == Parameter::kYoungsModulus    ? "Pa"
+             : e.parameter == Parameter::kDensity        ? "kg/m^3"
+             : e.parameter == Parameter::kTendonFriction ? ""
+                                                         : "m";
     v.start = e.start;
-    v.value = e.start * model_x[k];
-    v.standard_error = e.start * std::sqrt(C(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k)));
+    v.value = e.value(model_x[k]);
+    v.standard_error = e.scale * std::sqrt(C(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k)));
     v.lower = e.lower;
     v.upper = e.upper;
     result.values.push_back(v);

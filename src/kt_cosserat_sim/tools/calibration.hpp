@@ -3,22 +3,30 @@
 // forward solver); kt_calibrate is its command-line tool, docs/calibration.md its reference.
 //
 // Problem. Samples k = 1..N are pairs (T_k, q_k): four tendon tensions and the tip measured in the measurement frame.
-// With the parameters theta (fitted subset of E, |r_i(0)|, |r_i(L)|, rho, and the mount (R, t), the pose of limb_base
-// in the measurement frame), the prediction is q^_k = R p_k(L; T_k, theta) + t, p(L) the backbone end of the forward
-// solver (the two-stage scheme of the paper, section III-B, or the limb file's solver). One residual block per
-// sample, e_k = q^_k - q_k in millimetres, minimised as sum_k rho(|e_k|^2) / 2 with rho the identity or a robust loss
-// (Huber, Cauchy). Without the mount, R = I and t = 0: the tips are in limb_base.
+// With the parameters theta (fitted subset of E, |r_i(0)|, |r_i(L)|, rho, the tendon friction mu, and the mount
+// (R, t), the pose of limb_base in the measurement frame), the prediction is q^_k = R p_k(L; T_k, theta) + t, p(L)
+// the backbone end of the forward solver (the two-stage scheme of the paper, section III-B, or the limb file's
+// solver). Residuals e_k = q^_k - q_k in millimetres, minimised as sum_k rho(|e_k|^2) / 2 with rho the identity or a
+// robust loss (Huber, Cauchy). Without the mount, R = I and t = 0: the tips are in limb_base.
+//
+// Friction. Without tendon friction (mu = 0 and not fitted) the samples are independent: one residual block per
+// sample, each a cold solve. With it the tip depends on the history, so the samples are holds in time order from
+// rest, replayed through one solver that carries the friction state from hold to hold (ForwardSolver::solve), and
+// all 3N residuals are one block: every evaluation is a replay of the whole sequence, and the Jacobian takes one or
+// two replays per model parameter (central differences, one-sided at a bound: mu in [0, 1]).
 //
 // Scaling. Every fitted scalar v is the solver's variable x = 1 + (v - v0) / s, x = 1 at the start v0, with s = v0
-// for the model parameters (x = v / v0), s = L (the limb's length) for the mount's translation and s = 1 rad for its
-// rotation (R = R0 exp([delta]x), delta = x - 1 about the start R0's axes). All variables are O(1), which is also
-// what Ceres' central differences need: their step is relative, 1e-4 |x| (1e-4 of each value; the solver's own
-// tolerance moves the tip by about 5e-9 m, a 1e-6 relative step would drown the derivative in it).
+// for the model parameters (x = v / v0) except mu (s = 1: its start may be 0), s = L (the limb's length) for the
+// mount's translation and s = 1 rad for its rotation (R = R0 exp([delta]x), delta = x - 1 about the start R0's axes).
+// All variables are O(1), which is also what the central differences need: their step is relative, 1e-4 |x| (1e-4
+// of each value; the solver's own tolerance moves the tip by about 5e-9 m, a 1e-6 relative step would drown the
+// derivative in it).
 //
 // Identifiability. At the solution the Jacobian, columns normalised, must have a reciprocal condition number of at
 // least kMinReciprocalCondition; otherwise the fit is refused with the entangled parameters (the singular vector of
-// the smallest singular value) instead of numbers. Standard errors are sqrt(diag((J^T J)^-1) s^2), s^2 = 2 cost /
-// (3N - P), from ceres::Covariance.
+// the smallest singular value) instead of numbers. mu is seen only where a tendon is released (the gap between the
+// pulled and the released branch): a recording without a release is refused before the fit. Standard errors are
+// sqrt(diag((J^T J)^-1) s^2), s^2 = 2 cost / (3N - P), from ceres::Covariance.
 #pragma once
 
 #include "kt_cosserat_sim/limb_file.hpp"
@@ -36,21 +44,27 @@ namespace kt_cosserat_sim {
 namespace calibration {
 
 // One measurement: tensions (N) and the measured tip (m) in the measurement frame (limb_base when the mount is not
-// fitted). `where` names it in messages ("line 12", "hold 3 at t = 4.5 s").
+// fitted). `where` names it in messages ("line 12", "hold 3 at t = 4.5 s"). A sample without a tip (has_tip false:
+// a hold of a recording too short to settle) is a command the limb went through: it enters the replay of a fit with
+// friction, no residual.
 struct Sample {
   Tensions tensions = Tensions::Zero();
   Eigen::Vector3d tip = Eigen::Vector3d::Zero();
   std::string where;
+  bool has_tip = true;
 };
 
-enum class Parameter { kYoungsModulus, kTendonOffsetBase, kTendonOffsetTip, kDensity, kMount };
+enum class Parameter { kYoungsModulus, kTendonOffsetBase, kTendonOffsetTip, kDensity, kTendonFriction, kMount };
 
-// The --fit names: youngs_modulus, tendon_offset_base, tendon_offset_tip, density, mount.
+// The --fit names: youngs_modulus, tendon_offset_base, tendon_offset_tip, density, tendon_friction, mount.
 const char* toString(Parameter parameter);
 // Parses a comma-separated list of those names (no repetition, at least one); throws std::invalid_argument.
 std::vector<Parameter> parseFitList(const std::string& text);
 // Scalar unknowns of the list (the mount counts 6: translation and rotation).
 int scalarCount(const std::vector<Parameter>& fit);
+// Whether the fit replays the samples in time order carrying the friction state (tendon_friction fitted, or the
+// start limb has friction) rather than solving them independently.
+bool replaysInTimeOrder(const LimbFile& start, const std::vector<Parameter>& fit);
 
 enum class LossKind { kSquared, kHuber, kCauchy };
 struct Loss {
@@ -70,6 +84,9 @@ constexpr std::size_t kMaxSamples = 100000;
 constexpr double kMinReciprocalCondition = 1e-3;
 // Relative step of the central differences in the scaled variables.
 constexpr double kRelativeStep = 1e-4;
+// Fitting tendon_friction needs a release: some tendon's tension at least this far (N) below a value it had at an
+// earlier sample. Smaller drops (a load cell's noise between holds) show no hysteresis above the tip noise.
+constexpr double kMinFrictionRelease = 0.1;
 
 struct Progress {
   int iteration = 0;
@@ -116,7 +133,7 @@ struct CalibrationResult {
   std::optional<Eigen::Isometry3d> mount;  // when fitted: pose of limb_base in the measurement frame
   std::vector<FittedValue> values;
   std::vector<std::size_t> used;      // indices of the samples in the fit
-  std::vector<std::size_t> dropped;   // samples that the start limb did not solve
+  std::vector<std::size_t> dropped;   // samples with a tip that the start limb did not solve
   std::vector<double> errors_before;  // per used sample, m, at the start (mount at its start)
   std::vector<double> errors_after;   // per used sample, m, fitted; NaN where the fitted limb fails
   ResidualStats before;
@@ -134,9 +151,11 @@ class CalibrationError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Checks the samples (count, finite values, tensions in [0, max_tension], tips within reach) and the options, fits,
-// and checks identifiability. The mount starts at the rigid alignment (Umeyama, no scale) of the start limb's tips
-// onto the measured ones. Throws CalibrationError for a refusal, std::invalid_argument for invalid options.
+// Checks the samples (count, finite values, tensions in [0, max_tension], tips within reach; with tendon_friction
+// fitted, a release) and the options, fits, and checks identifiability. With friction (replaysInTimeOrder) the
+// samples are in time order from rest; a hold the start limb does not solve is still commanded in every replay. The
+// mount starts at the rigid alignment (Umeyama, no scale) of the start limb's tips onto the measured ones. Throws
+// CalibrationError for a refusal, std::invalid_argument for invalid options.
 CalibrationResult calibrate(const LimbFile& start, const std::vector<Sample>& samples,
                             const CalibrationOptions& options);
 

@@ -140,13 +140,16 @@ Pairing pairQuasiStatic(const std::vector<TimedTensions>& tensions, const std::v
       ++count;
     }
     ++pairing.holds;
+    std::ostringstream where;
+    where << "hold " << pairing.holds << " at t = " << tensions[first].time << " s (" << next - first
+          << " tension messages, " << count << " tips)";
+    const Tensions mean = sum / static_cast<double>(next - first);
     if (count >= options.min_tips) {
-      std::ostringstream where;
-      where << "hold " << pairing.holds << " at t = " << tensions[first].time << " s (" << next - first
-            << " tension messages, " << count << " tips)";
-      pairing.samples.push_back({sum / static_cast<double>(next - first), tip_sum / count, where.str()});
+      pairing.samples.push_back({mean, tip_sum / count, where.str()});
+      pairing.sequence.push_back(pairing.samples.back());
     } else {
       ++pairing.holds_unsettled;
+      pairing.sequence.push_back({mean, Eigen::Vector3d::Zero(), where.str(), false});
     }
     first = next;
   }

@@ -50,6 +50,9 @@ std::optional<std::string> validate(const PairingOptions& options);
 
 struct Pairing {
   std::vector<Sample> samples;
+  // Every hold in time order, the unsettled ones without a tip (has_tip false): what a fit with friction replays,
+  // since the limb went through those commands too.
+  std::vector<Sample> sequence;
   int holds = 0;            // all holds
   int holds_unsettled = 0;  // holds without min_tips tips after the settle time
 };
