@@ -142,6 +142,59 @@ TEST(Evaluation, LimitsTheEpisodesAndSkipsUnsolvedOnes) {
   EXPECT_EQ((std::vector<std::pair<int, int>>{{1, 1}}), progress);
 }
 
+namespace {
+
+// The small dataset with one tip of its first test episode at x = 1e7 m (finite, so the dataset is valid; far
+// beyond the range of any model's inputs); `first_test` is set to that episode.
+Dataset withAFarTip(int& first_test) {
+  Dataset d = smallDataset();
+  first_test = 0;
+  while (d.split[first_test] != 1) ++first_test;
+  d.tip_position[3 * d.stepIndex(first_test, 5)] = 1e7;
+  return d;
+}
+
+}  // namespace
+
+// A test episode with an input the model refuses (a tip 1e7 m away) is skipped whole, counted as refused and said
+// why; the other episode is evaluated exactly as when it is the only test episode. Every variant, raw and refined.
+TEST(Evaluation, AnEpisodeWithATipTheModelRefusesIsSkippedAndTheOthersEvaluatedAsWithoutIt) {
+  int bad = 0;
+  const Dataset d = withAFarTip(bad);
+  Dataset without = d;
+  without.split[bad] = 0;  // the same test split without the bad episode
+  for (ModelKind kind : {ModelKind::kFfnn, ModelKind::kGptStream, ModelKind::kGptWindow}) {
+    const std::string name = variantName(kind);
+    const ModelEvaluation r = evaluateModel(makePredictor(smallWeights(kind), "m"), "m", d, ModelFlags{}, {});
+    const ModelEvaluation ref = evaluateModel(makePredictor(smallWeights(kind), "m"), "m", without, ModelFlags{}, {});
+    EXPECT_EQ(1, r.tables().episodes) << name;
+    EXPECT_EQ(1, r.tables().refused_episodes) << name;
+    EXPECT_EQ(0, r.tables().skipped_episodes) << name;
+    ASSERT_EQ(1u, r.refusals.size()) << name;
+    const std::string expected = "test episode " + std::to_string(bad) + " (iid): step 4 (teacher forced): model input";
+    EXPECT_EQ(0u, r.refusals[0].find(expected)) << r.refusals[0];
+    EXPECT_NE(std::string::npos, r.refusals[0].find("= 1e+07 is outside the range the model accepts")) << r.refusals[0];
+    EXPECT_EQ(ref.tables().force.mean, r.tables().force.mean) << name;
+    EXPECT_EQ(ref.tables().closed_loop.position.mean_distance, r.tables().closed_loop.position.mean_distance) << name;
+    ASSERT_TRUE(r.tables().refined && ref.tables().refined) << name;
+    EXPECT_EQ(ref.tables().refined->position.axes.mean, r.tables().refined->position.axes.mean) << name;
+    ASSERT_EQ(ref.steps.size(), r.steps.size()) << name;
+    for (std::size_t i = 0; i < r.steps.size(); ++i) EXPECT_EQ(ref.steps[i].applied, r.steps[i].applied) << name;
+    EXPECT_NE(std::string::npos, formatSummaryCsv({r}).find(",iid,teacher_forced,refused_episodes,1,1\n"));
+  }
+  // The only test episode refused: no usable episode, and the message says why.
+  EvaluationOptions one;
+  one.max_episodes = 1;
+  try {
+    evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, ModelFlags{}, one);
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string::npos, std::string(e.what()).find("1 with an input the model refuses, the first: test "
+                                                            "episode "))
+        << e.what();
+  }
+}
+
 TEST(Evaluation, TheReportHasBothTablesAndTheRuntimesBesideThePapers) {
   const ModelEvaluation r = evaluateModel(makePredictor(smallWeights(ModelKind::kGptStream), "s"), "s", smallDataset(),
                                           ModelFlags{}, EvaluationOptions{});
@@ -465,6 +518,30 @@ TEST(Evaluation, SummaryCsvHoldsEveryFigureInLongFormatInSiUnits) {
   raw.refine.reset();
   r = evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, ModelFlags{}, raw);
   EXPECT_EQ(std::string::npos, formatSummaryCsv({r}).find(",refined,"));
+}
+
+// kt_evaluate on a dataset with a far tip in one test episode: a warning names the episode and the model's problem,
+// the report counts it as refused, and the run ends normally (exit 0) with the other episode evaluated.
+TEST(KtEvaluateBinary, AnEpisodeTheModelRefusesIsAWarningAndARefusedCount) {
+  int bad = 0;
+  const Dataset d = withAFarTip(bad);
+  kt_cosserat_sim::cli::OutputTarget target;
+  target.path = kDir + "/far_tip.h5";
+  target.force = true;
+  kt_cosserat_sim::cli::writeDatasetHdf5(target, d, {});
+  const std::string f = kDir + "/far_tip_ffnn.ktw";
+  writeWeights(f, smallWeights(ModelKind::kFfnn));
+  const auto run = runProcess(
+      std::string("'") + KT_EVALUATE_BINARY + "' --data '" + target.path + "' --model '" + f + "' --no-refine", "");
+  EXPECT_EQ(0, run.status) << run.err;
+  EXPECT_NE(std::string::npos,
+            run.err.find("kt_evaluate: warning: " + f + ": skipped test episode " + std::to_string(bad) +
+                         " (iid): step 4 (teacher forced): model input r_d.x = "
+                         "1e+07 is outside the range"))
+      << run.err;
+  EXPECT_NE(std::string::npos, run.out.find("| ffnn | iid | 1 | 0 | 1 |")) << run.out;
+  std::remove(target.path.c_str());
+  std::remove(f.c_str());
 }
 
 TEST(KtEvaluateBinary, WritesTheReportFiguresAndRolloutsAndRejectsBadArguments) {

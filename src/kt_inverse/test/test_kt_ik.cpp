@@ -157,6 +157,50 @@ TEST(RunIk, ABadLineLeavesTheStateAsItWas) {
   EXPECT_EQ(2, noisy.status);
 }
 
+// A goal the model refuses (1e7 m: beyond the range of its inputs) is a "line N:" skip, not the end of the run: every
+// variant, refined or with --nearest, with and without tendon friction, answers the lines after it exactly as the
+// same input without it (the model's history, the tip, the tensions and the friction state are left as they were).
+TEST(RunIk, AGoalTheModelRefusesIsSkippedAndTheLinesAfterItAreAnsweredAsWithoutIt) {
+  struct Case {
+    ModelKind kind;
+    bool nearest;
+    double friction;
+  };
+  const Case cases[] = {{ModelKind::kGptWindow, false, 0.0}, {ModelKind::kGptStream, false, 0.0},
+                        {ModelKind::kFfnn, false, 0.0},      {ModelKind::kGptStream, true, 0.0},
+                        {ModelKind::kFfnn, true, 0.0},       {ModelKind::kGptStream, false, 0.2},
+                        {ModelKind::kGptWindow, true, 0.2}};
+  const std::vector<std::string> goals = lines(kGoals);
+  const std::string with_bad = goals[0] + "\n1e7 0 0\n" + goals[1] + "\n-3e7 1 1\n" + goals[2] + "\n";
+  for (const Case& c : cases) {
+    const std::string name =
+        variantName(c.kind) + (c.nearest ? " --nearest" : "") + " mu " + std::to_string(c.friction);
+    cli::IkOptions options;
+    options.nearest = c.nearest;
+    if (c.friction > 0.0) options.model.tendon_friction = c.friction;
+    const auto run = [&](const std::string& input) {
+      IkRollout rollout = cli::makeIkRollout(makePredictor(smallWeights(c.kind), "m"), options);
+      std::istringstream in(input);
+      std::ostringstream out, err;
+      const int status = cli::runIk(rollout, in, out, err, c.nearest);
+      return IkRun{status, lines(out.str()), lines(err.str())};
+    };
+    const IkRun clean = run(kGoals), noisy = run(with_bad);
+    ASSERT_EQ(3u, clean.out.size()) << name;
+    EXPECT_EQ(clean.out, noisy.out) << name;
+    EXPECT_EQ(2, noisy.status) << name;
+    ASSERT_EQ(clean.err.size() + 2, noisy.err.size()) << name;
+    const auto refused = [&](int line, const std::string& input) {
+      const std::string prefix = "line " + std::to_string(line) + ": the model refuses the goal: model input " + input;
+      return std::any_of(noisy.err.begin(), noisy.err.end(), [&](const std::string& l) {
+        return l.compare(0, prefix.size(), prefix) == 0 && l.find("is outside the range the model accepts") != l.npos;
+      });
+    };
+    EXPECT_TRUE(refused(2, "r_d.x = 1e+07")) << name;
+    EXPECT_TRUE(refused(4, "r_d.x = -3e+07")) << name;
+  }
+}
+
 TEST(TensionPredictor, RejectsNonFiniteInputWithoutTouchingTheHistory) {
   auto p = makePredictor(smallWeights(ModelKind::kGptStream), "stream");
   auto q = makePredictor(smallWeights(ModelKind::kGptStream), "stream");
@@ -389,6 +433,20 @@ TEST(KtIkBinary, MinimalTensionPullsLessThanTheRawModel) {
   EXPECT_EQ(3, unreachable.status);
   EXPECT_NE(std::string::npos, unreachable.err.find("line 1: unreachable, nearest reachable tip")) << unreachable.err;
   EXPECT_EQ(1u, lines(unreachable.out).size());
+}
+
+// The shipped model: a far goal between two good ones is "line 2: ..." (exit 2), and the third line's answer is the
+// answer of the same goals without it.
+TEST(KtIkBinary, AFarGoalIsSkippedAndTheNextGoalGetsItsNormalAnswer) {
+  const std::string bin = std::string("'") + KT_IK_BINARY + "'";
+  const std::string goal = lines(kGoals)[0] + "\n";
+  const auto noisy = runProcess(bin, goal + "1e7 0 0\n" + goal), clean = runProcess(bin, goal + goal);
+  ASSERT_EQ(0, clean.status) << clean.err;
+  EXPECT_EQ(2, noisy.status) << noisy.err;
+  EXPECT_EQ(2u, lines(noisy.out).size()) << noisy.out;
+  EXPECT_EQ(clean.out, noisy.out);
+  EXPECT_EQ(0u, noisy.err.find("line 2: the model refuses the goal: model input r_d.x = 1e+07 is outside the range"))
+      << noisy.err;
 }
 
 // --limb FILE: the simulated limb (and the refiner's model) is the file's. Tips of the stiffer limb (3 6 1 2 N and

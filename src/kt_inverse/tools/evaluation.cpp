@@ -114,7 +114,8 @@ struct LoopAccumulator {
 };
 
 struct ProtocolAccumulator {
-  int episodes = 0, skipped = 0;
+  int episodes = 0, skipped = 0, refused = 0;
+  std::string first_refusal;  ///< why the first refused episode was refused
   AbsErrorAccumulator force{4}, force_difference{2};
   TensionAccumulator reference;
   LoopAccumulator raw, refined;
@@ -134,18 +135,70 @@ std::string protocolCounts(const Dataset& data) {
   return text.empty() ? "none" : text;
 }
 
-// A closed loop over one episode from the rest state; `on_step` sees each step and the tensions before it.
-template <class OnStep>
-void runLoop(IkRollout& rollout, bool refining, const Dataset& data, int e, const OnStep& on_step) {
+// One closed-loop step, kept until the episode is known to be evaluated.
+struct LoopStep {
+  int n;
+  Eigen::Vector3d goal;
+  RolloutStep step;
+  Eigen::Vector4d previous;  ///< the tensions before the step
+  double us;
+};
+
+// The model's T_d for one teacher-forced step and its time.
+struct TeacherStep {
+  Eigen::Vector4d T_d;
+  double us;
+};
+
+// "step n: <problem>" of a step the model refused.
+std::string refusedStep(int n, const char* loop, const std::string& problem) {
+  return "step " + std::to_string(n) + " (" + loop + "): " + problem;
+}
+
+// The teacher-forced pass over one episode (the dataset's states in the tokens); nothing, with `problem` set, when
+// the model refuses a step (a tip beyond its range in the dataset, or a non-finite prediction).
+std::optional<std::vector<TeacherStep>> teacherForced(TensionPredictor& model, const Dataset& data, int e,
+                                                      std::string& problem) {
+  model.reset();
+  std::vector<TeacherStep> steps;
+  steps.reserve(static_cast<std::size_t>(data.steps));
+  for (int n = 0; n + 1 < data.steps; ++n) {
+    const Clock::time_point t0 = Clock::now();
+    try {
+      const Eigen::Vector4d T_d = model.predict(data.tip(e, n), data.tension(e, n), data.tip(e, n + 1));
+      const double us = microseconds(Clock::now() - t0);
+      steps.push_back({T_d, us});
+    } catch (const std::invalid_argument& x) {
+      problem = refusedStep(n, "teacher forced", x.what());
+      return std::nullopt;
+    } catch (const NonFinitePrediction& x) {
+      problem = refusedStep(n, "teacher forced", x.what());
+      return std::nullopt;
+    }
+  }
+  return steps;
+}
+
+// A closed loop over one episode from the rest state; nothing, with `problem` set, when the model refuses a step.
+std::optional<std::vector<LoopStep>> runLoop(IkRollout& rollout, bool refining, const Dataset& data, int e,
+                                             std::string& problem) {
   rollout.setRefining(refining);
   rollout.reset();
+  std::vector<LoopStep> steps;
+  steps.reserve(static_cast<std::size_t>(data.steps));
   for (int n = 0; n + 1 < data.steps; ++n) {
     const Eigen::Vector4d previous = rollout.tensions();
     const Eigen::Vector3d goal = data.tip(e, n + 1);
     const Clock::time_point t0 = Clock::now();
-    const RolloutStep s = rollout.step(goal);
-    on_step(n, goal, s, previous, microseconds(Clock::now() - t0));
+    RolloutStep s = rollout.step(goal);
+    const double us = microseconds(Clock::now() - t0);
+    if (s.refused) {
+      problem = refusedStep(n, refining ? "refined loop" : "closed loop", s.problem);
+      return std::nullopt;
+    }
+    steps.push_back({n, goal, std::move(s), previous, us});
   }
+  return steps;
 }
 
 }  // namespace
@@ -282,7 +335,7 @@ ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const
   const auto done = [&] {
     if (options.progress) {
       int n = 0;
-      for (const ProtocolAccumulator& a : acc) n += a.episodes + a.skipped;
+      for (const ProtocolAccumulator& a : acc) n += a.episodes + a.skipped + a.refused;
       options.progress(n, total);
     }
   };
@@ -296,9 +349,24 @@ ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const
     if (it == protocols.end()) continue;
     const std::size_t k = static_cast<std::size_t>(it - protocols.begin());
     ProtocolAccumulator& p = acc[k];
-    if (options.max_episodes > 0 && p.episodes + p.skipped >= options.max_episodes) continue;
+    if (options.max_episodes > 0 && p.episodes + p.skipped + p.refused >= options.max_episodes) continue;
     if (!usableEpisode(data, e)) {
       ++p.skipped;
+      done();
+      continue;
+    }
+    // The whole episode first: one input the model refuses (e.g. a tip of the dataset far beyond the model's range)
+    // skips the episode, reported, and keeps its other steps out of every table.
+    std::string problem;
+    const std::optional<std::vector<TeacherStep>> teacher = teacherForced(model, data, e, problem);
+    std::optional<std::vector<LoopStep>> raw, refined;
+    if (teacher) raw = runLoop(rollout, false, data, e, problem);
+    if (raw && options.refine) refined = runLoop(rollout, true, data, e, problem);
+    if (!raw || (options.refine && !refined)) {
+      ++p.refused;
+      r.refusals.push_back("test episode " + std::to_string(e) + " (" + kt_cosserat_sim::cli::toString(protocols[k]) +
+                           "): " + problem);
+      if (p.first_refusal.empty()) p.first_refusal = r.refusals.back();
       done();
       continue;
     }
@@ -307,52 +375,48 @@ ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const
     if (in_figure) ++figure_episodes;
 
     // Table II: the dataset's states, the model's forces for the next tip.
-    model.reset();
     for (int n = 0; n + 1 < data.steps; ++n) {
-      const Clock::time_point t0 = Clock::now();
-      const Eigen::Vector4d T_d = model.predict(data.tip(e, n), data.tension(e, n), data.tip(e, n + 1));
-      predict_us.push_back(microseconds(Clock::now() - t0));
-      const Eigen::Vector4d error = T_d - data.tension(e, n + 1);
+      const TeacherStep& t = (*teacher)[static_cast<std::size_t>(n)];
+      predict_us.push_back(t.us);
+      const Eigen::Vector4d error = t.T_d - data.tension(e, n + 1);
       p.force.add(error);
       p.force_difference.add(Eigen::Vector2d(error(0) - error(2), error(1) - error(3)));
       p.reference.add(data.tension(e, n + 1), data.tension(e, n));
     }
 
     // Table III: closed loop from the rest state.
-    runLoop(rollout, false, data, e,
-            [&](int n, const Eigen::Vector3d& goal, const RolloutStep& s, const Eigen::Vector4d& previous, double us) {
-              loop_us_sum += us;
-              ++loop_steps;
-              r.steps.push_back({e, protocols[k], n, goal, s.tip, s.predicted, s.tensions, s.solved});
-              if (!s.solved) {
-                p.raw.position.fail();
-                return;
-              }
-              p.raw.position.add(s.tip, goal);
-              p.raw.tensions.add(s.tensions, previous);
-              if (in_figure) {
-                r.figure_desired.push_back(goal);
-                r.figure_achieved.push_back(s.tip);
-              }
-            });
-    if (!options.refine) {
-      done();
-      continue;
+    for (const LoopStep& l : *raw) {
+      const RolloutStep& s = l.step;
+      loop_us_sum += l.us;
+      ++loop_steps;
+      r.steps.push_back({e, protocols[k], l.n, l.goal, s.tip, s.predicted, s.tensions, s.solved});
+      if (!s.solved) {
+        p.raw.position.fail();
+        continue;
+      }
+      p.raw.position.add(s.tip, l.goal);
+      p.raw.tensions.add(s.tensions, l.previous);
+      if (in_figure) {
+        r.figure_desired.push_back(l.goal);
+        r.figure_achieved.push_back(s.tip);
+      }
     }
 
     // The same closed loop, every step refined.
-    runLoop(rollout, true, data, e,
-            [&](int, const Eigen::Vector3d& goal, const RolloutStep& s, const Eigen::Vector4d& previous, double) {
-              refine_us.push_back(s.refine_us);
-              solves_sum += s.refined->solves;
-              if (!s.refined->reachable) ++p.refined.unreachable;
-              if (!s.solved) {
-                p.refined.position.fail();
-                return;
-              }
-              p.refined.position.add(s.tip, goal);
-              p.refined.tensions.add(s.tensions, previous);
-            });
+    if (refined) {
+      for (const LoopStep& l : *refined) {
+        const RolloutStep& s = l.step;
+        refine_us.push_back(s.refine_us);
+        solves_sum += s.refined->solves;
+        if (!s.refined->reachable) ++p.refined.unreachable;
+        if (!s.solved) {
+          p.refined.position.fail();
+          continue;
+        }
+        p.refined.position.add(s.tip, l.goal);
+        p.refined.tensions.add(s.tensions, l.previous);
+      }
+    }
     done();
   }
   for (std::size_t k = 0; k < protocols.size(); ++k) {
@@ -360,12 +424,15 @@ ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const
     const char* name = kt_cosserat_sim::cli::toString(protocols[k]);
     if (a.episodes == 0) {
       throw std::runtime_error(std::string("protocol ") + name + ": no usable test episode (" +
-                               std::to_string(a.skipped) + " with a step the dataset's solver did not solve)");
+                               std::to_string(a.skipped) + " with a step the dataset's solver did not solve, " +
+                               std::to_string(a.refused) + " with an input the model refuses" +
+                               (a.refused > 0 ? ", the first: " + a.first_refusal : "") + ")");
     }
     ProtocolEvaluation& p = r.protocols.emplace_back();
     p.protocol = protocols[k];
     p.episodes = a.episodes;
     p.skipped_episodes = a.skipped;
+    p.refused_episodes = a.refused;
     p.force = a.force.stats();
     p.force_difference = a.force_difference.stats();
     p.reference = a.reference.stats();
@@ -487,13 +554,13 @@ std::string formatEvaluationReport(const std::vector<ModelEvaluation>& results, 
       for (const ProtocolEvaluation& p : r.protocols) row(r, p, kt_cosserat_sim::cli::toString(p.protocol));
   };
   o << "\nForce error per protocol, MAE ± std (N); the model given the dataset's states (teacher forced); skipped: "
-       "test "
-       "episodes with a step the dataset's solver did not solve (in no table).\n\n"
-    << "| Model | protocol | episodes | skipped | T1 | T2 | T3 | T4 | T1 - T3 | T2 - T4 |\n"
-    << "|:--|:--|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+       "test episodes with a step the dataset's solver did not solve; refused: test episodes with an input the model "
+       "refuses (both in no table).\n\n"
+    << "| Model | protocol | episodes | skipped | refused | T1 | T2 | T3 | T4 | T1 - T3 | T2 - T4 |\n"
+    << "|:--|:--|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
   eachProtocol([&](const ModelEvaluation& r, const ProtocolEvaluation& p, const char* name) {
-    o << "| " << r.name << " | " << name << " | " << p.episodes << " | " << p.skipped_episodes << forceCells(p)
-      << " |\n";
+    o << "| " << r.name << " | " << name << " | " << p.episodes << " | " << p.skipped_episodes << " | "
+      << p.refused_episodes << forceCells(p) << " |\n";
   });
   const auto positionRow = [&](const std::string& model, const char* name, const LoopEvaluation& l, int decimals,
                                bool refined_loop) {
@@ -611,6 +678,7 @@ std::string formatSummaryCsv(const std::vector<ModelEvaluation>& results) {
       const std::string protocol = kt_cosserat_sim::cli::toString(p.protocol);
       row(protocol, "teacher_forced", "episodes", p.episodes, "1");
       row(protocol, "teacher_forced", "skipped_episodes", p.skipped_episodes, "1");
+      row(protocol, "teacher_forced", "refused_episodes", p.refused_episodes, "1");
       for (int i = 0; i < 4; ++i) {
         row(protocol, "teacher_forced", std::string("force_mae_") + kTendon[i], p.force.mean(i), "N");
         row(protocol, "teacher_forced", std::string("force_std_") + kTendon[i], p.force.std(i), "N");

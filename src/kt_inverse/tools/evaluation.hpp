@@ -80,7 +80,11 @@ struct ProtocolEvaluation {
   TensionMode protocol = TensionMode::kIid;
   int episodes = 0;          ///< test episodes evaluated
   int skipped_episodes = 0;  ///< test episodes with a step the dataset's solver did not solve
-  AbsErrorStats force;       ///< teacher forced, 4 components, N
+  /// Test episodes with a step the model refuses (TensionPredictor::predict threw: a tip of the dataset beyond the
+  /// model's range, a non-finite prediction), teacher forced or in a closed loop: in no table (ModelEvaluation::
+  /// refusals says why).
+  int refused_episodes = 0;
+  AbsErrorStats force;  ///< teacher forced, 4 components, N
   /// The error of the antagonistic differences T1 - T3 and T2 - T4 (N): what bends the rod. The common modes
   /// T1 + T3 and T2 + T4 only compress the inextensible rod, the tip does not show them, so no model can learn them
   /// from the tip of an iid step (see the README).
@@ -106,6 +110,9 @@ struct ModelEvaluation {
   };
   std::optional<RefinementCost> refinement;
   std::vector<Eigen::Vector3d> figure_desired, figure_achieved;
+  /// Per refused test episode (ProtocolEvaluation::refused_episodes), in order: "test episode E (protocol): step n
+  /// (teacher forced|closed loop|refined loop): <the model's problem>".
+  std::vector<std::string> refusals;
   /// Per closed-loop step: episode, its protocol, step n, goal r_d = r(n+1), achieved tip, predicted and applied
   /// tensions.
   struct Step {
@@ -150,7 +157,8 @@ EvaluationSimulator resolveSimulator(const kt_cosserat_sim::cli::Dataset& data, 
 std::vector<std::string> outputNames(const std::vector<std::string>& variants, const std::vector<std::string>& files);
 
 /// Evaluates one model; `flags` must be the simulator settings the dataset was generated with (resolveSimulator).
-/// Throws std::runtime_error for a protocol absent from the test split or without a usable episode.
+/// A test episode with an input the model refuses is skipped whole and listed in `refusals`. Throws
+/// std::runtime_error for a protocol absent from the test split or without a usable episode.
 ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const std::string& model_file,
                               const kt_cosserat_sim::cli::Dataset& data, const kt_cosserat_sim::cli::ModelFlags& flags,
                               const EvaluationOptions& options);

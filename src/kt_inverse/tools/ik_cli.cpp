@@ -83,8 +83,10 @@ std::string ikUsage(const std::string& program) {
       << "  --nearest              print \"x y z D\" per goal: the nearest reachable tip and its distance (m)\n"
       << kt_cosserat_sim::cli::modelFlagsHelp() << "  --help                 print this help and exit\n"
       << "\n"
-      << "A malformed line, a non-finite coordinate, a failed solve or, with --no-refine, a goal out of reach\n"
-      << "(farther from the base than the limb's length) prints \"line N: <problem>\" on stderr and skips that line.\n"
+      << "A malformed line, a non-finite coordinate, a goal the model refuses (beyond the range of its inputs, e.g.\n"
+      << "1e7 m away), a failed solve or, with --no-refine, a goal out of reach (farther from the base than the\n"
+      << "limb's length) prints \"line N: <problem>\" on stderr and skips that line: the state stays as it was and\n"
+      << "the lines after it are answered as without it.\n"
       << "With refinement, a goal that no tensions within the limits reach prints \"line N: unreachable, nearest\n"
       << "reachable tip x y z at D mm\" on stderr, and stdout still gets its line (the tensions of that tip).\n"
       << "exit status: 0 all lines good, 2 some lines rejected or failed, 3 none rejected but some goals\n"
@@ -164,6 +166,10 @@ int runIk(IkRollout& rollout, std::istream& in, std::ostream& out, std::ostream&
       continue;
     }
     const RolloutStep step = rollout.step(parsed.goal);
+    if (step.refused) {
+      reject("the model refuses the goal: " + step.problem);
+      continue;
+    }
     if (!step.solved) {
       char tensions[128];
       std::snprintf(tensions, sizeof tensions, "%.6g %.6g %.6g %.6g", step.tensions(0), step.tensions(1),

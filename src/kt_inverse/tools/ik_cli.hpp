@@ -11,11 +11,16 @@
 //           and the achieved tip are the next goal's state (paper section V).
 //           With --nearest: per good goal "x y z D": the nearest reachable tip (m) and its distance D (m) from the
 //           goal (0 within the reach tolerance of 0.01 mm).
-//   stderr  "line N: <problem>" for a malformed line (not three numbers), a non-finite coordinate, a simulator
-//           failure, or, without refinement, a goal farther from the base than the limb is long (out of reach);
-//           that line gives no output and leaves the state as it was. With refinement (not --nearest), a goal that
-//           no tensions within the limits reach gives "line N: unreachable, nearest reachable tip x y z at D mm" and
-//           still its stdout line: the tensions of that nearest tip.
+//   stderr  "line N: <problem>" for a malformed line (not three numbers), a non-finite coordinate, a goal the model
+//           refuses ("the model refuses the goal: model input r_d.x = 1e+07 is outside the range the model accepts
+//           ...": beyond a million training standard deviations, kMaxNormalizedInput, about 130 km for the shipped
+//           models; or a non-finite prediction), a simulator failure, or, without refinement, a goal farther from
+//           the base than the limb is long (out of reach); that line gives no output and leaves the state as it was
+//           (tip, tensions, friction state; after a refused goal the model's history too, so that the lines after it
+//           get exactly the answers they get without it), with every model, refined or not, with --nearest and with
+//           friction. With refinement (not --nearest), a goal that no tensions within the limits reach gives
+//           "line N: unreachable, nearest reachable tip x y z at D mm" and still its stdout line: the tensions of
+//           that nearest tip.
 //   exit    0 all lines good and reached; 2 some line rejected or failed (the others still processed in order);
 //           3 no line rejected but some goal unreachable (answered with its nearest reachable tip); 1 usage error
 //           or a model file that cannot be loaded, before any input is read.

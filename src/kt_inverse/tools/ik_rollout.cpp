@@ -4,6 +4,15 @@
 #include <stdexcept>
 
 namespace kt_inverse {
+namespace {
+
+RolloutStep refusal(RolloutStep s, const char* problem) {
+  s.refused = true;
+  s.problem = problem;
+  return s;
+}
+
+}  // namespace
 
 IkRollout::IkRollout(std::unique_ptr<TensionPredictor> predictor, const kt_cosserat_sim::cli::ModelFlags& flags,
                      const std::optional<RefinerOptions>& refine)
@@ -38,7 +47,14 @@ void IkRollout::reset() {
 
 RolloutStep IkRollout::step(const Eigen::Vector3d& goal) {
   RolloutStep s;
-  s.predicted = predictor_->predict(tip_, tensions_, goal);
+  s.tip = tip_;
+  try {
+    s.predicted = predictor_->predict(tip_, tensions_, goal);
+  } catch (const std::invalid_argument& e) {  // the predictor rolled the step back: nothing has changed
+    return refusal(std::move(s), e.what());
+  } catch (const NonFinitePrediction& e) {
+    return refusal(std::move(s), e.what());
+  }
   s.tensions = clampTensions(s.predicted, max_tension_);
   if (refines()) {
     const auto t0 = std::chrono::steady_clock::now();
@@ -52,7 +68,6 @@ RolloutStep IkRollout::step(const Eigen::Vector3d& goal) {
   s.solved = rod.converged && !rod.p.empty();
   if (!s.solved) {
     s.problem = rod.message.empty() ? std::string(kt_cosserat_sim::toString(rod.status)) : rod.message;
-    s.tip = tip_;
     return s;
   }
   s.tip = rod.tipPosition();

@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <string>
@@ -21,10 +22,16 @@ namespace kt_inverse {
 
 struct RolloutStep {
   bool solved = false;
-  std::string problem;        ///< why the simulator gave no shape (solved = false); the state is then unchanged
-  Eigen::Vector4d predicted;  ///< the model's T_d (N), before clamping
-  Eigen::Vector4d tensions;   ///< the applied tensions (N): T_d clamped, or the refiner's
-  Eigen::Vector3d tip;        ///< the simulator's tip (m, limb_base)
+  /// The model refused the step (TensionPredictor::predict threw: an input beyond the model's range or not finite, a
+  /// non-finite output): nothing was refined or simulated (solved = false).
+  bool refused = false;
+  /// Why the step gave no shape (solved = false): the refusal, or the simulator's failure. The state is then unchanged.
+  std::string problem;
+  /// The model's T_d (N), before clamping; NaN when the model refused the step.
+  Eigen::Vector4d predicted = Eigen::Vector4d::Constant(NAN);
+  /// The applied tensions (N): T_d clamped, or the refiner's; NaN when refused.
+  Eigen::Vector4d tensions = Eigen::Vector4d::Constant(NAN);
+  Eigen::Vector3d tip;  ///< the simulator's tip (m, limb_base); the previous one when the step gave no shape
   /// With refinement: the refiner's answer (reachable, nearest tip, distance, work) and its time (µs).
   std::optional<RefineResult> refined;
   double refine_us = 0.0;
@@ -43,9 +50,10 @@ class IkRollout {
   /// Back to the rest state: tensions 0, the rest tip, the model's history cleared, the friction state at rest
   /// (FrictionState{}).
   void reset();
-  /// One waypoint. goal must be finite (std::invalid_argument otherwise). The refinement starts from the simulator's
-  /// friction state, and the simulator's solve advances it; a step the simulator cannot solve leaves it (and the
-  /// state) unchanged.
+  /// One waypoint. The refinement starts from the simulator's friction state, and the simulator's solve advances it.
+  /// A refused step (RolloutStep::refused: a goal the model does not accept, e.g. not finite or 1e7 m away) changes
+  /// nothing: the steps after it give exactly what they would have given without it. A step the simulator cannot
+  /// solve leaves the state and the friction state as they were (the model's history has seen it).
   RolloutStep step(const Eigen::Vector3d& goal);
 
   const Eigen::Vector3d& tip() const { return tip_; }

@@ -47,7 +47,8 @@ const char* const kUsage =
     "\n"
     "options:\n"
     "  --data FILE            kt_dataset HDF5 file (its test split is used; tensions outside [0, --max-tension]\n"
-    "                         or non-finite values are refused)\n"
+    "                         or non-finite values are refused; a test episode with a tip the model refuses,\n"
+    "                         beyond the range of its inputs, is skipped with a warning and counted as refused)\n"
     "  --model NAME|FILE      a shipped model's name (kt_stream_mixture, ...: models/README.md) or a weights\n"
     "                         file (a '/' or the .ktw suffix); repeatable; default: the shipped kt_window,\n"
     "                         kt_stream and ffnn models. A model is named by its variant, or\n"
@@ -127,6 +128,8 @@ int run(const Options& o) {
     std::cerr << "kt_evaluate: " << models[i] << " ...\n";
     results.push_back(evaluateModel(std::move(predictors[i]), models[i], data, simulator.flags, evaluation));
     results.back().name = names[i];
+    for (const std::string& refusal : results.back().refusals)
+      std::cerr << "kt_evaluate: warning: " << models[i] << ": skipped " << refusal << '\n';
   }
   const std::string report = formatEvaluationReport(results, o.data, simulator.description);
   std::cout << report << std::flush;
