@@ -1,5 +1,6 @@
 // kt_calibrate end to end: the flags, a small CSV, bags written by the test (TendonForces + PoseStamped in world
-// with the mount fitted, JointState + LimbState in limb_base), the outputs and the exit statuses.
+// with the mount fitted, JointState + LimbState in limb_base), tendon friction from a CSV and a bag in time order,
+// the outputs and the exit statuses.
 #include "calibrate_cli.hpp"
 #include "limb_description.hpp"
 #include "run_process.hpp"
@@ -278,6 +279,114 @@ TEST(CalibrateCli, BagWithMeasuredTensionsAndLimbStates) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/mounted.yaml"));
   EXPECT_EQ(calibrate(base + " --mount-frame world").status, 0);
   EXPECT_TRUE(std::filesystem::exists(dir + "/mount.urdf"));
+  std::filesystem::remove_all(dir);
+}
+
+// Holds in time order from rest: each tendon pulled to 2, 4, 6 N and released to 4, 2, 0 N.
+std::vector<Tensions> pullReleaseCycles() {
+  std::vector<Tensions> holds;
+  for (int i = 0; i < kTendonCount; ++i) {
+    for (double t : {2.0, 4.0, 6.0, 4.0, 2.0, 0.0}) {
+      Tensions hold = Tensions::Zero();
+      hold(i) = t;
+      holds.push_back(hold);
+    }
+  }
+  return holds;
+}
+
+// The noise-free tips of `truth` through `holds` in order, the friction state carried by one solver.
+std::vector<Measurement> measureHistory(const LimbFile& truth, const std::vector<Tensions>& holds) {
+  const auto solver = makeForwardSolver(truth.model, truth.solver, truth.solver_kind);
+  std::vector<Measurement> measurements;
+  for (const Tensions& t : holds) {
+    const RodSolution solution = solver->solve(t);
+    EXPECT_TRUE(solution.converged);
+    measurements.push_back({t, solution.tipPosition()});
+  }
+  return measurements;
+}
+
+LimbFile frictionTruth() {
+  LimbFile truth = stiffer();
+  truth.model.tendon_friction = 0.2;
+  return truth;
+}
+
+TEST(CalibrateCli, FitsTendonFrictionFromACsvInTimeOrderAndRefusesOneWithoutReleases) {
+  const std::string dir = temporaryDirectory();
+  const LimbFile truth = frictionTruth();
+  const std::string csv = writeCsv(dir + "/cycles.csv", measureHistory(truth, pullReleaseCycles()));
+  const std::string fit = "--fit youngs_modulus,tendon_friction --out '" + dir + "/fitted.yaml' --force";
+  const ProcessResult run = calibrate("--csv '" + csv + "' " + fit);
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_NE(run.err.find("the lines are replayed in time order from rest"), std::string::npos) << run.err;
+  EXPECT_NE(run.out.find("tendon_friction             0.2 +- "), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("tip error after:  mean 0.000 mm"), std::string::npos) << run.out;
+  const LimbFile fitted = readLimbFile(dir + "/fitted.yaml");
+  EXPECT_NEAR(fitted.model.tendon_friction, 0.2, 1e-5);
+  EXPECT_NEAR(fitted.model.material.youngs_modulus, truth.model.material.youngs_modulus, 1.0);
+
+  // Only rising tensions: refused with what to record; the good recording then gets the same limb again.
+  std::vector<Tensions> rising;
+  for (int k = 1; k <= 12; ++k) rising.push_back(Tensions(0.5 * k, 0.25 * k, 0, 0));
+  const std::string monotone = writeCsv(dir + "/rising.csv", measureHistory(truth, rising));
+  const ProcessResult refused = calibrate("--csv '" + monotone + "' " + fit);
+  EXPECT_EQ(refused.status, 2);
+  EXPECT_NE(refused.err.find("refused: the data cannot determine tendon_friction: no tendon is released"),
+            std::string::npos)
+      << refused.err;
+  EXPECT_NE(refused.err.find("pulled up and released again"), std::string::npos) << refused.err;
+  const std::string first = readWholeFile(dir + "/fitted.yaml");
+  ASSERT_EQ(calibrate("--csv '" + csv + "' " + fit).status, 0);
+  EXPECT_EQ(readWholeFile(dir + "/fitted.yaml"), first);
+
+  // A robust loss needs one residual block per sample, which the replay is not.
+  const ProcessResult robust = calibrate("--csv '" + csv + "' --fit tendon_friction --loss huber:0.002");
+  EXPECT_EQ(robust.status, 2);
+  EXPECT_NE(robust.err.find("robust loss is not available with tendon friction"), std::string::npos) << robust.err;
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CalibrateCli, BagWithFrictionReplaysItsUnsettledHolds) {
+  // Holds of 2 s, and one of 0.3 s (shorter than the settle time): a pull of tendon 2 to 6 N between two holds at
+  // 2 N, which makes the second one a release. It gives no sample but the limb went through it.
+  const std::string dir = temporaryDirectory();
+  const LimbFile truth = frictionTruth();
+  std::vector<Tensions> holds = pullReleaseCycles();
+  for (double t2 : {2.0, 6.0, 2.0}) holds.push_back(Tensions(1.0, t2, 0, 0));
+  const std::vector<Measurement> measurements = measureHistory(truth, holds);
+  const std::size_t spike = holds.size() - 2;
+  {
+    rosbag::Bag bag(dir + "/run.bag", rosbag::bagmode::Write);
+    double start = 1.0;
+    for (std::size_t k = 0; k < measurements.size(); ++k) {
+      kt_msgs::TendonForces command;
+      for (int i = 0; i < kTendonCount; ++i) command.tension[static_cast<std::size_t>(i)] = measurements[k].tensions(i);
+      bag.write("/kt/tendon_command", ros::Time(start), command);
+      const double hold = k == spike ? 0.3 : 2.0;
+      for (double t = start + 0.01; t < start + hold; t += 0.05) {
+        geometry_msgs::PoseStamped pose;
+        pose.header.frame_id = "limb_base";
+        pose.pose.position.x = measurements[k].tip.x();
+        pose.pose.position.y = measurements[k].tip.y();
+        pose.pose.position.z = measurements[k].tip.z();
+        pose.pose.orientation.w = 1.0;
+        bag.write("/kt/mocap/tip", ros::Time(t), pose);
+      }
+      start += hold;
+    }
+  }
+  LimbFile start = truth;  // E known, mu fitted from 0
+  start.model.tendon_friction = 0.0;
+  std::ofstream(dir + "/start.yaml") << toLimbYaml(start);
+  const ProcessResult run = calibrate("--bag '" + dir + "/run.bag' --fit tendon_friction --limb '" + dir +
+                                      "/start.yaml' --out '" + dir + "/fitted.yaml'");
+  ASSERT_EQ(run.status, 0) << run.err;
+  EXPECT_NE(run.err.find("27 holds, 26 samples (1 holds without 3 tips after 0.5 s)"), std::string::npos) << run.err;
+  EXPECT_NE(run.err.find("26 samples and 1 unsettled holds replayed as commands"), std::string::npos) << run.err;
+  EXPECT_NE(run.out.find("tip error after:  mean 0.000 mm"), std::string::npos) << run.out;
+  EXPECT_NEAR(readLimbFile(dir + "/fitted.yaml").model.tendon_friction, 0.2, 1e-5);
   std::filesystem::remove_all(dir);
 }
 
