@@ -188,10 +188,10 @@ std::string calibrateUsage(const std::string& program) {
       << "                         rigid alignment of the start limb's tips)\n"
       << "  With tendon_friction fitted, or a start limb with friction (--tendon-friction, the limb file), the shape\n"
       << "  depends on the history: the CSV's lines (the bag's holds, unsettled ones included) are taken as holds in\n"
-      << "  time order from rest and replayed through one solver carrying the friction state. mu needs releases: a\n"
-      << "  recording in which no tendon's tension falls " << calibration::kMinFrictionRelease
-      << " N below an earlier value is refused; record pull-\n"
-      << "  release cycles or a random walk of the tensions.\n"
+      << "  time order from rest and replayed through one solver carrying the friction state. mu needs releases:\n"
+      << "  a recording in which no tendon's tension falls " << calibration::kMinFrictionRelease
+      << " N below an earlier value is refused (record\n"
+      << "  pull-release cycles or a random walk of the tensions).\n"
       << "  --loss L               squared (default), huber:A or cauchy:A with A the tip error in metres where the\n"
       << "                         robust loss starts (e.g. huber:0.002); squared only with friction\n"
       << "  --threads N            threads evaluating the samples (with friction: the replays of a Jacobian)\n"

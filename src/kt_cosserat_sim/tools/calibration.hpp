@@ -77,7 +77,8 @@ Loss parseLoss(const std::string& text);
 // Minimum samples per scalar unknown (each sample gives three residuals: at least 9 residuals per unknown).
 constexpr int kSamplesPerParameter = 3;
 // At most this many samples: a fit of three parameters takes about 1.5 ms per sample and iteration on one core
-// (measured with 500), so 100 000 samples take about 3 minutes an iteration.
+// (measured with 500), so 100 000 samples take about 3 minutes an iteration. With friction an iteration replays the
+// sequence 1 + 2P times (P model parameters) at about 0.17 ms per hold (measured with 300).
 constexpr std::size_t kMaxSamples = 100000;
 // Below this reciprocal condition number of the column-normalised Jacobian the parameters are not determined (see
 // docs/calibration.md for the measured values it separates).
