@@ -45,9 +45,12 @@ target_link_libraries(kt_limb_file PUBLIC kt_cosserat_model yaml-cpp)
 # units: kt_cli_tools (flags, line parsing, dataset generation, Table I) and kt_dataset_hdf5 (the HDF5 writer).
 find_package(Threads REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
-# kt_output_file: how every tool writes its output files (refuses existing files without --force, devices, FIFOs and
-# the tool's inputs; temporary file renamed on success). ROS-free, also linked by kt_inverse's and kt_bringup's tools.
+# kt_output_file: how every tool writes its output files (refuses existing files without --force, devices, FIFOs,
+# symbolic links, the tool's inputs and its other outputs; a temporary file of a unique name renamed on success).
+# ROS-free, also linked by kt_inverse's and kt_bringup's tools; PIC: linked into kt_inverse's shared libraries too
+# (the weights and PNG writers).
 add_library(kt_output_file STATIC tools/output_file.cpp)
+set_target_properties(kt_output_file PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(kt_output_file PUBLIC tools)
 add_library(kt_cli_tools STATIC
   tools/model_flags.cpp

@@ -172,8 +172,13 @@ TEST(CalibrateCli, FitsACsvAndWritesTheLimbFileAndReport) {
   EXPECT_EQ(again.status, 1);
   EXPECT_NE(again.err.find("--force"), std::string::npos) << again.err;
   EXPECT_EQ(calibrate("--csv '" + csv + "' --fit youngs_modulus --force --out '" + csv + "'").status, 1);
-  EXPECT_EQ(calibrate("--csv '" + csv + "' --fit youngs_modulus --out '" + dir + "/a' --report '" + dir + "/a'").status,
-            1);
+  // Two outputs that are one file: said so, not that the file is an input.
+  const ProcessResult same =
+      calibrate("--csv '" + csv + "' --fit youngs_modulus --out '" + dir + "/a' --report '" + dir + "/a'");
+  EXPECT_EQ(same.status, 1);
+  EXPECT_NE(same.err.find("the outputs " + dir + "/a and " + dir + "/a are the same file"), std::string::npos)
+      << same.err;
+  EXPECT_EQ(same.err.find("is the input"), std::string::npos) << same.err;
 
   // The start limb from a file: the true limb fits the noise-free tips from the start.
   std::ofstream(dir + "/truth.yaml") << toLimbYaml(truth);

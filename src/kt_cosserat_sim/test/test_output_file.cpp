@@ -1,6 +1,6 @@
-// output_file.hpp: the tools' file-writing rules. Existing files only with force, never a device, FIFO, directory
-// or one of the inputs; missing folders; a failed write (an exception in the producer, RLIMIT_FSIZE) leaves the old
-// file intact and no temporary behind; a good write still works after every refusal.
+// output_file.hpp: the tools' file-writing rules. Existing files only with force, never a device, FIFO, directory,
+// symbolic link, one of the inputs or another output; missing folders; a failed write (an exception in the producer,
+// RLIMIT_FSIZE) leaves the old file intact and no temporary behind; a good write still works after every refusal.
 #include "output_file.hpp"
 #include "run_process.hpp"
 
@@ -104,7 +104,7 @@ TEST_F(OutputFileTest, RefusesAFifoADirectoryAndALinkToADevice) {
   ASSERT_EQ(0, mkdir(path("folder").c_str(), 0755));
   EXPECT_NE(std::string::npos, refusal({path("folder"), true, {}, false}).find("is a directory"));
   ASSERT_EQ(0, symlink("/dev/full", path("link").c_str()));
-  EXPECT_NE(std::string::npos, refusal({path("link"), true, {}, false}).find("character device"));
+  EXPECT_NE(std::string::npos, refusal({path("link"), true, {}, false}).find("is a symbolic link"));
   struct stat s {};
   ASSERT_EQ(0, lstat(path("link").c_str(), &s));
   EXPECT_TRUE(S_ISLNK(s.st_mode));
@@ -122,6 +122,50 @@ TEST_F(OutputFileTest, RefusesAnInputByPathByHardLinkAndBySymlinkEvenWithForce) 
   }
   EXPECT_EQ("precious", readWholeFile(path("input.bag")));
   expectGoodWriteStillWorks();
+}
+
+// A link at the target is neither written through nor replaced, even with force; a link at a name a writer
+// might have used for its temporary (PATH.tmp) is never written through: the temporary's name is made anew.
+TEST_F(OutputFileTest, NeverWritesThroughOrReplacesASymbolicLink) {
+  std::ofstream(path("victim.txt")) << "precious";
+  ASSERT_EQ(0, symlink(path("victim.txt").c_str(), path("link.txt").c_str()));
+  ASSERT_EQ(0, symlink(path("nowhere").c_str(), path("dangling.txt").c_str()));
+  for (const std::string& link : {path("link.txt"), path("dangling.txt")}) {
+    for (const bool force : {false, true}) {
+      const std::string problem = refusal({link, force, {}, false});
+      EXPECT_NE(std::string::npos, problem.find("is a symbolic link; refusing")) << link << ": " << problem;
+      struct stat s {};
+      ASSERT_EQ(0, lstat(link.c_str(), &s));
+      EXPECT_TRUE(S_ISLNK(s.st_mode)) << link;
+    }
+  }
+  EXPECT_FALSE(std::ifstream(path("nowhere")).good());
+  ASSERT_EQ(0, symlink(path("victim.txt").c_str(), path("out.txt.tmp").c_str()));
+  writeOutputBytes({path("out.txt"), false, {}, false}, "new");
+  EXPECT_EQ("new", readWholeFile(path("out.txt")));
+  EXPECT_EQ("precious", readWholeFile(path("victim.txt")));
+  struct stat s {};
+  ASSERT_EQ(0, lstat(path("out.txt").c_str(), &s));
+  EXPECT_TRUE(S_ISREG(s.st_mode));
+  EXPECT_EQ((std::vector<std::string>{"dangling.txt", "link.txt", "out.txt", "out.txt.tmp", "victim.txt"}), entries());
+  expectGoodWriteStillWorks();
+}
+
+// Two outputs of one tool that are one file (`--out f --report f`): the message says so, not that f is an input.
+TEST_F(OutputFileTest, RefusesAnOutputThatIsAnotherOutput) {
+  OutputTarget target{path("f"), true, {path("samples.csv")}, false, {path("f")}};
+  const std::string problem = refusal(target);
+  EXPECT_EQ("cannot write " + path("f") + ": the outputs " + path("f") + " and " + path("f") +
+                " are the same file; give each output its own file",
+            problem);
+  std::ofstream(path("report.md")) << "old";
+  ASSERT_EQ(0, link(path("report.md").c_str(), path("hard.md").c_str()));
+  target = {path("hard.md"), true, {}, false, {path("report.md")}};
+  EXPECT_NE(std::string::npos, refusal(target).find("are the same file")) << refusal(target);
+  EXPECT_EQ("old", readWholeFile(path("report.md")));
+  target.other_outputs = {path("other.md")};
+  writeOutputBytes(target, "new");
+  EXPECT_EQ("new", readWholeFile(path("hard.md")));
 }
 
 TEST_F(OutputFileTest, MissingFoldersAreRefusedOrCreatedOnRequest) {

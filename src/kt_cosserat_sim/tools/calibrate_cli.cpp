@@ -265,7 +265,7 @@ int runCalibrate(const CalibrateOptions& options, std::ostream& out, std::ostrea
     OutputTarget t{outputs[k], options.force, {input}};
     if (!options.model.limb_path.empty()) t.inputs.push_back(options.model.limb_path);
     for (std::size_t other = 0; other < outputs.size(); ++other) {
-      if (other != k && !outputs[other].empty()) t.inputs.push_back(outputs[other]);
+      if (other != k && !outputs[other].empty()) t.other_outputs.push_back(outputs[other]);
     }
     return t;
   };

@@ -184,8 +184,16 @@ std::optional<std::string> outputProblem(const OutputTarget& target) {
       return target.path + " is the input " + input + "; refusing to overwrite it";
     }
   }
+  for (const std::string& other : target.other_outputs) {
+    if (!other.empty() && sameFile(target.path, other)) {
+      return "the outputs " + target.path + " and " + other + " are the same file; give each output its own file";
+    }
+  }
   struct stat s {};
-  if (::stat(target.path.c_str(), &s) == 0) {
+  if (::lstat(target.path.c_str(), &s) == 0) {
+    if (S_ISLNK(s.st_mode)) {
+      return target.path + " is a symbolic link; refusing to write through it or replace it (name the file itself)";
+    }
     if (!S_ISREG(s.st_mode)) {
       return target.path + " is " + fileKind(s.st_mode) + ", not a regular file; refusing to replace it";
     }

@@ -3,13 +3,17 @@
 //   - an existing output is refused unless the user said --force (OutputTarget::force);
 //   - a target that is not a regular file (a device such as /dev/full, a FIFO, a directory, a socket) is refused
 //     even with --force: renaming over it would replace the device node, writing into it would lose the output;
+//   - a target that is a symbolic link (dangling or not) is refused, even with --force: writing through it would
+//     change a file the user did not name, replacing it would silently turn their link into a file;
 //   - an output that is one of the tool's inputs (same device and inode after following links, or the same path) is
-//     refused, even with --force;
-//   - the content goes to a temporary file in the target's folder, which is renamed onto the target only when every
-//     byte is written and synced: a failed write (a full disk, RLIMIT_FSIZE) leaves the old file as it was, removes
-//     the temporary and is reported as std::runtime_error naming the file and the system's reason. SIGXFSZ is
-//     ignored while writing, so that exceeding `ulimit -f` is that error (EFBIG), not a kill that leaves the
-//     temporary behind.
+//     refused, even with --force, and so is an output that is another output of the same tool (OutputTarget::
+//     other_outputs: `--out f --report f`);
+//   - the content goes to a temporary file of a unique name in the target's folder (mkstemp: created anew, never
+//     through an existing file or link of that name), which is renamed onto the target only when every byte is
+//     written and synced: a failed write (a full disk, RLIMIT_FSIZE) leaves the old file as it was, removes the
+//     temporary and is reported as std::runtime_error naming the file and the system's reason. SIGXFSZ is ignored
+//     while writing, so that exceeding `ulimit -f` is that error (EFBIG), not a kill that leaves the temporary
+//     behind.
 // Checks are made twice: by outputProblem() before the tool starts its work (so that a long computation is not
 // thrown away at the end), and again at the rename (without --force the file is linked, not renamed, onto the
 // target, so a file that appeared meanwhile is not replaced either).
@@ -27,9 +31,10 @@ namespace cli {
 
 struct OutputTarget {
   std::string path;
-  bool force = false;               // replace an existing regular file
-  std::vector<std::string> inputs;  // files the tool reads; the output may be none of them
-  bool create_folders = false;      // create missing parent folders (removed again when the write fails)
+  bool force = false;                           // replace an existing regular file
+  std::vector<std::string> inputs;              // files the tool reads; the output may be none of them
+  bool create_folders = false;                  // create missing parent folders (removed again when the write fails)
+  std::vector<std::string> other_outputs = {};  // the tool's other output files; the output may be none of them
 };
 
 // Why target.path must not be written, or nothing when it may be.
