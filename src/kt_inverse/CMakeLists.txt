@@ -34,6 +34,8 @@ add_library(kt_inverse_runtime
   src/tension_predictor.cpp
 )
 target_include_directories(kt_inverse_runtime PUBLIC include ${EIGEN3_INCLUDE_DIRS})
+# writeWeights goes through kt_cosserat_sim's file writer (tools/output_file.hpp), as every tool's output does.
+target_link_libraries(kt_inverse_runtime PRIVATE kt_output_file)
 # The shipped trained models (models/*.ktw, see models/README.md); $KT_INVERSE_MODEL_DIR overrides at run time.
 target_compile_definitions(kt_inverse_runtime PRIVATE KT_INVERSE_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models")
 
@@ -51,7 +53,7 @@ target_link_libraries(kt_inverse_refiner PUBLIC kt_cosserat_model)
 find_package(PNG REQUIRED)
 add_library(kt_inverse_plot src/plot.cpp src/plot_font.cpp src/plot_chart.cpp src/plot_figures.cpp)
 target_include_directories(kt_inverse_plot PUBLIC include ${EIGEN3_INCLUDE_DIRS})
-target_link_libraries(kt_inverse_plot PUBLIC PNG::PNG)
+target_link_libraries(kt_inverse_plot PUBLIC PNG::PNG PRIVATE kt_output_file)  # writePng: the tools' file writer
 
 # ---- trainer (libtorch) ----
 # kt_train (trainer/): trains the GPT (window / stream) and the FFNN with Debian's libtorch on a kt_dataset HDF5 file
@@ -63,7 +65,8 @@ add_library(kt_trainer_data STATIC trainer/train_config.cpp trainer/training_dat
 target_include_directories(kt_trainer_data PUBLIC trainer)
 target_link_libraries(kt_trainer_data PUBLIC kt_dataset_hdf5 kt_limb_file kt_inverse_runtime)
 add_library(kt_trainer STATIC trainer/torch_models.cpp trainer/train.cpp)
-target_link_libraries(kt_trainer PUBLIC kt_trainer_data kt_inverse_runtime kt_inverse_plot ${TORCH_LIBRARIES})
+target_link_libraries(kt_trainer PUBLIC kt_trainer_data kt_inverse_runtime kt_inverse_plot kt_output_file
+                      ${TORCH_LIBRARIES})
 add_executable(kt_train trainer/kt_train.cpp)
 target_compile_definitions(kt_train PRIVATE KT_TRAIN_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config")
 target_link_libraries(kt_train kt_trainer kt_output_file)

@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 
+#include "output_file.hpp"
 #include "plot_internal.hpp"
 
 namespace kt_inverse::plot {
@@ -151,22 +151,27 @@ int Image::textWidth(const std::string& s, int scale) {
   return static_cast<int>(detail::decodeUtf8(s).size()) * 8 * scale;
 }
 
-void writePng(const Image& image, const std::string& path) {
+std::string encodePng(const Image& image) {
   png_image png{};
   png.version = PNG_IMAGE_VERSION;
   png.width = static_cast<png_uint_32>(image.width());
   png.height = static_cast<png_uint_32>(image.height());
   png.format = PNG_FORMAT_RGB;
-  const std::string tmp = path + ".tmp";
-  if (!png_image_write_to_file(&png, tmp.c_str(), 0, image.rgb().data(), 0, nullptr)) {
-    const std::string why = png.message;
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot write PNG " + path + ": " + why);
+  // The first call measures, the second writes into a buffer of that size.
+  png_alloc_size_t size = 0;
+  if (!png_image_write_to_memory(&png, nullptr, &size, 0, image.rgb().data(), 0, nullptr)) {
+    throw std::runtime_error(std::string("cannot encode PNG: ") + png.message);
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error("cannot rename " + tmp + " to " + path);
+  std::string bytes(size, '\0');
+  if (!png_image_write_to_memory(&png, bytes.data(), &size, 0, image.rgb().data(), 0, nullptr)) {
+    throw std::runtime_error(std::string("cannot encode PNG: ") + png.message);
   }
+  bytes.resize(size);
+  return bytes;
+}
+
+void writePng(const Image& image, const std::string& path) {
+  kt_cosserat_sim::cli::writeOutputBytes({path, /*force=*/true, {}, /*create_folders=*/false}, encodePng(image));
 }
 
 Image readPng(const std::string& path) {

@@ -5,10 +5,10 @@
 
 namespace kt_inverse::plot {
 
-void writeLossHistoryPng(const std::string& path, const std::vector<int>& epoch, const std::vector<double>& train_loss,
-                         const std::vector<double>& test_loss, const std::string& title) {
+Image renderLossHistory(const std::vector<int>& epoch, const std::vector<double>& train_loss,
+                        const std::vector<double>& test_loss, const std::string& title) {
   if (train_loss.size() != epoch.size() || test_loss.size() != epoch.size()) {
-    throw std::invalid_argument("writeLossHistoryPng: epoch, train and test losses differ in length (" + path + ")");
+    throw std::invalid_argument("renderLossHistory: epoch, train and test losses differ in length (" + title + ")");
   }
   Chart chart;
   chart.title = title;
@@ -18,11 +18,11 @@ void writeLossHistoryPng(const std::string& path, const std::vector<int>& epoch,
   const std::vector<double> x(epoch.begin(), epoch.end());
   chart.series.push_back({"train", x, train_loss, Rgb{31, 119, 180}});
   chart.series.push_back({"test", x, test_loss, Rgb{255, 127, 14}});
-  writePng(renderChart(chart), path);
+  return renderChart(chart);
 }
 
-void writeTipScatterPng(const std::string& path, const std::vector<Eigen::Vector3d>& desired,
-                        const std::vector<Eigen::Vector3d>& achieved, const std::string& title) {
+Image renderTipScatter(const std::vector<Eigen::Vector3d>& desired, const std::vector<Eigen::Vector3d>& achieved,
+                       const std::string& title) {
   ScatterChart chart;
   chart.title = title;
   chart.colour_title = "depth x (mm)";
@@ -41,7 +41,7 @@ void writeTipScatterPng(const std::string& path, const std::vector<Eigen::Vector
   // Rings first: the smaller achieved dots stay visible inside them.
   chart.sets.push_back(points(desired, "desired", ColouredPoints::kRing, 7));
   chart.sets.push_back(points(achieved, "achieved", ColouredPoints::kFilledCircle, 4));
-  writePng(renderScatter(chart), path);
+  return renderScatter(chart);
 }
 
 }  // namespace kt_inverse::plot

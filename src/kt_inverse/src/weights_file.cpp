@@ -8,12 +8,12 @@
 #include <array>
 #include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <map>
 #include <sstream>
 #include <stdexcept>
+
+#include "output_file.hpp"
 
 namespace kt_inverse {
 
@@ -276,24 +276,7 @@ std::string encodeWeights(const WeightsFile& w, const std::string& source) {
 }
 
 void writeWeights(const std::string& path, const WeightsFile& w) {
-  const std::string b = encodeWeights(w, path);
-
-  // The rename below would replace whatever is at path: a device or FIFO given as the output stays as it is.
-  struct stat st {};
-  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
-    throw std::runtime_error(path + ": is " + fileType(st.st_mode) + ", not a regular file; not replacing it");
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot open " + tmp + " for writing");
-    out.write(b.data(), static_cast<std::streamsize>(b.size()));
-    out.flush();
-    if (!out) throw std::runtime_error(path + ": write to " + tmp + " failed");
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot rename " + tmp + " to it");
-  }
+  kt_cosserat_sim::cli::writeOutputBytes({path, /*force=*/true, {}, /*create_folders=*/false}, encodeWeights(w, path));
 }
 
 // ---- reading ----

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -91,12 +93,51 @@ TEST(PlotPng, RoundTripKeepsSizeAndPixels) {
   const fs::path dir = tempDir();
   const std::string path = (dir / "round_trip.png").string();
   plot::writePng(img, path);
-  EXPECT_FALSE(fs::exists(path + ".tmp"));
+  EXPECT_EQ(std::distance(fs::directory_iterator(dir), fs::directory_iterator()), 1);  // no temporary left
   const plot::Image back = plot::readPng(path);
   ASSERT_EQ(back.width(), 7);
   ASSERT_EQ(back.height(), 5);
   EXPECT_EQ(back.rgb(), img.rgb());
   EXPECT_EQ(back.pixel(3, 2), (plot::Rgb{1, 2, 3}));
+  fs::remove_all(dir);
+}
+
+TEST(PlotPng, EncodesTheBytesWritePngWrites) {
+  const plot::Image img(3, 2, {9, 8, 7});
+  const std::string bytes = plot::encodePng(img);
+  ASSERT_GT(bytes.size(), 8u);
+  EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
+  const fs::path dir = tempDir();
+  const std::string path = (dir / "a.png").string();
+  plot::writePng(img, path);
+  std::ifstream in(path, std::ios::binary);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), bytes);
+  fs::remove_all(dir);
+}
+
+// The figure is replaced, never written through a link: neither one at the figure nor one at PATH.tmp (the fixed
+// temporary name of earlier versions). The file a link names keeps its content; a later write still works.
+TEST(PlotPng, NeverWritesThroughASymbolicLink) {
+  const fs::path dir = tempDir();
+  const std::string victim = (dir / "victim.txt").string(), path = (dir / "figure.png").string();
+  std::ofstream(victim) << "precious";
+  fs::create_symlink(victim, path + ".tmp");
+  plot::writePng(plot::Image(4, 4), path);
+  EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(path)));
+  EXPECT_EQ(plot::readPng(path).width(), 4);
+  const std::string link = (dir / "link.png").string();
+  fs::create_symlink(victim, link);
+  try {
+    plot::writePng(plot::Image(4, 4), link);
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(link + " is a symbolic link"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(fs::is_symlink(link));
+  std::ifstream in(victim);
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "precious");
+  plot::writePng(plot::Image(5, 5), path);
+  EXPECT_EQ(plot::readPng(path).width(), 5);
   fs::remove_all(dir);
 }
 
@@ -221,14 +262,15 @@ TEST(PlotScatter, PointAtTheTopOfTheColourRangeHasTheColourBarsTopColour) {
   EXPECT_GT(countColour(img, cold, b.x1 + 1, b.y1, img.width() - 1, b.y1), 10);
 }
 
-TEST(PlotFigures, LossHistoryAndTipScatterWritePngs) {
+TEST(PlotFigures, LossHistoryAndTipScatterRenderAndWrite) {
   const fs::path dir = tempDir();
   const std::string loss = (dir / "loss.png").string(), tips = (dir / "tips.png").string();
-  plot::writeLossHistoryPng(loss, {0, 1, 2, 3}, {kNaN, 0.5, 0.1, 0.05}, {0.9, 0.4, 0.2, 0.1}, "loss");
-  plot::writeTipScatterPng(tips, {{0.5, 0.1, -0.1}, {0.55, -0.2, 0.0}}, {{0.51, 0.09, -0.1}, {0.54, -0.2, 0.01}},
-                           "tips");
+  plot::writePng(plot::renderLossHistory({0, 1, 2, 3}, {kNaN, 0.5, 0.1, 0.05}, {0.9, 0.4, 0.2, 0.1}, "loss"), loss);
+  plot::writePng(
+      plot::renderTipScatter({{0.5, 0.1, -0.1}, {0.55, -0.2, 0.0}}, {{0.51, 0.09, -0.1}, {0.54, -0.2, 0.01}}, "tips"),
+      tips);
   EXPECT_EQ(plot::readPng(loss).width(), 900);
   EXPECT_EQ(plot::readPng(tips).height(), 760);
-  EXPECT_THROW(plot::writeLossHistoryPng(loss, {0, 1}, {1.0}, {1.0, 2.0}, "ragged"), std::invalid_argument);
+  EXPECT_THROW(plot::renderLossHistory({0, 1}, {1.0}, {1.0, 2.0}, "ragged"), std::invalid_argument);
   fs::remove_all(dir);
 }

@@ -2,7 +2,9 @@
 // (weights metadata), resume continues (and refuses data of another limb), a dataset without a limb is a warning.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
 #include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -11,6 +13,7 @@
 #include <iterator>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dataset_hdf5.hpp"
@@ -239,6 +242,59 @@ TEST_F(Train, RefusesAnEarlierRunsFilesADeviceAndTheDatasetBeforeTraining) {
   EXPECT_EQ(run(base + " --force --weights " + kDir + "/data.h5 > " + log + " 2>&1"), 1);
   EXPECT_NE(said().find("is the input"), std::string::npos) << said();
   EXPECT_EQ(run(base + " --force > " + log + " 2>&1"), 0) << said();
+}
+
+// No output goes through a symbolic link or onto an input. Links planted at the fixed temporary names of earlier
+// versions (PATH.tmp) leave the file they name as it was; a dataset named like such a temporary is not deleted; a
+// weights path that is a link, the configuration file or another output is refused before training; a normal run
+// still works after each.
+TEST_F(Train, NeverWritesThroughALinkOrOntoAnInput) {
+  const std::string dir = kDir + "/links", victim = dir + "/victim.txt", log = dir + ".log";
+  ASSERT_EQ(run("mkdir -p " + dir + "/o && echo precious > " + victim), 0);
+  for (const char* name : {"/w.ktw.tmp", "/o/checkpoint.pt.tmp", "/o/loss_history.csv.tmp", "/o/loss_history.png.tmp"})
+    ASSERT_EQ(::symlink(victim.c_str(), (dir + name).c_str()), 0) << name;
+  const std::string ffnn = kTrain + " --config ffnn --set epochs=1 --set hidden=8";
+  ASSERT_EQ(
+      run(ffnn + " --data " + kDir + "/data.h5 --out-dir " + dir + "/o --weights " + dir + "/w.ktw > " + log + " 2>&1"),
+      0)
+      << readText(log);
+  EXPECT_EQ(readText(victim), "precious\n");
+  struct stat st {};
+  ASSERT_EQ(::lstat((dir + "/w.ktw").c_str(), &st), 0);
+  EXPECT_TRUE(S_ISREG(st.st_mode));
+  EXPECT_EQ(kt_inverse::readWeights(dir + "/w.ktw").kind, kt_inverse::ModelKind::kFfnn);
+  ASSERT_EQ(::lstat((dir + "/w.ktw.tmp").c_str(), &st), 0);
+  EXPECT_TRUE(S_ISLNK(st.st_mode));
+
+  const std::string dataset = readText(kDir + "/data.h5");
+  ASSERT_EQ(run("cp " + kDir + "/data.h5 " + dir + "/w2.ktw.tmp"), 0);
+  ASSERT_EQ(run(ffnn + " --data " + dir + "/w2.ktw.tmp --out-dir " + dir + "/o2 --weights " + dir + "/w2.ktw > " + log +
+                " 2>&1"),
+            0)
+      << readText(log);
+  EXPECT_EQ(readText(dir + "/w2.ktw.tmp"), dataset);
+  EXPECT_EQ(kt_inverse::readWeights(dir + "/w2.ktw").kind, kt_inverse::ModelKind::kFfnn);
+
+  ASSERT_EQ(::symlink(victim.c_str(), (dir + "/link.ktw").c_str()), 0);
+  std::ofstream(dir + "/tiny.cfg") << "model = ffnn\nhidden = 8\nepochs = 1\n";
+  const std::string base =
+      kTrain + " --config " + dir + "/tiny.cfg --data " + kDir + "/data.h5 --out-dir " + dir + "/o3 --force --weights ";
+  for (const auto& [weights, refusal] : std::vector<std::pair<std::string, std::string>>{
+           {dir + "/link.ktw", dir + "/link.ktw is a symbolic link; refusing"},
+           {dir + "/o3/loss_history.csv",
+            "the outputs " + dir + "/o3/loss_history.csv and " + dir + "/o3/loss_history.csv are the same file"},
+           {dir + "/tiny.cfg", dir + "/tiny.cfg is the input " + dir + "/tiny.cfg"}}) {
+    EXPECT_EQ(run(base + weights + " > " + log + " 2>&1"), 1) << weights;
+    const std::string said = readText(log);
+    EXPECT_NE(said.find(refusal), std::string::npos) << said;
+    EXPECT_EQ(said.find("epoch"), std::string::npos) << "refused before training: " << said;
+  }
+  EXPECT_EQ(readText(victim), "precious\n");
+  EXPECT_EQ(readText(dir + "/tiny.cfg"), "model = ffnn\nhidden = 8\nepochs = 1\n");
+  ASSERT_EQ(::lstat((dir + "/link.ktw").c_str(), &st), 0);
+  EXPECT_TRUE(S_ISLNK(st.st_mode));
+  EXPECT_EQ(run(base + dir + "/o3/tiny.ktw > " + log + " 2>&1"), 0) << readText(log);
+  EXPECT_EQ(kt_inverse::readWeights(dir + "/o3/tiny.ktw").kind, kt_inverse::ModelKind::kFfnn);
 }
 
 TEST_F(Train, StreamAndFfnnTrainExportAndMatchTheRuntime) {

@@ -138,12 +138,11 @@ int run(const Options& o) {
   sim::writeOutputBytes(target("summary.csv"), formatSummaryCsv(results));
   for (const ModelEvaluation& r : results) {
     writeRolloutCsv(target("rollout_" + r.name + ".csv"), r);
-    sim::writeOutputFile(target("fig5_" + r.name + ".png"), [&](const std::string& temporary) {
-      plot::writeTipScatterPng(temporary, r.figure_desired, r.figure_achieved,
-                               "desired vs achieved tip, " + r.name + " (" +
-                                   std::to_string(o.evaluation.figure_episodes) + " test episode(s), " +
-                                   sim::toString(r.tables().protocol) + ")");
-    });
+    const std::string title = "desired vs achieved tip, " + r.name + " (" +
+                              std::to_string(o.evaluation.figure_episodes) + " test episode(s), " +
+                              sim::toString(r.tables().protocol) + ")";
+    sim::writeOutputBytes(target("fig5_" + r.name + ".png"),
+                          plot::encodePng(plot::renderTipScatter(r.figure_desired, r.figure_achieved, title)));
   }
   std::cerr << "kt_evaluate: wrote " << o.out_dir << "/evaluation.md, summary.csv, fig5_*.png, rollout_*.csv\n";
   return 0;

@@ -100,9 +100,7 @@ int main(int argc, char** argv) {
     std::ifstream in(csv);
     if (!in) throw std::runtime_error("cannot read " + csv);
     const kt_inverse::plot::Chart chart = kt_inverse::cli::csvChart(kt_inverse::cli::readCsv(in, csv), o, csv);
-    sim::writeOutputFile(target, [&](const std::string& temporary) {
-      kt_inverse::plot::writePng(kt_inverse::plot::renderChart(chart), temporary);
-    });
+    sim::writeOutputBytes(target, kt_inverse::plot::encodePng(kt_inverse::plot::renderChart(chart)));
   } catch (const std::exception& e) {
     std::cerr << "kt_plot_csv: " << e.what() << '\n';
     return 1;

@@ -33,7 +33,8 @@ const char* kUsage =
     "  --set KEY=VALUE      override one configuration key (repeatable)\n"
     "  --quiet              no progress lines\n"
     "  --force              start afresh over an earlier run's files in DIR (without it, and without --resume,\n"
-    "                       they are refused before training; devices, FIFOs and the dataset always are)\n";
+    "                       they are refused before training; devices, FIFOs, symbolic links, the dataset and\n"
+    "                       the configuration file always are)\n";
 
 int usageError(const std::string& message) {
   std::fprintf(stderr, "kt_train: %s\n%s", message.c_str(), kUsage);
@@ -109,18 +110,18 @@ int main(int argc, char** argv) {
   if (opt.data.empty()) return usageError("--data is required");
   if (opt.out_dir.empty()) return usageError("--out-dir is required");
   try {
-    opt.config = loadTrainConfig(resolveConfigPath(config_name, KT_TRAIN_CONFIG_DIR));
+    opt.config_path = resolveConfigPath(config_name, KT_TRAIN_CONFIG_DIR);
+    opt.config = loadTrainConfig(opt.config_path);
     for (const auto& o : overrides) applyOverride(opt.config, o);
     if (!threads.empty()) applyOverride(opt.config, "threads=" + threads);
   } catch (const std::exception& e) {
     return usageError(e.what());
   }
   // Checked before the training (minutes to hours): an earlier run's files are replaced only by --resume (which
-  // continues them) or --force, and no output may be a device, a FIFO or the dataset (output_file.hpp's rules;
-  // train.cpp replaces each through a temporary file).
-  for (const std::string& path : {opt.out_dir + "/checkpoint.pt", opt.out_dir + "/loss_history.csv",
-                                  opt.out_dir + "/loss_history.png", weightsPath(opt)}) {
-    if (auto problem = kt_cosserat_sim::cli::outputProblem({path, force || opt.resume, {opt.data}, true})) {
+  // continues them) or --force, and no output may be a device, a FIFO, a symbolic link, the dataset, the
+  // configuration file or another output (output_file.hpp's rules; train.cpp writes each through that writer).
+  for (const std::string& path : trainOutputPaths(opt)) {
+    if (auto problem = kt_cosserat_sim::cli::outputProblem(trainOutput(opt, path, force || opt.resume))) {
       std::fprintf(stderr, "kt_train: %s\n", problem->c_str());
       return 1;
     }

@@ -1,6 +1,6 @@
 #include "train.hpp"
 
-#include <sys/stat.h>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +13,7 @@
 #include <stdexcept>
 
 #include "kt_inverse/plot.hpp"
+#include "kt_inverse/weights_file.hpp"
 #include "torch_models.hpp"
 #include "training_data.hpp"
 
@@ -64,21 +65,15 @@ double lrAt(const TrainConfig& c, int64_t step, int64_t total) {
 
 // The loss history as CSV and as the paper's Fig. 4 (train and test loss against epoch, log scale), both rewritten
 // after every epoch so that an interrupted run keeps its figure.
-void writeHistory(const std::string& path, const std::string& png, const std::string& title,
+void writeHistory(const TrainOptions& opt, const std::string& csv, const std::string& png, const std::string& title,
                   const std::vector<EpochRecord>& history) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-    out << "epoch,train_loss,test_loss,seconds,lr\n";
-    char line[256];
-    for (const EpochRecord& r : history) {
-      std::snprintf(line, sizeof line, "%d,%.9g,%.9g,%.3f,%.6g\n", r.epoch, r.train_loss, r.test_loss, r.seconds, r.lr);
-      out << line;
-    }
-    if (!out) throw std::runtime_error("cannot write " + tmp);
+  std::string text = "epoch,train_loss,test_loss,seconds,lr\n";
+  char line[256];
+  for (const EpochRecord& r : history) {
+    std::snprintf(line, sizeof line, "%d,%.9g,%.9g,%.3f,%.6g\n", r.epoch, r.train_loss, r.test_loss, r.seconds, r.lr);
+    text += line;
   }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error("cannot rename " + tmp + " to " + path);
+  kt_cosserat_sim::cli::writeOutputBytes(trainOutput(opt, csv, true), text);
   std::vector<int> epoch;
   std::vector<double> train, test;
   for (const EpochRecord& r : history) {
@@ -86,10 +81,25 @@ void writeHistory(const std::string& path, const std::string& png, const std::st
     train.push_back(r.train_loss);
     test.push_back(r.test_loss);
   }
-  plot::writeLossHistoryPng(png, epoch, train, test, title);
+  kt_cosserat_sim::cli::writeOutputBytes(trainOutput(opt, png, true),
+                                         plot::encodePng(plot::renderLossHistory(epoch, train, test, title)));
 }
 
 }  // namespace
+
+std::vector<std::string> trainOutputPaths(const TrainOptions& options) {
+  return {options.out_dir + "/checkpoint.pt", options.out_dir + "/loss_history.csv",
+          options.out_dir + "/loss_history.png", weightsPath(options)};
+}
+
+kt_cosserat_sim::cli::OutputTarget trainOutput(const TrainOptions& options, const std::string& path, bool replace) {
+  kt_cosserat_sim::cli::OutputTarget target{
+      path, replace, {options.data, options.config_path}, true, trainOutputPaths(options)};
+  // The others: `path` itself once (--weights DIR/loss_history.csv leaves that name in twice, and is refused).
+  std::vector<std::string>& others = target.other_outputs;
+  if (const auto self = std::find(others.begin(), others.end(), path); self != others.end()) others.erase(self);
+  return target;
+}
 
 std::vector<std::string> loadedBlasLibraries() {
   std::ifstream maps("/proc/self/maps");
@@ -122,7 +132,6 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
         (wait ? wait : "(unset)") + ", BLAS " + (blas.empty() ? std::string("(none mapped)") : blas));
   }
   say(describe(c));
-  ::mkdir(opt.out_dir.c_str(), 0755);
   const std::string checkpoint = opt.out_dir + "/checkpoint.pt";
   const std::string history_csv = opt.out_dir + "/loss_history.csv", history_png = opt.out_dir + "/loss_history.png";
   const std::string history_title = "loss history: " + c.name;
@@ -274,7 +283,7 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
     char line[200];
     std::snprintf(line, sizeof line, "epoch %d/%d  test %.6f  (before training)", 0, c.epochs, r.test_loss);
     say(line);
-    writeHistory(history_csv, history_png, history_title, history);
+    writeHistory(opt, history_csv, history_png, history_title, history);
   }
 
   int run_epochs = 0;
@@ -313,7 +322,7 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
                   epoch, c.epochs, r.train_loss, r.test_loss, lr, r.seconds, train_seconds);
     say(line);
 
-    // checkpoint: parameters, statistics, optimizer state, epoch, history (written via .tmp, renamed)
+    // checkpoint: parameters, statistics, optimizer state, epoch, history (a temporary file renamed when complete)
     torch::serialize::OutputArchive out;
     out.write("architecture", c10::IValue(architecture(model)));
     for (const auto& n : model.names) out.write("param." + n, model.params.at(n).detach());
@@ -333,16 +342,15 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
           torch::tensor({static_cast<double>(h.epoch), h.train_loss, h.test_loss, h.seconds, h.lr}, torch::kFloat64);
     }
     out.write("history", hist);
-    out.save_to(checkpoint + ".tmp");
-    if (std::rename((checkpoint + ".tmp").c_str(), checkpoint.c_str()) != 0)
-      throw std::runtime_error("cannot rename " + checkpoint + ".tmp");
-    writeHistory(history_csv, history_png, history_title, history);
+    kt_cosserat_sim::cli::writeOutputFile(trainOutput(opt, checkpoint, true),
+                                          [&](const std::string& temporary) { out.save_to(temporary); });
+    writeHistory(opt, history_csv, history_png, history_title, history);
   }
 
   WeightsFile weights = model.toWeights();  // toWeights validates against expectedTensors()
   weights.metadata = metadata;
-  writeWeights(weights_path, weights);
-  writeHistory(history_csv, history_png, history_title, history);
+  kt_cosserat_sim::cli::writeOutputBytes(trainOutput(opt, weights_path, true), encodeWeights(weights, weights_path));
+  writeHistory(opt, history_csv, history_png, history_title, history);
   say("wrote " + weights_path + ", " + history_csv + ", " + history_png + ", " + checkpoint);
   return history;
 }

@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "output_file.hpp"
 #include "train_config.hpp"
 
 namespace kt_inverse {
@@ -17,12 +18,22 @@ struct TrainOptions {
   bool resume = false;          // continue from <out_dir>/checkpoint.pt
   int max_epochs_this_run = 0;  // stop after this many epochs in this invocation (0 = until config.epochs)
   bool quiet = false;
+  std::string config_path;  // the configuration file read (an input: no output may be it)
 };
 
 // Where the weights are exported: options.weights, or <out_dir>/<config name>.ktw.
 inline std::string weightsPath(const TrainOptions& options) {
   return options.weights.empty() ? options.out_dir + "/" + options.config.name + ".ktw" : options.weights;
 }
+
+// The files a run writes: <out_dir>/checkpoint.pt, loss_history.csv, loss_history.png and weightsPath().
+std::vector<std::string> trainOutputPaths(const TrainOptions& options);
+
+// One of them under kt_cosserat_sim's file-writing rules (tools/output_file.hpp): written through a temporary file
+// of a unique name, never a device, a FIFO, a symbolic link, the dataset, the configuration file or another of the
+// outputs; missing folders created; an existing file replaced only when `replace` (kt_train: --resume or --force;
+// during the run: always, the files are the run's own).
+kt_cosserat_sim::cli::OutputTarget trainOutput(const TrainOptions& options, const std::string& path, bool replace);
 
 struct EpochRecord {
   int epoch = 0;            // 0: before training

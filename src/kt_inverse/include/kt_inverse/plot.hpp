@@ -62,7 +62,12 @@ class Image {
   std::vector<uint8_t> rgb_;
 };
 
-/// Writes path + ".tmp" and renames it to path; throws std::runtime_error naming the file on failure.
+/// The image as PNG file bytes (8-bit RGB); throws std::runtime_error if libpng fails.
+std::string encodePng(const Image& image);
+/// Writes encodePng(image) to path, replacing a regular file there, through kt_cosserat_sim's safe writer
+/// (tools/output_file.hpp: a temporary of a unique name renamed when complete; a device, FIFO, directory or symbolic
+/// link at path is refused and left as it is); throws std::runtime_error naming the file on failure. A tool that must
+/// also refuse its inputs or an existing file writes encodePng() with that writer itself.
 void writePng(const Image& image, const std::string& path);
 /// Reads any PNG as 8-bit RGB; throws std::runtime_error naming the file on failure.
 Image readPng(const std::string& path);
@@ -116,12 +121,13 @@ struct ScatterChart {
 Image renderScatter(const ScatterChart& chart);
 
 /// Fig. 4 of the paper: train and test loss against epoch on a log scale; NaN losses (epoch 0's train loss) skipped.
-void writeLossHistoryPng(const std::string& path, const std::vector<int>& epoch, const std::vector<double>& train_loss,
-                         const std::vector<double>& test_loss, const std::string& title);
+/// Throws std::invalid_argument when the three series differ in length.
+Image renderLossHistory(const std::vector<int>& epoch, const std::vector<double>& train_loss,
+                        const std::vector<double>& test_loss, const std::string& title);
 
 /// Fig. 5 of the paper: desired (rings) and achieved (dots) tip positions in metres, limb_base frame (the limb hangs
 /// along +x). Drawn in the y-z plane in mm, colour = depth x in mm.
-void writeTipScatterPng(const std::string& path, const std::vector<Eigen::Vector3d>& desired,
-                        const std::vector<Eigen::Vector3d>& achieved, const std::string& title);
+Image renderTipScatter(const std::vector<Eigen::Vector3d>& desired, const std::vector<Eigen::Vector3d>& achieved,
+                       const std::string& title);
 
 }  // namespace kt_inverse::plot

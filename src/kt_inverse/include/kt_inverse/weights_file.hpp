@@ -97,9 +97,12 @@ void validateGptTensors(const WeightsFile& w, const std::string& source);
 void validateFfnnTensors(const WeightsFile& w, const std::string& source);
 void validateTensors(const WeightsFile& w, const std::string& source);  ///< by w.kind
 
-/// Write `w` to `path` as version kWeightsVersion (via path + ".tmp", renamed when complete). Checks the container
-/// only (config valid, gpt positions match the kind, data size = prod(shape), metadata within MetadataLimits) and
-/// refuses to replace a path that is not a regular file; throws std::runtime_error naming the file on any failure.
+/// Write `w` to `path` as version kWeightsVersion, replacing a regular file there, through kt_cosserat_sim's safe
+/// writer (tools/output_file.hpp: a temporary file of a unique name in path's folder, synced, renamed when complete;
+/// a path that is a device, a FIFO, a directory or a symbolic link is refused and left as it is). Checks the container
+/// only (config valid, gpt positions match the kind, data size = prod(shape), metadata within MetadataLimits); throws
+/// std::runtime_error naming the file on any failure. A tool that must also refuse its inputs or an existing file
+/// writes encodeWeights() with that writer itself (kt_train, kt_weights_info).
 void writeWeights(const std::string& path, const WeightsFile& w);
 
 /// Read and check a weights file: throws std::runtime_error "<path>: ..." for a missing/unreadable file, a path that
