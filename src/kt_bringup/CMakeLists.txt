@@ -16,6 +16,7 @@ catkin_package(CATKIN_DEPENDS roscpp kt_msgs visualization_msgs std_srvs)
 # The scripted tendon sequence (CSV in), the tip record (CSV and table out): ROS-free, unit-tested.
 add_library(kt_tendon_sequence STATIC src/tendon_sequence.cpp)
 target_include_directories(kt_tendon_sequence PUBLIC src)
+target_link_libraries(kt_tendon_sequence PUBLIC kt_output_file)  # kt_cosserat_sim's file-writing rules
 
 add_executable(tendon_sequence_player src/tendon_sequence_player.cpp)
 target_include_directories(tendon_sequence_player PRIVATE ${catkin_INCLUDE_DIRS})

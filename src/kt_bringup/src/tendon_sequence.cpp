@@ -121,26 +121,12 @@ void writeTipCsv(std::ostream& out, const std::vector<TipRecord>& records) {
   }
 }
 
-void writeTipCsvFile(const std::string& path, const std::vector<TipRecord>& records) {
-  const fs::path target(path);
-  std::error_code ec;
-  if (target.has_parent_path()) {
-    fs::create_directories(target.parent_path(), ec);
-    if (ec) throw std::runtime_error("cannot create " + target.parent_path().string() + ": " + ec.message());
-  }
-  const fs::path temporary = target.string() + ".tmp";
-  {
-    std::ofstream out(temporary);
-    if (!out) throw std::runtime_error("cannot write " + temporary.string());
-    writeTipCsv(out, records);
-    out.close();
-    if (!out) throw std::runtime_error("error while writing " + temporary.string());
-  }
-  fs::rename(temporary, target, ec);
-  if (ec) {
-    fs::remove(temporary, ec);
-    throw std::runtime_error("cannot move the record into place at " + target.string());
-  }
+kt_cosserat_sim::cli::OutputTarget tipCsvTarget(const std::string& path, const std::string& sequence_file) {
+  return {path, /*force=*/true, {sequence_file}, /*create_folders=*/true};
+}
+
+void writeTipCsvFile(const kt_cosserat_sim::cli::OutputTarget& target, const std::vector<TipRecord>& records) {
+  kt_cosserat_sim::cli::writeOutputStream(target, [&](std::ostream& out) { writeTipCsv(out, records); });
 }
 
 std::vector<TipRecord> readTipCsvFile(const std::string& path) {
@@ -195,9 +181,13 @@ std::string resolvePath(const std::string& path) {
     if (!home || !*home) throw std::runtime_error("cannot expand '~' in " + path + ": HOME is not set");
     expanded = std::string(home) + expanded.substr(1);
   }
+  const fs::path absolute = fs::absolute(expanded);
+  const fs::path name = absolute.filename();
+  const bool plain_name = !name.empty() && name != "." && name != "..";
   std::error_code ec;
-  fs::path resolved = fs::weakly_canonical(fs::absolute(expanded), ec);
-  if (ec) resolved = fs::absolute(expanded).lexically_normal();
+  fs::path resolved =
+      plain_name ? fs::weakly_canonical(absolute.parent_path(), ec) / name : fs::weakly_canonical(absolute, ec);
+  if (ec) resolved = absolute.lexically_normal();
   return resolved.string();
 }
 

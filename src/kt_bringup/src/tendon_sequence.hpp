@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "output_file.hpp"
+
 namespace kt_bringup {
 
 constexpr int kTendonCount = 4;
@@ -40,8 +42,13 @@ struct TipRecord {
 };
 
 void writeTipCsv(std::ostream& out, const std::vector<TipRecord>& records);
-// Creates the parent folders and writes atomically (a temporary file renamed over `path`); throws std::runtime_error.
-void writeTipCsvFile(const std::string& path, const std::vector<TipRecord>& records);
+// Where a record of `sequence_file` goes, under kt_cosserat_sim's file-writing rules (tools/output_file.hpp): the
+// parent folders created, a regular file at `path` replaced; never a device, a FIFO, a symbolic link or the sequence
+// file itself (outputProblem() says why before the sequence is played).
+kt_cosserat_sim::cli::OutputTarget tipCsvTarget(const std::string& path, const std::string& sequence_file);
+// Writes the record through that writer (a temporary file of a unique name renamed over the target when complete);
+// throws std::runtime_error.
+void writeTipCsvFile(const kt_cosserat_sim::cli::OutputTarget& target, const std::vector<TipRecord>& records);
 // Reads a record written by writeTipCsv; throws std::runtime_error.
 std::vector<TipRecord> readTipCsvFile(const std::string& path);
 
@@ -49,8 +56,9 @@ std::vector<TipRecord> readTipCsvFile(const std::string& path);
 std::string tableHeader();
 std::string tableRow(const TipRecord& record);
 
-// "~/x" -> $HOME/x; relative -> absolute against the working directory; symbolic links and ".." resolved where the
-// path exists. Throws std::runtime_error on an empty path.
+// "~/x" -> $HOME/x; relative -> absolute against the working directory; symbolic links and ".." of the folders
+// resolved where they exist. A symbolic link that is the last component is kept, so that a writer sees it (and
+// refuses to write through it). Throws std::runtime_error on an empty path.
 std::string resolvePath(const std::string& path);
 
 }  // namespace kt_bringup

@@ -4,7 +4,8 @@
 //
 // Parameters (private):
 //   ~sequence_file    CSV of steps "label,T1,T2,T3,T4" in N (required; see tendon_sequence.hpp)
-//   ~output_file      where the record goes (required); folders are created; "~" and relative paths resolved
+//   ~output_file      where the record goes (required); folders are created; "~" and relative paths resolved; an
+//                     existing record is replaced, a device, FIFO, symbolic link or the sequence file refused
 //   ~max_tension      N, steps above it are rejected as bad input (default: the simulator's
 //                     limb_sim_node/max_tension when set, else 10)
 //   ~hold             s to stay at each step after its state arrived, for whoever watches (default 0)
@@ -19,6 +20,7 @@
 #include <cmath>
 #include <iostream>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 namespace {
@@ -102,6 +104,11 @@ int run(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
   const double step_timeout = pnh.param("step_timeout", 10.0);
 
   const std::vector<TendonStep> steps = kt_bringup::loadTendonSequence(sequence_file, max_tension);
+  // Refused before the sequence is played, not after: a device, a FIFO, a symbolic link or the sequence file itself.
+  const kt_cosserat_sim::cli::OutputTarget record_target = kt_bringup::tipCsvTarget(output_file, sequence_file);
+  if (auto problem = kt_cosserat_sim::cli::outputProblem(record_target)) {
+    throw std::runtime_error("~output_file: " + *problem);
+  }
   ROS_INFO("tendon_sequence_player: %zu steps from %s", steps.size(), sequence_file.c_str());
 
   Player player(nh);
@@ -140,7 +147,7 @@ int run(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     if (hold > 0.0) ros::WallDuration(hold).sleep();
   }
 
-  kt_bringup::writeTipCsvFile(output_file, records);
+  kt_bringup::writeTipCsvFile(record_target, records);
   std::cout << "tendon_sequence_player: wrote " << records.size() << " steps to " << output_file << std::endl;
   return 0;
 }

@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <optional>
 #include <sstream>
 
 using namespace kt_bringup;
@@ -81,8 +83,8 @@ TEST(TipRecord, CsvRoundTripToTheNanometre) {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() / "kt_bringup_test_record";
   std::filesystem::remove_all(dir);
   const std::string path = (dir / "sub" / "tips.csv").string();
-  writeTipCsvFile(path, records);
-  EXPECT_FALSE(std::filesystem::exists(path + ".tmp"));
+  writeTipCsvFile(tipCsvTarget(path, KT_DEMO_SEQUENCE), records);
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir / "sub"), {}), 1);  // no temporary left
   std::ifstream in(path);
   std::string header;
   std::getline(in, header);
@@ -100,6 +102,39 @@ TEST(TipRecord, CsvRoundTripToTheNanometre) {
     EXPECT_EQ(back[k].converged, records[k].converged);
   }
   std::filesystem::remove_all(dir);
+}
+
+// The record never goes through a symbolic link (at the record, or at the fixed PATH.tmp of earlier versions) nor
+// onto the sequence file; a later record is still written.
+TEST(TipRecord, NeverWritesThroughALinkOrOverTheSequence) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "kt_bringup_test_record_links";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string victim = (dir / "victim.txt").string(), sequence = (dir / "seq.csv").string();
+  std::ofstream(victim) << "precious";
+  std::ofstream(sequence) << "relax,0,0,0,0\n";
+  const std::vector<TipRecord> records(1);
+  const auto text = [](const std::string& path) {
+    std::ifstream in(path);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  fs::create_symlink(victim, dir / "tips.csv.tmp");
+  writeTipCsvFile(tipCsvTarget((dir / "tips.csv").string(), sequence), records);
+  EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(dir / "tips.csv")));
+  fs::create_symlink(victim, dir / "link.csv");
+  EXPECT_THROW(writeTipCsvFile(tipCsvTarget((dir / "link.csv").string(), sequence), records), std::runtime_error);
+  EXPECT_TRUE(fs::is_symlink(dir / "link.csv"));
+  // resolvePath keeps a link that is the last component: the writer sees it.
+  EXPECT_EQ(resolvePath((dir / "link.csv").string()), fs::canonical(dir).string() + "/link.csv");
+  const std::optional<std::string> same = kt_cosserat_sim::cli::outputProblem(tipCsvTarget(sequence, sequence));
+  ASSERT_TRUE(same.has_value());
+  EXPECT_NE(same->find("is the input"), std::string::npos) << *same;
+  EXPECT_EQ(text(victim), "precious");
+  EXPECT_EQ(text(sequence), "relax,0,0,0,0\n");
+  writeTipCsvFile(tipCsvTarget((dir / "tips.csv").string(), sequence), records);
+  EXPECT_EQ(readTipCsvFile((dir / "tips.csv").string()).size(), 1u);
+  fs::remove_all(dir);
 }
 
 TEST(TipRecord, AStepThatIsNotAWholeIntIsMalformed) {
