@@ -3,7 +3,8 @@
 loadable, a second call has nothing to do, interruptions (--epochs-this-run, SIGINT of the process group as Ctrl-C
 sends it, SIGTERM of the pipeline alone as kill does) resume without regenerating the dataset, changed inputs are
 refused unless --force (which keeps the stages they do not affect), bad arguments are refused before anything is
-written. No ROS graph; the tools come from the devel space."""
+written, no file of others is deleted, no symbolic link written through, the --limb input never written. No ROS
+graph; the tools come from the devel space."""
 import hashlib
 import json
 import os
@@ -192,6 +193,89 @@ class KtMakeModel(unittest.TestCase):
         self.assertEqual(kt_dataset_runs(folder), 1)
         with open(os.path.join(folder, 'manifest.yaml')) as f:
             self.assertEqual(yaml.safe_load(f)['training']['epochs'], 150)
+
+    def test_interrupted_force_run_deletes_nothing_of_others(self):
+        """--force into a folder holding other files, SIGINT in the dataset stage: the folder is as it was but for
+        the run's work/ and logs/; the next call finishes and installs its files beside the others."""
+        folder = os.path.join(self.tmp, 'foreign')
+        os.makedirs(folder)
+        theirs = {'limb.yaml': 'their limb\n', 'evaluation.md': 'their notes\n', 'notes.txt': 'mine\n'}
+        for name, text in theirs.items():
+            with open(os.path.join(folder, name), 'w') as f:
+                f.write(text)
+        # The default 1000 episodes: the dataset stage still runs when the signal comes, once it has started.
+        status, output = self.start_and_stop(['--limb', self.limb, '--out-dir', folder, '--force', '--config', 'ffnn'],
+                                             lambda out: '[1/4 dataset] kt_dataset' in out,
+                                             lambda p: os.killpg(p.pid, signal.SIGINT))
+        self.assertEqual(status, 130, output)
+        self.assertIn('interrupted (SIGINT) in stage dataset', output)
+        self.assertEqual(sorted(os.listdir(folder)), sorted(list(theirs) + ['logs', 'work']))
+        for name, text in theirs.items():
+            with open(os.path.join(folder, name)) as f:
+                self.assertEqual(f.read(), text, name)
+        self.assertRun(make_model('--limb', self.limb, '--out-dir', folder, *TINY), 0, '[4/4 install]')
+        with open(os.path.join(folder, 'notes.txt')) as f:
+            self.assertEqual(f.read(), 'mine\n')
+        self.assertEqual(sha256(os.path.join(folder, 'limb.yaml')), sha256(self.limb))
+
+    def test_install_never_writes_through_a_symbolic_link(self):
+        """Links at the names of the former fixed temporaries (DIR/model.ktw.tmp, ...) are not written through; a
+        link at an installed file is refused before anything is done, even with --force; then a call installs."""
+        folder = self.copy_of_complete('links')
+        victim = os.path.join(self.tmp, 'links_victim.txt')
+        with open(victim, 'w') as f:
+            f.write('precious\n')
+        stale = ['model.ktw.tmp', 'limb.yaml.tmp', 'manifest.yaml.tmp', 'work/state.json.tmp']
+        for name in stale:
+            os.symlink(victim, os.path.join(folder, name))
+        model = os.path.join(folder, 'model.ktw')
+        os.remove(model)
+        self.assertRun(make_model('--limb', self.limb, '--out-dir', folder, *TINY), 0, 'installing them again',
+                       '[4/4 install]')
+        with open(victim) as f:
+            self.assertEqual(f.read(), 'precious\n')
+        self.assertFalse(os.path.islink(model))
+        with open(os.path.join(folder, 'manifest.yaml')) as f:
+            self.assertEqual(yaml.safe_load(f)['model']['sha256'], sha256(model))
+        for name in stale:
+            self.assertTrue(os.path.islink(os.path.join(folder, name)), name)
+        os.remove(model)
+        os.symlink(victim, model)
+        state = os.path.join(folder, 'work', 'state.json')
+        with open(state) as f:
+            recorded = f.read()
+        self.assertRun(make_model('--limb', self.limb, '--out-dir', folder, '--force', *TINY), 1,
+                       model + ' is a symbolic link; refusing')
+        with open(victim) as f:
+            self.assertEqual(f.read(), 'precious\n')
+        with open(state) as f:
+            self.assertEqual(f.read(), recorded)
+        self.assertTrue(os.path.islink(model))
+        os.remove(model)
+        self.assertRun(make_model('--limb', self.limb, '--out-dir', folder, *TINY), 0, '[4/4 install]')
+        self.assertFalse(os.path.islink(model))
+
+    def test_never_writes_its_own_limb_input(self):
+        """--limb DIR/limb.yaml (or a link to it) is the file the install writes: refused with the reason, with or
+        without --tendon-friction and --force, the folder untouched; a copy of it outside the folder runs."""
+        folder = self.copy_of_complete('own_limb')
+        own = os.path.join(folder, 'limb.yaml')
+        link = os.path.join(self.tmp, 'own_limb_link.yaml')
+        os.symlink(own, link)
+        state = os.path.join(folder, 'work', 'state.json')
+        with open(state) as f:
+            recorded = f.read()
+        limb = sha256(own)
+        for limb_arg in (own, link):
+            for extra in (['--tendon-friction', '0.3', '--force'], []):
+                self.assertRun(make_model('--limb', limb_arg, '--out-dir', folder, *(TINY + extra)), 1,
+                               'is %s, which this run writes: give a copy of it outside' % own)
+        self.assertEqual(sha256(own), limb)
+        with open(state) as f:
+            self.assertEqual(f.read(), recorded)
+        copy = os.path.join(self.tmp, 'own_limb_copy.yaml')
+        shutil.copyfile(own, copy)
+        self.assertRun(make_model('--limb', copy, '--out-dir', folder, *TINY), 0, 'nothing to do')
 
     def test_changed_inputs_are_refused_unless_force(self):
         folder = self.copy_of_complete('changed')
