@@ -210,8 +210,9 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(test_kt_inverse_ik_result kt_inverse_node_adapter GTest::gtest_main)
   endif()
   # The node under rostest with the simulated limb: reaching goals (limb_base, world, limb_tip), rejections, an
-  # absurd goal, paths, reset, a goal flood and its accounting, the limb state's rate (hztest), no limb state yet,
-  # limb_sim_node killed and respawned (bringup.launch respawn:=true).
+  # absurd goal, paths (whole, an overlong one refused), reset, a goal flood and its accounting, the limb state's
+  # rate (hztest), no limb state yet, limb_sim_node killed and respawned (bringup.launch respawn:=true); the node's
+  # start-up (bad model files and parameter types, SIGINT) with the node as the test's child process.
   # The rostest nodes' shared pieces (test/ros/rostest_support.hpp: the polling wait, the harness main), also
   # linked by kt_bringup's rostest nodes.
   add_library(kt_rostest_support INTERFACE)
@@ -220,12 +221,14 @@ if(CATKIN_ENABLE_TESTING)
   add_executable(test_inverse_node EXCLUDE_FROM_ALL test/ros/test_inverse_node.cpp)
   target_link_libraries(test_inverse_node kt_inverse_runtime kt_rostest_support)
   target_include_directories(test_inverse_node PRIVATE ${catkin_INCLUDE_DIRS})
-  add_dependencies(test_inverse_node ${catkin_EXPORTED_TARGETS})
+  # The start-up tests run the node binary themselves (inverse_node_start_up.test).
+  target_compile_definitions(test_inverse_node PRIVATE KT_INVERSE_NODE_BINARY="$<TARGET_FILE:kt_inverse_node>")
+  add_dependencies(test_inverse_node kt_inverse_node ${catkin_EXPORTED_TARGETS})
   if(TARGET tests)
     add_dependencies(tests test_inverse_node)
   endif()
   foreach(test_file inverse_node inverse_node_default_variant inverse_node_flood inverse_node_no_state
-                    inverse_node_restart inverse_node_model_failure)
+                    inverse_node_restart inverse_node_model_failure inverse_node_start_up)
     add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_inverse_node limb_sim_node)
   endforeach()
   # Exact IK under rostest: closed-loop correction on limbs with Young's modulus x1.2 / x0.8 (0.5 mm in 5

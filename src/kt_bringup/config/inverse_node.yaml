@@ -8,7 +8,9 @@ model_file: ""             # weights file (.ktw) or a shipped model's name (kt_i
 steps_per_waypoint: 1      # model steps per waypoint (the paper: 1); more repeat the step from the measured state
 tolerance: 0.002           # m; with steps left, a waypoint ends once the measured tip is this close to it
 max_tension: 10.0          # N; every commanded tension is clamped into [0, max_tension]
-goal_queue_size: 16        # waypoints waiting while one runs; when full the newest win (the oldest is dropped)
+goal_queue_size: 16        # requests (a goal, or a whole goal_path) waiting while one runs; when full the newest win
+                           # (the oldest queued request is dropped whole)
+max_path_poses: 10000      # poses of one goal_path (1 to 1000000); a longer path is refused whole (a kt/ik_result REJECTED)
 trail_length: 200          # measured tips in the "tip_trail" marker on /kt/ik_markers
 base_frame: limb_base      # frame of the model, the commands and the markers; goals are transformed into it
 tf_timeout: 0.0            # s a goal's tf lookup may wait (0 to 0.1): it runs in the subscriber callback

@@ -3,14 +3,16 @@
 
 #include <gtest/gtest.h>
 
+#include <optional>
 #include <stdexcept>
+#include <vector>
 
 using kt_inverse::inverse_node::GoalQueue;
 
 TEST(GoalQueue, KeepsOrder) {
   GoalQueue<int> q(4);
   EXPECT_TRUE(q.empty());
-  for (int i = 1; i <= 3; ++i) EXPECT_EQ(q.push(i), 0u);
+  for (int i = 1; i <= 3; ++i) EXPECT_FALSE(q.push(i));
   EXPECT_EQ(q.size(), 3u);
   EXPECT_EQ(q.pop(), 1);
   EXPECT_EQ(q.pop(), 2);
@@ -20,9 +22,10 @@ TEST(GoalQueue, KeepsOrder) {
 
 TEST(GoalQueue, NewestWinWhenFull) {
   GoalQueue<int> q(3);
-  std::size_t dropped = 0;
-  for (int i = 1; i <= 10; ++i) dropped += q.push(i);
-  EXPECT_EQ(dropped, 7u);
+  std::vector<int> dropped;
+  for (int i = 1; i <= 10; ++i)
+    if (const std::optional<int> d = q.push(i)) dropped.push_back(*d);
+  EXPECT_EQ(dropped, (std::vector<int>{1, 2, 3, 4, 5, 6, 7}));
   EXPECT_EQ(q.size(), 3u);
   EXPECT_EQ(q.pop(), 8);
   EXPECT_EQ(q.pop(), 9);
@@ -31,8 +34,8 @@ TEST(GoalQueue, NewestWinWhenFull) {
 
 TEST(GoalQueue, CapacityOne) {
   GoalQueue<int> q(1);
-  EXPECT_EQ(q.push(1), 0u);
-  EXPECT_EQ(q.push(2), 1u);
+  EXPECT_FALSE(q.push(1));
+  EXPECT_EQ(q.push(2), 1);
   EXPECT_EQ(q.pop(), 2);
 }
 

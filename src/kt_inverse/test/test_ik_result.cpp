@@ -72,6 +72,19 @@ TEST(IkResult, FailureAndRefinementOff) {
 }
 
 // The exact-IK parameters of kt_inverse_node are validated with the rest (the node refuses to start otherwise).
+TEST(IkResult, ARejectedPathSaysWhyWithNothingCommanded) {
+  const kt_msgs::IkResult r = makeRejectedPathResult("too many poses", 42, "limb_base");
+  EXPECT_EQ(r.status, kt_msgs::IkResult::REJECTED);
+  EXPECT_EQ(r.message, "too many poses");
+  EXPECT_EQ(r.header.stamp.toNSec(), 42u);
+  EXPECT_EQ(r.header.frame_id, "limb_base");
+  EXPECT_EQ(r.steps, 0);
+  EXPECT_FALSE(r.refined || r.reachable);
+  EXPECT_TRUE(std::isnan(r.goal.x) && std::isnan(r.measured_tip.z) && std::isnan(r.model_tip.y));
+  EXPECT_TRUE(std::isnan(r.error) && std::isnan(r.nearest_distance));
+  for (double t : r.tension) EXPECT_EQ(t, 0.0);
+}
+
 TEST(InverseNodeParameters, ExactIkSettingsAreValidated) {
   EXPECT_FALSE(InverseNodeParameters{}.validate().has_value());
   auto problem = [](const std::function<void(InverseNodeParameters&)>& change) {

@@ -1,4 +1,5 @@
-// WaypointExecutor without ROS: immediate step when idle, queueing and newest-wins drops, the steps/tolerance
+// WaypointExecutor without ROS: immediate step when idle, queueing and newest-wins drops, paths as whole requests
+// (any length up to max_path_poses, refused whole beyond it), the steps/tolerance
 // logic driven by measurement stamps, clamping, model errors, reset; and with a small real (random) transformer,
 // that its history is the predictor's (reset() gives the fresh sequence again).
 #include "waypoint_executor.hpp"
@@ -10,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -190,6 +192,100 @@ TEST(WaypointExecutor, FullQueueDropsTheOldest) {
   EXPECT_EQ(f.executor.onMeasurement(measurement(0.5, 13), 14).command->waypoint.stamp_ns, 6);
 }
 
+namespace {
+
+// `n` waypoints at x = 0.001 i, stamped first + i.
+std::vector<Waypoint> path(int n, std::int64_t first) {
+  std::vector<Waypoint> p;
+  for (int i = 0; i < n; ++i) p.push_back(waypoint(0.001 * i, first + i));
+  return p;
+}
+
+// Answers every command until the executor is idle; the stamps of the waypoints commanded, in order.
+std::vector<std::int64_t> runToIdle(Fixture& f, std::optional<Command> command, std::int64_t& t) {
+  std::vector<std::int64_t> stamps;
+  while (command) {
+    stamps.push_back(command->waypoint.stamp_ns);
+    t += 2;
+    command = f.executor.onMeasurement(measurement(command->waypoint.target.x(), t - 1), t).command;
+  }
+  return stamps;
+}
+
+}  // namespace
+
+// A path is one request: taken whole, in order, however small the queue (a 100 000-pose goal_path ran only its last
+// 16 waypoints); it counts as one entry of the queue of requests.
+TEST(WaypointExecutor, APathLongerThanTheQueueRunsWholeInOrder) {
+  ExecutorOptions o = stampOnly();
+  o.queue_size = 2;
+  Fixture f(o);
+  f.executor.onMeasurement(measurement(0.6, 0), 1);
+  const auto r = f.executor.addWaypoints(path(100, 1000), 10);
+  ASSERT_TRUE(r && r->command);
+  EXPECT_EQ(r->dropped, 0u);
+  EXPECT_FALSE(r->refused);
+  EXPECT_EQ(f.executor.queued(), 99u);
+  // Two more requests fit in the queue of 2 behind it.
+  EXPECT_EQ(f.executor.addWaypoints(path(3, 2000), 10)->dropped, 0u);
+  EXPECT_EQ(f.executor.addWaypoints({waypoint(0.3, 3000)}, 10)->dropped, 0u);
+  EXPECT_EQ(f.executor.queued(), 103u);
+  std::int64_t t = 10;
+  const std::vector<std::int64_t> stamps = runToIdle(f, r->command, t);
+  std::vector<std::int64_t> expected;
+  for (int i = 0; i < 100; ++i) expected.push_back(1000 + i);
+  for (int i = 0; i < 3; ++i) expected.push_back(2000 + i);
+  expected.push_back(3000);
+  EXPECT_EQ(stamps, expected);
+  EXPECT_EQ(f.executor.queued(), 0u);
+}
+
+// A request into a full queue drops the oldest queued request whole (never a part of a path), and the path being
+// executed runs to its end.
+TEST(WaypointExecutor, AFullQueueDropsTheOldestRequestWhole) {
+  ExecutorOptions o = stampOnly();
+  o.queue_size = 1;
+  Fixture f(o);
+  f.executor.onMeasurement(measurement(0.6, 0), 1);
+  const auto first = f.executor.addWaypoints(path(4, 100), 10);  // runs at once
+  EXPECT_EQ(f.executor.addWaypoints(path(5, 200), 10)->dropped, 0u);
+  EXPECT_EQ(f.executor.queued(), 8u);
+  EXPECT_EQ(f.executor.addWaypoints({waypoint(0.3, 300)}, 10)->dropped, 5u);  // the queued path, all of it
+  EXPECT_EQ(f.executor.queued(), 4u);
+  std::int64_t t = 10;
+  EXPECT_EQ(runToIdle(f, first->command, t), (std::vector<std::int64_t>{100, 101, 102, 103, 300}));
+}
+
+// More poses than max_path_poses: refused whole with the reason, nothing queued, the running request untouched; a
+// path at the bound and a goal afterwards run as usual.
+TEST(WaypointExecutor, APathOverTheBoundIsRefusedWhole) {
+  ExecutorOptions o = stampOnly();
+  o.max_path_poses = 50;
+  Fixture f(o);
+  f.executor.onMeasurement(measurement(0.6, 0), 1);
+  const auto refused = f.executor.addWaypoints(path(51, 100), 10);
+  ASSERT_TRUE(refused && refused->refused);
+  EXPECT_EQ(*refused->refused, "the goal_path has 51 poses, more than max_path_poses 50: refused whole, none queued");
+  EXPECT_FALSE(refused->command);
+  EXPECT_FALSE(f.executor.busy());
+  EXPECT_EQ(f.executor.queued(), 0u);
+  EXPECT_EQ(f.state.calls, 0) << "nothing of it reached the model";
+  const auto whole = f.executor.addWaypoints(path(50, 1000), 10);
+  ASSERT_TRUE(whole->command);
+  EXPECT_FALSE(whole->refused);
+  EXPECT_TRUE(f.executor.addWaypoints(path(100000, 5000), 10)->refused);  // also while one runs
+  EXPECT_EQ(f.executor.queued(), 49u);
+  f.executor.addWaypoints({waypoint(0.3, 9000)}, 10);
+  std::int64_t t = 10;
+  const std::vector<std::int64_t> stamps = runToIdle(f, whole->command, t);
+  ASSERT_EQ(stamps.size(), 51u);
+  EXPECT_EQ(stamps.front(), 1000);
+  EXPECT_EQ(stamps[49], 1049);
+  EXPECT_EQ(stamps.back(), 9000);
+  EXPECT_FALSE(pathProblem(10000, 10000));
+  EXPECT_TRUE(pathProblem(10001, 10000));
+}
+
 TEST(WaypointExecutor, ClampsTensions) {
   ExecutorOptions o = stampOnly();
   o.max_tension = 2.0;
@@ -276,6 +372,13 @@ TEST(WaypointExecutor, RejectsBadOptions) {
   o = {};
   o.queue_size = 0;
   EXPECT_THROW(WaypointExecutor(std::make_unique<FakePredictor>(s), o), std::invalid_argument);
+  o = {};
+  o.max_path_poses = 0;
+  EXPECT_THROW(WaypointExecutor(std::make_unique<FakePredictor>(s), o), std::invalid_argument);
+  o.max_path_poses = kMaxPathPosesLimit + 1;
+  EXPECT_THROW(WaypointExecutor(std::make_unique<FakePredictor>(s), o), std::invalid_argument);
+  o.max_path_poses = kMaxPathPosesLimit;
+  EXPECT_NO_THROW(WaypointExecutor(std::make_unique<FakePredictor>(s), o));
   o = {};
   o.state_timeout = 0.0;
   EXPECT_THROW(WaypointExecutor(std::make_unique<FakePredictor>(s), o), std::invalid_argument);

@@ -1,9 +1,12 @@
-# The outcome of one waypoint of kt_inverse_node (published on kt/ik_result when the waypoint ends), in
-# header.frame_id (the node's base_frame, limb_base). header.stamp is the goal's stamp, as in its commands. SI units.
+# The outcome of one waypoint of kt_inverse_node (published on kt/ik_result when the waypoint ends, or once for a
+# goal_path refused whole), in header.frame_id (the node's base_frame, limb_base). header.stamp is the goal's stamp,
+# as in its commands. SI units.
 uint8 REACHED=0       # the measured tip is within the node's tolerance of the goal
 uint8 NOT_REACHED=1   # the model reaches the goal, the measured tip did not within the correction steps
 uint8 UNREACHABLE=2   # no tensions within the limits reach the goal on the model: it was driven to the nearest tip
 uint8 FAILED=3        # the model step failed (see message); the waypoint was abandoned
+uint8 REJECTED=4      # a goal_path refused whole before any command (see message: too many poses, a bad pose, no
+                      # transform, no limb state yet); header.stamp is the path's, goal and the tips are NaN, steps 0
 
 std_msgs/Header header
 geometry_msgs/Point goal          # the goal, m
@@ -17,5 +20,5 @@ geometry_msgs/Point measured_tip  # the tip measured after the last command, m
 float64 error                     # m, |measured_tip - goal|
 float64[4] tension                # the last command, N
 int32 steps                       # commands sent for this goal (1: no correction; each further one a correction)
-uint8 status                      # REACHED, NOT_REACHED, UNREACHABLE or FAILED
+uint8 status                      # REACHED, NOT_REACHED, UNREACHABLE, FAILED or REJECTED
 string message                    # the reason, for anything but REACHED

@@ -94,6 +94,21 @@ class Reader {
            "' (YAML 1.1 reads an exponent form as a number only with a dot and a signed exponent: 7.0e+4, 1.0e-9)";
   }
 
+  // Throws ParameterError for a key that is set to a value where a dictionary of known keys belongs (`~model: hello`
+  // where ~model/ holds the limb's keys): the keys below it would silently keep their defaults. Call it after the
+  // last get().
+  void requireDictionaries() const {
+    std::vector<std::string> names;
+    if (!nh_.getParamNames(names)) return;
+    for (const std::string& name : names) {
+      const std::string prefix = name + "/";
+      const auto below = known_.lower_bound(prefix);
+      if (known_.count(name) != 0 || below == known_.end() || below->compare(0, prefix.size(), prefix) != 0) continue;
+      throw ParameterError("parameter " + name + " must be a dictionary (of keys such as " + *below + "), is " +
+                           describeValue(name));
+    }
+  }
+
   // Keys below the private namespace that nothing asked for: most likely typos.
   std::vector<std::string> unknownKeys() const {
     std::vector<std::string> names;
@@ -107,6 +122,23 @@ class Reader {
   }
 
  private:
+  // "the string 'hello'", "a number", ... for a message.
+  std::string describeValue(const std::string& name) const {
+    XmlRpc::XmlRpcValue value;
+    if (!nh_.getParam(name, value)) return "unreadable";
+    switch (value.getType()) {
+      case XmlRpc::XmlRpcValue::TypeString: {
+        const std::string text = value;
+        return "the string '" + (text.size() > 60 ? text.substr(0, 60) + "..." : text) + "'";
+      }
+      case XmlRpc::XmlRpcValue::TypeBoolean: return "a boolean";
+      case XmlRpc::XmlRpcValue::TypeInt: return "an integer";
+      case XmlRpc::XmlRpcValue::TypeDouble: return "a number";
+      case XmlRpc::XmlRpcValue::TypeArray: return "a list";
+      default: return "not a dictionary";
+    }
+  }
+
   const ros::NodeHandle& nh_;
   std::set<std::string> known_;
 };

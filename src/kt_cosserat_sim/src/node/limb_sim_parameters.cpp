@@ -132,6 +132,7 @@ LimbSimParameters loadFromROS(const ros::NodeHandle& private_nh) {
   r.get("tendon_states/enabled", p.tendon_states.enabled);
   r.get("tendon_states/rate", p.tendon_states.rate);
 
+  r.requireDictionaries();
   for (const std::string& key : r.unknownKeys()) {
     ROS_WARN("limb_sim_node: ignoring unknown parameter %s (typo?)", key.c_str());
   }

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <deque>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 
@@ -18,12 +19,12 @@ class GoalQueue {
     if (capacity_ < 1) throw std::invalid_argument("GoalQueue: the capacity must be at least 1");
   }
 
-  /// Appends `item`; returns how many of the oldest entries were dropped to make room (0 or 1).
-  std::size_t push(T item) {
-    std::size_t dropped = 0;
+  /// Appends `item`; returns the oldest entry when it was dropped to make room.
+  std::optional<T> push(T item) {
+    std::optional<T> dropped;
     if (items_.size() == capacity_) {
+      dropped = std::move(items_.front());
       items_.pop_front();
-      dropped = 1;
     }
     items_.push_back(std::move(item));
     return dropped;

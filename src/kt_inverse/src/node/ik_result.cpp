@@ -52,5 +52,17 @@ kt_msgs::IkResult makeIkResult(const WaypointOutcome& o, double tolerance, const
   return msg;
 }
 
+kt_msgs::IkResult makeRejectedPathResult(const std::string& why, std::int64_t stamp_ns, const std::string& frame) {
+  kt_msgs::IkResult msg;
+  msg.header.stamp.fromNSec(static_cast<uint64_t>(stamp_ns));
+  msg.header.frame_id = frame;
+  const Eigen::Vector3d nan = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+  msg.goal = msg.model_tip = msg.measured_tip = point(nan);
+  msg.nearest_distance = msg.error = nan.x();
+  msg.status = kt_msgs::IkResult::REJECTED;
+  msg.message = why;
+  return msg;
+}
+
 }  // namespace inverse_node
 }  // namespace kt_inverse

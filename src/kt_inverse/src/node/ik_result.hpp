@@ -9,6 +9,7 @@
 #include <std_msgs/Header.h>
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <optional>
 #include <string>
 
@@ -30,6 +31,10 @@ struct WaypointOutcome {
 /// tip is within `tolerance` (m) of the goal; otherwise UNREACHABLE when the model does not reach the goal, else
 /// NOT_REACHED. message: the reason for anything but REACHED.
 kt_msgs::IkResult makeIkResult(const WaypointOutcome& outcome, double tolerance, const std::string& frame);
+
+/// The result of a goal_path refused whole: status REJECTED, `why` as the message, header stamp `stamp_ns`, the goal,
+/// the tips, the error and the nearest distance NaN, no command (steps 0, tensions 0).
+kt_msgs::IkResult makeRejectedPathResult(const std::string& why, std::int64_t stamp_ns, const std::string& frame);
 
 }  // namespace inverse_node
 }  // namespace kt_inverse

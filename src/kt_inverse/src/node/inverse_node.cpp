@@ -7,14 +7,17 @@
 // - A goal is rejected (logged, nothing published, counted) when it is not finite or farther than
 //   max_goal_distance from base_frame's origin (an absurd magnitude never reaches the model), when tf2 has no
 //   transform from its frame to base_frame (the lookup waits at most tf_timeout, default 0: the callback never
-//   blocks), or before the first limb state. A goal_path with one bad pose is rejected as a whole.
+//   blocks), or before the first limb state. A goal_path is one request: taken whole (up to max_path_poses poses) or
+//   rejected whole (more poses, one bad pose, no transform, no limb state yet), which publishes one kt/ik_result
+//   REJECTED with the reason.
 // - A goal is transformed with the latest transform of its frame (tf2 at ros::Time(0)), not at its stamp: in a
 //   moving frame (limb_tip) it means "relative to where that frame is now", and a lookup at a stamp newer than the
 //   frame's last tf message would fail for extrapolation. The stamp only identifies the goal's commands.
 // - When idle, a goal runs the model at once in its callback, from the latest measured state: that is the latency
-//   path. Otherwise it waits in a bounded queue of goal_queue_size waypoints in which the newest win: a goal into a
-//   full queue drops the oldest queued one (counted as dropped). A stream of goals describes where the tip should be
-//   now, so stale goals are the ones to lose; the bound keeps a flood from growing memory and delay.
+//   path. Otherwise it waits in a bounded queue of goal_queue_size requests (a goal, or a whole goal_path) in which
+//   the newest win: a request into a full queue drops the oldest queued one whole (its waypoints counted as
+//   dropped). A stream of goals describes where the tip should be now, so stale goals are the ones to lose; the
+//   bound keeps a flood from growing memory and delay.
 // - Accounting: every kt/goal message is received or lost before the callback (counted from the gaps in its
 //   publisher's header.seq, sequence_gaps.hpp); every received goal is rejected or becomes a waypoint; every
 //   waypoint is commanded, dropped, failed (the model step threw: counted, /diagnostics ERROR until a step
@@ -107,10 +110,10 @@ class InverseNode {
     marker_timer_ = nh.createTimer(ros::Duration(0.1), &InverseNode::onMarkerTimer, this);
     ROS_INFO(
         "kt_inverse_node: %s model %s; %d step(s) per waypoint, tolerance %.4g m, tensions in [0, %.4g] N, queue of "
-        "%d goals; goals on %s and %s, commands on %s",
+        "%d requests (goals, or paths of up to %d poses); goals on %s and %s, commands on %s",
         variantName(params_.variant).c_str(), params_.modelPath().c_str(), params_.steps_per_waypoint,
-        params_.tolerance, params_.max_tension, params_.goal_queue_size, goal_sub_.getTopic().c_str(),
-        path_sub_.getTopic().c_str(), command_pub_.getTopic().c_str());
+        params_.tolerance, params_.max_tension, params_.goal_queue_size, params_.max_path_poses,
+        goal_sub_.getTopic().c_str(), path_sub_.getTopic().c_str(), command_pub_.getTopic().c_str());
     if (limb_check_.result == ModelLimbCheck::Result::kSame)
       ROS_INFO("kt_inverse_node: %s", limb_check_.message.c_str());
     else
@@ -146,10 +149,14 @@ class InverseNode {
                         static_cast<unsigned long>(lost), event.getPublisherName().c_str());
     }
     const std::string& frame = msg->header.frame_id;
-    if (msg->poses.empty()) return reject("the goal_path has no poses", frame);
+    const std::int64_t stamp_ns = stampNs(msg->header.stamp);
+    if (msg->poses.empty()) return rejectPath("the goal_path has no poses", frame, stamp_ns);
+    // Before any work on the poses: a path too long for one request is refused whole.
+    if (const std::optional<std::string> problem = pathProblem(msg->poses.size(), executor_.options().max_path_poses))
+      return rejectPath(*problem, frame, stamp_ns);
     std::string problem;
     const std::optional<geometry_msgs::TransformStamped> transform = lookup(msg->header, problem);
-    if (!transform) return reject("goal_path: " + problem, frame);
+    if (!transform) return rejectPath("goal_path: " + problem, frame, stamp_ns);
     std::vector<Waypoint> waypoints;
     waypoints.reserve(msg->poses.size());
     for (std::size_t i = 0; i < msg->poses.size(); ++i) {
@@ -157,13 +164,17 @@ class InverseNode {
       geometry_msgs::Point target;
       tf2::doTransform(pose.pose.position, target, *transform);
       if (const std::optional<std::string> bad = targetProblem(target)) {
-        return reject("goal_path pose " + std::to_string(i) + ": " + *bad + "; the whole path is rejected", frame);
+        return rejectPath("goal_path pose " + std::to_string(i) + ": " + *bad + "; the whole path is rejected", frame,
+                          stamp_ns);
       }
       // A pose's own stamp identifies its commands; poses stamped 0 take the path's stamp.
       const ros::Time stamp = pose.header.stamp.isZero() ? msg->header.stamp : pose.header.stamp;
       waypoints.push_back(makeWaypoint(target, stamp, received));
     }
-    submit(waypoints, frame);
+    const std::optional<WaypointExecutor::Result> result = executor_.addWaypoints(std::move(waypoints), nowNs());
+    if (!result) return rejectPath("no limb state has arrived yet on kt/limb_state", frame, stamp_ns);
+    if (result->refused) return rejectPath(*result->refused, frame, stamp_ns);
+    handle(*result);
   }
 
   void onState(const kt_msgs::LimbState::ConstPtr& msg) {
@@ -228,17 +239,22 @@ class InverseNode {
     return "in " + params_.base_frame + ", " + *problem;
   }
 
+  // A stamp in ns; a message stamped 0 takes the time it arrives.
+  static std::int64_t stampNs(const ros::Time& stamp) {
+    return static_cast<std::int64_t>((stamp.isZero() ? ros::Time::now() : stamp).toNSec());
+  }
+
   Waypoint makeWaypoint(const geometry_msgs::Point& target, const ros::Time& stamp,
                         std::chrono::steady_clock::time_point received) const {
     Waypoint w;
     w.target = Eigen::Vector3d(target.x, target.y, target.z);
-    w.stamp_ns = static_cast<std::int64_t>((stamp.isZero() ? ros::Time::now() : stamp).toNSec());
+    w.stamp_ns = stampNs(stamp);
     w.received = received;
     return w;
   }
 
-  void submit(const std::vector<Waypoint>& waypoints, const std::string& frame) {
-    const std::optional<WaypointExecutor::Result> result = executor_.addWaypoints(waypoints, nowNs());
+  void submit(std::vector<Waypoint> waypoints, const std::string& frame) {
+    const std::optional<WaypointExecutor::Result> result = executor_.addWaypoints(std::move(waypoints), nowNs());
     if (!result) return reject("no limb state has arrived yet on kt/limb_state", frame);
     handle(*result);
   }
@@ -305,6 +321,12 @@ class InverseNode {
     last_rejection_ = "frame '" + frame + "': " + problem;
     ROS_WARN_THROTTLE(1.0, "kt_inverse_node: rejected goal in frame '%s': %s (%lu rejected so far)", frame.c_str(),
                       problem.c_str(), rejected_);
+  }
+
+  // A goal_path refused whole: counted and logged as a rejected goal, and answered by one kt/ik_result REJECTED.
+  void rejectPath(const std::string& problem, const std::string& frame, std::int64_t stamp_ns) {
+    reject(problem, frame);
+    ik_result_pub_.publish(makeRejectedPathResult(problem, stamp_ns, params_.base_frame));
   }
 
   // The /diagnostics status of the start-up limb check (it does not change while the node runs).
@@ -453,10 +475,15 @@ class InverseNode {
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "kt_inverse_node");
+  // The first NodeHandle starts roscpp, which installs its SIGINT handler before it waits for the master. The
+  // start-up blocks on nothing else a signal cannot end (the master calls retry only while ros::ok(); the model file
+  // is refused unless regular, without a blocking open), so SIGINT ends it; the checks skip the rest of it then.
   ros::NodeHandle nh;
   ros::NodeHandle private_nh("~");
   try {
+    if (!ros::ok()) return 0;
     const kt_inverse::inverse_node::InverseNodeParameters params = kt_inverse::inverse_node::loadFromROS(private_nh);
+    if (!ros::ok()) return 0;
     kt_inverse::inverse_node::InverseNode node(nh, private_nh, params);
     ros::spin();
   } catch (const std::exception& e) {

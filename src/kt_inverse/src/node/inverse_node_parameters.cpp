@@ -8,7 +8,6 @@
 #include <ros/node_handle.h>
 
 #include <cmath>
-#include <fstream>
 #include <sstream>
 #include <vector>
 
@@ -37,6 +36,7 @@ ExecutorOptions InverseNodeParameters::executorOptions() const {
   o.tolerance = tolerance;
   o.max_tension = max_tension;
   o.queue_size = static_cast<std::size_t>(goal_queue_size);
+  o.max_path_poses = static_cast<std::size_t>(max_path_poses);
   o.command_match_tolerance = command_match_tolerance;
   o.state_timeout = state_timeout;
   o.average_samples = average_samples;
@@ -68,6 +68,10 @@ std::optional<std::string> InverseNodeParameters::validate() const {
     return out.str();
   }
   if (goal_queue_size < 1) return "goal_queue_size = " + std::to_string(goal_queue_size) + " must be at least 1";
+  if (max_path_poses < 1 || static_cast<std::size_t>(max_path_poses) > kMaxPathPosesLimit) {
+    return "max_path_poses = " + std::to_string(max_path_poses) + " must be in [1, " +
+           std::to_string(kMaxPathPosesLimit) + "]";
+  }
   if (trail_length < 2) return "trail_length = " + std::to_string(trail_length) + " must be at least 2 (a line)";
   if (base_frame.empty() || base_frame.front() == '/') {
     return "base_frame = '" + base_frame + "' must be a non-empty tf2 frame id without a leading '/'";
@@ -97,9 +101,13 @@ std::optional<std::string> InverseNodeParameters::validate() const {
   } catch (const std::invalid_argument& e) {
     return "model_file: " + std::string(e.what());
   }
-  if (!std::ifstream(path, std::ios::binary)) {
-    return "model file '" + path + "' (variant " + variantName(variant) + ") cannot be read" +
-           (model_file.empty() ? " (the shipped model of this variant; set ~model_file)" : "");
+  // readWeights refuses a FIFO, a device or a directory without opening it for blocking reads (a FIFO without a
+  // writer would hold the start-up forever).
+  try {
+    readWeights(path);
+  } catch (const std::runtime_error& e) {
+    return "model file (variant " + variantName(variant) +
+           (model_file.empty() ? ", the shipped model; set ~model_file" : "") + "): " + e.what();
   }
   return std::nullopt;
 }
@@ -146,6 +154,7 @@ InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh) {
   r.get("tolerance", p.tolerance);
   r.get("max_tension", p.max_tension);
   r.get("goal_queue_size", p.goal_queue_size);
+  r.get("max_path_poses", p.max_path_poses);
   r.get("trail_length", p.trail_length);
   r.get("base_frame", p.base_frame);
   r.get("tf_timeout", p.tf_timeout);
@@ -173,6 +182,7 @@ InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh) {
     throw ParameterError("parameter " + private_nh.resolveName("model/solver/method") +
                          " must be 'two_stage': the refinement solves the IK model with it");
   }
+  r.requireDictionaries();
   for (const std::string& key : r.unknownKeys()) {
     ROS_WARN("kt_inverse_node: ignoring unknown parameter %s (typo?)", key.c_str());
   }

@@ -24,10 +24,11 @@ struct InverseNodeParameters {
   ModelKind variant = kDefaultVariant;  // with model_file: the file's kind (adoptModelVariant)
   std::string model_file;  // a file or a shipped model's name (resolveModelPath); empty: shippedModelPath(variant)
   int steps_per_waypoint = 1;
-  double tolerance = 0.002;   // m
-  double max_tension = 10.0;  // N
-  int goal_queue_size = 16;
-  int trail_length = 200;  // measured tips in the "tip_trail" marker
+  double tolerance = 0.002;    // m
+  double max_tension = 10.0;   // N
+  int goal_queue_size = 16;    // requests (a goal, or a whole goal_path) waiting while one runs
+  int max_path_poses = 10000;  // poses of one goal_path; a longer path is refused whole (in [1, kMaxPathPosesLimit])
+  int trail_length = 200;      // measured tips in the "tip_trail" marker
   std::string base_frame = "limb_base";
   double tf_timeout = 0.0;  // s a goal's transform may wait for tf; short, it runs in the subscriber callback
   double command_match_tolerance = 1e-6;  // N; a limb state answers a command when it reports these tensions

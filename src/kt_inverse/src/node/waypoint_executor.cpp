@@ -5,6 +5,7 @@
 #include <exception>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 #include <utility>
 
 namespace kt_inverse {
@@ -17,6 +18,9 @@ const ExecutorOptions& checked(const ExecutorOptions& o) {
   if (!(o.max_tension > 0.0)) throw std::invalid_argument("max_tension must be positive");
   if (!(o.command_match_tolerance >= 0.0)) throw std::invalid_argument("command_match_tolerance must be >= 0");
   if (!(o.state_timeout > 0.0)) throw std::invalid_argument("state_timeout must be positive");
+  if (o.max_path_poses < 1 || o.max_path_poses > kMaxPathPosesLimit) {
+    throw std::invalid_argument("max_path_poses must be in [1, " + std::to_string(kMaxPathPosesLimit) + "]");
+  }
   if (o.average_samples < 1 || o.average_samples > 1000) {
     throw std::invalid_argument("average_samples must be in [1, 1000]");
   }
@@ -27,6 +31,12 @@ const ExecutorOptions& checked(const ExecutorOptions& o) {
 }
 
 }  // namespace
+
+std::optional<std::string> pathProblem(std::size_t poses, std::size_t max_poses) {
+  if (poses <= max_poses) return std::nullopt;
+  return "the goal_path has " + std::to_string(poses) + " poses, more than max_path_poses " +
+         std::to_string(max_poses) + ": refused whole, none queued";
+}
 
 std::optional<std::string> goalProblem(const Eigen::Vector3d& target, double max_distance) {
   std::ostringstream out;
@@ -52,11 +62,17 @@ WaypointExecutor::WaypointExecutor(std::unique_ptr<TensionPredictor> predictor, 
   scratch_.reserve(static_cast<std::size_t>(options_.average_samples));
 }
 
-std::optional<WaypointExecutor::Result> WaypointExecutor::addWaypoints(const std::vector<Waypoint>& waypoints,
+std::optional<WaypointExecutor::Result> WaypointExecutor::addWaypoints(std::vector<Waypoint> waypoints,
                                                                        std::int64_t now_ns) {
   if (!latest_) return std::nullopt;
   Result result;
-  for (const Waypoint& w : waypoints) result.dropped += queue_.push(w);
+  if (waypoints.empty()) return result;
+  if ((result.refused = pathProblem(waypoints.size(), options_.max_path_poses))) return result;
+  queued_ += waypoints.size();
+  if (const std::optional<std::vector<Waypoint>> dropped = queue_.push(std::move(waypoints))) {
+    result.dropped = dropped->size();
+    queued_ -= dropped->size();
+  }
   if (!active_) startNext(now_ns, result);
   return result;
 }
@@ -93,6 +109,8 @@ WaypointExecutor::Result WaypointExecutor::onMeasurement(const Measurement& m, s
 void WaypointExecutor::reset() {
   predictor_->reset();
   queue_.clear();
+  current_.clear();
+  queued_ = 0;
   active_.reset();
   steps_done_ = 0;
 }
@@ -109,8 +127,14 @@ double WaypointExecutor::median(Coordinate coordinate) {
 }
 
 void WaypointExecutor::startNext(std::int64_t now_ns, Result& result) {
-  if (queue_.empty()) return;
-  active_ = queue_.pop();
+  if (current_.empty()) {
+    if (queue_.empty()) return;
+    std::vector<Waypoint> request = queue_.pop();
+    current_.assign(request.begin(), request.end());
+  }
+  active_ = current_.front();
+  current_.pop_front();
+  --queued_;
   steps_done_ = 0;
   step(now_ns, result);
 }

@@ -1,6 +1,10 @@
-// The execution logic of kt_inverse_node without ROS: goals become waypoints in a bounded newest-wins queue
-// (goal_queue.hpp), each waypoint is driven by one or more model steps from the measured limb state, and a
-// waypoint ends when the tip is within `tolerance` of it or its steps are used up.
+// The execution logic of kt_inverse_node without ROS: requests (one goal, or a whole path of waypoints) wait in a
+// bounded newest-wins queue (goal_queue.hpp), each waypoint is driven by one or more model steps from the measured
+// limb state, and a waypoint ends when the tip is within `tolerance` of it or its steps are used up.
+//
+// A path is one request: it is queued whole (up to max_path_poses waypoints; a longer one is refused whole, nothing
+// queued), runs in order, and a request into a full queue drops the oldest queued request whole, never a part of a
+// path. The queue holds at most queue_size requests, so at most queue_size x max_path_poses waypoints.
 //
 // Timing: a step's command is issued at `now_ns`; a measurement describes the limb after the command only when it
 // is stamped later than that and reports the commanded tensions (within command_match_tolerance): a limb that
@@ -33,6 +37,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <optional>
 #include <string>
@@ -60,15 +65,22 @@ struct Command {
 };
 
 struct ExecutorOptions {
-  int steps_per_waypoint = 1;  // model steps per waypoint (the paper: 1)
-  double tolerance = 0.002;    // m; a waypoint with more steps left ends early once the tip is this close
-  double max_tension = 10.0;   // N; commands are clamped into [0, max_tension]
-  std::size_t queue_size = 16;
+  int steps_per_waypoint = 1;             // model steps per waypoint (the paper: 1)
+  double tolerance = 0.002;               // m; a waypoint with more steps left ends early once the tip is this close
+  double max_tension = 10.0;              // N; commands are clamped into [0, max_tension]
+  std::size_t queue_size = 16;            // requests (a goal or a whole path) waiting while one runs
+  std::size_t max_path_poses = 10000;     // waypoints of one request; a longer path is refused whole
   double command_match_tolerance = 1e-6;  // N; a state answers the command when its tensions are this close
   double state_timeout = 1.0;             // s; after this, any later-stamped state answers the command
   int average_samples = 1;                // states answering a command whose median is judged (at most 1000)
   double settle_time = 0.0;               // s after a command before the states that answer it are counted
 };
+
+/// The largest max_path_poses the executor takes (its queue then holds up to queue_size x this many waypoints).
+constexpr std::size_t kMaxPathPosesLimit = 1000000;
+
+/// Why a path of `poses` waypoints cannot be one request: more than `max_poses`; nothing when it can.
+std::optional<std::string> pathProblem(std::size_t poses, std::size_t max_poses);
 
 /// Why `target` (m, base frame) cannot be a waypoint: a coordinate that is not finite, or a distance from the base
 /// frame's origin above `max_distance` (m; absurd magnitudes, far outside anything the model was trained on, are
@@ -81,30 +93,34 @@ class WaypointExecutor {
   WaypointExecutor(std::unique_ptr<TensionPredictor> predictor, const ExecutorOptions& options);
 
   /// What a call produced: a command to publish, a finished waypoint's tracking error, a model error (the
-  /// waypoint was abandoned), how many queued waypoints were dropped to make room.
+  /// waypoint was abandoned), how many queued waypoints were dropped to make room (a whole request), a request
+  /// refused whole.
   struct Result {
     std::optional<Command> command;
     std::optional<double> finished_error;         // |measured tip - target| of the waypoint that just ended, m
     std::optional<Eigen::Vector3d> finished_tip;  // that measured tip (the mean of average_samples states), m
     std::optional<std::string> error;
     std::size_t dropped = 0;
-    std::optional<Waypoint> ended;  // the waypoint that finished (finished_error) or was abandoned (error)
-    int ended_steps = 0;            // the commands it got
+    std::optional<std::string> refused;  // addWaypoints: why the request was refused (pathProblem); nothing queued
+    std::optional<Waypoint> ended;       // the waypoint that finished (finished_error) or was abandoned (error)
+    int ended_steps = 0;                 // the commands it got
   };
 
-  /// Queues the waypoints in order (newest win when the queue is full). When idle, the first one is stepped at once
+  /// Queues the waypoints, in order, as one request (a full queue drops its oldest request); a request of more than
+  /// max_path_poses waypoints is refused whole (Result::refused). When idle, the first waypoint is stepped at once
   /// from the latest measurement. Returns std::nullopt, queueing nothing, before the first measurement.
-  std::optional<Result> addWaypoints(const std::vector<Waypoint>& waypoints, std::int64_t now_ns);
+  std::optional<Result> addWaypoints(std::vector<Waypoint> waypoints, std::int64_t now_ns);
 
   /// A new measured state; may end the current waypoint, repeat its step, or start the next queued one.
   Result onMeasurement(const Measurement& m, std::int64_t now_ns);
 
-  /// Clears the model's history, the queue and the current waypoint; the latest measurement is kept.
+  /// Clears the model's history, the queue and the current request; the latest measurement is kept.
   void reset();
 
   bool hasMeasurement() const { return latest_.has_value(); }
   bool busy() const { return active_.has_value(); }
-  std::size_t queued() const { return queue_.size(); }
+  /// Waypoints waiting: the rest of the current request and every queued one.
+  std::size_t queued() const { return queued_; }
   const ExecutorOptions& options() const { return options_; }
 
  private:
@@ -117,7 +133,9 @@ class WaypointExecutor {
 
   std::unique_ptr<TensionPredictor> predictor_;
   ExecutorOptions options_;
-  GoalQueue<Waypoint> queue_;
+  GoalQueue<std::vector<Waypoint>> queue_;  // requests
+  std::deque<Waypoint> current_;            // the current request's waypoints after active_
+  std::size_t queued_ = 0;                  // waypoints in current_ and queue_
   std::optional<Measurement> latest_;
   std::optional<Waypoint> active_;
   int steps_done_ = 0;

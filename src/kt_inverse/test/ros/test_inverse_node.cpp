@@ -1,14 +1,16 @@
 // rostest node for kt_inverse_node (see the *.test files beside it, which pick the tests with --gtest_filter):
 // goals in, one tendon command per goal with the goal's stamp, and the simulated limb's tip close to reachable
 // goals (also in the moving frame limb_tip); rejections, an absurd goal that must not degrade the goals after it,
-// paths, reset, a goal flood and its accounting, limb_sim_node killed and respawned, and the node without a limb
-// state.
+// paths (taken whole, an overlong one refused with a kt/ik_result), reset, a goal flood and its accounting,
+// limb_sim_node killed and respawned, the node without a limb state, and the node's start-up as a child process (a
+// model file that is not a regular file, a value where a dictionary of parameters belongs, SIGINT).
 #include "kt_inverse/tension_predictor.hpp"
 #include "rostest_support.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PointStamped.h>
 #include <gtest/gtest.h>
+#include <kt_msgs/IkResult.h>
 #include <kt_msgs/LimbState.h>
 #include <kt_msgs/TendonForces.h>
 #include <nav_msgs/Path.h>
@@ -23,17 +25,25 @@
 
 #include <Eigen/Core>
 
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/types.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <functional>
 #include <limits>
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -61,6 +71,7 @@ class Harness {
     command_sub_ = nh.subscribe("kt/tendon_command", 1000, &Harness::onCommand, this);
     state_sub_ = nh.subscribe("kt/limb_state", 100, &Harness::onState, this);
     diagnostics_sub_ = nh.subscribe("/diagnostics", 100, &Harness::onDiagnostics, this);
+    result_sub_ = nh.subscribe("kt/ik_result", 1000, &Harness::onResult, this);
   }
 
   bool waitFor(const std::function<bool()>& condition, ros::Duration timeout = kTimeout) {
@@ -99,10 +110,11 @@ class Harness {
     return t;
   }
 
-  void sendPath(const std::vector<Eigen::Vector3d>& points, const std::vector<ros::Time>& stamps) {
+  // Returns the path's stamp (its header's).
+  ros::Time sendPath(const std::vector<Eigen::Vector3d>& points, const std::vector<ros::Time>& stamps) {
     nav_msgs::Path path;
     path.header.frame_id = "limb_base";
-    path.header.stamp = ros::Time::now();
+    path.header.stamp = nextStamp();
     for (std::size_t i = 0; i < points.size(); ++i) {
       geometry_msgs::PoseStamped pose;
       pose.header.stamp = stamps[i];
@@ -114,6 +126,21 @@ class Harness {
       path.poses.push_back(pose);
     }
     path_pub_.publish(path);
+    return path.header.stamp;
+  }
+
+  std::optional<kt_msgs::IkResult> resultWithStamp(const ros::Time& stamp, ros::Duration timeout = kTimeout) {
+    std::optional<kt_msgs::IkResult> found;
+    waitFor(
+        [&] {
+          std::lock_guard<std::mutex> lock(mutex_);
+          for (const kt_msgs::IkResult& r : results_) {
+            if (r.header.stamp == stamp) found = r;
+          }
+          return found.has_value();
+        },
+        timeout);
+    return found;
   }
 
   std::optional<Received> commandWithStamp(const ros::Time& stamp, ros::Duration timeout = kTimeout) {
@@ -195,6 +222,10 @@ class Harness {
     std::lock_guard<std::mutex> lock(mutex_);
     states_.push_back(*msg);
   }
+  void onResult(const kt_msgs::IkResult::ConstPtr& msg) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    results_.push_back(*msg);
+  }
   void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& status : msg->status) {
@@ -209,9 +240,10 @@ class Harness {
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
   ros::Publisher goal_pub_, path_pub_, state_pub_;
-  ros::Subscriber command_sub_, state_sub_, diagnostics_sub_;
+  ros::Subscriber command_sub_, state_sub_, diagnostics_sub_, result_sub_;
   std::mutex mutex_;
   std::vector<Received> commands_;
+  std::vector<kt_msgs::IkResult> results_;
   std::vector<kt_msgs::LimbState> states_;
   std::optional<diagnostic_msgs::DiagnosticStatus> diagnostics_;
   std::vector<diagnostic_msgs::DiagnosticStatus> diagnostics_history_;
@@ -379,10 +411,56 @@ TEST(Path, ThreeWaypointsInOrder) {
   // One bad pose rejects the whole path.
   const std::size_t before = harness->commandCount();
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  harness->sendPath({kReachable[0], Eigen::Vector3d(nan, 0, 0), kReachable[2]},
-                    {harness->nextStamp(), harness->nextStamp(), harness->nextStamp()});
+  const ros::Time rejected = harness->sendPath({kReachable[0], Eigen::Vector3d(nan, 0, 0), kReachable[2]},
+                                               {harness->nextStamp(), harness->nextStamp(), harness->nextStamp()});
+  const std::optional<kt_msgs::IkResult> result = harness->resultWithStamp(rejected);
+  ASSERT_TRUE(result) << "no kt/ik_result for the rejected path";
+  EXPECT_EQ(result->status, kt_msgs::IkResult::REJECTED);
+  EXPECT_NE(result->message.find("goal_path pose 1: "), std::string::npos) << result->message;
   ros::Duration(1.0).sleep();
   EXPECT_EQ(harness->commandCount(), before);
+}
+
+// A goal_path is one request: 40 poses (more than the goal queue's 16) are all commanded, in order; 100 000 poses
+// (more than max_path_poses, 10 000) are refused whole with one kt/ik_result REJECTED saying why, nothing commanded
+// (it used to run its last 16 waypoints); then a goal is answered as usual.
+TEST(Path, ALongPathRunsWholeAndAnOverlongOneIsRejectedWhole) {
+  ASSERT_TRUE(harness->waitForNode());
+  std::vector<Eigen::Vector3d> points;
+  std::vector<ros::Time> stamps;
+  for (int i = 0; i < 40; ++i) {
+    points.push_back(kReachable[i % 3]);
+    stamps.push_back(harness->nextStamp());
+  }
+  harness->sendPath(points, stamps);
+  ASSERT_TRUE(harness->commandWithStamp(stamps.back(), ros::Duration(120.0))) << "the last waypoint was not commanded";
+  std::vector<ros::Time> order;
+  for (const Received& r : harness->commands()) {
+    for (const ros::Time& s : stamps) {
+      if (r.msg.header.stamp == s) order.push_back(s);
+    }
+  }
+  EXPECT_EQ(order, stamps) << "every waypoint once, in order";
+
+  ASSERT_TRUE(harness->waitFor([] {
+    const auto d = harness->lastDiagnostics();
+    return Harness::valueOf(d, "queued_goals") == 0 && Harness::valueOf(d, "executing") == 0;
+  }));
+  const std::size_t commands_before = harness->commandCount();
+  const double rejected_before = harness->diagnosticsValue("rejected_goals");
+  points.assign(100000, kReachable[0]);
+  stamps.assign(points.size(), ros::Time(0));  // the path's stamp
+  const ros::Time stamp = harness->sendPath(points, stamps);
+  const std::optional<kt_msgs::IkResult> result = harness->resultWithStamp(stamp);
+  ASSERT_TRUE(result) << "no kt/ik_result for the refused path";
+  EXPECT_EQ(result->status, kt_msgs::IkResult::REJECTED);
+  EXPECT_EQ(result->message,
+            "the goal_path has 100000 poses, more than max_path_poses 10000: refused whole, none queued");
+  EXPECT_EQ(result->steps, 0);
+  EXPECT_TRUE(harness->waitFor([&] { return harness->diagnosticsValue("rejected_goals") >= rejected_before + 1; }));
+  EXPECT_EQ(harness->commandCount(), commands_before) << "a waypoint of the refused path was commanded";
+  const ros::Time good = harness->sendGoal(kReachable[1], "limb_base");
+  EXPECT_TRUE(harness->commandWithStamp(good)) << "no answer after the refused path";
 }
 
 // The path's waypoints run as fast as the limb answers, so how many are still queued when ~reset arrives varies;
@@ -571,6 +649,134 @@ TEST(NoState, RejectedUntilTheLimbReports) {
   }));
   const ros::Time stamp = harness->sendGoal(kReachable[0], "limb_base");
   EXPECT_TRUE(harness->commandWithStamp(stamp));
+}
+
+namespace {
+
+// kt_inverse_node run as a child process with `args` (remappings, private parameters) beside the test's master.
+struct NodeRun {
+  bool exited = false;  // ended by itself (exit status in `status`), not killed by the test
+  int status = -1;
+  std::string output;  // its stdout and stderr
+};
+
+// Runs the node until it ends. SIGINT once `interrupt(output so far)` holds; SIGKILL (exited false) if it has not
+// ended 20 s after that, or after `limit` in all.
+NodeRun runNode(const std::vector<std::string>& args, const std::function<bool(const std::string&)>& interrupt,
+                std::chrono::seconds limit = std::chrono::seconds(60)) {
+  char path[] = "/tmp/kt_inverse_node_run_XXXXXX";
+  const int fd = ::mkstemp(path);
+  std::vector<std::string> words = {KT_INVERSE_NODE_BINARY};
+  words.insert(words.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (std::string& w : words) argv.push_back(w.data());
+  argv.push_back(nullptr);
+  // Its INFO lines reach the file as they are written (rosconsole buffers a redirected stdout otherwise).
+  std::vector<std::string> environment = {"ROSCONSOLE_STDOUT_LINE_BUFFERED=1"};
+  for (char** e = environ; *e; ++e) environment.emplace_back(*e);
+  std::vector<char*> envp;
+  for (std::string& e : environment) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::dup2(fd, 1);
+    ::dup2(fd, 2);
+    ::execve(argv[0], argv.data(), envp.data());
+    ::_exit(127);
+  }
+  ::close(fd);
+  const auto readOutput = [&] {
+    std::ifstream in(path);
+    std::stringstream text;
+    text << in.rdbuf();
+    return text.str();
+  };
+  using Clock = std::chrono::steady_clock;
+  Clock::time_point deadline = Clock::now() + limit;
+  bool interrupted = false;
+  NodeRun run;
+  int status = 0;
+  while (::waitpid(pid, &status, WNOHANG) == 0) {
+    if (!interrupted && interrupt && interrupt(readOutput())) {
+      ::kill(pid, SIGINT);
+      interrupted = true;
+      deadline = std::min(deadline, Clock::now() + std::chrono::seconds(20));
+    }
+    if (Clock::now() > deadline) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &status, 0);
+      run.output = readOutput();
+      std::remove(path);
+      return run;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  run.exited = WIFEXITED(status);
+  run.status = run.exited ? WEXITSTATUS(status) : -1;
+  run.output = readOutput();
+  std::remove(path);
+  return run;
+}
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+}  // namespace
+
+// ~model_file a FIFO (no writer), a device or a directory: the node stops at once with a ROS_FATAL naming it (a
+// FIFO held its start-up for good, and SIGINT did not end it); a SIGINT 20 s on would only rescue a hung node.
+TEST(StartUp, AModelFileThatIsNotARegularFileStopsTheNode) {
+  const std::string fifo = "/tmp/kt_inverse_node_start_up_" + std::to_string(::getpid()) + ".fifo";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string dir = "/tmp/kt_inverse_node_start_up_" + std::to_string(::getpid()) + ".d";
+  ASSERT_EQ(::mkdir(dir.c_str(), 0700), 0);
+  for (const auto& [file, kind] : {std::pair<std::string, std::string>{fifo, "a FIFO"},
+                                   {"/dev/zero", "a character device"},
+                                   {dir, "a directory"}}) {
+    const auto late = [start = std::chrono::steady_clock::now()](const std::string&) {
+      return std::chrono::steady_clock::now() - start > std::chrono::seconds(20);
+    };
+    const NodeRun run = runNode({"__name:=kt_inverse_node_bad_file", "_variant:=ffnn", "_model_file:=" + file}, late);
+    EXPECT_TRUE(run.exited && run.status == 1) << file << ": " << run.output;
+    EXPECT_TRUE(contains(run.output, "invalid parameters: model file (variant ffnn): " + file + ": is " + kind +
+                                         ", not a regular weights file"))
+        << run.output;
+  }
+  ::unlink(fifo.c_str());
+  ::rmdir(dir.c_str());
+}
+
+// A value where a dictionary of the node's parameters belongs (~model: hello, ~feedback: 3) stops the node with the
+// parameter and its type, as a wrong type of any other parameter does (it used to warn "unknown parameter" and run
+// on the default limb).
+TEST(StartUp, AValueWhereADictionaryBelongsStopsTheNode) {
+  const auto never = [](const std::string&) { return false; };
+  const std::string name = "kt_inverse_node_bad_parameter";
+  const std::pair<std::string, std::string> cases[] = {
+      {"_model:=hello", "parameter /" + name + "/model must be a dictionary (of keys such as /" + name +
+                            "/model/axial_law), is the string 'hello'"},
+      {"_feedback:=3", "parameter /" + name + "/feedback must be a dictionary (of keys such as /" + name +
+                           "/feedback/gain), is an "
+                           "integer"},
+      {"_model/solver:=[1, 2]", "parameter /" + name + "/model/solver must be a dictionary"},
+      {"_tolerance:=[1, 2]", "parameter /" + name + "/tolerance must be a number"}};
+  for (const auto& [parameter, message] : cases) {
+    const NodeRun run = runNode({"__name:=" + name, "_variant:=ffnn", parameter}, never, std::chrono::seconds(30));
+    EXPECT_TRUE(run.exited && run.status == 1) << parameter << ": " << run.output;
+    EXPECT_TRUE(contains(run.output, message)) << parameter << ": " << run.output;
+    ros::NodeHandle().deleteParam("/" + name);  // the command line's parameters stay on the master
+  }
+}
+
+// SIGINT ends the node while it waits for a master that does not answer (before any parameter is read), and once it
+// runs; a good node comes up after the refused ones.
+TEST(StartUp, SigintEndsTheNodeDuringItsStartUpAndWhenRunning) {
+  const NodeRun waiting = runNode({"__name:=kt_inverse_node_no_master", "__master:=http://localhost:9"},
+                                  [](const std::string& out) { return contains(out, "Failed to contact master"); });
+  EXPECT_TRUE(waiting.exited) << "SIGINT did not end the node waiting for the master: " << waiting.output;
+  const NodeRun running = runNode({"__name:=kt_inverse_node_good", "_variant:=ffnn"},
+                                  [](const std::string& out) { return contains(out, "kt_inverse_node: ffnn model "); });
+  EXPECT_TRUE(running.exited && running.status == 0) << running.output;
+  EXPECT_TRUE(contains(running.output, "was trained for the IK model's limb")) << running.output;
 }
 
 int main(int argc, char** argv) { return kt_inverse::test::runWithHarness(argc, argv, "test_inverse_node", harness); }

@@ -6,11 +6,14 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <utility>
 
 using namespace kt_inverse;
 using namespace kt_inverse::inverse_node;
@@ -46,6 +49,7 @@ TEST_F(Parameters, DefaultsAreValidWithAReadableModel) {
   EXPECT_DOUBLE_EQ(o.tolerance, 0.002);
   EXPECT_DOUBLE_EQ(o.max_tension, 10.0);
   EXPECT_EQ(o.queue_size, 16u);
+  EXPECT_EQ(o.max_path_poses, 10000u);
   EXPECT_DOUBLE_EQ(p_.max_goal_distance, 1.2);
 }
 
@@ -64,6 +68,10 @@ TEST_F(Parameters, NamesTheProblem) {
   expectProblem("max_tension");
   p_.goal_queue_size = 0;
   expectProblem("goal_queue_size");
+  p_.max_path_poses = 0;
+  expectProblem("max_path_poses = 0 must be in [1, 1000000]");
+  p_.max_path_poses = 1000001;
+  expectProblem("max_path_poses");
   p_.trail_length = 1;
   expectProblem("trail_length");
   p_.base_frame = "/limb_base";
@@ -76,6 +84,26 @@ TEST_F(Parameters, NamesTheProblem) {
   expectProblem("max_goal_distance");
   p_.model_file = "/nonexistent/model.ktw";
   expectProblem("/nonexistent/model.ktw");
+}
+
+// A model file that is not a regular file is refused by validate() without a blocking open: a FIFO without a writer
+// held the node's start-up for good, deaf to SIGINT.
+TEST_F(Parameters, AModelFileThatIsNotARegularFileIsRefusedWithoutBlocking) {
+  const std::string fifo = ::testing::TempDir() + "kt_inverse_node_units_fifo.ktw";
+  std::remove(fifo.c_str());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const std::string dir = ::testing::TempDir() + "kt_inverse_node_units_dir.ktw";
+  std::filesystem::create_directories(dir);
+  for (const auto& [path, kind] : {std::pair<std::string, std::string>{fifo, "a FIFO"},
+                                   {"/dev/zero", "a character device"},
+                                   {dir, "a directory"}}) {
+    p_.model_file = path;
+    EXPECT_NE(problem().find(path + ": is " + kind + ", not a regular weights file"), std::string::npos) << problem();
+  }
+  std::remove(fifo.c_str());
+  std::filesystem::remove(dir);
+  SetUp();
+  EXPECT_EQ(problem(), "") << "a regular model file after them";
 }
 
 // ~model_file takes a shipped model's name (resolveModelPath), an unknown one is a named problem, and the model's
