@@ -117,12 +117,16 @@ add_library(kt_tracking STATIC src/bag_report/tracking.cpp)
 target_include_directories(kt_tracking PUBLIC src)
 target_link_libraries(kt_tracking PUBLIC kt_output_file)  # kt_cosserat_sim's file-writing rules
 
+# kt_session_bag: kt_bag_report's reader of a session bag, over kt_cosserat_sim's checked bag input.
+add_library(kt_session_bag STATIC src/bag_report/session_bag.cpp)
+target_link_libraries(kt_session_bag PUBLIC kt_tracking kt_bag_input)
+
 add_executable(waypoint_player src/waypoints/waypoint_player.cpp)
 add_executable(tracking_report_node src/bag_report/tracking_report_node.cpp)
 add_executable(kt_bag_report src/bag_report/kt_bag_report.cpp)
 target_link_libraries(waypoint_player kt_waypoints ${catkin_LIBRARIES})
 target_link_libraries(tracking_report_node kt_tracking ${catkin_LIBRARIES})
-target_link_libraries(kt_bag_report kt_tracking ${catkin_LIBRARIES})
+target_link_libraries(kt_bag_report kt_session_bag)
 foreach(node waypoint_player tracking_report_node kt_bag_report)
   target_include_directories(${node} PRIVATE ${catkin_INCLUDE_DIRS})
   add_dependencies(${node} ${catkin_EXPORTED_TARGETS})

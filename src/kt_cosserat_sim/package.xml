@@ -27,6 +27,8 @@
   <!-- kt_calibrate: Ceres Solver (rosdep key libceres-dev, Debian libceres-dev) and its bag input -->
   <depend>libceres-dev</depend>
   <depend>rosbag</depend>
+  <depend>roslz4</depend>
+  <depend>bzip2</depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
 </package>

@@ -2,6 +2,7 @@
 // with the mount fitted, JointState + LimbState in limb_base), tendon friction from a CSV and a bag in time order,
 // the outputs and the exit statuses.
 #include "calibrate_cli.hpp"
+#include "file_patch.hpp"
 #include "limb_description.hpp"
 #include "run_process.hpp"
 
@@ -392,6 +393,44 @@ TEST(CalibrateCli, BagWithFrictionReplaysItsUnsettledHolds) {
   EXPECT_NE(run.err.find("26 samples and 1 unsettled holds replayed as commands"), std::string::npos) << run.err;
   EXPECT_NE(run.out.find("tip error after:  mean 0.000 mm"), std::string::npos) << run.out;
   EXPECT_NEAR(readLimbFile(dir + "/fitted.yaml").model.tendon_friction, 0.2, 1e-5);
+  std::filesystem::remove_all(dir);
+}
+
+// Crafted JointState bags, each a clean bag with one length prefix changed: an effort[] of 2^29 + 1 doubles (roscpp
+// allocated 4 GiB for it, then fitted E = 90059 Pa from the misread message, exit 0) and a name[] of 20 M strings
+// (refused only after 643 MB). Both are refused before anything is allocated, naming topic, message and field, under
+// a 2 GiB address-space limit and with a peak resident set below 200 MB; the clean bag then fits E = 87500 Pa.
+TEST(CalibrateCli, CraftedBagLengthsAreRefusedInBoundedMemory) {
+  const std::string dir = temporaryDirectory();
+  const LimbFile truth = stiffer();
+  writeBag(dir + "/run.bag", measure(truth, 24, 4), true, Eigen::Isometry3d::Identity(), "limb_base");
+  const std::string args =
+      " --tension-topic /kt/tendon_states --tip-topic /kt/limb_state --fit youngs_modulus --out '" + dir +
+      "/limb.yaml'";
+  // The first message's names (tendon3 first), its empty position[] and velocity[], its four efforts.
+  const std::string efforts = "tendon4" + uint32Bytes(0) + uint32Bytes(0) + uint32Bytes(4);
+  const std::string names = uint32Bytes(4) + uint32Bytes(7) + "tendon3";
+  const struct {
+    std::string from, to, error;
+  } cases[] = {
+      {efforts, efforts.substr(0, 15) + uint32Bytes((1u << 29) + 1),
+       "/kt/tendon_states message 1: effort[] has 536870913 elements; at most 1024 are read"},
+      {names, uint32Bytes(20000000) + names.substr(4),
+       "/kt/tendon_states message 1: name[] has 20000000 elements; at most 1024 are read"},
+  };
+  for (const auto& c : cases) {
+    writePatchedCopy(dir + "/run.bag", dir + "/crafted.bag", c.from, c.to);
+    const ProcessResult run = runProcess(
+        std::string("ulimit -v 2097152; '") + KT_CALIBRATE_BINARY + "' --bag '" + dir + "/crafted.bag'" + args, "");
+    EXPECT_EQ(run.status, 2) << run.err;
+    EXPECT_NE(run.err.find(dir + "/crafted.bag: " + c.error), std::string::npos) << run.err;
+    EXPECT_LT(run.peak_rss_kb, 200 * 1024) << c.error;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/limb.yaml"));
+  }
+  const ProcessResult clean = calibrate("--bag '" + dir + "/run.bag'" + args);
+  ASSERT_EQ(clean.status, 0) << clean.err;
+  EXPECT_EQ(truth.model.material.youngs_modulus, 87500.0);
+  EXPECT_NEAR(readLimbFile(dir + "/limb.yaml").model.material.youngs_modulus, 87500.0, 0.001 * 87500.0);
   std::filesystem::remove_all(dir);
 }
 

@@ -1,14 +1,13 @@
 #include "calibration_bag.hpp"
 
-#include <geometry_msgs/PoseStamped.h>
-#include <kt_msgs/LimbState.h>
-#include <kt_msgs/TendonForces.h>
+#include "kt_cosserat_sim/bag_messages.hpp"
+
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
-#include <sensor_msgs/JointState.h>
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 #include <sstream>
 
 namespace kt_cosserat_sim {
@@ -66,26 +65,29 @@ BagSeries readCalibrationBag(const std::string& path, const std::string& tension
   if (!std::filesystem::is_regular_file(path)) throw SampleError(path + ": no such bag file");
   BagSeries series;
   try {
+    bag::checkBagFile(path);
     rosbag::Bag bag(path, rosbag::bagmode::Read);
     checkTopic<kt_msgs::TendonForces, sensor_msgs::JointState>(bag, tension_topic, path);
     checkTopic<geometry_msgs::PoseStamped, kt_msgs::LimbState>(bag, tip_topic, path);
     rosbag::View view(bag, rosbag::TopicQuery({tension_topic, tip_topic}));
     bool have_frame = false;
+    std::map<std::string, std::size_t> counts;  // messages read per topic, to name a bad one
     for (const rosbag::MessageInstance& m : view) {
       const double time = m.getTime().toSec();
+      const std::string where = path + ": " + m.getTopic() + " message " + std::to_string(++counts[m.getTopic()]);
       std::string frame;
       if (m.getTopic() == tension_topic) {
-        if (auto forces = m.instantiate<kt_msgs::TendonForces>()) {
+        if (auto forces = bag::readMessage<kt_msgs::TendonForces>(m, where)) {
           series.tensions.push_back({time, Tensions(Tensions::Map(forces->tension.data()))});
-        } else if (auto joints = m.instantiate<sensor_msgs::JointState>()) {
+        } else if (auto joints = bag::readMessage<sensor_msgs::JointState>(m, where)) {
           series.tensions.push_back({time, jointTensions(*joints, time, tension_topic)});
         }
       }
       if (m.getTopic() == tip_topic) {
-        if (auto pose = m.instantiate<geometry_msgs::PoseStamped>()) {
+        if (auto pose = bag::readMessage<geometry_msgs::PoseStamped>(m, where)) {
           series.tips.push_back({time, {pose->pose.position.x, pose->pose.position.y, pose->pose.position.z}});
           frame = pose->header.frame_id;
-        } else if (auto state = m.instantiate<kt_msgs::LimbState>()) {
+        } else if (auto state = bag::readMessage<kt_msgs::LimbState>(m, where)) {
           const auto& p = state->tip_pose.position;
           series.tips.push_back({time, {p.x, p.y, p.z}});
           frame = state->header.frame_id;
@@ -100,6 +102,8 @@ BagSeries readCalibrationBag(const std::string& path, const std::string& tension
         have_frame = true;
       }
     }
+  } catch (const bag::BagError& e) {
+    throw SampleError(e.what());
   } catch (const rosbag::BagException& e) {
     throw SampleError(path + ": not a readable bag (" + e.what() + ")");
   } catch (const ros::Exception& e) {  // a message that does not deserialise, e.g. a truncated chunk

@@ -2,11 +2,13 @@
 // tests drive the command-line tools as a user's shell would.
 #pragma once
 
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/sysmacros.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -20,7 +22,8 @@ namespace cli {
 struct ProcessResult {
   std::string out;
   std::string err;
-  int status = -1;  ///< exit status, -1 when the process did not exit normally
+  int status = -1;       ///< exit status, -1 when the process did not exit normally
+  long peak_rss_kb = 0;  ///< the largest resident set of the command's processes, KiB (getrusage's ru_maxrss)
 };
 
 inline std::string readWholeFile(const std::string& path) {
@@ -51,8 +54,20 @@ inline ProcessResult runProcess(const std::string& command, const std::string& i
   const std::string dir = directory;
   std::ofstream(dir + "/in") << input;
   const std::string line = "( " + command + " ) < '" + dir + "/in' > '" + dir + "/out' 2> '" + dir + "/err'";
-  const int raw = std::system(line.c_str());
+  // fork + exec of /bin/sh -c, as std::system does, with wait4 for the peak memory of the shell and its children.
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    ::execl("/bin/sh", "sh", "-c", line.c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  int raw = 0;
+  struct rusage usage {};
+  while (::wait4(pid, &raw, 0, &usage) < 0) {
+    if (errno != EINTR) throw std::runtime_error("wait4 failed");
+  }
   ProcessResult run;
+  run.peak_rss_kb = usage.ru_maxrss;
   run.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
   run.out = readWholeFile(dir + "/out");
   run.err = readWholeFile(dir + "/err");

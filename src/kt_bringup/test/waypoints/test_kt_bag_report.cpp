@@ -1,6 +1,7 @@
 // kt_bag_report as a process on bags written here (rosbag's API, no master): --csv never replaces its input bag, an
 // existing file (without --force), a device or a FIFO; a failed write is an error; a NaN goal is never reached; a
-// topic of the wrong type is named with both types (issue 8: "--csv good.bag" overwrote the bag, "Buffer Overrun").
+// topic of the wrong type is named with both types (issue 8: "--csv good.bag" overwrote the bag, "Buffer Overrun");
+// crafted array lengths are refused in bounded memory.
 #include <geometry_msgs/PointStamped.h>
 #include <kt_msgs/LimbState.h>
 #include <kt_msgs/TendonForces.h>
@@ -12,8 +13,10 @@
 #include <sys/stat.h>
 
 #include <cmath>
+#include <cstring>
 #include <string>
 
+#include "file_patch.hpp"
 #include "run_process.hpp"
 
 using kt_cosserat_sim::cli::characterDeviceIn;
@@ -21,6 +24,8 @@ using kt_cosserat_sim::cli::isCharacterDevice;
 using kt_cosserat_sim::cli::ProcessResult;
 using kt_cosserat_sim::cli::readWholeFile;
 using kt_cosserat_sim::cli::runProcess;
+using kt_cosserat_sim::cli::uint32Bytes;
+using kt_cosserat_sim::cli::writePatchedCopy;
 
 namespace {
 
@@ -147,4 +152,29 @@ TEST_F(KtBagReport, ATopicOfTheWrongTypeIsNamedWithBothTypes) {
             run.err.find("topic /kt/goal has type std_msgs/String, expected geometry_msgs/PointStamped"))
       << run.err;
   EXPECT_EQ(0, report("'" + writeSession("good.bag", 0.5) + "'").status);
+}
+
+// A LimbState whose backbone[] claims 10 M points (247 MB before its refusal) or 178 956 971 (24 bytes each wraps to
+// 8 in roscpp's uint32 byte count: about 13 GB) is refused before anything is allocated, naming topic, message and
+// field, under a 2 GiB address-space limit and with a peak resident set below 200 MB; the clean session then gives
+// its report.
+TEST_F(KtBagReport, CraftedBackboneLengthsAreRefusedInBoundedMemory) {
+  const std::string bag = writeSession("session.bag", 0.5);
+  // The state's tip z, its orientation (zero), its empty backbone[], converged.
+  double z = 0.003;
+  std::string tip_z(8, '\0');
+  std::memcpy(tip_z.data(), &z, 8);
+  const std::string backbone = tip_z + std::string(32, '\0') + uint32Bytes(0) + "\x01";
+  for (const std::uint32_t count : {10000000u, 178956971u}) {
+    writePatchedCopy(bag, dir_ + "/crafted.bag", backbone, backbone.substr(0, 40) + uint32Bytes(count) + "\x01");
+    const ProcessResult run = report("'" + dir_ + "/crafted.bag'", "ulimit -v 2097152; ");
+    EXPECT_EQ(1, run.status) << run.err;
+    EXPECT_NE(std::string::npos, run.err.find(dir_ + "/crafted.bag: /kt/limb_state message 1: backbone[] has " +
+                                              std::to_string(count) + " elements; at most 200000 are read"))
+        << run.err;
+    EXPECT_LT(run.peak_rss_kb, 200 * 1024) << count;
+  }
+  const ProcessResult clean = report("'" + bag + "'");
+  EXPECT_EQ(0, clean.status) << clean.err;
+  EXPECT_NE(std::string::npos, clean.out.find("# goals 1, reached 1, error mean 3.00 mm")) << clean.out;
 }
