@@ -195,24 +195,26 @@ class KtMakeModel(unittest.TestCase):
             self.assertEqual(yaml.safe_load(f)['training']['epochs'], 150)
 
     def test_interrupted_force_run_deletes_nothing_of_others(self):
-        """--force into a folder holding other files, SIGINT in the dataset stage: the folder is as it was but for
-        the run's work/ and logs/; the next call finishes and installs its files beside the others."""
-        folder = os.path.join(self.tmp, 'foreign')
-        os.makedirs(folder)
+        """--force into a folder holding other files, SIGINT (Ctrl-C) as the dataset stage and as the training stage
+        start their tool: the folder is as it was but for the run's work/ and logs/; the next call finishes and
+        installs its files beside the others."""
         theirs = {'limb.yaml': 'their limb\n', 'evaluation.md': 'their notes\n', 'notes.txt': 'mine\n'}
-        for name, text in theirs.items():
-            with open(os.path.join(folder, name), 'w') as f:
-                f.write(text)
-        # The default 1000 episodes: the dataset stage still runs when the signal comes, once it has started.
-        status, output = self.start_and_stop(['--limb', self.limb, '--out-dir', folder, '--force', '--config', 'ffnn'],
-                                             lambda out: '[1/4 dataset] kt_dataset' in out,
-                                             lambda p: os.killpg(p.pid, signal.SIGINT))
-        self.assertEqual(status, 130, output)
-        self.assertIn('interrupted (SIGINT) in stage dataset', output)
-        self.assertEqual(sorted(os.listdir(folder)), sorted(list(theirs) + ['logs', 'work']))
-        for name, text in theirs.items():
-            with open(os.path.join(folder, name)) as f:
-                self.assertEqual(f.read(), text, name)
+        # The default 1000 episodes and 150 short epochs: the stage still runs when the signal comes.
+        for stage, options in (('dataset', ['--config', 'ffnn']), ('train', TINY_DATA + ['--set', 'epochs=150'])):
+            folder = os.path.join(self.tmp, 'foreign_' + stage)
+            os.makedirs(folder)
+            for name, text in theirs.items():
+                with open(os.path.join(folder, name), 'w') as f:
+                    f.write(text)
+            status, output = self.start_and_stop(['--limb', self.limb, '--out-dir', folder, '--force'] + options,
+                                                 lambda out: re.search(r'\[\d/4 %s\] kt_' % stage, out),
+                                                 lambda p: os.killpg(p.pid, signal.SIGINT))
+            self.assertEqual(status, 130, output)
+            self.assertIn('interrupted (SIGINT) in stage ' + stage, output)
+            self.assertEqual(sorted(os.listdir(folder)), sorted(list(theirs) + ['logs', 'work']), stage)
+            for name, text in theirs.items():
+                with open(os.path.join(folder, name)) as f:
+                    self.assertEqual(f.read(), text, (stage, name))
         self.assertRun(make_model('--limb', self.limb, '--out-dir', folder, *TINY), 0, '[4/4 install]')
         with open(os.path.join(folder, 'notes.txt')) as f:
             self.assertEqual(f.read(), 'mine\n')
