@@ -416,6 +416,14 @@ TEST(CalibrationFriction, FitsFrictionTogetherWithYoungsModulus) {
   EXPECT_LT(r.after.mean, 0.001) << "the noise level (0.8 mm mean for 0.5 mm per axis)";
   ASSERT_GE(progress.size(), 2u);
   EXPECT_NEAR(progress.front().mean_tip_error, r.before.mean, 1e-9) << "iteration 0 is the start";
+
+  // The replays of a Jacobian on several threads give the same fit.
+  options.threads = 3;
+  const CalibrationResult threaded = calibrate(LimbFile{}, samples, options);
+  for (std::size_t k = 0; k < r.values.size(); ++k) {
+    EXPECT_EQ(threaded.values[k].value, r.values[k].value) << r.values[k].key;
+    EXPECT_EQ(threaded.values[k].standard_error, r.values[k].standard_error) << r.values[k].key;
+  }
 }
 
 TEST(CalibrationFriction, AStartLimbWithFrictionReplaysTheHistory) {
