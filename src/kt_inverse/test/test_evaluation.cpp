@@ -144,13 +144,13 @@ TEST(Evaluation, LimitsTheEpisodesAndSkipsUnsolvedOnes) {
 
 namespace {
 
-// The small dataset with one tip of its first test episode at x = 1e7 m (finite, so the dataset is valid; far
+// The small dataset with one tip of its first test episode at x = `x` m (finite, so the dataset is valid; far
 // beyond the range of any model's inputs); `first_test` is set to that episode.
-Dataset withAFarTip(int& first_test) {
+Dataset withAFarTip(int& first_test, double x = 1e7) {
   Dataset d = smallDataset();
   first_test = 0;
   while (d.split[first_test] != 1) ++first_test;
-  d.tip_position[3 * d.stepIndex(first_test, 5)] = 1e7;
+  d.tip_position[3 * d.stepIndex(first_test, 5)] = x;
   return d;
 }
 
@@ -182,6 +182,19 @@ TEST(Evaluation, AnEpisodeWithATipTheModelRefusesIsSkippedAndTheOthersEvaluatedA
     for (std::size_t i = 0; i < r.steps.size(); ++i) EXPECT_EQ(ref.steps[i].applied, r.steps[i].applied) << name;
     EXPECT_NE(std::string::npos, formatSummaryCsv({r}).find(",iid,teacher_forced,refused_episodes,1,1\n"));
   }
+  // As far as a double goes (inf as the model's float), the same; in a training episode it is not evaluated.
+  const auto ffnn = [](const Dataset& data) {
+    return evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", data, ModelFlags{}, {});
+  };
+  const ModelEvaluation farthest = ffnn(withAFarTip(bad, -1e300));
+  EXPECT_EQ(1, farthest.tables().refused_episodes);
+  EXPECT_EQ(ffnn(without).tables().force.mean, farthest.tables().force.mean);
+  Dataset in_training = smallDataset();
+  int training = 0;
+  while (in_training.split[training] != 0) ++training;
+  in_training.tip_position[3 * in_training.stepIndex(training, 5)] = 1e7;
+  EXPECT_EQ(0, ffnn(in_training).tables().refused_episodes);
+  EXPECT_EQ(2, ffnn(in_training).tables().episodes);
   // The only test episode refused: no usable episode, and the message says why.
   EvaluationOptions one;
   one.max_episodes = 1;
