@@ -43,7 +43,8 @@ target_compile_definitions(kt_inverse_runtime PRIVATE KT_INVERSE_MODEL_DIR="${CM
 # kt_inverse_refiner: TipRefiner (include/kt_inverse/tip_refiner.hpp, docs/exact_ik.md), the model-based refinement
 # of a learned guess: bounded Gauss-Newton with the redundancy resolved in the Jacobian's null space, nearest
 # reachable tip for unreachable goals. No ROS.
-add_library(kt_inverse_refiner src/tip_refiner.cpp)
+# ManeuverPlanner (include/kt_inverse/maneuver_planner.hpp): approach maneuvers under tendon friction.
+add_library(kt_inverse_refiner src/tip_refiner.cpp src/maneuver_planner.cpp)
 target_include_directories(kt_inverse_refiner PUBLIC include ${EIGEN3_INCLUDE_DIRS})
 target_link_libraries(kt_inverse_refiner PUBLIC kt_cosserat_model)
 
@@ -266,6 +267,12 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_kt_inverse_refiner test/test_tip_refiner.cpp)
   if(TARGET test_kt_inverse_refiner)
     target_link_libraries(test_kt_inverse_refiner kt_inverse_refiner GTest::gtest_main)
+  endif()
+  # Approach maneuvers under friction: goals of other histories reached, every answer replayed on an independent
+  # solver carrying the friction state; maneuvers off and mu = 0 give TipRefiner's answers.
+  catkin_add_gtest(test_kt_inverse_maneuver test/test_maneuver_planner.cpp)
+  if(TARGET test_kt_inverse_maneuver)
+    target_link_libraries(test_kt_inverse_maneuver kt_inverse_refiner GTest::gtest_main)
   endif()
   # The container: round trip with metadata, version 1 files (test/data/weights_v1_ffnn_tiny.ktw), every bound of
   # the configuration and the metadata, hostile sizes, non-regular files.

@@ -6,17 +6,27 @@
 //   BM_RefineGoal:   TipRefiner (issue 9) on one goal, the default limb in water, warm-started from the shipped
 //                    KT-stream model's prediction in closed loop, on goals as the test split has them (tips of
 //                    uniform random tensions); counters median_us, p99_us (per goal), solves (mean per goal)
-// Targets: <= 1000 us, <= 150 us, <= 5 us; refinement <= 1000 us median, <= 3000 us p99.
+//   BM_ManeuverGoal/K: ManeuverPlanner (approach maneuvers) at tendon friction 0.2 on goals made by another history,
+//                    from rest, each answer's commands applied in order by a simulator carrying the friction state;
+//                    K = 0: a 300-step walk of all four tensions (N(0, 0.4 N) steps clipped to [0, 10] N), 1: 100
+//                    random jumps (uniform tensions applied in sequence), 2: 100 tips of uniform tensions pulled from
+//                    rest; the guess is the previous command. Counters: within_50um and unreachable (shares of goals),
+//                    err_mean_mm, err_p95_mm, err_max_mm (on the simulator), median_us, p99_us, mean_us, solves and
+//                    commands (mean per goal)
+// Targets: <= 1000 us, <= 150 us, <= 5 us; refinement <= 1000 us median, <= 3000 us p99; maneuvers <= 2000 us median,
+// <= 20000 us p99.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <numeric>
 #include <random>
 #include <vector>
 
 #include "kt_inverse/ffnn_runtime.hpp"
 #include "kt_inverse/gpt_runtime.hpp"
+#include "kt_inverse/maneuver_planner.hpp"
 #include "kt_inverse/random_weights.hpp"
 #include "kt_inverse/tension_predictor.hpp"
 #include "kt_inverse/tip_refiner.hpp"
@@ -112,8 +122,70 @@ void BM_RefineGoal(benchmark::State& state) {
   state.counters["solves"] = solves / static_cast<double>(us.size());
 }
 
+double percentile(std::vector<double> v, double q) {
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
+}
+
+void BM_ManeuverGoal(benchmark::State& state) {
+  kt_cosserat_sim::LimbModel model;  // water, gravity on: the defaults
+  model.tendon_friction = 0.2;
+  const kt_cosserat_sim::SolverOptions options;
+  const int kind = static_cast<int>(state.range(0));
+  const int count = kind == 0 ? 300 : 100;
+  // The goals: tips of another history's tensions, by a solver of their own carrying the friction state.
+  std::mt19937 rng(17 + kind);
+  std::normal_distribution<double> walk_step(0.0, 0.4);
+  std::uniform_real_distribution<double> uniform(0.0, model.max_tension);
+  auto history = kt_cosserat_sim::makeForwardSolver(model, options);
+  std::vector<Eigen::Vector3d> goals;
+  Eigen::Vector4d T = Eigen::Vector4d::Zero();
+  for (int k = 0; k < count; ++k) {
+    for (int i = 0; i < 4; ++i)
+      T(i) = kind == 0 ? std::clamp(T(i) + walk_step(rng), 0.0, model.max_tension) : uniform(rng);
+    if (kind == 2) history->setFrictionState(kt_cosserat_sim::FrictionState{});
+    goals.push_back(history->solve(T).tipPosition());
+  }
+
+  ManeuverPlanner planner(model, options, RefinerOptions{}, ManeuverOptions{});
+  auto limb = kt_cosserat_sim::makeForwardSolver(model, options);  // applies the answers, from rest
+  Eigen::Vector4d previous = Eigen::Vector4d::Zero();
+  std::vector<double> us, errors;
+  double solves = 0.0, commands = 0.0, unreachable = 0.0;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const Eigen::Vector3d& goal = goals[k++ % goals.size()];
+    const auto t0 = std::chrono::steady_clock::now();
+    const RefineResult result = planner.plan(goal, previous, previous, limb->frictionState());
+    us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    state.PauseTiming();
+    for (const Eigen::Vector4d& command : result.approach) limb->solve(command);
+    const kt_cosserat_sim::RodSolution rod = limb->solve(result.tensions);
+    errors.push_back(1e3 * (rod.tipPosition() - goal).norm());
+    solves += result.solves;
+    commands += result.commands();
+    unreachable += result.reachable ? 0.0 : 1.0;
+    previous = result.tensions;
+    state.ResumeTiming();
+  }
+  const double n = static_cast<double>(us.size());
+  state.counters["within_50um"] =
+      static_cast<double>(std::count_if(errors.begin(), errors.end(), [](double e) { return e <= 0.05; })) / n;
+  state.counters["unreachable"] = unreachable / n;
+  state.counters["err_mean_mm"] = std::accumulate(errors.begin(), errors.end(), 0.0) / n;
+  state.counters["err_p95_mm"] = percentile(errors, 0.95);
+  state.counters["err_max_mm"] = *std::max_element(errors.begin(), errors.end());
+  state.counters["median_us"] = percentile(us, 0.5);
+  state.counters["p99_us"] = percentile(us, 0.99);
+  state.counters["mean_us"] = std::accumulate(us.begin(), us.end(), 0.0) / n;
+  state.counters["solves"] = solves / n;
+  state.counters["commands"] = commands / n;
+}
+
 }  // namespace
 
+BENCHMARK(BM_ManeuverGoal)->Unit(benchmark::kMicrosecond)->Arg(0)->Iterations(300);
+BENCHMARK(BM_ManeuverGoal)->Unit(benchmark::kMicrosecond)->Arg(1)->Arg(2)->Iterations(100);
 BENCHMARK(BM_RefineGoal)->Unit(benchmark::kMicrosecond)->Iterations(1000);
 BENCHMARK(BM_KtWindowStep)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_KtStreamStep)->Unit(benchmark::kMicrosecond);

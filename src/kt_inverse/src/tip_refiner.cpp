@@ -256,6 +256,8 @@ std::optional<std::string> validate(const RefinerOptions& o, double max_tension)
     return "tension_tolerance must be a positive number of newtons (got " + std::to_string(o.tension_tolerance) + ")";
   if (o.max_iterations < 1) return "max_iterations must be at least 1 (got " + std::to_string(o.max_iterations) + ")";
   if (o.restarts < 0) return "restarts must not be negative (got " + std::to_string(o.restarts) + ")";
+  if (o.max_pieces < 1 || o.max_pieces > 16)
+    return "max_pieces must be within [1, 16] (got " + std::to_string(o.max_pieces) + ")";
   return std::nullopt;
 }
 
@@ -835,6 +837,7 @@ RefineResult TipRefiner::refineWithFriction(const Vector3d& r_d, const Vector4d&
     return pass;
   };
   for (const Ranked& piece : ranked) {
+    if (passes >= options_.max_pieces) break;
     if (std::find(tried.begin(), tried.end(), piece.sliding) != tried.end()) continue;
     tried.push_back(piece.sliding);
     const RefineResult pass = searchPiece(piece, first_round, piece.start);

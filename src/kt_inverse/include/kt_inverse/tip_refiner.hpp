@@ -12,6 +12,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "kt_cosserat_sim/limb_parameters.hpp"
@@ -37,6 +38,9 @@ struct RefinerOptions {
   double tension_tolerance = 1e-2;
   int max_iterations = 30;  ///< outer iterations (each one Jacobian)
   int restarts = 8;         ///< extra starts for an unreachable goal (against local minima of the distance)
+  /// With friction: the sliding-direction pieces searched before the restarts, best ranked first (16: every piece).
+  /// The single-command attempt of a ManeuverPlanner searches fewer.
+  int max_pieces = 16;
 };
 
 /// The problem with the options for a model whose tensions are bounded by max_tension (N), or nothing.
@@ -71,6 +75,15 @@ struct RefineResult {
   /// tensions).
   kt_cosserat_sim::FrictionState friction_state;
   std::string message;  ///< why, for kNotConverged and kSolverFailed; empty otherwise
+  /// The commands (N) to send, in order, before `tensions` (an approach maneuver of a ManeuverPlanner,
+  /// maneuver_planner.hpp): empty when the single command `tensions` is the answer (always for TipRefiner).
+  /// `friction_state`, `tip` and `distance` are those after the last command, `tensions`.
+  std::vector<Eigen::Vector4d> approach;
+
+  /// The commands the goal uses: approach.size() + 1.
+  int commands() const { return static_cast<int>(approach.size()) + 1; }
+  /// Whether the goal needed an approach maneuver (more than one command).
+  bool maneuver() const { return !approach.empty(); }
 };
 
 class TipRefiner {

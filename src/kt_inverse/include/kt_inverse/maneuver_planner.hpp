@@ -1,0 +1,80 @@
+// Approach maneuvers for a limb with tendon friction: when no single command from the limb's friction state puts the
+// tip on the goal, a short sequence does. The law it relies on (kt_cosserat_sim/tendon_friction.hpp, the stick rule):
+// releasing every tendon to 0 N slides every tendon fully (the sliding profile 0 e^{+mu theta} lies below any
+// profile), which puts the limb exactly into the rest state whatever its history; from rest, tensions P pulled on
+// slide every tendon fully (the plain capstan law P_i e^{-mu theta_i}), and a release from P to F <= P sticks the
+// distal part of each released tendon at its pulled profile. So the tip of the maneuver
+//   [0, P, F]   (release everything, pull past, release onto the goal)
+// is a function of the 8 tensions (P, F) alone, history-free and smooth on 0 <= F <= P <= T_max: the overshoot P - F
+// is the third coordinate that a single command, whose reach is fixed by the stuck profile it starts from, lacks.
+// The planner tries the single command first (TipRefiner, with a bounded search), then solves for (P, F) by damped
+// Gauss-Newton with Broyden updates, warm-started from the maneuvers it solved before (the function is the same for
+// every goal, so a solved maneuver and its Jacobian are a start for any later goal). Method, choice and measured
+// figures: docs/exact_ik.md ("Approach maneuvers"); equations: maneuver_planner.cpp. Eigen and kt_cosserat_sim only.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "kt_cosserat_sim/forward_solver.hpp"
+#include "kt_cosserat_sim/limb_parameters.hpp"
+#include "kt_inverse/tip_refiner.hpp"
+
+namespace kt_inverse {
+
+struct ManeuverOptions {
+  /// false: no maneuvers, every goal gets the single command of TipRefiner (for limbs where intermediate motion is not
+  /// allowed); the answers are then TipRefiner's, bit for bit.
+  bool enabled = true;
+  /// Sliding-direction pieces the single-command attempt searches (RefinerOptions::max_pieces) before a maneuver.
+  int single_pieces = 1;
+  /// Iterations per stage of the single-command attempt (RefinerOptions::max_iterations, at most).
+  int single_iterations = 8;
+  /// Gauss-Newton iterations of one maneuver start.
+  int max_iterations = 20;
+  /// Maneuver starts tried before giving up (solved maneuvers nearest to the goal, the single command's answer).
+  int starts = 3;
+  /// Solved maneuvers kept as starts for later goals.
+  int memory = 512;
+};
+
+/// The problem with the options, or nothing.
+std::optional<std::string> validate(const ManeuverOptions& options);
+
+class ManeuverPlanner {
+ public:
+  /// Throws std::invalid_argument for an invalid model, solver options, refiner options or maneuver options.
+  ManeuverPlanner(const kt_cosserat_sim::LimbModel& model, const kt_cosserat_sim::SolverOptions& solver,
+                  const RefinerOptions& refiner, const ManeuverOptions& options);
+  ~ManeuverPlanner();
+  ManeuverPlanner(ManeuverPlanner&&) noexcept;
+  ManeuverPlanner& operator=(ManeuverPlanner&&) noexcept;
+
+  /// The commands that put the tip on r_d (m, limb_base) from the friction state `state`, T0 the guess and T_prev the
+  /// previous command (TipRefiner::refine's meaning). Without friction, or with maneuvers off, TipRefiner::refine's
+  /// answer. Otherwise: the single command when it reaches the goal within tip_tolerance, else an approach maneuver
+  /// (RefineResult::approach holds the commands before the last; the zero command is left out when `state` is at
+  /// rest already, the release when F = P), else, when no maneuver reaches the goal either, TipRefiner::refine's
+  /// nearest answer or the nearest maneuver, whichever is nearer (status kNearest). `solves` counts every forward
+  /// solve of the goal, `iterations` the Gauss-Newton iterations of the maneuvers with the refiner's. Throws
+  /// std::invalid_argument as TipRefiner::refine does.
+  RefineResult plan(const Eigen::Vector3d& r_d, const Eigen::Vector4d& T0, const Eigen::Vector4d& T_prev,
+                    const kt_cosserat_sim::FrictionState& state = kt_cosserat_sim::FrictionState{});
+
+  /// Forgets the solved maneuvers (a new limb or model; the answers do not depend on it, only their cost).
+  void forget();
+
+  const ManeuverOptions& options() const { return options_; }
+  TipRefiner& refiner();
+
+ private:
+  struct Impl;
+  ManeuverOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace kt_inverse

@@ -1,0 +1,446 @@
+// Approach maneuvers under tendon friction (maneuver_planner.hpp; reference: docs/exact_ik.md, "Approach maneuvers").
+//
+// The law. With the stick rule (tendon_friction.hpp) a released tendon's profile is min(P_i(s), T_i(0) e^{+mu theta}):
+// released to T_i(0) = 0 it is 0 along the whole tendon whatever P_i was, and a tendon already at 0 N has a zero
+// profile (it got there by such a release, or it never left rest). So the command 0 puts the limb into the rest state
+// from any state: every profile 0, the shape the rest shape. From there a command P pulls every tendon with P_i > 0
+// (profile max(0, P_i e^{-mu theta}) = the plain capstan law), and a command F <= P releases the tendons with
+// F_i < P_i (their distal part sticking at P's profile) and keeps the others. The tip of [0, P, F], g(P, F), depends on
+// (P, F) alone: the same function for every goal and every history, smooth on 0 <= F <= P <= T_max (the front where a
+// released profile meets the stuck one moves smoothly with F_i; at F_i = P_i the release slope is one-sided).
+//
+// The choice. (1) The single command from the state: TipRefiner with its pieces bounded (ManeuverOptions::
+// single_pieces, no restarts). Reached within tip_tolerance: that is the answer (one command). (2) Otherwise the
+// maneuver: solve g(F + O, F) = r_d for x = (F, O) in R^8 (O = P - F >= 0 the overshoot), bounds F_i in [0, T_max],
+// O_i in [0, T_max - F_i]. Starts: the solved maneuvers whose tips lie nearest the goal (each with the Jacobian it
+// ended with), then the single command's answer with O = 0 (its tensions pulled from rest), at most `starts`.
+// (3) When no start reaches the goal, TipRefiner::refine (all pieces, restarts) gives today's nearest tip, and the
+// nearer of it and the best maneuver is the answer (kNearest beyond reach_tolerance).
+//
+// One start. Damped Gauss-Newton (Levenberg-Marquardt) with the minimum-norm step
+//   Delta = J_f^T (J_f J_f^T + lambda I)^{-1} e,   e = r_d - g(x),
+// over the free variables f (an active set: a variable whose step leaves its bound is fixed there and the step
+// recomputed for the others, at most 8 times). Among the 5-dimensional set of maneuvers that reach the goal this picks
+// the one nearest the start, so a walk of goals gets a walk of maneuvers (the start is the previous goal's); the
+// co-contraction, whose effect on the tip is about 1e-5 m/N, and the overshoot beyond what the goal needs are not
+// raised. A trial is accepted when |e| decreases (lambda / 10); a rejected one is retried with a fresh Jacobian, then
+// with lambda * 10. Broyden's update J <- J + (y - J s) s^T / |s|^2 after every trial. The fresh Jacobian by one-sided
+// differences in (P, F): dg/dP_i with F fixed (2 solves each: the pull, then the release) and dg/dF_i with P fixed
+// (1 solve each, from the cached pull state), so that dg/dO_i = dg/dP_i and dg/dF_i|_O = dg/dP_i + dg/dF_i|_P: 12
+// solves. A trial costs 2 solves (the zero command is solved once per goal: the rest state the pulls start from). Ends:
+// |e| <= tip_tolerance (reached), max_iterations, or no descent with a fresh Jacobian and lambda raised kMaxDamping
+// times.
+#include "kt_inverse/maneuver_planner.hpp"
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace kt_inverse {
+namespace {
+
+using Vector3d = Eigen::Vector3d;
+using Vector4d = Eigen::Vector4d;
+using Vector8d = Eigen::Matrix<double, 8, 1>;
+using Jacobian = Eigen::Matrix<double, 3, 8>;  // dg/d(F, O)
+using kt_cosserat_sim::FrictionState;
+
+constexpr double kStep = 1e-3;            // N, forward-difference step
+constexpr double kInitialDamping = 1e-6;  // lambda relative to the mean eigenvalue of J J^T
+// N, the trust region of a step (largest change of one tension): first, largest, and the smallest before a start
+// counts as stationary.
+constexpr double kInitialRadius = 1.0;
+constexpr double kMaxRadius = 4.0;
+constexpr double kMinRadius = 1e-4;
+// A step that leaves more than this fraction of the distance is slow progress: the Jacobian is measured afresh.
+constexpr double kSlowProgress = 0.5;
+// m, a best maneuver this far from the goal leaves it to TipRefiner::refine's search for the nearest tip (a goal out
+// of the workspace); closer, the maneuver's tip is the nearest one reported.
+constexpr double kFarFromGoal = 1e-3;
+// The overshoot of a start from tensions F: this fraction of its saturation (a release that slides half-way).
+constexpr double kStartOvershoot = 0.5;
+constexpr int kActiveSetPasses = 8;
+
+// The limb at rest: every base tension 0 and no tension in any profile (tendon_friction.hpp).
+bool atRest(const FrictionState& state) {
+  if (!state.base_tensions.isZero(0.0)) return false;
+  for (const auto& point : state.profile)
+    if (!point.isZero(0.0)) return false;
+  return true;
+}
+
+struct Memory {
+  Vector8d x;
+  Vector3d tip;
+  Jacobian J;
+};
+
+}  // namespace
+
+std::optional<std::string> validate(const ManeuverOptions& o) {
+  if (o.single_iterations < 1)
+    return "single_iterations must be at least 1 (got " + std::to_string(o.single_iterations) + ")";
+  if (o.single_pieces < 1 || o.single_pieces > 16)
+    return "single_pieces must be within [1, 16] (got " + std::to_string(o.single_pieces) + ")";
+  if (o.max_iterations < 1) return "max_iterations must be at least 1 (got " + std::to_string(o.max_iterations) + ")";
+  if (o.starts < 1) return "starts must be at least 1 (got " + std::to_string(o.starts) + ")";
+  if (o.memory < 0) return "memory must not be negative (got " + std::to_string(o.memory) + ")";
+  return std::nullopt;
+}
+
+struct ManeuverPlanner::Impl {
+  Impl(const kt_cosserat_sim::LimbModel& model, const kt_cosserat_sim::SolverOptions& solver,
+       const RefinerOptions& refiner_options, const ManeuverOptions& maneuver_options)
+      : o(refiner_options),
+        m(maneuver_options),
+        max_tension(model.max_tension),
+        friction(model.tendon_friction > 0.0),
+        full(model, solver, refiner_options),
+        single(model, solver, singleOptions(refiner_options, maneuver_options)) {}
+
+  static RefinerOptions singleOptions(RefinerOptions o, const ManeuverOptions& m) {
+    o.max_pieces = m.single_pieces;
+    o.restarts = 0;
+    o.max_iterations = std::min(o.max_iterations, m.single_iterations);
+    return o;
+  }
+
+  // The state of one goal's maneuver search.
+  struct Goal {
+    Vector3d r_d;
+    FrictionState rest;  // the state the pulls start from
+    int solves = 0;
+  };
+
+  // A maneuver evaluated: its tip and what the commands leave.
+  struct Point {
+    Vector8d x;
+    Vector3d tip;
+    FrictionState pulled;  // after P
+    FrictionState after;   // after the last command
+    Vector4d saturation;   // N, the overshoot beyond which a release slides tendon i fully (file comment)
+  };
+
+  // O_i beyond which the release of tendon i from P_i to F_i slides it along its whole length: F_i e^{+mu theta_L} =
+  // P_i e^{-mu theta_L}, theta_L from the pulled profile's tip tension P_i(L) = P_i e^{-mu theta_L}. Beyond it the
+  // tip no longer depends on O_i (flat: Gauss-Newton would stall there).
+  Vector4d saturation(const Vector8d& x, const FrictionState& pulled) const {
+    Vector4d bound = Vector4d::Constant(max_tension);
+    if (pulled.profile.empty()) return bound;
+    const Vector4d P = pull(x);
+    for (int i = 0; i < 4; ++i) {
+      const double tip_tension = pulled.profile.back()(i);
+      if (P(i) > 0.0 && tip_tension > 0.0) bound(i) = x(i) * ((P(i) / tip_tension) * (P(i) / tip_tension) - 1.0);
+    }
+    return bound;
+  }
+
+  static Vector4d pull(const Vector8d& x) { return x.head<4>() + x.tail<4>(); }
+
+  // The upper bounds of x at p: F_i <= T_max - O_i, O_i <= min(T_max - F_i, the saturation).
+  Vector8d upper(const Vector8d& x, const Vector4d& saturation) const {
+    Vector8d u;
+    for (int i = 0; i < 4; ++i) {
+      u(i) = max_tension - x(4 + i);
+      u(4 + i) = std::min(max_tension - x(i), saturation(i));
+    }
+    return u;
+  }
+
+  // x within its bounds: F in [0, T_max], O in [0, min(T_max - F, saturation)].
+  Vector8d clamp(Vector8d x, const Vector4d& saturation) const {
+    for (int i = 0; i < 4; ++i) {
+      x(i) = std::clamp(x(i), 0.0, max_tension);
+      x(4 + i) = std::clamp(x(4 + i), 0.0, std::min(max_tension - x(i), std::max(saturation(i), 0.0)));
+    }
+    return x;
+  }
+
+  std::optional<Vector3d> solve(Goal& goal, const Vector4d& T, const FrictionState& from, FrictionState& after) {
+    ++goal.solves;
+    return single.tip(T, from, &after);
+  }
+
+  // The release F from an evaluated pull state (F = P: no release, the pull's tip).
+  std::optional<Point> release(Goal& goal, const Vector8d& x, const Point& pulled_point) {
+    Point p = pulled_point;
+    p.x = x;
+    if (x.tail<4>().isZero(0.0)) return p;
+    const std::optional<Vector3d> f = solve(goal, x.head<4>(), p.pulled, p.after);
+    if (!f) return std::nullopt;
+    p.tip = *f;
+    return p;
+  }
+
+  std::optional<Point> evaluate(Goal& goal, const Vector8d& x) {
+    Point p;
+    p.x = x;
+    const std::optional<Vector3d> f = solve(goal, pull(x), goal.rest, p.pulled);
+    if (!f) return std::nullopt;
+    p.tip = *f;
+    p.after = p.pulled;
+    p.saturation = saturation(x, p.pulled);
+    return release(goal, x, p);
+  }
+
+  // dg/d(F, O) at p (12 solves; file comment).
+  bool freshJacobian(Goal& goal, const Point& p, Jacobian& J) {
+    const Vector4d F = p.x.head<4>(), O = p.x.tail<4>(), P = F + O;
+    Eigen::Matrix<double, 3, 4> dP, dF;
+    for (int i = 0; i < 4; ++i) {
+      // dg/dP_i with F fixed: up when it fits, else down while P_i stays above F_i; else (P_i = F_i = T_max) zero.
+      double h = P(i) + kStep <= max_tension ? kStep : O(i) >= kStep ? -kStep : 0.0;
+      dP.col(i).setZero();
+      if (h != 0.0) {
+        Vector8d x = p.x;
+        x(4 + i) += h;
+        const std::optional<Point> q = evaluate(goal, x);
+        if (!q) return false;
+        dP.col(i) = (q->tip - p.tip) / h;
+      }
+      // dg/dF_i with P fixed: a release from the cached pull (down when F_i allows, else up while below P_i).
+      h = F(i) >= kStep ? -kStep : O(i) >= kStep ? kStep : 0.0;
+      dF.col(i).setZero();
+      if (h != 0.0) {
+        Vector8d x = p.x;
+        x(i) += h;
+        x(4 + i) -= h;
+        const std::optional<Point> q = release(goal, x, p);
+        if (!q) return false;
+        dF.col(i) = (q->tip - p.tip) / h;
+      } else {
+        // F_i = P_i below the step (an idle tendon): the diagonal derivative, both moving up together.
+        Vector8d x = p.x;
+        x(i) += kStep;
+        const std::optional<Point> q = evaluate(goal, x);
+        if (!q) return false;
+        dF.col(i) = (q->tip - p.tip) / kStep - dP.col(i);
+      }
+    }
+    J.leftCols<4>() = dP + dF;
+    J.rightCols<4>() = dP;
+    return true;
+  }
+
+  // The damped minimum-norm step within the bounds (file comment: the active set).
+  Vector8d step(const Jacobian& J, const Vector3d& e, double lambda, const Vector8d& x, const Vector8d& hi) const {
+    Eigen::Array<bool, 8, 1> fixed = Eigen::Array<bool, 8, 1>::Constant(false);
+    Vector8d delta = Vector8d::Zero();
+    for (int pass = 0; pass < kActiveSetPasses; ++pass) {
+      Jacobian Jf = J;
+      for (int j = 0; j < 8; ++j)
+        if (fixed(j)) Jf.col(j).setZero();
+      const Vector3d rest = e - J * (fixed.cast<double>().matrix().cwiseProduct(delta));
+      const Eigen::Matrix3d A = Jf * Jf.transpose() + lambda * Eigen::Matrix3d::Identity();
+      Vector8d free_step = Jf.transpose() * A.ldlt().solve(rest);
+      bool changed = false;
+      for (int j = 0; j < 8; ++j) {
+        if (fixed(j)) continue;
+        delta(j) = free_step(j);
+        const double lower = 0.0;
+        const double upper = std::max(hi(j), x(j));
+        if (x(j) + delta(j) < lower || x(j) + delta(j) > upper) {
+          delta(j) = std::clamp(x(j) + delta(j), lower, upper) - x(j);
+          fixed(j) = true;
+          changed = true;
+        }
+      }
+      if (!changed) break;
+    }
+    return delta;
+  }
+
+  // One start (file comment). `J` is the start's Jacobian, measured here when none is given. Returns the end point
+  // and its Jacobian (Broyden-updated).
+  std::pair<Point, Jacobian> run(Goal& goal, Point p, Jacobian J, bool have_jacobian, int& iterations) {
+    bool fresh = false;
+    if (!have_jacobian) {
+      if (!freshJacobian(goal, p, J)) return {p, J};
+      fresh = true;
+    }
+    const double lambda = kInitialDamping * (J * J.transpose()).trace() / 3.0;
+    double radius = kInitialRadius;
+    for (int k = 0; k < m.max_iterations; ++k, ++iterations) {
+      const Vector3d e = goal.r_d - p.tip;
+      const double distance = e.norm();
+      if (distance <= o.tip_tolerance) break;
+      Vector8d delta = step(J, e, lambda, p.x, upper(p.x, p.saturation));
+      const double length = delta.lpNorm<Eigen::Infinity>();
+      if (length > radius) delta *= radius / length;
+      const Vector8d x = clamp(p.x + delta, p.saturation);
+      const Vector8d s = x - p.x;
+      std::optional<Point> q;
+      if (s.squaredNorm() > 0.0) q = evaluate(goal, x);
+      if (q) J += ((q->tip - p.tip) - J * s) * s.transpose() / s.squaredNorm();
+      if (q && (goal.r_d - q->tip).norm() < distance) {
+        // Slow progress on a Broyden-updated Jacobian: measure it afresh (Gauss-Newton then converges fast).
+        const bool slow = (goal.r_d - q->tip).norm() > kSlowProgress * distance;
+        p = *q;
+        fresh = false;
+        radius = std::min(2.0 * radius, kMaxRadius);
+        if (slow && (goal.r_d - p.tip).norm() > o.tip_tolerance) {
+          if (!freshJacobian(goal, p, J)) return {p, J};
+          fresh = true;
+        }
+        continue;
+      }
+      if (!fresh && s.lpNorm<Eigen::Infinity>() > kStep) {
+        if (!freshJacobian(goal, p, J)) return {p, J};
+        fresh = true;
+        continue;
+      }
+      radius /= 4.0;
+      if (radius < kMinRadius) break;  // stationary
+    }
+    return {p, J};
+  }
+
+  void remember(const Point& p, const Jacobian& J) {
+    if (m.memory == 0) return;
+    const Memory entry{p.x, p.tip, J};
+    if (static_cast<int>(memory.size()) < m.memory) {
+      memory.push_back(entry);
+    } else {
+      memory[next_slot] = entry;
+      next_slot = (next_slot + 1) % memory.size();
+    }
+  }
+
+  RefineResult maneuver(const Eigen::Vector3d& r_d, const Eigen::Vector4d& T0, const Eigen::Vector4d& T_prev,
+                        const FrictionState& state) {
+    Goal goal;
+    goal.r_d = r_d;
+    RefineResult answer = single.refine(r_d, T0, T_prev, state);
+    int solves = answer.solves, iterations = answer.iterations;
+    if (answer.status == RefineStatus::kReached && answer.distance <= o.tip_tolerance) return answer;
+
+    const bool from_rest = atRest(state);
+    goal.rest = state;
+    if (!from_rest && !solve(goal, Vector4d::Zero(), state, goal.rest)) {
+      answer.solves = solves + goal.solves;
+      return answer;
+    }
+    // Starts: the solved maneuvers nearest the goal, then the single command pulled from rest.
+    std::vector<std::size_t> order(memory.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    const std::size_t nearest = std::min<std::size_t>(order.size(), static_cast<std::size_t>(m.starts));
+    std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(nearest), order.end(),
+                      [&](std::size_t a, std::size_t b) {
+                        return (memory[a].tip - r_d).squaredNorm() < (memory[b].tip - r_d).squaredNorm();
+                      });
+    std::optional<Point> best;
+    Jacobian best_J = Jacobian::Zero();
+    const auto keep = [&](const std::pair<Point, Jacobian>& end) {
+      if (!best || (r_d - end.first.tip).norm() < (r_d - best->tip).norm()) {
+        best = end.first;
+        best_J = end.second;
+      }
+      return (r_d - best->tip).norm() <= o.tip_tolerance;
+    };
+    bool reached = false;
+    int used = 0;
+    for (std::size_t k = 0; k < nearest && !reached && used < m.starts; ++k, ++used) {
+      const Memory& start = memory[order[k]];
+      const std::optional<Point> p = evaluate(goal, start.x);
+      if (!p) continue;
+      reached = keep(run(goal, *p, start.J, true, iterations));
+    }
+    if (!reached && used < m.starts) {
+      // The single command's tensions pulled from rest, then released from an overshoot half-way to saturation.
+      Vector8d x0 = Vector8d::Zero();
+      x0.head<4>() =
+          (answer.status == RefineStatus::kSolverFailed ? T0 : answer.tensions).cwiseMax(0.0).cwiseMin(max_tension);
+      for (const auto& pair : {std::array<int, 2>{0, 2}, std::array<int, 2>{1, 3}}) {
+        // Without co-contraction (the single command's may be large against its own stuck profiles).
+        const double common = std::min(x0(pair[0]), x0(pair[1]));
+        x0(pair[0]) -= common;
+        x0(pair[1]) -= common;
+      }
+      if (const std::optional<Point> pulled = evaluate(goal, x0)) {
+        // Released to 0 N a tendon's profile is 0 whatever it was pulled to: no overshoot for a slack tendon.
+        for (int i = 0; i < 4; ++i) x0(4 + i) = x0(i) > 0.0 ? kStartOvershoot * pulled->saturation(i) : 0.0;
+        std::optional<Point> p = evaluate(goal, clamp(x0, pulled->saturation));
+        if (p) {
+          reached = keep(run(goal, *p, Jacobian::Zero(), false, iterations));
+        }
+      }
+    }
+    solves += goal.solves;
+    if (best) {
+      const double distance = (r_d - best->tip).norm();
+      // A start that stalls within reach_tolerance counts as reaching the goal (TipRefiner's rule).
+      reached = reached || distance <= o.reach_tolerance;
+      if (reached) remember(*best, best_J);
+      if (!reached && distance > kFarFromGoal) {
+        // Today's nearest tip of a single command (every piece, restarts), against the nearest maneuver.
+        RefineResult nearest_single = full.refine(r_d, T0, T_prev, state);
+        solves += nearest_single.solves;
+        iterations += nearest_single.iterations;
+        if (nearest_single.status != RefineStatus::kSolverFailed && nearest_single.distance <= distance) {
+          nearest_single.solves = solves;
+          nearest_single.iterations = iterations;
+          return nearest_single;
+        }
+      }
+      RefineResult r;
+      const Vector4d F = best->x.head<4>(), P = pull(best->x);
+      if (!from_rest) r.approach.push_back(Vector4d::Zero());
+      if (best->x.tail<4>().isZero(0.0)) {
+        r.tensions = P;
+      } else {
+        r.approach.push_back(P);
+        r.tensions = F;
+      }
+      r.tip = best->tip;
+      r.distance = distance;
+      r.reachable = distance <= o.reach_tolerance;
+      r.status = r.reachable ? RefineStatus::kReached : RefineStatus::kNearest;
+      r.friction_state = best->after;
+      r.direction_passes = answer.direction_passes;
+      r.iterations = iterations;
+      r.solves = solves;
+      return r;
+    }
+    answer.solves = solves;
+    answer.iterations = iterations;
+    return answer;
+  }
+
+  RefinerOptions o;
+  ManeuverOptions m;
+  double max_tension;
+  bool friction;
+  TipRefiner full, single;
+  std::vector<Memory> memory;
+  std::size_t next_slot = 0;
+};
+
+ManeuverPlanner::ManeuverPlanner(const kt_cosserat_sim::LimbModel& model, const kt_cosserat_sim::SolverOptions& solver,
+                                 const RefinerOptions& refiner, const ManeuverOptions& options)
+    : options_(options) {
+  if (auto problem = validate(options)) throw std::invalid_argument("maneuvers: " + *problem);
+  impl_ = std::make_unique<Impl>(model, solver, refiner, options);
+}
+
+ManeuverPlanner::~ManeuverPlanner() = default;
+ManeuverPlanner::ManeuverPlanner(ManeuverPlanner&&) noexcept = default;
+ManeuverPlanner& ManeuverPlanner::operator=(ManeuverPlanner&&) noexcept = default;
+
+TipRefiner& ManeuverPlanner::refiner() { return impl_->full; }
+
+void ManeuverPlanner::forget() {
+  impl_->memory.clear();
+  impl_->next_slot = 0;
+}
+
+RefineResult ManeuverPlanner::plan(const Eigen::Vector3d& r_d, const Eigen::Vector4d& T0, const Eigen::Vector4d& T_prev,
+                                   const kt_cosserat_sim::FrictionState& state) {
+  if (!impl_->friction || !options_.enabled) return impl_->full.refine(r_d, T0, T_prev, state);
+  return impl_->maneuver(r_d, T0, T_prev, state);
+}
+
+}  // namespace kt_inverse
