@@ -201,6 +201,24 @@ TEST(RunIk, AGoalTheModelRefusesIsSkippedAndTheLinesAfterItAreAnsweredAsWithoutI
   }
 }
 
+// A model whose output overflows (NonFinitePrediction for an accepted input): each goal is a "line N:" skip, the run
+// goes on to the end (exit 2).
+TEST(RunIk, AModelThatFailsForEveryGoalSkipsEachLine) {
+  WeightsFile w = smallWeights(ModelKind::kFfnn);
+  for (NamedTensor& t : w.tensors)
+    if (t.name.size() > 7 && t.name.compare(t.name.size() - 7, 7, ".weight") == 0)
+      for (float& v : t.data) v = 3e38f;
+  IkRollout rollout = cli::makeIkRollout(makePredictor(w, "overflowing"), cli::IkOptions{});
+  const IkRun run = runIkOn(rollout, kGoals);
+  EXPECT_EQ(2, run.status);
+  EXPECT_TRUE(run.out.empty());
+  ASSERT_EQ(3u, run.err.size());
+  for (std::size_t i = 0; i < 3; ++i)
+    EXPECT_EQ(
+        "line " + std::to_string(i + 1) + ": the model refuses the goal: the FFNN produced a non-finite prediction",
+        run.err[i]);
+}
+
 TEST(TensionPredictor, RejectsNonFiniteInputWithoutTouchingTheHistory) {
   auto p = makePredictor(smallWeights(ModelKind::kGptStream), "stream");
   auto q = makePredictor(smallWeights(ModelKind::kGptStream), "stream");
