@@ -529,7 +529,11 @@ TEST(IkRollout, WithFrictionAWalkOfGoalsIsReachedFromTheCarriedState) {
       ASSERT_TRUE(step.refined.has_value());
       EXPECT_EQ(RefineStatus::kReached, step.refined->status) << step.refined->message;
       EXPECT_LT((step.tip - goal).norm(), RefinerOptions{}.tip_tolerance + 1e-8) << d.transpose();
-      const kt_cosserat_sim::FrictionState after = kt_cosserat_sim::nextFrictionState(before, step.tensions);
+      // Every command of the step in order: an approach maneuver's, then the last.
+      kt_cosserat_sim::FrictionState after = before;
+      for (const Eigen::Vector4d& command : step.refined->approach)
+        after = kt_cosserat_sim::nextFrictionState(after, command);
+      after = kt_cosserat_sim::nextFrictionState(after, step.tensions);
       EXPECT_EQ(after.base_tensions, rollout.frictionState().base_tensions);
       EXPECT_TRUE(after.sliding == rollout.frictionState().sliding);
     }

@@ -16,13 +16,18 @@ IkArgs parseIkArgs(const std::vector<std::string>& args) {
   IkOptions& o = result.options;
   result.error = kt_cosserat_sim::cli::parseToolArgs(
       args, o.model, o.help, [&](const std::string& flag, ArgCursor& cursor, std::string& error) {
-        if (flag == "--refine" || flag == "--no-refine" || flag == "--nearest") {
+        if (flag == "--refine" || flag == "--no-refine" || flag == "--nearest" || flag == "--maneuvers" ||
+            flag == "--no-maneuvers" || flag == "--print-commands") {
           if (cursor.hasInlineValue()) {
             error = flag + " takes no value";
             return FlagResult::kError;
           }
           if (flag == "--nearest") {
             o.nearest = true;
+          } else if (flag == "--maneuvers" || flag == "--no-maneuvers") {
+            o.maneuvers.enabled = flag == "--maneuvers";
+          } else if (flag == "--print-commands") {
+            o.print_commands = true;
           } else {
             o.refine = flag == "--refine";
           }
@@ -81,6 +86,12 @@ std::string ikUsage(const std::string& program) {
       << "                         min_tension (least total tension, the default), min_change (closest to the\n"
       << "                         previous command), pretension[=N] (the slack tendon of each pair at N newtons)\n"
       << "  --nearest              print \"x y z D\" per goal: the nearest reachable tip and its distance (m)\n"
+      << "  --maneuvers            with --tendon-friction: a goal no single command reaches gets an approach\n"
+      << "                         maneuver, up to 3 commands: 0 N (rest), a pull P past the goal, a release F onto\n"
+      << "                         it (the default; docs/exact_ik.md); stdout keeps one line per goal (the last)\n"
+      << "  --no-maneuvers         one command per goal (no intermediate motion)\n"
+      << "  --print-commands       before a goal's line, one line \"approach T1 T2 T3 T4 x y z\" per earlier\n"
+      << "                         command of its maneuver, in order: the command and the tip it left\n"
       << kt_cosserat_sim::cli::modelFlagsHelp() << "  --help                 print this help and exit\n"
       << "\n"
       << "A malformed line, a non-finite coordinate, a goal the model refuses (beyond the range of its inputs, e.g.\n"
@@ -138,10 +149,11 @@ std::string formatIkResult(const Eigen::Vector4d& tensions, const Eigen::Vector3
 
 IkRollout makeIkRollout(std::unique_ptr<TensionPredictor> predictor, const IkOptions& options) {
   return IkRollout(std::move(predictor), options.model,
-                   options.refine ? std::optional<RefinerOptions>(options.refiner) : std::nullopt);
+                   options.refine ? std::optional<RefinerOptions>(options.refiner) : std::nullopt, options.maneuvers);
 }
 
-int runIk(IkRollout& rollout, std::istream& in, std::ostream& out, std::ostream& err, bool nearest) {
+int runIk(IkRollout& rollout, std::istream& in, std::ostream& out, std::ostream& err, bool nearest,
+          bool print_commands) {
   int status = 0;
   bool unreachable = false;
   long line_number = 0;
@@ -191,6 +203,9 @@ int runIk(IkRollout& rollout, std::istream& in, std::ostream& out, std::ostream&
       err << "line " << line_number << ": " << problem << '\n' << std::flush;
       unreachable = true;
     }
+    if (print_commands && step.refined)
+      for (std::size_t k = 0; k < step.approach_tips.size(); ++k)
+        out << "approach " << formatIkResult(step.refined->approach[k], step.approach_tips[k]) << '\n';
     out << formatIkResult(step.tensions, step.tip) << '\n' << std::flush;
   }
   return status != 0 ? status : unreachable ? 3 : 0;

@@ -54,6 +54,8 @@ struct IkOptions {
   bool refine = true;                ///< --refine / --no-refine
   RefinerOptions refiner;            ///< --redundancy
   bool nearest = false;              ///< --nearest: answer the nearest reachable tip of each goal
+  ManeuverOptions maneuvers;         ///< --maneuvers (default) / --no-maneuvers: approach maneuvers under friction
+  bool print_commands = false;       ///< --print-commands: every command of a maneuver on stdout
   bool help = false;
 };
 
@@ -88,7 +90,9 @@ IkRollout makeIkRollout(std::unique_ptr<TensionPredictor> predictor, const IkOpt
 
 /// The tool on streams, from the rollout's current state; returns the exit status (0, 2 or 3). `nearest`: the
 /// --nearest output (the rollout must refine).
-int runIk(IkRollout& rollout, std::istream& in, std::ostream& out, std::ostream& err, bool nearest = false);
+/// `print_commands`: the --print-commands lines.
+int runIk(IkRollout& rollout, std::istream& in, std::ostream& out, std::ostream& err, bool nearest = false,
+          bool print_commands = false);
 
 }  // namespace cli
 }  // namespace kt_inverse

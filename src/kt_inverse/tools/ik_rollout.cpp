@@ -15,14 +15,14 @@ RolloutStep refusal(RolloutStep s, const char* problem) {
 }  // namespace
 
 IkRollout::IkRollout(std::unique_ptr<TensionPredictor> predictor, const kt_cosserat_sim::cli::ModelFlags& flags,
-                     const std::optional<RefinerOptions>& refine)
+                     const std::optional<RefinerOptions>& refine, const ManeuverOptions& maneuvers)
     : predictor_(std::move(predictor)),
       max_tension_(flags.model().max_tension),
       length_(flags.model().geometry.length) {
   if (auto problem = flags.validate()) throw std::invalid_argument(*problem);
   const kt_cosserat_sim::LimbFile limb = flags.effectiveLimb();
   solver_ = kt_cosserat_sim::makeForwardSolver(limb.model, limb.solver, limb.solver_kind);
-  if (refine) refiner_.emplace(limb.model, limb.solver, *refine);
+  if (refine) refiner_.emplace(limb.model, limb.solver, *refine, maneuvers);
   const kt_cosserat_sim::RodSolution rest = solver_->solve(kt_cosserat_sim::Tensions::Zero());
   if (!rest.converged || rest.p.empty())
     throw std::runtime_error("the simulator cannot solve the rest state: " + rest.message);
@@ -59,14 +59,30 @@ RolloutStep IkRollout::step(const Eigen::Vector3d& goal) {
   if (refines()) {
     const auto t0 = std::chrono::steady_clock::now();
     // From the simulator's friction state: the state the limb is in when this command is sent.
-    s.refined = refiner_->refine(goal, s.tensions, tensions_, solver_->frictionState());
+    s.refined = refiner_->plan(goal, s.tensions, tensions_, solver_->frictionState());
     s.refine_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
     // A refiner whose model failed for the guess leaves the clamped prediction (the simulator then says why).
     if (s.refined->status != RefineStatus::kSolverFailed) s.tensions = s.refined->tensions;
   }
-  const kt_cosserat_sim::RodSolution rod = solver_->solve(s.tensions);
+  // A maneuver's earlier commands first; one the simulator cannot solve leaves the state as it was.
+  const kt_cosserat_sim::FrictionState before = solver_->frictionState();
+  kt_cosserat_sim::RodSolution rod;
+  if (s.refined && s.refined->status != RefineStatus::kSolverFailed) {
+    for (const Eigen::Vector4d& command : s.refined->approach) {
+      rod = solver_->solve(command);
+      if (!rod.converged || rod.p.empty()) break;
+      s.approach_tips.push_back(rod.tipPosition());
+    }
+  }
+  if (s.refined && s.approach_tips.size() < s.refined->approach.size()) {
+    s.tensions = s.refined->approach[s.approach_tips.size()];
+  } else {
+    rod = solver_->solve(s.tensions);
+  }
   s.solved = rod.converged && !rod.p.empty();
   if (!s.solved) {
+    solver_->setFrictionState(before);
+    s.approach_tips.clear();
     s.problem = rod.message.empty() ? std::string(kt_cosserat_sim::toString(rod.status)) : rod.message;
     return s;
   }

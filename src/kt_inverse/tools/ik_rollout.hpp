@@ -12,8 +12,10 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "kt_cosserat_sim/forward_solver.hpp"
+#include "kt_inverse/maneuver_planner.hpp"
 #include "kt_inverse/tension_predictor.hpp"
 #include "kt_inverse/tip_refiner.hpp"
 #include "model_flags.hpp"
@@ -32,8 +34,11 @@ struct RolloutStep {
   /// The applied tensions (N): T_d clamped, or the refiner's; NaN when refused.
   Eigen::Vector4d tensions = Eigen::Vector4d::Constant(NAN);
   Eigen::Vector3d tip;  ///< the simulator's tip (m, limb_base); the previous one when the step gave no shape
-  /// With refinement: the refiner's answer (reachable, nearest tip, distance, work) and its time (µs).
+  /// With refinement: the refiner's answer (reachable, nearest tip, distance, work) and its time (µs). With tendon
+  /// friction and maneuvers on, refined->approach holds the commands applied before `tensions`.
   std::optional<RefineResult> refined;
+  /// The simulator's tip after each command of refined->approach, in order.
+  std::vector<Eigen::Vector3d> approach_tips;
   double refine_us = 0.0;
 };
 
@@ -42,8 +47,11 @@ class IkRollout {
   /// Throws std::invalid_argument for an invalid model (ModelFlags::validate) or refiner options and
   /// std::runtime_error when the simulator cannot solve the rest state. With `refine` set, every step is refined on
   /// the same limb model as the simulator's.
+  /// With tendon friction the refinement plans approach maneuvers (ManeuverPlanner) unless `maneuvers.enabled` is
+  /// false; the simulator then applies every command of a maneuver in order (the model sees the last).
   IkRollout(std::unique_ptr<TensionPredictor> predictor, const kt_cosserat_sim::cli::ModelFlags& flags,
-            const std::optional<RefinerOptions>& refine = std::nullopt);
+            const std::optional<RefinerOptions>& refine = std::nullopt,
+            const ManeuverOptions& maneuvers = ManeuverOptions{});
 
   /// Switches the refinement given to the constructor off or back on (std::logic_error when none was given).
   void setRefining(bool on);
@@ -68,7 +76,7 @@ class IkRollout {
  private:
   std::unique_ptr<TensionPredictor> predictor_;
   std::unique_ptr<kt_cosserat_sim::ForwardSolver> solver_;
-  std::optional<TipRefiner> refiner_;
+  std::optional<ManeuverPlanner> refiner_;
   bool refining_ = true;
   double max_tension_;
   double length_;

@@ -21,7 +21,7 @@ int main(int argc, char** argv) {
   try {
     const auto [path, kind] = cli::resolveModel(args.options);
     kt_inverse::IkRollout rollout = cli::makeIkRollout(kt_inverse::loadPredictor(path, kind), args.options);
-    return cli::runIk(rollout, std::cin, std::cout, std::cerr, args.options.nearest);
+    return cli::runIk(rollout, std::cin, std::cout, std::cerr, args.options.nearest, args.options.print_commands);
   } catch (const std::exception& e) {
     std::cerr << program << ": " << e.what() << '\n';
     return 1;
