@@ -1,6 +1,7 @@
 #include "kt_cosserat_sim/limb_file.hpp"
 
 #include "kt_cosserat_sim/limb_file_fields.hpp"
+#include "kt_cosserat_sim/shortest_decimal.hpp"
 
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
@@ -12,7 +13,6 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
-#include <charconv>
 #include <climits>
 #include <cmath>
 #include <cstdio>
@@ -28,7 +28,19 @@
 namespace kt_cosserat_sim {
 namespace {
 
-constexpr std::size_t kMaxLimbFileBytes = 1 << 20;
+// Bounds of what yaml-cpp is given (peak memory of kt_forward --limb, /usr/bin/time). Its tree costs about 500 bytes
+// a node: the 1 MiB flow map "{0,0,...}", a million nodes, peaked at 489 MiB when loaded. Counting the nodes before
+// the tree is built is not enough: yaml-cpp's scanner reads a flow collection whole before its first event, and the
+// same file still peaked at 188 MiB. At 64 KiB the worst flow collection tried peaks at 15 MiB. The shipped limb
+// file, comments and all, is 3 KB and about 60 nodes.
+constexpr std::size_t kMaxLimbFileBytes = 64 << 10;
+constexpr std::size_t kMaxLimbFileNodes = 1000;
+
+std::string sizeProblem(unsigned long long bytes) {
+  return "is " + std::to_string(bytes) + " bytes; a limb file has at most " + std::to_string(kMaxLimbFileBytes) +
+         " (64 KiB)";
+}
+
 constexpr double kPi = 3.14159265358979323846;
 
 // ---- numbers as rosparam reads them ----
@@ -363,6 +375,11 @@ class FileReader {
       const bool section = prefix.empty() && std::find(std::begin(kLimbFileSections), std::end(kLimbFileSections),
                                                        key) != std::end(kLimbFileSections);
       if (section) {
+        // yaml-cpp keeps both maps of a section written twice, PyYAML (rosparam) only the last: refused, so that no
+        // reader merges what another drops.
+        if (!sections_.insert(key).second) {
+          fail(key, it->first, "duplicate section (write its keys in one " + key + ":)");
+        }
         if (!it->second.IsMap() && !it->second.IsNull()) fail(key, it->second, "must be a map of " + key + "/ keys");
         if (it->second.IsMap()) flatten(it->second, key + "/");
         continue;
@@ -423,29 +440,52 @@ class FileReader {
 
   const std::string& source_;
   std::map<std::string, YAML::Node> keys_;
+  std::set<std::string> sections_;
   std::set<std::string> used_;
 };
 
-// The documents of `text`, counted up to 2. yaml-cpp 0.7's LoadAll never returns on some inputs (a lone ","): its
-// parser reports one more document without consuming any input, and LoadAll collects them until memory runs out
-// (24 GB in 3 minutes, found by fuzz_limb_file). The parser is therefore asked for two documents at most.
-int countDocuments(const std::string& text) {
-  struct Ignore : YAML::EventHandler {
+// Checks, in one pass of yaml-cpp's event parser and before any tree is built, that `text` is one YAML document of
+// at most kMaxLimbFileNodes nodes (every key, value and list entry is one). yaml-cpp 0.7's LoadAll never returns on
+// some inputs (a lone ","): its parser reports one more document without consuming any input, and LoadAll collects
+// them until memory runs out (24 GB in 3 minutes, found by fuzz_limb_file); the parser is therefore asked for two
+// documents at most.
+void checkDocumentSize(const std::string& text, const std::string& source) {
+  class Census : public YAML::EventHandler {
+   public:
+    explicit Census(const std::string& source) : source_(source) {}
     void OnDocumentStart(const YAML::Mark&) override {}
     void OnDocumentEnd() override {}
-    void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
-    void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
-    void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
-    void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { count(mark); }
+    void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { count(mark); }
+    void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t, const std::string&) override {
+      count(mark);
+    }
+    void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t,
+                         YAML::EmitterStyle::value) override {
+      count(mark);
+    }
     void OnSequenceEnd() override {}
-    void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+    void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+      count(mark);
+    }
     void OnMapEnd() override {}
-  } ignore;
+
+   private:
+    // Throwing ends the parse: no tree is built, and no event beyond the bound is handled.
+    void count(const YAML::Mark& mark) {
+      if (++nodes_ <= kMaxLimbFileNodes) return;
+      throw LimbFileError(source_ + ": holds more than " + std::to_string(kMaxLimbFileNodes) +
+                          " YAML nodes (keys, values, list entries); a limb file has about 60 (line " +
+                          std::to_string(mark.line + 1) + ")");
+    }
+    const std::string& source_;
+    std::size_t nodes_ = 0;
+  } census(source);
   std::istringstream in(text);
   YAML::Parser parser(in);
   int documents = 0;
-  while (documents < 2 && parser.HandleNextDocument(ignore)) ++documents;
-  return documents;
+  while (documents < 2 && parser.HandleNextDocument(census)) ++documents;
+  if (documents > 1) throw LimbFileError(source + ": holds more than one YAML document; a limb file is one");
 }
 
 // ---- writing ----
@@ -507,9 +547,7 @@ std::string formatValue(double value) {
 std::string yamlNumber(double value) {
   if (std::isnan(value)) return ".nan";
   if (std::isinf(value)) return value > 0 ? ".inf" : "-.inf";
-  char buffer[64];
-  const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  std::string text(buffer, result.ptr);
+  std::string text = shortestDecimal(value);
   const auto e = text.find('e');
   if (text.find('.') == std::string::npos) text.insert(e == std::string::npos ? text.size() : e, ".0");
   return text;
@@ -524,14 +562,18 @@ std::optional<std::string> validate(const LimbFile& limb) {
   if (limb.solver_kind == SolverKind::kShooting && limb.model.tendon_friction != 0.0) {
     return std::string("solver/method shooting implements frictionless tendons only (tendon_friction 0)");
   }
+  if (limb.solver_kind == SolverKind::kShooting && limb.solver.nodes > kMaxShootingNodes) {
+    return "solver/method shooting takes at most " + std::to_string(kMaxShootingNodes) + " nodes, solver/nodes is " +
+           std::to_string(limb.solver.nodes);
+  }
   return std::nullopt;
 }
 
 LimbFile parseLimbYaml(const std::string& text, const std::string& source) {
+  if (text.size() > kMaxLimbFileBytes) throw LimbFileError(source + ": " + sizeProblem(text.size()));
   YAML::Node root;
   try {
-    if (countDocuments(text) > 1)
-      throw LimbFileError(source + ": holds more than one YAML document; a limb file is one");
+    checkDocumentSize(text, source);
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     const std::string line = e.mark.is_null() ? "" : " (line " + std::to_string(e.mark.line + 1) + ")";
@@ -557,8 +599,7 @@ LimbFile readLimbFile(const std::string& path) {
   } else if (!S_ISREG(info.st_mode)) {
     problem = S_ISDIR(info.st_mode) ? "is a directory, not a limb file" : "is not a regular file";
   } else if (static_cast<unsigned long long>(info.st_size) > kMaxLimbFileBytes) {
-    problem = "is " + std::to_string(info.st_size) + " bytes; a limb file has at most " +
-              std::to_string(kMaxLimbFileBytes) + " (1 MiB)";
+    problem = sizeProblem(static_cast<unsigned long long>(info.st_size));
   } else {
     // Read at most one byte beyond the limit: a file that grew after fstat is still bounded.
     char buffer[65536];
@@ -572,7 +613,7 @@ LimbFile readLimbFile(const std::string& path) {
       if (n == 0) break;
       text.append(buffer, static_cast<std::size_t>(n));
     }
-    if (problem.empty() && text.size() > kMaxLimbFileBytes) problem = "grew beyond 1 MiB while it was read";
+    if (problem.empty() && text.size() > kMaxLimbFileBytes) problem = "grew beyond 64 KiB while it was read";
   }
   ::close(fd);
   if (!problem.empty()) throw LimbFileError(path + ": " + problem);

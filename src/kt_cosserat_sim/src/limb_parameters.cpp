@@ -1,17 +1,17 @@
 #include "kt_cosserat_sim/limb_parameters.hpp"
 
+#include "kt_cosserat_sim/shortest_decimal.hpp"
+
 #include <cmath>
-#include <sstream>
+#include <string>
 
 namespace kt_cosserat_sim {
 namespace {
 
 bool positiveFinite(double value) { return std::isfinite(value) && value > 0.0; }
 
-std::string describe(const char* name, double value, const char* requirement) {
-  std::ostringstream out;
-  out << name << " = " << value << " must be " << requirement;
-  return out.str();
+std::string describe(const char* name, double value, const std::string& requirement) {
+  return std::string(name) + " = " + shortestDecimal(value) + " must be " + requirement;
 }
 
 }  // namespace
@@ -55,8 +55,11 @@ std::optional<std::string> validate(const LimbModel& model) {
   if (!(model.tendon_friction >= 0.0 && model.tendon_friction <= 1.0)) {
     return describe("tendon_friction", model.tendon_friction, "in [0, 1]");
   }
-  if (env.hasGravity() && !(env.gravity_direction.allFinite() && env.gravity_direction.norm() > 0.0)) {
-    return std::string("gravity_direction must be a finite non-zero vector");
+  // Any finite non-zero vector is a direction (gravityUnit() normalises (1e300, 0, 0) and (1e-300, 0, 0) alike).
+  if (env.hasGravity() && !(env.gravity_direction.allFinite() && !env.gravity_direction.isZero(0.0))) {
+    const Eigen::Vector3d& d = env.gravity_direction;
+    return "gravity_direction = (" + shortestDecimal(d.x()) + ", " + shortestDecimal(d.y()) + ", " +
+           shortestDecimal(d.z()) + ") must be a finite non-zero vector";
   }
   return std::nullopt;
 }
@@ -65,8 +68,15 @@ std::optional<std::string> validate(const SolverOptions& options) {
   if (options.nodes < 2 || options.nodes > kMaxSolverNodes) {
     return "nodes = " + std::to_string(options.nodes) + " must be in [2, " + std::to_string(kMaxSolverNodes) + "]";
   }
-  if (!positiveFinite(options.tolerance)) return describe("tolerance", options.tolerance, "positive and finite");
-  if (options.max_iterations < 1) return describe("max_iterations", options.max_iterations, "at least 1");
+  if (!(options.tolerance >= kMinSolverTolerance && options.tolerance <= kMaxSolverTolerance)) {
+    return describe("tolerance", options.tolerance,
+                    "in [" + shortestDecimal(kMinSolverTolerance) + ", " + shortestDecimal(kMaxSolverTolerance) +
+                        "] N m (below it double precision cannot reach the residual)");
+  }
+  if (options.max_iterations < 1 || options.max_iterations > kMaxSolverIterations) {
+    return "max_iterations = " + std::to_string(options.max_iterations) + " must be in [1, " +
+           std::to_string(kMaxSolverIterations) + "]";
+  }
   if (!(options.min_stretch > 0.0 && options.min_stretch < 1.0)) {
     return describe("min_stretch", options.min_stretch, "in (0, 1)");
   }
@@ -76,17 +86,12 @@ std::optional<std::string> validate(const SolverOptions& options) {
 std::optional<std::string> validateTensions(const Tensions& tensions, double max_tension) {
   for (int i = 0; i < kTendonCount; ++i) {
     const double T = tensions(i);
-    std::ostringstream out;
-    if (!std::isfinite(T)) {
-      out << "tension of tendon " << i + 1 << " is not finite (" << T << ")";
-    } else if (T < 0.0) {
-      out << "tension of tendon " << i + 1 << " is negative (" << T << " N); tendons can only pull";
-    } else if (T > max_tension) {
-      out << "tension of tendon " << i + 1 << " is " << T << " N, above the maximum of " << max_tension << " N";
-    } else {
-      continue;
+    const std::string tendon = "tension of tendon " + std::to_string(i + 1) + " is ";
+    if (!std::isfinite(T)) return tendon + "not finite (" + shortestDecimal(T) + ")";
+    if (T < 0.0) return tendon + "negative (" + shortestDecimal(T) + " N); tendons can only pull";
+    if (T > max_tension) {
+      return tendon + shortestDecimal(T) + " N, above the maximum of " + shortestDecimal(max_tension) + " N";
     }
-    return out.str();
   }
   return std::nullopt;
 }

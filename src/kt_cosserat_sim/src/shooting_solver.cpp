@@ -8,6 +8,7 @@
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 namespace kt_cosserat_sim {
 namespace {
@@ -75,6 +76,10 @@ ShootingSolver::ShootingSolver(const LimbModel& model, const SolverOptions& opti
     throw std::invalid_argument("the shooting solver implements the inextensible law only");
   }
   if (steps_per_interval < 1) throw std::invalid_argument("steps_per_interval must be at least 1");
+  if (options.nodes > kMaxShootingNodes) {
+    throw std::invalid_argument("the shooting solver takes at most " + std::to_string(kMaxShootingNodes) +
+                                " nodes (nodes = " + std::to_string(options.nodes) + ")");
+  }
 }
 
 ShootingSolver::Unknowns ShootingSolver::initialGuess(const Tensions& tensions) const {

@@ -9,7 +9,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 TaperedRod::TaperedRod(const LimbModel& model) : model_(model), gravity_direction_(Eigen::Vector3d::Zero()) {
   if (model_.environment.hasGravity()) {
-    gravity_direction_ = model_.environment.gravity_direction.normalized();
+    gravity_direction_ = model_.environment.gravityUnit();
   }
 }
 

@@ -157,6 +157,11 @@ TEST(ParseForwardArgs, ReportsBadFlags) {
       {{"--max-tension", "1e300"}, "--max-tension 1e+300 must be in (0, 1000] N"},
       {{"--tendon-friction", "1.5"}, "--tendon-friction 1.5 must be in [0, 1]"},
       {{"--tendon-friction", "-0.1"}, "--tendon-friction -0.1 must be in [0, 1]"},
+      // The value as it reads back, not rounded to six digits ("1 must be in [0, 1]").
+      {{"--tendon-friction", "1.0000000000000002"}, "--tendon-friction 1.0000000000000002 must be in [0, 1]"},
+      {{"--max-tension", "1000.0000000000001"}, "--max-tension 1000.0000000000001 must be in (0, 1000] N"},
+      {{"--gravity", "100.00000000000001"},
+       "--gravity 100.00000000000001 must be in [0, 100] m/s^2 (0 disables gravity)"},
       {{"--tendon-friction", "nan"}, "--tendon-friction: 'nan' is not a finite number"},
       {{"--nodes", "1"}, "--nodes: '1' is not an integer in [2, 100000]"},
       {{"--nodes", "4.5"}, "--nodes: '4.5' is not an integer in [2, 100000]"},
@@ -505,4 +510,33 @@ TEST_F(LimbFileFixture, PrintLimbWritesTheEffectiveLimbFile) {
   EXPECT_EQ(AxialLaw::kExtensible, limb.model.axial_law);
   EXPECT_EQ(toLimbYaml(LimbFile{}), runBinary("--print-limb", "").out);
   EXPECT_NE(std::string::npos, runBinary("--help", "").out.find("--limb FILE"));
+}
+
+// Limb files that passed validation and then hung kt_forward or made gravity vanish: refused (exit 1, nothing read)
+// or, for a direction of any finite length, the same answer as its unit vector; a good file afterwards as usual.
+TEST_F(LimbFileFixture, ABadSolverOrGravityDirectionNeverHangsNorSilentlyDropsGravity) {
+  // `timeout`: a regression fails here instead of hanging the suite.
+  const ProcessResult endless =
+      runProcess(std::string("timeout 600 '") + KT_FORWARD_BINARY + "' --limb '" +
+                     write("endless.yaml", "solver: {tolerance: 1.0e-300, max_iterations: 2147483647}\n") + "'",
+                 "1 0 0 0\n");
+  EXPECT_EQ(1, endless.status);
+  EXPECT_TRUE(endless.out.empty()) << endless.out;
+  EXPECT_NE(std::string::npos, endless.err.find("solver: tolerance = 1e-300 must be in [1e-12, 0.001] N m"))
+      << endless.err;
+  const ProcessResult twice = runBinary(
+      "--limb '" + write("twice.yaml", "geometry:\n  length: 0.6\ngeometry:\n  tendon_offset_tip: 0.003\n") + "'",
+      "1 0 0 0\n");
+  EXPECT_EQ(1, twice.status);
+  EXPECT_NE(std::string::npos, twice.err.find("geometry: duplicate section")) << twice.err;
+
+  const ProcessResult unit = runBinary("", "3 0 1 0\n");
+  ASSERT_EQ(0, unit.status) << unit.err;
+  const ProcessResult huge = runBinary(
+      "--limb '" + write("huge.yaml", "environment:\n  gravity_direction: [1.0e+300, 0, 0]\n") + "'", "3 0 1 0\n");
+  ASSERT_EQ(0, huge.status) << huge.err;
+  EXPECT_EQ(unit.out, huge.out);
+  const ProcessResult weightless = runBinary("--gravity 0", "3 0 1 0\n");
+  EXPECT_GT((parsePoint(lines(huge.out).at(0)) - parsePoint(lines(weightless.out).at(0))).norm(), 1e-3)
+      << "gravity must still act";
 }

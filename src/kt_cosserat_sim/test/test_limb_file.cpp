@@ -3,6 +3,7 @@
 #include "kt_cosserat_sim/limb_file.hpp"
 
 #include "kt_cosserat_sim/limb_file_fields.hpp"
+#include "kt_cosserat_sim/tapered_rod.hpp"
 
 #include <gtest/gtest.h>
 
@@ -127,7 +128,7 @@ TEST(LimbFile, RandomLimbsRoundTripBitForBit) {
     limb.model.max_tension = scaled(10.0);
     // Shooting solves the inextensible law only.
     limb.solver_kind = trial % 3 || trial % 2 ? SolverKind::kTwoStage : SolverKind::kShooting;
-    limb.solver.nodes = 2 + static_cast<int>(random() % 1000);
+    limb.solver.nodes = 2 + static_cast<int>(random() % (kMaxShootingNodes - 1));
     limb.solver.tolerance = scaled(1e-9);
     limb.solver.max_iterations = 1 + static_cast<int>(random() % 1000);
     limb.solver.min_stretch = 0.999 * unit(random) + 1e-6;
@@ -203,6 +204,78 @@ TEST(LimbFile, AnInvalidLimbIsRefusedByValidate) {
                        "shooting implements frictionless tendons only"));
 }
 
+// yaml-cpp keeps both maps of a section written twice and the reader used to merge them; rosparam keeps the last,
+// so a node and kt_forward disagreed on one file. Both refuse it now (the nodes read the file with this reader).
+TEST(LimbFile, ASectionWrittenTwiceIsRefused) {
+  const std::string twice =
+      "geometry:\n  length: 0.6\nmaterial:\n  youngs_modulus: 87500.0\ngeometry:\n  tendon_offset_tip: 0.003\n";
+  const std::string error = parseError(twice);
+  EXPECT_TRUE(contains(error, "limb.yaml: geometry: duplicate section (write its keys in one geometry:) (line 5)"))
+      << error;
+  EXPECT_TRUE(contains(parseError("solver:\nsolver:\n  nodes: 30\n"), "solver: duplicate section")) << "empty first";
+  EXPECT_TRUE(contains(parseError("geometry: {length: 0.6}\ngeometry: {length: 0.6}\n"), "duplicate section"));
+  // Duplicate keys inside a section, at the top level, and a key given both ways, are refused too.
+  EXPECT_TRUE(contains(parseError("tendon_friction: 0.1\ntendon_friction: 0.2\n"), "tendon_friction: duplicate key"));
+  EXPECT_TRUE(contains(parseError("geometry: {length: 0.6, length: 0.5}\n"), "geometry/length: duplicate key"));
+  EXPECT_TRUE(contains(parseError("geometry:\n  length: 0.6\ngeometry/length: 0.5\n"), "duplicate key"));
+  // After the refusals a good file gets its normal answer.
+  EXPECT_EQ(
+      parseLimbYaml("geometry:\n  length: 0.6\n  tendon_offset_tip: 0.003\n", "x").model.geometry.tendon_offset_tip,
+      0.003);
+}
+
+// Any finite non-zero vector is a direction: (1e300, 0, 0) once passed validation and its norm overflowed, so that
+// gravity silently became zero.
+TEST(LimbFile, GravityDirectionIsAnyFiniteNonZeroVector) {
+  for (const char* direction : {"[1.0e+300, 0, 0]", "[1.0e-300, 0, 0]", "[4.9e-324, 0, 0]", "[2.0, 0.0, 0.0]"}) {
+    const LimbFile limb = parseLimbYaml("environment:\n  gravity_direction: " + std::string(direction) + "\n", "x");
+    EXPECT_EQ(limb.model.environment.gravityUnit(), Eigen::Vector3d::UnitX()) << direction;
+    EXPECT_EQ(TaperedRod(limb.model).gravityDirection(), Eigen::Vector3d::UnitX()) << direction;
+  }
+  const LimbFile mixed = parseLimbYaml("environment:\n  gravity_direction: [1.0e+300, -1.0e+300, 0]\n", "x");
+  EXPECT_TRUE(mixed.model.environment.gravityUnit().isApprox(Eigen::Vector3d(1, -1, 0).normalized(), 1e-15));
+  EXPECT_TRUE(contains(parseError("environment:\n  gravity_direction: [0, 0, 0]\n"),
+                       "gravity_direction = (0, 0, 0) must be a finite non-zero vector"));
+  EXPECT_TRUE(contains(parseError("environment:\n  gravity_direction: [.inf, 0, 0]\n"),
+                       "gravity_direction = (inf, 0, 0) must be a finite non-zero vector"));
+  // Without gravity the direction is not used: a zero vector is then allowed, as before.
+  EXPECT_TRUE(parseError("environment:\n  gravity: 0\n  gravity_direction: [0, 0, 0]\n").empty());
+}
+
+// A tolerance below what double precision reaches, with a huge iteration count, ran kt_forward without end.
+TEST(LimbFile, SolverStoppingRuleIsBounded) {
+  const std::string endless = parseError("solver: {tolerance: 1.0e-300, max_iterations: 2147483647}\n");
+  EXPECT_TRUE(contains(endless, "invalid limb: solver: tolerance = 1e-300 must be in [1e-12, 0.001] N m")) << endless;
+  EXPECT_TRUE(contains(parseError("solver: {max_iterations: 2147483647}\n"),
+                       "solver: max_iterations = 2147483647 must be in [1, 1000]"));
+  EXPECT_TRUE(contains(parseError("solver: {max_iterations: 0}\n"), "max_iterations = 0"));
+  EXPECT_TRUE(contains(parseError("solver: {tolerance: 1.0}\n"), "tolerance = 1 must be in"));
+  EXPECT_TRUE(contains(parseError("solver: {tolerance: .nan}\n"), "tolerance = nan must be in"));
+  for (const char* method : {"two_stage", "shooting"}) {
+    const LimbFile edges =
+        parseLimbYaml(std::string("solver: {method: ") + method + ", tolerance: 1.0e-12, max_iterations: 1000}\n", "x");
+    EXPECT_EQ(edges.solver.tolerance, kMinSolverTolerance);
+    EXPECT_EQ(edges.solver.max_iterations, kMaxSolverIterations);
+    EXPECT_EQ(parseLimbYaml(std::string("solver: {method: ") + method + ", tolerance: 0.001}\n", "x").solver.tolerance,
+              kMaxSolverTolerance);
+  }
+  // The shooting solver's cost grows with the nodes; its iteration limits are fixed.
+  EXPECT_TRUE(contains(parseError("solver: {method: shooting, nodes: 1001}\n"),
+                       "solver/method shooting takes at most 1000 nodes, solver/nodes is 1001"));
+  EXPECT_EQ(parseLimbYaml("solver: {method: shooting, nodes: 1000}\n", "x").solver.nodes, kMaxShootingNodes);
+  EXPECT_EQ(parseLimbYaml("solver: {nodes: 100000}\n", "x").solver.nodes, kMaxSolverNodes);
+}
+
+// The number in a range error reads back to the value refused: 1.0000000000000002 printed as 1 said "1 must be in
+// [0, 1]".
+TEST(LimbFile, RangeErrorsPrintTheValueExactly) {
+  EXPECT_TRUE(contains(parseError("tendon_friction: 1.0000000000000002\n"),
+                       "tendon_friction = 1.0000000000000002 must be in [0, 1]"));
+  EXPECT_TRUE(contains(parseError("material:\n  poisson_ratio: 0.50000000000000011\n"),
+                       "poisson_ratio = 0.5000000000000001 must be in (-1, 0.5]"));
+  EXPECT_TRUE(contains(parseError("tendon_friction: 1.5\n"), "tendon_friction = 1.5 must be in [0, 1]"));
+}
+
 TEST(LimbFile, TendonFrictionIsReadAndWritten) {
   LimbFile expected;
   expected.model.tendon_friction = 0.2;
@@ -217,7 +290,7 @@ TEST(LimbFile, MalformedYamlIsAnError) {
   EXPECT_FALSE(parseError(",").empty());
   EXPECT_FALSE(parseError("geometry:\n  length: 0.6\n,\n").empty());
   // Deep nesting is refused by yaml-cpp's depth guard, not by a stack overflow.
-  EXPECT_TRUE(contains(parseError(std::string(100000, '[')), "malformed YAML"));
+  EXPECT_TRUE(contains(parseError(std::string(60000, '[')), "malformed YAML"));
 }
 
 TEST(LimbFile, NumbersAreReadAsRosparamReadsThem) {
@@ -253,6 +326,37 @@ TEST(LimbFile, NumbersAreReadAsRosparamReadsThem) {
   EXPECT_TRUE(contains(parseError("solver:\n  nodes: 99999999999\n"), "must be an integer"));
 }
 
+// A flow map "{0,0,...}" of 1 MiB peaked at 489 MiB in yaml-cpp. A text over 64 KiB is refused before yaml-cpp sees
+// it, and within that, one of more than 1000 nodes before yaml-cpp builds its tree.
+namespace {
+std::string flowMap(std::size_t bytes) {
+  std::string flow = "{";
+  while (flow.size() < bytes - 2) flow += "0,";
+  flow.back() = '}';
+  return flow;
+}
+}  // namespace
+
+TEST(LimbFile, ALargeTextOrOneOfManyNodesIsRefusedBeforeYamlCppBuildsIt) {
+  EXPECT_TRUE(contains(parseError(flowMap(1 << 20)), "limb.yaml: is 1048575 bytes; a limb file has at most 65536"))
+      << parseError(flowMap(1 << 20)).substr(0, 200);
+  EXPECT_TRUE(contains(parseError("# " + std::string(2 << 20, 'x') + "\n"), "limb.yaml: is 2097155 bytes"));
+  EXPECT_TRUE(contains(parseError(flowMap(60 << 10)),
+                       "limb.yaml: holds more than 1000 YAML nodes (keys, values, list entries)"))
+      << parseError(flowMap(60 << 10)).substr(0, 200);
+  std::string list = "geometry:\n  tendon_angles: [";
+  for (int i = 0; i < 2000; ++i) list += "0, ";
+  list += "0]\n";
+  EXPECT_TRUE(contains(parseError(list), "more than 1000 YAML nodes")) << parseError(list).substr(0, 200);
+  // A file within the bounds is read (its list has the error it deserves), and a good file after them all.
+  std::string within = "geometry:\n  tendon_angles: [";
+  for (int i = 0; i < 900; ++i) within += "0, ";
+  within += "0]\n";
+  EXPECT_TRUE(contains(parseError(within), "must have 4 entries, has 901")) << parseError(within).substr(0, 200);
+  EXPECT_EQ(parseError("# " + std::string((64 << 10) - 3, 'x') + "\n"), "") << "64 KiB exactly is read";
+  EXPECT_EQ(bits(readLimbFile(KT_LIMB_YAML)), bits(LimbFile{}));
+}
+
 TEST(LimbFile, OnlyASmallRegularFileIsRead) {
   TempDir dir;
   const std::string good = dir.file("good.yaml", "material:\n  youngs_modulus: 87500.0\n");
@@ -263,7 +367,7 @@ TEST(LimbFile, OnlyASmallRegularFileIsRead) {
   ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
   EXPECT_TRUE(contains(readError(fifo), "is not a regular file"));  // without waiting for a writer
   const std::string big = dir.file("big.yaml", "# " + std::string(2 << 20, 'x') + "\n");
-  EXPECT_TRUE(contains(readError(big), "a limb file has at most 1048576")) << readError(big);
+  EXPECT_TRUE(contains(readError(big), "a limb file has at most 65536 (64 KiB)")) << readError(big);
   EXPECT_TRUE(contains(readError(dir.path() + "/missing.yaml"), "missing.yaml: cannot open: No such file"));
   const std::string bad = dir.file("bad.yaml", "geometry:\n  lenght: 0.6\n");
   EXPECT_TRUE(contains(readError(bad), bad + ": geometry/lenght: unknown key"));

@@ -1,5 +1,7 @@
 #include "model_flags.hpp"
 
+#include "kt_cosserat_sim/shortest_decimal.hpp"
+
 #include <cerrno>
 #include <climits>
 #include <cmath>
@@ -129,9 +131,7 @@ FlagResult parseModelFlag(const std::string& flag, ArgCursor& cursor, ModelFlags
     if (!numberFlag(flag, cursor, *number.target, error)) return FlagResult::kError;
     const double value = **number.target;
     if (value < 0.0 || (value == 0.0 && !number.zero_allowed) || value > number.max) {
-      std::ostringstream out;
-      out << flag << " " << value << " " << number.requirement;
-      error = out.str();
+      error = flag + " " + shortestDecimal(value) + " " + number.requirement;
       return FlagResult::kError;
     }
     return FlagResult::kParsed;

@@ -30,11 +30,12 @@ class LimbFileError : public std::runtime_error {
 std::optional<std::string> validate(const LimbFile& limb);
 
 // Parses the text of a limb file. Absent keys keep the library's defaults (the specification); an unknown key (a
-// typo), a value of the wrong type or list length, an unknown axial law or solver method, malformed YAML or a set
-// that fails validate() throws LimbFileError "<source>: <key>: <problem>" (with the line where yaml-cpp gives one).
+// typo), a value of the wrong type or list length, an unknown axial law or solver method, a section or key written
+// twice, malformed YAML, a text over 64 KiB or 1000 YAML nodes (yaml-cpp's memory) or a set that fails validate()
+// throws LimbFileError "<source>: <key>: <problem>" (with the line where yaml-cpp gives one).
 LimbFile parseLimbYaml(const std::string& text, const std::string& source);
 
-// Reads and parses `path`: only a regular file of at most 1 MiB (a device, FIFO or directory is refused without
+// Reads and parses `path`: only a regular file of at most 64 KiB (a device, FIFO or directory is refused without
 // blocking). Throws LimbFileError naming the path.
 LimbFile readLimbFile(const std::string& path);
 

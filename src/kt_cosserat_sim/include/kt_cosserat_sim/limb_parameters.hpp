@@ -39,6 +39,9 @@ struct Environment {
   double gravity = 9.81;                                         // g; 0 switches gravity off
   Eigen::Vector3d gravity_direction = Eigen::Vector3d::UnitX();  // in limb_base; the limb hangs along +x
   bool hasGravity() const { return gravity != 0.0; }
+  // gravity_direction as a unit vector, scaled by its largest |component| before the norm is taken: the plain norm
+  // of (1e300, 0, 0) overflows to infinity and that of (1e-300, 0, 0) underflows to 0, the direction of both is +x.
+  Eigen::Vector3d gravityUnit() const { return gravity_direction.stableNormalized(); }
 };
 
 // Axial law of the backbone: inextensible Kirchhoff rod (epsilon_3 = 0, the paper's default) or the linear law
@@ -63,6 +66,20 @@ struct LimbModel {
 // 278 mm at 2; in air (fluid density 0) the same bound needs 27 nodes (0.052 mm at 26, 0.039 mm at 28).
 constexpr int kMaxSolverNodes = 100000;
 constexpr int kMinAccurateNodes = 22;
+
+// Bounds of the solver options, so that every solve ends in bounded time (measured with kt_forward's solver on this
+// project's 2-core VM). A tolerance below the residual that double precision reaches is never met and the solve
+// runs all its iterations: the two-stage residual levels off near 1e-15 N m at the shipped 10 N and near 8e-14 N m at
+// 1000 N, the shooting solver's near 1e-14 N m, so kMinSolverTolerance is reached by both. Above kMaxSolverTolerance
+// the gravity iteration would stop before it has begun (the limb's moments are about 0.1 N m). kMaxSolverIterations
+// bounds a solve that does not converge: the slowest converging solve measured took 101 iterations (friction 1 at
+// 1000 N), an iteration about 10 us at 25 nodes and 0.1 s (0.45 s with friction) at kMaxSolverNodes. The shooting
+// solver's iteration limits are fixed, its cost grows with the nodes: at kMaxShootingNodes a solve that fails takes
+// about 2 minutes (1.5 s at 25 nodes).
+constexpr double kMinSolverTolerance = 1e-12;  // N m
+constexpr double kMaxSolverTolerance = 1e-3;   // N m
+constexpr int kMaxSolverIterations = 1000;
+constexpr int kMaxShootingNodes = 1000;
 
 struct SolverOptions {
   int nodes = 25;            // backbone nodes from base to tip, both included (tip within 0.05 mm of 4x finer)
