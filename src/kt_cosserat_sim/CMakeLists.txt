@@ -148,6 +148,13 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/limb_sim_node.test DEPENDENCIES limb_sim_node test_limb_sim_node)
   add_rostest(test/limb_sim_failed_solve.test DEPENDENCIES limb_sim_node test_limb_sim_node)
   add_rostest(test/limb_sim_rate.test DEPENDENCIES limb_sim_node)
+  # The limb as a limb file's text in one parameter (limb_yaml), as the launch files pass it: the tools' reader.
+  add_executable(test_limb_yaml_parameter EXCLUDE_FROM_ALL test/test_limb_yaml_parameter.cpp)
+  target_link_libraries(test_limb_yaml_parameter kt_limb_sim_adapter GTest::gtest)
+  if(TARGET tests)
+    add_dependencies(tests test_limb_yaml_parameter)
+  endif()
+  add_rostest(test/limb_yaml_parameter.test DEPENDENCIES test_limb_yaml_parameter)
 endif()
 
 # ---- kt_calibrate ----

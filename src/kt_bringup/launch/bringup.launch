@@ -45,6 +45,6 @@
     <param if="$(eval model_dir != '')" name="model_file" value="$(arg model_dir)/model.ktw"/>
     <param if="$(eval model != 'config')" name="model_file" value="$(arg model)"/>
     <param name="steps_per_waypoint" value="$(arg steps_per_waypoint)"/>
-    <rosparam if="$(eval ik_model != 'none')" command="load" ns="model" file="$(arg ik_model)"/>
+    <param if="$(eval ik_model != 'none')" name="model/limb_yaml" type="str" textfile="$(arg ik_model)"/>
   </node>
 </launch>

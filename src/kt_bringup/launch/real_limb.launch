@@ -42,7 +42,7 @@
     <param name="robot_description" textfile="$(arg urdf)"/>
     <node pkg="kt_cosserat_sim" type="limb_sim_node" name="limb_sim_node" output="screen" required="$(arg required)">
       <rosparam command="load" file="$(find kt_bringup)/config/limb_sim.yaml"/>
-      <rosparam command="load" file="$(arg sim_limb)"/>
+      <param name="limb_yaml" type="str" textfile="$(arg sim_limb)"/>
       <remap from="kt/limb_state" to="kt/sim/limb_state"/>
       <remap from="kt/tip_pose" to="kt/sim/tip_pose"/>
       <param name="mocap/enabled" value="true"/>
@@ -68,7 +68,7 @@
     <rosparam if="$(eval model_dir != '')" command="load" file="$(arg model_dir)/inverse_node.yaml"/>
     <param if="$(eval model_dir != '')" name="model_file" value="$(arg model_dir)/model.ktw"/>
     <param if="$(eval model != 'config')" name="model_file" value="$(arg model)"/>
-    <rosparam command="load" ns="model" file="$(arg limb)"/>
+    <param name="model/limb_yaml" type="str" textfile="$(arg limb)"/>
     <param name="refine" value="true"/>
     <param name="steps_per_waypoint" value="$(arg steps_per_waypoint)"/>
     <param name="tolerance" value="$(arg tolerance)"/>

@@ -197,7 +197,7 @@ class LimbSimNode {
     const Environment& env = params_.model.environment;
     if (!env.hasGravity()) return;
     const Eigen::Vector3d down = description_.world_T_base.linear().transpose() * -Eigen::Vector3d::UnitZ();
-    const Eigen::Vector3d g = env.gravity_direction.normalized();
+    const Eigen::Vector3d g = env.gravityUnit();
     const double angle = std::acos(std::clamp(down.dot(g), -1.0, 1.0));
     if (angle > 1e-2) {
       ROS_WARN(

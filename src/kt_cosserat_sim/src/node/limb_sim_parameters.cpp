@@ -104,11 +104,61 @@ class RosFieldReader {
   const std::string& prefix_;
 };
 
+// The limb keys set on the parameter server beside a limb_yaml text.
+class PresentKeys {
+ public:
+  PresentKeys(const ros::NodeHandle& nh, const std::string& prefix) : nh_(nh), prefix_(prefix) {}
+  template <typename... Rest>
+  void real(const char* key, Rest&&...) {
+    check(key);
+  }
+  template <typename... Rest>
+  void integer(const char* key, Rest&&...) {
+    check(key);
+  }
+  template <typename... Rest>
+  void reals(const char* key, Rest&&...) {
+    check(key);
+  }
+  template <typename... Rest>
+  void choice(const char* key, Rest&&...) {
+    check(key);
+  }
+  std::string list;
+
+ private:
+  void check(const char* key) {
+    if (nh_.hasParam(prefix_ + key)) list += (list.empty() ? "" : ", ") + nh_.resolveName(prefix_ + key);
+  }
+  const ros::NodeHandle& nh_;
+  const std::string& prefix_;
+};
+
 }  // namespace
 
 void readLimbModel(ros_params::Reader& r, const ros::NodeHandle& private_nh, const std::string& prefix,
                    LimbModel& model, SolverOptions& solver, SolverKind& solver_kind) {
-  visitLimbFields(model, solver, solver_kind, RosFieldReader(r, private_nh, prefix));
+  const std::string text_key = prefix + kLimbYamlParameter;
+  std::string text;
+  r.get(text_key, text);
+  if (!private_nh.hasParam(text_key)) {
+    visitLimbFields(model, solver, solver_kind, RosFieldReader(r, private_nh, prefix));
+    return;
+  }
+  PresentKeys present(private_nh, prefix);
+  visitLimbFields(model, solver, solver_kind, present);
+  if (!present.list.empty()) {
+    throw ParameterError("the limb is given twice: as the limb file " + private_nh.resolveName(text_key) +
+                         " and as the parameters " + present.list + " (give one of the two)");
+  }
+  try {
+    const LimbFile limb = parseLimbYaml(text, "limb file " + private_nh.resolveName(text_key));
+    model = limb.model;
+    solver = limb.solver;
+    solver_kind = limb.solver_kind;
+  } catch (const LimbFileError& e) {
+    throw ParameterError(e.what());
+  }
 }
 
 LimbSimParameters loadFromROS(const ros::NodeHandle& private_nh) {

@@ -39,11 +39,17 @@ using ParameterError = ros_params::ParameterError;
 // the wrong type or on a set that fails validate().
 LimbSimParameters loadFromROS(const ros::NodeHandle& private_nh);
 
-// Reads the limb model and its solver from the keys of a limb file (kt_cosserat_sim/docs/limb_file.md; the field list
-// of limb_file_fields.hpp, which the file reader walks too), each under `prefix` ("" here; "model/" for
-// kt_inverse_node's IK model, which is configured apart from the simulated limb). Absent keys keep the values passed
-// in; a present one of the wrong type or an unknown axial law / solver method throws ParameterError. No validation:
-// the caller validates its whole set.
+// The parameter that holds a limb file's text (the launch files' <param name="limb_yaml" type="str"
+// textfile="..."/>): read by the tools' own reader (parseLimbYaml), so that a node and kt_forward see the same limb.
+// rosparam's load of the file would keep only the last of two sections of one name, where the tools merge them.
+inline constexpr const char* kLimbYamlParameter = "limb_yaml";
+
+// Reads the limb model and its solver under `prefix` ("" here; "model/" for kt_inverse_node's IK model, which is
+// configured apart from the simulated limb): from `prefix`limb_yaml, a limb file's text, when it is set; else from
+// the keys of a limb file as parameters (kt_cosserat_sim/docs/limb_file.md; the field list of limb_file_fields.hpp,
+// which the file reader walks too). Absent keys keep the values passed in. Throws ParameterError for a limb_yaml
+// that parseLimbYaml refuses (its message), a limb_yaml beside limb keys (the limb given twice), a present key of the
+// wrong type or an unknown axial law / solver method. Keys are not validated: the caller validates its whole set.
 void readLimbModel(ros_params::Reader& r, const ros::NodeHandle& private_nh, const std::string& prefix,
                    LimbModel& model, SolverOptions& solver, SolverKind& solver_kind);
 
