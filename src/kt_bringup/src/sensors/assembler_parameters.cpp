@@ -53,6 +53,8 @@ AssemblerParameters loadFromROS(const ros::NodeHandle& private_nh) {
   for (std::size_t i = 0; i < names.size(); ++i) o.tendon_names[i] = names[i];
   r.get("max_interval", o.max_interval);
   r.get("max_age", o.max_age);
+  r.get("max_tip_distance", o.max_tip_distance);
+  r.get("max_tension", o.max_tension);
   r.get("tf_timeout", p.tf_timeout);
   r.get("queue_size", p.queue_size);
   for (const std::string& key : r.unknownKeys()) {

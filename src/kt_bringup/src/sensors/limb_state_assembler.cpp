@@ -1,5 +1,7 @@
 #include "limb_state_assembler.hpp"
 
+#include "kt_cosserat_sim/shortest_decimal.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -9,6 +11,12 @@
 namespace kt_bringup {
 namespace sensors {
 namespace {
+
+using kt_cosserat_sim::shortestDecimal;
+
+// Upper ends of the plausibility bounds' own range: beyond them a bound checks nothing.
+constexpr double kMaxTipDistance = 100.0;  // m
+constexpr double kMaxTension = 1e6;        // N
 
 std::int64_t toNs(double seconds) { return static_cast<std::int64_t>(std::llround(seconds * 1e9)); }
 
@@ -34,6 +42,11 @@ std::optional<std::string> validate(const AssemblerOptions& o) {
     out << "max_interval = " << o.max_interval << " s must be positive and finite";
   } else if (!(o.max_age > 0.0) || !std::isfinite(o.max_age) || o.max_age > 60.0) {
     out << "max_age = " << o.max_age << " s must be in (0, 60]";
+  } else if (!(o.max_tip_distance > 0.0 && o.max_tip_distance <= kMaxTipDistance)) {
+    out << "max_tip_distance = " << shortestDecimal(o.max_tip_distance) << " m must be in (0, " << kMaxTipDistance
+        << "]";
+  } else if (!(o.max_tension > 0.0 && o.max_tension <= kMaxTension)) {
+    out << "max_tension = " << shortestDecimal(o.max_tension) << " N must be in (0, " << kMaxTension << "]";
   } else {
     for (std::size_t i = 0; i < o.tendon_names.size(); ++i) {
       if (o.tendon_names[i].empty()) {
@@ -124,10 +137,18 @@ std::optional<Problem> LimbStateAssembler::checkMarker(const MarkerPose& marker,
     return fail(
         malformed("the tip pose's orientation is not a unit quaternion (norm " + std::to_string(q.norm()) + ")"));
   }
+  const Eigen::Quaterniond orientation = marker.orientation.normalized();
+  const Eigen::Vector3d position = marker.position + orientation * options_.tip_offset;
+  // stableNorm: the plain norm of a tip at 1e300 m overflows (and is still refused, as infinite).
+  if (!(position.stableNorm() <= options_.max_tip_distance)) {
+    return fail(malformed("the tip is " + shortestDecimal(position.stableNorm()) + " m from the origin of " +
+                          options_.base_frame +
+                          ", beyond max_tip_distance = " + shortestDecimal(options_.max_tip_distance) + " m"));
+  }
   if (auto problem = checkStamp("the tip pose", marker.stamp_ns, last_tip_ns_, now_ns)) return problem;
   last_tip_arrival_ns_ = now_ns;
-  tip.orientation = marker.orientation.normalized();
-  tip.tip = marker.position + tip.orientation * options_.tip_offset;
+  tip.orientation = orientation;
+  tip.tip = position;
   tip.stamp_ns = marker.stamp_ns;
   return std::nullopt;
 }
@@ -137,8 +158,12 @@ std::optional<Problem> LimbStateAssembler::checkTensions(const TensionSample& te
     const double t = tensions.tension(i);
     if (!std::isfinite(t)) return fail(malformed("the tension of tendon " + std::to_string(i + 1) + " is not finite"));
     if (t < 0.0) {
-      return fail(malformed("the tension of tendon " + std::to_string(i + 1) + " is negative (" + std::to_string(t) +
+      return fail(malformed("the tension of tendon " + std::to_string(i + 1) + " is negative (" + shortestDecimal(t) +
                             " N): a tendon can only pull"));
+    }
+    if (t > options_.max_tension) {
+      return fail(malformed("the tension of tendon " + std::to_string(i + 1) + " is " + shortestDecimal(t) +
+                            " N, above max_tension = " + shortestDecimal(options_.max_tension) + " N"));
     }
   }
   if (auto problem = checkStamp("the tensions", tensions.stamp_ns, last_tension_ns_, now_ns)) return problem;

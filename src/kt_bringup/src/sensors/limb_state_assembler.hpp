@@ -2,7 +2,8 @@
 // cells on the tendons) become the kt_msgs/LimbState that kt_inverse_node runs on.
 //
 // Every message is checked on its own before it is paired (checkMarker, checkTensions): a non-finite value, a
-// negative tension, a missing tendon name or a frame tf2 cannot transform is malformed (an ERROR on /diagnostics),
+// negative tension, a tension above max_tension, a tip beyond max_tip_distance from the base, a missing tendon name
+// or a frame tf2 cannot transform is malformed (an ERROR on /diagnostics),
 // a stamp not after the input's previous one, older than max_age or more than max_age ahead of the clock is a timing
 // problem (a WARN). Only checked messages reach the pairing (message_filters' ApproximateTime in the node), so one
 // bad message never disturbs the pairing of the good ones after it: an out-of-order or future stamp would otherwise
@@ -36,6 +37,11 @@ struct AssemblerOptions {
   std::array<std::string, 4> tendon_names = {"tendon1", "tendon2", "tendon3", "tendon4"};
   double max_interval = 0.01;  // s, the largest difference between the stamps of a tip and tensions that pair
   double max_age = 0.25;       // s, staleness limit: older measurements are not used, and no state for so long warns
+  // Plausibility bounds of a measurement: a tip farther from base_frame's origin than max_tip_distance (m) or a
+  // tension above max_tension (N) is a sensor or driver fault, not a state of the limb. The defaults allow twice the
+  // shipped limb (0.6 m long, 10 N): set them to a limb of other size.
+  double max_tip_distance = 1.2;
+  double max_tension = 20.0;
 };
 
 /// The first problem of the options, or nothing.

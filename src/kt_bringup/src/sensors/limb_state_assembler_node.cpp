@@ -55,11 +55,12 @@ class AssemblerNode {
     diagnostics_timer_ = nh.createTimer(ros::Duration(1.0), &AssemblerNode::onDiagnostics, this);
     const AssemblerOptions& o = params_.options;
     ROS_INFO(
-        "limb_state_assembler: tip from %s (tip offset (%.4g, %.4g, %.4g) m in the marker's frame), tensions from %s "
-        "(%s); pairs within %.4g s, stale after %.4g s; states in %s on %s",
-        tip_sub_.getTopic().c_str(), o.tip_offset.x(), o.tip_offset.y(), o.tip_offset.z(),
-        tension_sub_.getTopic().c_str(), toString(o.tension_source), o.max_interval, o.max_age, o.base_frame.c_str(),
-        state_pub_.getTopic().c_str());
+        "limb_state_assembler: tip from %s (tip offset (%.4g, %.4g, %.4g) m in the marker's frame, at most %.4g m "
+        "from the base), tensions from %s (%s, at most %.4g N); pairs within %.4g s, stale after %.4g s; states in %s "
+        "on %s",
+        tip_sub_.getTopic().c_str(), o.tip_offset.x(), o.tip_offset.y(), o.tip_offset.z(), o.max_tip_distance,
+        tension_sub_.getTopic().c_str(), toString(o.tension_source), o.max_tension, o.max_interval, o.max_age,
+        o.base_frame.c_str(), state_pub_.getTopic().c_str());
   }
 
  private:

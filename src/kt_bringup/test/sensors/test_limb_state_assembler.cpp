@@ -1,7 +1,7 @@
 // LimbStateAssembler without ROS: the tendons by name (any order, extra joints, missing / duplicate names), bad
-// input (NaN, negative tension, bad quaternion, no stamp), stamps (stale, future, out of order), the tip offset in
-// the marker's frame, the pair's interval and age and its stamp, the health report, and that one bad message never
-// keeps the good ones after it from being used.
+// input (NaN, negative tension, bad quaternion, no stamp, a tip or a tension beyond its bound), stamps (stale, future,
+// out of order), the tip offset in the marker's frame, the pair's interval and age and its stamp, the health report,
+// and that one bad message never keeps the good ones after it from being used.
 #include "limb_state_assembler.hpp"
 
 #include <gtest/gtest.h>
@@ -113,6 +113,46 @@ TEST(LimbStateAssembler, BadValuesAreMalformed) {
   EXPECT_EQ(negative->severity, Severity::kError);
 }
 
+TEST(LimbStateAssembler, ImplausibleTipsAndTensionsAreMalformedAndTheNextGoodPairIsAssembled) {
+  LimbStateAssembler a(AssemblerOptions{});  // max_tip_distance 1.2 m, max_tension 20 N
+  TipSample tip;
+  // Finite, but no limb's: 1e300 m overflows the plain norm, which must not let it through either.
+  const auto far = a.checkMarker(marker(Eigen::Vector3d(1e300, 0, 0), kStart), kStart, tip);
+  EXPECT_TRUE(contains(far, "the tip is 1e+300 m from the origin of limb_base, beyond max_tip_distance = 1.2 m"))
+      << (far ? far->reason : "accepted");
+  EXPECT_EQ(far->severity, Severity::kError);
+  EXPECT_TRUE(contains(a.checkMarker(marker(Eigen::Vector3d(0.0, 1.0, 0.7), kStart), kStart, tip), "1.2"));
+  const auto huge = a.checkTensions(tensions(Eigen::Vector4d(1, 1e300, 0, 0), kStart), kStart);
+  EXPECT_TRUE(contains(huge, "the tension of tendon 2 is 1e+300 N, above max_tension = 20 N"))
+      << (huge ? huge->reason : "accepted");
+  EXPECT_EQ(huge->severity, Severity::kError);
+  EXPECT_TRUE(a.checkTensions(tensions(Eigen::Vector4d(0, 0, 0, 20.000000000000004), kStart), kStart));
+  // Rejected messages leave no stamp behind: the good ones with the same stamps pair as usual.
+  ASSERT_FALSE(a.checkMarker(marker(Eigen::Vector3d(0.5, 0.0, 0.1), kStart), kStart, tip));
+  const TensionSample t = tensions(Eigen::Vector4d(1, 2, 3, 20), kStart);
+  ASSERT_FALSE(a.checkTensions(t, kStart));
+  AssembledState state;
+  ASSERT_FALSE(a.assemble(tip, t, kStart, state));
+  EXPECT_EQ(state.tip.tip, Eigen::Vector3d(0.5, 0.0, 0.1));
+  EXPECT_EQ(state.tension, Eigen::Vector4d(1, 2, 3, 20));
+  const Health h = a.report(kStart);
+  EXPECT_EQ(h.malformed, 4u);
+  EXPECT_EQ(h.published, 1u);
+}
+
+TEST(LimbStateAssembler, TheBoundsFollowTheOptions) {
+  AssemblerOptions o;
+  o.max_tip_distance = 2.5;  // a longer limb
+  o.max_tension = 50.0;
+  o.tip_offset = Eigen::Vector3d(0.0, 0.0, 0.5);  // the bound applies to the tip, not the marker
+  LimbStateAssembler a(o);
+  TipSample tip;
+  EXPECT_FALSE(a.checkMarker(marker(Eigen::Vector3d(2.0, 0, 0), kStart), kStart, tip));
+  EXPECT_TRUE(contains(a.checkMarker(marker(Eigen::Vector3d(0, 0, 2.2), kStart + 1), kStart, tip), "2.7 m"));
+  EXPECT_FALSE(a.checkTensions(tensions(Eigen::Vector4d(50, 0, 0, 0), kStart), kStart));
+  EXPECT_TRUE(contains(a.checkTensions(tensions(Eigen::Vector4d(50.5, 0, 0, 0), kStart + 1), kStart), "50 N"));
+}
+
 TEST(LimbStateAssembler, StaleFutureAndOutOfOrderStampsAreTimingProblems) {
   LimbStateAssembler a(AssemblerOptions{});
   const Eigen::Vector4d T = Eigen::Vector4d::Ones();
@@ -188,6 +228,12 @@ TEST(LimbStateAssembler, OptionsAreValidated) {
   EXPECT_NE(problem([](AssemblerOptions& o) { o.max_age = -1.0; }).find("max_age"), std::string::npos);
   EXPECT_NE(problem([](AssemblerOptions& o) { o.tendon_names[2] = "tendon1"; }).find("two tendons"), std::string::npos);
   EXPECT_NE(problem([](AssemblerOptions& o) { o.tendon_names[3] = ""; }).find("tendon_names[3]"), std::string::npos);
+  EXPECT_NE(problem([](AssemblerOptions& o) { o.max_tip_distance = kNan; }).find("max_tip_distance = nan m"),
+            std::string::npos);
+  EXPECT_NE(problem([](AssemblerOptions& o) { o.max_tip_distance = 1e300; }).find("max_tip_distance"),
+            std::string::npos);
+  EXPECT_NE(problem([](AssemblerOptions& o) { o.max_tension = 0.0; }).find("max_tension = 0 N"), std::string::npos);
+  EXPECT_NE(problem([](AssemblerOptions& o) { o.max_tension = 1e300; }).find("max_tension"), std::string::npos);
   AssemblerOptions bad;
   bad.max_age = kNan;
   EXPECT_THROW(LimbStateAssembler{bad}, std::invalid_argument);
