@@ -58,14 +58,15 @@ target_link_libraries(kt_inverse_plot PUBLIC PNG::PNG PRIVATE kt_output_file)  #
 
 # ---- trainer (libtorch) ----
 # kt_train (trainer/): trains the GPT (window / stream) and the FFNN with Debian's libtorch on a kt_dataset HDF5 file
-# and exports the weights file. libtorch is confined to two translation units (torch_models.cpp, train.cpp: about
-# 30 s each to compile); configuration parsing and data preparation (kt_trainer_data) do not include it.
+# and exports the weights file. libtorch is confined to the trainer's translation units (torch_models.cpp and
+# train.cpp, about 30 s each to compile, and tension_loss.cpp); configuration parsing and data preparation
+# (kt_trainer_data) do not include it.
 find_package(Torch REQUIRED)  # libtorch-dev: /usr/share/cmake/Torch
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 add_library(kt_trainer_data STATIC trainer/train_config.cpp trainer/training_data.cpp)
 target_include_directories(kt_trainer_data PUBLIC trainer)
 target_link_libraries(kt_trainer_data PUBLIC kt_dataset_hdf5 kt_limb_file kt_inverse_runtime)
-add_library(kt_trainer STATIC trainer/torch_models.cpp trainer/train.cpp)
+add_library(kt_trainer STATIC trainer/torch_models.cpp trainer/tension_loss.cpp trainer/train.cpp)
 target_link_libraries(kt_trainer PUBLIC kt_trainer_data kt_inverse_runtime kt_inverse_plot kt_output_file
                       ${TORCH_LIBRARIES})
 add_executable(kt_train trainer/kt_train.cpp)

@@ -1,5 +1,6 @@
 // kt_train: the small configuration trains and its test loss falls, the export loads and carries the dataset's limb
-// (weights metadata), resume continues (and refuses data of another limb), a dataset without a limb is a warning.
+// (weights metadata), resume continues (and refuses data of another limb), a dataset without a limb is a warning;
+// the loss weighted in the basis of pair differences and common modes (tension_loss.hpp).
 #include <gtest/gtest.h>
 
 #include <sys/stat.h>
@@ -23,6 +24,7 @@
 #include "kt_inverse/plot.hpp"
 #include "kt_inverse/weights_file.hpp"
 #include "reference_forward.hpp"
+#include "tension_loss.hpp"
 #include "train_config.hpp"
 
 namespace {
@@ -312,6 +314,118 @@ TEST_F(Train, StreamAndFfnnTrainExportAndMatchTheRuntime) {
   EXPECT_LT(rows.back()[2], rows.front()[2]);
   EXPECT_EQ(kt_inverse::readWeights(kDir + "/ffnn/ffnn.ktw").kind, kt_inverse::ModelKind::kFfnn);
   expectRuntimeMatchesTorch(kDir + "/ffnn/ffnn.ktw", 50);
+}
+
+// A loss's value and its gradient with respect to the prediction.
+std::pair<torch::Tensor, torch::Tensor> lossAndGradient(const torch::Tensor& prediction, const torch::Tensor& target,
+                                                        double pair_weight, double common_weight) {
+  torch::Tensor p = prediction.detach().clone().requires_grad_(true);
+  torch::Tensor loss = kt_inverse::trainer::tensionLoss(p, target, pair_weight, common_weight);
+  loss.backward();
+  return {loss.detach(), p.grad().detach()};
+}
+
+// A residual of every position made only of pair differences (e1 = -e3, e2 = -e4) or only of common modes.
+torch::Tensor pairResidual(const torch::Tensor& a, const torch::Tensor& b) { return torch::stack({a, b, -a, -b}, -1); }
+torch::Tensor commonResidual(const torch::Tensor& a, const torch::Tensor& b) { return torch::stack({a, b, a, b}, -1); }
+
+TEST(TensionLoss, DefaultWeightsAreThePlainMseBitForBit) {
+  torch::manual_seed(3);
+  const torch::Tensor prediction = torch::randn({3, 7, 4}), target = torch::randn({3, 7, 4});
+  const auto [loss, grad] = lossAndGradient(prediction, target, 1.0, 1.0);
+  torch::Tensor p = prediction.clone().requires_grad_(true);
+  torch::Tensor mse = torch::mse_loss(p, target);
+  mse.backward();
+  EXPECT_TRUE(torch::equal(loss, mse.detach())) << loss.item<double>() << " vs " << mse.item<double>();
+  EXPECT_TRUE(torch::equal(grad, p.grad()));
+  // The weighted form with equal weights w is w times the MSE (the basis is a rotation), to float rounding.
+  const auto [twice, twice_grad] = lossAndGradient(prediction, target, 2.0, 2.0);
+  EXPECT_NEAR(twice.item<double>(), 2.0 * mse.item<double>(), 1e-6 * mse.item<double>());
+  EXPECT_TRUE(torch::allclose(twice_grad, 2.0 * p.grad(), 1e-5, 1e-7));
+}
+
+TEST(TensionLoss, WeightsScaleThePairDifferencesAndTheCommonModesApart) {
+  torch::manual_seed(4);
+  const torch::Tensor target = torch::randn({5, 6, 4});
+  const torch::Tensor a = torch::randn({5, 6}), b = torch::randn({5, 6});
+  for (const torch::Tensor& pair : {pairResidual(a, b), commonResidual(a, b)}) {
+    const bool is_pair = torch::equal(pair, pairResidual(a, b));
+    const torch::Tensor prediction = target + pair;
+    const auto [plain, plain_grad] = lossAndGradient(prediction, target, 1.0, 1.0);
+    const auto [loss, grad] = lossAndGradient(prediction, target, 4.0, 0.5);
+    const double scale = is_pair ? 4.0 : 0.5;  // the residual is all in one group: that group's weight
+    EXPECT_NEAR(loss.item<double>(), scale * plain.item<double>(), 1e-6 * scale * plain.item<double>())
+        << (is_pair ? "pair" : "common");
+    EXPECT_TRUE(torch::allclose(grad, scale * plain_grad, 1e-5, 1e-8)) << (is_pair ? "pair" : "common");
+  }
+  // A weight of 0 leaves that group out: no loss and no gradient from a pure common-mode error (but for the float
+  // rounding of target + residual - target).
+  const torch::Tensor common_only = target + commonResidual(a, b);
+  const auto [zero, zero_grad] = lossAndGradient(common_only, target, 1.0, 0.0);
+  const auto [common_plain, common_plain_grad] = lossAndGradient(common_only, target, 1.0, 1.0);
+  EXPECT_LT(zero.item<double>(), 1e-9 * common_plain.item<double>());
+  EXPECT_LT(zero_grad.abs().max().item<double>(), 1e-5 * common_plain_grad.abs().max().item<double>());
+  // A mixed residual: the gradient of e1 is [2 wp (e1 - e3) + 2 wc (e1 + e3)] / (8 positions).
+  const torch::Tensor e = torch::randn({5, 6, 4});
+  const auto [mixed, mixed_grad] = lossAndGradient(target + e, target, 3.0, 0.25);
+  const torch::Tensor expected =
+      (2.0 * 3.0 * (e.select(-1, 0) - e.select(-1, 2)) + 2.0 * 0.25 * (e.select(-1, 0) + e.select(-1, 2))) / (8.0 * 30);
+  EXPECT_TRUE(torch::allclose(mixed_grad.select(-1, 0), expected, 1e-5, 1e-9));
+  EXPECT_GT(mixed.item<double>(), 0.0);
+}
+
+TEST(TensionLoss, ConfigurationKeysAreCheckedAndRoundTrip) {
+  using kt_inverse::trainer::parseTrainConfig;
+  const kt_inverse::trainer::TrainConfig defaults = parseTrainConfig("model = ffnn\n", "t");
+  EXPECT_EQ(defaults.loss_pair_weight, 1.0);
+  EXPECT_EQ(defaults.loss_common_weight, 1.0);
+  EXPECT_FALSE(kt_inverse::trainer::weightedLoss(defaults));
+  const kt_inverse::trainer::TrainConfig c =
+      parseTrainConfig("model = ffnn\nloss_pair_weight = 1.6\nloss_common_weight = 0.4\n", "t");
+  EXPECT_TRUE(kt_inverse::trainer::weightedLoss(c));
+  const kt_inverse::trainer::TrainConfig back = parseTrainConfig(kt_inverse::trainer::toConfigText(c), "metadata");
+  EXPECT_EQ(back.loss_pair_weight, 1.6);
+  EXPECT_EQ(back.loss_common_weight, 0.4);
+  for (const char* bad : {"loss_pair_weight = -1\n", "loss_common_weight = nan\n", "loss_pair_weight = inf\n",
+                          "loss_pair_weight = 0\nloss_common_weight = 0\n", "loss_pair_weight = 2x\n"}) {
+    EXPECT_THROW(parseTrainConfig(std::string("model = ffnn\n") + bad, "t"), std::runtime_error) << bad;
+  }
+}
+
+// A tiny training run with the weighted loss: it trains, says its plain test MSE, records its weights in the
+// configuration metadata, exports a file of the same tensors as the plain loss's, and its losses differ from it.
+TEST_F(Train, APairWeightedLossTrainsAndExportsTheSameFormat) {
+  const std::string base = kTrain + " --config ci_small --set epochs=3 --data " + kDir + "/data.h5 --out-dir ";
+  const std::string plain = kDir + "/loss_plain", weighted = kDir + "/loss_weighted";
+  ASSERT_EQ(run(base + plain + " > " + plain + ".log 2>&1"), 0) << readText(plain + ".log");
+  ASSERT_EQ(run(base + weighted + " --set loss_pair_weight=4 --set loss_common_weight=0.5 > " + weighted + ".log 2>&1"),
+            0)
+      << readText(weighted + ".log");
+  const auto plain_rows = readCsv(plain + "/loss_history.csv"), rows = readCsv(weighted + "/loss_history.csv");
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_LT(rows.back()[2], 0.5 * rows.front()[2]);
+  EXPECT_NE(rows.back()[2], plain_rows.back()[2]);
+  const std::string log = readText(weighted + ".log");
+  EXPECT_NE(log.find("loss_pair_weight=4 loss_common_weight=0.5"), std::string::npos) << log;
+  EXPECT_NE(log.find("(test mse "), std::string::npos) << log;
+  EXPECT_EQ(readText(plain + ".log").find("test mse"), std::string::npos);
+  const kt_inverse::WeightsFile w = kt_inverse::readWeights(weighted + "/ci_small.ktw");
+  const kt_inverse::WeightsFile p = kt_inverse::readWeights(plain + "/ci_small.ktw");
+  EXPECT_EQ(w.version, p.version);
+  ASSERT_EQ(w.tensors.size(), p.tensors.size());
+  for (size_t k = 0; k < p.tensors.size(); ++k) {
+    EXPECT_EQ(w.tensors[k].name, p.tensors[k].name);
+    EXPECT_EQ(w.tensors[k].shape, p.tensors[k].shape) << p.tensors[k].name;
+  }
+  const kt_inverse::trainer::TrainConfig config =
+      kt_inverse::trainer::parseTrainConfig(w.metadata.at("training_config"), "metadata");
+  EXPECT_EQ(config.loss_pair_weight, 4.0);
+  EXPECT_EQ(config.loss_common_weight, 0.5);
+  // Both weights 0 only after the overrides: refused before training, nothing written.
+  const std::string refused = kDir + "/loss_refused";
+  EXPECT_EQ(run(base + refused + " --set loss_pair_weight=0 --set loss_common_weight=0 > " + refused + ".log 2>&1"), 1);
+  EXPECT_NE(readText(refused + ".log").find("both 0"), std::string::npos) << readText(refused + ".log");
+  EXPECT_NE(::access((refused + "/loss_history.csv").c_str(), F_OK), 0);
 }
 
 }  // namespace

@@ -114,6 +114,7 @@ int main(int argc, char** argv) {
     opt.config = loadTrainConfig(opt.config_path);
     for (const auto& o : overrides) applyOverride(opt.config, o);
     if (!threads.empty()) applyOverride(opt.config, "threads=" + threads);
+    validateTrainConfig(opt.config, "the configuration with its --set overrides");
   } catch (const std::exception& e) {
     return usageError(e.what());
   }

@@ -14,6 +14,7 @@
 
 #include "kt_inverse/plot.hpp"
 #include "kt_inverse/weights_file.hpp"
+#include "tension_loss.hpp"
 #include "torch_models.hpp"
 #include "training_data.hpp"
 
@@ -210,9 +211,15 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
     say(o.str());
   }
 
+  auto loss = [&](const torch::Tensor& prediction, const torch::Tensor& target) {
+    return tensionLoss(prediction, target, c.loss_pair_weight, c.loss_common_weight);
+  };
+  const bool weighted = weightedLoss(c);
+  // The test split's loss, and its plain MSE beside it when the loss is weighted (comparable with other runs).
+  double test_mse = 0.0;
   auto evalTest = [&]() {
     torch::NoGradGuard no_grad;
-    double sum = 0.0;
+    double sum = 0.0, mse_sum = 0.0;
     // Chunks of about 1600 tokens (64 windows of 25): a chunk of 64 whole-episode sequences made the stream's
     // attention tensors ~80 MB per layer and its test loss cost as much as the epoch's training.
     const int64_t tokens_per_item = test_x.dim() == 3 ? test_x.size(1) : 1;
@@ -220,9 +227,17 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
     for (int64_t s = 0; s < n; s += chunk) {
       const int64_t len = std::min(chunk, n - s);
       torch::Tensor pred = model.forward(model.normaliseInputs(test_x.narrow(0, s, len)));
-      sum += torch::mse_loss(pred, model.normaliseTargets(test_y.narrow(0, s, len))).item<double>() * len;
+      const torch::Tensor target = model.normaliseTargets(test_y.narrow(0, s, len));
+      sum += loss(pred, target).item<double>() * len;
+      if (weighted) mse_sum += torch::mse_loss(pred, target).item<double>() * len;
     }
+    test_mse = weighted ? mse_sum / static_cast<double>(n) : sum / static_cast<double>(n);
     return sum / static_cast<double>(n);
+  };
+  auto mseNote = [&]() {
+    char note[64] = "";
+    if (weighted) std::snprintf(note, sizeof note, "  (test mse %.6f)", test_mse);
+    return std::string(note);
   };
 
   // ---- resume ----
@@ -282,7 +297,7 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
     history.push_back(r);
     char line[200];
     std::snprintf(line, sizeof line, "epoch %d/%d  test %.6f  (before training)", 0, c.epochs, r.test_loss);
-    say(line);
+    say(line + mseNote());
     writeHistory(opt, history_csv, history_png, history_title, history);
   }
 
@@ -301,11 +316,11 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
       lr = lrAt(c, (epoch - 1) * batches + b, total_steps);
       for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
       optimizer.zero_grad();
-      torch::Tensor loss = torch::mse_loss(model.forward(x), y);
-      loss.backward();
+      torch::Tensor batch_loss = loss(model.forward(x), y);
+      batch_loss.backward();
       if (c.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model.parameters(), c.grad_clip);
       optimizer.step();
-      sum += loss.item<double>() * len;
+      sum += batch_loss.item<double>() * len;
     }
     const auto t1 = std::chrono::steady_clock::now();
     EpochRecord r;
@@ -320,7 +335,7 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
     char line[200];
     std::snprintf(line, sizeof line, "epoch %d/%d  train %.6f  test %.6f  lr %.3g  time %.2f s (training %.2f s)",
                   epoch, c.epochs, r.train_loss, r.test_loss, lr, r.seconds, train_seconds);
-    say(line);
+    say(line + mseNote());
 
     // checkpoint: parameters, statistics, optimizer state, epoch, history (a temporary file renamed when complete)
     torch::serialize::OutputArchive out;

@@ -1,5 +1,6 @@
 #include "train_config.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -30,6 +31,11 @@ void setKey(TrainConfig& c, const std::string& key, const std::string& value, co
     if (field < lo) throw std::runtime_error(where + ": " + key + " must be >= " + std::to_string(lo));
   };
   auto d = [&](double& field) { field = parseNumber<double>(value, where); };
+  auto weight = [&](double& field) {
+    d(field);
+    if (!std::isfinite(field) || field < 0.0)
+      throw std::runtime_error(where + ": " + key + " must be a finite number >= 0");
+  };
   if (key == "model") {
     if (value != "window" && value != "stream" && value != "ffnn")
       throw std::runtime_error(where + ": model must be window, stream or ffnn, not '" + value + "'");
@@ -66,6 +72,10 @@ void setKey(TrainConfig& c, const std::string& key, const std::string& value, co
     d(c.beta2);
   else if (key == "grad_clip")
     d(c.grad_clip);
+  else if (key == "loss_pair_weight")
+    weight(c.loss_pair_weight);
+  else if (key == "loss_common_weight")
+    weight(c.loss_common_weight);
   else if (key == "max_train_episodes")
     i(c.max_train_episodes, 0);
   else if (key == "max_train_windows")
@@ -96,10 +106,18 @@ TrainConfig parseTrainConfig(const std::string& text, const std::string& origin)
     if (eq == std::string::npos) throw std::runtime_error(where + ": expected key = value");
     setKey(c, trim(line.substr(0, eq)), trim(line.substr(eq + 1)), where);
   }
-  if (c.model != "ffnn" && c.n_embd % c.n_head != 0)
-    throw std::runtime_error(origin + ": n_embd must be a multiple of n_head");
+  validateTrainConfig(c, origin);
   return c;
 }
+
+void validateTrainConfig(const TrainConfig& c, const std::string& origin) {
+  if (c.model != "ffnn" && c.n_embd % c.n_head != 0)
+    throw std::runtime_error(origin + ": n_embd must be a multiple of n_head");
+  if (c.loss_pair_weight == 0.0 && c.loss_common_weight == 0.0)
+    throw std::runtime_error(origin + ": loss_pair_weight and loss_common_weight are both 0 (nothing to train on)");
+}
+
+bool weightedLoss(const TrainConfig& c) { return c.loss_pair_weight != 1.0 || c.loss_common_weight != 1.0; }
 
 TrainConfig loadTrainConfig(const std::string& path) {
   std::ifstream in(path);
@@ -136,6 +154,8 @@ std::string describe(const TrainConfig& c) {
     o << " n_layer=" << c.n_layer << " n_head=" << c.n_head << " n_embd=" << c.n_embd << " block_size=" << c.block_size;
   o << " epochs=" << c.epochs << " batch_size=" << c.batch_size << " lr=" << c.lr << " min_lr=" << c.min_lr
     << " warmup_fraction=" << c.warmup_fraction << " weight_decay=" << c.weight_decay << " seed=" << c.seed;
+  if (weightedLoss(c))
+    o << " loss_pair_weight=" << c.loss_pair_weight << " loss_common_weight=" << c.loss_common_weight;
   return o.str();
 }
 
@@ -147,6 +167,7 @@ std::string toConfigText(const TrainConfig& c) {
     << "\nhidden = " << c.hidden << "\nepochs = " << c.epochs << "\nbatch_size = " << c.batch_size << "\nlr = " << c.lr
     << "\nmin_lr = " << c.min_lr << "\nwarmup_fraction = " << c.warmup_fraction << "\nweight_decay = " << c.weight_decay
     << "\nbeta1 = " << c.beta1 << "\nbeta2 = " << c.beta2 << "\ngrad_clip = " << c.grad_clip
+    << "\nloss_pair_weight = " << c.loss_pair_weight << "\nloss_common_weight = " << c.loss_common_weight
     << "\nmax_train_episodes = " << c.max_train_episodes << "\nmax_train_windows = " << c.max_train_windows
     << "\nseed = " << c.seed << "\nthreads = " << c.threads << "\n";
   return o.str();

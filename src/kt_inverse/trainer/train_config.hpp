@@ -29,6 +29,11 @@ struct TrainConfig {
   double beta1 = 0.9;
   double beta2 = 0.95;
   double grad_clip = 1.0;  // global gradient-norm clip (0 = none)
+  // loss: the MSE of the normalised tensions in the orthonormal basis of the pair differences (T1 - T3)/sqrt2,
+  // (T2 - T4)/sqrt2 and the common modes (T1 + T3)/sqrt2, (T2 + T4)/sqrt2, each group weighted (tension_loss.hpp);
+  // both 1 (the default) is the plain MSE of loss (7), computed as before
+  double loss_pair_weight = 1.0;
+  double loss_common_weight = 1.0;
   // data
   int max_train_episodes = 0;  // 0 = all train episodes
   int max_train_windows = 0;   // 0 = all
@@ -41,6 +46,11 @@ struct TrainConfig {
 // naming the file and line.
 TrainConfig parseTrainConfig(const std::string& text, const std::string& origin);
 TrainConfig loadTrainConfig(const std::string& path);
+// The checks across keys (n_embd a multiple of n_head, not both loss weights 0), after every --set too; throws
+// std::runtime_error naming `origin`.
+void validateTrainConfig(const TrainConfig& config, const std::string& origin);
+// Whether the loss is weighted (a loss weight other than 1), i.e. not the plain MSE.
+bool weightedLoss(const TrainConfig& config);
 // `name` without '/' and without ".cfg": the file <config_dir>/<name>.cfg; otherwise a path.
 std::string resolveConfigPath(const std::string& name_or_path, const std::string& config_dir);
 // Applies one "key=value" override (command line --set).
