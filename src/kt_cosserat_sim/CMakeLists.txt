@@ -11,6 +11,10 @@ add_compile_options(-Wall -Wextra)
 find_package(catkin REQUIRED COMPONENTS roscpp kt_msgs geometry_msgs visualization_msgs tf2_ros tf2_msgs sensor_msgs)
 find_package(Eigen3 REQUIRED)
 
+# The Python package kt_cosserat_sim (setup.py, python/): output_file, how the Python tools (make_calibration_samples
+# here, kt_inverse's kt_make_model) write files, with kt_output_file's rules (docs/tools.md).
+catkin_python_setup()
+
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES kt_cosserat_model kt_limb_file
@@ -206,6 +210,11 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_definitions(test_calibrate_cli PRIVATE KT_CALIBRATE_BINARY="$<TARGET_FILE:kt_calibrate>")
     add_dependencies(test_calibrate_cli kt_calibrate)
   endif()
+  # scripts/make_calibration_samples end to end (its outputs, refused targets, its inputs never written; Python
+  # unittest, like kt_add_pyunit), and the output_file module under it.
+  catkin_run_tests_target("pyunit" test_make_calibration_samples "pyunit-test_make_calibration_samples.xml"
+    COMMAND "${PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test/test_make_calibration_samples.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pyunit-test_make_calibration_samples.xml"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 endif()
 
 # ---- benchmarks ----

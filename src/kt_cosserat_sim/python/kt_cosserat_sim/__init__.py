@@ -1,0 +1,1 @@
+"""kt_cosserat_sim's Python modules, shared by the workspace's Python tools (output_file: how they write files)."""
