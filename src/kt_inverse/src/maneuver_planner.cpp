@@ -12,10 +12,17 @@
 // The choice. (1) The single command from the state: TipRefiner with its pieces bounded (ManeuverOptions::
 // single_pieces, no restarts). Reached within tip_tolerance: that is the answer (one command). (2) Otherwise the
 // maneuver: solve g(F + O, F) = r_d for x = (F, O) in R^8 (O = P - F >= 0 the overshoot), bounds F_i in [0, T_max],
-// O_i in [0, T_max - F_i]. Starts: the solved maneuvers whose tips lie nearest the goal (each with the Jacobian it
-// ended with), then the single command's answer with O = 0 (its tensions pulled from rest), at most `starts`.
-// (3) When no start reaches the goal, TipRefiner::refine (all pieces, restarts) gives today's nearest tip, and the
-// nearer of it and the best maneuver is the answer (kNearest beyond reach_tolerance).
+// O_i in [0, T_max - F_i]. O_i is not bounded further: beyond the overshoot at which tendon i's own release slides it
+// fully, its pull still moves the tip through the pulled shape that the other tendons' stuck profiles keep (a bound
+// there cut off most of the jumps' goals, 70-87 mm away). Starts, cheapest first, at most `starts`: the solved
+// maneuvers whose tips lie nearest the goal (memory_starts, each with the Jacobian it ended with); the single command's
+// answer T released onto from a pull past T and the state's stuck profiles (P = max(T, the profiles' largest
+// tensions)); then, while the goal's solves stay below max_solves, pulls and releases spread over the box as a jump
+// leaves them (P = max(a, b), F = b for uniform a, b, from a generator seeded afresh for every goal). (3) When no start
+// reaches the goal and the best maneuver is more than kFarFromGoal away, a bounded TipRefiner search (kNearestPieces
+// pieces, kNearestRestarts restarts) gives the nearest single command, and the nearer of it and the best maneuver is
+// the answer (kNearest beyond reach_tolerance). The cost of a goal is so bounded: about max_solves plus one start (at
+// most max_iterations fresh Jacobians) plus the bounded search.
 //
 // One start. Damped Gauss-Newton (Levenberg-Marquardt) with the minimum-norm step
 //   Delta = J_f^T (J_f J_f^T + lambda I)^{-1} e,   e = r_d - g(x),
@@ -23,13 +30,15 @@
 // recomputed for the others, at most 8 times). Among the 5-dimensional set of maneuvers that reach the goal this picks
 // the one nearest the start, so a walk of goals gets a walk of maneuvers (the start is the previous goal's); the
 // co-contraction, whose effect on the tip is about 1e-5 m/N, and the overshoot beyond what the goal needs are not
-// raised. A trial is accepted when |e| decreases (lambda / 10); a rejected one is retried with a fresh Jacobian, then
-// with lambda * 10. Broyden's update J <- J + (y - J s) s^T / |s|^2 after every trial. The fresh Jacobian by one-sided
+// raised. The step is cut to a trust region (largest tension change kInitialRadius, doubled after an accepted trial up
+// to kMaxRadius). A trial is accepted when |e| decreases; a rejected one is retried with a fresh Jacobian, then with
+// the radius quartered. Broyden's update J <- J + (y - J s) s^T / |s|^2 after every trial, and a fresh Jacobian after
+// an accepted trial that left more than kSlowProgress of the distance. The fresh Jacobian by one-sided
 // differences in (P, F): dg/dP_i with F fixed (2 solves each: the pull, then the release) and dg/dF_i with P fixed
 // (1 solve each, from the cached pull state), so that dg/dO_i = dg/dP_i and dg/dF_i|_O = dg/dP_i + dg/dF_i|_P: 12
 // solves. A trial costs 2 solves (the zero command is solved once per goal: the rest state the pulls start from). Ends:
-// |e| <= tip_tolerance (reached), max_iterations, or no descent with a fresh Jacobian and lambda raised kMaxDamping
-// times.
+// |e| <= tip_tolerance (reached), max_iterations, less than tip_tolerance gained by a step on a fresh Jacobian, or the
+// radius below kMinRadius (stationary: this start's nearest tip).
 #include "kt_inverse/maneuver_planner.hpp"
 
 #include <Eigen/Dense>
@@ -38,6 +47,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <random>
 #include <stdexcept>
 
 namespace kt_inverse {
@@ -61,9 +71,12 @@ constexpr double kSlowProgress = 0.5;
 // m, a best maneuver this far from the goal leaves it to TipRefiner::refine's search for the nearest tip (a goal out
 // of the workspace); closer, the maneuver's tip is the nearest one reported.
 constexpr double kFarFromGoal = 1e-3;
-// The overshoot of a start from tensions F: this fraction of its saturation (a release that slides half-way).
-constexpr double kStartOvershoot = 0.5;
 constexpr int kActiveSetPasses = 8;
+// The nearest single command of a goal no maneuver reaches: the best ranked sliding-direction pieces and restarts
+// searched (TipRefiner's full search costs thousands of solves under friction).
+constexpr int kNearestPieces = 2;
+constexpr int kNearestRestarts = 2;
+constexpr unsigned kSeed = 20261223;  // the spread starts' generator
 
 // The limb at rest: every base tension 0 and no tension in any profile (tendon_friction.hpp).
 bool atRest(const FrictionState& state) {
@@ -88,6 +101,9 @@ std::optional<std::string> validate(const ManeuverOptions& o) {
     return "single_pieces must be within [1, 16] (got " + std::to_string(o.single_pieces) + ")";
   if (o.max_iterations < 1) return "max_iterations must be at least 1 (got " + std::to_string(o.max_iterations) + ")";
   if (o.starts < 1) return "starts must be at least 1 (got " + std::to_string(o.starts) + ")";
+  if (o.memory_starts < 0 || o.memory_starts > o.starts)
+    return "memory_starts must be within [0, starts] (got " + std::to_string(o.memory_starts) + ")";
+  if (o.max_solves < 1) return "max_solves must be at least 1 (got " + std::to_string(o.max_solves) + ")";
   if (o.memory < 0) return "memory must not be negative (got " + std::to_string(o.memory) + ")";
   return std::nullopt;
 }
@@ -100,12 +116,21 @@ struct ManeuverPlanner::Impl {
         max_tension(model.max_tension),
         friction(model.tendon_friction > 0.0),
         full(model, solver, refiner_options),
-        single(model, solver, singleOptions(refiner_options, maneuver_options)) {}
+        single(model, solver, singleOptions(refiner_options, maneuver_options)),
+        bounded(model, solver, nearestOptions(refiner_options)) {}
 
   static RefinerOptions singleOptions(RefinerOptions o, const ManeuverOptions& m) {
     o.max_pieces = m.single_pieces;
     o.restarts = 0;
     o.max_iterations = std::min(o.max_iterations, m.single_iterations);
+    return o;
+  }
+
+  // The search for the nearest single command of a goal no maneuver reached, bounded (kNearestPieces,
+  // kNearestRestarts).
+  static RefinerOptions nearestOptions(RefinerOptions o) {
+    o.max_pieces = std::min(o.max_pieces, kNearestPieces);
+    o.restarts = std::min(o.restarts, kNearestRestarts);
     return o;
   }
 
@@ -122,40 +147,25 @@ struct ManeuverPlanner::Impl {
     Vector3d tip;
     FrictionState pulled;  // after P
     FrictionState after;   // after the last command
-    Vector4d saturation;   // N, the overshoot beyond which a release slides tendon i fully (file comment)
   };
-
-  // O_i beyond which the release of tendon i from P_i to F_i slides it along its whole length: F_i e^{+mu theta_L} =
-  // P_i e^{-mu theta_L}, theta_L from the pulled profile's tip tension P_i(L) = P_i e^{-mu theta_L}. Beyond it the
-  // tip no longer depends on O_i (flat: Gauss-Newton would stall there).
-  Vector4d saturation(const Vector8d& x, const FrictionState& pulled) const {
-    Vector4d bound = Vector4d::Constant(max_tension);
-    if (pulled.profile.empty()) return bound;
-    const Vector4d P = pull(x);
-    for (int i = 0; i < 4; ++i) {
-      const double tip_tension = pulled.profile.back()(i);
-      if (P(i) > 0.0 && tip_tension > 0.0) bound(i) = x(i) * ((P(i) / tip_tension) * (P(i) / tip_tension) - 1.0);
-    }
-    return bound;
-  }
 
   static Vector4d pull(const Vector8d& x) { return x.head<4>() + x.tail<4>(); }
 
-  // The upper bounds of x at p: F_i <= T_max - O_i, O_i <= min(T_max - F_i, the saturation).
-  Vector8d upper(const Vector8d& x, const Vector4d& saturation) const {
+  // The upper bounds of x at p: F_i <= T_max - O_i, O_i <= T_max - F_i.
+  Vector8d upper(const Vector8d& x) const {
     Vector8d u;
     for (int i = 0; i < 4; ++i) {
       u(i) = max_tension - x(4 + i);
-      u(4 + i) = std::min(max_tension - x(i), saturation(i));
+      u(4 + i) = max_tension - x(i);
     }
     return u;
   }
 
-  // x within its bounds: F in [0, T_max], O in [0, min(T_max - F, saturation)].
-  Vector8d clamp(Vector8d x, const Vector4d& saturation) const {
+  // x within its bounds: F in [0, T_max], O in [0, T_max - F].
+  Vector8d clamp(Vector8d x) const {
     for (int i = 0; i < 4; ++i) {
       x(i) = std::clamp(x(i), 0.0, max_tension);
-      x(4 + i) = std::clamp(x(4 + i), 0.0, std::min(max_tension - x(i), std::max(saturation(i), 0.0)));
+      x(4 + i) = std::clamp(x(4 + i), 0.0, max_tension - x(i));
     }
     return x;
   }
@@ -183,7 +193,6 @@ struct ManeuverPlanner::Impl {
     if (!f) return std::nullopt;
     p.tip = *f;
     p.after = p.pulled;
-    p.saturation = saturation(x, p.pulled);
     return release(goal, x, p);
   }
 
@@ -268,17 +277,23 @@ struct ManeuverPlanner::Impl {
       const Vector3d e = goal.r_d - p.tip;
       const double distance = e.norm();
       if (distance <= o.tip_tolerance) break;
-      Vector8d delta = step(J, e, lambda, p.x, upper(p.x, p.saturation));
+      Vector8d delta = step(J, e, lambda, p.x, upper(p.x));
       const double length = delta.lpNorm<Eigen::Infinity>();
       if (length > radius) delta *= radius / length;
-      const Vector8d x = clamp(p.x + delta, p.saturation);
+      const Vector8d x = clamp(p.x + delta);
       const Vector8d s = x - p.x;
       std::optional<Point> q;
       if (s.squaredNorm() > 0.0) q = evaluate(goal, x);
       if (q) J += ((q->tip - p.tip) - J * s) * s.transpose() / s.squaredNorm();
       if (q && (goal.r_d - q->tip).norm() < distance) {
         // Slow progress on a Broyden-updated Jacobian: measure it afresh (Gauss-Newton then converges fast).
-        const bool slow = (goal.r_d - q->tip).norm() > kSlowProgress * distance;
+        const double next = (goal.r_d - q->tip).norm();
+        const bool slow = next > kSlowProgress * distance;
+        // Less than tip_tolerance gained on a fresh Jacobian: stationary (the nearest tip of this start).
+        if (fresh && distance - next < o.tip_tolerance) {
+          p = *q;
+          break;
+        }
         p = *q;
         fresh = false;
         radius = std::min(2.0 * radius, kMaxRadius);
@@ -297,6 +312,15 @@ struct ManeuverPlanner::Impl {
       if (radius < kMinRadius) break;  // stationary
     }
     return {p, J};
+  }
+
+  // A start from the commands [0, P, F] (x = (F, P - F), clamped into the bounds).
+  template <class Keep>
+  bool startFrom(Goal& goal, const Vector4d& P, const Vector4d& F, int& iterations, const Keep& keep) {
+    Vector8d x;
+    x << F, P - F;
+    const std::optional<Point> p = evaluate(goal, clamp(x));
+    return p && keep(run(goal, *p, Jacobian::Zero(), false, iterations));
   }
 
   void remember(const Point& p, const Jacobian& J) {
@@ -327,7 +351,7 @@ struct ManeuverPlanner::Impl {
     // Starts: the solved maneuvers nearest the goal, then the single command pulled from rest.
     std::vector<std::size_t> order(memory.size());
     for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-    const std::size_t nearest = std::min<std::size_t>(order.size(), static_cast<std::size_t>(m.starts));
+    const std::size_t nearest = std::min<std::size_t>(order.size(), static_cast<std::size_t>(m.memory_starts));
     std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(nearest), order.end(),
                       [&](std::size_t a, std::size_t b) {
                         return (memory[a].tip - r_d).squaredNorm() < (memory[b].tip - r_d).squaredNorm();
@@ -350,24 +374,25 @@ struct ManeuverPlanner::Impl {
       reached = keep(run(goal, *p, start.J, true, iterations));
     }
     if (!reached && used < m.starts) {
-      // The single command's tensions pulled from rest, then released from an overshoot half-way to saturation.
-      Vector8d x0 = Vector8d::Zero();
-      x0.head<4>() =
-          (answer.status == RefineStatus::kSolverFailed ? T0 : answer.tensions).cwiseMax(0.0).cwiseMin(max_tension);
-      for (const auto& pair : {std::array<int, 2>{0, 2}, std::array<int, 2>{1, 3}}) {
-        // Without co-contraction (the single command's may be large against its own stuck profiles).
-        const double common = std::min(x0(pair[0]), x0(pair[1]));
-        x0(pair[0]) -= common;
-        x0(pair[1]) -= common;
+      ++used;
+      // The single command's answer T released onto from a pull past both T and the state's stuck profiles (their
+      // largest tension, a lower bound of the pull that left them): the maneuver that the state and T approximate.
+      const Vector4d T = answer.status == RefineStatus::kSolverFailed ? T0 : answer.tensions;
+      Vector4d P = T;
+      for (const auto& point : state.profile) P = P.cwiseMax(point);
+      reached = startFrom(goal, P.cwiseMin(max_tension), T.cwiseMax(0.0).cwiseMin(max_tension), iterations, keep);
+    }
+    // Starts spread over the box, as a jump would leave them (a pull past, a release onto a uniform draw; seeded per
+    // goal, so that the answer depends on the goal and the memory only), while the budget lasts.
+    std::mt19937 random(kSeed);
+    std::uniform_real_distribution<double> uniform(0.0, max_tension);
+    for (; !reached && used < m.starts && goal.solves < m.max_solves; ++used) {
+      Vector4d P, F;
+      for (int i = 0; i < 4; ++i) {
+        P(i) = uniform(random);
+        F(i) = uniform(random);
       }
-      if (const std::optional<Point> pulled = evaluate(goal, x0)) {
-        // Released to 0 N a tendon's profile is 0 whatever it was pulled to: no overshoot for a slack tendon.
-        for (int i = 0; i < 4; ++i) x0(4 + i) = x0(i) > 0.0 ? kStartOvershoot * pulled->saturation(i) : 0.0;
-        std::optional<Point> p = evaluate(goal, clamp(x0, pulled->saturation));
-        if (p) {
-          reached = keep(run(goal, *p, Jacobian::Zero(), false, iterations));
-        }
-      }
+      reached = startFrom(goal, P.cwiseMax(F), F, iterations, keep);
     }
     solves += goal.solves;
     if (best) {
@@ -377,7 +402,7 @@ struct ManeuverPlanner::Impl {
       if (reached) remember(*best, best_J);
       if (!reached && distance > kFarFromGoal) {
         // Today's nearest tip of a single command (every piece, restarts), against the nearest maneuver.
-        RefineResult nearest_single = full.refine(r_d, T0, T_prev, state);
+        RefineResult nearest_single = bounded.refine(r_d, T0, T_prev, state);
         solves += nearest_single.solves;
         iterations += nearest_single.iterations;
         if (nearest_single.status != RefineStatus::kSolverFailed && nearest_single.distance <= distance) {
@@ -414,7 +439,7 @@ struct ManeuverPlanner::Impl {
   ManeuverOptions m;
   double max_tension;
   bool friction;
-  TipRefiner full, single;
+  TipRefiner full, single, bounded;
   std::vector<Memory> memory;
   std::size_t next_slot = 0;
 };
