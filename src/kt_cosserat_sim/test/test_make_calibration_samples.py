@@ -4,7 +4,9 @@ kt_inverse's kt_make_model (python/kt_cosserat_sim/output_file.py): a normal run
 link, a FIFO or an existing file (without --force) at an output's name, and its own --limb input as an output (by
 name, through a link or a hard link), are refused before anything is written, the files there untouched; a run
 after each refusal works. No ROS graph; kt_forward and the module come from the devel space."""
+import errno
 import os
+import resource
 import shutil
 import stat
 import subprocess
@@ -184,6 +186,20 @@ class OutputFile(unittest.TestCase):
             output_file.write_file(path, fail, force=True)
         self.assertEqual(read(path), b'old\n')
         self.assertEqual(os.listdir(self.tmp), ['f.txt'])
+
+    def test_a_file_too_large_is_an_error_naming_it_and_keeps_the_old_file(self):
+        path = os.path.join(self.tmp, 'big.csv')
+        output_file.write_text(path, 'old\n')
+        limit = resource.getrlimit(resource.RLIMIT_FSIZE)
+        resource.setrlimit(resource.RLIMIT_FSIZE, (4096, limit[1]))  # `ulimit -f 4`: EFBIG, SIGXFSZ ignored
+        try:
+            with self.assertRaises(OSError) as raised:
+                output_file.write_text(path, 'x' * 10000, force=True)
+        finally:
+            resource.setrlimit(resource.RLIMIT_FSIZE, limit)
+        self.assertEqual((raised.exception.errno, raised.exception.filename), (errno.EFBIG, path))
+        self.assertEqual(read(path), b'old\n')
+        self.assertEqual(os.listdir(self.tmp), ['big.csv'])
 
     def test_a_copy_onto_its_source_is_refused(self):
         path = os.path.join(self.tmp, 'f.txt')

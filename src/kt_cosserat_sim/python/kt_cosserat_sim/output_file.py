@@ -92,7 +92,8 @@ def _publish(temporary, path, force, inputs, other_outputs):
 
 def write_file(path, fill, force=False, inputs=(), other_outputs=()):
     """Writes path: fill(f) writes the whole content to f, a binary file open on the temporary. Raises Refused
-    (output_problem's reason) or the OSError of a failed write, after removing the temporary."""
+    (output_problem's reason) or the OSError of a failed write (its filename path when the system named none),
+    after removing the temporary."""
     problem = output_problem(path, force, inputs, other_outputs)
     if problem:
         raise Refused(problem)
@@ -107,9 +108,11 @@ def write_file(path, fill, force=False, inputs=(), other_outputs=()):
             f.flush()
             os.fsync(f.fileno())
         _publish(temporary, path, force, inputs, other_outputs)
-    except BaseException:
+    except BaseException as e:
         if os.path.lexists(temporary):  # gone once published (a signal may come just after)
             os.unlink(temporary)
+        if isinstance(e, OSError) and e.filename is None:
+            e.filename = path  # a failed write() names no file
         raise
 
 
