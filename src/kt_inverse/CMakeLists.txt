@@ -260,6 +260,10 @@ if(benchmark_FOUND)
 else()
   message(STATUS "kt_inverse: Google Benchmark (libbenchmark-dev) not found, kt_inverse_bench not built")
 endif()
+# kt_warm_start_bench: kt_ik's loop on goal files with the guess from a model or none, solves and time per goal
+# (docs/exact_ik.md, "Warm starts under friction"); built on request: --target kt_warm_start_bench
+add_executable(kt_warm_start_bench EXCLUDE_FROM_ALL bench/warm_start_bench.cpp)
+target_link_libraries(kt_warm_start_bench kt_ik_tools)
 
 # ---- tests ----
 if(CATKIN_ENABLE_TESTING)
