@@ -10,7 +10,9 @@
 // released profile meets the stuck one moves smoothly with F_i; at F_i = P_i the release slope is one-sided).
 //
 // The choice. (1) The single command from the state: TipRefiner with its pieces bounded (ManeuverOptions::
-// single_pieces, no restarts). Reached within tip_tolerance: that is the answer (one command). (2) Otherwise the
+// single_pieces, no restarts). Reached within tip_tolerance: that is the answer (one command). It is tried first with
+// single_first or an empty memory, else after the memory's starts (on a walk the previous maneuver, Broyden-updated,
+// reaches the next goal in about 15 solves, the single command's search costs 40-90 and mostly fails). (2) The
 // maneuver: solve g(F + O, F) = r_d for x = (F, O) in R^8 (O = P - F >= 0 the overshoot), bounds F_i in [0, T_max],
 // O_i in [0, T_max - F_i]. O_i is not bounded further: beyond the overshoot at which tendon i's own release slides it
 // fully, its pull still moves the tip through the pulled shape that the other tendons' stuck profiles keep (a bound
@@ -338,15 +340,29 @@ struct ManeuverPlanner::Impl {
                         const FrictionState& state) {
     Goal goal;
     goal.r_d = r_d;
-    RefineResult answer = single.refine(r_d, T0, T_prev, state);
-    int solves = answer.solves, iterations = answer.iterations;
-    if (answer.status == RefineStatus::kReached && answer.distance <= o.tip_tolerance) return answer;
+    // The single command (file comment: first, or after the memory's starts).
+    RefineResult answer;
+    bool single_tried = false;
+    int solves = 0, iterations = 0;
+    const auto trySingle = [&] {
+      answer = single.refine(r_d, T0, T_prev, state);
+      single_tried = true;
+      solves += answer.solves;
+      iterations += answer.iterations;
+      return answer.status == RefineStatus::kReached && answer.distance <= o.tip_tolerance;
+    };
+    const auto singleAnswer = [&] {
+      answer.solves = solves + goal.solves;
+      answer.iterations = iterations;
+      return answer;
+    };
+    if ((m.single_first || memory.empty()) && trySingle()) return answer;
 
     const bool from_rest = atRest(state);
     goal.rest = state;
     if (!from_rest && !solve(goal, Vector4d::Zero(), state, goal.rest)) {
-      answer.solves = solves + goal.solves;
-      return answer;
+      if (!single_tried) trySingle();
+      return singleAnswer();
     }
     // Starts: the solved maneuvers nearest the goal, then the single command pulled from rest.
     std::vector<std::size_t> order(memory.size());
@@ -373,6 +389,7 @@ struct ManeuverPlanner::Impl {
       if (!p) continue;
       reached = keep(run(goal, *p, start.J, true, iterations));
     }
+    if (!reached && !single_tried && trySingle()) return singleAnswer();
     if (!reached && used < m.starts) {
       ++used;
       // The single command's answer T released onto from a pull past both T and the state's stuck profiles (their
@@ -401,7 +418,7 @@ struct ManeuverPlanner::Impl {
       reached = reached || distance <= o.reach_tolerance;
       if (reached) remember(*best, best_J);
       if (!reached && distance > kFarFromGoal) {
-        // Today's nearest tip of a single command (every piece, restarts), against the nearest maneuver.
+        // The nearest tip of a single command (a bounded search), against the nearest maneuver.
         RefineResult nearest_single = bounded.refine(r_d, T0, T_prev, state);
         solves += nearest_single.solves;
         iterations += nearest_single.iterations;

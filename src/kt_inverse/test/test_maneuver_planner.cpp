@@ -87,8 +87,8 @@ TEST(ManeuverPlanner, TheZeroCommandPutsTheLimbAtRestWhateverItsHistory) {
 
 // Goals made by another history (a walk of all four tensions and jumps, the tips by a solver carrying that history's
 // friction state), from rest: the planner reaches more of them within tip_tolerance than the single command from its
-// own state does (TipRefiner, every piece), more than half (measured: 10 of 16 against 7), and every answer, maneuver or not, replays command by
-// command on an independent limb to the tip and the friction state it reports.
+// own state does (TipRefiner, every piece), all but at most one (measured: 16 of 16 against 7), and every answer,
+// maneuver or not, replays command by command on an independent limb to the tip and the friction state it reports.
 TEST(ManeuverPlanner, GoalsOfAnotherHistoryAreReachedByManeuvers) {
   const kt_cosserat_sim::LimbModel model = withFriction(0.2);
   std::mt19937 random(3);
@@ -126,7 +126,7 @@ TEST(ManeuverPlanner, GoalsOfAnotherHistoryAreReachedByManeuvers) {
     previous = r.tensions;
   }
   EXPECT_GT(reached, single_reached);
-  EXPECT_GT(2 * reached, static_cast<int>(goals.size())) << single_reached;
+  EXPECT_GE(reached, static_cast<int>(goals.size()) - 1) << single_reached;
   EXPECT_GT(maneuvers, 0);
 }
 
@@ -149,6 +149,33 @@ TEST(ManeuverPlanner, TheTipOfAManeuverIsReachedFromAnotherState) {
   EXPECT_LE(r.distance, o.reach_tolerance);
   expectManeuverShape(r, false);
   EXPECT_LE((limb.apply(r) - goal).norm(), o.reach_tolerance + 1e-8);
+}
+
+// Goals of co-contracted jumps, [0, max(A, B), B] in effect, whose overshoot exceeds the one at which a tendon's own
+// release slides it fully (tendon 2 pulled to 4.3 N and released to 0.1 N, tendon 4 from 9.6 N to 0.6 N): the pull
+// still moves the tip through the other tendons' stuck profiles, so such a goal is reached, from rest and from another
+// state, with no memory of solved maneuvers.
+TEST(ManeuverPlanner, GoalsPastTheOvershootThatSlidesATendonFullyAreReached) {
+  const kt_cosserat_sim::LimbModel model = withFriction(0.2);
+  const RefinerOptions o;
+  const std::vector<std::pair<Vector4d, Vector4d>> jumps{
+      {Vector4d(0.760, 4.326, 2.445, 9.084), Vector4d(2.040, 0.115, 4.269, 5.691)},
+      {Vector4d(1.614, 8.673, 4.702, 9.597), Vector4d(4.997, 7.530, 5.551, 0.614)}};
+  for (const auto& [A, B] : jumps) {
+    Limb other(model);
+    other.apply(A);
+    const Vector3d goal = other.apply(B);
+    for (const bool from_rest : {true, false}) {
+      Limb limb(model);
+      if (!from_rest) limb.apply(Vector4d(0, 3, 6, 1));
+      const FrictionState state = limb.state();
+      ManeuverPlanner planner(model, kSolver, o, ManeuverOptions{});
+      const RefineResult r = planner.plan(goal, B, state.base_tensions, state);
+      EXPECT_EQ(r.status, RefineStatus::kReached) << A.transpose() << " then " << B.transpose() << ": " << r.distance;
+      expectManeuverShape(r, from_rest);
+      EXPECT_LE((limb.apply(r) - goal).norm(), o.reach_tolerance + 1e-8);
+    }
+  }
 }
 
 // Maneuvers off, and any limb without friction: TipRefiner's answer, bit for bit, one command.
@@ -181,33 +208,26 @@ TEST(ManeuverPlanner, AnUnreachableGoalGetsItsNearestTip) {
   EXPECT_FALSE(r.reachable);
   EXPECT_GT(r.distance, 0.1);
   EXPECT_NEAR((limb.apply(r) - goal).norm(), r.distance, 1e-8);
+  // The search is bounded: max_solves, the start under way and the bounded search for the nearest single command
+  // (measured: 2750 solves).
+  EXPECT_LE(r.solves, 3 * ManeuverOptions{}.max_solves) << r.solves;
 }
 
 TEST(ManeuverPlanner, RejectsBadOptionsAndInput) {
   const kt_cosserat_sim::LimbModel model = withFriction(0.2);
-  for (const auto& [field, bad] : std::vector<std::pair<std::string, ManeuverOptions>>{{"single_pieces",
-                                                                                        [] {
-                                                                                          ManeuverOptions o;
-                                                                                          o.single_pieces = 0;
-                                                                                          return o;
-                                                                                        }()},
-                                                                                       {"max_iterations",
-                                                                                        [] {
-                                                                                          ManeuverOptions o;
-                                                                                          o.max_iterations = 0;
-                                                                                          return o;
-                                                                                        }()},
-                                                                                       {"starts",
-                                                                                        [] {
-                                                                                          ManeuverOptions o;
-                                                                                          o.starts = 0;
-                                                                                          return o;
-                                                                                        }()},
-                                                                                       {"memory", [] {
-                                                                                          ManeuverOptions o;
-                                                                                          o.memory = -1;
-                                                                                          return o;
-                                                                                        }()}}) {
+  const auto with = [](auto set) {
+    ManeuverOptions o;
+    set(o);
+    return o;
+  };
+  for (const auto& [field, bad] : std::vector<std::pair<std::string, ManeuverOptions>>{
+           {"single_pieces", with([](ManeuverOptions& o) { o.single_pieces = 0; })},
+           {"max_iterations", with([](ManeuverOptions& o) { o.max_iterations = 0; })},
+           {"starts", with([](ManeuverOptions& o) { o.starts = 0; })},
+           {"memory_starts", with([](ManeuverOptions& o) { o.memory_starts = o.starts + 1; })},
+           {"memory_starts", with([](ManeuverOptions& o) { o.memory_starts = -1; })},
+           {"max_solves", with([](ManeuverOptions& o) { o.max_solves = 0; })},
+           {"memory", with([](ManeuverOptions& o) { o.memory = -1; })}}) {
     try {
       ManeuverPlanner planner(model, kSolver, RefinerOptions{}, bad);
       ADD_FAILURE() << field << " accepted";

@@ -36,6 +36,9 @@ struct ManeuverOptions {
   int single_pieces = 1;
   /// Iterations per stage of the single-command attempt (RefinerOptions::max_iterations, at most).
   int single_iterations = 8;
+  /// The single command is tried before the maneuvers (fewer commands where it reaches, more solves); false: after the
+  /// starts from solved maneuvers (before them while none is solved).
+  bool single_first = false;
   /// Gauss-Newton iterations of one maneuver start.
   int max_iterations = 40;
   /// Solved maneuvers nearest to the goal tried as starts (the first starts).
@@ -64,7 +67,8 @@ class ManeuverPlanner {
 
   /// The commands that put the tip on r_d (m, limb_base) from the friction state `state`, T0 the guess and T_prev the
   /// previous command (TipRefiner::refine's meaning). Without friction, or with maneuvers off, TipRefiner::refine's
-  /// answer. Otherwise: the single command when it reaches the goal within tip_tolerance, else an approach maneuver
+  /// answer. Otherwise: the single command when it reaches the goal within tip_tolerance (tried before the maneuvers
+  /// or after the starts from solved maneuvers: ManeuverOptions::single_first), else an approach maneuver
   /// (RefineResult::approach holds the commands before the last; the zero command is left out when `state` is at
   /// rest already, the release when F = P), else, when no maneuver reaches the goal either, TipRefiner::refine's
   /// nearest answer or the nearest maneuver, whichever is nearer (status kNearest). `solves` counts every forward
