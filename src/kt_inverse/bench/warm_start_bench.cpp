@@ -8,6 +8,7 @@
 // applying the commands included), the mean distance (N) from the guess to the goal's last command, and how many
 // goals got the first warm start's last command to the bit. Measured figures: docs/exact_ik.md ("Warm starts").
 //   kt_warm_start_bench --warm-start previous|zeros|MODEL [--warm-start ...] [kt_ik's flags] --goals FILE [...]
+#include <sys/stat.h>
 #include <time.h>
 #include <algorithm>
 
@@ -109,29 +110,41 @@ int main(int argc, char** argv) {
   if (!args.options.refine || args.options.nearest || !args.options.model_file.empty())
     return usage(program, "the bench measures the refinement; give the models as --warm-start");
   try {
+    // Everything read and loaded before the first row: a bad file or model stops the bench at once.
+    constexpr std::size_t kMaxLines = 100000;
     std::vector<std::vector<std::string>> goal_lines;
     for (const std::string& file : goal_files) {
+      struct stat st {};
+      if (::stat(file.c_str(), &st) != 0 || !S_ISREG(st.st_mode))
+        throw std::runtime_error(file + ": not a regular file");
       std::ifstream in(file);
       if (!in) throw std::runtime_error("cannot read " + file);
       goal_lines.emplace_back();
-      for (std::string line; std::getline(in, line);) goal_lines.back().push_back(line);
+      for (std::string line; std::getline(in, line);) {
+        if (goal_lines.back().size() == kMaxLines)
+          throw std::runtime_error(file + ": more than " + std::to_string(kMaxLines) + " lines");
+        goal_lines.back().push_back(line);
+      }
+    }
+    std::vector<std::unique_ptr<TensionPredictor>> guesses;
+    for (const std::string& warm_start : warm_starts) {
+      if (warm_start == "previous" || warm_start == "zeros") {
+        guesses.push_back(std::make_unique<FixedGuess>(warm_start == "previous"));
+      } else {
+        cli::IkOptions with_model = args.options;
+        with_model.model_file = warm_start;
+        const auto [path, kind] = cli::resolveModel(with_model);
+        guesses.push_back(kt_inverse::loadPredictor(path, kind));
+      }
     }
     std::printf(
         "| goals | warm start | goals | within 0.05 mm | unreachable | commands | solves median / mean / p99 "
         "| ms median / mean / p99 | CPU ms median / mean / p99 | guess to answer | as the first |\n"
         "|:--|:--|--:|--:|--:|--:|:--|:--|:--|--:|--:|\n");
     std::vector<std::vector<Eigen::Vector4d>> first;  // the first warm start's last command per goal, per file
-    for (const std::string& warm_start : warm_starts) {
-      std::unique_ptr<TensionPredictor> guess;
-      if (warm_start == "previous" || warm_start == "zeros") {
-        guess = std::make_unique<FixedGuess>(warm_start == "previous");
-      } else {
-        cli::IkOptions with_model = args.options;
-        with_model.model_file = warm_start;
-        const auto [path, kind] = cli::resolveModel(with_model);
-        guess = kt_inverse::loadPredictor(path, kind);
-      }
-      auto timed = std::make_unique<TimedPredictor>(std::move(guess));
+    for (std::size_t w = 0; w < warm_starts.size(); ++w) {
+      const std::string& warm_start = warm_starts[w];
+      auto timed = std::make_unique<TimedPredictor>(std::move(guesses[w]));
       TimedPredictor& timer = *timed;
       kt_inverse::IkRollout rollout = cli::makeIkRollout(std::move(timed), args.options);
       for (std::size_t f = 0; f < goal_files.size(); ++f) {
