@@ -206,6 +206,12 @@ if(CATKIN_ENABLE_TESTING)
   if(TARGET test_kt_inverse_closed_loop)
     target_link_libraries(test_kt_inverse_closed_loop kt_inverse_closed_loop GTest::gtest_main)
   endif()
+  # The closed loop on hysteretic limbs, measured (inverse_node.md, "Tendon friction"):
+  #   devel/lib/kt_inverse/kt_inverse_closed_loop_bench --limb stiff|mu03 --goals 40
+  add_executable(kt_inverse_closed_loop_bench EXCLUDE_FROM_ALL test/bench_closed_loop_friction.cpp)
+  target_link_libraries(kt_inverse_closed_loop_bench kt_inverse_closed_loop)
+  set_target_properties(kt_inverse_closed_loop_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY
+                        ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
   # No master: the status and reason of kt/ik_result (makeIkResult), the exact-IK parameters' validation.
   catkin_add_gtest(test_kt_inverse_ik_result test/test_ik_result.cpp)
   if(TARGET test_kt_inverse_ik_result)

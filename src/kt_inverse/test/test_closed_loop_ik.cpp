@@ -4,6 +4,7 @@
 // tips), a strongly bent goal near the stiffer limb's fold included; an unreachable goal is reported with its nearest
 // distance; bad input changes nothing. The errors per step are written to the test log (the mismatch figures).
 #include "closed_loop_ik.hpp"
+#include "friction_goals.hpp"
 
 #include "kt_cosserat_sim/forward_solver.hpp"
 
@@ -198,6 +199,51 @@ TEST(ClosedLoopIk, WithFrictionTheIkModelCarriesTheStateOfItsCommands) {
   EXPECT_FALSE(sameState(ik.frictionState(), kt_cosserat_sim::FrictionState{}));
   ik.reset();
   EXPECT_TRUE(sameState(ik.frictionState(), kt_cosserat_sim::FrictionState{}));
+}
+
+// Hysteretic limbs that differ from the IK model (mu 0.2 with Young's modulus x1.2; mu 0.3 with the nominal one; the
+// IK model at mu 0.2 and nominal): goals that limb reaches after other histories (friction_goals.hpp: releases and
+// pulls, jumps, walk steps) are reached within 0.5 mm in at most 10 commands, approach maneuvers included, driven as
+// the executor drives the IK (a plan is sent whole, each command answered by the limb's tip). The full measurement
+// is kt_inverse_closed_loop_bench (inverse_node.md).
+TEST(ClosedLoopIk, HystereticLimbsReachTheirGoalsWithinHalfAMillimetreInTenCommands) {
+  for (const bool stiff : {true, false}) {
+    LimbModel model, limb_model;
+    model.tendon_friction = 0.2;
+    limb_model.tendon_friction = stiff ? 0.2 : 0.3;
+    if (stiff) limb_model.material.youngs_modulus *= 1.2;
+    ClosedLoopIk ik(loadPredictor(shippedModelPath(ModelKind::kFfnn)), model, SolverOptions{}, RefinerOptions{},
+                    FeedbackOptions{}, ManeuverOptions{}, 10);
+    auto limb = kt_cosserat_sim::makeForwardSolver(limb_model, SolverOptions{});
+    test::FrictionGoals goals(limb_model, 1);
+    Eigen::Vector4d T = Eigen::Vector4d::Zero();
+    Eigen::Vector3d tip = limb->solve(T).tipPosition();
+    int reached = 0, maneuvers = 0;
+    for (int g = 0; g < 4; ++g) {
+      const Eigen::Vector3d goal = goals.next();
+      int sent = 0;
+      double error = 0.0;
+      std::printf("%s, goal %d: error after each command, mm:", stiff ? "mu 0.2, E x1.2" : "mu 0.3", g);
+      do {
+        const bool mid_plan = ik.pending() > 0;
+        T = ik.predict(tip, T, goal);
+        if (mid_plan || ik.pending() > 0) {
+          EXPECT_GT(ik.last()->maneuvers, 0) << "a plan of several commands";
+        }
+        tip = limb->solve(T).tipPosition();
+        error = (tip - goal).norm();
+        ++sent;
+        std::printf(" %.3f", 1e3 * error);
+      } while (error > 5e-4 && (sent < 10 || ik.pending() > 0));
+      std::printf("\n");
+      EXPECT_LE(sent, 10);
+      EXPECT_EQ(ik.last()->corrections, sent - 1);
+      reached += error <= 5e-4 ? 1 : 0;
+      maneuvers += ik.last()->maneuvers;
+    }
+    EXPECT_GE(reached, 3) << (stiff ? "E x1.2" : "mu 0.3");
+    EXPECT_GT(maneuvers, 0) << "these goals need approach maneuvers";
+  }
 }
 
 }  // namespace

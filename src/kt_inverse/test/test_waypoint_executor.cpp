@@ -151,6 +151,40 @@ TEST(WaypointExecutor, StopsAfterTheLastStep) {
   EXPECT_EQ(f.state.calls, 2);
 }
 
+// A plan of three commands (an approach maneuver) with one step per waypoint: every command is sent, each after a
+// state that answers the one before, and only then does the step count end the waypoint; a tip within tolerance
+// still ends it at once.
+TEST(WaypointExecutor, APlanOfSeveralCommandsIsSentWholeInOrder) {
+  FakeState state;
+  int pending = 0;
+  WaypointExecutor executor(std::make_unique<FakePredictor>(state), stampOnly(), [&] { return pending; });
+  executor.onMeasurement(measurement(0.6, 0), 1);
+  pending = 2;  // the predictor's plan after its first command
+  const auto first = executor.addWaypoints({waypoint(0.3, 7)}, 10);
+  ASSERT_TRUE(first && first->command);
+  EXPECT_FALSE(executor.onMeasurement(measurement(0.5, 10), 11).command) << "not stamped after the command";
+  const auto second = executor.onMeasurement(measurement(0.5, 12), 13);
+  ASSERT_TRUE(second.command);
+  EXPECT_EQ(second.command->step, 2);
+  pending = 1;
+  const auto third = executor.onMeasurement(measurement(0.5, 14), 15);
+  ASSERT_TRUE(third.command);
+  EXPECT_EQ(third.command->step, 3);
+  pending = 0;
+  const auto end = executor.onMeasurement(measurement(0.5, 16), 17);
+  EXPECT_FALSE(end.command);
+  ASSERT_TRUE(end.finished_error);
+  EXPECT_EQ(end.ended_steps, 3);
+  EXPECT_EQ(state.calls, 3);
+  // Within tolerance mid-plan: the waypoint ends.
+  pending = 2;
+  ASSERT_TRUE(executor.addWaypoints({waypoint(0.3, 20)}, 21)->command);
+  const auto reached = executor.onMeasurement(measurement(0.3, 22), 23);
+  EXPECT_FALSE(reached.command);
+  ASSERT_TRUE(reached.finished_error);
+  EXPECT_EQ(reached.ended_steps, 1);
+}
+
 TEST(WaypointExecutor, OnlyTheStateWithTheCommandedTensionsAnswersACommand) {
   Fixture f(ExecutorOptions{});
   f.executor.onMeasurement(measurement(0.6, 5), 6);

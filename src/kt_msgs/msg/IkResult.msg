@@ -19,6 +19,9 @@ float64 nearest_distance          # m, the smallest |model tip - goal| of the go
 geometry_msgs/Point measured_tip  # the tip measured after the last command, m
 float64 error                     # m, |measured_tip - goal|
 float64[4] tension                # the last command, N
-int32 steps                       # commands sent for this goal (1: no correction; each further one a correction)
+int32 steps                       # commands sent for this goal, an approach maneuver's included (1: no correction)
+bool maneuver                     # an approach maneuver was needed (tendon friction: several commands, e.g. release
+                                  # to rest, pull past, release onto the goal; inverse_node.md)
+int32 maneuvers                   # approach maneuvers planned for this goal (the first plan's and the corrections')
 uint8 status                      # REACHED, NOT_REACHED, UNREACHABLE, FAILED or REJECTED
 string message                    # the reason, for anything but REACHED

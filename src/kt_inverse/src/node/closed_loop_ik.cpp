@@ -1,5 +1,8 @@
 #include "closed_loop_ik.hpp"
 
+#include <Eigen/LU>
+#include <Eigen/SVD>
+
 #include <algorithm>
 #include <stdexcept>
 #include <utility>
@@ -13,18 +16,27 @@ std::unique_ptr<TensionPredictor> checked(std::unique_ptr<TensionPredictor> gues
   return guess;
 }
 
+int checkedCommands(int max_commands) {
+  if (max_commands < 1) throw std::invalid_argument("ClosedLoopIk: max_commands must be at least 1");
+  return max_commands;
+}
+
 }  // namespace
 
 ClosedLoopIk::ClosedLoopIk(std::unique_ptr<TensionPredictor> guess, const kt_cosserat_sim::LimbModel& model,
                            const kt_cosserat_sim::SolverOptions& solver, const RefinerOptions& refiner,
-                           const FeedbackOptions& feedback)
+                           const FeedbackOptions& feedback, const ManeuverOptions& maneuvers, int max_commands)
     : guess_(checked(std::move(guess))),
-      refiner_(model, solver, refiner),
-      corrector_(feedback, refiner_.maxTension()) {}
+      planner_(model, solver, refiner, maneuvers),
+      refiner_(planner_.refiner()),
+      corrector_(feedback, refiner_.maxTension()),
+      friction_on_(model.tendon_friction > 0.0),
+      max_commands_(checkedCommands(max_commands)) {}
 
 void ClosedLoopIk::reset() {
   guess_->reset();
   corrector_.reset();
+  pending_.clear();
   last_.reset();
   friction_ = kt_cosserat_sim::FrictionState{};
 }
@@ -33,7 +45,13 @@ Eigen::Vector4d ClosedLoopIk::predict(const Eigen::Vector3d& r, const Eigen::Vec
   if (!r.allFinite() || !T.allFinite() || !r_d.allFinite()) {
     throw std::invalid_argument("ClosedLoopIk: the measured state or the goal is not finite");
   }
-  last_ = last_ && last_->goal == r_d ? correction(r) : first(r, T, r_d);
+  if (last_ && last_->goal == r_d) {
+    IkStep next = !pending_.empty() ? sendPending(*last_) : friction_on_ ? frictionCorrection(r) : correction(r);
+    ++next.corrections;
+    last_ = next;
+  } else {
+    last_ = first(r, T, r_d);
+  }
   return last_->tensions;
 }
 
@@ -41,18 +59,46 @@ IkStep ClosedLoopIk::first(const Eigen::Vector3d& r, const Eigen::Vector4d& T, c
   const double max_tension = refiner_.maxTension();
   const Eigen::Vector4d guess = clampTensions(guess_->predict(r, T, r_d), max_tension);
   const Eigen::Vector4d previous = last_ ? last_->tensions : clampTensions(T, max_tension);
-  const RefineResult refined = refiner_.refine(r_d, guess, previous, friction_);
+  pending_.clear();
+  secant_ = Eigen::Matrix3d::Identity();
+  secant_model_.reset();
+  const RefineResult refined = planner_.plan(r_d, guess, previous, friction_);
   if (refined.status == RefineStatus::kSolverFailed) {
     throw std::runtime_error("the IK model could not be solved: " + refined.message);
   }
-  friction_ = refined.friction_state;
   IkStep step;
   step.goal = r_d;
-  step.tensions = refined.tensions;
-  step.model_tip = refined.tip;
   step.status = refined.status;
   step.reachable = refined.reachable;
   step.nearest_distance = refined.distance;
+  if (!friction_on_) {
+    friction_ = refined.friction_state;
+    step.tensions = refined.tensions;
+    step.model_tip = refined.tip;
+    return step;
+  }
+  step.maneuvers = refined.maneuver() ? 1 : 0;
+  queue(refined);
+  return sendPending(step);
+}
+
+void ClosedLoopIk::queue(const RefineResult& plan) {
+  pending_.assign(plan.approach.begin(), plan.approach.end());
+  pending_.push_back(plan.tensions);
+}
+
+IkStep ClosedLoopIk::sendPending(IkStep step) {
+  const Eigen::Vector4d T = pending_.front();
+  kt_cosserat_sim::FrictionState after;
+  const std::optional<Eigen::Vector3d> tip = refiner_.tip(T, friction_, &after);
+  if (!tip) throw std::runtime_error("the IK model could not be solved for a command of the plan");
+  // Only now: a throw above leaves the plan, the state and the goal as they were.
+  pending_.pop_front();
+  friction_ = after;
+  step.tensions = T;
+  step.model_tip = *tip;
+  step.pending = static_cast<int>(pending_.size());
+  if (pending_.empty()) step.nearest_distance = std::min(step.nearest_distance, (*tip - step.goal).norm());
   return step;
 }
 
@@ -73,7 +119,6 @@ IkStep ClosedLoopIk::correction(const Eigen::Vector3d& r) {
   const double distance = (*tip - step.goal).norm();
   step.nearest_distance = std::min(step.nearest_distance, distance);
   step.reachable = step.reachable || distance <= refiner_.options().reach_tolerance;
-  ++step.corrections;
   return step;
 }
 
@@ -94,6 +139,41 @@ TipJacobian ClosedLoopIk::modelJacobian(const Eigen::Vector4d& at, const Eigen::
     J.col(pair) = sign * (*moved - tip) / step;
   }
   return J;
+}
+
+IkStep ClosedLoopIk::frictionCorrection(const Eigen::Vector3d& r) {
+  IkStep step = *last_;
+  const double error = (step.goal - r).norm();
+  if (secant_model_) {
+    // Broyden's update of B ~ d(measured tip) / d(model tip) from the last two commands (B = I: the measured offset).
+    const Eigen::Vector3d dt = step.model_tip - *secant_model_, dm = r - secant_measured_;
+    if (dt.norm() > kMinSecantMove) {
+      const Eigen::Matrix3d B = secant_ + (dm - secant_ * dt) * dt.transpose() / dt.squaredNorm();
+      const Eigen::Vector3d sigma = Eigen::JacobiSVD<Eigen::Matrix3d>(B).singularValues();
+      if (B.allFinite() && sigma(0) <= kMaxSecantGain && sigma(2) >= kMinSecantGain) secant_ = B;
+    }
+  }
+  secant_model_ = step.model_tip;
+  secant_measured_ = r;
+  // Newton's step on the limb's response to the model tip: the model tip that should put the limb's on the goal.
+  const Eigen::Vector3d target = step.model_tip + secant_.partialPivLu().solve(step.goal - r);
+  const int sent = step.corrections + 1;
+  // A single command from the state the limb is in first; when its model tip cannot come close to the target
+  // (the stuck profiles bound what one command reaches), an approach maneuver, if the goal has the commands left.
+  const RefineResult single = refiner_.refine(target, step.tensions, step.tensions, friction_);
+  if (single.status == RefineStatus::kSolverFailed) {
+    throw std::runtime_error("the IK model could not be solved for a correction: " + single.message);
+  }
+  if (!(single.distance <= std::max(refiner_.options().reach_tolerance, kSingleCommandMiss * error))) {
+    const RefineResult plan = planner_.plan(target, step.tensions, step.tensions, friction_);
+    if (plan.status != RefineStatus::kSolverFailed && plan.reachable && sent + plan.commands() <= max_commands_) {
+      step.maneuvers += plan.maneuver() ? 1 : 0;
+      queue(plan);
+      return sendPending(step);
+    }
+  }
+  pending_.assign(1, single.tensions);
+  return sendPending(step);  // the nearest single command when no maneuver fits
 }
 
 Eigen::Vector2d ClosedLoopIk::coContraction(const Eigen::Vector4d& T) const {

@@ -12,18 +12,33 @@
 //   corrected command, for the report.
 // A goal sent twice in a row therefore continues correcting, which is what a repeated set-point asks for.
 // With tendon friction (the IK model's tendon_friction > 0) the IK model carries the friction state of the commands
-// returned (each one advances it; reset() puts it back at rest, the limb's state at start-up): the refinement, the
-// model tip of a correction and the corrector's first Jacobian are taken from it. Without friction nothing changes.
+// returned (each one advances it; reset() puts it back at rest, the limb's state at start-up), and:
+// - a goal's first call plans with a ManeuverPlanner from that state: the single refined command, or an approach
+//   maneuver (release to rest, pull past, release onto the goal) whose commands the following calls return in order,
+//   one per call (each answered by a measured state, as every command is); pending() says how many are left;
+// - a correction aims the IK model where the limb's tip should go: the model's tips and the limb's measured ones
+//   after the same commands differ by an offset that changes slowly with the command, so the next model target is
+//   t = model tip + B^-1 (goal - measured tip), B ~ d(measured tip) / d(model tip) learnt by Broyden's update from
+//   the identity (the plain offset) over the goal's commands. The IK model then plans t from the state the limb is in
+//   (every sliding direction and stuck profile known to it): a single command (TipRefiner), or, when no single
+//   command comes close to t and the goal has the commands left (max_commands), an approach maneuver.
+// Why not ClosedLoopCorrector's steps in tension space: at each tendon's base tension the limb's response has a kink
+// (releasing first slides only the tendon's part near the base), so its secant learns a slope the next step may not
+// have, a step back does not give back its tip, and a single command's tips from a stuck state lie on a surface
+// that the limb's goal may be off; the IK model knows the kinks, and with maneuvers it reaches a volume around it.
+// Without friction nothing of this runs: the commands are exactly those without it (the planner is then TipRefiner).
 // last() tells what the model side of the last command was (the node's kt/ik_result and markers).
 #pragma once
 
 #include "closed_loop_corrector.hpp"
 
+#include "kt_inverse/maneuver_planner.hpp"
 #include "kt_inverse/tension_predictor.hpp"
 #include "kt_inverse/tip_refiner.hpp"
 
 #include <Eigen/Core>
 
+#include <deque>
 #include <memory>
 #include <optional>
 
@@ -38,15 +53,20 @@ struct IkStep {
   RefineStatus status = RefineStatus::kSolverFailed;    // of the goal's refinement (its first command)
   bool reachable = false;                               // the goal is reachable on the model
   double nearest_distance = 0.0;  // m, the smallest |model tip - goal| of this goal's commands (see predict)
-  int corrections = 0;            // commands of this goal after its first
+  int corrections = 0;            // commands of this goal after its first (maneuvers' included)
+  int maneuvers = 0;              // approach maneuvers planned for this goal (first plan and re-plans)
+  int pending = 0;                // commands of the goal's plan not yet returned
 };
 
 class ClosedLoopIk : public TensionPredictor {
  public:
-  /// Throws std::invalid_argument for a null guess, an invalid model / solver / refiner / feedback set.
+  /// Throws std::invalid_argument for a null guess, an invalid model / solver / refiner / feedback / maneuver set or
+  /// max_commands below 1. max_commands (with friction): the commands a goal may use, a re-plan's included (the
+  /// first plan's are sent whatever their number).
   ClosedLoopIk(std::unique_ptr<TensionPredictor> guess, const kt_cosserat_sim::LimbModel& model,
                const kt_cosserat_sim::SolverOptions& solver, const RefinerOptions& refiner,
-               const FeedbackOptions& feedback);
+               const FeedbackOptions& feedback, const ManeuverOptions& maneuvers = ManeuverOptions{},
+               int max_commands = 10);
 
   ModelKind kind() const override { return guess_->kind(); }
   /// Resets the learned model's history, the corrector's mismatch estimate, the goal and the IK model's friction state
@@ -59,6 +79,9 @@ class ClosedLoopIk : public TensionPredictor {
   Eigen::Vector4d predict(const Eigen::Vector3d& r, const Eigen::Vector4d& T, const Eigen::Vector3d& r_d) override;
 
   const std::optional<IkStep>& last() const { return last_; }
+  /// Commands of the current goal's plan still to be returned (an approach maneuver under way): the goal must not
+  /// end on its step count before they are sent.
+  int pending() const { return static_cast<int>(pending_.size()); }
   /// The IK model's friction state after the commands returned so far (at rest after construction and reset()).
   const kt_cosserat_sim::FrictionState& frictionState() const { return friction_; }
 
@@ -66,8 +89,23 @@ class ClosedLoopIk : public TensionPredictor {
   // Tension step of the Jacobian's finite differences, N (tip steps of 0.05 to 0.15 mm, far above the solver's
   // 1e-9 m noise, small against the surface's curvature).
   static constexpr double kJacobianStep = 1e-3;
+  // With friction: a model tip that moved less than this (m) gives no secant (noise); B's singular values are kept
+  // within [kMinSecantGain, kMaxSecantGain] (a limb that responds five times more, or less, than its model is not a
+  // mismatch to learn); a correction's single command that leaves its model tip farther than kSingleCommandMiss times
+  // the measured error from the target gives way to a maneuver (chosen by measurement, inverse_node.md).
+  static constexpr double kMinSecantMove = 1e-6;
+  static constexpr double kMinSecantGain = 0.2;
+  static constexpr double kMaxSecantGain = 5.0;
+  static constexpr double kSingleCommandMiss = 0.2;
   IkStep first(const Eigen::Vector3d& r, const Eigen::Vector4d& T, const Eigen::Vector3d& r_d);
   IkStep correction(const Eigen::Vector3d& r);
+  // With friction: the correction on the last command's piece, or a re-plan (file comment).
+  IkStep frictionCorrection(const Eigen::Vector3d& r);
+  // The plan's commands queued; false for a plan that failed.
+  void queue(const RefineResult& plan);
+  // The next queued command returned: the IK model's tip for it from friction_, which it advances.
+  IkStep sendPending(IkStep step);
+
   // d tip / d (T1 - T3, T2 - T4) of the IK model at `at` (its tip `tip`, the command that left friction_), by forward
   // differences from friction_.
   TipJacobian modelJacobian(const Eigen::Vector4d& at, const Eigen::Vector3d& tip);
@@ -75,8 +113,17 @@ class ClosedLoopIk : public TensionPredictor {
   Eigen::Vector2d coContraction(const Eigen::Vector4d& T) const;
 
   std::unique_ptr<TensionPredictor> guess_;
-  TipRefiner refiner_;
+  ManeuverPlanner planner_;  // TipRefiner's answers without friction
+  TipRefiner& refiner_;      // planner_'s
   ClosedLoopCorrector corrector_;
+  bool friction_on_;  // the IK model has tendon friction
+  int max_commands_;
+  std::deque<Eigen::Vector4d> pending_;  // the plan's commands not yet returned
+  // With friction, the goal's B ~ d(measured tip) / d(model tip) (Broyden, from I) and the last pair it was updated
+  // from.
+  Eigen::Matrix3d secant_ = Eigen::Matrix3d::Identity();
+  std::optional<Eigen::Vector3d> secant_model_;
+  Eigen::Vector3d secant_measured_ = Eigen::Vector3d::Zero();
   std::optional<IkStep> last_;
   kt_cosserat_sim::FrictionState friction_;  // of the IK model, after the commands returned
 };

@@ -32,6 +32,8 @@ kt_msgs::IkResult makeIkResult(const WaypointOutcome& o, double tolerance, const
   msg.error = (o.measured_tip - o.waypoint.target).norm();
   for (int i = 0; i < 4; ++i) msg.tension[i] = o.tension(i);
   msg.steps = o.steps;
+  msg.maneuvers = o.model ? o.model->maneuvers : 0;
+  msg.maneuver = msg.maneuvers > 0;
   std::ostringstream why;
   why.precision(4);
   if (o.failure) {

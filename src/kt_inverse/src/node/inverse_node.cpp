@@ -92,7 +92,8 @@ class InverseNode {
  public:
   InverseNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const InverseNodeParameters& params)
       : params_(params),
-        executor_(makeInverseModel(params, closed_loop_, limb_check_), params.executorOptions()),
+        executor_(makeInverseModel(params, closed_loop_, limb_check_), params.executorOptions(),
+                  [this] { return closed_loop_ ? closed_loop_->pending() : 0; }),
         tf_listener_(tf_buffer_) {
     // Latched: a command is a set-point, and a limb that connects after it was published (at start-up, the first
     // goal can beat the limb's connection) must still receive it.

@@ -133,7 +133,10 @@ std::unique_ptr<TensionPredictor> makeInverseModel(const InverseNodeParameters& 
   if (!p.refine) return learned;
   kt_cosserat_sim::LimbModel model = p.model;
   model.max_tension = p.max_tension;  // the box of the refinement
-  auto ik = std::make_unique<ClosedLoopIk>(std::move(learned), model, p.solver, p.refiner, p.feedback);
+  ManeuverOptions maneuvers;
+  maneuvers.enabled = p.maneuvers;
+  auto ik = std::make_unique<ClosedLoopIk>(std::move(learned), model, p.solver, p.refiner, p.feedback, maneuvers,
+                                           p.steps_per_waypoint);
   closed_loop = ik.get();
   return ik;
 }
@@ -176,6 +179,7 @@ InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh) {
   }
   r.get("feedback/gain", p.feedback.gain);
   r.get("feedback/max_step", p.feedback.max_step);
+  r.get("maneuvers", p.maneuvers);
   kt_cosserat_sim::SolverKind solver_kind = kt_cosserat_sim::SolverKind::kTwoStage;
   kt_cosserat_sim::limb_sim::readLimbModel(r, private_nh, "model/", p.model, p.solver, solver_kind);
   if (solver_kind != kt_cosserat_sim::SolverKind::kTwoStage) {

@@ -45,6 +45,9 @@ struct InverseNodeParameters {
   bool refine = true;
   RefinerOptions refiner;
   FeedbackOptions feedback;
+  // With tendon friction: approach maneuvers (several commands per goal, ManeuverPlanner); off where intermediate
+  // motion is not allowed (every goal then gets single commands).
+  bool maneuvers = true;
   // The IK model: the limb as kt_inverse_node believes it is, read from ~model/ with limb.yaml's keys (absent ones:
   // the library's defaults, which are limb.yaml's); apart from limb_sim_node's, so that a mismatch can be set up.
   // Its max_tension is the node's max_tension (the box of the refinement).

@@ -55,8 +55,12 @@ std::optional<std::string> goalProblem(const Eigen::Vector3d& target, double max
   return std::nullopt;
 }
 
-WaypointExecutor::WaypointExecutor(std::unique_ptr<TensionPredictor> predictor, const ExecutorOptions& options)
-    : predictor_(std::move(predictor)), options_(checked(options)), queue_(options.queue_size) {
+WaypointExecutor::WaypointExecutor(std::unique_ptr<TensionPredictor> predictor, const ExecutorOptions& options,
+                                   PendingCommands pending)
+    : predictor_(std::move(predictor)),
+      options_(checked(options)),
+      pending_(std::move(pending)),
+      queue_(options.queue_size) {
   if (!predictor_) throw std::invalid_argument("WaypointExecutor needs a predictor");
   answers_.reserve(static_cast<std::size_t>(options_.average_samples));
   scratch_.reserve(static_cast<std::size_t>(options_.average_samples));
@@ -92,7 +96,8 @@ WaypointExecutor::Result WaypointExecutor::onMeasurement(const Measurement& m, s
     for (int i = 0; i < 3; ++i) latest_->tip(i) = median([i](const Measurement& a) { return a.tip(i); });
     for (int i = 0; i < 4; ++i) latest_->tension(i) = median([i](const Measurement& a) { return a.tension(i); });
     const double error = (latest_->tip - active_->target).norm();
-    if (error > options_.tolerance && steps_done_ < options_.steps_per_waypoint) {
+    const bool plan_left = pending_ && pending_() > 0;
+    if (error > options_.tolerance && (steps_done_ < options_.steps_per_waypoint || plan_left)) {
       step(now_ns, result);
       return result;
     }

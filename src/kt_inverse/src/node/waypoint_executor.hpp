@@ -23,6 +23,11 @@
 // here, not in the sensor path: only the executor knows which states describe the limb after one command; a
 // moving average over the stream would mix the shapes before and after it.
 //
+// A plan of several commands (an approach maneuver of ClosedLoopIk under tendon friction) is sent in order, each
+// command answered by a state before the next, as every step is: while `pending` (a function given at construction)
+// reports commands of the plan still to send, the waypoint does not end on its step count (it still ends when the tip
+// is within tolerance).
+//
 // A model step that fails (the predictor throws, or returns non-finite tensions against its contract) abandons its
 // waypoint and nothing is commanded; the predictor leaves its history as before the failed step, so one bad step
 // cannot degrade the goals after it.
@@ -38,6 +43,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <deque>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -89,8 +95,13 @@ std::optional<std::string> goalProblem(const Eigen::Vector3d& target, double max
 
 class WaypointExecutor {
  public:
-  /// Throws std::invalid_argument for a null predictor or options out of range.
-  WaypointExecutor(std::unique_ptr<TensionPredictor> predictor, const ExecutorOptions& options);
+  /// Commands of the predictor's current plan still to be sent (ClosedLoopIk::pending).
+  using PendingCommands = std::function<int()>;
+
+  /// Throws std::invalid_argument for a null predictor or options out of range. `pending` (may be empty: none ever)
+  /// is asked after each answered command.
+  WaypointExecutor(std::unique_ptr<TensionPredictor> predictor, const ExecutorOptions& options,
+                   PendingCommands pending = {});
 
   /// What a call produced: a command to publish, a finished waypoint's tracking error, a model error (the
   /// waypoint was abandoned), how many queued waypoints were dropped to make room (a whole request), a request
@@ -133,6 +144,7 @@ class WaypointExecutor {
 
   std::unique_ptr<TensionPredictor> predictor_;
   ExecutorOptions options_;
+  PendingCommands pending_;
   GoalQueue<std::vector<Waypoint>> queue_;  // requests
   std::deque<Waypoint> current_;            // the current request's waypoints after active_
   std::size_t queued_ = 0;                  // waypoints in current_ and queue_
