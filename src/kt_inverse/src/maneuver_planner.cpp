@@ -68,8 +68,10 @@ constexpr double kInitialDamping = 1e-6;  // lambda relative to the mean eigenva
 constexpr double kInitialRadius = 1.0;
 constexpr double kMaxRadius = 4.0;
 constexpr double kMinRadius = 1e-4;
-// A step that leaves more than this fraction of the distance is slow progress: the Jacobian is measured afresh.
-constexpr double kSlowProgress = 0.5;
+// A step that leaves more than this fraction of the distance is slow progress: the Jacobian is measured afresh. Near
+// 1: Broyden's steps, 2 solves each, mostly gain less than half and still cost less than a fresh Jacobian (12 solves;
+// measured: 41 solves per walk goal against 67 at 0.5, 36 at 1 but more jump goals missed).
+constexpr double kSlowProgress = 0.95;
 // m, a best maneuver this far from the goal leaves it to TipRefiner::refine's search for the nearest tip (a goal out
 // of the workspace); closer, the maneuver's tip is the nearest one reported.
 constexpr double kFarFromGoal = 1e-3;
