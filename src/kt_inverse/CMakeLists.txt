@@ -249,8 +249,9 @@ if(CATKIN_ENABLE_TESTING)
     add_dependencies(tests test_ik_result)
   endif()
   # The model trained for another limb than the IK model's: the "model limb" WARN, goals still reached.
+  # A hysteretic limb (tendon friction 0.2 with E x1.2): goals of other histories, approach maneuvers.
   foreach(test_file inverse_node_mismatch_stiff inverse_node_mismatch_soft inverse_node_ik_result
-                    inverse_node_model_limb)
+                    inverse_node_model_limb inverse_node_friction_stiff)
     add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_ik_result limb_sim_node)
   endforeach()
 endif()

@@ -4,8 +4,10 @@
 // a NaN goal answered with nothing, the node's check of its model's limb against its IK model.
 //   ~limb_youngs_modulus (Pa): the simulated limb's, to compute goals it reaches (its tips for known tensions)
 //   ~max_commands: the commands a goal may take (1 + correction steps)
+//   ~limb_tendon_friction: the simulated limb's mu (Friction.*: its goals are tips after other histories)
 //   ~model_limb_difference: the parameter the node's "model limb" status names (WARN), or "" (the default) when
 //                           the model was trained for its IK model's limb (OK)
+#include "../friction_goals.hpp"
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "rostest_support.hpp"
 
@@ -214,6 +216,38 @@ TEST(Mismatch, GoalsOfTheLimbAreReachedWithinHalfAMillimetreInFiveCorrections) {
     ASSERT_TRUE(tip.has_value());
     EXPECT_LE((*tip - goal).norm(), 5e-4) << "the limb's own state";
   }
+}
+
+// A hysteretic limb: goals it reaches after other histories (friction_goals.hpp), each within 0.5 mm in at most
+// max_commands commands, approach maneuvers included, for at least two of four (the share over many goals is
+// kt_inverse_closed_loop_bench's, inverse_node.md: the outcome of one goal turns on solver digits); every command of a goal is published
+// with its stamp and counted in steps, and the results say when a maneuver was needed.
+TEST(Friction, GoalsOfOtherHistoriesAreReachedWithApproachManeuvers) {
+  ASSERT_TRUE(harness->waitForNode());
+  ros::NodeHandle pnh("~");
+  int max_commands = 10;
+  pnh.getParam("max_commands", max_commands);
+  kt_cosserat_sim::LimbModel limb;
+  pnh.getParam("limb_youngs_modulus", limb.material.youngs_modulus);
+  pnh.getParam("limb_tendon_friction", limb.tendon_friction);
+  kt_inverse::test::FrictionGoals goals(limb, 1);
+  int reached = 0, with_maneuver = 0;
+  for (int g = 0; g < 4; ++g) {
+    const Eigen::Vector3d goal = goals.next();
+    const ros::Time stamp = harness->sendGoal(goal);
+    const std::optional<kt_msgs::IkResult> result = harness->resultFor(stamp, ros::Duration(120.0));
+    ASSERT_TRUE(result.has_value()) << "no kt/ik_result for goal " << goal.transpose();
+    std::printf("goal %d (%.4f %.4f %.4f): %d command(s), %d maneuver(s), error %.4f mm, status %u %s\n", g, goal.x(),
+                goal.y(), goal.z(), result->steps, result->maneuvers, 1e3 * result->error, result->status,
+                result->message.c_str());
+    EXPECT_LE(result->steps, max_commands);
+    EXPECT_EQ(harness->commandsFor(stamp), static_cast<std::size_t>(result->steps));
+    EXPECT_EQ(result->maneuver, result->maneuvers > 0);
+    reached += result->status == kt_msgs::IkResult::REACHED && result->error <= 5e-4 ? 1 : 0;
+    with_maneuver += result->maneuver ? 1 : 0;
+  }
+  EXPECT_GE(reached, 2);
+  EXPECT_GT(with_maneuver, 0) << "these goals need approach maneuvers";
 }
 
 TEST(IkResult, UnreachableGoalIsReportedWithTheNearestDistance) {
