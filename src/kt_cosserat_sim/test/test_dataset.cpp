@@ -20,6 +20,7 @@
 #include <cstring>
 #include <fstream>
 #include <numeric>
+#include <random>
 #include <set>
 #include <sstream>
 
@@ -590,8 +591,7 @@ TEST(DatasetHdf5, RoundTripsIncludingFailedSteps) {
   rmdir(dir.c_str());
 }
 
-// Format 3: /mode per episode, read back; a file without it (format 2 and before) is of its root attribute's mode;
-// a code that names no protocol is refused.
+// /mode per episode (since format 3), read back; a code that names no protocol is refused, a file without /mode too.
 TEST(DatasetHdf5, StoresTheModeOfEachEpisode) {
   DatasetConfig config = smallConfig();
   config.mode = TensionMode::kMixture;
@@ -620,16 +620,12 @@ TEST(DatasetHdf5, StoresTheModeOfEachEpisode) {
   } catch (const std::runtime_error& e) {
     EXPECT_EQ(path + ": /mode holds 4, not one of 0 iid, 1 walk, 2 point_to_point, 3 reversal", e.what());
   }
-  for (const char* former : {"walk", "uniform"}) {
-    {
-      H5::H5File file(path, H5F_ACC_RDWR);
-      if (file.nameExists("mode")) file.unlink("mode");
-      H5::Group root = file.openGroup("/");
-      root.removeAttr("mode");
-      H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
-      root.createAttribute("mode", type, H5::DataSpace(H5S_SCALAR)).write(type, std::string(former));
-    }
-    EXPECT_EQ(std::vector<std::uint8_t>(12, std::string(former) == "walk" ? 1 : 0), readDatasetHdf5(path).mode);
+  H5::H5File(path, H5F_ACC_RDWR).unlink("mode");
+  try {
+    readDatasetHdf5(path);
+    ADD_FAILURE() << "a file without /mode was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(path + ": no /mode", std::string(e.what()));
   }
   Dataset bad = dataset;
   bad.mode[3] = 5;
@@ -650,10 +646,15 @@ TEST(DatasetHdf5, ReportsAnUnwritablePath) {
 // A few hundred bytes can declare an extent of 4e18 values (chunked storage, never written): the reader refuses it
 // before allocating, instead of asking for exabytes.
 TEST(DatasetHdf5, RefusesADeclaredExtentBeyondWhatKtDatasetWrites) {
+  DatasetConfig config = smallConfig();
+  config.episodes = 2;
+  config.steps = 3;
   const std::string dir = temporaryDirectory();
   const std::string path = dir + "/crafted.h5";
+  writeDatasetHdf5({path, false, {}, false}, generateDataset(config), config);
   {
-    H5::H5File file(path, H5F_ACC_TRUNC);
+    H5::H5File file(path, H5F_ACC_RDWR);
+    file.unlink("tensions");
     const hsize_t dims[3] = {1000000000ULL, 1000000000ULL, 4};
     const hsize_t chunk[3] = {1, 1, 4};
     H5::DSetCreatPropList layout;
@@ -669,6 +670,114 @@ TEST(DatasetHdf5, RefusesADeclaredExtentBeyondWhatKtDatasetWrites) {
   }
   std::remove(path.c_str());
   rmdir(dir.c_str());
+}
+
+// Each array as kt_dataset writes it, or refused before anything is allocated: values declared but never stored
+// (they read as fill values: a file of a few hundred bytes gave 320 MB of zeros), values behind a filter (a few
+// compressed bytes can expand to gigabytes), another type, another shape, a /limb_yaml above its bound.
+TEST(DatasetHdf5, RefusesArraysNotStoredAsKtDatasetWritesThem) {
+  DatasetConfig config = smallConfig();
+  config.episodes = 2;
+  config.steps = 3;
+  const Dataset dataset = generateDataset(config);
+  const std::string dir = temporaryDirectory();
+  const std::string path = dir + "/set.h5";
+  auto replaced = [&](const char* name, const H5::DataType& type, const H5::DataSpace& space,
+                      const H5::DSetCreatPropList& layout) {
+    writeDatasetHdf5({path, true, {}, false}, dataset, config);
+    H5::H5File file(path, H5F_ACC_RDWR);
+    file.unlink(name);
+    return file.createDataSet(name, type, space, layout);
+  };
+  auto error = [&] {
+    try {
+      readDatasetHdf5(path);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(read)");
+  };
+  const hsize_t steps[2] = {2, 3}, chunk[2] = {1, 3}, values[3] = {2, 3, 4}, rest[1] = {1000};
+  H5::DSetCreatPropList chunked;
+  chunked.setChunk(2, chunk);
+  replaced("residual", H5::PredType::IEEE_F64LE, H5::DataSpace(2, steps), chunked);
+  EXPECT_NE(std::string::npos, error().find(path + ": /residual does not store its 6 values in the file")) << error();
+
+  H5::DSetCreatPropList deflated;
+  const hsize_t tension_chunk[3] = {1, 3, 4};
+  deflated.setChunk(3, tension_chunk);
+  deflated.setDeflate(9);
+  replaced("tensions", H5::PredType::IEEE_F64LE, H5::DataSpace(3, values), deflated)
+      .write(dataset.tensions.data(), H5::PredType::NATIVE_DOUBLE);
+  EXPECT_NE(std::string::npos, error().find(path + ": /tensions does not store its 24 values")) << error();
+
+  replaced("iterations", H5::PredType::IEEE_F64LE, H5::DataSpace(2, steps), H5::DSetCreatPropList::DEFAULT);
+  EXPECT_EQ(path + ": /iterations is not of 4-byte integer values", error());
+
+  const std::vector<double> many(1000, 0.5);
+  replaced("rest_tip", H5::PredType::IEEE_F64LE, H5::DataSpace(1, rest), H5::DSetCreatPropList::DEFAULT)
+      .write(many.data(), H5::PredType::NATIVE_DOUBLE);
+  EXPECT_EQ(path + ": /rest_tip has an unexpected shape", error());
+
+  const std::string long_text(kMaxLimbYamlBytes + 1, '#');
+  const H5::StrType long_string(H5::PredType::C_S1, long_text.size());
+  replaced("limb_yaml", long_string, H5::DataSpace(H5S_SCALAR), H5::DSetCreatPropList::DEFAULT)
+      .write(long_text, long_string);
+  EXPECT_EQ(path + ": /limb_yaml is not a fixed-length string of at most 65536 bytes", error());
+
+  writeDatasetHdf5({path, true, {}, false}, dataset, config);
+  EXPECT_TRUE(bitwiseEqual(dataset.tensions, readDatasetHdf5(path).tensions));
+  runProcess("rm -rf '" + dir + "'", "");
+}
+
+// 30 bytes of a small file set to random values (seeds 0-299) or 30 of its bits flipped (300-399): each damaged file
+// is read or refused with an error, never a crash or a hang. The reader of format 3 crashed or hung at seeds 163
+// and 289 (in libhdf5's global heap, H5HG_read, reading the variable-length limb_yaml; and a 5 s calloc of a buffer
+// the damaged file declared). Each read runs in a child process, so that a crash or a hang (10 s) fails this test
+// with its seed instead of ending it.
+TEST(DatasetHdf5, DamagedFilesAreAnErrorNeverACrash) {
+  DatasetConfig config;
+  config.episodes = 3;
+  config.steps = 4;
+  config.seed = 7;
+  const Dataset dataset = generateDataset(config);
+  const std::string image = encodeDatasetHdf5(dataset, config);
+  const std::string dir = temporaryDirectory();
+  const std::string path = dir + "/damaged.h5";
+  int read = 0, refused = 0;
+  for (int seed = 0; seed < 400; ++seed) {
+    std::mt19937 random(static_cast<std::mt19937::result_type>(seed));
+    std::string bytes = image;
+    for (int k = 0; k < 30; ++k) {
+      const std::size_t at = random() % bytes.size();
+      if (seed < 300) {
+        bytes[at] = static_cast<char>(random());
+      } else {
+        bytes[at] = static_cast<char>(bytes[at] ^ (1 << (random() % 8)));
+      }
+    }
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      alarm(10);
+      try {
+        readDatasetHdf5(path);
+        _exit(0);
+      } catch (const std::runtime_error&) {
+        _exit(1);
+      }
+    }
+    int status = 0;
+    ASSERT_EQ(pid, waitpid(pid, &status, 0));
+    ASSERT_TRUE(WIFEXITED(status)) << "seed " << seed << ": signal " << WTERMSIG(status);
+    ++(WEXITSTATUS(status) == 0 ? read : refused);
+  }
+  EXPECT_GT(refused, 350);
+  EXPECT_GT(read, 0);  // e.g. a changed tension value
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << image;
+  EXPECT_TRUE(bitwiseEqual(dataset.tip_position, readDatasetHdf5(path).tip_position));
+  runProcess("rm -rf '" + dir + "'", "");
 }
 
 TEST(DatasetValues, RejectsImplausibleTensionsAndTips) {
@@ -763,7 +872,13 @@ TEST(KtDatasetBinary, SmallRunGivesAReadableFileWithTheDocumentedLayout) {
   long long version = 0;
   root.openAttribute("format_version").read(H5::PredType::NATIVE_LLONG, &version);
   EXPECT_EQ(kDatasetFormatVersion, version);
-  EXPECT_EQ(toLimbYaml(LimbFile{}), stringAttribute(root, "limb_yaml"));  // the defaults, as the run used them
+  H5::DataSet limb = file.openDataSet("limb_yaml");
+  std::string limb_text;
+  limb.read(limb_text, limb.getStrType());
+  EXPECT_EQ(toLimbYaml(LimbFile{}), limb_text);  // the defaults, as the run used them
+  EXPECT_EQ("text", stringAttribute(limb, "units"));
+  EXPECT_FALSE(root.attrExists("limb_yaml"));
+  EXPECT_FALSE(root.attrExists("rest_tip"));
   file.close();
   EXPECT_EQ(toLimbYaml(LimbFile{}), dataset.limb_yaml);
 
@@ -891,9 +1006,9 @@ TEST(KtDatasetBinary, StoresTheLimbFileOfTheRunAndReadsItBack) {
   runProcess("rm -rf '" + dir + "'", "");
 }
 
-// Files of format version 1 have no limb_yaml: they still load, with an empty limb_yaml. A limb_yaml that is not a
-// limb file is refused with the file named.
-TEST(DatasetHdf5, AFileWithoutALimbLoadsAndABrokenLimbIsRefused) {
+// A file of format 3 or older (its limb a root attribute, no /limb_yaml) is refused as one; a /limb_yaml that is not
+// a limb file is refused with the file named.
+TEST(DatasetHdf5, AnOlderFormatAndABrokenLimbAreRefused) {
   DatasetConfig config = smallConfig();
   config.episodes = 2;
   config.steps = 3;
@@ -901,23 +1016,30 @@ TEST(DatasetHdf5, AFileWithoutALimbLoadsAndABrokenLimbIsRefused) {
   const std::string dir = temporaryDirectory();
   const std::string path = dir + "/set.h5";
   writeDatasetHdf5({path, false, {}, false}, dataset, config);
+  auto error = [&] {
+    try {
+      readDatasetHdf5(path);
+    } catch (const std::runtime_error& e) {
+      return std::string(e.what());
+    }
+    return std::string("(read)");
+  };
   {
     H5::H5File file(path, H5F_ACC_RDWR);
-    file.openGroup("/").removeAttr("limb_yaml");
-  }
-  EXPECT_EQ("", readDatasetHdf5(path).limb_yaml);
-  {
-    H5::H5File file(path, H5F_ACC_RDWR);
-    H5::Group root = file.openGroup("/");
+    file.unlink("limb_yaml");
     H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
-    root.createAttribute("limb_yaml", type, H5::DataSpace(H5S_SCALAR)).write(type, std::string("material: [1"));
+    file.openGroup("/").createAttribute("limb_yaml", type, H5::DataSpace(H5S_SCALAR)).write(type, toLimbYaml({}));
   }
-  try {
-    readDatasetHdf5(path);
-    ADD_FAILURE() << "a broken limb_yaml was read";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string::npos, std::string(e.what()).find(path + ": attribute limb_yaml: malformed YAML"))
-        << e.what();
+  EXPECT_EQ(path +
+                ": no /limb_yaml: a dataset of format 3 or older, whose limb is an attribute, which this reader "
+                "does not read (write it again with kt_dataset)",
+            error());
+  {
+    H5::H5File file(path, H5F_ACC_RDWR);
+    const std::string broken = "material: [1";
+    H5::StrType type(H5::PredType::C_S1, broken.size());
+    file.createDataSet("limb_yaml", type, H5::DataSpace(H5S_SCALAR)).write(broken, type);
   }
+  EXPECT_NE(std::string::npos, error().find(path + ": /limb_yaml: malformed YAML")) << error();
   runProcess("rm -rf '" + dir + "'", "");
 }

@@ -2,6 +2,8 @@
 
 #include <H5Cpp.h>
 
+#include <algorithm>
+#include <filesystem>
 #include <stdexcept>
 
 namespace kt_cosserat_sim {
@@ -47,17 +49,65 @@ void writeArray(H5::H5File& file, const char* name, const std::vector<T>& data, 
   writeString(set, "description", description);
 }
 
+// The limb file as a scalar dataset of one fixed-length UTF-8 string. The reader reads datasets only: libhdf5 1.10
+// decodes attribute messages without bounds checks (a damaged one made H5Aexists read past the object header) and
+// follows a variable-length string's global heap id unchecked (a damaged file crashed or hung in H5HG_read).
+void writeText(H5::H5File& file, const char* name, const std::string& text, const std::string& description) {
+  H5::StrType type(H5::PredType::C_S1, std::max<std::size_t>(text.size(), 1));
+  type.setCset(H5T_CSET_UTF8);
+  type.setStrpad(H5T_STR_NULLPAD);
+  H5::DataSet set = file.createDataSet(name, type, H5::DataSpace(H5S_SCALAR));
+  set.write(text, type);
+  writeString(set, "units", "text");
+  writeString(set, "description", description);
+}
+
+// Reading. Everything libhdf5 is asked to copy is checked first against what the writer writes: each dataset's
+// type, extent and storage (a declared extent without storage reads as fill values, and a filter can expand a few
+// bytes into gigabytes). No attribute is read.
+
+std::string typeName(H5T_class_t type_class, std::size_t size) {
+  const char* name = type_class == H5T_INTEGER ? "integer" : type_class == H5T_FLOAT ? "float" : "string";
+  return std::to_string(size) + "-byte " + name;
+}
+
+// `name` opened with its type of `type_class` and `size` bytes, its storage in the file, unfiltered, as kt_dataset
+// writes it: `values` elements (counted by the caller from the extent) of `size` bytes.
+H5::DataSet openChecked(H5::H5File& file, const std::string& path, const char* name, H5T_class_t type_class,
+                        std::size_t size) {
+  if (!file.nameExists(name)) throw std::runtime_error(path + ": no /" + name);
+  H5::DataSet set = file.openDataSet(name);
+  const H5::DataType type = set.getDataType();
+  if (type.getClass() != type_class || type.getSize() != size || type.isVariableStr()) {
+    throw std::runtime_error(path + ": /" + name + " is not of " + typeName(type_class, size) + " values");
+  }
+  return set;
+}
+
+void checkStorage(const H5::DataSet& set, const std::string& path, const char* name, hsize_t values, std::size_t size,
+                  std::uint64_t file_size) {
+  const H5::DSetCreatPropList layout = set.getCreatePlist();
+  const H5D_layout_t kind = layout.getLayout();
+  const hsize_t bytes = values * size;
+  if (layout.getNfilters() != 0 || (kind != H5D_CONTIGUOUS && kind != H5D_COMPACT) || set.getStorageSize() != bytes ||
+      bytes > file_size) {
+    throw std::runtime_error(path + ": /" + name + " does not store its " + std::to_string(values) +
+                             " values in the file as kt_dataset writes them (" + std::to_string(set.getStorageSize()) +
+                             " bytes stored, in a file of " + std::to_string(file_size) + ")");
+  }
+}
+
 template <typename T>
 std::vector<T> readArray(H5::H5File& file, const std::string& path, const char* name, const H5::PredType& memory_type,
-                         std::vector<hsize_t>& dims) {
-  H5::DataSet set = file.openDataSet(name);
+                         H5T_class_t type_class, std::uint64_t file_size, std::vector<hsize_t>& dims) {
+  H5::DataSet set = openChecked(file, path, name, type_class, sizeof(T));
   H5::DataSpace space = set.getSpace();
-  const int rank = space.getSimpleExtentNdims();
+  const int rank = space.getSimpleExtentType() == H5S_SIMPLE ? space.getSimpleExtentNdims() : 0;
   if (rank < 1 || rank > 3) throw std::runtime_error(path + ": /" + name + " has rank " + std::to_string(rank));
   dims.assign(static_cast<std::size_t>(rank), 0);
   space.getSimpleExtentDims(dims.data());
-  // A crafted file can declare any extent in a few bytes (unallocated storage reads as the fill value): bound the
-  // allocation by what kt_dataset can write (kMaxDatasetSteps steps of at most 4 values) before making it.
+  // A crafted file can declare any extent in a few bytes: bound the allocation by what kt_dataset can write
+  // (kMaxDatasetSteps steps of at most 4 values) before making it.
   constexpr hsize_t kMaxValues = static_cast<hsize_t>(kMaxDatasetSteps) * kTendonCount;
   hsize_t count = 1;
   for (hsize_t d : dims) {
@@ -67,31 +117,38 @@ std::vector<T> readArray(H5::H5File& file, const std::string& path, const char* 
     }
     count *= d;
   }
+  checkStorage(set, path, name, count, sizeof(T), file_size);
   std::vector<T> data(count);
   set.read(data.data(), memory_type);
   return data;
 }
 
-std::string stringAttribute(const H5::Group& root, const std::string& path, const char* name) {
-  H5::Attribute attribute = root.openAttribute(name);
-  if (attribute.getTypeClass() != H5T_STRING) {
-    throw std::runtime_error(path + ": the attribute " + name + " is not a string");
+// /limb_yaml, which must be a limb file (a crafted or damaged one is refused here, not later in kt_train or the node
+// that would read it from the weights file).
+std::string readLimbYaml(H5::H5File& file, const std::string& path, std::uint64_t file_size) {
+  if (!file.nameExists("limb_yaml")) {
+    throw std::runtime_error(path +
+                             ": no /limb_yaml: a dataset of format 3 or older, whose limb is an attribute, "
+                             "which this reader does not read (write it again with kt_dataset)");
   }
-  std::string text;
-  attribute.read(attribute.getStrType(), text);
-  return text;
-}
-
-// The limb_yaml attribute, which must be a limb file (a crafted or damaged one is refused here, not later in kt_train
-// or the node that would read it from the weights file).
-std::string readLimbYaml(const H5::Group& root, const std::string& path) {
-  H5::Attribute attribute = root.openAttribute("limb_yaml");
-  if (attribute.getTypeClass() != H5T_STRING)
-    throw std::runtime_error(path + ": the attribute limb_yaml is not a string");
-  std::string text;
-  attribute.read(attribute.getStrType(), text);
+  H5::DataSet set = file.openDataSet("limb_yaml");
+  const H5::DataType type = set.getDataType();
+  const std::size_t size = type.getSize();
+  if (type.getClass() != H5T_STRING || type.isVariableStr() || size > kMaxLimbYamlBytes) {
+    throw std::runtime_error(path + ": /limb_yaml is not a fixed-length string of at most " +
+                             std::to_string(kMaxLimbYamlBytes) + " bytes");
+  }
+  if (set.getSpace().getSimpleExtentType() != H5S_SCALAR) throw std::runtime_error(path + ": /limb_yaml is not scalar");
+  checkStorage(set, path, "limb_yaml", 1, size, file_size);
+  const H5::StrType file_type = set.getStrType();
+  H5::StrType memory_type(H5::PredType::C_S1, size);
+  memory_type.setCset(file_type.getCset());
+  memory_type.setStrpad(file_type.getStrpad());
+  std::string text(size, '\0');
+  set.read(text.data(), memory_type);
+  text.resize(std::min(text.find('\0'), text.size()));
   try {
-    parseLimbYaml(text, path + ": attribute limb_yaml");
+    parseLimbYaml(text, path + ": /limb_yaml");
   } catch (const LimbFileError& e) {
     throw std::runtime_error(e.what());
   }
@@ -125,9 +182,17 @@ std::string encodeDatasetHdf5(const Dataset& dataset, const DatasetConfig& confi
                "per episode: 0 train, 1 test (80/20 by a shuffle seeded with the root attribute seed)");
     writeArray(file, "mode", dataset.mode, {E}, H5::PredType::STD_U8LE, H5::PredType::NATIVE_UINT8, "1",
                "per episode: its tension protocol, " + modeCodes());
+    writeArray(file, "rest_tip", std::vector<double>(dataset.rest_tip.data(), dataset.rest_tip.data() + 3), {3},
+               H5::PredType::IEEE_F64LE, H5::PredType::NATIVE_DOUBLE, "m",
+               "the tip at zero tensions, x y z in limb_base (the reference of distance from rest)");
+    const LimbFile limb = config.model.effectiveLimb();
+    // The whole limb as a limb file (toLimbYaml): what kt_train copies into the weights file and `kt_forward --limb`
+    // reads back, the root attributes being a summary of it for h5py users.
+    writeText(file, "limb_yaml", toLimbYaml(limb),
+              "the limb of the data as a limb file (kt_cosserat_sim/docs/limb_file.md): --limb with the model flags "
+              "applied");
 
     H5::Group root = file.openGroup("/");
-    const LimbFile limb = config.model.effectiveLimb();
     const LimbModel& model = limb.model;
     writeString(root, "generator", "kt_dataset (kt_cosserat_sim)");
     writeInt(root, "format_version", kDatasetFormatVersion);
@@ -161,10 +226,6 @@ std::string encodeDatasetHdf5(const Dataset& dataset, const DatasetConfig& confi
     writeDouble(root, "fluid_density", model.environment.fluid_density);
     writeDouble(root, "gravity", model.environment.gravity);
     writeVector(root, "gravity_direction", model.environment.gravity_direction);
-    writeVector(root, "rest_tip", dataset.rest_tip);
-    // The whole limb as a limb file (toLimbYaml; format version 2): what kt_train copies into the weights file and
-    // `kt_forward --limb` reads back, the attributes above being a summary of it for h5py users.
-    writeString(root, "limb_yaml", toLimbYaml(limb));
     writeString(root, "frame", "limb_base");
     writeString(root, "units",
                 "SI: tensions N, positions and lengths m, densities kg/m^3, gravity m/s^2, modulus Pa, residual N m");
@@ -188,12 +249,19 @@ void writeDatasetHdf5(const OutputTarget& target, const Dataset& dataset, const 
 }
 
 Dataset readDatasetHdf5(const std::string& path) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error)) throw std::runtime_error(path + ": not a regular file");
+  const std::uint64_t file_size = std::filesystem::file_size(path, error);
+  if (error) throw std::runtime_error(path + ": " + error.message());
   try {
     H5::Exception::dontPrint();
     H5::H5File file(path, H5F_ACC_RDONLY);
     Dataset dataset;
+    // First: a file of format 3 or older is said to be one rather than refused for a missing array.
+    dataset.limb_yaml = readLimbYaml(file, path, file_size);
     std::vector<hsize_t> dims;
-    dataset.tensions = readArray<double>(file, path, "tensions", H5::PredType::NATIVE_DOUBLE, dims);
+    dataset.tensions =
+        readArray<double>(file, path, "tensions", H5::PredType::NATIVE_DOUBLE, H5T_FLOAT, file_size, dims);
     if (dims.size() != 3 || dims[2] != 4) throw std::runtime_error(path + ": /tensions is not [episodes, steps, 4]");
     dataset.episodes = static_cast<int>(dims[0]);
     dataset.steps = static_cast<int>(dims[1]);
@@ -201,34 +269,33 @@ Dataset readDatasetHdf5(const std::string& path) {
       if (dims != expected) throw std::runtime_error(path + ": /" + name + " has an unexpected shape");
     };
     const hsize_t E = dims[0], S = dims[1];
-    dataset.tip_position = readArray<double>(file, path, "tip_position", H5::PredType::NATIVE_DOUBLE, dims);
+    dataset.tip_position =
+        readArray<double>(file, path, "tip_position", H5::PredType::NATIVE_DOUBLE, H5T_FLOAT, file_size, dims);
     expect("tip_position", {E, S, 3});
-    dataset.converged = readArray<std::uint8_t>(file, path, "converged", H5::PredType::NATIVE_UINT8, dims);
+    dataset.converged =
+        readArray<std::uint8_t>(file, path, "converged", H5::PredType::NATIVE_UINT8, H5T_INTEGER, file_size, dims);
     expect("converged", {E, S});
-    dataset.iterations = readArray<std::int32_t>(file, path, "iterations", H5::PredType::NATIVE_INT32, dims);
+    dataset.iterations =
+        readArray<std::int32_t>(file, path, "iterations", H5::PredType::NATIVE_INT32, H5T_INTEGER, file_size, dims);
     expect("iterations", {E, S});
-    dataset.residual = readArray<double>(file, path, "residual", H5::PredType::NATIVE_DOUBLE, dims);
+    dataset.residual =
+        readArray<double>(file, path, "residual", H5::PredType::NATIVE_DOUBLE, H5T_FLOAT, file_size, dims);
     expect("residual", {E, S});
-    dataset.split = readArray<std::uint8_t>(file, path, "split", H5::PredType::NATIVE_UINT8, dims);
+    dataset.split =
+        readArray<std::uint8_t>(file, path, "split", H5::PredType::NATIVE_UINT8, H5T_INTEGER, file_size, dims);
     expect("split", {E});
-    H5::Group root = file.openGroup("/");
-    if (file.nameExists("mode")) {
-      dataset.mode = readArray<std::uint8_t>(file, path, "mode", H5::PredType::NATIVE_UINT8, dims);
-      expect("mode", {E});
-      for (std::uint8_t code : dataset.mode) {
-        if (code >= kEpisodeModeCount) {
-          throw std::runtime_error(path + ": /mode holds " + std::to_string(code) + ", not one of " + modeCodes());
-        }
+    dataset.mode =
+        readArray<std::uint8_t>(file, path, "mode", H5::PredType::NATIVE_UINT8, H5T_INTEGER, file_size, dims);
+    expect("mode", {E});
+    for (std::uint8_t code : dataset.mode) {
+      if (code >= kEpisodeModeCount) {
+        throw std::runtime_error(path + ": /mode holds " + std::to_string(code) + ", not one of " + modeCodes());
       }
-    } else {
-      // Before format 3 a run had one protocol, named by the root attribute mode ("uniform" or "walk").
-      const bool walk = root.attrExists("mode") && stringAttribute(root, path, "mode") == "walk";
-      dataset.mode.assign(static_cast<std::size_t>(E),
-                          static_cast<std::uint8_t>(walk ? TensionMode::kWalk : TensionMode::kIid));
     }
-    H5::Attribute rest = root.openAttribute("rest_tip");
-    rest.read(H5::PredType::NATIVE_DOUBLE, dataset.rest_tip.data());
-    if (root.attrExists("limb_yaml")) dataset.limb_yaml = readLimbYaml(root, path);
+    const std::vector<double> rest =
+        readArray<double>(file, path, "rest_tip", H5::PredType::NATIVE_DOUBLE, H5T_FLOAT, file_size, dims);
+    expect("rest_tip", {3});
+    dataset.rest_tip = Eigen::Vector3d(rest[0], rest[1], rest[2]);
     for (std::uint8_t c : dataset.converged) dataset.failure_count += c ? 0 : 1;
     return dataset;
   } catch (const H5::Exception& e) {
