@@ -807,7 +807,7 @@ TEST(ParseDatasetArgs, BoundsEveryNumber) {
   EXPECT_EQ("--fluid-density 1e+308 must be in [0, 25000] kg/m^3", error({"--fluid-density", "1e308"}));
   EXPECT_EQ("--gravity 1000 must be in [0, 100] m/s^2 (0 disables gravity)", error({"--gravity", "1000"}));
   EXPECT_EQ("--max-tension 1e+300 must be in (0, 1000] N", error({"--max-tension", "1e300"}));
-  EXPECT_EQ("--nodes: '2147483647' is not an integer in [2, 100000]", error({"--nodes", "2147483647"}));
+  EXPECT_EQ("--nodes: '2147483647' is not an integer in [2, 10000]", error({"--nodes", "2147483647"}));
   EXPECT_EQ("episodes x steps = 100000 x 1000 is above the limit of 10000000 steps",
             error({"--episodes", "100000", "--steps", "1000"}));
   EXPECT_EQ("--episodes: '99999999999' is not a positive integer", error({"--episodes", "99999999999"}));

@@ -163,10 +163,10 @@ TEST(ParseForwardArgs, ReportsBadFlags) {
       {{"--gravity", "100.00000000000001"},
        "--gravity 100.00000000000001 must be in [0, 100] m/s^2 (0 disables gravity)"},
       {{"--tendon-friction", "nan"}, "--tendon-friction: 'nan' is not a finite number"},
-      {{"--nodes", "1"}, "--nodes: '1' is not an integer in [2, 100000]"},
-      {{"--nodes", "4.5"}, "--nodes: '4.5' is not an integer in [2, 100000]"},
-      {{"--nodes", "2147483647"}, "--nodes: '2147483647' is not an integer in [2, 100000]"},
-      {{"--nodes", "100001"}, "--nodes: '100001' is not an integer in [2, 100000]"},
+      {{"--nodes", "1"}, "--nodes: '1' is not an integer in [2, 10000]"},
+      {{"--nodes", "4.5"}, "--nodes: '4.5' is not an integer in [2, 10000]"},
+      {{"--nodes", "2147483647"}, "--nodes: '2147483647' is not an integer in [2, 10000]"},
+      {{"--nodes", "10001"}, "--nodes: '10001' is not an integer in [2, 10000]"},
       {{"--backbone=yes"}, "--backbone takes no value"},
   };
   for (const auto& [args, message] : cases) {
@@ -180,7 +180,7 @@ TEST(SolverOptionsValidation, BoundsTheNodeCount) {
   SolverOptions options;
   options.nodes = 2147483647;
   ASSERT_TRUE(validate(options));
-  EXPECT_EQ("nodes = 2147483647 must be in [2, 100000]", *validate(options));
+  EXPECT_EQ("nodes = 2147483647 must be in [2, 10000]", *validate(options));
   EXPECT_THROW(makeForwardSolver(LimbModel{}, options), std::invalid_argument);
   options.nodes = kMaxSolverNodes;
   EXPECT_FALSE(validate(options));
@@ -397,7 +397,7 @@ TEST(KtForwardBinary, ACoarseGridWarnsAndAHugeOneIsAUsageError) {
   EXPECT_NE(std::string::npos, coarse.err.find("warning: --nodes 2 is below 22")) << coarse.err;
   const ProcessResult huge = runBinary("--nodes 2147483647", "1 1 1 1\n");
   EXPECT_EQ(1, huge.status);
-  EXPECT_NE(std::string::npos, huge.err.find("not an integer in [2, 100000]")) << huge.err;
+  EXPECT_NE(std::string::npos, huge.err.find("not an integer in [2, 10000]")) << huge.err;
   const ProcessResult subnormal = runBinary("", "1e-320 0 0 0\n");
   EXPECT_EQ(0, subnormal.status) << subnormal.err;
   EXPECT_EQ("", subnormal.err);

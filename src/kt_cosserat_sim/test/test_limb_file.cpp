@@ -263,7 +263,8 @@ TEST(LimbFile, SolverStoppingRuleIsBounded) {
   EXPECT_TRUE(contains(parseError("solver: {method: shooting, nodes: 1001}\n"),
                        "solver/method shooting takes at most 1000 nodes, solver/nodes is 1001"));
   EXPECT_EQ(parseLimbYaml("solver: {method: shooting, nodes: 1000}\n", "x").solver.nodes, kMaxShootingNodes);
-  EXPECT_EQ(parseLimbYaml("solver: {nodes: 100000}\n", "x").solver.nodes, kMaxSolverNodes);
+  EXPECT_EQ(parseLimbYaml("solver: {nodes: 10000}\n", "x").solver.nodes, kMaxSolverNodes);
+  EXPECT_TRUE(contains(parseError("solver: {nodes: 10001}\n"), "nodes = 10001 must be in [2, 10000]"));
 }
 
 // The number in a range error reads back to the value refused: 1.0000000000000002 printed as 1 said "1 must be in

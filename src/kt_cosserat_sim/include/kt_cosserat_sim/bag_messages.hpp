@@ -7,7 +7,6 @@
 #pragma once
 
 #include "kt_cosserat_sim/bag_file_check.hpp"
-#include "kt_cosserat_sim/limb_parameters.hpp"
 
 #include <geometry_msgs/PointStamped.h>
 #include <geometry_msgs/PoseStamped.h>
@@ -26,10 +25,11 @@ namespace kt_cosserat_sim {
 namespace bag {
 
 // Bounds of one message. A JointState names each joint of a robot (hundreds at most); limb_sim_node's LimbState
-// holds one backbone point per solver node, at most kMaxSolverNodes (limb_parameters.hpp), which is 2.4 MB.
+// holds one backbone point per solver node, at most kMaxSolverNodes (limb_parameters.hpp; 1e5 in bags recorded before
+// it became 1e4), which is 2.4 MB.
 constexpr std::uint32_t kMaxMessageBytes = 8 * 1024 * 1024;
 constexpr std::uint32_t kMaxJointCount = 1024;  // name[], position[], velocity[], effort[] of sensor_msgs/JointState
-constexpr std::uint32_t kMaxBackboneNodes = 2 * kMaxSolverNodes;  // backbone[] of kt_msgs/LimbState
+constexpr std::uint32_t kMaxBackboneNodes = 200000;  // backbone[] of kt_msgs/LimbState
 
 // Throws BagError("<where>: <field> ...") when `bytes` are not a serialized `Message` within the bounds above.
 // Defined for the messages that the workspace's bag readers read (below); `where` names the bag, topic and message.

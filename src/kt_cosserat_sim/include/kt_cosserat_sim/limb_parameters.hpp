@@ -59,12 +59,14 @@ struct LimbModel {
   double tendon_friction = 0.0;
 };
 
-// Backbone node counts. kMaxSolverNodes bounds the grid (2 (nodes - 1) + 1 sections; 1e5 nodes take about 3 s a
-// solve): a larger count cannot improve the answer and INT_MAX overflowed the section count. kMinAccurateNodes is
-// the smallest count whose tip stays within 0.05 mm of the converged one (800 nodes) over 26 configurations in
-// [0, 10] N, measured with kt_forward: 0.048 mm at 22 nodes in water (the default), 0.073 mm at 20, 2.1 mm at 10,
-// 278 mm at 2; in air (fluid density 0) the same bound needs 27 nodes (0.052 mm at 26, 0.039 mm at 28).
-constexpr int kMaxSolverNodes = 100000;
+// Backbone node counts. kMaxSolverNodes bounds the grid (2 (nodes - 1) + 1 sections): a larger count cannot improve
+// the answer, INT_MAX overflowed the section count, and a solver holds about 5 KB a node (kt_forward with the
+// extensible law and friction peaked at 51 MiB at 1e4 nodes, 466 MiB at 1e5; kt_dataset, a solver per thread, at
+// 104 MiB with its 2 threads at 1e4). 1e4 nodes take about 0.15 s a solve. kMinAccurateNodes is the smallest count
+// whose tip stays within 0.05 mm of the converged one (800 nodes) over 26 configurations in [0, 10] N, measured with
+// kt_forward: 0.048 mm at 22 nodes in water (the default), 0.073 mm at 20, 2.1 mm at 10, 278 mm at 2; in air (fluid
+// density 0) the same bound needs 27 nodes (0.052 mm at 26, 0.039 mm at 28).
+constexpr int kMaxSolverNodes = 10000;
 constexpr int kMinAccurateNodes = 22;
 
 // Bounds of the solver options, so that every solve ends in bounded time (measured with kt_forward's solver on this
@@ -73,7 +75,7 @@ constexpr int kMinAccurateNodes = 22;
 // 1000 N, the shooting solver's near 1e-14 N m, so kMinSolverTolerance is reached by both. Above kMaxSolverTolerance
 // the gravity iteration would stop before it has begun (the limb's moments are about 0.1 N m). kMaxSolverIterations
 // bounds a solve that does not converge: the slowest converging solve measured took 101 iterations (friction 1 at
-// 1000 N), an iteration about 10 us at 25 nodes and 0.1 s (0.45 s with friction) at kMaxSolverNodes. The shooting
+// 1000 N), an iteration about 10 us at 25 nodes and 20 ms (40 ms with friction) at kMaxSolverNodes. The shooting
 // solver's iteration limits are fixed, its cost grows with the nodes: at kMaxShootingNodes a solve that fails takes
 // about 2 minutes (1.5 s at 25 nodes).
 constexpr double kMinSolverTolerance = 1e-12;  // N m
