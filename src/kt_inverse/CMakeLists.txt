@@ -47,6 +47,10 @@ target_compile_definitions(kt_inverse_runtime PRIVATE KT_INVERSE_MODEL_DIR="${CM
 add_library(kt_inverse_refiner src/tip_refiner.cpp src/maneuver_planner.cpp)
 target_include_directories(kt_inverse_refiner PUBLIC include ${EIGEN3_INCLUDE_DIRS})
 target_link_libraries(kt_inverse_refiner PUBLIC kt_cosserat_model)
+# kt_inverse_default_model: the shipped model run when none is given, chosen for the limb's tendon friction
+# (include/kt_inverse/default_model.hpp; kt_ik, kt_evaluate, kt_inverse_node). No ROS.
+add_library(kt_inverse_default_model STATIC src/default_model.cpp)
+target_link_libraries(kt_inverse_default_model PUBLIC kt_inverse_runtime kt_limb_file)
 
 # ---- plotting (libpng only) ----
 # kt_inverse_plot: PNG figures of the tools (kt_train's loss history, kt_evaluate's tip scatter) with an embedded
@@ -95,7 +99,7 @@ endif()
 # Fig. 5). They reuse kt_cosserat_sim's command-line pieces (simulator flags, the dataset reader).
 add_library(kt_ik_tools STATIC tools/ik_rollout.cpp tools/ik_cli.cpp tools/evaluation.cpp)
 target_include_directories(kt_ik_tools PUBLIC tools)
-target_link_libraries(kt_ik_tools PUBLIC kt_inverse_runtime kt_inverse_refiner kt_cli_tools)
+target_link_libraries(kt_ik_tools PUBLIC kt_inverse_runtime kt_inverse_refiner kt_inverse_default_model kt_cli_tools)
 add_executable(kt_ik tools/kt_ik.cpp)
 target_link_libraries(kt_ik kt_ik_tools)
 add_executable(kt_evaluate tools/kt_evaluate.cpp)
@@ -182,7 +186,7 @@ target_include_directories(kt_inverse_model_limb PUBLIC src/node)
 target_link_libraries(kt_inverse_model_limb PUBLIC kt_inverse_runtime kt_limb_file)
 target_include_directories(kt_inverse_node_adapter PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(kt_inverse_node_adapter PUBLIC kt_inverse_executor kt_inverse_closed_loop kt_inverse_model_limb
-                      kt_limb_sim_adapter kt_ros_node_helpers ${catkin_LIBRARIES})
+                      kt_inverse_default_model kt_limb_sim_adapter kt_ros_node_helpers ${catkin_LIBRARIES})
 add_dependencies(kt_inverse_node_adapter ${catkin_EXPORTED_TARGETS})
 add_executable(kt_inverse_node src/node/inverse_node.cpp)
 target_link_libraries(kt_inverse_node kt_inverse_node_adapter)
@@ -285,6 +289,12 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_kt_inverse_maneuver test/test_maneuver_planner.cpp)
   if(TARGET test_kt_inverse_maneuver)
     target_link_libraries(test_kt_inverse_maneuver kt_inverse_refiner GTest::gtest_main)
+  endif()
+  # The default model for a limb: frictionless -> the variant's paper model without reading a file, friction -> the
+  # shipped model trained for it (exact or nearest), over a folder of small stamped models and the package's own.
+  catkin_add_gtest(test_kt_inverse_default_model test/test_default_model.cpp)
+  if(TARGET test_kt_inverse_default_model)
+    target_link_libraries(test_kt_inverse_default_model kt_inverse_default_model GTest::gtest_main)
   endif()
   # The container: round trip with metadata, version 1 files (test/data/weights_v1_ffnn_tiny.ktw), every bound of
   # the configuration and the metadata, hostile sizes, non-regular files.
