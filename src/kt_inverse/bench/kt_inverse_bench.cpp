@@ -147,7 +147,9 @@ void BM_ManeuverGoal(benchmark::State& state) {
     goals.push_back(history->solve(T).tipPosition());
   }
 
-  ManeuverPlanner planner(model, options, RefinerOptions{}, ManeuverOptions{});
+  ManeuverOptions order;  // kt_ik's order: the single command after the solved maneuvers' starts
+  order.single_first = false;
+  ManeuverPlanner planner(model, options, RefinerOptions{}, order);
   auto limb = kt_cosserat_sim::makeForwardSolver(model, options);  // applies the answers, from rest
   Eigen::Vector4d previous = Eigen::Vector4d::Zero();
   std::vector<double> us, errors;

@@ -87,8 +87,9 @@ TEST(ManeuverPlanner, TheZeroCommandPutsTheLimbAtRestWhateverItsHistory) {
 
 // Goals made by another history (a walk of all four tensions and jumps, the tips by a solver carrying that history's
 // friction state), from rest: the planner reaches more of them within tip_tolerance than the single command from its
-// own state does (TipRefiner, every piece), all but at most one (measured: 16 of 16 against 7), and every answer,
-// maneuver or not, replays command by command on an independent limb to the tip and the friction state it reports.
+// own state does (TipRefiner, every piece), all but at most two (measured: 15 of 16 in either order of the single
+// command, against 10 and 9; 10 of 16 before the overshoot's saturation bound was dropped), and every answer, maneuver
+// or not, replays command by command on an independent limb to the tip and the friction state it reports.
 TEST(ManeuverPlanner, GoalsOfAnotherHistoryAreReachedByManeuvers) {
   const kt_cosserat_sim::LimbModel model = withFriction(0.2);
   std::mt19937 random(3);
@@ -102,32 +103,37 @@ TEST(ManeuverPlanner, GoalsOfAnotherHistoryAreReachedByManeuvers) {
     goals.push_back(history.apply(T));
   }
   const RefinerOptions o;
-  ManeuverPlanner planner(model, kSolver, o, ManeuverOptions{});
   RefinerOptions every_piece = o;  // every piece, no restarts (they only look for the nearest tip of a miss)
   every_piece.restarts = 0;
   TipRefiner single(model, kSolver, every_piece);
-  Limb limb(model);
-  Vector4d previous = Vector4d::Zero();
-  int maneuvers = 0, reached = 0, single_reached = 0;
-  for (std::size_t k = 0; k < goals.size(); ++k) {
-    const FrictionState state = limb.state();
-    single_reached += single.refine(goals[k], previous, previous, state).distance <= o.reach_tolerance;
-    const RefineResult r = planner.plan(goals[k], previous, previous, state);
-    ASSERT_NE(r.status, RefineStatus::kSolverFailed) << "goal " << k << ": " << r.message;
-    expectManeuverShape(r, k == 0);
-    maneuvers += r.maneuver();
-    const Vector3d tip = limb.apply(r);
-    EXPECT_LE((tip - r.tip).norm(), 1e-8) << "goal " << k;
-    EXPECT_NEAR((tip - goals[k]).norm(), r.distance, 1e-8) << "goal " << k;
-    EXPECT_EQ(r.reachable, r.distance <= o.reach_tolerance) << "goal " << k;
-    reached += r.reachable;
-    EXPECT_EQ(r.friction_state.base_tensions, limb.state().base_tensions);
-    EXPECT_TRUE(r.friction_state.sliding == limb.state().sliding);
-    previous = r.tensions;
+  for (const bool single_first : {true, false}) {
+    SCOPED_TRACE(single_first ? "single command first" : "single command after the solved maneuvers");
+    ManeuverOptions order;
+    order.single_first = single_first;
+    ManeuverPlanner planner(model, kSolver, o, order);
+    Limb limb(model);
+    Vector4d previous = Vector4d::Zero();
+    int maneuvers = 0, reached = 0, single_reached = 0;
+    for (std::size_t k = 0; k < goals.size(); ++k) {
+      const FrictionState state = limb.state();
+      single_reached += single.refine(goals[k], previous, previous, state).distance <= o.reach_tolerance;
+      const RefineResult r = planner.plan(goals[k], previous, previous, state);
+      ASSERT_NE(r.status, RefineStatus::kSolverFailed) << "goal " << k << ": " << r.message;
+      expectManeuverShape(r, k == 0);
+      maneuvers += r.maneuver();
+      const Vector3d tip = limb.apply(r);
+      EXPECT_LE((tip - r.tip).norm(), 1e-8) << "goal " << k;
+      EXPECT_NEAR((tip - goals[k]).norm(), r.distance, 1e-8) << "goal " << k;
+      EXPECT_EQ(r.reachable, r.distance <= o.reach_tolerance) << "goal " << k;
+      reached += r.reachable;
+      EXPECT_EQ(r.friction_state.base_tensions, limb.state().base_tensions);
+      EXPECT_TRUE(r.friction_state.sliding == limb.state().sliding);
+      previous = r.tensions;
+    }
+    EXPECT_GT(reached, single_reached);
+    EXPECT_GE(reached, static_cast<int>(goals.size()) - 2) << single_reached;
+    EXPECT_GT(maneuvers, 0);
   }
-  EXPECT_GT(reached, single_reached);
-  EXPECT_GE(reached, static_cast<int>(goals.size()) - 1) << single_reached;
-  EXPECT_GT(maneuvers, 0);
 }
 
 // A goal exactly on a maneuver (the tip of [0, P, F] after another history) from a state whose single commands

@@ -54,8 +54,14 @@ struct IkOptions {
   bool refine = true;                ///< --refine / --no-refine
   RefinerOptions refiner;            ///< --redundancy
   bool nearest = false;              ///< --nearest: answer the nearest reachable tip of each goal
-  ManeuverOptions maneuvers;         ///< --maneuvers (default) / --no-maneuvers: approach maneuvers under friction
-  bool print_commands = false;       ///< --print-commands: every command of a maneuver on stdout
+  /// --maneuvers (default) / --no-maneuvers: approach maneuvers under friction; the single command after the solved
+  /// maneuvers' starts (the cheaper order for sequences of goals, docs/exact_ik.md)
+  ManeuverOptions maneuvers = [] {
+    ManeuverOptions o;
+    o.single_first = false;
+    return o;
+  }();
+  bool print_commands = false;  ///< --print-commands: every command of a maneuver on stdout
   bool help = false;
 };
 
@@ -68,9 +74,10 @@ struct IkArgs {
 IkArgs parseIkArgs(const std::vector<std::string>& args);
 std::string ikUsage(const std::string& program);
 
-/// The model file (--model resolved by resolveModelPath, which throws std::invalid_argument for an unknown name)
-/// and the kind it must hold (none when only --model was given).
-std::pair<std::string, std::optional<ModelKind>> resolveModel(const IkOptions& options);
+/// The model file (--model resolved by resolveModelPath, which throws std::invalid_argument for an unknown name;
+/// without --model, defaultModelFor the limb of the model flags) and the kind it must hold (none when only --model
+/// was given). `note`: why defaultModelFor chose its model (empty without --tendon-friction or with --model).
+std::pair<std::string, std::optional<ModelKind>> resolveModel(const IkOptions& options, std::string* note = nullptr);
 
 struct GoalLine {
   enum class Kind { kSkip, kGoal, kError };

@@ -36,9 +36,10 @@ struct ManeuverOptions {
   int single_pieces = 1;
   /// Iterations per stage of the single-command attempt (RefinerOptions::max_iterations, at most).
   int single_iterations = 8;
-  /// The single command is tried before the maneuvers (fewer commands where it reaches, more solves); false: after the
-  /// starts from solved maneuvers (before them while none is solved).
-  bool single_first = false;
+  /// true: the single command is tried before the maneuvers, so a goal it reaches gets one command (the least motion:
+  /// the default, for the node); false: after the starts from solved maneuvers (before them while none is solved),
+  /// several times cheaper on walks of goals but mostly answered by maneuvers (kt_ik; docs/exact_ik.md).
+  bool single_first = true;
   /// Gauss-Newton iterations of one maneuver start.
   int max_iterations = 40;
   /// Solved maneuvers nearest to the goal tried as starts (the first starts).
