@@ -6,13 +6,14 @@
 //   BM_RefineGoal:   TipRefiner (issue 9) on one goal, the default limb in water, warm-started from the shipped
 //                    KT-stream model's prediction in closed loop, on goals as the test split has them (tips of
 //                    uniform random tensions); counters median_us, p99_us (per goal), solves (mean per goal)
-//   BM_ManeuverGoal/K: ManeuverPlanner (approach maneuvers) at tendon friction 0.2 on goals made by another history,
-//                    from rest, each answer's commands applied in order by a simulator carrying the friction state;
-//                    K = 0: a 300-step walk of all four tensions (N(0, 0.4 N) steps clipped to [0, 10] N), 1: 100
-//                    random jumps (uniform tensions applied in sequence), 2: 100 tips of uniform tensions pulled from
-//                    rest; the guess is the previous command. Counters: within_50um and unreachable (shares of goals),
-//                    err_mean_mm, err_p95_mm, err_max_mm (on the simulator), median_us, p99_us, mean_us, solves and
-//                    commands (mean per goal)
+//   BM_ManeuverGoal/K/S: ManeuverPlanner (approach maneuvers) at tendon friction 0.2 on goals made by another
+//                    history, from rest, each answer's commands applied in order by a simulator carrying the friction
+//                    state; K = 0: a 300-step walk of all four tensions (N(0, 0.4 N) steps clipped to [0, 10] N), 1:
+//                    100 random jumps (uniform tensions applied in sequence), 2: 100 tips of uniform tensions pulled
+//                    from rest; the guess is the previous command; S = 0: the single command after the solved
+//                    maneuvers' starts (kt_ik's order), 1: before them (ManeuverOptions' default). Counters:
+//                    within_50um and unreachable (shares of goals), err_mean_mm, err_p95_mm, err_max_mm (on the
+//                    simulator), median_us, p99_us, mean_us, solves and commands (mean per goal)
 // Targets: <= 1000 us, <= 150 us, <= 5 us; refinement <= 1000 us median, <= 3000 us p99; maneuvers <= 2000 us median,
 // <= 20000 us p99.
 #include <benchmark/benchmark.h>
@@ -147,8 +148,8 @@ void BM_ManeuverGoal(benchmark::State& state) {
     goals.push_back(history->solve(T).tipPosition());
   }
 
-  ManeuverOptions order;  // kt_ik's order: the single command after the solved maneuvers' starts
-  order.single_first = false;
+  ManeuverOptions order;  // second argument 0: kt_ik's order, the single command after the solved maneuvers' starts
+  order.single_first = state.range(1) != 0;
   ManeuverPlanner planner(model, options, RefinerOptions{}, order);
   auto limb = kt_cosserat_sim::makeForwardSolver(model, options);  // applies the answers, from rest
   Eigen::Vector4d previous = Eigen::Vector4d::Zero();
@@ -186,8 +187,14 @@ void BM_ManeuverGoal(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_ManeuverGoal)->Unit(benchmark::kMicrosecond)->Arg(0)->Iterations(300);
-BENCHMARK(BM_ManeuverGoal)->Unit(benchmark::kMicrosecond)->Arg(1)->Arg(2)->Iterations(100);
+BENCHMARK(BM_ManeuverGoal)->Unit(benchmark::kMicrosecond)->Args({0, 0})->Args({0, 1})->Iterations(300);
+BENCHMARK(BM_ManeuverGoal)
+    ->Unit(benchmark::kMicrosecond)
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Args({1, 1})
+    ->Args({2, 1})
+    ->Iterations(100);
 BENCHMARK(BM_RefineGoal)->Unit(benchmark::kMicrosecond)->Iterations(1000);
 BENCHMARK(BM_KtWindowStep)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_KtStreamStep)->Unit(benchmark::kMicrosecond);
