@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "ik_cli.hpp"
@@ -345,6 +346,48 @@ TEST(KtIkBinary, TheShippedModelsLoadAndReachGoalsFromTheRestState) {
       EXPECT_LT((Eigen::Vector3d(v[4], v[5], v[6]) - goal).norm(), 1e-5) << variant << " goal " << i;
     }
   }
+}
+
+// Without --model, a limb with tendon friction (--tendon-friction or --limb) runs the variant's shipped model trained
+// for it, named on stderr with the reason; a frictionless limb runs the paper model as before, silently; --model
+// wins.
+TEST(KtIkBinary, AFrictionLimbRunsTheShippedModelTrainedForItsFriction) {
+  const auto resolved = [](const std::vector<std::string>& args) {
+    std::string note;
+    const std::string path = cli::resolveModel(cli::parseIkArgs(args).options, &note).first;
+    return std::make_pair(path.substr(path.rfind('/') + 1), note);
+  };
+  EXPECT_EQ("kt_stream_mixture_mu02.ktw", resolved({"--tendon-friction", "0.2"}).first);
+  EXPECT_EQ("ffnn_mixture_mu02.ktw", resolved({"--tendon-friction", "0.2", "--variant", "ffnn"}).first);
+  EXPECT_EQ(std::make_pair(std::string("kt_stream.ktw"), std::string()), resolved({}));
+  EXPECT_EQ(std::make_pair(std::string("kt_stream.ktw"), std::string()),
+            resolved({"--tendon-friction", "0.2", "--model", "kt_stream"}));
+
+  const std::string bin = std::string("'") + KT_IK_BINARY + "'";
+  const std::string limb = ::testing::TempDir() + "test_kt_ik_limb_mu02.yaml";
+  std::FILE* f = std::fopen(limb.c_str(), "w");
+  ASSERT_NE(nullptr, f);
+  std::fputs("tendon_friction: 0.2\n", f);
+  std::fclose(f);
+  const std::string expected = ": model kt_stream_mixture_mu02 (" + shippedModelDir() +
+                               "/kt_stream_mixture_mu02.ktw), the shipped stream model trained for tendon_friction "
+                               "0.2, the limb's; --model chooses another\n";
+  for (const std::string& flags : {std::string(" --tendon-friction 0.2"), " --limb '" + limb + "'"}) {
+    const auto run = runProcess(bin + flags, "");
+    EXPECT_EQ(0, run.status) << flags << ": " << run.err;
+    EXPECT_EQ(std::string(KT_IK_BINARY) + expected, run.err) << flags;
+  }
+  std::remove(limb.c_str());
+  const auto nearest = runProcess(bin + " --tendon-friction 0.3 --variant window", "");
+  EXPECT_EQ(0, nearest.status) << nearest.err;
+  EXPECT_NE(std::string::npos, nearest.err.find("model kt_window_mixture_mu02 ("));
+  EXPECT_NE(std::string::npos, nearest.err.find("the nearest to the limb's 0.3")) << nearest.err;
+  const auto given = runProcess(bin + " --tendon-friction 0.2 --model kt_stream", "");
+  EXPECT_EQ(0, given.status) << given.err;
+  EXPECT_EQ("", given.err);
+  const auto frictionless = runProcess(bin, "");
+  EXPECT_EQ(0, frictionless.status) << frictionless.err;
+  EXPECT_EQ("", frictionless.err);
 }
 
 TEST(ParseIkArgs, RefinementFlags) {

@@ -4,6 +4,9 @@
 #include <istream>
 #include <ostream>
 #include <sstream>
+#include <utility>
+
+#include "kt_inverse/default_model.hpp"
 
 namespace kt_inverse {
 namespace cli {
@@ -76,7 +79,9 @@ std::string ikUsage(const std::string& program) {
       << "  --model NAME|FILE      a shipped model's name (" << shippedModelDir() << "/NAME.ktw: kt_stream,\n"
       << "                         kt_stream_mixture_mu02, ...; models/README.md) or a weights file (a path with\n"
       << "                         a '/' or the .ktw suffix); default: the shipped model of the variant,\n"
-      << "                         " << shippedModelPath(kDefaultVariant) << " for the default\n"
+      << "                         " << shippedModelPath(kDefaultVariant) << " for the default; with\n"
+      << "                         --tendon-friction (or a --limb with it) the variant's shipped model trained\n"
+      << "                         for that friction (the nearest), named on stderr\n"
       << "  --variant V            window (the paper's transformer), stream (KT-stream) or ffnn (the baseline);\n"
       << "                         default " << variantName(kDefaultVariant) << ", or the kind of --model\n"
       << "  --refine               refine the model's tensions on the limb model so that the tip reaches the goal\n"
@@ -106,10 +111,12 @@ std::string ikUsage(const std::string& program) {
   return out.str();
 }
 
-std::pair<std::string, std::optional<ModelKind>> resolveModel(const IkOptions& options) {
+std::pair<std::string, std::optional<ModelKind>> resolveModel(const IkOptions& options, std::string* note) {
   if (!options.model_file.empty()) return {resolveModelPath(options.model_file), options.variant};
   const ModelKind kind = options.variant.value_or(kDefaultVariant);
-  return {shippedModelPath(kind), kind};
+  DefaultModel chosen = defaultModelFor(options.model.model(), kind);
+  if (note) *note = std::move(chosen.reason);
+  return {chosen.path, kind};
 }
 
 GoalLine parseGoalLine(const std::string& line) {

@@ -17,6 +17,7 @@
 
 #include "dataset_hdf5.hpp"
 #include "evaluation.hpp"
+#include "kt_inverse/default_model.hpp"
 #include "kt_inverse/plot.hpp"
 
 namespace {
@@ -51,8 +52,9 @@ const char* const kUsage =
     "                         beyond the range of its inputs, is skipped with a warning and counted as refused)\n"
     "  --model NAME|FILE      a shipped model's name (kt_stream_mixture, ...: models/README.md) or a weights\n"
     "                         file (a '/' or the .ktw suffix); repeatable; default: the shipped kt_window,\n"
-    "                         kt_stream and ffnn models. A model is named by its variant, or\n"
-    "                         <variant>_<file stem> where several share a variant\n"
+    "                         kt_stream and ffnn models (for a limb with tendon friction, each variant's\n"
+    "                         shipped model trained for that friction, the nearest). A model is named by\n"
+    "                         its variant, or <variant>_<file stem> where several share a variant\n"
     "  --protocol LIST|all    the protocols evaluated: a comma-separated list of iid, walk, point_to_point,\n"
     "                         reversal (each must have test episodes), or all (default: those of the test split)\n"
     "  --episodes N           use the first N test episodes of each protocol (default: all)\n"
@@ -73,11 +75,15 @@ int run(const Options& o) {
   // Names resolved first: an unknown one is refused before the dataset is read.
   std::vector<std::string> models;
   for (const std::string& name_or_file : o.models) models.push_back(resolveModelPath(name_or_file));
-  if (models.empty())
-    for (ModelKind k : {ModelKind::kGptWindow, ModelKind::kGptStream, ModelKind::kFfnn})
-      models.push_back(shippedModelPath(k));
   const sim::Dataset data = sim::readDatasetHdf5(o.data);
   const EvaluationSimulator simulator = resolveSimulator(data, o.data, o.flags);
+  // Without --model, the shipped model of each variant for the evaluated limb (its tendon friction).
+  if (models.empty())
+    for (ModelKind k : {ModelKind::kGptWindow, ModelKind::kGptStream, ModelKind::kFfnn}) {
+      const DefaultModel chosen = defaultModelFor(simulator.flags.model(), k);
+      if (!chosen.reason.empty()) std::cerr << "kt_evaluate: " << chosen.reason << "; --model chooses another\n";
+      models.push_back(chosen.path);
+    }
   if (auto problem = sim::validateValues(data, simulator.flags.model().max_tension))
     throw std::runtime_error(o.data + ": " + *problem);
   if (auto warning = simulator.flags.accuracyWarning()) std::cerr << "kt_evaluate: warning: " << *warning << '\n';

@@ -19,7 +19,9 @@ int main(int argc, char** argv) {
   }
   if (auto warning = args.options.model.accuracyWarning()) std::cerr << program << ": warning: " << *warning << '\n';
   try {
-    const auto [path, kind] = cli::resolveModel(args.options);
+    std::string note;
+    const auto [path, kind] = cli::resolveModel(args.options, &note);
+    if (!note.empty()) std::cerr << program << ": " << note << "; --model chooses another\n";
     kt_inverse::IkRollout rollout = cli::makeIkRollout(kt_inverse::loadPredictor(path, kind), args.options);
     return cli::runIk(rollout, std::cin, std::cout, std::cerr, args.options.nearest, args.options.print_commands);
   } catch (const std::exception& e) {

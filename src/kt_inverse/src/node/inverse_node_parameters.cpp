@@ -1,6 +1,7 @@
 #include "inverse_node_parameters.hpp"
 
 #include "closed_loop_ik.hpp"
+#include "kt_inverse/default_model.hpp"
 #include "kt_inverse/weights_file.hpp"
 #include "limb_sim_parameters.hpp"
 
@@ -112,6 +113,15 @@ std::optional<std::string> InverseNodeParameters::validate() const {
   return std::nullopt;
 }
 
+std::optional<std::string> chooseDefaultModel(InverseNodeParameters& p) {
+  if (!p.model_file.empty()) return std::nullopt;
+  DefaultModel chosen = defaultModelFor(p.model, p.variant);
+  if (chosen.reason.empty()) return std::nullopt;
+  p.model_file = chosen.path;
+  return "~model_file empty, the IK model (~model/) has tendon friction: " + chosen.reason +
+         "; ~model_file (model:=) chooses another";
+}
+
 std::optional<std::string> adoptModelVariant(InverseNodeParameters& p) {
   // ~variant picks the paper's shipped model when model_file is empty; a given model (a file or a shipped model's
   // name) brings its own, whatever the config and the launch files set ~variant to.
@@ -191,6 +201,7 @@ InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh) {
     ROS_WARN("kt_inverse_node: ignoring unknown parameter %s (typo?)", key.c_str());
   }
   if (auto problem = p.validate()) throw ParameterError("invalid parameters: " + *problem);
+  if (auto note = chooseDefaultModel(p)) ROS_INFO("kt_inverse_node: %s", note->c_str());
   if (auto note = adoptModelVariant(p)) ROS_INFO("kt_inverse_node: %s", note->c_str());
   return p;
 }

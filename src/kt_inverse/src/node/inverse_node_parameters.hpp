@@ -62,6 +62,11 @@ struct InverseNodeParameters {
   std::optional<std::string> validate() const;
 };
 
+/// With model_file empty and an IK model (`model`) with tendon friction, sets model_file to the shipped model of
+/// `variant` trained for that friction (defaultModelFor) and returns why, for the log; nothing for a frictionless IK
+/// model (the variant's shipped model, as always) or a given model_file. loadFromROS calls it after validate().
+std::optional<std::string> chooseDefaultModel(InverseNodeParameters& parameters);
+
 /// With model_file set, sets `variant` to the model file's kind (readWeights; throws what it throws) and returns a
 /// note for the log when that changed it; nothing without model_file. loadFromROS calls it after validate().
 std::optional<std::string> adoptModelVariant(InverseNodeParameters& parameters);

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -131,6 +132,40 @@ TEST_F(Parameters, ModelByNameAndItsVariant) {
   EXPECT_EQ(shipped.variant, kDefaultVariant);
   ::unsetenv("KT_INVERSE_MODEL_DIR");
   std::remove((dir + "/ffnn_mixture_mu02.ktw").c_str());
+}
+
+// An empty ~model_file with an IK model with tendon friction runs the variant's shipped model trained for it (the
+// package's *_mixture_mu02 at 0.2), and the note for the log names it; a frictionless IK model or a given
+// ~model_file is left as it is. modelPath(), which the start-up log and /diagnostics (model_file) show, is the
+// chosen file.
+TEST(DefaultModel, AFrictionIkModelRunsTheShippedModelTrainedForItsFriction) {
+  InverseNodeParameters p;
+  p.model.tendon_friction = 0.2;
+  const std::optional<std::string> note = chooseDefaultModel(p);
+  ASSERT_TRUE(note);
+  EXPECT_EQ(shippedModelDir() + "/kt_stream_mixture_mu02.ktw", p.modelPath());
+  EXPECT_NE(note->find("model kt_stream_mixture_mu02 ("), std::string::npos) << *note;
+  EXPECT_NE(note->find("trained for tendon_friction 0.2, the limb's"), std::string::npos) << *note;
+  EXPECT_EQ(p.validate().value_or(""), "");
+  EXPECT_FALSE(adoptModelVariant(p));
+  EXPECT_FALSE(chooseDefaultModel(p));  // now given
+
+  InverseNodeParameters ffnn;
+  ffnn.variant = ModelKind::kFfnn;
+  ffnn.model.tendon_friction = 0.2;
+  ASSERT_TRUE(chooseDefaultModel(ffnn));
+  EXPECT_EQ(shippedModelDir() + "/ffnn_mixture_mu02.ktw", ffnn.modelPath());
+
+  InverseNodeParameters frictionless;
+  EXPECT_FALSE(chooseDefaultModel(frictionless));
+  EXPECT_EQ(frictionless.model_file, "");
+  EXPECT_EQ(frictionless.modelPath(), shippedModelPath(kDefaultVariant));
+
+  InverseNodeParameters given;
+  given.model.tendon_friction = 0.2;
+  given.model_file = "kt_stream";
+  EXPECT_FALSE(chooseDefaultModel(given));
+  EXPECT_EQ(given.modelPath(), shippedModelDir() + "/kt_stream.ktw");
 }
 
 TEST(IkMarkers, GoalAndTrail) {
