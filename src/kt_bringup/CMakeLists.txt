@@ -157,8 +157,15 @@ if(CATKIN_ENABLE_TESTING)
   add_test(NAME kt_bringup_demo_end_to_end
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/waypoints/demo_end_to_end.sh ${CATKIN_DEVEL_PREFIX}
                    ${CMAKE_CURRENT_SOURCE_DIR}/../..)
+  # demo_friction.launch (the circle on a limb with tendon friction) end to end: it ends by itself; the report (every
+  # goal, the summary, the share within 0.5 mm, maneuvers) and the picture (limb, tip trail, goals) are checked.
+  add_executable(test_friction_demo_output EXCLUDE_FROM_ALL test/waypoints/test_friction_demo_output.cpp)
+  target_link_libraries(test_friction_demo_output kt_marker_render GTest::gtest)
+  add_test(NAME kt_bringup_friction_demo
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/waypoints/friction_demo.sh ${CATKIN_DEVEL_PREFIX}
+                   $<TARGET_FILE:test_friction_demo_output>)
   if(TARGET tests)
-    add_dependencies(tests waypoint_player tracking_report_node kt_bag_report)
+    add_dependencies(tests waypoint_player tracking_report_node kt_bag_report test_friction_demo_output)
   endif()
   # Goals at 10 Hz from waypoint_player through bringup.launch: one tendon command per goal (hztest).
   add_rostest(test/command_rate.test DEPENDENCIES waypoint_player)

@@ -14,6 +14,10 @@
   <arg name="use_snapshot" default="true" doc="run marker_snapshot_node"/>
   <arg name="use_rviz" default="false" doc="start rviz (rviz.launch; needs a display)"/>
   <arg name="variant" default="stream" doc="inverse model: window, stream or ffnn (the shipped model of the variant)"/>
+  <arg name="model" default="config" doc="bringup.launch's model: a shipped model's name or a weights file (over variant)"/>
+  <arg name="limb" default="$(find kt_bringup)/config/limb.yaml" doc="bringup.launch's limb: the limb file of the IK model and the simulated limb"/>
+  <arg name="sim_limb" default="$(arg limb)" doc="bringup.launch's sim_limb: another limb file for the simulated limb"/>
+  <arg name="steps_per_waypoint" default="1" doc="commands per goal at most (bringup.launch's; maneuvers and corrections count)"/>
   <arg name="shape" default="circle" doc="circle, figure_eight, random or file"/>
   <arg name="file" default="none" doc="waypoint file for shape file: x y z per line, metres"/>
   <arg name="rate" default="2.0" doc="goals per second"/>
@@ -23,6 +27,10 @@
 
   <include file="$(find kt_bringup)/launch/bringup.launch">
     <arg name="variant" value="$(arg variant)"/>
+    <arg name="model" value="$(arg model)"/>
+    <arg name="limb" value="$(arg limb)"/>
+    <arg name="sim_limb" value="$(arg sim_limb)"/>
+    <arg name="steps_per_waypoint" value="$(arg steps_per_waypoint)"/>
   </include>
 
   <node pkg="kt_bringup" type="waypoint_player" name="waypoint_player" output="screen">

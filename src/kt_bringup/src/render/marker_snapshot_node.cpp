@@ -45,7 +45,7 @@ class SnapshotNode {
         renderer_(renderOptions(pnh)) {
     const double period = pnh.param("period", 0.0);
     if (!(period >= 0.0)) throw std::invalid_argument("~period must be >= 0");
-    for (const char* topic : {"kt/markers", "kt/ik_markers"}) {
+    for (const char* topic : {"kt/markers", "kt/ik_markers", "kt/goal_markers"}) {
       subscribers_.push_back(nh.subscribe(topic, 10, &SnapshotNode::onMarkers, this));
     }
     service_ = pnh.advertiseService("snapshot", &SnapshotNode::onSnapshot, this);

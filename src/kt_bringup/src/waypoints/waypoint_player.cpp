@@ -17,10 +17,15 @@
 //   ~loops            passes over the trajectory, 0 = forever                        (default 0)
 //   ~startup_timeout  s to wait for a subscriber of kt/goal                          (default 30)
 //   ~start_delay      s between the subscriber appearing and the first goal          (default 1)
+//   ~markers          publish the whole trajectory once, latched, on kt/goal_markers
+//                     (visualization_msgs/MarkerArray: a SPHERE_LIST in ~frame)      (default true)
 #include "waypoints/trajectory.hpp"
 
 #include <geometry_msgs/PointStamped.h>
 #include <ros/ros.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include "kt_cosserat_sim/ros_markers.hpp"
 
 #include <string>
 #include <vector>
@@ -44,6 +49,7 @@ struct Params {
   int loops = 0;
   double startup_timeout = 30.0;
   double start_delay = 1.0;
+  bool markers = true;
 };
 
 // Leaves `value` as it is when the parameter is not set; a parameter of the wrong type is an error, not a default.
@@ -87,6 +93,7 @@ Params loadParams(const ros::NodeHandle& pnh) {
   optional(pnh, "loops", p.loops);
   optional(pnh, "startup_timeout", p.startup_timeout);
   optional(pnh, "start_delay", p.start_delay);
+  optional(pnh, "markers", p.markers);
   if (!(p.rate > 0.0)) throw TrajectoryError(pnh.resolveName("rate") + " must be positive (Hz)");
   if (p.frame.empty()) throw TrajectoryError(pnh.resolveName("frame") + " must not be empty");
   if (p.loops < 0) throw TrajectoryError(pnh.resolveName("loops") + " must be >= 0 (0 = forever)");
@@ -121,6 +128,20 @@ std::vector<Point> makeTrajectory(const Params& p) {
   return points;
 }
 
+// Every goal of the trajectory as one marker, so that rviz and marker_snapshot_node show the tip trail over them.
+visualization_msgs::MarkerArray goalMarkers(const std::vector<Point>& points, const std::string& frame) {
+  namespace markers = kt_cosserat_sim::ros_markers;
+  std_msgs::Header header;
+  header.frame_id = frame;
+  visualization_msgs::Marker m = markers::baseMarker(header, "waypoints", 0, visualization_msgs::Marker::SPHERE_LIST);
+  m.scale.x = m.scale.y = m.scale.z = 0.008;  // m: smaller than kt_inverse_node's 15 mm sphere of the current goal
+  m.color = markers::rgba(0.85f, 0.15f, 0.85f, 1.0f);
+  for (const Point& p : points) m.points.push_back(markers::toPoint(p));
+  visualization_msgs::MarkerArray array;
+  array.markers.push_back(m);
+  return array;
+}
+
 int run(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
   const Params params = loadParams(pnh);
   const std::vector<Point> points = makeTrajectory(params);
@@ -128,6 +149,11 @@ int run(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
            params.frame.c_str(), params.loops == 0 ? "forever" : (std::to_string(params.loops) + " pass(es)").c_str());
 
   ros::Publisher pub = nh.advertise<geometry_msgs::PointStamped>("kt/goal", 100);
+  ros::Publisher marker_pub;
+  if (params.markers) {
+    marker_pub = nh.advertise<visualization_msgs::MarkerArray>("kt/goal_markers", 1, true);
+    marker_pub.publish(goalMarkers(points, params.frame));
+  }
   const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(params.startup_timeout);
   while (ros::ok() && pub.getNumSubscribers() == 0) {
     if (ros::WallTime::now() > end) {
