@@ -254,8 +254,9 @@ if(CATKIN_ENABLE_TESTING)
   endif()
   # The model trained for another limb than the IK model's: the "model limb" WARN, goals still reached.
   # A hysteretic limb (tendon friction 0.2 with E x1.2): goals of other histories, approach maneuvers.
+  # A limb with tendon friction and no model: the shipped model trained for it (model_file on /diagnostics).
   foreach(test_file inverse_node_mismatch_stiff inverse_node_mismatch_soft inverse_node_ik_result
-                    inverse_node_model_limb inverse_node_friction_stiff)
+                    inverse_node_model_limb inverse_node_friction_stiff inverse_node_friction_default)
     add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_ik_result limb_sim_node)
   endforeach()
 endif()
@@ -272,7 +273,7 @@ else()
   message(STATUS "kt_inverse: Google Benchmark (libbenchmark-dev) not found, kt_inverse_bench not built")
 endif()
 # kt_warm_start_bench: kt_ik's loop on goal files with the guess from a model or none, solves and time per goal
-# (docs/exact_ik.md, "Warm starts under friction"); built on request: --target kt_warm_start_bench
+# (docs/models_and_evaluation.md, "Warm starts"); built on request: --target kt_warm_start_bench
 add_executable(kt_warm_start_bench EXCLUDE_FROM_ALL bench/warm_start_bench.cpp)
 target_link_libraries(kt_warm_start_bench kt_ik_tools)
 

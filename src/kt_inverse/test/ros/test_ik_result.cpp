@@ -276,6 +276,14 @@ TEST(ModelLimb, TheNodeComparesItsModelsLimbWithItsIkModel) {
   ros::NodeHandle("~").getParam("model_limb_difference", difference);
   const std::optional<diagnostic_msgs::DiagnosticStatus> status = harness->modelLimbStatus();
   ASSERT_TRUE(status.has_value()) << "no \"" << kModelLimbDiagnosticName << "\" status on /diagnostics";
+  // ~model_file: the file the node was expected to choose (its name), e.g. the one trained for the limb's friction.
+  std::string model_file;
+  if (ros::NodeHandle("~").getParam("model_file", model_file)) {
+    std::string shown;
+    for (const auto& kv : status->values)
+      if (kv.key == "model_file") shown = kv.value;
+    EXPECT_EQ(shown.substr(shown.rfind('/') + 1), model_file) << shown;
+  }
   if (difference.empty()) {
     EXPECT_EQ(status->level, diagnostic_msgs::DiagnosticStatus::OK) << status->message;
     EXPECT_NE(status->message.find("was trained for the IK model's limb"), std::string::npos) << status->message;
