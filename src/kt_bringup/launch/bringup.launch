@@ -7,7 +7,8 @@
      A model folder of kt_make_model (kt_inverse/docs/pipeline.md): model_dir:=DIR runs DIR/model.ktw with its
      variant (DIR/inverse_node.yaml), and DIR/limb.yaml is then the default `limb`.
      A shipped model by name (kt_inverse/models/README.md) or any weights file: model:=NAME_OR_FILE, its variant is
-     the file's (a model trained with tendon friction wants a limb with the same tendon_friction).
+     the file's (a model trained with tendon friction wants a limb with the same tendon_friction). Without model:=,
+     a limb:= with tendon_friction runs the variant's shipped model trained for it (the node logs which and why).
      Example: roslaunch kt_bringup bringup.launch variant:=ffnn [limb:=my_limb.yaml] [respawn:=true]
               roslaunch kt_bringup bringup.launch model:=kt_stream_mixture
               roslaunch kt_bringup bringup.launch model_dir:=$PWD/models/my_limb
@@ -17,7 +18,7 @@
   <arg name="config" default="$(find kt_bringup)/config/inverse_node.yaml" doc="YAML of kt_inverse_node's parameters"/>
   <arg name="variant" default="stream" doc="window | stream | ffnn (overrides the config)"/>
   <arg name="model" default="config"
-       doc="a shipped model's name (kt_stream_mixture_mu02, ...: kt_inverse/models/README.md) or a weights file, run with the variant it holds (overrides the config and variant); config: the config's model_file (its &quot;&quot;: the variant's shipped model)"/>
+       doc="a shipped model's name (kt_stream_mixture_mu02, ...: kt_inverse/models/README.md) or a weights file, run with the variant it holds (overrides the config and variant); config: the config's model_file (its &quot;&quot;: the variant's shipped model for the limb's tendon friction)"/>
   <arg name="steps_per_waypoint" default="1" doc="model steps per waypoint (overrides the config)"/>
   <arg name="model_dir" default=""
        doc="a kt_make_model folder: DIR/model.ktw with the variant of DIR/inverse_node.yaml (over variant and the config's model_file; model:= still replaces the file), DIR/limb.yaml as the default limb"/>
