@@ -12,7 +12,7 @@
   <arg name="limb" default="$(find kt_bringup)/config/limb_mu02.yaml" doc="limb file of the IK model and the simulated limb"/>
   <arg name="sim_limb" default="$(arg limb)" doc="limb file of the simulated limb (default: limb)"/>
   <arg name="model" default="kt_stream_mixture_mu02" doc="the IK's warm start: a shipped model's name or a weights file"/>
-  <arg name="count" default="6" doc="goals on the circle"/>
+  <arg name="count" default="12" doc="goals on the circle"/>
   <arg name="steps_per_waypoint" default="10" doc="commands per goal at most, maneuvers and corrections included"/>
   <arg name="tolerance" default="0.0005" doc="m: a goal ends once the measured tip is this close"/>
   <arg name="settle" default="10" doc="s without a new command before the report is final (a plan takes seconds)"/>

@@ -7,7 +7,7 @@ set -euo pipefail
 
 devel=$1
 checker=$2
-goals=12
+goals=12       # demo_friction.launch's count
 min_within=10  # measured: 12 of 12
 export PATH=/usr/bin:$PATH
 tmp=$(mktemp -d /tmp/kt_friction_demo.XXXXXX)
@@ -24,7 +24,7 @@ source "$devel/setup.bash"
 set -u
 port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("localhost", 0)); print(s.getsockname()[1])')
 export ROS_MASTER_URI=http://localhost:$port ROS_HOSTNAME=localhost ROS_HOME=$tmp/ros_home
-timeout 200 roslaunch -p "$port" kt_bringup demo_friction.launch output_dir:="$tmp/out" count:=$goals \
+timeout 200 roslaunch -p "$port" kt_bringup demo_friction.launch output_dir:="$tmp/out" \
   >"$tmp/demo.log" 2>&1 || fail "roslaunch failed or did not end within 200 s"
 [ -f "$tmp/out/tracking_report.csv" ] || fail "no tracking_report.csv"
 [ -f "$tmp/out/limb_snapshot.png" ] || fail "no limb_snapshot.png"
