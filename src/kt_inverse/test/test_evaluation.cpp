@@ -735,3 +735,22 @@ TEST(KtEvaluateBinary, EvaluatesEachProtocolOnTheDatasetsFrictionAndTellsTwoMode
   EXPECT_EQ("", absent.out);
   runProcess("rm -rf '" + kDir + "'", "");
 }
+
+// Without --model, a dataset whose limb has tendon friction is evaluated with each variant's shipped model trained
+// for it (defaultModelFor), each named on stderr; --model still wins.
+TEST(KtEvaluateBinary, AFrictionDatasetRunsTheShippedModelsTrainedForItsFriction) {
+  const std::string path = kDir + "/mu_default.h5";
+  const auto made = makeDataset(path, "--mode walk --episodes 10 --steps 12 --seed 3 --tendon-friction 0.2");
+  ASSERT_EQ(0, made.status) << made.err;
+  const std::string base = std::string("'") + KT_EVALUATE_BINARY + "' --data '" + path + "' --episodes 1 --no-refine";
+  const auto run = runProcess(base, "");
+  EXPECT_EQ(0, run.status) << run.err;
+  for (const char* model : {"kt_window_mixture_mu02", "kt_stream_mixture_mu02", "ffnn_mixture_mu02"}) {
+    EXPECT_NE(std::string::npos, run.err.find(std::string("kt_evaluate: model ") + model + " (")) << run.err;
+    EXPECT_NE(std::string::npos, run.err.find(std::string(model) + ".ktw ...")) << run.err;  // the one evaluated
+  }
+  const auto given = runProcess(base + " --model ffnn", "");
+  EXPECT_EQ(0, given.status) << given.err;
+  EXPECT_EQ(std::string::npos, given.err.find("mu02")) << given.err;
+  runProcess("rm -rf '" + kDir + "'", "");
+}
