@@ -24,7 +24,8 @@
 //   exit    0 all lines good and reached; 2 some line rejected or failed (the others still processed in order);
 //           3 no line rejected but some goal unreachable (answered with its nearest reachable tip); 1 usage error
 //           or a model file that cannot be loaded, before any input is read.
-//   flags   --model NAME|FILE (resolveModelPath; default: the shipped model of the variant), --variant
+//   flags   --model NAME|FILE (resolveModelPath; default: the shipped model of the variant, for a limb with tendon
+//           friction the one trained for it, named on stderr: defaultModelFor), --variant
 //           window|stream|ffnn (default: kDefaultVariant, or the kind of --model), --refine (default) /
 //           --no-refine, --redundancy min_tension|min_change|pretension[=N] (default min_tension), --nearest,
 //           kt_forward's limb-model and simulator flags (--limb FILE, --fluid-density, --gravity, --nodes,
