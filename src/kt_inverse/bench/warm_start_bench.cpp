@@ -6,7 +6,7 @@
 // 0.05 mm of the goal on the simulator, reported unreachable, commands per goal, forward solves per goal, IK time per
 // goal (the model's prediction + the planner, wall clock; and the thread's CPU time of the whole step, the simulator
 // applying the commands included), the mean distance (N) from the guess to the goal's last command, and how many
-// goals got the first warm start's last command to the bit. Measured figures: docs/exact_ik.md ("Warm starts").
+// goals got the first warm start's last command to the bit. Measured: docs/models_and_evaluation.md ("Warm starts").
 //   kt_warm_start_bench --warm-start previous|zeros|MODEL [--warm-start ...] [kt_ik's flags] --goals FILE [...]
 #include <sys/stat.h>
 #include <time.h>
@@ -138,7 +138,7 @@ int main(int argc, char** argv) {
       }
     }
     std::printf(
-        "| goals | warm start | goals | within 0.05 mm | unreachable | commands | solves median / mean / p99 "
+        "| file | warm start | goals | within 0.05 mm | unreachable | commands | solves median / mean / p99 "
         "| ms median / mean / p99 | CPU ms median / mean / p99 | guess to answer | as the first |\n"
         "|:--|:--|--:|--:|--:|--:|:--|:--|:--|--:|--:|\n");
     std::vector<std::vector<Eigen::Vector4d>> first;  // the first warm start's last command per goal, per file
