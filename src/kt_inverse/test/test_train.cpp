@@ -1,5 +1,5 @@
 // kt_train: the small configuration trains and its test loss falls, the export loads and carries the dataset's limb
-// (weights metadata), resume continues (and refuses data of another limb), a dataset without a limb is a warning;
+// (weights metadata), resume continues (and refuses data of another limb), a dataset without a limb is refused;
 // the loss weighted in the basis of pair differences and common modes (tension_loss.hpp).
 #include <gtest/gtest.h>
 
@@ -153,7 +153,6 @@ TEST_F(Train, CiSmallTestLossFallsAndExportLoads) {
   EXPECT_EQ(config.n_layer, 2);
   EXPECT_EQ(config.lr, 3e-3);
   EXPECT_EQ(config.window_stride, 5);
-  EXPECT_EQ(readText(out + ".log").find("records no limb"), std::string::npos);
   std::ifstream log(out + ".log");
   std::stringstream ss;
   ss << log.rdbuf();
@@ -197,22 +196,21 @@ TEST_F(Train, ResumeOnDataOfAnotherLimbFails) {
   EXPECT_NE(said.find("environment/gravity: 9.81 (checkpoint) vs 9 (dataset)"), std::string::npos) << said;
 }
 
-// A dataset written before kt_dataset stored the limb (here: the attribute removed): a warning, no limb key.
-TEST_F(Train, ADatasetWithoutALimbGivesAWarningAndNoLimbKey) {
+// A dataset without its limb (a file of format 3 or older, or here /limb_yaml removed) is refused before anything is
+// written: the reader (format 4) reads the limb from the /limb_yaml dataset only.
+TEST_F(Train, ADatasetWithoutALimbIsRefusedBeforeTraining) {
   const std::string data = kDir + "/no_limb.h5", out = kDir + "/no_limb";
   ASSERT_EQ(run("cp " + kDir + "/data.h5 " + data + " && /usr/bin/python3 -c \"import h5py; f = h5py.File('" + data +
-                "', 'a'); del f.attrs['limb_yaml']; f.close()\""),
+                "', 'a'); del f['limb_yaml']; f.close()\""),
             0);
-  ASSERT_TRUE(datasetLimb(data).empty());
-  ASSERT_EQ(run(kTrain + " --config ci_small --set epochs=1 --set n_layer=1 --data " + data + " --out-dir " + out +
+  EXPECT_EQ(run(kTrain + " --config ci_small --set epochs=1 --set n_layer=1 --data " + data + " --out-dir " + out +
                 " > " + out + ".log 2>&1"),
-            0);
+            1);
   const std::string said = readText(out + ".log");
-  EXPECT_NE(said.find("kt_train: warning: " + data + " records no limb"), std::string::npos) << said;
-  const kt_inverse::WeightsFile w = kt_inverse::readWeights(out + "/ci_small.ktw");
-  EXPECT_FALSE(w.metadata.count(kt_inverse::kLimbMetadataKey));
-  EXPECT_FALSE(w.metadata.count("limb_source"));
-  EXPECT_EQ(w.metadata.at("dataset"), data);
+  EXPECT_NE(said.find(data + ": no /limb_yaml"), std::string::npos) << said;
+  EXPECT_EQ(said.find("epoch 0/"), std::string::npos) << said;
+  EXPECT_NE(::access((out + "/ci_small.ktw").c_str(), F_OK), 0);
+  EXPECT_NE(::access((out + "/loss_history.csv").c_str(), F_OK), 0);
 }
 
 TEST_F(Train, ResumeWithADifferentArchitectureFails) {

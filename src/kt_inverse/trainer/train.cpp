@@ -141,11 +141,6 @@ std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
   // ---- data ----
   const Episodes episodes = readEpisodes(opt.data);
   const std::map<std::string, std::string> metadata = trainingMetadata(c, opt.data, episodes);
-  if (episodes.limb_yaml.empty())
-    std::fprintf(stderr,
-                 "kt_train: warning: %s records no limb (a dataset written before kt_dataset stored one): %s will "
-                 "have no limb metadata, and kt_inverse_node cannot check it against its IK model\n",
-                 opt.data.c_str(), weights_path.c_str());
   const bool ffnn = c.model == "ffnn";
   const ModelKind kind =
       ffnn ? ModelKind::kFfnn : (c.model == "stream" ? ModelKind::kGptStream : ModelKind::kGptWindow);
