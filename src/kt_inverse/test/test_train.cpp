@@ -385,6 +385,7 @@ TEST(TensionLoss, ConfigurationKeysAreCheckedAndRoundTrip) {
   EXPECT_EQ(back.loss_pair_weight, 1.6);
   EXPECT_EQ(back.loss_common_weight, 0.4);
   for (const char* bad : {"loss_pair_weight = -1\n", "loss_common_weight = nan\n", "loss_pair_weight = inf\n",
+                          "loss_common_weight = 1e300\n", "loss_pair_weight = 1000.5\n",
                           "loss_pair_weight = 0\nloss_common_weight = 0\n", "loss_pair_weight = 2x\n"}) {
     EXPECT_THROW(parseTrainConfig(std::string("model = ffnn\n") + bad, "t"), std::runtime_error) << bad;
   }

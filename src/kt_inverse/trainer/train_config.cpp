@@ -1,6 +1,5 @@
 #include "train_config.hpp"
 
-#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -33,8 +32,8 @@ void setKey(TrainConfig& c, const std::string& key, const std::string& value, co
   auto d = [&](double& field) { field = parseNumber<double>(value, where); };
   auto weight = [&](double& field) {
     d(field);
-    if (!std::isfinite(field) || field < 0.0)
-      throw std::runtime_error(where + ": " + key + " must be a finite number >= 0");
+    // Bounded: a huge weight overflows the float loss, and the training would go on with NaN gradients.
+    if (!(field >= 0.0 && field <= 1000.0)) throw std::runtime_error(where + ": " + key + " must be in [0, 1000]");
   };
   if (key == "model") {
     if (value != "window" && value != "stream" && value != "ffnn")

@@ -31,7 +31,7 @@ struct TrainConfig {
   double grad_clip = 1.0;  // global gradient-norm clip (0 = none)
   // loss: the MSE of the normalised tensions in the orthonormal basis of the pair differences (T1 - T3)/sqrt2,
   // (T2 - T4)/sqrt2 and the common modes (T1 + T3)/sqrt2, (T2 + T4)/sqrt2, each group weighted (tension_loss.hpp);
-  // both 1 (the default) is the plain MSE of loss (7), computed as before
+  // both 1 (the default) is the plain MSE of loss (7), computed as before; each in [0, 1000], not both 0
   double loss_pair_weight = 1.0;
   double loss_common_weight = 1.0;
   // data
