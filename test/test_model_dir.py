@@ -61,20 +61,26 @@ class ModelDir(unittest.TestCase):
         self.assertEqual(out.returncode, 0, out.stderr)
         return yaml.safe_load(out.stdout)
 
+    def youngs_modulus(self, params, node):
+        # The launch files pass the limb file's text (limb_yaml), which the nodes read with the tools' reader.
+        key = '/kt_inverse_node/model/limb_yaml' if node == 'kt_inverse_node' else '/limb_sim_node/limb_yaml'
+        self.assertIn(key, params)
+        return yaml.safe_load(params[key])['material']['youngs_modulus']
+
     def test_parameters_of_model_dir(self):
         params = self.dump_params('model_dir:=' + self.dir)
         self.assertEqual(params['/kt_inverse_node/model_file'], os.path.join(self.dir, 'model.ktw'))
         self.assertEqual(params['/kt_inverse_node/variant'], 'ffnn')
-        self.assertEqual(params['/kt_inverse_node/model/material/youngs_modulus'], STIFF_E)
-        self.assertEqual(params['/limb_sim_node/material/youngs_modulus'], STIFF_E)
+        self.assertEqual(self.youngs_modulus(params, 'kt_inverse_node'), STIFF_E)
+        self.assertEqual(self.youngs_modulus(params, 'limb_sim_node'), STIFF_E)
         # limb:= wins over the folder's limb for the IK model (and the simulated limb).
         params = self.dump_params('model_dir:=' + self.dir, 'limb:=' + LIMB_YAML)
         self.assertEqual(params['/kt_inverse_node/model_file'], os.path.join(self.dir, 'model.ktw'))
-        self.assertEqual(params['/kt_inverse_node/model/material/youngs_modulus'], 70000.0)
+        self.assertEqual(self.youngs_modulus(params, 'kt_inverse_node'), 70000.0)
         # Without model_dir: the shipped model of the variant, config/limb.yaml.
         params = self.dump_params()
         self.assertEqual(params['/kt_inverse_node/variant'], 'stream')
-        self.assertEqual(params['/kt_inverse_node/model/material/youngs_modulus'], 70000.0)
+        self.assertEqual(self.youngs_modulus(params, 'kt_inverse_node'), 70000.0)
         # model:= a shipped model's name (the node resolves it and runs its file's variant) or a file, on both
         # launch files; on real_limb.launch it wins over model_dir's model.ktw as on bringup.launch.
         for launch in ('bringup.launch', 'real_limb.launch'):
@@ -82,7 +88,7 @@ class ModelDir(unittest.TestCase):
             self.assertEqual(params['/kt_inverse_node/model_file'], 'ffnn_mixture_mu02', launch)
             params = self.dump_params('model_dir:=' + self.dir, 'model:=kt_stream', launch=launch)
             self.assertEqual(params['/kt_inverse_node/model_file'], 'kt_stream', launch)
-            self.assertEqual(params['/kt_inverse_node/model/material/youngs_modulus'], STIFF_E, launch)
+            self.assertEqual(self.youngs_modulus(params, 'kt_inverse_node'), STIFF_E, launch)
         self.assertEqual(self.dump_params(launch='real_limb.launch')['/kt_inverse_node/model_file'], '')
 
     def test_node_runs_the_installed_model(self):
