@@ -1,7 +1,7 @@
 # The fuzz runs of issue 8 (tools/sanitize.sh; only in a -DKT_SANITIZE=ON build). One executable per target over
 # the deterministic mutation driver (fuzz_driver.hpp), each a plain ctest test: the seeds of corpus/<target>/ and a
-# fixed number of mutations from a fixed seed; any finding fails it. The iteration counts keep the runs at
-# about two minutes together (docs/sanitizers_and_fuzzing.md).
+# fixed number of mutations from a fixed seed; any finding fails it. The iteration counts keep each run under a
+# minute, about three together (docs/sanitizers_and_fuzzing.md).
 add_library(kt_fuzz_driver STATIC fuzz_driver.cpp)
 target_compile_features(kt_fuzz_driver PUBLIC cxx_std_17)
 target_compile_options(kt_fuzz_driver PUBLIC -Wall -Wextra)
@@ -30,3 +30,11 @@ kt_add_fuzz_target(tool_lines 200000 kt_cli_tools kt_ik_tools)
 kt_add_fuzz_target(tool_flags 200000 kt_cli_tools kt_ik_tools)
 kt_add_fuzz_target(limb_file 30000 kt_limb_file)
 kt_add_fuzz_target(calibration_csv 100000 kt_calibration)
+kt_add_fuzz_target(dataset_file 5000 kt_dataset_hdf5)
+# libhdf5 1.10 asks malloc for sizes read from a damaged file before checking them against the file's end (a local
+# heap of 8 EiB) and leaks small blocks on some error paths: for this target malloc returns NULL above 64 MiB, as such
+# a request fails (or only reserves address space) outside the sanitizer too, and libhdf5 reports the error; its
+# leaks are suppressed. A C++ allocation above 64 MiB (operator new) and a leak of the reader stay findings.
+set_tests_properties(fuzz_dataset_file PROPERTIES ENVIRONMENT
+  "ASAN_OPTIONS=allocator_may_return_null=1:max_allocation_size_mb=64:hard_rss_limit_mb=2048:detect_leaks=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_libhdf5.supp;UBSAN_OPTIONS=print_stacktrace=1:abort_on_error=1")
+kt_add_fuzz_target(bag_readers 3000 kt_calibration_bag kt_session_bag)

@@ -27,6 +27,14 @@
 using namespace kt_cosserat_sim;
 using namespace kt_cosserat_sim::cli;
 
+#if defined(__SANITIZE_ADDRESS__)
+// libhdf5 asks malloc for sizes it read from a damaged file before checking them against the file's end (a local
+// heap of 8 EiB). Outside the sanitizer such a request fails, or only reserves address space before the read past
+// the end fails, and libhdf5 reports an error; under it (tools/sanitize.sh) malloc returns NULL likewise instead of
+// aborting. A C++ allocation that fails (operator new) still aborts.
+extern "C" const char* __asan_default_options() { return "allocator_may_return_null=1"; }
+#endif
+
 namespace {
 
 std::string temporaryDirectory() {
@@ -744,6 +752,7 @@ TEST(DatasetHdf5, DamagedFilesAreAnErrorNeverACrash) {
   const std::string image = encodeDatasetHdf5(dataset, config);
   const std::string dir = temporaryDirectory();
   const std::string path = dir + "/damaged.h5";
+  constexpr int kRead = 10, kRefused = 11;
   int read = 0, refused = 0;
   for (int seed = 0; seed < 400; ++seed) {
     std::mt19937 random(static_cast<std::mt19937::result_type>(seed));
@@ -763,15 +772,18 @@ TEST(DatasetHdf5, DamagedFilesAreAnErrorNeverACrash) {
       alarm(10);
       try {
         readDatasetHdf5(path);
-        _exit(0);
+        _exit(kRead);
       } catch (const std::runtime_error&) {
-        _exit(1);
+        _exit(kRefused);
       }
     }
     int status = 0;
     ASSERT_EQ(pid, waitpid(pid, &status, 0));
     ASSERT_TRUE(WIFEXITED(status)) << "seed " << seed << ": signal " << WTERMSIG(status);
-    ++(WEXITSTATUS(status) == 0 ? read : refused);
+    // Any other status is a sanitizer's report (exit code 1) or an exception that escaped.
+    ASSERT_TRUE(WEXITSTATUS(status) == kRead || WEXITSTATUS(status) == kRefused)
+        << "seed " << seed << ": exit status " << WEXITSTATUS(status);
+    ++(WEXITSTATUS(status) == kRead ? read : refused);
   }
   EXPECT_GT(refused, 350);
   EXPECT_GT(read, 0);  // e.g. a changed tension value

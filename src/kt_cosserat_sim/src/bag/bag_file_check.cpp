@@ -171,6 +171,24 @@ void checkKnown(const std::set<std::uint32_t>& connections, std::uint32_t connec
   }
 }
 
+// The output of a streaming decompressor, in a buffer that grows with what the data decompress to (never with the
+// size they declare: a chunk of a few bytes may declare 16 MiB), up to `limit` + 1 bytes. `step(at, room, produced)`
+// runs the decompressor once into `room` bytes at `at`; it returns true while it makes progress and wants more room.
+template <class Step>
+std::string growingOutput(std::size_t limit, Step step) {
+  constexpr std::size_t kPiece = 64 * 1024;
+  std::string out;
+  while (out.size() <= limit) {
+    const std::size_t done = out.size();
+    out.resize(done + kPiece);
+    std::size_t produced = 0;
+    const bool more = step(out.data() + done, kPiece, produced);
+    out.resize(done + produced);
+    if (!more) break;
+  }
+  return out;
+}
+
 std::string decompressed(const std::string& compression, std::string data, std::uint32_t size,
                          const std::string& where) {
   if (compression == "none") {
@@ -180,19 +198,42 @@ std::string decompressed(const std::string& compression, std::string data, std::
     }
     return data;
   }
-  std::string out(size, '\0');
-  unsigned int out_size = size;
-  bool ok = false;
+  bool ended = false;
+  std::string out;
   if (compression == "bz2") {
-    ok = BZ2_bzBuffToBuffDecompress(out.data(), &out_size, data.data(), static_cast<unsigned int>(data.size()), 0, 0) ==
-         BZ_OK;
+    bz_stream stream{};
+    if (BZ2_bzDecompressInit(&stream, 0, 0) != BZ_OK) throw BagError(where + ": cannot start bz2");
+    stream.next_in = data.data();
+    stream.avail_in = static_cast<unsigned int>(data.size());
+    out = growingOutput(size, [&](char* at, std::size_t room, std::size_t& produced) {
+      const unsigned int input_before = stream.avail_in;
+      stream.next_out = at;
+      stream.avail_out = static_cast<unsigned int>(room);
+      const int status = BZ2_bzDecompress(&stream);
+      produced = room - stream.avail_out;
+      ended = status == BZ_STREAM_END;
+      return status == BZ_OK && (produced > 0 || stream.avail_in != input_before);
+    });
+    BZ2_bzDecompressEnd(&stream);
   } else if (compression == "lz4") {
-    ok = roslz4_buffToBuffDecompress(data.data(), static_cast<unsigned int>(data.size()), out.data(), &out_size) ==
-         ROSLZ4_OK;
+    roslz4_stream stream{};
+    stream.input_next = data.data();
+    stream.input_left = static_cast<int>(data.size());
+    if (roslz4_decompressStart(&stream) != ROSLZ4_OK) throw BagError(where + ": cannot start lz4");
+    out = growingOutput(size, [&](char* at, std::size_t room, std::size_t& produced) {
+      const int input_before = stream.input_left;
+      stream.output_next = at;
+      stream.output_left = static_cast<int>(room);
+      const int status = roslz4_decompress(&stream);
+      produced = room - static_cast<std::size_t>(stream.output_left);
+      ended = status == ROSLZ4_STREAM_END;
+      return status == ROSLZ4_OK && (produced > 0 || stream.input_left != input_before);
+    });
+    roslz4_decompressEnd(&stream);
   } else {
     throw BagError(where + ": unknown compression '" + compression + "' (none, bz2 or lz4)");
   }
-  if (!ok || out_size != size) {
+  if (!ended || out.size() != size) {
     throw BagError(where + ": the " + compression + " chunk does not decompress to its declared " +
                    std::to_string(size) + " bytes");
   }
