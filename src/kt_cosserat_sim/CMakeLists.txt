@@ -124,8 +124,11 @@ target_link_libraries(kt_limb_sim_adapter PUBLIC kt_cosserat_model kt_limb_file 
                       ${urdfdom_LIBRARIES})
 add_dependencies(kt_limb_sim_adapter ${catkin_EXPORTED_TARGETS})
 
-add_executable(limb_sim_node src/node/limb_sim_node.cpp)
-target_link_libraries(limb_sim_node kt_limb_sim_adapter)
+# kt_limb_sim_node_core: the node's ROS side (limb_sim_node.hpp), shared by the executable and the nodelet.
+add_library(kt_limb_sim_node_core STATIC src/node/limb_sim_node.cpp)
+target_link_libraries(kt_limb_sim_node_core PUBLIC kt_limb_sim_adapter)
+add_executable(limb_sim_node src/node/limb_sim_main.cpp)
+target_link_libraries(limb_sim_node kt_limb_sim_node_core)
 install(TARGETS limb_sim_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)

@@ -188,8 +188,11 @@ target_include_directories(kt_inverse_node_adapter PUBLIC ${catkin_INCLUDE_DIRS}
 target_link_libraries(kt_inverse_node_adapter PUBLIC kt_inverse_executor kt_inverse_closed_loop kt_inverse_model_limb
                       kt_inverse_default_model kt_limb_sim_adapter kt_ros_node_helpers ${catkin_LIBRARIES})
 add_dependencies(kt_inverse_node_adapter ${catkin_EXPORTED_TARGETS})
-add_executable(kt_inverse_node src/node/inverse_node.cpp)
-target_link_libraries(kt_inverse_node kt_inverse_node_adapter)
+# kt_inverse_node_core: the node's ROS side (inverse_node.hpp), shared by the executable and the nodelet.
+add_library(kt_inverse_node_core STATIC src/node/inverse_node.cpp)
+target_link_libraries(kt_inverse_node_core PUBLIC kt_inverse_node_adapter)
+add_executable(kt_inverse_node src/node/inverse_node_main.cpp)
+target_link_libraries(kt_inverse_node kt_inverse_node_core)
 add_executable(kt_inverse_latency src/node/latency_tool.cpp)
 target_include_directories(kt_inverse_latency PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(kt_inverse_latency ${catkin_LIBRARIES})

@@ -2,6 +2,8 @@
 // the solved shape out as a LimbState, the tip pose, tf and rviz markers. Everything that builds messages lives in
 // limb_state_conversions.cpp and rod_markers.cpp; parameters in limb_sim_parameters.cpp; the URDF in
 // limb_description.cpp; the optional sensor-like outputs (mocap tip, tendon tensions) in sensor_outputs.cpp.
+#include "limb_sim_node.hpp"
+
 #include "limb_description.hpp"
 #include "limb_sim_parameters.hpp"
 #include "limb_state_conversions.hpp"
@@ -21,8 +23,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
-#include <iostream>
 #include <memory>
 #include <optional>
 #include <sstream>
@@ -38,9 +38,11 @@ std::string describe(const Tensions& T) {
   return out.str();
 }
 
-class LimbSimNode {
+}  // namespace
+
+class LimbSimNode::Impl {
  public:
-  LimbSimNode(ros::NodeHandle& nh, const LimbSimParameters& params, const LimbDescription& description)
+  Impl(ros::NodeHandle& nh, const LimbSimParameters& params, const LimbDescription& description)
       : params_(params),
         description_(description),
         solver_(makeForwardSolver(params.model, params.solver, params.solver_kind)) {
@@ -65,10 +67,9 @@ class LimbSimNode {
 
     publishState();
     publishMarkers();
-    command_sub_ =
-        nh.subscribe("kt/tendon_command", 10, &LimbSimNode::onCommand, this, ros::TransportHints().tcpNoDelay());
+    command_sub_ = nh.subscribe("kt/tendon_command", 10, &Impl::onCommand, this, ros::TransportHints().tcpNoDelay());
     if (params_.publish_rate > 0.0) {
-      timer_ = nh.createTimer(ros::Duration(1.0 / params_.publish_rate), &LimbSimNode::onTimer, this);
+      timer_ = nh.createTimer(ros::Duration(1.0 / params_.publish_rate), &Impl::onTimer, this);
     }
     startSensorOutputs(nh);
     const Eigen::Vector3d tip = shape_.tipPosition();
@@ -137,7 +138,7 @@ class LimbSimNode {
       mocap_sampler_.emplace(mocap, frame_T_base);
       mocap_delay_.emplace(static_cast<std::size_t>(mocap.delaySamples()));
       mocap_pub_ = nh.advertise<geometry_msgs::PoseStamped>("kt/mocap/tip", 100);
-      mocap_timer_ = nh.createTimer(ros::Duration(1.0 / mocap.rate), &LimbSimNode::onMocapTimer, this);
+      mocap_timer_ = nh.createTimer(ros::Duration(1.0 / mocap.rate), &Impl::onMocapTimer, this);
       ROS_INFO(
           "limb_sim_node: mocap-like tip on %s at %.4g Hz in %s, noise %.4g m per axis, delay %.4g s (%d samples), "
           "marker at (%.4g, %.4g, %.4g) m in %s",
@@ -147,8 +148,7 @@ class LimbSimNode {
     }
     if (params_.tendon_states.enabled) {
       tendon_pub_ = nh.advertise<sensor_msgs::JointState>("kt/tendon_states", 100);
-      tendon_timer_ =
-          nh.createTimer(ros::Duration(1.0 / params_.tendon_states.rate), &LimbSimNode::onTendonTimer, this);
+      tendon_timer_ = nh.createTimer(ros::Duration(1.0 / params_.tendon_states.rate), &Impl::onTendonTimer, this);
       ROS_INFO("limb_sim_node: tendon tensions on %s at %.4g Hz", tendon_pub_.getTopic().c_str(),
                params_.tendon_states.rate);
     }
@@ -228,34 +228,27 @@ class LimbSimNode {
   tf2_ros::StaticTransformBroadcaster static_broadcaster_;
 };
 
+namespace {
+
+LimbDescription loadDescription(ros::NodeHandle& nh, const LimbSimParameters& params) {
+  std::string urdf_xml;
+  if (!nh.getParam("robot_description", urdf_xml)) {
+    throw DescriptionError("parameter " + nh.resolveName("robot_description") +
+                           " is not set (or not a string); load the limb's URDF, e.g. kt_bringup/urdf/limb.urdf");
+  }
+  LimbDescription description = parseLimbDescription(urdf_xml, params.world_frame, params.base_frame, params.tip_frame);
+  checkNominalShape(description, params.model.geometry.length);
+  return description;
+}
+
 }  // namespace
+
+LimbSimNode::LimbSimNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
+  const LimbSimParameters params = loadFromROS(private_nh);
+  impl_ = std::make_unique<Impl>(nh, params, loadDescription(nh, params));
+}
+
+LimbSimNode::~LimbSimNode() = default;
+
 }  // namespace limb_sim
 }  // namespace kt_cosserat_sim
-
-int main(int argc, char** argv) {
-  using namespace kt_cosserat_sim::limb_sim;
-  if (argc == 2 && std::string(argv[1]) == "--print-defaults") {
-    std::cout << toYaml(LimbSimParameters{});  // a starting point for a parameter file
-    return 0;
-  }
-  ros::init(argc, argv, "limb_sim_node");
-  ros::NodeHandle nh;
-  ros::NodeHandle private_nh("~");
-  try {
-    const LimbSimParameters params = loadFromROS(private_nh);
-    std::string urdf_xml;
-    if (!nh.getParam("robot_description", urdf_xml)) {
-      throw DescriptionError("parameter " + nh.resolveName("robot_description") +
-                             " is not set (or not a string); load the limb's URDF, e.g. kt_bringup/urdf/limb.urdf");
-    }
-    const LimbDescription description =
-        parseLimbDescription(urdf_xml, params.world_frame, params.base_frame, params.tip_frame);
-    checkNominalShape(description, params.model.geometry.length);
-    LimbSimNode node(nh, params, description);
-    ros::spin();
-  } catch (const std::exception& e) {
-    ROS_FATAL("limb_sim_node: %s", e.what());
-    return 1;
-  }
-  return 0;
-}

@@ -30,6 +30,8 @@
 // - The limb the model was trained for (its weights file's metadata) is compared with the IK model (~model/) once,
 //   at start-up: a difference is a warning naming every parameter and a /diagnostics WARN ("kt_inverse_node:
 //   model limb", one value per parameter); a model that records no limb cannot be checked (said once, status OK).
+#include "inverse_node.hpp"
+
 #include "closed_loop_ik.hpp"
 #include "ik_markers.hpp"
 #include "ik_result.hpp"
@@ -54,7 +56,7 @@
 #include <chrono>
 #include <cstdint>
 #include <deque>
-#include <exception>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -88,9 +90,11 @@ diagnostic_msgs::KeyValue keyValue(const std::string& key, const std::string& va
   return kv;
 }
 
-class InverseNode {
+}  // namespace
+
+class InverseNode::Impl {
  public:
-  InverseNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const InverseNodeParameters& params)
+  Impl(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const InverseNodeParameters& params)
       : params_(params),
         executor_(makeInverseModel(params, closed_loop_, limb_check_), params.executorOptions(),
                   [this] { return closed_loop_ ? closed_loop_->pending() : 0; }),
@@ -103,12 +107,12 @@ class InverseNode {
     diagnostics_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
     // Deep subscriber queues: the callbacks are short, and a goal the transport dropped could not be counted.
     const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
-    goal_sub_ = nh.subscribe("kt/goal", kGoalSubscriberQueue, &InverseNode::onGoal, this, hints);
-    path_sub_ = nh.subscribe("kt/goal_path", 10, &InverseNode::onPath, this, hints);
-    state_sub_ = nh.subscribe("kt/limb_state", 100, &InverseNode::onState, this, hints);
-    reset_srv_ = private_nh.advertiseService("reset", &InverseNode::onReset, this);
-    diagnostics_timer_ = nh.createTimer(ros::Duration(1.0), &InverseNode::onDiagnostics, this);
-    marker_timer_ = nh.createTimer(ros::Duration(0.1), &InverseNode::onMarkerTimer, this);
+    goal_sub_ = nh.subscribe("kt/goal", kGoalSubscriberQueue, &Impl::onGoal, this, hints);
+    path_sub_ = nh.subscribe("kt/goal_path", 10, &Impl::onPath, this, hints);
+    state_sub_ = nh.subscribe("kt/limb_state", 100, &Impl::onState, this, hints);
+    reset_srv_ = private_nh.advertiseService("reset", &Impl::onReset, this);
+    diagnostics_timer_ = nh.createTimer(ros::Duration(1.0), &Impl::onDiagnostics, this);
+    marker_timer_ = nh.createTimer(ros::Duration(0.1), &Impl::onMarkerTimer, this);
     ROS_INFO(
         "kt_inverse_node: %s model %s; %d step(s) per waypoint, tolerance %.4g m, tensions in [0, %.4g] N, queue of "
         "%d requests (goals, or paths of up to %d poses); goals on %s and %s, commands on %s",
@@ -470,26 +474,10 @@ class InverseNode {
   bool markers_changed_ = false;
 };
 
-}  // namespace
+InverseNode::InverseNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const InverseNodeParameters& params)
+    : impl_(std::make_unique<Impl>(nh, private_nh, params)) {}
+
+InverseNode::~InverseNode() = default;
+
 }  // namespace inverse_node
 }  // namespace kt_inverse
-
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "kt_inverse_node");
-  // The first NodeHandle starts roscpp, which installs its SIGINT handler before it waits for the master. The
-  // start-up blocks on nothing else a signal cannot end (the master calls retry only while ros::ok(); the model file
-  // is refused unless regular, without a blocking open), so SIGINT ends it; the checks skip the rest of it then.
-  ros::NodeHandle nh;
-  ros::NodeHandle private_nh("~");
-  try {
-    if (!ros::ok()) return 0;
-    const kt_inverse::inverse_node::InverseNodeParameters params = kt_inverse::inverse_node::loadFromROS(private_nh);
-    if (!ros::ok()) return 0;
-    kt_inverse::inverse_node::InverseNode node(nh, private_nh, params);
-    ros::spin();
-  } catch (const std::exception& e) {
-    ROS_FATAL("kt_inverse_node: %s", e.what());
-    return 1;
-  }
-  return 0;
-}
