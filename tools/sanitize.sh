@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The sanitizer job of issue 8, run by tools/test.sh (README command (2)) and alone: `bash tools/sanitize.sh`.
+# The sanitizer job, run by tools/test.sh (README command (2)) and alone: `bash tools/sanitize.sh`.
 #
 # Configures the workspace a second time, in build-asan/ (devel space build-asan/devel, -DKT_SANITIZE=ON: every
 # translation unit with AddressSanitizer + UndefinedBehaviorSanitizer at -O1, -fno-sanitize-recover=all), builds only

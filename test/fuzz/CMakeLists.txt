@@ -1,4 +1,4 @@
-# The fuzz runs of issue 8 (tools/sanitize.sh; only in a -DKT_SANITIZE=ON build). One executable per target over
+# The fuzz runs (tools/sanitize.sh; only in a -DKT_SANITIZE=ON build). One executable per target over
 # the deterministic mutation driver (fuzz_driver.hpp), each a plain ctest test: the seeds of corpus/<target>/ and a
 # fixed number of mutations from a fixed seed; any finding fails it. The iteration counts keep each run under a
 # minute, about three together (docs/sanitizers_and_fuzzing.md).

@@ -153,7 +153,7 @@ class Rng {
   std::uint64_t state_;
 };
 
-// Values at the edges of the formats' fields: sizes, counts, signed/unsigned limits, the 1e6.
+// Values at the edges of the formats' fields: sizes, counts, signed/unsigned limits, 1e6.
 constexpr std::uint32_t kInterestingIntegers[] = {
     0,          1,          2,          3,          4,          7,          8,         16,         64,
     255,        256,        1024,       4096,       65535,      65536,      1000000,   0x10000000, 0x3fffffff,

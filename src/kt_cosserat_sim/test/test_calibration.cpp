@@ -52,7 +52,7 @@ std::vector<Sample> simulate(const LimbFile& truth, int count, double max_tensio
   return samples;
 }
 
-// The target limb: Young's modulus x1.25 and both tendon offsets +10 %.
+// The calibration target's limb (calibration.md): Young's modulus x1.25 and both tendon offsets +10 %.
 LimbFile stiffer() {
   LimbFile truth;
   truth.model.material.youngs_modulus *= 1.25;

@@ -898,7 +898,7 @@ TEST(KtDatasetBinary, SmallRunGivesAReadableFileWithTheDocumentedLayout) {
   rmdir(dir.c_str());
 }
 
-// ---- the output file (issue 8: kt_dataset replaced /dev/full, overwrote datasets, crashed on a failed write) ----
+// ---- the output file (kt_dataset must not replace /dev/full, overwrite datasets or crash on a failed write) ----
 
 namespace {
 

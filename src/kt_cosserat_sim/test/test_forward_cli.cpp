@@ -175,7 +175,7 @@ TEST(ParseForwardArgs, ReportsBadFlags) {
   EXPECT_TRUE(parseForwardArgs({"--help"}).options.help);
 }
 
-// Issue 8: --nodes 2147483647 overflowed the section count (UBSan in two_stage_solver.cpp) before any check.
+// --nodes 2147483647 once overflowed the section count (UBSan in two_stage_solver.cpp) before any check.
 TEST(SolverOptionsValidation, BoundsTheNodeCount) {
   SolverOptions options;
   options.nodes = 2147483647;
@@ -186,7 +186,7 @@ TEST(SolverOptionsValidation, BoundsTheNodeCount) {
   EXPECT_FALSE(validate(options));
 }
 
-// Issue 8: --nodes 2 answered 0.28 m off the converged tip without a word.
+// --nodes 2 once answered 0.28 m off the converged tip without a word.
 TEST(ModelFlags, WarnsBelowTheNodeCountThatKeepsTheTipWithinAFiftiethOfAMillimetre) {
   ModelFlags flags;
   EXPECT_FALSE(flags.accuracyWarning());
@@ -285,7 +285,7 @@ TEST(KtForwardBinary, ExitsTwoAndPrintsTheGoodLinesInOrder) {
 }
 
 // The worked examples of shared/spec/limb_model_examples.md (given to 1e-6 m): to 2e-6 m on a fine grid (--nodes 97,
-// as the model's own test of them), and within the discretisation tolerance of the issue (0.05 mm of a 4x finer
+// as the model's own test of them), and within the specified discretisation tolerance (0.05 mm of a 4x finer
 // grid) at the default node count.
 TEST(KtForwardBinary, ReproducesTheWorkedExamplesOfTheSpecification) {
   struct Example {

@@ -1,4 +1,4 @@
-// Calibration of the limb model from measurements (issue 10, item 2): bounded nonlinear least squares over a chosen
+// Calibration of the limb model from measurements : bounded nonlinear least squares over a chosen
 // subset of the limb's parameters, through the forward model, with Ceres Solver. ROS-free (Ceres, Eigen, the
 // forward solver); kt_calibrate is its command-line tool, docs/calibration.md its reference.
 //

@@ -1,6 +1,6 @@
 // kt_forward: tendon tensions on stdin, tip positions on stdout. The pieces of the tool, testable without a process.
 //
-// Contract (issue 2, "Command-line contract"):
+// Contract (docs/tools.md):
 //   stdin   one configuration per line, "T1 T2 T3 T4" in newtons, separated by blanks or tabs.
 //           Blank lines and comments ('#' to the end of the line) are skipped silently; they are not errors but
 //           they count for the line numbers (line N is the N-th physical line of stdin, from 1).

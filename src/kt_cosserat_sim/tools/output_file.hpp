@@ -1,5 +1,5 @@
 // The one way the command-line tools (kt_dataset, kt_evaluate, kt_bag_report, ...) write their output files, so that
-// no tool destroys a file by accident (issue 8, "Files"):
+// no tool destroys a file by accident:
 //   - an existing output is refused unless the user said --force (OutputTarget::force);
 //   - a target that is not a regular file (a device such as /dev/full, a FIFO, a directory, a socket) is refused
 //     even with --force: renaming over it would replace the device node, writing into it would lose the output;

@@ -3,7 +3,7 @@
 //   BM_KtWindowStep: the paper model, window full, one new waypoint (slide + full 25-token recompute)
 //   BM_KtStreamStep: KT-stream, 25-token rolling cache full, one new waypoint (one incremental step)
 //   BM_FfnnPredict:  the FFNN baseline, one prediction
-//   BM_RefineGoal:   TipRefiner (issue 9) on one goal, the default limb in water, warm-started from the shipped
+//   BM_RefineGoal:   TipRefiner (exact IK) on one goal, the default limb in water, warm-started from the shipped
 //                    KT-stream model's prediction in closed loop, on goals as the test split has them (tips of
 //                    uniform random tensions); counters median_us, p99_us (per goal), solves (mean per goal)
 //   BM_ManeuverGoal/K/S: ManeuverPlanner (approach maneuvers) at tendon friction 0.2 on goals made by another

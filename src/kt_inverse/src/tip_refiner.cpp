@@ -1,5 +1,5 @@
 // Exact inverse kinematics on the Cosserat model: bounded Gauss-Newton / SQP with a secondary objective in the null
-// space of the tip Jacobian (issue 9; reference: docs/exact_ik.md).
+// space of the tip Jacobian (reference: docs/exact_ik.md).
 //
 // Problem. f(T) is the model's tip for tensions T in the box B = [0, T_max]^4 (ForwardSolver, warm-started), r_d the
 // goal, e(T) = r_d - f(T). The refiner solves

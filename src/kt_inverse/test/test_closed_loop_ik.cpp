@@ -2,7 +2,7 @@
 // per command, the state after the command fed back. On a limb equal to the IK model the first command reaches the
 // goal; on limbs with Young's modulus x1.2 and x0.8 five corrections reach it within 0.5 mm (the goals are the limb's
 // tips), a strongly bent goal near the stiffer limb's fold included; an unreachable goal is reported with its nearest
-// distance; bad input changes nothing. The errors per step are written to the test log (the mismatch figures).
+// distance; bad input changes nothing. The errors per step are written to the test log (the mismatch figures of inverse_node.md).
 #include "closed_loop_ik.hpp"
 #include "friction_goals.hpp"
 

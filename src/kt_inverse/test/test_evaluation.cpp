@@ -619,7 +619,7 @@ TEST(KtEvaluateBinary, WritesTheReportFiguresAndRolloutsAndRejectsBadArguments) 
   runProcess("rm -rf '" + kDir + "'", "");
 }
 
-// Issue 8: --out-dir D computed everything and then failed when D did not exist; existing files were overwritten;
+// --out-dir D once computed everything and then failed when D did not exist; existing files were overwritten;
 // tensions of 1e300 N in a dataset gave a 63-digit Table II.
 TEST(KtEvaluateBinary, CreatesTheFolderChecksTheFilesBeforeEvaluatingAndRefusesImplausibleData) {
   runProcess("mkdir -p '" + kDir + "'", "");  // the file again: the test before removes kDir
@@ -664,7 +664,7 @@ TEST(KtEvaluateBinary, CreatesTheFolderChecksTheFilesBeforeEvaluatingAndRefusesI
   runProcess("rm -rf '" + kDir + "'", "");
 }
 
-// Issue 11: a mixture made with tendon friction, evaluated per protocol on its own limb, two KT-streams from two
+// A mixture made with tendon friction, evaluated per protocol on its own limb, two KT-streams from two
 // files in one run; refusals of an unknown and of an absent protocol.
 TEST(KtEvaluateBinary, EvaluatesEachProtocolOnTheDatasetsFrictionAndTellsTwoModelsOfOneVariantApart) {
   const std::string bin = std::string("'") + KT_EVALUATE_BINARY + "'";

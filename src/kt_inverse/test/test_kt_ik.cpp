@@ -1,6 +1,6 @@
 // kt_ik's contract (tools/ik_cli.hpp): goal lines in, "T1 T2 T3 T4 x y z" out, "line N:" errors and exit 2; the
 // closed loop carries the applied tensions and the achieved tip into the next step; the process with --model,
-// --variant and simulator flags; the shipped models load and run. Refinement (issue 9): the flags, refined tips on
+// --variant and simulator flags; the shipped models load and run. Refinement: the flags, refined tips on
 // the goal, unreachable goals answered with their nearest reachable tip (stderr line, exit 3), --nearest.
 #include <gtest/gtest.h>
 
@@ -416,7 +416,7 @@ TEST(ParseIkArgs, RefinementFlags) {
 TEST(RunIk, RefinedTensionsReachTheGoalAndAnUnreachableGoalGetsItsNearestTip) {
   cli::IkOptions options;  // refine, min_tension
   IkRollout rollout = cli::makeIkRollout(makePredictor(smallWeights(ModelKind::kGptStream), "stream"), options);
-  // Two reachable goals around an unreachable one (the issue's example near the base, and one farther from the
+  // Two reachable goals around an unreachable one (the example near the base in exact_ik.md, and one farther from the
   // base than the limb is long: with refinement both are answered with their nearest reachable tip).
   const IkRun run = runIkOn(rollout, "0.212509 0.070823 0.177035\n0.3 0 0\n0 0 0.9\n0.197081 -0.181597 -0.051888\n");
   EXPECT_EQ(3, run.status);

@@ -195,7 +195,7 @@ TEST(TipRefiner, CoContractionMovesTheTipByLessThanATenthOfAMillimetre) {
 TEST(TipRefiner, UnreachableGoalsGetTheNearestReachableTip) {
   RefinerOptions o;
   TipRefiner refiner(kModel, kSolver, o);
-  // Near the base (the example), beyond the bend of the largest tension, and off the surface of tips.
+  // Near the base (exact_ik.md's example), beyond the bend of the largest tension, and off the surface of tips.
   const Vector3d bent = modelTip(Vector4d(kModel.max_tension, 0, 0, 0));
   const Vector3d mid_a = modelTip(Vector4d(2, 0, 0, 3)), mid_b = modelTip(Vector4d(2.02, 0, 0, 3)),
                  mid_c = modelTip(Vector4d(2, 0, 0, 3.02));

@@ -221,7 +221,7 @@ TEST_F(Train, ResumeWithADifferentArchitectureFails) {
   EXPECT_EQ(run(base + " --set n_embd=16 --resume > " + out + ".log 2>&1"), 1);
 }
 
-// Issue 8: the outputs are checked before training; an earlier run's files are replaced only with --resume or
+// The outputs are checked before training; an earlier run's files are replaced only with --resume or
 // --force, a device or the dataset never.
 TEST_F(Train, RefusesAnEarlierRunsFilesADeviceAndTheDatasetBeforeTraining) {
   const std::string out = kDir + "/earlier", log = kDir + "/earlier.log";

@@ -131,7 +131,7 @@ TEST(WeightsFile, ExpectedLayoutOfThePaperModel) {
   EXPECT_EQ(specs.front().name, "tok_emb.weight");
   EXPECT_EQ(specs[2].name, "pos_emb");
   EXPECT_EQ(specs[2].shape, (std::vector<uint32_t>{25, 128}));
-  EXPECT_EQ(params, 2385156u);  // the issue's "about 2.39 M parameters"
+  EXPECT_EQ(params, 2385156u);  // the paper's scale: about 2.39 M parameters
   c.positions = GptConfig::Positions::kAlibi;
   for (const auto& s : expectedGptTensors(c)) EXPECT_NE(s.name, "pos_emb");
 }
@@ -278,7 +278,7 @@ constexpr std::size_t kConfigOffset = 16;  // magic 8, version 4, kind 4
 
 }  // namespace
 
-// The reproductions of the hardening issue: config fields patched with the CRC recomputed.
+// Crafted config fields patched with the CRC recomputed.
 TEST(HostileFile, HugeConfigurationFieldsAreRefusedByName) {
   const std::string ffnn = fileBytes(ModelKind::kFfnn), stream = fileBytes(ModelKind::kGptStream);
   expectRefused(patched(ffnn, 24, 2147483647u), {"invalid configuration", "hidden_layers", "2147483647"}, "ffnn");

@@ -1,7 +1,7 @@
 // kt_ik: goal waypoints on stdin, the model's tensions and the simulated tip on stdout. The pieces of the tool,
 // testable without a process.
 //
-// Contract (issue 3, "kt_ik"; refinement and reachability: issue 9, docs/exact_ik.md):
+// Contract (docs/exact_ik.md, kt_ik):
 //   stdin   one goal waypoint per line, "x y z" in metres in limb_base; the sequence starts from the rest state
 //           (tensions 0, the rest tip). Blank lines and '#' comments are skipped; line N is the N-th physical line.
 //   stdout  per good goal: "T1 T2 T3 T4 x y z": the tensions (N, within [0, --max-tension]) the simulator then

@@ -1,6 +1,6 @@
 // kt_bag_report as a process on bags written here (rosbag's API, no master): --csv never replaces its input bag, an
 // existing file (without --force), a device or a FIFO; a failed write is an error; a NaN goal is never reached; a
-// topic of the wrong type is named with both types (issue 8: "--csv good.bag" overwrote the bag, "Buffer Overrun");
+// topic of the wrong type is named with both types ("--csv good.bag" once overwrote the bag; a wrong type once ended in "Buffer Overrun");
 // crafted array lengths are refused in bounded memory.
 #include <geometry_msgs/PointStamped.h>
 #include <kt_msgs/LimbState.h>

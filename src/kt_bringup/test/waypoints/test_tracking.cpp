@@ -71,7 +71,7 @@ TEST(Tracking, NoStateAfterTheCommandOrAnotherFrameIsNoResult) {
   EXPECT_EQ(summarize(rows).reached, 0);
 }
 
-// Issue 8: a NaN goal or tip was counted as reached ("error mean nan mm").
+// A NaN goal or tip once was counted as reached ("error mean nan mm").
 TEST(Tracking, ANonFiniteGoalOrTipIsNeverReached) {
   const double nan = std::nan("");
   const std::vector<GoalEvent> goals = {{1.0, 100, "limb_base", {nan, 0.0, 0.0}},

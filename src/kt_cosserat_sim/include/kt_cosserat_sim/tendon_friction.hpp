@@ -1,4 +1,4 @@
-// Capstan friction of the tendons in their sheaths (issue 11; off by default: LimbModel::tendon_friction = 0).
+// Capstan friction of the tendons in their sheaths (off by default: LimbModel::tendon_friction = 0).
 //
 // A tendon sliding in a curved sheath presses on it with the normal force T |t_i'| per unit length (t_i the unit
 // tangent of the tendon path p_i = p + R r_i) and Coulomb friction mu times that opposes the sliding. With the

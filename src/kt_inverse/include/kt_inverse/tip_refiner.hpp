@@ -1,4 +1,4 @@
-// Exact inverse kinematics on the Cosserat model (issue 9): tendon tensions in the box [0, T_max] whose model tip
+// Exact inverse kinematics on the Cosserat model: tendon tensions in the box [0, T_max] whose model tip
 // reaches a goal r_d, found from a learned guess by a bounded Gauss-Newton / SQP iteration on the forward solver,
 // the redundancy of the four tendons resolved by a selectable secondary objective, and goals outside the reachable
 // set answered with the nearest reachable tip. With tendon friction (LimbModel::tendon_friction > 0) the model's tip

@@ -341,7 +341,7 @@ TEST(Reach, GoalsInBaseAndWorld) {
   for (const Eigen::Vector3d& goal : kReachable) expectReached(goal, "limb_tip");
 }
 
-// Issue 8 item 1: one goal of absurd magnitude (finite: 1e38 m) stopped the default node for good (its model
+// One goal of absurd magnitude (finite: 1e38 m) once stopped the default node for good (its model
 // predicted non-finite tensions from then on). It must be rejected before the model, reported on /diagnostics, and
 // every good goal after it commanded and reached; also in another frame and as a goal_path pose.
 TEST(Poison, AbsurdGoalThenGoodGoals) {
@@ -602,7 +602,7 @@ std::optional<int> nodePid(const std::string& name) {
 
 }  // namespace
 
-// Issue 8 item 5: with bringup.launch respawn:=true, killing limb_sim_node (SIGKILL, as a crash) no longer ends
+// With bringup.launch respawn:=true, killing limb_sim_node (SIGKILL, as a crash) does not end
 // the bringup: roslaunch restarts it, kt_inverse_node keeps running, and goals are commanded and reached again.
 TEST(Restart, LimbSimNodeKilledAndRespawned) {
   ASSERT_TRUE(harness->waitForNode());

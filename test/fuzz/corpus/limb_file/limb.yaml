@@ -2,7 +2,7 @@
 # kt_dataset, kt_ik, kt_evaluate, kt_calibrate) and loaded as parameters by limb_sim_node (~) and kt_inverse_node
 # (~model/) through launch/limb_sim.launch and launch/bringup.launch (limb:=FILE). Every field, its symbol, SI unit,
 # default and valid range: kt_cosserat_sim/docs/limb_file.md. The values are the specification of the limb
-# (issue 2, "The limb model") and equal the library's defaults (test/test_limb_yaml.py and test_limb_file check
+# (kt_cosserat_sim/docs/limb_model.md) and equal the library's defaults (test/test_limb_yaml.py and test_limb_file check
 # it): a key left out keeps that default. An unknown key or a value of the wrong type stops the tools and the
 # nodes. Numbers as rosparam (YAML 1.1) reads them: exponent forms need a dot and a signed exponent (7.0e+4;
 # 70e3 is a string); deg(90) and rad(pi/2) are angles.
