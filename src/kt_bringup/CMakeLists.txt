@@ -18,9 +18,14 @@ add_library(kt_tendon_sequence STATIC src/tendon_sequence.cpp)
 target_include_directories(kt_tendon_sequence PUBLIC src)
 target_link_libraries(kt_tendon_sequence PUBLIC kt_output_file)  # kt_cosserat_sim's file-writing rules
 
+# A node ending the roslaunch that started it as Ctrl-C does (tendon_sequence_player, tracking_report_node).
+add_library(kt_end_parent_launch STATIC src/end_parent_launch.cpp)
+target_include_directories(kt_end_parent_launch PUBLIC src ${catkin_INCLUDE_DIRS})
+target_link_libraries(kt_end_parent_launch PUBLIC ${catkin_LIBRARIES})
+
 add_executable(tendon_sequence_player src/tendon_sequence_player.cpp)
 target_include_directories(tendon_sequence_player PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(tendon_sequence_player kt_tendon_sequence ${catkin_LIBRARIES})
+target_link_libraries(tendon_sequence_player kt_tendon_sequence kt_end_parent_launch ${catkin_LIBRARIES})
 add_dependencies(tendon_sequence_player ${catkin_EXPORTED_TARGETS})
 
 install(TARGETS tendon_sequence_player RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
@@ -125,7 +130,7 @@ add_executable(waypoint_player src/waypoints/waypoint_player.cpp)
 add_executable(tracking_report_node src/bag_report/tracking_report_node.cpp)
 add_executable(kt_bag_report src/bag_report/kt_bag_report.cpp)
 target_link_libraries(waypoint_player kt_waypoints ${catkin_LIBRARIES})
-target_link_libraries(tracking_report_node kt_tracking ${catkin_LIBRARIES})
+target_link_libraries(tracking_report_node kt_tracking kt_end_parent_launch ${catkin_LIBRARIES})
 target_link_libraries(kt_bag_report kt_session_bag)
 foreach(node waypoint_player tracking_report_node kt_bag_report)
   target_include_directories(${node} PRIVATE ${catkin_INCLUDE_DIRS})

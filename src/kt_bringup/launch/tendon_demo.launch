@@ -1,7 +1,9 @@
 <!-- The tendon demo: the simulated limb driven through a scripted tendon sequence (no inverse kinematics).
      tendon_sequence_player publishes each step of `sequence` on kt/tendon_command, waits for the limb's state,
      prints a table of the tip per step and writes it as CSV to `output` (step,T1_N..T4_N,x_m,y_m,z_m,converged,label;
-     tip in limb_base, metres), then exits, which ends the launch (required).
+     tip in limb_base, metres), then ends the launch as Ctrl-C does (end_launch; a required node's exit would end it
+     with a red "REQUIRED process has died"); it stays required, so a player that fails or crashes still ends the
+     launch with that error.
      Run: roslaunch kt_bringup tendon_demo.launch [output_dir:=DIR] [sequence:=FILE] [hold:=SECONDS] -->
 <launch>
   <arg name="output_dir" default="$(optenv PWD .)/demo_output"
@@ -25,5 +27,6 @@
     <param name="sequence_file" value="$(arg sequence)"/>
     <param name="output_file" value="$(arg output)"/>
     <param name="hold" value="$(arg hold)"/>
+    <param name="end_launch" value="$(arg required)"/>
   </node>
 </launch>

@@ -11,6 +11,10 @@
 //   ~hold             s to stay at each step after its state arrived, for whoever watches (default 0)
 //   ~startup_timeout  s to wait for the simulator (default 30)
 //   ~step_timeout     s to wait for the state of one step (default 10)
+//   ~end_launch       once every step is answered and the record written, end the roslaunch that started the
+//                     player as Ctrl-C does (end_parent_launch.hpp), then exit 0 when roslaunch stops it (default
+//                     false)
+#include "end_parent_launch.hpp"
 #include "tendon_sequence.hpp"
 
 #include <kt_msgs/LimbState.h>
@@ -102,6 +106,7 @@ int run(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
   const double hold = pnh.param("hold", 0.0);
   const double startup_timeout = pnh.param("startup_timeout", 30.0);
   const double step_timeout = pnh.param("step_timeout", 10.0);
+  const bool end_launch = pnh.param("end_launch", false);
 
   const std::vector<TendonStep> steps = kt_bringup::loadTendonSequence(sequence_file, max_tension);
   // Refused before the sequence is played, not after: a device, a FIFO, a symbolic link or the sequence file itself.
@@ -149,6 +154,8 @@ int run(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
 
   kt_bringup::writeTipCsvFile(record_target, records);
   std::cout << "tendon_sequence_player: wrote " << records.size() << " steps to " << output_file << std::endl;
+  // Exiting at once would make a `required` player's normal end a reported death.
+  if (end_launch && kt_bringup::endParentLaunch("tendon_sequence_player")) kt_bringup::waitForLaunchShutdown(30.0);
   return 0;
 }
 

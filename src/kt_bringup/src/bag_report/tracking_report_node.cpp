@@ -14,17 +14,13 @@
 //   ~timeout     s from start; 0: none                                          (default 0)
 //   ~end_launch  end the parent roslaunch once the report is written (not after Ctrl-C)  (default false)
 #include "bag_report/tracking.hpp"
+#include "end_parent_launch.hpp"
 
 #include <geometry_msgs/PointStamped.h>
 #include <kt_msgs/LimbState.h>
 #include <kt_msgs/TendonForces.h>
 #include <ros/ros.h>
 
-#include <signal.h>
-#include <unistd.h>
-
-#include <fstream>
-#include <iterator>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -125,20 +121,6 @@ class Collector {
   ros::Subscriber goal_sub_, command_sub_, state_sub_;
 };
 
-// SIGINT to the parent process when it is roslaunch (its command line names it); anything else is left alone.
-void endParentLaunch() {
-  const pid_t parent = getppid();
-  std::ifstream cmdline("/proc/" + std::to_string(parent) + "/cmdline", std::ios::binary);
-  const std::string command((std::istreambuf_iterator<char>(cmdline)), std::istreambuf_iterator<char>());
-  if (command.find("roslaunch") == std::string::npos) {
-    ROS_WARN("tracking_report_node: ~end_launch: the parent process %d is not roslaunch; the launch goes on",
-             static_cast<int>(parent));
-    return;
-  }
-  ROS_INFO("tracking_report_node: done; ending the launch (SIGINT to roslaunch, as Ctrl-C)");
-  if (kill(parent, SIGINT) != 0) ROS_WARN("tracking_report_node: could not signal roslaunch (pid %d)", parent);
-}
-
 int run(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
   const Params params = loadParams(pnh);
   Collector collector(nh);
@@ -182,7 +164,7 @@ int run(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
     ROS_ERROR("tracking_report_node: no goal was reached: is kt_inverse_node commanding limb_sim_node?");
     status = 1;
   }
-  if (end_launch) endParentLaunch();
+  if (end_launch) endParentLaunch("tracking_report_node");
   return status;
 }
 
