@@ -476,6 +476,14 @@ ManeuverPlanner& ManeuverPlanner::operator=(ManeuverPlanner&&) noexcept = defaul
 
 TipRefiner& ManeuverPlanner::refiner() { return impl_->full; }
 
+void ManeuverPlanner::setRedundancy(Redundancy redundancy, double pretension) {
+  impl_->full.setRedundancy(redundancy, pretension);  // validates first: a refused set changes nothing
+  impl_->single.setRedundancy(redundancy, pretension);
+  impl_->bounded.setRedundancy(redundancy, pretension);
+  impl_->o.redundancy = redundancy;
+  impl_->o.pretension = pretension;
+}
+
 void ManeuverPlanner::forget() {
   impl_->memory.clear();
   impl_->next_slot = 0;

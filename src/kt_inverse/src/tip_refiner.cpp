@@ -730,6 +730,14 @@ TipRefiner::TipRefiner(const kt_cosserat_sim::LimbModel& model, const kt_cossera
   solver_->forward = kt_cosserat_sim::makeForwardSolver(model, solver);
 }
 
+void TipRefiner::setRedundancy(Redundancy redundancy, double pretension) {
+  RefinerOptions next = options_;
+  next.redundancy = redundancy;
+  next.pretension = pretension;
+  if (auto problem = validate(next, max_tension_)) throw std::invalid_argument("refiner: " + *problem);
+  options_ = next;
+}
+
 TipRefiner::~TipRefiner() = default;
 TipRefiner::TipRefiner(TipRefiner&&) noexcept = default;
 TipRefiner& TipRefiner::operator=(TipRefiner&&) noexcept = default;

@@ -71,9 +71,19 @@ TEST(IkResult, FailureAndRefinementOff) {
   EXPECT_EQ(r.status, kt_msgs::IkResult::NOT_REACHED);
 }
 
+TEST(IkResult, APreemptedWaypointSaysWhyWithItsNumbers) {
+  WaypointOutcome preempted = outcome(0.0001, true);  // within tolerance, yet ended early: PREEMPTED wins
+  preempted.preempted = "cancelled";
+  const kt_msgs::IkResult p = makeIkResult(preempted, 0.0005, "limb_base");
+  EXPECT_EQ(p.status, kt_msgs::IkResult::PREEMPTED);
+  EXPECT_EQ(p.message.rfind("cancelled after ", 0), 0u) << p.message;
+  EXPECT_NEAR(p.error, 0.0001, 1e-12);
+  EXPECT_TRUE(p.reachable);
+}
+
 // The exact-IK parameters of kt_inverse_node are validated with the rest (the node refuses to start otherwise).
 TEST(IkResult, ARejectedPathSaysWhyWithNothingCommanded) {
-  const kt_msgs::IkResult r = makeRejectedPathResult("too many poses", 42, "limb_base");
+  const kt_msgs::IkResult r = makeRejectedResult("too many poses", 42, "limb_base");
   EXPECT_EQ(r.status, kt_msgs::IkResult::REJECTED);
   EXPECT_EQ(r.message, "too many poses");
   EXPECT_EQ(r.header.stamp.toNSec(), 42u);

@@ -1,7 +1,7 @@
 // WaypointExecutor without ROS: immediate step when idle, queueing and newest-wins drops, paths as whole requests
-// (any length up to max_path_poses, refused whole beyond it), the steps/tolerance
-// logic driven by measurement stamps, clamping, model errors, reset; and with a small real (random) transformer,
-// that its history is the predictor's (reset() gives the fresh sequence again).
+// (any length up to max_path_poses, refused whole beyond it), the steps/tolerance logic driven by measurement stamps,
+// a waypoint's own tolerance and budget, cancel, clamping, model errors, reset; and with a small real (random)
+// transformer, that its history is the predictor's (reset() gives the fresh sequence again).
 #include "waypoint_executor.hpp"
 
 #include "kt_inverse/random_weights.hpp"
@@ -149,6 +149,95 @@ TEST(WaypointExecutor, StopsAfterTheLastStep) {
   ASSERT_TRUE(r.finished_error);
   EXPECT_NEAR(*r.finished_error, 0.2, 1e-12);
   EXPECT_EQ(f.state.calls, 2);
+}
+
+// A waypoint's own tolerance and command budget replace the executor's for it alone; the next waypoint runs with
+// the executor's again. Each answered command reports its progress (the answering tip, commands so far).
+TEST(WaypointExecutor, AWaypointsOwnToleranceAndBudgetApplyToItAlone) {
+  ExecutorOptions o = stampOnly();
+  o.steps_per_waypoint = 2;
+  o.tolerance = 0.001;
+  Fixture f(o);
+  f.executor.onMeasurement(measurement(0.6, 0), 1);
+  Waypoint own = waypoint(0.3, 7);
+  own.max_commands = 4;
+  own.tolerance = 0.05;
+  EXPECT_DOUBLE_EQ(f.executor.toleranceOf(own), 0.05);
+  EXPECT_EQ(f.executor.commandsOf(own), 4);
+  EXPECT_EQ(f.executor.commandsOf(waypoint(0.3, 1)), 2);
+  ASSERT_TRUE(f.executor.addWaypoints({own}, 10)->command);
+  ASSERT_TRUE(f.executor.addWaypoints({waypoint(0.5, 8)}, 10));
+  auto r = f.executor.onMeasurement(measurement(0.5, 11), 12);  // 0.2 off, 1 of 4 commands: step 2
+  ASSERT_TRUE(r.command && r.progress);
+  EXPECT_EQ(r.command->step, 2);
+  EXPECT_EQ(r.progress->waypoint.stamp_ns, 7);
+  EXPECT_EQ(r.progress->commands, 1);
+  EXPECT_DOUBLE_EQ(r.progress->tip.x(), 0.5);
+  EXPECT_EQ(f.executor.onMeasurement(measurement(0.5, 13), 14).command->step, 3);  // beyond the executor's 2
+  r = f.executor.onMeasurement(measurement(0.34, 15), 16);                         // 0.04 off: within its own 0.05
+  ASSERT_TRUE(r.ended && r.finished_error && r.command);
+  EXPECT_EQ(r.ended_steps, 3);
+  EXPECT_EQ(r.command->waypoint.stamp_ns, 8);
+  // The next waypoint: the executor's tolerance (0.04 off is not within 0.001) and its two commands.
+  EXPECT_EQ(f.executor.onMeasurement(measurement(0.54, 17), 18).command->step, 2);
+  r = f.executor.onMeasurement(measurement(0.54, 19), 20);
+  EXPECT_TRUE(r.ended && !r.command);
+  EXPECT_EQ(r.ended_steps, 2);
+}
+
+// `starts` is told of each waypoint before its first step (the node sets the redundancy objective there).
+TEST(WaypointExecutor, StartsIsCalledBeforeEachWaypointsFirstStep) {
+  FakeState state;
+  std::vector<std::int64_t> started;
+  std::vector<int> calls_then;
+  WaypointExecutor executor(std::make_unique<FakePredictor>(state), stampOnly(), {}, [&](const Waypoint& w) {
+    started.push_back(w.stamp_ns);
+    calls_then.push_back(state.calls);
+  });
+  executor.onMeasurement(measurement(0.6, 0), 1);
+  executor.addWaypoints({waypoint(0.1, 1), waypoint(0.2, 2)}, 10);
+  executor.onMeasurement(measurement(0.1, 11), 12);
+  EXPECT_EQ(started, (std::vector<std::int64_t>{1, 2}));
+  EXPECT_EQ(calls_then, (std::vector<int>{0, 1}));
+}
+
+// cancel() ends a request at once: running, it is reported with its commands and the next request starts; queued,
+// it is removed (not dropped) and the running one goes on; another request, or request 0, changes nothing.
+TEST(WaypointExecutor, CancelEndsARunningOrQueuedRequest) {
+  ExecutorOptions o = stampOnly();
+  o.steps_per_waypoint = 5;
+  o.tolerance = 0.001;
+  Fixture f(o);
+  f.executor.onMeasurement(measurement(0.6, 0), 1);
+  Waypoint first = waypoint(0.3, 7), second = waypoint(0.4, 8), third = waypoint(0.5, 9);
+  first.request = 1;
+  second.request = 2;
+  third.request = 3;
+  ASSERT_TRUE(f.executor.addWaypoints({first}, 10)->command);
+  f.executor.addWaypoints({second}, 10);
+  f.executor.addWaypoints({third}, 10);
+  EXPECT_TRUE(f.executor.onMeasurement(measurement(0.5, 11), 12).command);  // request 1: 2 commands
+  EXPECT_FALSE(f.executor.cancel(0, 13).cancelled);
+  EXPECT_FALSE(f.executor.cancel(42, 13).cancelled);
+  auto r = f.executor.cancel(2, 13);  // queued
+  ASSERT_TRUE(r.cancelled);
+  EXPECT_EQ(r.cancelled->stamp_ns, 8);
+  EXPECT_EQ(r.cancelled_steps, 0);
+  EXPECT_FALSE(r.command || r.ended);
+  EXPECT_EQ(r.dropped, 0u);
+  EXPECT_EQ(f.executor.queued(), 1u);
+  EXPECT_TRUE(f.executor.busy());
+  r = f.executor.cancel(1, 14);  // running: request 3 starts
+  ASSERT_TRUE(r.cancelled && r.command);
+  EXPECT_EQ(r.cancelled->stamp_ns, 7);
+  EXPECT_EQ(r.cancelled_steps, 2);
+  EXPECT_EQ(r.command->waypoint.stamp_ns, 9);
+  EXPECT_EQ(r.command->step, 1);
+  EXPECT_EQ(f.executor.queued(), 0u);
+  r = f.executor.cancel(3, 15);
+  EXPECT_TRUE(r.cancelled && !r.command);
+  EXPECT_FALSE(f.executor.busy());
+  EXPECT_FALSE(f.executor.cancel(3, 16).cancelled);  // already gone
 }
 
 // A plan of three commands (an approach maneuver) with one step per waypoint: every command is sent, each after a

@@ -6,7 +6,9 @@ uint8 NOT_REACHED=1   # the model reaches the goal, the measured tip did not wit
 uint8 UNREACHABLE=2   # no tensions within the limits reach the goal on the model: it was driven to the nearest tip
 uint8 FAILED=3        # the model step failed (see message); the waypoint was abandoned
 uint8 REJECTED=4      # a goal_path refused whole before any command (see message: too many poses, a bad pose, no
-                      # transform, no limb state yet); header.stamp is the path's, goal and the tips are NaN, steps 0
+                      # transform, no limb state yet), a kt/goal or ReachTip goal before the first limb state, or a
+                      # ReachTip goal refused; header.stamp is the request's, goal and the tips are NaN, steps 0
+uint8 PREEMPTED=5     # a ReachTip goal cancelled or preempted (kt_inverse_node's action, inverse_node.md)
 
 std_msgs/Header header
 geometry_msgs/Point goal          # the goal, m
@@ -23,5 +25,5 @@ int32 steps                       # commands sent for this goal, an approach man
 bool maneuver                     # an approach maneuver was needed (tendon friction: several commands, e.g. release
                                   # to rest, pull past, release onto the goal; inverse_node.md)
 int32 maneuvers                   # approach maneuvers planned for this goal (the first plan's and the corrections')
-uint8 status                      # REACHED, NOT_REACHED, UNREACHABLE, FAILED or REJECTED
+uint8 status                      # REACHED, NOT_REACHED, UNREACHABLE, FAILED, REJECTED or PREEMPTED
 string message                    # the reason, for anything but REACHED

@@ -83,6 +83,8 @@ class ManeuverPlanner {
 
   const ManeuverOptions& options() const { return options_; }
   TipRefiner& refiner();
+  /// TipRefiner::setRedundancy on every refiner of the planner.
+  void setRedundancy(Redundancy redundancy, double pretension);
 
  private:
   struct Impl;

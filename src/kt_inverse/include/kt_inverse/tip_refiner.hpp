@@ -115,6 +115,9 @@ class TipRefiner {
                                      kt_cosserat_sim::FrictionState* after = nullptr);
 
   const RefinerOptions& options() const { return options_; }
+  /// Replaces the redundancy objective and its pretension (a goal's own, kt_inverse_node's ReachTip action); throws
+  /// std::invalid_argument, changing nothing, when validate() refuses them.
+  void setRedundancy(Redundancy redundancy, double pretension);
   double maxTension() const { return max_tension_; }
 
  private:

@@ -8,6 +8,7 @@
 #include <optional>
 #include <stdexcept>
 #include <utility>
+#include <vector>
 
 namespace kt_inverse {
 namespace inverse_node {
@@ -36,6 +37,21 @@ class GoalQueue {
     T item = std::move(items_.front());
     items_.pop_front();
     return item;
+  }
+
+  /// Removes every entry for which `pred` holds; returns them, oldest first.
+  template <typename Predicate>
+  std::vector<T> removeIf(Predicate pred) {
+    std::vector<T> removed;
+    for (auto it = items_.begin(); it != items_.end();) {
+      if (!pred(*it)) {
+        ++it;
+        continue;
+      }
+      removed.push_back(std::move(*it));
+      it = items_.erase(it);
+    }
+    return removed;
   }
 
   void clear() { items_.clear(); }

@@ -39,6 +39,10 @@ kt_msgs::IkResult makeIkResult(const WaypointOutcome& o, double tolerance, const
   if (o.failure) {
     msg.status = kt_msgs::IkResult::FAILED;
     why << "the model step failed: " << *o.failure;
+  } else if (o.preempted) {
+    msg.status = kt_msgs::IkResult::PREEMPTED;
+    why << *o.preempted << " after " << o.steps << " command(s); the measured tip is " << 1e3 * msg.error
+        << " mm from the goal";
   } else if (msg.error <= tolerance) {
     msg.status = kt_msgs::IkResult::REACHED;
   } else if (o.model && !o.model->reachable) {
@@ -54,7 +58,7 @@ kt_msgs::IkResult makeIkResult(const WaypointOutcome& o, double tolerance, const
   return msg;
 }
 
-kt_msgs::IkResult makeRejectedPathResult(const std::string& why, std::int64_t stamp_ns, const std::string& frame) {
+kt_msgs::IkResult makeRejectedResult(const std::string& why, std::int64_t stamp_ns, const std::string& frame) {
   kt_msgs::IkResult msg;
   msg.header.stamp.fromNSec(static_cast<uint64_t>(stamp_ns));
   msg.header.frame_id = frame;

@@ -24,17 +24,19 @@ struct WaypointOutcome {
   Eigen::Vector4d tension = Eigen::Vector4d::Zero();  // the last command, N
   std::optional<IkStep> model;                        // the IK model's side of the last command
   Eigen::Vector3d measured_tip = Eigen::Vector3d::Zero();
-  std::optional<std::string> failure;  // the model step failed: why
+  std::optional<std::string> failure;    // the model step failed: why
+  std::optional<std::string> preempted;  // ended early (a ReachTip goal cancelled or preempted): why
 };
 
-/// The result message (header: the goal's stamp, `frame`). status: FAILED for a failure; REACHED when the measured
-/// tip is within `tolerance` (m) of the goal; otherwise UNREACHABLE when the model does not reach the goal, else
-/// NOT_REACHED. message: the reason for anything but REACHED.
+/// The result message (header: the goal's stamp, `frame`). status: FAILED for a failure; PREEMPTED when preempted;
+/// REACHED when the measured tip is within `tolerance` (m) of the goal; otherwise UNREACHABLE when the model does not
+/// reach the goal, else NOT_REACHED. message: the reason for anything but REACHED.
 kt_msgs::IkResult makeIkResult(const WaypointOutcome& outcome, double tolerance, const std::string& frame);
 
-/// The result of a goal_path refused whole: status REJECTED, `why` as the message, header stamp `stamp_ns`, the goal,
-/// the tips, the error and the nearest distance NaN, no command (steps 0, tensions 0).
-kt_msgs::IkResult makeRejectedPathResult(const std::string& why, std::int64_t stamp_ns, const std::string& frame);
+/// The result of a request refused before any command (a goal_path refused whole, a goal before the first limb
+/// state, a refused ReachTip goal): status REJECTED, `why` as the message, header stamp `stamp_ns`, the goal, the
+/// tips, the error and the nearest distance NaN, no command (steps 0, tensions 0).
+kt_msgs::IkResult makeRejectedResult(const std::string& why, std::int64_t stamp_ns, const std::string& frame);
 
 }  // namespace inverse_node
 }  // namespace kt_inverse

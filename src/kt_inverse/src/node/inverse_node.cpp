@@ -331,7 +331,7 @@ class InverseNode::Impl {
   // A goal_path refused whole: counted and logged as a rejected goal, and answered by one kt/ik_result REJECTED.
   void rejectPath(const std::string& problem, const std::string& frame, std::int64_t stamp_ns) {
     reject(problem, frame);
-    ik_result_pub_.publish(makeRejectedPathResult(problem, stamp_ns, params_.base_frame));
+    ik_result_pub_.publish(makeRejectedResult(problem, stamp_ns, params_.base_frame));
   }
 
   // The /diagnostics status of the start-up limb check (it does not change while the node runs).

@@ -56,10 +56,11 @@ std::optional<std::string> goalProblem(const Eigen::Vector3d& target, double max
 }
 
 WaypointExecutor::WaypointExecutor(std::unique_ptr<TensionPredictor> predictor, const ExecutorOptions& options,
-                                   PendingCommands pending)
+                                   PendingCommands pending, WaypointStarts starts)
     : predictor_(std::move(predictor)),
       options_(checked(options)),
       pending_(std::move(pending)),
+      starts_(std::move(starts)),
       queue_(options.queue_size) {
   if (!predictor_) throw std::invalid_argument("WaypointExecutor needs a predictor");
   answers_.reserve(static_cast<std::size_t>(options_.average_samples));
@@ -95,9 +96,10 @@ WaypointExecutor::Result WaypointExecutor::onMeasurement(const Measurement& m, s
     // The median of the answers is the measurement of this command: the next step starts from it.
     for (int i = 0; i < 3; ++i) latest_->tip(i) = median([i](const Measurement& a) { return a.tip(i); });
     for (int i = 0; i < 4; ++i) latest_->tension(i) = median([i](const Measurement& a) { return a.tension(i); });
+    result.progress = Progress{*active_, latest_->tip, steps_done_};
     const double error = (latest_->tip - active_->target).norm();
     const bool plan_left = pending_ && pending_() > 0;
-    if (error > options_.tolerance && (steps_done_ < options_.steps_per_waypoint || plan_left)) {
+    if (error > toleranceOf(*active_) && (steps_done_ < commandsOf(*active_) || plan_left)) {
       step(now_ns, result);
       return result;
     }
@@ -109,6 +111,35 @@ WaypointExecutor::Result WaypointExecutor::onMeasurement(const Measurement& m, s
   }
   startNext(now_ns, result);
   return result;
+}
+
+WaypointExecutor::Result WaypointExecutor::cancel(std::uint64_t request, std::int64_t now_ns) {
+  Result result;
+  if (request == 0) return result;
+  const auto ours = [request](const Waypoint& w) { return w.request == request; };
+  const bool running = active_ && ours(*active_);
+  if (running) {
+    result.cancelled = *active_;
+    result.cancelled_steps = steps_done_;
+    active_.reset();
+  }
+  const auto in_current = std::remove_if(current_.begin(), current_.end(), ours);
+  queued_ -= static_cast<std::size_t>(current_.end() - in_current);
+  current_.erase(in_current, current_.end());
+  for (const std::vector<Waypoint>& removed :
+       queue_.removeIf([&](const std::vector<Waypoint>& r) { return !r.empty() && ours(r.front()); })) {
+    queued_ -= removed.size();
+    if (!result.cancelled) result.cancelled = removed.front();
+  }
+  if (running) startNext(now_ns, result);
+  return result;
+}
+
+void WaypointExecutor::setStepOptions(int steps_per_waypoint, double tolerance) {
+  ExecutorOptions next = options_;
+  next.steps_per_waypoint = steps_per_waypoint;
+  next.tolerance = tolerance;
+  options_ = checked(next);
 }
 
 void WaypointExecutor::reset() {
@@ -141,6 +172,7 @@ void WaypointExecutor::startNext(std::int64_t now_ns, Result& result) {
   current_.pop_front();
   --queued_;
   steps_done_ = 0;
+  if (starts_) starts_(*active_);
   step(now_ns, result);
 }
 

@@ -28,6 +28,11 @@
 // reports commands of the plan still to send, the waypoint does not end on its step count (it still ends when the tip
 // is within tolerance).
 //
+// Per waypoint, a request may bring its own tolerance and command budget (Waypoint::tolerance, max_commands; 0: the
+// executor's), and `starts` (a function given at construction) is told of every waypoint before its first step, so
+// that its owner can set what the predictor does for it (kt_inverse_node: an action goal's redundancy objective).
+// cancel() ends a request early: the node's ReachTip goals are cancelled or preempted while they run or wait.
+//
 // A model step that fails (the predictor throws, or returns non-finite tensions against its contract) abandons its
 // waypoint and nothing is commanded; the predictor leaves its history as before the failed step, so one bad step
 // cannot degrade the goals after it.
@@ -56,6 +61,9 @@ struct Waypoint {
   Eigen::Vector3d target = Eigen::Vector3d::Zero();  // desired tip, m, in the base frame
   std::int64_t stamp_ns = 0;                         // the goal's stamp, copied into every command of the waypoint
   std::chrono::steady_clock::time_point received;    // when the goal arrived (latency of its first command)
+  std::uint64_t request = 0;  // the caller's tag of its request, for cancel() (kt_inverse_node: 0 for topic goals)
+  double tolerance = 0.0;     // m, this waypoint's tolerance; 0: ExecutorOptions::tolerance
+  int max_commands = 0;       // this waypoint's commands; 0: ExecutorOptions::steps_per_waypoint
 };
 
 struct Measurement {
@@ -97,11 +105,20 @@ class WaypointExecutor {
  public:
   /// Commands of the predictor's current plan still to be sent (ClosedLoopIk::pending).
   using PendingCommands = std::function<int()>;
+  /// Called with each waypoint before its first step.
+  using WaypointStarts = std::function<void(const Waypoint&)>;
 
   /// Throws std::invalid_argument for a null predictor or options out of range. `pending` (may be empty: none ever)
-  /// is asked after each answered command.
+  /// is asked after each answered command; `starts` (may be empty) is called before each waypoint's first step.
   WaypointExecutor(std::unique_ptr<TensionPredictor> predictor, const ExecutorOptions& options,
-                   PendingCommands pending = {});
+                   PendingCommands pending = {}, WaypointStarts starts = {});
+
+  /// The state that answered a command (the median of average_samples states): a waypoint's progress.
+  struct Progress {
+    Waypoint waypoint;
+    Eigen::Vector3d tip = Eigen::Vector3d::Zero();  // m
+    int commands = 0;                               // commands sent for the waypoint so far
+  };
 
   /// What a call produced: a command to publish, a finished waypoint's tracking error, a model error (the
   /// waypoint was abandoned), how many queued waypoints were dropped to make room (a whole request), a request
@@ -115,6 +132,9 @@ class WaypointExecutor {
     std::optional<std::string> refused;  // addWaypoints: why the request was refused (pathProblem); nothing queued
     std::optional<Waypoint> ended;       // the waypoint that finished (finished_error) or was abandoned (error)
     int ended_steps = 0;                 // the commands it got
+    std::optional<Waypoint> cancelled;   // cancel(): the request's active waypoint, else its first queued one
+    int cancelled_steps = 0;             // the commands it got
+    std::optional<Progress> progress;    // onMeasurement: a command of the active waypoint was answered
   };
 
   /// Queues the waypoints, in order, as one request (a full queue drops its oldest request); a request of more than
@@ -125,14 +145,28 @@ class WaypointExecutor {
   /// A new measured state; may end the current waypoint, repeat its step, or start the next queued one.
   Result onMeasurement(const Measurement& m, std::int64_t now_ns);
 
+  /// Ends request `request` (Waypoint::request, not 0) now: its active waypoint, else its first queued one, is
+  /// Result::cancelled, every other waypoint of it is removed (not counted as dropped), and the next queued request
+  /// starts when the active one ended. Nothing happens for a request that is not there.
+  Result cancel(std::uint64_t request, std::int64_t now_ns);
+
   /// Clears the model's history, the queue and the current request; the latest measurement is kept.
   void reset();
 
+  /// steps_per_waypoint and tolerance from now on, also for the active waypoint's next check (kt_inverse_node sets
+  /// them from `starts`, before a waypoint's first step); a waypoint's own (Waypoint::max_commands, tolerance) still
+  /// win. Throws std::invalid_argument, changing nothing, for values the constructor refuses.
+  void setStepOptions(int steps_per_waypoint, double tolerance);
+
   bool hasMeasurement() const { return latest_.has_value(); }
+  const std::optional<Measurement>& latestMeasurement() const { return latest_; }
   bool busy() const { return active_.has_value(); }
   /// Waypoints waiting: the rest of the current request and every queued one.
   std::size_t queued() const { return queued_; }
   const ExecutorOptions& options() const { return options_; }
+  /// The tolerance (m) and command budget a waypoint runs with: its own, else the options'.
+  double toleranceOf(const Waypoint& w) const { return w.tolerance > 0.0 ? w.tolerance : options_.tolerance; }
+  int commandsOf(const Waypoint& w) const { return w.max_commands > 0 ? w.max_commands : options_.steps_per_waypoint; }
 
  private:
   // Steps the active waypoint from the latest measurement; abandons it (result.error) when the model fails.
@@ -145,6 +179,7 @@ class WaypointExecutor {
   std::unique_ptr<TensionPredictor> predictor_;
   ExecutorOptions options_;
   PendingCommands pending_;
+  WaypointStarts starts_;
   GoalQueue<std::vector<Waypoint>> queue_;  // requests
   std::deque<Waypoint> current_;            // the current request's waypoints after active_
   std::size_t queued_ = 0;                  // waypoints in current_ and queue_
