@@ -4,6 +4,7 @@
 // has used its commands (an approach maneuver is always sent to its end). The goals are tips of the same limb after
 // tension histories (friction_goals.hpp). Prints one line per goal and the summary.
 //   kt_inverse_closed_loop_bench [--limb stiff|mu03] [--goals N] [--seed S] [--commands C] [--tolerance M]
+//                                [--single-first 0|1]
 // stiff: the limb at mu 0.2 with Young's modulus x1.2; mu03: the limb at mu 0.3, nominal modulus.
 #include "closed_loop_ik.hpp"
 #include "friction_goals.hpp"
@@ -26,9 +27,12 @@ int main(int argc, char** argv) {
   int goals = 40, commands = 10;
   unsigned seed = 1;
   double tolerance = 5e-4;
+  ManeuverOptions maneuver_options;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
-    if (flag == "--limb")
+    if (flag == "--single-first")
+      maneuver_options.single_first = value == "1";
+    else if (flag == "--limb")
       limb_name = value;
     else if (flag == "--goals")
       goals = std::atoi(value.c_str());
@@ -53,7 +57,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   ClosedLoopIk ik(loadPredictor(shippedModelPath(ModelKind::kFfnn)), model, kt_cosserat_sim::SolverOptions{},
-                  RefinerOptions{}, FeedbackOptions{}, ManeuverOptions{}, commands);
+                  RefinerOptions{}, FeedbackOptions{}, maneuver_options, commands);
   auto solver = kt_cosserat_sim::makeForwardSolver(limb, kt_cosserat_sim::SolverOptions{});
   test::FrictionGoals source(limb, seed);
   Eigen::Vector4d T = Eigen::Vector4d::Zero();

@@ -2,7 +2,8 @@
 // per command, the state after the command fed back. On a limb equal to the IK model the first command reaches the
 // goal; on limbs with Young's modulus x1.2 and x0.8 five corrections reach it within 0.5 mm (the goals are the limb's
 // tips), a strongly bent goal near the stiffer limb's fold included; an unreachable goal is reported with its nearest
-// distance; bad input changes nothing. The errors per step are written to the test log (the mismatch figures of inverse_node.md).
+// distance; bad input changes nothing. The errors per step are written to the test log (the mismatch figures of
+// inverse_node.md).
 #include "closed_loop_ik.hpp"
 #include "friction_goals.hpp"
 
@@ -204,8 +205,10 @@ TEST(ClosedLoopIk, WithFrictionTheIkModelCarriesTheStateOfItsCommands) {
 // Hysteretic limbs that differ from the IK model (mu 0.2 with Young's modulus x1.2; mu 0.3 with the nominal one; the
 // IK model at mu 0.2 and nominal): goals that limb reaches after other histories (friction_goals.hpp: releases and
 // pulls, jumps, walk steps) are reached within 0.5 mm in at most 10 commands, approach maneuvers included, driven as
-// the executor drives the IK (a plan is sent whole, each command answered by the limb's tip). The full measurement
-// is kt_inverse_closed_loop_bench (inverse_node.md).
+// the executor drives the IK (a plan is sent whole, each command answered by the limb's tip). The IK model is refitted
+// to the limb on the way (ModelAdaptation), so that from the second goal on a goal takes its one plan; without the
+// refit (adaptation off) the goal-by-goal offset correction misses some of them within the commands. The full
+// measurement is kt_inverse_closed_loop_bench (inverse_node.md).
 TEST(ClosedLoopIk, HystereticLimbsReachTheirGoalsWithinHalfAMillimetreInTenCommands) {
   for (const bool stiff : {true, false}) {
     LimbModel model, limb_model;
@@ -241,11 +244,49 @@ TEST(ClosedLoopIk, HystereticLimbsReachTheirGoalsWithinHalfAMillimetreInTenComma
       reached += error <= 5e-4 ? 1 : 0;
       maneuvers += ik.last()->maneuvers;
     }
-    // Measured on these goals: 4 of 4 (mu 0.2, E x1.2) and 2 of 4 (mu 0.3); the 95 % target is not reached at
-    // mu 0.3, where the model's maneuvers leave the limb 30 to 80 mm off (inverse_node.md).
-    EXPECT_GE(reached, stiff ? 3 : 2) << (stiff ? "E x1.2" : "mu 0.3");
+    EXPECT_EQ(reached, 4) << (stiff ? "E x1.2" : "mu 0.3");
     EXPECT_GT(maneuvers, 0) << "these goals need approach maneuvers";
+    // The refit moved the IK model towards the limb's parameters.
+    if (stiff) {
+      EXPECT_NEAR(ik.model().material.youngs_modulus / limb_model.material.youngs_modulus, 1.0, 0.02);
+    } else {
+      EXPECT_NEAR(ik.model().tendon_friction, 0.3, 0.03);
+    }
+    ik.reset();
+    EXPECT_EQ(ik.model().material.youngs_modulus, model.material.youngs_modulus) << "reset: the configured model";
+    EXPECT_EQ(ik.model().tendon_friction, model.tendon_friction);
   }
+}
+
+// Without the refit the same goals of the mu 0.3 limb are not all reached in ten commands: the refit is what reaches
+// them (a test that it matters, and that AdaptationOptions::enabled turns it off).
+TEST(ClosedLoopIk, WithoutTheRefitAHystereticLimbMissesGoals) {
+  LimbModel model, limb_model;
+  model.tendon_friction = 0.2;
+  limb_model.tendon_friction = 0.3;
+  AdaptationOptions off;
+  off.enabled = false;
+  ClosedLoopIk ik(loadPredictor(shippedModelPath(ModelKind::kFfnn)), model, SolverOptions{}, RefinerOptions{},
+                  FeedbackOptions{}, ManeuverOptions{}, 10, off);
+  auto limb = kt_cosserat_sim::makeForwardSolver(limb_model, SolverOptions{});
+  test::FrictionGoals goals(limb_model, 1);
+  Eigen::Vector4d T = Eigen::Vector4d::Zero();
+  Eigen::Vector3d tip = limb->solve(T).tipPosition();
+  int reached = 0;
+  for (int g = 0; g < 4; ++g) {
+    const Eigen::Vector3d goal = goals.next();
+    int sent = 0;
+    double error = 0.0;
+    do {
+      T = ik.predict(tip, T, goal);
+      tip = limb->solve(T).tipPosition();
+      error = (tip - goal).norm();
+      ++sent;
+    } while (error > 5e-4 && (sent < 10 || ik.pending() > 0));
+    reached += error <= 5e-4 ? 1 : 0;
+  }
+  EXPECT_LT(reached, 4);
+  EXPECT_EQ(ik.model().tendon_friction, 0.2) << "no refit";
 }
 
 }  // namespace

@@ -21,7 +21,11 @@
 //   t = model tip + B^-1 (goal - measured tip), B ~ d(measured tip) / d(model tip) learnt by Broyden's update from
 //   the identity (the plain offset) over the goal's commands. The IK model then plans t from the state the limb is in
 //   (every sliding direction and stuck profile known to it): a single command (TipRefiner), or, when no single
-//   command comes close to t and the goal has the commands left (max_commands), an approach maneuver.
+//   command comes close to t and the goal has the commands left (max_commands), an approach maneuver;
+// - before each correction the IK model is refitted to the commands and measured tips so far (ModelAdaptation:
+//   Young's modulus, and the tendon friction once the record determines it), across goals: the offset's constant
+//   factor per maneuver becomes the fit's accuracy, and later goals start from the refitted model. reset() goes back
+//   to the configured model.
 // Why not ClosedLoopCorrector's steps in tension space: at each tendon's base tension the limb's response has a kink
 // (releasing first slides only the tendon's part near the base), so its secant learns a slope the next step may not
 // have, a step back does not give back its tip, and a single command's tips from a stuck state lie on a surface
@@ -31,6 +35,7 @@
 #pragma once
 
 #include "closed_loop_corrector.hpp"
+#include "model_adaptation.hpp"
 
 #include "kt_inverse/maneuver_planner.hpp"
 #include "kt_inverse/tension_predictor.hpp"
@@ -66,7 +71,7 @@ class ClosedLoopIk : public TensionPredictor {
   ClosedLoopIk(std::unique_ptr<TensionPredictor> guess, const kt_cosserat_sim::LimbModel& model,
                const kt_cosserat_sim::SolverOptions& solver, const RefinerOptions& refiner,
                const FeedbackOptions& feedback, const ManeuverOptions& maneuvers = ManeuverOptions{},
-               int max_commands = 10);
+               int max_commands = 10, const AdaptationOptions& adaptation = AdaptationOptions{});
 
   ModelKind kind() const override { return guess_->kind(); }
   /// Resets the learned model's history, the corrector's mismatch estimate, the goal and the IK model's friction state
@@ -79,11 +84,17 @@ class ClosedLoopIk : public TensionPredictor {
   Eigen::Vector4d predict(const Eigen::Vector3d& r, const Eigen::Vector4d& T, const Eigen::Vector3d& r_d) override;
 
   const std::optional<IkStep>& last() const { return last_; }
+  /// The redundancy objective of the goals from now on (ManeuverPlanner::setRedundancy; throws what it throws).
+  void setRedundancy(Redundancy redundancy, double pretension);
+  /// The IK model the commands are planned on: the configured one, or its refit (ModelAdaptation).
+  const kt_cosserat_sim::LimbModel& model() const { return model_; }
   /// Commands of the current goal's plan still to be returned (an approach maneuver under way): the goal must not
   /// end on its step count before they are sent.
   int pending() const { return static_cast<int>(pending_.size()); }
   /// The IK model's friction state after the commands returned so far (at rest after construction and reset()).
   const kt_cosserat_sim::FrictionState& frictionState() const { return friction_; }
+  /// Continues from `state` (another ClosedLoopIk's, whose settings this one replaces while the limb runs).
+  void setFrictionState(const kt_cosserat_sim::FrictionState& state) { friction_ = state; }
 
  private:
   // Tension step of the Jacobian's finite differences, N (tip steps of 0.05 to 0.15 mm, far above the solver's
@@ -113,8 +124,19 @@ class ClosedLoopIk : public TensionPredictor {
   Eigen::Vector2d coContraction(const Eigen::Vector4d& T) const;
 
   std::unique_ptr<TensionPredictor> guess_;
+  // Replaces the IK model by its refit to the record (nothing when there is none): the planner and the friction state
+  // follow, and the goal's offset estimate starts again; the last command's tip on the new model goes into `step`.
+  void adapt(IkStep& step);
+
+  kt_cosserat_sim::LimbModel model_;  // the IK model in use (configured_model_ or its refit)
+  kt_cosserat_sim::LimbModel configured_model_;
+  bool adapted_ = false;  // model_ is a refit
+  kt_cosserat_sim::SolverOptions solver_;
+  RefinerOptions refiner_options_;  // with the redundancy of setRedundancy
+  ManeuverOptions maneuver_options_;
   ManeuverPlanner planner_;  // TipRefiner's answers without friction
-  TipRefiner& refiner_;      // planner_'s
+  TipRefiner* refiner_;      // planner_'s
+  ModelAdaptation adaptation_;
   ClosedLoopCorrector corrector_;
   bool friction_on_;  // the IK model has tendon friction
   int max_commands_;

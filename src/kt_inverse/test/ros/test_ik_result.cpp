@@ -34,8 +34,8 @@
 namespace {
 
 const ros::Duration kTimeout(30.0);
-constexpr const char* kDiagnosticName = "kt_inverse_node: inverse kinematics";
-constexpr const char* kModelLimbDiagnosticName = "kt_inverse_node: model limb";
+constexpr const char* kDiagnosticName = "/kt_inverse_node: inverse kinematics";
+constexpr const char* kModelLimbDiagnosticName = "/kt_inverse_node: model limb";
 
 class Harness {
  public:
@@ -219,9 +219,9 @@ TEST(Mismatch, GoalsOfTheLimbAreReachedWithinHalfAMillimetreInFiveCorrections) {
 }
 
 // A hysteretic limb: goals it reaches after other histories (friction_goals.hpp), each within 0.5 mm in at most
-// max_commands commands, approach maneuvers included, for at least two of four (the share over many goals is
-// kt_inverse_closed_loop_bench's, inverse_node.md: the outcome of one goal turns on solver digits); every command of a goal is published
-// with its stamp and counted in steps, and the results say when a maneuver was needed.
+// max_commands commands, approach maneuvers included, all four (the node refits its IK model to the limb on the way;
+// the share over many goals is kt_inverse_closed_loop_bench's, inverse_node.md); every command of a goal is
+// published with its stamp and counted in steps, and the results say when a maneuver was needed.
 TEST(Friction, GoalsOfOtherHistoriesAreReachedWithApproachManeuvers) {
   ASSERT_TRUE(harness->waitForNode());
   ros::NodeHandle pnh("~");
@@ -246,7 +246,7 @@ TEST(Friction, GoalsOfOtherHistoriesAreReachedWithApproachManeuvers) {
     reached += result->status == kt_msgs::IkResult::REACHED && result->error <= 5e-4 ? 1 : 0;
     with_maneuver += result->maneuver ? 1 : 0;
   }
-  EXPECT_GE(reached, 2);
+  EXPECT_EQ(reached, 4);
   EXPECT_GT(with_maneuver, 0) << "these goals need approach maneuvers";
 }
 
