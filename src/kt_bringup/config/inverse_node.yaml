@@ -28,6 +28,7 @@ max_goal_distance: 1.2     # m from base_frame's origin (twice the limb's 0.6 m)
 refine: true               # false: the learned model's raw output (the paper's), no correction
 redundancy: min_tension    # min_tension (least total tension) | min_change (closest to the last command) | pretension
 pretension: 0.0            # N, the co-contraction level of each pair with redundancy: pretension (0 to max_tension)
+reach_tolerance: 5.0e-5    # m, a goal this close to the model's reachable tips counts as reachable (0 to 0.001)
 feedback:
   gain: 1.0                # fraction of each correction step taken, (0, 1]
   max_step: 1.0            # N, largest change of the pair differences (T1 - T3, T2 - T4) per correction step

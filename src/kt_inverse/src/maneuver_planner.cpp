@@ -416,8 +416,8 @@ struct ManeuverPlanner::Impl {
     solves += goal.solves;
     if (best) {
       const double distance = (r_d - best->tip).norm();
-      // A start that stalls within reach_tolerance counts as reaching the goal (TipRefiner's rule).
-      reached = reached || distance <= o.reach_tolerance;
+      // A start that stalls within reach_tolerance counts as reaching the goal (TipRefiner's rule, withinReach).
+      reached = reached || withinReach(o, distance);
       if (reached) remember(*best, best_J);
       if (!reached && distance > kFarFromGoal) {
         // The nearest tip of a single command (a bounded search), against the nearest maneuver.
@@ -441,7 +441,7 @@ struct ManeuverPlanner::Impl {
       }
       r.tip = best->tip;
       r.distance = distance;
-      r.reachable = distance <= o.reach_tolerance;
+      r.reachable = withinReach(o, distance);
       r.status = r.reachable ? RefineStatus::kReached : RefineStatus::kNearest;
       r.friction_state = best->after;
       r.direction_passes = answer.direction_passes;

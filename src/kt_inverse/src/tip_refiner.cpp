@@ -47,9 +47,11 @@
 //   Jacobian, or no step is accepted (stationary: the nearest reachable tip from this start).
 // Each stage has max_iterations (stage B runs after stage A's limit too: near d_k = 0, a kink of T(d), stage A is
 // slow); stage B stops after kSettlingSteps steps with the tip within tip_tolerance. Its limit gives kNotConverged. An
-// answer farther than reach_tolerance is kNearest. Against local minima of |e| (seen: in water, a bend of constant
-// direction curls the tip back along its path) an unreachable answer is retried from up to `restarts` other starts (the
-// previous command, then the best points of a coarse grid of pair differences) and the best is kept.
+// answer farther than both tip_tolerance and reach_tolerance is kNearest (unreachable); one within reach_tolerance
+// counts as reached, at its distance. Against local minima of |e| (seen: in water, a bend of constant direction curls
+// the tip back along its path) an answer farther than kSettledDistance (and than tip_tolerance) is retried from up to
+// `restarts` other starts (the previous command, then the best points of a coarse grid of pair differences) and the
+// nearest is kept.
 //
 // Tendon friction (LimbModel::tendon_friction = mu > 0, kt_cosserat_sim/tendon_friction.hpp). The tip then depends
 // on the friction state S the command is applied from (each tendon's sliding direction, base tension b_i and tension
@@ -242,6 +244,14 @@ Eigen::Matrix<double, N, 1> boxLeastSquares(const Eigen::Matrix<double, 3, N>& J
 
 }  // namespace
 
+std::optional<std::string> validateReachTolerance(double reach_tolerance) {
+  if (std::isfinite(reach_tolerance) && reach_tolerance >= 0.0 && reach_tolerance <= kMaxReachTolerance)
+    return std::nullopt;
+  std::ostringstream out;
+  out << "reach_tolerance must be a length within [0, " << kMaxReachTolerance << "] m (got " << reach_tolerance << ")";
+  return out.str();
+}
+
 std::optional<std::string> validate(const RefinerOptions& o, double max_tension) {
   if (!(std::isfinite(max_tension) && max_tension > 0.0))
     return "the tension limit must be a positive number of newtons (got " + std::to_string(max_tension) + ")";
@@ -250,8 +260,7 @@ std::optional<std::string> validate(const RefinerOptions& o, double max_tension)
            ")";
   if (!(std::isfinite(o.tip_tolerance) && o.tip_tolerance > 0.0))
     return "tip_tolerance must be a positive length in metres (got " + std::to_string(o.tip_tolerance) + ")";
-  if (!(std::isfinite(o.reach_tolerance) && o.reach_tolerance >= o.tip_tolerance))
-    return "reach_tolerance must be at least tip_tolerance (got " + std::to_string(o.reach_tolerance) + " m)";
+  if (auto problem = validateReachTolerance(o.reach_tolerance)) return problem;
   if (!(std::isfinite(o.tension_tolerance) && o.tension_tolerance > 0.0))
     return "tension_tolerance must be a positive number of newtons (got " + std::to_string(o.tension_tolerance) + ")";
   if (o.max_iterations < 1) return "max_iterations must be at least 1 (got " + std::to_string(o.max_iterations) + ")";
@@ -543,7 +552,7 @@ class Iteration {
     result.tensions = T_;
     result.tip = f_;
     result.distance = (r_d_ - f_).norm();
-    result.reachable = result.distance <= o_.reach_tolerance;
+    result.reachable = withinReach(o_, result.distance);
     result.status = status == RefineStatus::kReached && !result.reachable ? RefineStatus::kNearest : status;
     result.message = message;
     return result;
@@ -622,7 +631,12 @@ class Iteration {
 RefineResult search(const RefinerOptions& options, double max_tension, const Box& box, const Vector3d& r_d,
                     const Vector4d& T0, const Vector4d& T_prev, const TipFunction& tip) {
   RefineResult best = Iteration(options, max_tension, box, r_d, T_prev, tip).run(T0);
-  if (best.status == RefineStatus::kSolverFailed || best.reachable || options.restarts == 0) return best;
+  // An answer within the reach tolerance but farther than kSettledDistance is retried too: the goal counts as
+  // reached, and its nearest tip is the one reported.
+  const double retry_beyond = std::min(std::max(options.tip_tolerance, kSettledDistance),
+                                       std::max(options.tip_tolerance, options.reach_tolerance));
+  const auto settled = [&] { return best.reachable && best.distance <= retry_beyond; };
+  if (best.status == RefineStatus::kSolverFailed || settled() || options.restarts == 0) return best;
   // Other starts against local minima of |e| (the map d -> tip folds: in water a bend of constant direction
   // curls the tip back along its path), until one reaches the goal or `restarts` are used: the previous command;
   // the first answer with each pair difference shifted by kLocalShift (near a fold the goal can lie just beyond
@@ -635,7 +649,7 @@ RefineResult search(const RefinerOptions& options, double max_tension, const Box
   int iterations = best.iterations, used = 0;
   std::vector<Vector4d> tried;
   const auto tryStart = [&](const Vector4d& start) {
-    if (best.reachable || used >= options.restarts) return;
+    if (settled() || used >= options.restarts) return;
     ++used;
     tried.push_back(start);
     RefineResult candidate = Iteration(options, max_tension, box, r_d, T_prev, tip).run(start);
@@ -646,7 +660,7 @@ RefineResult search(const RefinerOptions& options, double max_tension, const Box
   const double d1 = best.tensions(0) - best.tensions(2), d2 = best.tensions(1) - best.tensions(3);
   for (const Vector2d& shift : {Vector2d(-1, 0), Vector2d(1, 0), Vector2d(0, -1), Vector2d(0, 1)})
     tryStart(fromDifferences(d1 + kLocalShift * shift(0), d2 + kLocalShift * shift(1)));
-  if (!best.reachable && used < options.restarts) {
+  if (!settled() && used < options.restarts) {
     struct GridPoint {
       double distance;
       Vector4d T;
@@ -905,6 +919,9 @@ RefineResult TipRefiner::refine(const Eigen::Vector3d& r_d, const Eigen::Vector4
     if (const std::optional<Vector3d> f = solver_->tipFrom(result.tensions, state)) {
       result.tip = *f;
       result.distance = (r_d - *f).norm();
+      result.reachable = withinReach(options_, result.distance);
+      if (result.status == RefineStatus::kReached || result.status == RefineStatus::kNearest)
+        result.status = result.reachable ? RefineStatus::kReached : RefineStatus::kNearest;
       result.friction_state = solver_->forward->frictionState();
     }
   } else {

@@ -215,6 +215,44 @@ TEST(TipRefiner, UnreachableGoalsGetTheNearestReachableTip) {
   }
 }
 
+// A goal 0.02 mm off the reachable set, on the side away from the co-contractions' shell: within the default reach
+// tolerance (0.05 mm, the model's accuracy) it is reachable and reached, at its distance; with a reach tolerance of
+// 1 um it is unreachable, with the same nearest tip and distance.
+TEST(TipRefiner, AGoalWithinTheReachToleranceIsReachedAtItsDistance) {
+  const Vector4d T(2, 0, 0, 3);
+  const Vector3d tip = modelTip(T), along_b = modelTip(Vector4d(2.02, 0, 0, 3)),
+                 along_c = modelTip(Vector4d(2, 0, 0, 3.02));
+  Vector3d normal = (along_b - tip).cross(along_c - tip).normalized();
+  // The co-contractions move the tip to one side of the surface without co-contraction: the goal lies on the other.
+  if ((modelTip(T + Vector4d(3, 3, 3, 3)) - tip).dot(normal) > 0.0) normal = -normal;
+  const double offset = 2e-5;
+  const Vector3d goal = tip + offset * normal;
+  const Vector4d guess(5, 5, 5, 5);
+
+  const RefinerOptions defaults;
+  EXPECT_EQ(defaults.reach_tolerance, 5e-5);
+  const RefineResult reached = TipRefiner(kModel, kSolver, defaults).refine(goal, guess);
+  EXPECT_EQ(reached.status, RefineStatus::kReached) << reached.message;
+  EXPECT_TRUE(reached.reachable);
+  EXPECT_NEAR(reached.distance, (modelTip(reached.tensions) - goal).norm(), 1e-8);
+  EXPECT_NEAR(reached.distance, offset, 2e-6);  // the nearest tip, not merely one within the tolerance
+
+  RefinerOptions strict;
+  strict.reach_tolerance = 1e-6;
+  const RefineResult unreachable = TipRefiner(kModel, kSolver, strict).refine(goal, guess);
+  EXPECT_EQ(unreachable.status, RefineStatus::kNearest) << unreachable.message;
+  EXPECT_FALSE(unreachable.reachable);
+  EXPECT_NEAR(unreachable.distance, (modelTip(unreachable.tensions) - goal).norm(), 1e-8);
+  EXPECT_NEAR(unreachable.distance, offset, 2e-6);
+
+  // A reach tolerance of 0 still counts a goal reached within tip_tolerance (converged).
+  RefinerOptions none;
+  none.reach_tolerance = 0.0;
+  expectReached(TipRefiner(kModel, kSolver, none).refine(tip, guess), tip, none);
+  EXPECT_TRUE(withinReach(none, none.tip_tolerance));
+  EXPECT_FALSE(withinReach(none, 2.0 * none.tip_tolerance));
+}
+
 TEST(TipRefiner, RejectsBadInputWithAClearMessage) {
   TipRefiner refiner(kModel, kSolver, RefinerOptions{});
   const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -240,9 +278,19 @@ TEST(TipRefiner, RejectsBadInputWithAClearMessage) {
   o = RefinerOptions{};
   o.tip_tolerance = 0.0;
   EXPECT_THROW(TipRefiner(kModel, kSolver, o), std::invalid_argument);
-  o = RefinerOptions{};
-  o.reach_tolerance = 0.5 * o.tip_tolerance;
-  EXPECT_THROW(TipRefiner(kModel, kSolver, o), std::invalid_argument);
+  for (const double reach : {-1e-6, kMaxReachTolerance * 1.01, std::numeric_limits<double>::quiet_NaN(),
+                             std::numeric_limits<double>::infinity()}) {
+    o = RefinerOptions{};
+    o.reach_tolerance = reach;
+    ASSERT_TRUE(validate(o, kModel.max_tension).has_value()) << reach;
+    EXPECT_NE(validate(o, kModel.max_tension)->find("reach_tolerance"), std::string::npos);
+    EXPECT_THROW(TipRefiner(kModel, kSolver, o), std::invalid_argument);
+  }
+  for (const double reach : {0.0, 0.5 * o.tip_tolerance, kMaxReachTolerance}) {
+    o = RefinerOptions{};
+    o.reach_tolerance = reach;
+    EXPECT_FALSE(validate(o, kModel.max_tension).has_value()) << reach;
+  }
   o = RefinerOptions{};
   o.max_iterations = 0;
   EXPECT_THROW(TipRefiner(kModel, kSolver, o), std::invalid_argument);

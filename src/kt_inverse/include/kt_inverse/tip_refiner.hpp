@@ -32,7 +32,11 @@ struct RefinerOptions {
   double pretension = 0.0;  ///< N, the common-mode level of kPretension, within [0, max_tension]
   /// m: converged (reached) when |tip - r_d| is below it: 1 % of the 0.01 mm target, 1000 times the solver's noise
   double tip_tolerance = 1e-6;
-  double reach_tolerance = 1e-5;  ///< m: a goal whose best tip stays farther than this is unreachable
+  /// m: a goal whose nearest tip lies within this (or within tip_tolerance) counts as reachable and reached, its
+  /// distance reported; farther, it is unreachable. The default is the model's own accuracy: the tip at the default
+  /// 25 backbone nodes lies within 0.05 mm of the converged one (kt_cosserat_sim's limb_model.md), so a goal that
+  /// close to the reachable set is not told apart from it by the model. In [0, kMaxReachTolerance].
+  double reach_tolerance = 5e-5;
   /// N: converged (with the tip within tip_tolerance) when a step changes no tension by more than this. A pair's
   /// co-contraction moves the tip by only about 1e-5 m/N, so tensions are determined to about tip_tolerance / 1e-5.
   double tension_tolerance = 1e-2;
@@ -43,8 +47,23 @@ struct RefinerOptions {
   int max_pieces = 16;
 };
 
+/// m, the largest RefinerOptions::reach_tolerance: 1 mm, twenty times the model's accuracy. Beyond it a miss is a
+/// goal off the reachable set, not the model's error.
+constexpr double kMaxReachTolerance = 1e-3;
+
+/// m: an answer this close to the goal is final. A start that ends stationary rather than within tip_tolerance does
+/// so within it of an exactly reachable goal (on the test split the refined tips lie at most 0.0034 mm off,
+/// docs/exact_ik.md); a farther answer, even within reach_tolerance, is retried from other starts for a nearer tip.
+constexpr double kSettledDistance = 1e-5;
+
 /// The problem with the options for a model whose tensions are bounded by max_tension (N), or nothing.
 std::optional<std::string> validate(const RefinerOptions& options, double max_tension);
+/// The problem with a reach tolerance (m): not finite, negative or above kMaxReachTolerance; or nothing.
+std::optional<std::string> validateReachTolerance(double reach_tolerance);
+/// Whether a tip `distance` (m) from the goal counts as reaching it: within tip_tolerance or reach_tolerance.
+inline bool withinReach(const RefinerOptions& options, double distance) {
+  return distance <= options.tip_tolerance || distance <= options.reach_tolerance;
+}
 /// "min_tension", "min_change", "pretension" (N = 0) or "pretension=N" into options.redundancy / options.pretension;
 /// the problem otherwise (options unchanged). The range of N is checked by validate().
 std::optional<std::string> parseRedundancy(const std::string& text, RefinerOptions& options);
@@ -63,7 +82,7 @@ struct RefineResult {
   RefineStatus status = RefineStatus::kSolverFailed;
   Eigen::Vector4d tensions = Eigen::Vector4d::Zero();  ///< N, within [0, max_tension]
   Eigen::Vector3d tip = Eigen::Vector3d::Zero();       ///< m, limb_base: the model's tip for `tensions`
-  bool reachable = false;                              ///< distance <= reach_tolerance
+  bool reachable = false;                              ///< withinReach(options, distance)
   double distance = 0.0;  ///< m, |tip - r_d|: for an unreachable goal the distance to the nearest reachable tip
   int iterations = 0;     ///< outer iterations, all starts together
   int solves = 0;         ///< forward solves, all starts together

@@ -180,6 +180,7 @@ InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh) {
   std::string redundancy = redundancyName(p.refiner);
   r.get("redundancy", redundancy);
   r.get("pretension", p.refiner.pretension);
+  r.get("reach_tolerance", p.refiner.reach_tolerance);  // m, validated with the refinement's options
   if (redundancy != "pretension") {
     if (const auto problem = parseRedundancy(redundancy, p.refiner)) {
       throw ParameterError("parameter " + private_nh.resolveName("redundancy") + ": " + *problem);

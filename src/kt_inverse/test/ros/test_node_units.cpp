@@ -52,6 +52,7 @@ TEST_F(Parameters, DefaultsAreValidWithAReadableModel) {
   EXPECT_EQ(o.queue_size, 16u);
   EXPECT_EQ(o.max_path_poses, 10000u);
   EXPECT_DOUBLE_EQ(p_.max_goal_distance, 1.2);
+  EXPECT_DOUBLE_EQ(p_.refiner.reach_tolerance, 5e-5);  // the model's accuracy, as kt_ik's and kt_evaluate's default
 }
 
 TEST_F(Parameters, NamesTheProblem) {
@@ -85,6 +86,15 @@ TEST_F(Parameters, NamesTheProblem) {
   expectProblem("max_goal_distance");
   p_.model_file = "/nonexistent/model.ktw";
   expectProblem("/nonexistent/model.ktw");
+  // ~reach_tolerance: finite, >= 0, at most kMaxReachTolerance (1 mm).
+  for (const double reach : {static_cast<double>(NAN), -1e-6, 2e-3, static_cast<double>(INFINITY)}) {
+    p_.refiner.reach_tolerance = reach;
+    expectProblem("reach_tolerance");
+  }
+  for (const double reach : {0.0, 1e-6, 1e-3}) {
+    p_.refiner.reach_tolerance = reach;
+    EXPECT_EQ(problem(), "") << reach;
+  }
 }
 
 // A model file that is not a regular file is refused by validate() without a blocking open: a FIFO without a writer
