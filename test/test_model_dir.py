@@ -22,8 +22,8 @@ REPO = os.path.dirname(HERE)
 KT_MAKE_MODEL = os.path.join(REPO, 'src', 'kt_inverse', 'scripts', 'kt_make_model')
 LIMB_YAML = os.path.join(REPO, 'src', 'kt_bringup', 'config', 'limb.yaml')
 STIFF_E = 87500.0
-DIAGNOSTIC_NAME = 'kt_inverse_node: inverse kinematics'
-MODEL_LIMB_DIAGNOSTIC = 'kt_inverse_node: model limb'
+DIAGNOSTIC_NAME = '/kt_inverse_node: inverse kinematics'
+MODEL_LIMB_DIAGNOSTIC = '/kt_inverse_node: model limb'
 
 
 def free_port():

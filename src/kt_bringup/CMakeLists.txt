@@ -225,3 +225,30 @@ if(CATKIN_ENABLE_TESTING)
   endif()
   add_rostest(test/sensors/limb_state_assembler.test DEPENDENCIES limb_state_assembler test_assembler_node)
 endif()
+
+# ---- several limbs, goals from rviz ----
+# clicked_goal_relay: rviz's Publish Point tool (clicked_point) to kt/goal (launch/rviz.launch clicked_goals:=true).
+# scripts/limb_urdf.py names a limb's URDF links limb_name/... and moves its mount (limb_sim.launch limb_name:=,
+# base_xyz:=); launch/two_limbs.launch runs two limbs side by side.
+add_executable(clicked_goal_relay src/rviz/clicked_goal_relay.cpp)
+target_include_directories(clicked_goal_relay PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(clicked_goal_relay ${catkin_LIBRARIES})
+add_dependencies(clicked_goal_relay ${catkin_EXPORTED_TARGETS})
+install(TARGETS clicked_goal_relay RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(PROGRAMS scripts/limb_urdf.py DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/scripts)
+
+if(CATKIN_ENABLE_TESTING)
+  # limb_urdf.py: the prefixed links, the moved mount, the unchanged default, its refusals (Python unittest, offline).
+  catkin_run_tests_target("pyunit" test_limb_urdf "pyunit-test_limb_urdf.xml"
+    COMMAND "${PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test/test_limb_urdf.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pyunit-test_limb_urdf.xml"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  # two_limbs.launch under rostest: both limbs driven apart (goals, tf, topics, diagnostics), a clicked point a goal.
+  add_executable(test_two_limbs EXCLUDE_FROM_ALL test/two_limbs/test_two_limbs.cpp)
+  target_include_directories(test_two_limbs PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(test_two_limbs kt_limb_file kt_rostest_support)
+  add_dependencies(test_two_limbs ${catkin_EXPORTED_TARGETS})
+  if(TARGET tests)
+    add_dependencies(tests test_two_limbs clicked_goal_relay)
+  endif()
+  add_rostest(test/two_limbs/two_limbs.test DEPENDENCIES clicked_goal_relay test_two_limbs)
+endif()

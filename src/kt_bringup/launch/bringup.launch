@@ -9,6 +9,8 @@
      A shipped model by name (kt_inverse/models/README.md) or any weights file: model:=NAME_OR_FILE, its variant is
      the file's (a model trained with tendon friction wants a limb with the same tendon_friction). Without model:=,
      a limb:= with tendon_friction runs the variant's shipped model trained for it (the node logs which and why).
+     Several limbs: each in a namespace of its own with its own limb_name (its tf frames limb_name/limb_base, ...)
+     and base_xyz (its place in the shared world frame): launch/two_limbs.launch.
      Example: roslaunch kt_bringup bringup.launch variant:=ffnn [limb:=my_limb.yaml] [respawn:=true]
               roslaunch kt_bringup bringup.launch model:=kt_stream_mixture
               roslaunch kt_bringup bringup.launch model_dir:=$PWD/models/my_limb
@@ -31,11 +33,27 @@
        doc="restart limb_sim_node and kt_inverse_node whenever one exits (a crash, rosnode kill); each recovers"/>
   <arg name="required" default="$(eval not respawn)"
        doc="end the whole launch when either node exits; default: true unless respawn (roslaunch allows one)"/>
+  <arg name="sim_config" default="$(find kt_bringup)/config/limb_sim.yaml"
+       doc="YAML of limb_sim_node's own parameters (limb_sim.launch's config)"/>
+  <arg name="urdf" default="$(find kt_bringup)/urdf/limb.urdf" doc="URDF of the mount and nominal shape"/>
+  <arg name="limb_name" default=""
+       doc="the limb's name, the tf prefix of its frames (left: left/limb_base, left/limb_tip); empty: no prefix"/>
+  <arg name="base_xyz" default="0 0 0" doc="m, the limb's mount moved by this in the world frame (limbs side by side)"/>
+  <arg name="world_frame" default="world" doc="the URDF's root link: the world frame the limbs share (never prefixed)"/>
+  <arg name="base_frame" default="limb_base" doc="the URDF's link of the base section (tf: limb_name/base_frame)"/>
+  <arg name="tip_frame" default="limb_tip" doc="the URDF's link of the tip (tf: limb_name/tip_frame)"/>
 
   <include file="$(find kt_bringup)/launch/limb_sim.launch">
     <arg name="limb" value="$(arg sim_limb)"/>
+    <arg name="config" value="$(arg sim_config)"/>
+    <arg name="urdf" value="$(arg urdf)"/>
     <arg name="respawn" value="$(arg respawn)"/>
     <arg name="required" value="$(arg required)"/>
+    <arg name="limb_name" value="$(arg limb_name)"/>
+    <arg name="base_xyz" value="$(arg base_xyz)"/>
+    <arg name="world_frame" value="$(arg world_frame)"/>
+    <arg name="base_frame" value="$(arg base_frame)"/>
+    <arg name="tip_frame" value="$(arg tip_frame)"/>
   </include>
   <node pkg="kt_inverse" type="kt_inverse_node" name="kt_inverse_node" output="screen" required="$(arg required)"
         respawn="$(arg respawn)">
@@ -47,5 +65,6 @@
     <param if="$(eval model != 'config')" name="model_file" value="$(arg model)"/>
     <param name="steps_per_waypoint" value="$(arg steps_per_waypoint)"/>
     <param if="$(eval ik_model != 'none')" name="model/limb_yaml" type="str" textfile="$(arg ik_model)"/>
+    <param name="base_frame" value="$(eval limb_name + '/' + base_frame if limb_name else base_frame)"/>
   </node>
 </launch>

@@ -28,7 +28,8 @@ namespace kt_bringup {
 namespace sensors {
 namespace {
 
-constexpr const char* kDiagnosticName = "limb_state_assembler: sensor inputs";
+// Named "<the node's resolved name>: sensor inputs": limbs in namespaces of their own report apart.
+constexpr const char* kDiagnosticName = ": sensor inputs";
 
 std::int64_t ns(const ros::Time& t) { return static_cast<std::int64_t>(t.toNSec()); }
 std::int64_t nowNs() { return ns(ros::Time::now()); }
@@ -168,7 +169,7 @@ class AssemblerNode {
       ROS_WARN_THROTTLE(5.0, "limb_state_assembler: %s", h.message.c_str());
     }
     diagnostic_msgs::DiagnosticStatus status;
-    status.name = kDiagnosticName;
+    status.name = ros::this_node::getName() + kDiagnosticName;
     status.hardware_id = params_.options.base_frame;
     status.level = h.level == Severity::kError  ? diagnostic_msgs::DiagnosticStatus::ERROR
                    : h.level == Severity::kWarn ? diagnostic_msgs::DiagnosticStatus::WARN

@@ -186,10 +186,10 @@ class Harness {
   void onDiagnostics(const diagnostic_msgs::DiagnosticArray::ConstPtr& msg) {
     std::lock_guard<std::mutex> lock(mutex_);
     for (const auto& s : msg->status) {
-      if (s.name == "kt_inverse_node: inverse kinematics" && s.message.find("no limb state") == std::string::npos) {
+      if (s.name == "/kt_inverse_node: inverse kinematics" && s.message.find("no limb state") == std::string::npos) {
         node_has_state_ = true;
       }
-      if (s.name == "limb_state_assembler: sensor inputs") {
+      if (s.name == "/limb_state_assembler: sensor inputs") {
         assembler_status_ = s;
         assembler_reports_.emplace_back(ros::Time::now(), s);
       }

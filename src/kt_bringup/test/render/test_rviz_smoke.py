@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
-"""rviz loads the shipped config/limb.rviz under xvfb-run with Mesa's software renderer and keeps running for
-RVIZ_SECONDS (no crash, no "Failed to load" in its output), with a roscore of its own on a free port. Without
-xvfb-run, rviz or roscore it passes and prints why (CI machines without the GUI packages)."""
+"""rviz loads the shipped configs under xvfb-run with Mesa's software renderer and keeps running for RVIZ_SECONDS
+(no crash, no "Failed to load" in its output), with a roscore of its own on a free port: config/limb.rviz in a
+limb's namespace (NAMESPACE, with that limb's prefixed robot_description for the RobotModel display), where every
+topic of the config resolves (rviz subscribes NAMESPACE/kt/markers, kt/ik_markers, kt/goal_markers; its Publish
+Point tool publishes NAMESPACE/clicked_point), and config/two_limbs.rviz (both limbs' topics). Without xvfb-run,
+rviz or roscore it passes and prints why (CI machines without the GUI packages)."""
 import os
 import shutil
 import signal
@@ -14,8 +17,12 @@ import unittest
 import xmlrpc.client
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-CONFIG = os.path.join(HERE, '..', '..', 'config', 'limb.rviz')
+LIMB_CONFIG = os.path.join(HERE, '..', '..', 'config', 'limb.rviz')
+TWO_LIMBS_CONFIG = os.path.join(HERE, '..', '..', 'config', 'two_limbs.rviz')
+LIMB_URDF = os.path.join(HERE, '..', '..', 'scripts', 'limb_urdf.py')
+URDF = os.path.join(HERE, '..', '..', 'urdf', 'limb.urdf')
 RVIZ_SECONDS = 10.0
+NAMESPACE = '/left'
 
 
 def free_port():
@@ -41,27 +48,56 @@ def stop(process, timeout=10.0):
 
 
 class RvizSmoke(unittest.TestCase):
-    def test_rviz_runs_the_shipped_config(self):
+    def test_rviz_runs_the_shipped_config_in_a_limbs_namespace(self):
+        run = self.run_rviz(LIMB_CONFIG, NAMESPACE, [NAMESPACE])
+        if run is None:
+            return
+        publishers, subscribers = run
+        for topic in ('kt/markers', 'kt/ik_markers', 'kt/goal_markers'):
+            self.assertIn(NAMESPACE + '/' + topic, subscribers, 'rviz does not subscribe it in its namespace')
+        self.assertIn(NAMESPACE + '/clicked_point', publishers, 'the Publish Point tool is not in the namespace')
+
+    def test_rviz_runs_the_two_limbs_config(self):
+        run = self.run_rviz(TWO_LIMBS_CONFIG, '', ['/left', '/right'])
+        if run is None:
+            return
+        publishers, subscribers = run
+        for limb in ('/left', '/right'):
+            for topic in ('kt/markers', 'kt/ik_markers', 'kt/goal_markers'):
+                self.assertIn(limb + '/' + topic, subscribers)
+        self.assertIn('/left/clicked_point', publishers)
+
+    def run_rviz(self, config, namespace, limbs):
+        """rviz on `config` in `namespace` for RVIZ_SECONDS, with each limb's robot_description; checks that it
+        lives, rendered, and loaded its plugins; returns the topics it publishes and subscribes, None when skipped."""
         missing = [tool for tool in ('xvfb-run', 'rviz', 'roscore') if shutil.which(tool) is None]
         if missing:
             print('test_rviz_smoke: SKIPPED, not installed: %s' % ', '.join(missing), file=sys.stderr)
-            return
-        self.assertTrue(os.path.isfile(CONFIG), CONFIG)
+            return None
+        self.assertTrue(os.path.isfile(config), config)
         port = free_port()
         master = 'http://localhost:%d' % port
-        env = dict(os.environ, ROS_MASTER_URI=master, ROS_HOSTNAME='localhost', LIBGL_ALWAYS_SOFTWARE='1')
+        env = dict(os.environ, ROS_MASTER_URI=master, ROS_HOSTNAME='localhost', LIBGL_ALWAYS_SOFTWARE='1',
+                   ROS_NAMESPACE=namespace or '/')
         with tempfile.TemporaryDirectory() as home, tempfile.TemporaryFile('w+') as log:
             env['HOME'] = home  # rviz keeps its own state under ~/.rviz: not the user's
             core = subprocess.Popen(['roscore', '-p', str(port)], env=env, stdout=subprocess.DEVNULL,
                                     stderr=subprocess.DEVNULL, start_new_session=True)
             try:
                 self.wait_for_master(master)
+                with xmlrpc.client.ServerProxy(master) as proxy:
+                    for limb in limbs:
+                        urdf = subprocess.run([sys.executable, LIMB_URDF, URDF, '--prefix', limb.strip('/')],
+                                              check=True, capture_output=True, text=True).stdout
+                        proxy.setParam('/test_rviz_smoke', limb + '/robot_description', urdf)
                 # stdbuf: rviz's log lines reach the file as they come, even if it must be killed.
                 rviz = subprocess.Popen(['xvfb-run', '-a', '-s', '-screen 0 1024x768x24', 'stdbuf', '-oL', 'rviz',
-                                         '-d', CONFIG], env=env, stdout=log, stderr=subprocess.STDOUT,
+                                         '-d', config], env=env, stdout=log, stderr=subprocess.STDOUT,
                                         start_new_session=True)
                 time.sleep(RVIZ_SECONDS)
                 exit_code = rviz.poll()
+                with xmlrpc.client.ServerProxy(master) as proxy:
+                    _, _, (publishers, subscribers, _) = proxy.getSystemState('/test_rviz_smoke')
                 stop(rviz)
             finally:
                 stop(core)
@@ -72,6 +108,10 @@ class RvizSmoke(unittest.TestCase):
                           % (RVIZ_SECONDS, exit_code, output))
         self.assertIn('OpenGL device', output, 'rviz never set up its render window')
         self.assertNotIn('Failed to load', output)
+        # A config rviz cannot parse is replaced by its default one without a word: its topics tell.
+        by_rviz = lambda graph: {topic for topic, nodes in graph
+                                 if any(n.startswith(namespace + '/rviz') for n in nodes)}
+        return by_rviz(publishers), by_rviz(subscribers)
 
     def wait_for_master(self, uri, timeout=30.0):
         end = time.time() + timeout

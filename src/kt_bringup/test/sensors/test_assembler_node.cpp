@@ -44,7 +44,7 @@ TEST(AssemblerNode, PairsTendonForcesWithTipsFromAnotherFrame) {
       nh.subscribe<diagnostic_msgs::DiagnosticArray>("/diagnostics", 100, [&](const auto& msg) {
         std::lock_guard<std::mutex> lock(received.mutex);
         for (const auto& s : msg->status) {
-          if (s.name == "limb_state_assembler: sensor inputs") received.reports.emplace_back(ros::Time::now(), s);
+          if (s.name == "/limb_state_assembler: sensor inputs") received.reports.emplace_back(ros::Time::now(), s);
         }
       });
   ros::Publisher tip_pub = nh.advertise<geometry_msgs::PoseStamped>("kt/mocap/tip", 100);

@@ -65,8 +65,10 @@ namespace kt_inverse {
 namespace inverse_node {
 namespace {
 
-constexpr const char* kDiagnosticName = "kt_inverse_node: inverse kinematics";
-constexpr const char* kModelLimbDiagnosticName = "kt_inverse_node: model limb";
+// /diagnostics statuses are named "<the node's resolved name>: <what>", so that limbs in namespaces of their own
+// (/left/kt_inverse_node, /right/kt_inverse_node) report apart.
+constexpr const char* kDiagnosticName = ": inverse kinematics";
+constexpr const char* kModelLimbDiagnosticName = ": model limb";
 // kt/goal's subscriber queue: a second of a 1 kHz goal stream waits there while the model steps in the callback;
 // what overflows it is counted as lost (header.seq gaps), and memory stays bounded (~0.1 MB).
 constexpr std::uint32_t kGoalSubscriberQueue = 1000;
@@ -99,6 +101,7 @@ class InverseNode::Impl {
         executor_(makeInverseModel(params, closed_loop_, limb_check_), params.executorOptions(),
                   [this] { return closed_loop_ ? closed_loop_->pending() : 0; }),
         tf_listener_(tf_buffer_) {
+    node_name_ = private_nh.getNamespace();
     // Latched: a command is a set-point, and a limb that connects after it was published (at start-up, the first
     // goal can beat the limb's connection) must still receive it.
     command_pub_ = nh.advertise<kt_msgs::TendonForces>("kt/tendon_command", 10, true);
@@ -337,7 +340,7 @@ class InverseNode::Impl {
   // The /diagnostics status of the start-up limb check (it does not change while the node runs).
   diagnostic_msgs::DiagnosticStatus modelLimbStatus() const {
     diagnostic_msgs::DiagnosticStatus status;
-    status.name = kModelLimbDiagnosticName;
+    status.name = node_name_ + kModelLimbDiagnosticName;
     status.hardware_id = params_.base_frame;
     const bool different = limb_check_.result == ModelLimbCheck::Result::kDifferent;
     status.level = different ? diagnostic_msgs::DiagnosticStatus::WARN : diagnostic_msgs::DiagnosticStatus::OK;
@@ -350,7 +353,7 @@ class InverseNode::Impl {
 
   void onDiagnostics(const ros::TimerEvent&) {
     diagnostic_msgs::DiagnosticStatus status;
-    status.name = kDiagnosticName;
+    status.name = node_name_ + kDiagnosticName;
     status.hardware_id = params_.base_frame;
     // What happened since the last report: every rejection, model failure and lost goal shows in one report.
     const unsigned long lost = goal_gaps_.lost() + path_gaps_.lost();
@@ -455,6 +458,7 @@ class InverseNode::Impl {
   ros::ServiceServer reset_srv_;
   ros::Timer diagnostics_timer_, marker_timer_;
   diagnostic_msgs::DiagnosticStatus model_limb_status_;
+  std::string node_name_;  // resolved (a nodelet's own name), the prefix of the diagnostics' names
 
   LatencyStats latency_;
   std::optional<double> tracking_error_;

@@ -50,7 +50,7 @@ namespace {
 
 const ros::Duration kTimeout(20.0);
 constexpr double kReachTolerance = 0.02;  // m
-constexpr const char* kDiagnosticName = "kt_inverse_node: inverse kinematics";
+constexpr const char* kDiagnosticName = "/kt_inverse_node: inverse kinematics";
 
 // Tips of the simulated limb (kt_forward, default flags) for real tensions: "3 9 1 4", "6 2 5 1", "1 1 8 3".
 const Eigen::Vector3d kReachable[] = {
