@@ -5,6 +5,7 @@
 // messages are reported on /diagnostics and the good streams still serve.
 //   ~sim_limb: the simulated limb's limb file, to compute goals it reaches
 //   ~max_error (m): the largest true tip error allowed
+//   ~max_commands: the most commands a goal may use (RealLimbFriction.*, real_limb_friction.test)
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "kt_cosserat_sim/limb_file.hpp"
 #include "rostest_support.hpp"
@@ -29,6 +30,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -249,6 +251,49 @@ TEST(RealLimb, GoalsAreReachedWithinTwoMillimetresOfTheTrueTip) {
   const std::optional<diagnostic_msgs::DiagnosticStatus> status = harness->assemblerStatus();
   ASSERT_TRUE(status.has_value()) << "no /diagnostics from limb_state_assembler";
   EXPECT_EQ(status->level, diagnostic_msgs::DiagnosticStatus::OK) << status->message;
+}
+
+// A hysteretic limb (real_limb_friction.test: tendon friction 0.2 and Young's modulus x1.2 against the IK model's
+// nominal modulus) behind the noisy, late mocap: goals that limb reaches only after other histories (from rest, pull
+// to A, release to B: the tip at B is off every tip a single command from rest reaches) are reached within 1 mm of
+// the TRUE tip in at most ~max_commands commands, approach maneuvers included (the node refits its IK model to the
+// limb on the way, inverse_node.md).
+TEST(RealLimbFriction, GoalsOfOtherHistoriesAreReachedWithinOneMillimetreOfTheTrueTip) {
+  ros::NodeHandle pnh("~");
+  std::string sim_limb;
+  ASSERT_TRUE(pnh.getParam("sim_limb", sim_limb));
+  double max_error = 0.001;
+  pnh.getParam("max_error", max_error);
+  int max_commands = 10;
+  pnh.getParam("max_commands", max_commands);
+  const kt_cosserat_sim::LimbFile limb = kt_cosserat_sim::readLimbFile(sim_limb);
+  ASSERT_GT(limb.model.tendon_friction, 0.0) << "a hysteretic limb";
+  ASSERT_TRUE(harness->waitForPath()) << "the real-limb path did not start (assembler state, IK node's state)";
+  const std::vector<std::pair<Eigen::Vector4d, Eigen::Vector4d>> histories = {
+      {{6, 0, 0, 2}, {3, 0, 0, 1}}, {{0, 7, 1, 0}, {0, 3, 0, 0}}, {{1, 0, 8, 0}, {0, 0, 4, 0}},
+      {{5, 5, 0, 0}, {2, 3, 0, 0}}, {{0, 0, 6, 6}, {0, 0, 2, 4}}, {{8, 2, 0, 0}, {5, 1, 0, 0}}};
+  int reached = 0;
+  for (const auto& [pull, release] : histories) {
+    const auto solver = kt_cosserat_sim::makeForwardSolver(limb.model, limb.solver, limb.solver_kind);  // at rest
+    ASSERT_TRUE(solver->solve(pull).converged);
+    const kt_cosserat_sim::RodSolution s = solver->solve(release);
+    ASSERT_TRUE(s.converged) << s.message;
+    const Eigen::Vector3d goal = s.tipPosition();
+    const ros::Time stamp = harness->sendGoal(goal);
+    const std::optional<kt_msgs::IkResult> result = harness->resultFor(stamp);
+    ASSERT_TRUE(result.has_value()) << "no kt/ik_result for goal " << goal.transpose();
+    const std::optional<Eigen::Vector3d> truth = harness->trueTip(result->tension);
+    ASSERT_TRUE(truth.has_value()) << "the simulator never reported the last command's tensions";
+    const double error = (*truth - goal).norm();
+    std::printf(
+        "goal (%.4f %.4f %.4f): %d command(s), %d maneuver(s), measured (averaged) error %.3f mm, true error "
+        "%.3f mm, %s\n",
+        goal.x(), goal.y(), goal.z(), result->steps, result->maneuvers, 1e3 * result->error, 1e3 * error,
+        result->message.empty() ? "reached" : result->message.c_str());
+    EXPECT_LE(result->steps, max_commands);
+    reached += error <= max_error ? 1 : 0;
+  }
+  EXPECT_EQ(reached, static_cast<int>(histories.size())) << "goals within " << 1e3 * max_error << " mm of the true tip";
 }
 
 // Bad messages are reported (/diagnostics ERROR naming the reason) and leave the path working: a goal afterwards is
