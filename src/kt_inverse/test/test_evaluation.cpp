@@ -264,6 +264,35 @@ TEST(Evaluation, RefinedRowsReachEveryTestGoalAndReportTimeAndTensions) {
   EXPECT_EQ(std::string::npos, formatEvaluationReport({without}, "d.h5").find("with refinement"));
 }
 
+// Goals 0.02 mm off the limb's tips (the test split's tips moved along one direction: some off the reachable set):
+// within the default reach tolerance (0.05 mm) every one is reached, at its distance; with a reach tolerance of 1 um
+// some are counted unreachable. The tolerance is in the report and in summary.csv.
+TEST(Evaluation, GoalsWithinTheReachToleranceCountAsReachedAndTheirDistanceIsReported) {
+  Dataset d = smallDataset();
+  const Eigen::Vector3d offset = 2e-5 * Eigen::Vector3d(1, -1, 1).normalized();
+  for (int e = 0; e < d.episodes; ++e)
+    if (d.split[e] == 1)
+      for (int n = 1; n < d.steps; ++n) Eigen::Vector3d::Map(&d.tip_position[3 * d.stepIndex(e, n)]) += offset;
+  const auto evaluate = [&](double reach_tolerance) {
+    EvaluationOptions o;
+    o.refine->reach_tolerance = reach_tolerance;
+    return evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, ModelFlags{}, o);
+  };
+  const ModelEvaluation tolerant = evaluate(RefinerOptions{}.reach_tolerance), strict = evaluate(1e-6);
+  const LoopEvaluation &reached = *tolerant.tables().refined, &counted = *strict.tables().refined;
+  EXPECT_EQ(0, reached.unreachable);
+  EXPECT_GT(counted.unreachable, 0);
+  EXPECT_GT(evaluate(1e-5).tables().refined->unreachable, 0);  // the former tolerance, 0.01 mm
+  EXPECT_EQ(reached.position.axes.count, counted.position.axes.count);
+  // The distances are reported either way: off the surface, beyond the refiner's 1 um, within the tolerance.
+  EXPECT_GT(reached.position.max_distance, 1e-6);
+  EXPECT_LE(reached.position.max_distance, RefinerOptions{}.reach_tolerance);
+  EXPECT_EQ(5e-5, tolerant.refinement->reach_tolerance);
+  EXPECT_EQ(1e-6, strict.refinement->reach_tolerance);
+  EXPECT_NE(std::string::npos, formatEvaluationReport({strict}, "d.h5").find("reach tolerance of 0.0010 mm"));
+  EXPECT_NE(std::string::npos, formatSummaryCsv({strict}).find(",all,refined,reach_tolerance,1e-06,m\n"));
+}
+
 // The small dataset with its 2 test episodes relabelled walk and reversal, and 2 train episodes relabelled too.
 Dataset relabelled(const std::vector<TensionMode>& test_modes) {
   Dataset d = smallDataset();
@@ -591,6 +620,14 @@ TEST(KtEvaluateBinary, WritesTheReportFiguresAndRolloutsAndRejectsBadArguments) 
   EXPECT_EQ(1, bad_redundancy.status);
   EXPECT_NE(std::string::npos, bad_redundancy.err.find("--redundancy: redundancy 'most'")) << bad_redundancy.err;
   EXPECT_EQ(1, runProcess(bin + " --data x.h5 --redundancy pretension=11", "").status);
+  for (const char* bad : {"-1e-6", "nan", "0.01"}) {
+    const auto bad_reach = runProcess(bin + " --data x.h5 --reach-tolerance " + bad, "");
+    EXPECT_EQ(1, bad_reach.status) << bad;
+    EXPECT_NE(std::string::npos, bad_reach.err.find("kt_evaluate: --reach-tolerance: ")) << bad_reach.err;
+  }
+  const auto strict = runProcess(bin + " --data '" + kDir + "/d.h5' --model '" + f + "' --reach-tolerance 1e-6", "");
+  EXPECT_EQ(0, strict.status) << strict.err;
+  EXPECT_NE(std::string::npos, strict.out.find("reach tolerance of 0.0010 mm")) << strict.out;
   EXPECT_NE(std::string::npos, run.out.find("| window + refinement |")) << run.out;
   const auto raw = runProcess(bin + " --data '" + kDir + "/d.h5' --model '" + f + "' --no-refine", "");
   EXPECT_EQ(0, raw.status) << raw.err;

@@ -4,6 +4,8 @@
 // the goal, unreachable goals answered with their nearest reachable tip (stderr line, exit 3), --nearest.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -470,10 +472,68 @@ TEST(RunIk, NearestPrintsTheNearestReachableTipAndItsDistance) {
   EXPECT_LT(
       (Eigen::Vector3d(reached[0], reached[1], reached[2]) - Eigen::Vector3d(0.540994, 0.123904, 0.123913)).norm(),
       1e-5);
-  EXPECT_EQ(0.0, reached[3]);
+  // The distance is printed whether or not it is within the reach tolerance.
+  EXPECT_NEAR(
+      (Eigen::Vector3d(reached[0], reached[1], reached[2]) - Eigen::Vector3d(0.540994, 0.123904, 0.123913)).norm(),
+      reached[3], 1e-9);
   const Eigen::Vector3d tip(nearest[0], nearest[1], nearest[2]);
   EXPECT_NEAR((tip - Eigen::Vector3d(0.3, 0, 0)).norm(), nearest[3], 1e-9);
   EXPECT_GT(nearest[3], 0.1);
+}
+
+TEST(ParseIkArgs, ReachTolerance) {
+  EXPECT_EQ(5e-5, cli::parseIkArgs({}).options.refiner.reach_tolerance);
+  const cli::IkArgs strict = cli::parseIkArgs({"--reach-tolerance", "1e-6"});
+  ASSERT_TRUE(strict.error.empty()) << strict.error;
+  EXPECT_EQ(1e-6, strict.options.refiner.reach_tolerance);
+  EXPECT_EQ(0.0, cli::parseIkArgs({"--reach-tolerance=0"}).options.refiner.reach_tolerance);
+  EXPECT_EQ("--reach-tolerance needs a value", cli::parseIkArgs({"--reach-tolerance"}).error);
+  for (const char* bad : {"-1e-6", "nan", "inf", "0.002", "1e-5m"}) {
+    const std::string error = cli::parseIkArgs({"--reach-tolerance", bad}).error;
+    EXPECT_EQ(0u, error.find("--reach-tolerance: ")) << bad << ": " << error;
+  }
+  EXPECT_NE(std::string::npos, cli::parseIkArgs({"--reach-tolerance", "-1"}).error.find("within [0, 0.001] m"));
+}
+
+// A goal 0.02 mm off the reachable set (on the side away from the co-contractions' shell): reached within the default
+// reach tolerance (exit 0, its distance on stderr), unreachable with --reach-tolerance 1e-6 (exit 3); the same
+// stdout either way, and --nearest prints the distance.
+TEST(KtIkBinary, AGoalWithinTheReachToleranceIsReachedAndItsDistanceReported) {
+  const ModelFlags flags;
+  auto solver = kt_cosserat_sim::makeForwardSolver(flags.model(), flags.solverOptions());
+  const auto tip = [&](const Eigen::Vector4d& T) { return Eigen::Vector3d(solver->solve(T).tipPosition()); };
+  const Eigen::Vector4d T(2, 0, 0, 3);
+  const Eigen::Vector3d on = tip(T);
+  Eigen::Vector3d normal = (tip(Eigen::Vector4d(2.02, 0, 0, 3)) - on).cross(tip(Eigen::Vector4d(2, 0, 0, 3.02)) - on);
+  normal.normalize();
+  if ((tip(T + Eigen::Vector4d::Constant(3)) - on).dot(normal) > 0.0) normal = -normal;
+  const Eigen::Vector3d goal = on + 2e-5 * normal;
+  char line[128];
+  std::snprintf(line, sizeof line, "%.12g %.12g %.12g\n", goal.x(), goal.y(), goal.z());
+
+  const std::string bin = std::string("'") + KT_IK_BINARY + "'";
+  const auto reached = runProcess(bin, line), strict = runProcess(bin + " --reach-tolerance 1e-6", line);
+  EXPECT_EQ(0, reached.status) << reached.err;
+  EXPECT_EQ(3, strict.status) << strict.err;
+  EXPECT_EQ(reached.out, strict.out);
+  ASSERT_EQ(1u, lines(reached.out).size()) << reached.out;
+  const std::vector<double> v = numbers(lines(reached.out)[0]);
+  ASSERT_EQ(7u, v.size());
+  const double distance = (Eigen::Vector3d(v[4], v[5], v[6]) - goal).norm();
+  EXPECT_NEAR(distance, 2e-5, 2e-6);
+  const std::string prefix = "line 1: reached within the reach tolerance of 0.050 mm: nearest reachable tip ";
+  EXPECT_EQ(0u, reached.err.find(prefix)) << reached.err;
+  const std::size_t at = reached.err.find(" at ");
+  ASSERT_NE(std::string::npos, at) << reached.err;
+  EXPECT_NEAR(1e3 * distance, std::stod(reached.err.substr(at + 4)), 1e-3) << reached.err;
+  EXPECT_EQ(0u, strict.err.find("line 1: unreachable, nearest reachable tip ")) << strict.err;
+
+  const auto nearest = runProcess(bin + " --nearest", line);
+  EXPECT_EQ(0, nearest.status) << nearest.err;
+  const std::vector<double> n = numbers(nearest.out);
+  ASSERT_EQ(4u, n.size()) << nearest.out;
+  EXPECT_NEAR(n[3], (Eigen::Vector3d(n[0], n[1], n[2]) - goal).norm(), 1e-9);
+  EXPECT_NEAR(n[3], 2e-5, 2e-6);
 }
 
 TEST(KtIkBinary, MinimalTensionPullsLessThanTheRawModel) {

@@ -443,6 +443,7 @@ ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const
   if (options.refine) {
     ModelEvaluation::RefinementCost& c = r.refinement.emplace();
     c.redundancy = redundancyName(*options.refine);
+    c.reach_tolerance = options.refine->reach_tolerance;
     c.solves_mean = refine_us.empty() ? NAN : solves_sum / static_cast<double>(refine_us.size());
     c.refine_us_median = quantile(refine_us, 0.5);
     c.refine_us_p99 = quantile(refine_us, 0.99);
@@ -514,7 +515,9 @@ std::string formatEvaluationReport(const std::vector<ModelEvaluation>& results, 
   if (refined != results.end()) {
     o << "\nTable III with refinement: positioning error, MAE ± std (mm); each step's prediction refined on the limb "
          "model (TipRefiner, "
-      << refined->refinement->redundancy << "), closed loop.\n\n"
+      << refined->refinement->redundancy << "), closed loop; unreachable: goals whose nearest reachable tip is farther "
+      << "than the reach tolerance of " << fixed(1e3 * refined->refinement->reach_tolerance, 4)
+      << " mm (nearer ones count as reached, at their distance).\n\n"
       << "| Model | x | y | z | mean distance | max distance | unreachable | failed solves |\n"
       << "|:--|--:|--:|--:|--:|--:|--:|--:|\n";
     for (const ModelEvaluation& r : results) {
@@ -699,6 +702,7 @@ std::string formatSummaryCsv(const std::vector<ModelEvaluation>& results) {
       row("all", "refined", "refine_time_median", 1e-6 * r.refinement->refine_us_median, "s");
       row("all", "refined", "refine_time_p99", 1e-6 * r.refinement->refine_us_p99, "s");
       row("all", "refined", "refine_solves_mean", r.refinement->solves_mean, "1");
+      row("all", "refined", "reach_tolerance", r.refinement->reach_tolerance, "m");
     }
   }
   return o.str();

@@ -72,7 +72,7 @@ struct PositionStats {
 struct LoopEvaluation {
   PositionStats position;
   TensionStats tensions;  ///< of the applied tensions of the solved steps
-  long unreachable = 0;   ///< refined loop: steps the refiner reported unreachable
+  long unreachable = 0;   ///< refined loop: steps the refiner reported unreachable (beyond the reach tolerance)
 };
 
 /// Everything evaluated on the test episodes of one protocol.
@@ -107,6 +107,7 @@ struct ModelEvaluation {
   struct RefinementCost {
     std::string redundancy;  ///< redundancyName of the refiner's options
     double refine_us_median = 0, refine_us_p99 = 0, solves_mean = 0;
+    double reach_tolerance = 0;  ///< m, RefinerOptions::reach_tolerance: farther goals are counted unreachable
   };
   std::optional<RefinementCost> refinement;
   std::vector<Eigen::Vector3d> figure_desired, figure_achieved;

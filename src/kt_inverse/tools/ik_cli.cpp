@@ -36,7 +36,8 @@ IkArgs parseIkArgs(const std::vector<std::string>& args) {
           }
           return FlagResult::kParsed;
         }
-        if (flag != "--model" && flag != "--variant" && flag != "--redundancy") return FlagResult::kNotAModelFlag;
+        if (flag != "--model" && flag != "--variant" && flag != "--redundancy" && flag != "--reach-tolerance")
+          return FlagResult::kNotAModelFlag;
         const std::optional<std::string> value = cursor.value();
         if (!value || value->empty()) {
           error = flag + " needs a value";
@@ -44,6 +45,11 @@ IkArgs parseIkArgs(const std::vector<std::string>& args) {
         }
         if (flag == "--model") {
           o.model_file = *value;
+        } else if (flag == "--reach-tolerance") {
+          if (auto problem = parseReachTolerance(*value, o.refiner)) {
+            error = "--reach-tolerance: " + *problem;
+            return FlagResult::kError;
+          }
         } else if (flag == "--redundancy") {
           if (auto problem = parseRedundancy(*value, o.refiner)) {
             error = "--redundancy: " + *problem;
@@ -90,6 +96,9 @@ std::string ikUsage(const std::string& program) {
       << "  --redundancy R         how the refinement chooses among the tensions that reach the goal:\n"
       << "                         min_tension (least total tension, the default), min_change (closest to the\n"
       << "                         previous command), pretension[=N] (the slack tendon of each pair at N newtons)\n"
+      << "  --reach-tolerance M    a goal whose nearest reachable tip is within M metres counts as reachable and\n"
+      << "                         reached (default " << RefinerOptions{}.reach_tolerance
+      << ", the model's accuracy; in [0, " << kMaxReachTolerance << "])\n"
       << "  --nearest              print \"x y z D\" per goal: the nearest reachable tip and its distance (m)\n"
       << "  --maneuvers            with --tendon-friction: a goal gets an approach maneuver, up to 3 commands: 0 N\n"
       << "                         (rest), a pull P past the goal, a release F onto it, unless a single command\n"
@@ -104,11 +113,21 @@ std::string ikUsage(const std::string& program) {
       << "1e7 m away), a failed solve or, with --no-refine, a goal out of reach (farther from the base than the\n"
       << "limb's length) prints \"line N: <problem>\" on stderr and skips that line: the state stays as it was and\n"
       << "the lines after it are answered as without it.\n"
-      << "With refinement, a goal that no tensions within the limits reach prints \"line N: unreachable, nearest\n"
-      << "reachable tip x y z at D mm\" on stderr, and stdout still gets its line (the tensions of that tip).\n"
+      << "With refinement, a goal that no tensions within the limits reach (within --reach-tolerance) prints\n"
+      << "\"line N: unreachable, nearest reachable tip x y z at D mm\" on stderr, and stdout still gets its line (the\n"
+      << "tensions of that tip); a goal reached only within --reach-tolerance, not exactly, prints \"line N:\n"
+      << "reached within the reach tolerance of R mm: nearest reachable tip x y z at D mm\" and counts as reached.\n"
       << "exit status: 0 all lines good, 2 some lines rejected or failed, 3 none rejected but some goals\n"
       << "unreachable, 1 usage error or unloadable model.\n";
   return out.str();
+}
+
+std::optional<std::string> parseReachTolerance(const std::string& text, RefinerOptions& options) {
+  const std::optional<double> value = kt_cosserat_sim::cli::parseFiniteDouble(text);
+  if (!value) return "'" + text + "' is not a finite number of metres";
+  if (auto problem = validateReachTolerance(*value)) return problem;
+  options.reach_tolerance = *value;
+  return std::nullopt;
 }
 
 std::pair<std::string, std::optional<ModelKind>> resolveModel(const IkOptions& options, std::string* note) {
@@ -200,16 +219,23 @@ int runIk(IkRollout& rollout, std::istream& in, std::ostream& out, std::ostream&
     if (nearest) {
       char line[160];
       std::snprintf(line, sizeof line, "%.12g %.12g %.12g %.9g", step.refined->tip.x(), step.refined->tip.y(),
-                    step.refined->tip.z(), step.refined->reachable ? 0.0 : step.refined->distance);
+                    step.refined->tip.z(), step.refined->distance);
       out << line << '\n' << std::flush;
       continue;
     }
-    if (step.refined && !step.refined->reachable) {
-      char problem[200];
-      std::snprintf(problem, sizeof problem, "unreachable, nearest reachable tip %.6f %.6f %.6f at %.3f mm",
-                    step.refined->tip.x(), step.refined->tip.y(), step.refined->tip.z(), 1e3 * step.refined->distance);
-      err << "line " << line_number << ": " << problem << '\n' << std::flush;
-      unreachable = true;
+    // A goal reached only within the reach tolerance is said too, with its distance (nearer ones are reached as
+    // exactly as the refiner settles, kSettledDistance).
+    if (step.refined && (!step.refined->reachable || step.refined->distance > kSettledDistance)) {
+      char tip[160], note[240];
+      std::snprintf(tip, sizeof tip, "nearest reachable tip %.6f %.6f %.6f at %.3f mm", step.refined->tip.x(),
+                    step.refined->tip.y(), step.refined->tip.z(), 1e3 * step.refined->distance);
+      if (step.refined->reachable)
+        std::snprintf(note, sizeof note, "reached within the reach tolerance of %.3f mm: %s",
+                      1e3 * rollout.refinerOptions().reach_tolerance, tip);
+      else
+        std::snprintf(note, sizeof note, "unreachable, %s", tip);
+      err << "line " << line_number << ": " << note << '\n' << std::flush;
+      unreachable = unreachable || !step.refined->reachable;
     }
     if (print_commands && step.refined)
       for (std::size_t k = 0; k < step.approach_tips.size(); ++k)

@@ -10,7 +10,7 @@
 //           with --no-refine, the prediction clamped into the box. Flushed after every goal. The applied tensions
 //           and the achieved tip are the next goal's state (paper section V).
 //           With --nearest: per good goal "x y z D": the nearest reachable tip (m) and its distance D (m) from the
-//           goal (0 within the reach tolerance of 0.01 mm).
+//           goal, whether or not it is within the reach tolerance.
 //   stderr  "line N: <problem>" for a malformed line (not three numbers), a non-finite coordinate, a goal the model
 //           refuses ("the model refuses the goal: model input r_d.x = 1e+07 is outside the range the model accepts
 //           ...": beyond a million training standard deviations, kMaxNormalizedInput, about 130 km for the shipped
@@ -18,16 +18,20 @@
 //           the base than the limb is long (out of reach); that line gives no output and leaves the state as it was
 //           (tip, tensions, friction state; after a refused goal the model's history too, so that the lines after it
 //           get exactly the answers they get without it), with every model, refined or not, with --nearest and with
-//           friction. With refinement (not --nearest), a goal that no tensions within the limits reach gives
-//           "line N: unreachable, nearest reachable tip x y z at D mm" and still its stdout line: the tensions of
-//           that nearest tip.
+//           friction. With refinement (not --nearest), a goal that no tensions within the limits reach within the
+//           reach tolerance (--reach-tolerance M, default RefinerOptions::reach_tolerance, 0.05 mm: the model's
+//           accuracy) gives "line N: unreachable, nearest reachable tip x y z at D mm" and still its stdout line: the
+//           tensions of that nearest tip; a goal whose nearest tip is within the reach tolerance but farther than
+//           kSettledDistance (0.01 mm) counts as reached and gives "line N: reached within the reach tolerance of
+//           R mm: nearest reachable tip x y z at D mm" (exit status as for a reached goal).
 //   exit    0 all lines good and reached; 2 some line rejected or failed (the others still processed in order);
 //           3 no line rejected but some goal unreachable (answered with its nearest reachable tip); 1 usage error
 //           or a model file that cannot be loaded, before any input is read.
 //   flags   --model NAME|FILE (resolveModelPath; default: the shipped model of the variant, for a limb with tendon
 //           friction the one trained for it, named on stderr: defaultModelFor), --variant
 //           window|stream|ffnn (default: kDefaultVariant, or the kind of --model), --refine (default) /
-//           --no-refine, --redundancy min_tension|min_change|pretension[=N] (default min_tension), --nearest,
+//           --no-refine, --redundancy min_tension|min_change|pretension[=N] (default min_tension),
+//           --reach-tolerance M (m, in [0, kMaxReachTolerance]), --nearest,
 //           kt_forward's limb-model and simulator flags (--limb FILE, --fluid-density, --gravity, --nodes,
 //           --extensible, --max-tension, --tendon-friction MU: the simulator and the refinement then carry the
 //           friction state from line to line, IkRollout).
@@ -53,7 +57,7 @@ struct IkOptions {
   std::string model_file;            ///< empty: the shipped model of the variant
   std::optional<ModelKind> variant;  ///< unset: the kind of model_file, or kDefaultVariant
   bool refine = true;                ///< --refine / --no-refine
-  RefinerOptions refiner;            ///< --redundancy
+  RefinerOptions refiner;            ///< --redundancy, --reach-tolerance
   bool nearest = false;              ///< --nearest: answer the nearest reachable tip of each goal
   /// --maneuvers (default) / --no-maneuvers: approach maneuvers under friction; the single command after the solved
   /// maneuvers' starts (the cheaper order for sequences of goals, docs/exact_ik.md)
@@ -73,6 +77,9 @@ struct IkArgs {
 
 /// argv without the program name.
 IkArgs parseIkArgs(const std::vector<std::string>& args);
+/// --reach-tolerance's value (m, a finite number within [0, kMaxReachTolerance]) into options.reach_tolerance; the
+/// problem otherwise (options unchanged). kt_ik's and kt_evaluate's flag.
+std::optional<std::string> parseReachTolerance(const std::string& text, RefinerOptions& options);
 std::string ikUsage(const std::string& program);
 
 /// The model file (--model resolved by resolveModelPath, which throws std::invalid_argument for an unknown name;

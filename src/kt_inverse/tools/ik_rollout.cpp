@@ -22,7 +22,10 @@ IkRollout::IkRollout(std::unique_ptr<TensionPredictor> predictor, const kt_cosse
   if (auto problem = flags.validate()) throw std::invalid_argument(*problem);
   const kt_cosserat_sim::LimbFile limb = flags.effectiveLimb();
   solver_ = kt_cosserat_sim::makeForwardSolver(limb.model, limb.solver, limb.solver_kind);
-  if (refine) refiner_.emplace(limb.model, limb.solver, *refine, maneuvers);
+  if (refine) {
+    refiner_.emplace(limb.model, limb.solver, *refine, maneuvers);
+    refiner_options_ = *refine;
+  }
   const kt_cosserat_sim::RodSolution rest = solver_->solve(kt_cosserat_sim::Tensions::Zero());
   if (!rest.converged || rest.p.empty())
     throw std::runtime_error("the simulator cannot solve the rest state: " + rest.message);

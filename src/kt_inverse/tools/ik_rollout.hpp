@@ -71,12 +71,15 @@ class IkRollout {
   const kt_cosserat_sim::FrictionState& frictionState() const { return solver_->frictionState(); }
   double limbLength() const { return length_; }
   bool refines() const { return refiner_.has_value() && refining_; }
+  /// The refinement's options (the constructor's; RefinerOptions{} without refinement).
+  const RefinerOptions& refinerOptions() const { return refiner_options_; }
   TensionPredictor& predictor() { return *predictor_; }
 
  private:
   std::unique_ptr<TensionPredictor> predictor_;
   std::unique_ptr<kt_cosserat_sim::ForwardSolver> solver_;
   std::optional<ManeuverPlanner> refiner_;
+  RefinerOptions refiner_options_;
   bool refining_ = true;
   double max_tension_;
   double length_;

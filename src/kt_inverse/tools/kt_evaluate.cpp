@@ -3,6 +3,7 @@
 //
 //   kt_evaluate --data kt_dataset.h5 [--model NAME|FILE ...] [--protocol LIST|all] [--episodes N]
 //               [--figure-episodes N] [--out-dir DIR] [--force] [--no-refine] [--redundancy R]
+//               [--reach-tolerance M]
 //               [simulator flags; default: the dataset's limb]
 //
 // Without --model: the three shipped models (window, stream, ffnn). The report (Markdown) goes to stdout and, with
@@ -17,6 +18,7 @@
 
 #include "dataset_hdf5.hpp"
 #include "evaluation.hpp"
+#include "ik_cli.hpp"
 #include "kt_inverse/default_model.hpp"
 #include "kt_inverse/plot.hpp"
 
@@ -61,6 +63,8 @@ const char* const kUsage =
     "  --figure-episodes N    test episodes drawn in Fig. 5 (default 1; of iid, else of the first protocol)\n"
     "  --no-refine            skip the rows with refinement\n"
     "  --redundancy R         the refinement's min_tension (default), min_change or pretension[=N]\n"
+    "  --reach-tolerance M    a refined goal whose nearest reachable tip is within M metres counts as reached\n"
+    "                         (default 5e-05, the model's accuracy; in [0, 0.001]); farther, unreachable\n"
     "  --out-dir DIR          also write DIR/evaluation.md, DIR/summary.csv (every figure, long format, SI),\n"
     "                         DIR/fig5_<name>.png, DIR/rollout_<name>.csv\n"
     "                         (DIR is created if missing; the files are checked before the evaluation starts,\n"
@@ -159,7 +163,7 @@ int run(const Options& o) {
 int main(int argc, char** argv) {
   Options o;
   bool help = false;
-  RefinerOptions redundancy;  // --redundancy, applied to o.evaluation.refine unless --no-refine
+  RefinerOptions redundancy;  // --redundancy and --reach-tolerance, applied to o.evaluation.refine unless --no-refine
   const std::string error =
       sim::parseToolArgs(std::vector<std::string>(argv + (argc > 0 ? 1 : 0), argv + argc), o.flags, help,
                          [&](const std::string& flag, sim::ArgCursor& cursor, std::string& problem) {
@@ -180,7 +184,8 @@ int main(int argc, char** argv) {
                              return sim::FlagResult::kParsed;
                            }
                            if (flag != "--data" && flag != "--model" && flag != "--out-dir" && flag != "--episodes" &&
-                               flag != "--figure-episodes" && flag != "--redundancy" && flag != "--protocol")
+                               flag != "--figure-episodes" && flag != "--redundancy" && flag != "--protocol" &&
+                               flag != "--reach-tolerance")
                              return sim::FlagResult::kNotAModelFlag;
                            const std::optional<std::string> value = cursor.value();
                            if (!value || value->empty()) {
@@ -200,6 +205,11 @@ int main(int argc, char** argv) {
                              o.evaluation.protocols = *protocols;
                            } else if (flag == "--out-dir") {
                              o.out_dir = *value;
+                           } else if (flag == "--reach-tolerance") {
+                             if (auto bad = cli::parseReachTolerance(*value, redundancy)) {
+                               problem = "--reach-tolerance: " + *bad;
+                               return sim::FlagResult::kError;
+                             }
                            } else if (flag == "--redundancy") {
                              if (auto bad = parseRedundancy(*value, redundancy)) {
                                problem = "--redundancy: " + *bad;

@@ -14,10 +14,12 @@ std_msgs/Header header
 geometry_msgs/Point goal          # the goal, m
 bool refined                      # false: ~refine is off, the model side is not computed (reachable false,
                                   # model_tip and nearest_distance NaN)
-bool reachable                    # the IK model reaches the goal within the tension limits
+bool reachable                    # the IK model reaches the goal within the tension limits, to within the node's
+                                  # ~reach_tolerance (default 5e-5 m, the model's accuracy)
 geometry_msgs/Point model_tip     # the model's tip for the last command, m (the nearest reachable tip when unreachable)
-float64 nearest_distance          # m, the smallest |model tip - goal| of the goal's commands: below 1e-5 when
-                                  # reachable, the distance to the nearest reachable tip otherwise
+float64 nearest_distance          # m, the smallest |model tip - goal| of the goal's commands, reported either way:
+                                  # at most ~reach_tolerance when reachable, the distance to the nearest reachable
+                                  # tip otherwise
 geometry_msgs/Point measured_tip  # the tip measured after the last command, m
 float64 error                     # m, |measured_tip - goal|
 float64[4] tension                # the last command, N
