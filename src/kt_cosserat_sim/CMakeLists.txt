@@ -144,6 +144,11 @@ if(CATKIN_ENABLE_TESTING)
   if(TARGET test_limb_sim_units)
     target_link_libraries(test_limb_sim_units kt_limb_sim_adapter GTest::gtest_main)
   endif()
+  # The live parameters (dynamic_reconfigure) without a master: a set accepted or refused, the mocap noise changed.
+  catkin_add_gtest(test_limb_sim_live_settings test/test_limb_sim_live_settings.cpp)
+  if(TARGET test_limb_sim_live_settings)
+    target_link_libraries(test_limb_sim_live_settings kt_limb_sim_adapter GTest::gtest_main)
+  endif()
 
   # The node under rostest: commands in, the library's state out; NaN/negative/clamped commands; tip_pose and tf;
   # a failed solve (extensible law under co-contraction) keeps the last good shape; the republishing rate (hztest).
@@ -155,6 +160,9 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/limb_sim_node.test DEPENDENCIES limb_sim_node test_limb_sim_node)
   add_rostest(test/limb_sim_failed_solve.test DEPENDENCIES limb_sim_node test_limb_sim_node)
   add_rostest(test/limb_sim_rate.test DEPENDENCIES limb_sim_node)
+  # The live parameters through dynamic_reconfigure's Python client (test/test_limb_sim_live_parameters.py):
+  # publish_rate 0 / 50, mocap noise 0 -> 1 mm, /diagnostics and rosparam, a NaN rate refused.
+  add_rostest(test/limb_sim_live_parameters.test DEPENDENCIES limb_sim_node)
   # The limb as a limb file's text in one parameter (limb_yaml), as the launch files pass it: the tools' reader.
   add_executable(test_limb_yaml_parameter EXCLUDE_FROM_ALL test/test_limb_yaml_parameter.cpp)
   target_link_libraries(test_limb_yaml_parameter kt_limb_sim_adapter GTest::gtest)

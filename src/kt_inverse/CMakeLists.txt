@@ -207,9 +207,17 @@ if(CATKIN_ENABLE_TESTING)
   if(TARGET test_kt_inverse_node_units)
     target_link_libraries(test_kt_inverse_node_units kt_inverse_node_adapter GTest::gtest_main)
   endif()
+  # No master: the live parameters (dynamic_reconfigure): a requested set accepted or refused (the node's validation),
+  # the inverse model's settings replaced between waypoints (learned model and friction state kept), the executor's
+  # steps and tolerance.
+  catkin_add_gtest(test_kt_inverse_live_parameters test/test_live_parameters.cpp)
+  if(TARGET test_kt_inverse_live_parameters)
+    target_link_libraries(test_kt_inverse_live_parameters kt_inverse_node_adapter GTest::gtest_main)
+  endif()
   # No master: the corrector on synthetic plants; ClosedLoopIk against simulated limbs equal to the IK model and
   # with Young's modulus x1.2 / x0.8 (reached within 0.5 mm in 5 corrections), unreachable goals, bad input.
-  catkin_add_gtest(test_kt_inverse_closed_loop test/test_closed_loop_corrector.cpp test/test_closed_loop_ik.cpp)
+  catkin_add_gtest(test_kt_inverse_closed_loop test/test_closed_loop_corrector.cpp test/test_closed_loop_ik.cpp
+                   test/test_model_adaptation.cpp)
   if(TARGET test_kt_inverse_closed_loop)
     target_link_libraries(test_kt_inverse_closed_loop kt_inverse_closed_loop GTest::gtest_main)
   endif()

@@ -109,6 +109,9 @@ class Reader {
     }
   }
 
+  // A key the node does not read but expects (a dynamic_reconfigure server's copy of a parameter): not unknown.
+  void expect(const std::string& key) { known_.insert(nh_.resolveName(key)); }
+
   // Keys below the private namespace that nothing asked for: most likely typos.
   std::vector<std::string> unknownKeys() const {
     std::vector<std::string> names;

@@ -42,10 +42,13 @@ std::string describe(const Tensions& T) {
 
 class LimbSimNode::Impl {
  public:
-  Impl(ros::NodeHandle& nh, const LimbSimParameters& params, const LimbDescription& description)
+  Impl(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const LimbSimParameters& params,
+       const LimbDescription& description)
       : params_(params),
         description_(description),
-        solver_(makeForwardSolver(params.model, params.solver, params.solver_kind)) {
+        solver_(makeForwardSolver(params.model, params.solver, params.solver_kind)),
+        tendon_joints_(readTendonJoints(nh, params.base_frame, params.model.geometry.tendon_angle, "limb_sim_node")),
+        tendon_names_(tendonNames(tendon_joints_)) {
     marker_options_.tube_sides = params_.tube_sides;
     warnOnGravityMismatch();
 
@@ -79,9 +82,29 @@ class LimbSimNode::Impl {
         params_.model.geometry.length, params_.solver.nodes, toString(params_.solver_kind),
         toString(params_.model.axial_law), params_.model.environment.gravity, params_.model.max_tension, tip.x(),
         tip.y(), tip.z(), params_.base_frame.c_str(), command_sub_.getTopic().c_str(), params_.publish_rate);
+    reconfigure_ = std::make_unique<LimbSimReconfigure>(
+        private_nh, params_, [this](const LimbSimParameters& next) { applyLiveParameters(next); });
   }
 
  private:
+  ros::Duration republishPeriod() const {
+    return ros::Duration(params_.publish_rate > 0.0 ? 1.0 / params_.publish_rate : 1.0);
+  }
+
+  // A set of live parameters (dynamic_reconfigure, limb_sim_reconfigure.hpp), at once: the republishing from its next
+  // period (from now), the mocap noise from its next sample.
+  void applyLiveParameters(const LimbSimParameters& next) {
+    params_.publish_rate = next.publish_rate;
+    params_.mocap.noise_std = next.mocap.noise_std;
+    timer_.setPeriod(republishPeriod());
+    if (params_.publish_rate > 0.0) {
+      timer_.start();
+    } else {
+      timer_.stop();
+    }
+    if (mocap_sampler_) mocap_sampler_->setNoiseStd(params_.mocap.noise_std);
+  }
+
   void onCommand(const kt_msgs::TendonForces::ConstPtr& msg) {
     Tensions T = toTensions(*msg);
     for (int i = 0; i < kTendonCount; ++i) {
@@ -226,6 +249,7 @@ class LimbSimNode::Impl {
   ros::Timer mocap_timer_, tendon_timer_;
   tf2_ros::TransformBroadcaster broadcaster_;
   tf2_ros::StaticTransformBroadcaster static_broadcaster_;
+  std::unique_ptr<LimbSimReconfigure> reconfigure_;  // the live parameters' server
 };
 
 namespace {
@@ -245,7 +269,7 @@ LimbDescription loadDescription(ros::NodeHandle& nh, const LimbSimParameters& pa
 
 LimbSimNode::LimbSimNode(ros::NodeHandle& nh, ros::NodeHandle& private_nh) {
   const LimbSimParameters params = loadFromROS(private_nh);
-  impl_ = std::make_unique<Impl>(nh, params, loadDescription(nh, params));
+  impl_ = std::make_unique<Impl>(nh, private_nh, params, loadDescription(nh, params));
 }
 
 LimbSimNode::~LimbSimNode() = default;

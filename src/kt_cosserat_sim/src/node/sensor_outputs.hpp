@@ -49,6 +49,8 @@ class MocapSampler {
   // For the tip pose `base_T_tip` (the tip frame in the base frame): the marker's pose in the mocap frame, its
   // position with noise (independent per axis), its orientation the tip frame's, exact.
   Eigen::Isometry3d sample(const Eigen::Isometry3d& base_T_tip);
+  // The noise's standard deviation (m, validated by the caller) from the next sample on; the generator continues.
+  void setNoiseStd(double noise_std) { noise_std_ = noise_std; }
 
  private:
   Eigen::Isometry3d frame_T_base_;

@@ -4,6 +4,7 @@
 #include "kt_inverse/default_model.hpp"
 #include "kt_inverse/weights_file.hpp"
 #include "limb_sim_parameters.hpp"
+#include "live_inverse_model.hpp"
 
 #include <ros/console.h>
 #include <ros/node_handle.h>
@@ -134,21 +135,13 @@ std::optional<std::string> adoptModelVariant(InverseNodeParameters& p) {
   return note;
 }
 
-std::unique_ptr<TensionPredictor> makeInverseModel(const InverseNodeParameters& p, ClosedLoopIk*& closed_loop,
+std::unique_ptr<TensionPredictor> makeInverseModel(const InverseNodeParameters& p, LiveInverseModel*& live,
                                                    ModelLimbCheck& limb_check) {
-  closed_loop = nullptr;
   const WeightsFile weights = readWeights(p.modelPath());
   limb_check = checkModelLimb(weights.metadata, p.model, p.modelPath());
-  std::unique_ptr<TensionPredictor> learned = makePredictor(weights, p.modelPath(), p.variant);
-  if (!p.refine) return learned;
-  kt_cosserat_sim::LimbModel model = p.model;
-  model.max_tension = p.max_tension;  // the box of the refinement
-  ManeuverOptions maneuvers;
-  maneuvers.enabled = p.maneuvers;
-  auto ik = std::make_unique<ClosedLoopIk>(std::move(learned), model, p.solver, p.refiner, p.feedback, maneuvers,
-                                           p.steps_per_waypoint);
-  closed_loop = ik.get();
-  return ik;
+  auto model = std::make_unique<LiveInverseModel>(makePredictor(weights, p.modelPath(), p.variant), p);
+  live = model.get();
+  return model;
 }
 
 InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh) {
@@ -190,6 +183,12 @@ InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh) {
   }
   r.get("feedback/gain", p.feedback.gain);
   r.get("feedback/max_step", p.feedback.max_step);
+  // The live parameters' server (cfg/InverseNode.cfg) names them feedback_gain / feedback_max_step; a restarted node
+  // reads feedback/..., which the server keeps in step.
+  r.expect("feedback_gain");
+  r.expect("feedback_max_step");
+  r.get("feedback/adapt", p.adaptation.enabled);
+  r.get("feedback/adapt_samples", p.adaptation.max_samples);
   r.get("maneuvers", p.maneuvers);
   kt_cosserat_sim::SolverKind solver_kind = kt_cosserat_sim::SolverKind::kTwoStage;
   kt_cosserat_sim::limb_sim::readLimbModel(r, private_nh, "model/", p.model, p.solver, solver_kind);

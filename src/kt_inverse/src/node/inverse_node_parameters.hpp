@@ -19,6 +19,7 @@ namespace kt_inverse {
 namespace inverse_node {
 
 class ClosedLoopIk;
+class LiveInverseModel;
 
 struct InverseNodeParameters {
   ModelKind variant = kDefaultVariant;  // with model_file: the file's kind (adoptModelVariant)
@@ -71,11 +72,11 @@ std::optional<std::string> chooseDefaultModel(InverseNodeParameters& parameters)
 /// note for the log when that changed it; nothing without model_file. loadFromROS calls it after validate().
 std::optional<std::string> adoptModelVariant(InverseNodeParameters& parameters);
 
-/// The inverse model the parameters describe: ClosedLoopIk over the learned model when `refine`, else the learned
-/// model alone. `closed_loop` is set to the ClosedLoopIk (owned by the result), or null; `limb_check` to the
-/// comparison of the limb the model file records with the IK model (`model`). Throws what the loaders and
-/// constructors throw.
-std::unique_ptr<TensionPredictor> makeInverseModel(const InverseNodeParameters& parameters, ClosedLoopIk*& closed_loop,
+/// The inverse model the parameters describe, a LiveInverseModel (live_inverse_model.hpp: ClosedLoopIk over the
+/// learned model when `refine`, else the learned model alone; its settings change while the node runs). `live` is set
+/// to it (owned by the result); `limb_check` to the comparison of the limb the model file records with the IK model
+/// (`model`). Throws what the loaders and constructors throw.
+std::unique_ptr<TensionPredictor> makeInverseModel(const InverseNodeParameters& parameters, LiveInverseModel*& live,
                                                    ModelLimbCheck& limb_check);
 
 // The shared exception of the nodes' parameter reading (wrong type, unknown variant, failed validation).
