@@ -79,6 +79,9 @@ if(CATKIN_ENABLE_TESTING)
   kt_add_pyunit(test/test_workspace_scripts.py)
   # kt_make_model's folder in bringup.launch model_dir:= (the parameters, then the node on a master of its own).
   kt_add_pyunit(test/test_model_dir.py)
+  # The shell blocks of README.md's tour and docs/your_own_limb.md run as pasted, with the output lines they mark
+  # (tools/run_doc_blocks.py; masters of their own on free ports), and the runner fails on broken documents.
+  kt_add_pyunit(test/test_doc_walkthroughs.py)
 
   if(KT_SANITIZE)
     add_subdirectory(test/fuzz)
