@@ -5,7 +5,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
@@ -15,27 +14,12 @@
 
 #include "output_file.hpp"
 
+#include <zlib.h>
+
 namespace kt_inverse {
 
-// ---- CRC-32 (zlib) ----
-namespace {
-std::array<uint32_t, 256> makeCrcTable() {
-  std::array<uint32_t, 256> t{};
-  for (uint32_t i = 0; i < 256; ++i) {
-    uint32_t c = i;
-    for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    t[i] = c;
-  }
-  return t;
-}
-}  // namespace
-
 uint32_t crc32Update(uint32_t crc, const void* data, std::size_t n) {
-  static const std::array<uint32_t, 256> table = makeCrcTable();
-  const auto* p = static_cast<const unsigned char*>(data);
-  crc = ~crc;
-  for (std::size_t i = 0; i < n; ++i) crc = table[(crc ^ p[i]) & 0xFFu] ^ (crc >> 8);
-  return ~crc;
+  return static_cast<uint32_t>(crc32_z(crc, static_cast<const Bytef*>(data), n));  // zlib's CRC-32
 }
 
 const NamedTensor* WeightsFile::find(const std::string& name) const {

@@ -117,7 +117,7 @@ WeightsFile readWeights(const std::string& path);
 /// The bytes writeWeights writes for `w` (the same checks; errors name `source`).
 std::string encodeWeights(const WeightsFile& w, const std::string& source);
 
-/// CRC-32 (zlib): crc32Update(0, data, n) equals zlib's crc32(0, data, n); chain by passing the previous value.
+/// CRC-32: zlib's crc32_z (crc32Update(0, data, n) is crc32(0, data, n)); chain by passing the previous value.
 uint32_t crc32Update(uint32_t crc, const void* data, std::size_t n);
 
 }  // namespace kt_inverse
