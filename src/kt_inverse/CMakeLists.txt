@@ -188,9 +188,20 @@ target_include_directories(kt_inverse_node_adapter PUBLIC ${catkin_INCLUDE_DIRS}
 target_link_libraries(kt_inverse_node_adapter PUBLIC kt_inverse_executor kt_inverse_closed_loop kt_inverse_model_limb
                       kt_inverse_default_model kt_limb_sim_adapter kt_ros_node_helpers ${catkin_LIBRARIES})
 add_dependencies(kt_inverse_node_adapter ${catkin_EXPORTED_TARGETS})
+# kt/solve_tip: the IK query on the node's IK model, ROS-free (solve_tip_service.hpp), and its ROS side without a
+# master (solve_tip_adapter.hpp: the solver of the node's parameters, the kt_msgs/SolveTip conversions);
+# position-independent for the nodelet library.
+add_library(kt_inverse_solve_tip STATIC src/node/solve_tip_service.cpp)
+target_include_directories(kt_inverse_solve_tip PUBLIC src/node)
+target_link_libraries(kt_inverse_solve_tip PUBLIC kt_inverse_executor kt_inverse_refiner)
+add_library(kt_inverse_solve_tip_adapter STATIC src/node/solve_tip_adapter.cpp)
+target_link_libraries(kt_inverse_solve_tip_adapter PUBLIC kt_inverse_solve_tip kt_inverse_node_adapter)
+add_dependencies(kt_inverse_solve_tip_adapter ${catkin_EXPORTED_TARGETS})
+set_target_properties(kt_inverse_solve_tip kt_inverse_solve_tip_adapter PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # kt_inverse_node_core: the node's ROS side (inverse_node.hpp), shared by the executable and the nodelet.
 add_library(kt_inverse_node_core STATIC src/node/inverse_node.cpp)
 target_link_libraries(kt_inverse_node_core PUBLIC kt_inverse_node_adapter)
+target_link_libraries(kt_inverse_node_core PUBLIC kt_inverse_solve_tip_adapter)
 add_executable(kt_inverse_node src/node/inverse_node_main.cpp)
 target_link_libraries(kt_inverse_node kt_inverse_node_core)
 add_executable(kt_inverse_latency src/node/latency_tool.cpp)
@@ -232,6 +243,12 @@ if(CATKIN_ENABLE_TESTING)
   if(TARGET test_kt_inverse_ik_result)
     target_link_libraries(test_kt_inverse_ik_result kt_inverse_node_adapter GTest::gtest_main)
   endif()
+  # No master: kt/solve_tip's query (reached goals on the model, unreachable ones' nearest tip, rejections, the seed
+  # under friction, the timeout) and its kt_msgs/SolveTip response.
+  catkin_add_gtest(test_kt_inverse_solve_tip test/test_solve_tip.cpp)
+  if(TARGET test_kt_inverse_solve_tip)
+    target_link_libraries(test_kt_inverse_solve_tip kt_inverse_solve_tip_adapter GTest::gtest_main)
+  endif()
   # The node under rostest with the simulated limb: reaching goals (limb_base, world, limb_tip), rejections, an
   # absurd goal, paths (whole, an overlong one refused), reset, a goal flood and its accounting, the limb state's
   # rate (hztest), no limb state yet, limb_sim_node killed and respawned (bringup.launch respawn:=true); the node's
@@ -270,6 +287,14 @@ if(CATKIN_ENABLE_TESTING)
                     inverse_node_model_limb inverse_node_friction_stiff inverse_node_friction_default)
     add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_ik_result limb_sim_node)
   endforeach()
+  # kt/solve_tip under rostest: answers on the IK model, rejections, the timeout; the limb never moves.
+  add_executable(test_solve_tip EXCLUDE_FROM_ALL test/ros/test_solve_tip.cpp)
+  target_link_libraries(test_solve_tip kt_cosserat_model kt_rostest_support)
+  add_dependencies(test_solve_tip ${catkin_EXPORTED_TARGETS})
+  if(TARGET tests)
+    add_dependencies(tests test_solve_tip)
+  endif()
+  add_rostest(test/ros/inverse_node_solve_tip.test DEPENDENCIES kt_inverse_node test_solve_tip limb_sim_node)
 endif()
 
 # ---- benchmarks ----

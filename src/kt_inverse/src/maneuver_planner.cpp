@@ -484,6 +484,12 @@ void ManeuverPlanner::setRedundancy(Redundancy redundancy, double pretension) {
   impl_->o.pretension = pretension;
 }
 
+void ManeuverPlanner::setDeadline(const Deadline& deadline) {
+  impl_->full.setDeadline(deadline);
+  impl_->single.setDeadline(deadline);
+  impl_->bounded.setDeadline(deadline);
+}
+
 void ManeuverPlanner::forget() {
   impl_->memory.clear();
   impl_->next_slot = 0;

@@ -324,8 +324,10 @@ struct TipRefiner::Solver {
   std::unique_ptr<kt_cosserat_sim::ForwardSolver> forward;
   int solves = 0;
   std::string last_problem;
+  Deadline deadline;
 
   std::optional<Vector3d> tip(const Vector4d& T) {
+    if (deadline && std::chrono::steady_clock::now() >= *deadline) throw DeadlinePassed("the refiner's deadline passed");
     ++solves;
     const kt_cosserat_sim::RodSolution rod = forward->solve(T);
     if (!rod.converged || rod.p.empty()) {
@@ -753,6 +755,8 @@ void TipRefiner::setRedundancy(Redundancy redundancy, double pretension) {
 }
 
 TipRefiner::~TipRefiner() = default;
+
+void TipRefiner::setDeadline(const Deadline& deadline) { solver_->deadline = deadline; }
 TipRefiner::TipRefiner(TipRefiner&&) noexcept = default;
 TipRefiner& TipRefiner::operator=(TipRefiner&&) noexcept = default;
 

@@ -80,6 +80,8 @@ class ManeuverPlanner {
 
   /// Forgets the solved maneuvers (a new limb or model; the answers do not depend on it, only their cost).
   void forget();
+  /// TipRefiner::setDeadline for every forward solve of plan() (its refiners'): DeadlinePassed once it has passed.
+  void setDeadline(const Deadline& deadline);
 
   const ManeuverOptions& options() const { return options_; }
   TipRefiner& refiner();

@@ -9,8 +9,10 @@
 
 #include <Eigen/Core>
 
+#include <chrono>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -78,6 +80,14 @@ enum class RefineStatus {
 };
 const char* toString(RefineStatus status);
 
+/// Thrown by a forward solve of a refiner whose deadline (TipRefiner::setDeadline) has passed: the search is
+/// abandoned between two solves, and the refiner stays usable.
+class DeadlinePassed : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+using Deadline = std::optional<std::chrono::steady_clock::time_point>;
+
 struct RefineResult {
   RefineStatus status = RefineStatus::kSolverFailed;
   Eigen::Vector4d tensions = Eigen::Vector4d::Zero();  ///< N, within [0, max_tension]
@@ -138,6 +148,9 @@ class TipRefiner {
   /// std::invalid_argument, changing nothing, when validate() refuses them.
   void setRedundancy(Redundancy redundancy, double pretension);
   double maxTension() const { return max_tension_; }
+  /// From now on each forward solve of refine() and tip() first throws DeadlinePassed once `deadline` has passed;
+  /// nothing (the default) never does, and the answers are then those without a deadline.
+  void setDeadline(const Deadline& deadline);
 
  private:
   struct Solver;

@@ -37,6 +37,7 @@
 #include "ik_result.hpp"
 #include "inverse_node_parameters.hpp"
 #include "sequence_gaps.hpp"
+#include "solve_tip_adapter.hpp"
 #include "waypoint_executor.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
@@ -114,6 +115,8 @@ class InverseNode::Impl {
     path_sub_ = nh.subscribe("kt/goal_path", 10, &Impl::onPath, this, hints);
     state_sub_ = nh.subscribe("kt/limb_state", 100, &Impl::onState, this, hints);
     reset_srv_ = private_nh.advertiseService("reset", &Impl::onReset, this);
+    tip_solver_ = makeTipSolver(params_);
+    solve_tip_srv_ = nh.advertiseService("kt/solve_tip", &Impl::onSolveTip, this);
     diagnostics_timer_ = nh.createTimer(ros::Duration(1.0), &Impl::onDiagnostics, this);
     marker_timer_ = nh.createTimer(ros::Duration(0.1), &Impl::onMarkerTimer, this);
     ROS_INFO(
@@ -215,6 +218,30 @@ class InverseNode::Impl {
     res.success = true;
     res.message = "cleared the model history and " + std::to_string(queued) + " queued goal(s)";
     ROS_INFO("kt_inverse_node: reset: %s", res.message.c_str());
+    return true;
+  }
+
+  // kt/solve_tip: tensions for a tip on the IK model (solve_tip_service.hpp) under kt/goal's goal policy; nothing is
+  // commanded, the node's model, friction state and queue stay as they were. It runs in the callback thread: goals
+  // and states wait while it solves (at most its timeout).
+  bool onSolveTip(kt_msgs::SolveTip::Request& req, kt_msgs::SolveTip::Response& res) {
+    std::string problem;
+    const std::optional<geometry_msgs::TransformStamped> transform = lookup(req.target.header, problem);
+    geometry_msgs::Point target;
+    if (transform) tf2::doTransform(req.target.point, target, *transform);
+    const std::optional<std::string> bad = transform ? targetProblem(target) : problem;
+    if (bad) {
+      res = rejectedTipResponse(*bad);
+    } else {
+      LimbSnapshot limb;
+      limb.measured = executor_.latestMeasurement();
+      if (closed_loop_) limb.friction = closed_loop_->frictionState();
+      const Eigen::Vector3d base_target(target.x, target.y, target.z);
+      res = tipResponse(tip_solver_->solve(tipQuery(req, base_target, params_.refiner), limb));
+    }
+    if (!res.message.empty())
+      ROS_WARN_THROTTLE(1.0, "kt_inverse_node: solve_tip (frame '%s'): %s", req.target.header.frame_id.c_str(),
+                        res.message.c_str());
     return true;
   }
 
@@ -456,6 +483,8 @@ class InverseNode::Impl {
   ros::Publisher command_pub_, marker_pub_, diagnostics_pub_, ik_result_pub_;
   ros::Subscriber goal_sub_, path_sub_, state_sub_;
   ros::ServiceServer reset_srv_;
+  std::unique_ptr<TipSolver> tip_solver_;  // kt/solve_tip's own learned model and planner
+  ros::ServiceServer solve_tip_srv_;
   ros::Timer diagnostics_timer_, marker_timer_;
   diagnostic_msgs::DiagnosticStatus model_limb_status_;
   std::string node_name_;  // resolved (a nodelet's own name), the prefix of the diagnostics' names

@@ -46,6 +46,18 @@ ExecutorOptions InverseNodeParameters::executorOptions() const {
   return o;
 }
 
+kt_cosserat_sim::LimbModel InverseNodeParameters::ikModel() const {
+  kt_cosserat_sim::LimbModel m = model;
+  m.max_tension = max_tension;
+  return m;
+}
+
+ManeuverOptions InverseNodeParameters::maneuverOptions() const {
+  ManeuverOptions o;
+  o.enabled = maneuvers;
+  return o;
+}
+
 std::optional<std::string> InverseNodeParameters::validate() const {
   if (steps_per_waypoint < 1) {
     return "steps_per_waypoint = " + std::to_string(steps_per_waypoint) + " must be at least 1";

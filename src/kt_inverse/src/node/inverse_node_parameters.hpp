@@ -7,6 +7,7 @@
 #include "waypoint_executor.hpp"
 
 #include "kt_inverse/model_config.hpp"
+#include "kt_inverse/maneuver_planner.hpp"
 #include "kt_inverse/tip_refiner.hpp"
 
 #include "kt_cosserat_sim/ros_parameter_reader.hpp"
@@ -59,6 +60,10 @@ struct InverseNodeParameters {
   /// of the variant when it is empty.
   std::string modelPath() const;
   ExecutorOptions executorOptions() const;
+  /// `model` with max_tension as its tension box (the refinement's).
+  kt_cosserat_sim::LimbModel ikModel() const;
+  /// The planner's options: maneuvers on or off.
+  ManeuverOptions maneuverOptions() const;
   /// Describes the first problem found (the model file unreadable included), or nothing when the set is usable.
   std::optional<std::string> validate() const;
 };
