@@ -1,8 +1,8 @@
 #!/usr/bin/python3
 """The shell blocks of README.md and of docs/your_own_limb.md run as they stand (tools/run_doc_blocks.py: in order,
 in one bash with errexit, a temporary HOME, a master on a free port, a bound per block), print the output lines the
-documents mark, and leave nothing running. The runner itself is checked on small documents: a broken command, a
-missing output line, a block that does not end, a process left running and a misspelt marker each fail the run."""
+documents mark (and not the error lines they rule out), and leave nothing running. The runner itself is checked on
+small documents: a broken command, a missing output line, an unwanted one, a block that does not end, a process left running and a misspelt marker each fail the run."""
 import importlib.util
 import os
 import tempfile
@@ -77,12 +77,13 @@ class DocWalkthroughs(unittest.TestCase):
         self.assertIn('exit status 127', log)
         self.assertNotIn('never', log.split('FAILED')[0])
 
-    def test_a_missing_output_line_fails(self):
-        ok, _, log = self.run_doc('''
+    def test_a_missing_output_line_or_an_unwanted_one_fails(self):
+        ok, run, log = self.run_doc('''
             ```sh
-            echo "tension: [2.0, 5.0]"
+            echo "tension: [2.0, 5.0]"; echo "[ERROR] it broke"
             ```
             <!-- doc-test: output -->
+            <!-- doc-test: absent: \\[ERROR\\] -->
             ```
             tension: [2.0, 5.0]
             status: 0
@@ -90,6 +91,8 @@ class DocWalkthroughs(unittest.TestCase):
         ''')
         self.assertFalse(ok)
         self.assertIn('expected output line missing: status: 0', log)
+        self.assertIn('[ERROR] it broke', log)
+        self.assertEqual(len(run.failures), 2, run.failures)
 
     def test_a_missing_line_in_a_file_and_an_unmatched_regex_fail(self):
         ok, run, log = self.run_doc('''

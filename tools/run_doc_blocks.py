@@ -20,6 +20,7 @@ rendered; several may precede one block):
   <!-- doc-test: output varies -->       the next plain block is an example whose figures vary; not checked
   <!-- doc-test: expect: REGEX -->       a line of the shell block before it matches REGEX (Python re.search)
   <!-- doc-test: expect in FILE: REGEX -->
+  <!-- doc-test: absent: REGEX -->       no line of the shell block before it (or `absent in FILE:` of FILE) matches
 
 At the end nothing the blocks started may still run (the document must stop what it starts); what does is listed,
 fails the run and is stopped. Exit status 0 when every block ran, every check passed and nothing was left running.
@@ -278,11 +279,13 @@ class Run:
     def check_output(self, block, output, cwd, where, home):
         for m in block.markers:
             lines = re.match(r'output(?: of (\S+))?$', m)
-            regex = re.match(r'expect(?: in (\S+))?:\s*(.+)$', m)
+            regex = re.match(r'(expect|absent)(?: in (\S+))?:\s*(.+)$', m)
             if lines:
                 self.check_lines(excerpt_lines(self.substitute(block.text, home)), output, lines.group(1), cwd, where)
+            elif regex and regex.group(1) == 'expect':
+                self.check_regex(regex.group(3), output, regex.group(2), cwd, where)
             elif regex:
-                self.check_regex(regex.group(2), output, regex.group(1), cwd, where)
+                self.check_absent(regex.group(3), output, regex.group(2), cwd, where)
             elif m != 'output varies':
                 self.failures.append('%s: unknown marker "%s"' % (where, m))
 
@@ -311,6 +314,12 @@ class Run:
         for w in missing:
             self.failures.append('%s: expected output line missing%s: %s' % (where, ' in ' + source if source else '',
                                                                              w))
+
+    def check_absent(self, pattern, output, source, cwd, where):
+        found = [line for line in self.text_of(output, source, cwd).splitlines() if re.search(pattern, line)]
+        if found:
+            self.failures.append('%s: a line%s matches /%s/: %s' % (where, ' in ' + source if source else '', pattern,
+                                                                    found[0]))
 
     def check_regex(self, pattern, output, source, cwd, where):
         end = time.monotonic() + (self.file_wait if source else 0)
