@@ -767,6 +767,23 @@ TEST(StartUp, AValueWhereADictionaryBelongsStopsTheNode) {
   }
 }
 
+// ~reach_tolerance that is not a length within [0, 1 mm] (NaN, negative, huge) stops the node with the reason (a
+// NaN on the command line arrives as a string: "must be a number").
+TEST(StartUp, AReachToleranceThatIsNotALengthWithinBoundsStopsTheNode) {
+  const auto never = [](const std::string&) { return false; };
+  const std::string name = "kt_inverse_node_bad_reach_tolerance";
+  for (const std::string value : {".nan", "-1.0e-6", "1.0e+3"}) {
+    const std::string reason = value == ".nan" ? "reach_tolerance must be a number"
+                                               : "invalid parameters: refinement: reach_tolerance must be a length "
+                                                 "within [0, 0.001] m";
+    const NodeRun run =
+        runNode({"__name:=" + name, "_variant:=ffnn", "_reach_tolerance:=" + value}, never, std::chrono::seconds(30));
+    EXPECT_TRUE(run.exited && run.status == 1) << value << ": " << run.output;
+    EXPECT_TRUE(contains(run.output, reason)) << value << ": " << run.output;
+    ros::NodeHandle().deleteParam("/" + name);
+  }
+}
+
 // SIGINT ends the node while it waits for a master that does not answer (before any parameter is read), and once it
 // runs; a good node comes up after the refused ones.
 TEST(StartUp, SigintEndsTheNodeDuringItsStartUpAndWhenRunning) {
