@@ -174,6 +174,16 @@ if(CATKIN_ENABLE_TESTING)
   endif()
   # Goals at 10 Hz from waypoint_player through bringup.launch: one tendon command per goal (hztest).
   add_rostest(test/command_rate.test DEPENDENCIES waypoint_player)
+  # bringup_nodelet.launch: both nodes in one nodelet manager, nodelets with refused parameters not started (the
+  # manager runs on), a goal reached.
+  add_executable(test_bringup_nodelet EXCLUDE_FROM_ALL test/nodelet/test_bringup_nodelet.cpp)
+  target_include_directories(test_bringup_nodelet PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(test_bringup_nodelet kt_rostest_support)
+  add_dependencies(test_bringup_nodelet ${catkin_EXPORTED_TARGETS})
+  if(TARGET tests)
+    add_dependencies(tests test_bringup_nodelet)
+  endif()
+  add_rostest(test/nodelet/bringup_nodelet.test DEPENDENCIES test_bringup_nodelet kt_inverse_nodelets kt_limb_sim_nodelet)
 endif()
 
 # ---- sensor inputs of a real limb ----

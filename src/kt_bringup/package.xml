@@ -35,6 +35,8 @@
   <exec_depend>kt_cosserat_sim</exec_depend>
   <exec_depend>kt_inverse</exec_depend>
   <exec_depend>roslaunch</exec_depend>
+  <!-- launch/bringup_nodelet.launch: the nodelet manager (its test calls the manager's services) -->
+  <depend>nodelet</depend>
   <test_depend>rostest</test_depend>
   <test_depend>roslaunch</test_depend>
   <test_depend>gtest</test_depend>

@@ -29,6 +29,12 @@
   <depend>rosbag</depend>
   <depend>roslz4</depend>
   <depend>bzip2</depend>
+  <!-- the nodelets (nodelet_plugins.xml); rospack finds their plugin file through the dependency on nodelet -->
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

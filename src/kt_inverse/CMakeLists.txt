@@ -204,11 +204,23 @@ target_link_libraries(kt_inverse_node_core PUBLIC kt_inverse_node_adapter)
 target_link_libraries(kt_inverse_node_core PUBLIC kt_inverse_solve_tip_adapter)
 add_executable(kt_inverse_node src/node/inverse_node_main.cpp)
 target_link_libraries(kt_inverse_node kt_inverse_node_core)
+add_library(kt_inverse_latency_probe STATIC src/node/latency_probe.cpp)
+target_include_directories(kt_inverse_latency_probe PUBLIC src/node ${catkin_INCLUDE_DIRS})
+target_link_libraries(kt_inverse_latency_probe PUBLIC ${catkin_LIBRARIES})
+add_dependencies(kt_inverse_latency_probe ${catkin_EXPORTED_TARGETS})
 add_executable(kt_inverse_latency src/node/latency_tool.cpp)
-target_include_directories(kt_inverse_latency PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(kt_inverse_latency ${catkin_LIBRARIES})
-add_dependencies(kt_inverse_latency ${catkin_EXPORTED_TARGETS})
+target_link_libraries(kt_inverse_latency kt_inverse_latency_probe)
 install(TARGETS kt_inverse_node kt_inverse_latency RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# kt_inverse_nodelets (nodelet_plugins.xml): kt_inverse/InverseNodelet, the node in a nodelet manager
+# (kt_bringup/launch/bringup_nodelet.launch), and kt_inverse/LatencyNodelet, kt_inverse_latency inside it.
+# Found here, not as catkin components: only the nodelet library builds with them.
+find_package(nodelet REQUIRED)  # libnodeletlib-dev (its pluginlib, pluginlib-dev, with it)
+add_library(kt_inverse_nodelets SHARED src/node/inverse_nodelet.cpp src/node/latency_nodelet.cpp)
+target_include_directories(kt_inverse_nodelets PRIVATE ${nodelet_INCLUDE_DIRS})
+target_link_libraries(kt_inverse_nodelets kt_inverse_node_core kt_inverse_latency_probe ${nodelet_LIBRARIES})
+kt_position_independent_closure(kt_inverse_nodelets)  # kt_cosserat_sim/CMakeLists.txt
+install(TARGETS kt_inverse_nodelets LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   # No master: the bounded newest-wins queue, the sequence-gap count, the executor's steps/tolerance/queue over

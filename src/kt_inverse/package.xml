@@ -30,6 +30,12 @@
   <depend>tf2_geometry_msgs</depend>
   <!-- kt_inverse_refiner and the tools build on its model library; test_train runs its kt_dataset -->
   <depend>kt_cosserat_sim</depend>
+  <!-- the nodelets (nodelet_plugins.xml); rospack finds their plugin file through the dependency on nodelet -->
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

@@ -21,6 +21,8 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <boost/make_shared.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -201,10 +203,11 @@ class LimbSimNode::Impl {
     std_msgs::Header header;
     header.stamp = ros::Time::now();
     header.frame_id = params_.base_frame;
-    const kt_msgs::LimbState state = toLimbState(shape_, attempt_, header);
+    // A shared pointer: a subscriber in the same nodelet manager (the IK node) gets it without a copy.
+    const kt_msgs::LimbState::Ptr state = boost::make_shared<kt_msgs::LimbState>(toLimbState(shape_, attempt_, header));
     state_pub_.publish(state);
-    tip_pub_.publish(toTipPose(state));
-    broadcaster_.sendTransform(toTransform(toIsometry(state.tip_pose), header, params_.tip_frame));
+    tip_pub_.publish(toTipPose(*state));
+    broadcaster_.sendTransform(toTransform(toIsometry(state->tip_pose), header, params_.tip_frame));
   }
 
   // Markers only change with the shape; the topic is latched. Stamp zero: rviz uses the latest transform.

@@ -28,7 +28,7 @@
 //   the tip is within tolerance of the goal or the steps are used; then the next queued waypoint starts.
 // - ~reset (std_srvs/Trigger) clears the model's history and the queue.
 // - The limb the model was trained for (its weights file's metadata) is compared with the IK model (~model/) once,
-//   at start-up: a difference is a warning naming every parameter and a /diagnostics WARN ("kt_inverse_node:
+//   at start-up: a difference is a warning naming every parameter and a /diagnostics WARN ("/kt_inverse_node:
 //   model limb", one value per parameter); a model that records no limb cannot be checked (said once, status OK).
 #include "inverse_node.hpp"
 
