@@ -53,6 +53,8 @@
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <boost/make_shared.hpp>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
@@ -338,10 +340,11 @@ class InverseNode::Impl {
     // The nearest reachable tip of an unreachable goal, for the markers.
     nearest_ =
         commanded_ && !commanded_->reachable ? std::optional<Eigen::Vector3d>(commanded_->model_tip) : std::nullopt;
-    kt_msgs::TendonForces msg;
-    msg.header.stamp.fromNSec(static_cast<uint64_t>(command.waypoint.stamp_ns));
-    msg.header.frame_id = params_.base_frame;
-    for (int i = 0; i < 4; ++i) msg.tension[i] = command.tension(i);
+    // A shared pointer: a subscriber in the same nodelet manager (the limb) gets it without a copy.
+    const kt_msgs::TendonForces::Ptr msg = boost::make_shared<kt_msgs::TendonForces>();
+    msg->header.stamp.fromNSec(static_cast<uint64_t>(command.waypoint.stamp_ns));
+    msg->header.frame_id = params_.base_frame;
+    for (int i = 0; i < 4; ++i) msg->tension[i] = command.tension(i);
     command_pub_.publish(msg);
     if (command.step == 1) {
       const auto elapsed = std::chrono::steady_clock::now() - command.waypoint.received;
