@@ -1,9 +1,14 @@
 // makeIkResult: the status and the reason of a waypoint's kt/ik_result from its outcome, SI units, NaN where the
 // model side was not computed (~refine off); the validation of the node's exact-IK parameters.
+#include "closed_loop_ik.hpp"
 #include "ik_result.hpp"
 #include "inverse_node_parameters.hpp"
 
+#include "kt_cosserat_sim/forward_solver.hpp"
+#include "kt_inverse/tension_predictor.hpp"
+
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include <cmath>
 #include <functional>
@@ -54,6 +59,46 @@ TEST(IkResult, NotReachedAndUnreachableSayWhy) {
   EXPECT_NE(far.message.find("20 mm"), std::string::npos) << far.message;
   // A limb that reaches a goal its model cannot (a mismatch) has reached it.
   EXPECT_EQ(makeIkResult(outcome(0.0001, false), 0.0005, "limb_base").status, kt_msgs::IkResult::REACHED);
+}
+
+// A goal 0.02 mm off the IK model's reachable tips (on the side away from the co-contractions' shell), through
+// ClosedLoopIk and makeIkResult: reachable within the default reach tolerance (0.05 mm), unreachable with 1 um; the
+// nearest distance reported either way. With a node tolerance below 0.02 mm the limb (here the model itself) cannot
+// reach it: NOT_REACHED when the model reaches it within the reach tolerance, UNREACHABLE when it does not.
+TEST(IkResult, AGoalWithinTheReachToleranceIsReachableAndItsNearestDistanceReported) {
+  auto solver = kt_cosserat_sim::makeForwardSolver(kt_cosserat_sim::LimbModel{}, kt_cosserat_sim::SolverOptions{});
+  const auto tip = [&](const Eigen::Vector4d& T) { return Eigen::Vector3d(solver->solve(T).tipPosition()); };
+  const Eigen::Vector4d T(2, 0, 0, 3);
+  const Eigen::Vector3d on = tip(T);
+  Eigen::Vector3d normal = (tip(Eigen::Vector4d(2.02, 0, 0, 3)) - on).cross(tip(Eigen::Vector4d(2, 0, 0, 3.02)) - on);
+  normal.normalize();
+  if ((tip(T + Eigen::Vector4d::Constant(3)) - on).dot(normal) > 0.0) normal = -normal;
+  const Eigen::Vector3d goal = on + 2e-5 * normal, rest = tip(Eigen::Vector4d::Zero());
+  for (const double reach : {RefinerOptions{}.reach_tolerance, 1e-6}) {
+    SCOPED_TRACE(reach);
+    RefinerOptions refiner;
+    refiner.reach_tolerance = reach;
+    ClosedLoopIk ik(loadPredictor(shippedModelPath(ModelKind::kFfnn)), kt_cosserat_sim::LimbModel{},
+                    kt_cosserat_sim::SolverOptions{}, refiner, FeedbackOptions{});
+    WaypointOutcome o;
+    o.waypoint.target = goal;
+    o.steps = 1;
+    o.tension = ik.predict(rest, Eigen::Vector4d::Zero(), goal);
+    ASSERT_TRUE(ik.last().has_value());
+    o.model = *ik.last();
+    o.measured_tip = tip(o.tension);
+    const bool within = reach > 2e-5;
+    EXPECT_EQ(o.model->reachable, within);
+    const kt_msgs::IkResult reached = makeIkResult(o, 0.0005, "limb_base");
+    EXPECT_EQ(reached.status, kt_msgs::IkResult::REACHED) << reached.message;
+    EXPECT_EQ(reached.reachable, within);
+    EXPECT_NEAR(reached.nearest_distance, 2e-5, 2e-6);
+    EXPECT_NEAR(reached.error, reached.nearest_distance, 1e-7);
+    const kt_msgs::IkResult strict = makeIkResult(o, 1e-5, "limb_base");
+    EXPECT_EQ(strict.status, within ? kt_msgs::IkResult::NOT_REACHED : kt_msgs::IkResult::UNREACHABLE)
+        << strict.message;
+    EXPECT_NEAR(strict.nearest_distance, 2e-5, 2e-6);
+  }
 }
 
 TEST(IkResult, FailureAndRefinementOff) {
