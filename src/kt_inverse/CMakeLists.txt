@@ -9,14 +9,14 @@ endif()
 add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS roscpp kt_msgs geometry_msgs nav_msgs visualization_msgs diagnostic_msgs
-             std_srvs tf2_ros tf2_geometry_msgs)
+             std_srvs tf2_ros tf2_geometry_msgs actionlib)
 find_package(Eigen3 REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES kt_inverse_runtime kt_inverse_refiner kt_inverse_plot
   CATKIN_DEPENDS roscpp kt_msgs geometry_msgs nav_msgs visualization_msgs diagnostic_msgs std_srvs tf2_ros
-                 tf2_geometry_msgs
+                 tf2_geometry_msgs actionlib
   DEPENDS EIGEN3
 )
 
@@ -179,7 +179,7 @@ add_library(kt_inverse_closed_loop STATIC src/node/closed_loop_corrector.cpp src
 target_include_directories(kt_inverse_closed_loop PUBLIC src/node)
 target_link_libraries(kt_inverse_closed_loop PUBLIC kt_inverse_runtime kt_inverse_refiner)
 add_library(kt_inverse_node_adapter STATIC src/node/inverse_node_parameters.cpp src/node/ik_markers.cpp
-            src/node/ik_result.cpp)
+            src/node/ik_result.cpp src/node/reach_tip_action.cpp)
 # kt_inverse_model_limb: the model file's limb against the IK model (model_limb_check.hpp); ROS-free.
 add_library(kt_inverse_model_limb STATIC src/node/model_limb_check.cpp)
 target_include_directories(kt_inverse_model_limb PUBLIC src/node)
@@ -199,7 +199,7 @@ target_link_libraries(kt_inverse_solve_tip_adapter PUBLIC kt_inverse_solve_tip k
 add_dependencies(kt_inverse_solve_tip_adapter ${catkin_EXPORTED_TARGETS})
 set_target_properties(kt_inverse_solve_tip kt_inverse_solve_tip_adapter PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # kt_inverse_node_core: the node's ROS side (inverse_node.hpp), shared by the executable and the nodelet.
-add_library(kt_inverse_node_core STATIC src/node/inverse_node.cpp)
+add_library(kt_inverse_node_core STATIC src/node/inverse_node.cpp src/node/reach_tip_server.cpp)
 target_link_libraries(kt_inverse_node_core PUBLIC kt_inverse_node_adapter)
 target_link_libraries(kt_inverse_node_core PUBLIC kt_inverse_solve_tip_adapter)
 add_executable(kt_inverse_node src/node/inverse_node_main.cpp)
@@ -210,7 +210,12 @@ target_link_libraries(kt_inverse_latency_probe PUBLIC ${catkin_LIBRARIES})
 add_dependencies(kt_inverse_latency_probe ${catkin_EXPORTED_TARGETS})
 add_executable(kt_inverse_latency src/node/latency_tool.cpp)
 target_link_libraries(kt_inverse_latency kt_inverse_latency_probe)
-install(TARGETS kt_inverse_node kt_inverse_latency RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# kt_reach: one ReachTip goal from the command line (src/node/reach_tip_client.cpp, inverse_node.md).
+add_executable(kt_reach src/node/reach_tip_client.cpp)
+target_include_directories(kt_reach PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(kt_reach kt_cli_tools ${catkin_LIBRARIES})
+add_dependencies(kt_reach ${catkin_EXPORTED_TARGETS})
+install(TARGETS kt_inverse_node kt_inverse_latency kt_reach RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # kt_inverse_nodelets (nodelet_plugins.xml): kt_inverse/InverseNodelet, the node in a nodelet manager
 # (kt_bringup/launch/bringup_nodelet.launch), and kt_inverse/LatencyNodelet, kt_inverse_latency inside it.
 # Found here, not as catkin components: only the nodelet library builds with them.
@@ -298,6 +303,19 @@ if(CATKIN_ENABLE_TESTING)
   foreach(test_file inverse_node_mismatch_stiff inverse_node_mismatch_soft inverse_node_ik_result
                     inverse_node_model_limb inverse_node_friction_stiff inverse_node_friction_default)
     add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_ik_result limb_sim_node)
+  endforeach()
+  # The ReachTip action (kt/reach_tip): reached with feedback, unreachable, preempted (a newer goal, kt/goal),
+  # cancelled, refused goals, a goal's own redundancy, goals before the first limb state; kt_reach's exit status.
+  add_executable(test_reach_tip EXCLUDE_FROM_ALL test/ros/test_reach_tip.cpp)
+  target_link_libraries(test_reach_tip kt_cosserat_model kt_rostest_support)
+  target_include_directories(test_reach_tip PRIVATE ${catkin_INCLUDE_DIRS})
+  target_compile_definitions(test_reach_tip PRIVATE KT_REACH_BINARY="$<TARGET_FILE:kt_reach>")
+  add_dependencies(test_reach_tip kt_reach ${catkin_EXPORTED_TARGETS})
+  if(TARGET tests)
+    add_dependencies(tests test_reach_tip)
+  endif()
+  foreach(test_file reach_tip reach_tip_no_state)
+    add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_reach_tip limb_sim_node kt_reach)
   endforeach()
   # kt/solve_tip under rostest: answers on the IK model, rejections, the timeout; the limb never moves.
   add_executable(test_solve_tip EXCLUDE_FROM_ALL test/ros/test_solve_tip.cpp)
