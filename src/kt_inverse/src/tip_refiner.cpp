@@ -78,6 +78,8 @@
 // on the plain solver.
 #include "kt_inverse/tip_refiner.hpp"
 
+#include "kt_cosserat_sim/shortest_decimal.hpp"
+
 #include <Eigen/Dense>
 
 #include <algorithm>
@@ -247,9 +249,8 @@ Eigen::Matrix<double, N, 1> boxLeastSquares(const Eigen::Matrix<double, 3, N>& J
 std::optional<std::string> validateReachTolerance(double reach_tolerance) {
   if (std::isfinite(reach_tolerance) && reach_tolerance >= 0.0 && reach_tolerance <= kMaxReachTolerance)
     return std::nullopt;
-  std::ostringstream out;
-  out << "reach_tolerance must be a length within [0, " << kMaxReachTolerance << "] m (got " << reach_tolerance << ")";
-  return out.str();
+  return "reach_tolerance must be a length within [0, " + kt_cosserat_sim::shortestDecimal(kMaxReachTolerance) +
+         "] m (got " + kt_cosserat_sim::shortestDecimal(reach_tolerance) + ")";
 }
 
 std::optional<std::string> validate(const RefinerOptions& o, double max_tension) {
