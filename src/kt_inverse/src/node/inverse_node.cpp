@@ -9,7 +9,12 @@
 //   transform from its frame to base_frame (the lookup waits at most tf_timeout, default 0: the callback never
 //   blocks), or before the first limb state. A goal_path is one request: taken whole (up to max_path_poses poses) or
 //   rejected whole (more poses, one bad pose, no transform, no limb state yet), which publishes one kt/ik_result
-//   REJECTED with the reason.
+//   REJECTED with the reason. A kt/goal before the first limb state is answered by a kt/ik_result REJECTED too.
+// - ReachTip action goals (kt/reach_tip, reach_tip_server.hpp) follow the same policy and run in the same executor
+//   as one request each, with their own tolerance, command budget and redundancy objective. A refused one (the
+//   reasons above, or a bad option) ends at once with REJECTED. A new action goal, a cancel, a kt/goal or a
+//   goal_path that is taken, and ~reset preempt the action goal, running or queued: its waypoint ends now, and its
+//   kt/ik_result and action result say PREEMPTED with the numbers so far. Every action goal gets a result.
 // - A goal is transformed with the latest transform of its frame (tf2 at ros::Time(0)), not at its stamp: in a
 //   moving frame (limb_tip) it means "relative to where that frame is now", and a lookup at a stamp newer than the
 //   frame's last tf message would fail for extrapolation. The stamp only identifies the goal's commands.
@@ -36,6 +41,8 @@
 #include "ik_markers.hpp"
 #include "ik_result.hpp"
 #include "inverse_node_parameters.hpp"
+#include "reach_tip_action.hpp"
+#include "reach_tip_server.hpp"
 #include "sequence_gaps.hpp"
 #include "solve_tip_adapter.hpp"
 #include "waypoint_executor.hpp"
@@ -102,7 +109,8 @@ class InverseNode::Impl {
   Impl(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const InverseNodeParameters& params)
       : params_(params),
         executor_(makeInverseModel(params, closed_loop_, limb_check_), params.executorOptions(),
-                  [this] { return closed_loop_ ? closed_loop_->pending() : 0; }),
+                  [this] { return closed_loop_ ? closed_loop_->pending() : 0; },
+                  [this](const Waypoint& waypoint) { applyRedundancy(waypoint); }),
         tf_listener_(tf_buffer_) {
     node_name_ = private_nh.getNamespace();
     // Latched: a command is a set-point, and a limb that connects after it was published (at start-up, the first
@@ -117,6 +125,9 @@ class InverseNode::Impl {
     path_sub_ = nh.subscribe("kt/goal_path", 10, &Impl::onPath, this, hints);
     state_sub_ = nh.subscribe("kt/limb_state", 100, &Impl::onState, this, hints);
     reset_srv_ = private_nh.advertiseService("reset", &Impl::onReset, this);
+    reach_tip_ = std::make_unique<ReachTipServer>(
+        nh, "kt/reach_tip", [this](const kt_msgs::ReachTipGoal& goal, std::uint64_t r) { onReachTip(goal, r); },
+        [this](std::uint64_t r, const std::string& why) { preempt(r, why); });
     tip_solver_ = makeTipSolver(params_);
     solve_tip_srv_ = nh.advertiseService("kt/solve_tip", &Impl::onSolveTip, this);
     diagnostics_timer_ = nh.createTimer(ros::Duration(1.0), &Impl::onDiagnostics, this);
@@ -135,6 +146,50 @@ class InverseNode::Impl {
   }
 
  private:
+  // An action goal's own redundancy objective for its waypoint; the node's again for the next waypoint without one.
+  void applyRedundancy(const Waypoint& waypoint) {
+    const bool own = goal_refiner_ && waypoint.request == goal_refiner_request_;
+    if (!closed_loop_ || (!own && !goal_redundancy_set_)) return;
+    const RefinerOptions& r = own ? *goal_refiner_ : params_.refiner;
+    closed_loop_->setRedundancy(r.redundancy, r.pretension);
+    goal_redundancy_set_ = own;
+  }
+
+  // A ReachTip goal (numbered `request`): the goal policy of kt/goal, then one request of the executor.
+  void onReachTip(const kt_msgs::ReachTipGoal& goal, std::uint64_t request) {
+    const auto received = std::chrono::steady_clock::now();
+    const std::string& frame = goal.target.header.frame_id;
+    const std::int64_t stamp_ns = stampNs(goal.target.header.stamp);
+    std::string problem;
+    const std::optional<geometry_msgs::TransformStamped> transform = lookup(goal.target.header, problem);
+    if (!transform) return rejectPath("reach_tip: " + problem, frame, stamp_ns, request);
+    geometry_msgs::Point target;
+    tf2::doTransform(goal.target.point, target, *transform);
+    if (const std::optional<std::string> bad = targetProblem(target))
+      return rejectPath("reach_tip: " + *bad, frame, stamp_ns, request);
+    const std::optional<ReachTipOptions> options =
+        reachTipOptions(goal, params_.refiner, params_.max_tension, params_.refine, problem);
+    if (!options) return rejectPath("reach_tip: " + problem, frame, stamp_ns, request);
+    if (!executor_.hasMeasurement())
+      return rejectPath("reach_tip: no limb state has arrived yet on kt/limb_state", frame, stamp_ns, request);
+    Waypoint waypoint = makeWaypoint(target, goal.target.header.stamp, received);
+    waypoint.request = request;
+    waypoint.tolerance = options->tolerance;
+    waypoint.max_commands = options->max_commands;
+    goal_refiner_ = options->refiner;
+    goal_refiner_request_ = request;
+    if (const std::optional<WaypointExecutor::Result> result = executor_.addWaypoints({waypoint}, nowNs()))
+      handle(*result);
+  }
+
+  // Ends action goal `request` now (running or queued): kt/ik_result and the action's result PREEMPTED.
+  void preempt(std::uint64_t request, const std::string& why) {
+    if (request == 0) return;
+    ROS_INFO("kt_inverse_node: reach_tip goal %lu %s", static_cast<unsigned long>(request), why.c_str());
+    handle(executor_.cancel(request, nowNs()), why);
+  }
+
+
   void onGoal(const ros::MessageEvent<const geometry_msgs::PointStamped>& event) {
     const auto received = std::chrono::steady_clock::now();
     const geometry_msgs::PointStamped::ConstPtr& msg = event.getMessage();
@@ -150,7 +205,7 @@ class InverseNode::Impl {
     geometry_msgs::Point target;
     tf2::doTransform(msg->point, target, *transform);
     if (const std::optional<std::string> bad = targetProblem(target)) return reject(*bad, frame);
-    submit({makeWaypoint(target, msg->header.stamp, received)}, frame);
+    submit({makeWaypoint(target, msg->header.stamp, received)}, frame, stampNs(msg->header.stamp));
   }
 
   void onPath(const ros::MessageEvent<const nav_msgs::Path>& event) {
@@ -184,6 +239,7 @@ class InverseNode::Impl {
       const ros::Time stamp = pose.header.stamp.isZero() ? msg->header.stamp : pose.header.stamp;
       waypoints.push_back(makeWaypoint(target, stamp, received));
     }
+    if (executor_.hasMeasurement()) preempt(reach_tip_->active(), "preempted by a goal_path");
     const std::optional<WaypointExecutor::Result> result = executor_.addWaypoints(std::move(waypoints), nowNs());
     if (!result) return rejectPath("no limb state has arrived yet on kt/limb_state", frame, stamp_ns);
     if (result->refused) return rejectPath(*result->refused, frame, stamp_ns);
@@ -214,6 +270,7 @@ class InverseNode::Impl {
   }
 
   bool onReset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& res) {
+    preempt(reach_tip_->active(), "cleared by ~reset");
     const std::size_t queued = executor_.queued();
     executor_.reset();
     cleared_ += queued;
@@ -290,13 +347,20 @@ class InverseNode::Impl {
     return w;
   }
 
-  void submit(std::vector<Waypoint> waypoints, const std::string& frame) {
+  // A kt/goal taken (it preempts a ReachTip goal); before the first limb state it is answered REJECTED.
+  void submit(std::vector<Waypoint> waypoints, const std::string& frame, std::int64_t stamp_ns) {
+    if (executor_.hasMeasurement()) preempt(reach_tip_->active(), "preempted by a goal on kt/goal");
     const std::optional<WaypointExecutor::Result> result = executor_.addWaypoints(std::move(waypoints), nowNs());
-    if (!result) return reject("no limb state has arrived yet on kt/limb_state", frame);
+    if (!result) return rejectPath("no limb state has arrived yet on kt/limb_state", frame, stamp_ns);
     handle(*result);
   }
 
-  void handle(const WaypointExecutor::Result& result) {
+  // `preempted`: why result.cancelled was cancelled.
+  void handle(const WaypointExecutor::Result& result, const std::string& preempted = {}) {
+    if (result.progress) publishFeedback(*result.progress);
+    if (result.cancelled) {
+      publishResult(*result.cancelled, result.cancelled_steps, std::nullopt, std::nullopt, preempted);
+    }
     if (result.dropped > 0) {
       dropped_ += result.dropped;
       ROS_WARN_THROTTLE(1.0, "kt_inverse_node: goal queue full (%d): dropped the oldest goal(s), %lu so far",
@@ -312,26 +376,41 @@ class InverseNode::Impl {
                          result.error->c_str(), model_failures_);
     }
     if (result.finished_error) tracking_error_ = result.finished_error;
-    if (result.ended) publishResult(result);  // before a command of the next waypoint replaces commanded_
+    // Before a command of the next waypoint replaces commanded_.
+    if (result.ended) publishResult(*result.ended, result.ended_steps, result.finished_tip, result.error, {});
     if (result.command) {
       model_failing_ = false;
       publish(*result.command);
     }
   }
 
-  // kt/ik_result for the waypoint that ended, and what /diagnostics says about it.
-  void publishResult(const WaypointExecutor::Result& result) {
+  // kt/ik_result (and an action goal's result) for a waypoint that ended after `steps` commands, and what
+  // /diagnostics says about it. `tip`: the tip the executor judged it by (averaged over average_samples states),
+  // else the latest state's; `preempted`: why it was cancelled, empty when it was not.
+  void publishResult(const Waypoint& waypoint, int steps, const std::optional<Eigen::Vector3d>& tip,
+                     const std::optional<std::string>& failure, const std::string& preempted) {
     WaypointOutcome outcome;
-    outcome.waypoint = *result.ended;
-    outcome.steps = result.ended_steps;
+    outcome.waypoint = waypoint;
+    outcome.steps = steps;
     outcome.tension = commanded_tension_;
-    if (result.ended_steps > 0) outcome.model = commanded_;
-    // The tip the executor judged the waypoint by (averaged over average_samples states), else the latest state's.
+    if (steps > 0) outcome.model = commanded_;
     outcome.measured_tip = trail_.empty() ? Eigen::Vector3d::Constant(std::nan("")) : trail_.back();
-    if (result.finished_tip) outcome.measured_tip = *result.finished_tip;
-    outcome.failure = result.error;
-    last_result_ = makeIkResult(outcome, params_.tolerance, params_.base_frame);
+    if (tip) outcome.measured_tip = *tip;
+    outcome.failure = failure;
+    if (!preempted.empty()) outcome.preempted = preempted;
+    last_result_ = makeIkResult(outcome, executor_.toleranceOf(waypoint), params_.base_frame);
     ik_result_pub_.publish(*last_result_);
+    reach_tip_->finish(waypoint.request, *last_result_);
+  }
+
+  void publishFeedback(const WaypointExecutor::Progress& progress) {
+    kt_msgs::ReachTipFeedback feedback;
+    feedback.measured_tip.x = progress.tip.x();
+    feedback.measured_tip.y = progress.tip.y();
+    feedback.measured_tip.z = progress.tip.z();
+    feedback.error = (progress.tip - progress.waypoint.target).norm();
+    feedback.commands = progress.commands;
+    reach_tip_->feedback(progress.waypoint.request, feedback);
   }
 
   void publish(const Command& command) {
@@ -361,10 +440,14 @@ class InverseNode::Impl {
                       problem.c_str(), rejected_);
   }
 
-  // A goal_path refused whole: counted and logged as a rejected goal, and answered by one kt/ik_result REJECTED.
-  void rejectPath(const std::string& problem, const std::string& frame, std::int64_t stamp_ns) {
+  // A goal_path refused whole, a kt/goal before the first limb state or a refused action goal (`request`, else 0):
+  // counted and logged as a rejected goal, and answered by one kt/ik_result REJECTED (and the action's result).
+  void rejectPath(const std::string& problem, const std::string& frame, std::int64_t stamp_ns,
+                  std::uint64_t request = 0) {
     reject(problem, frame);
-    ik_result_pub_.publish(makeRejectedResult(problem, stamp_ns, params_.base_frame));
+    const kt_msgs::IkResult result = makeRejectedResult(problem, stamp_ns, params_.base_frame);
+    ik_result_pub_.publish(result);
+    reach_tip_->finish(request, result);
   }
 
   // The /diagnostics status of the start-up limb check (it does not change while the node runs).
@@ -486,6 +569,10 @@ class InverseNode::Impl {
   ros::Publisher command_pub_, marker_pub_, diagnostics_pub_, ik_result_pub_;
   ros::Subscriber goal_sub_, path_sub_, state_sub_;
   ros::ServiceServer reset_srv_;
+  std::unique_ptr<ReachTipServer> reach_tip_;
+  std::optional<RefinerOptions> goal_refiner_;  // the redundancy objective of action goal goal_refiner_request_
+  std::uint64_t goal_refiner_request_ = 0;
+  bool goal_redundancy_set_ = false;  // the model has an action goal's redundancy objective, not the node's
   std::unique_ptr<TipSolver> tip_solver_;  // kt/solve_tip's own learned model and planner
   ros::ServiceServer solve_tip_srv_;
   ros::Timer diagnostics_timer_, marker_timer_;
