@@ -755,7 +755,7 @@ TEST(StartUp, AValueWhereADictionaryBelongsStopsTheNode) {
       {"_model:=hello", "parameter /" + name + "/model must be a dictionary (of keys such as /" + name +
                             "/model/axial_law), is the string 'hello'"},
       {"_feedback:=3", "parameter /" + name + "/feedback must be a dictionary (of keys such as /" + name +
-                           "/feedback/gain), is an "
+                           "/feedback/adapt), is an "
                            "integer"},
       {"_model/solver:=[1, 2]", "parameter /" + name + "/model/solver must be a dictionary"},
       {"_tolerance:=[1, 2]", "parameter /" + name + "/tolerance must be a number"}};
