@@ -138,6 +138,10 @@ foreach(node waypoint_player tracking_report_node kt_bag_report)
 endforeach()
 install(TARGETS waypoint_player tracking_report_node kt_bag_report
         RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# play_to_end: rosbag play that ends its roslaunch at the bag's end as Ctrl-C does (replay.launch exit_at_end:=true).
+add_executable(play_to_end src/replay/play_to_end.cpp)
+target_link_libraries(play_to_end kt_end_parent_launch kt_ros_node_helpers kt_bag_input ${catkin_LIBRARIES})
+install(TARGETS play_to_end RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   # Shapes, the reachable shell, the waypoint file's errors, random points as simulator tips; the pairing.
@@ -158,6 +162,11 @@ if(CATKIN_ENABLE_TESTING)
   # replay its goals twice (replay.launch): the same goals give the same commands.
   add_test(NAME kt_bringup_record_replay
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/waypoints/record_replay.sh ${CATKIN_DEVEL_PREFIX})
+  # A bag rviz can show: record.launch's bag holds tf, tip pose, markers, ik_result and joint_states (the tendons
+  # by the URDF's joint names, efforts equal to kt/limb_state's and kt/tendon_command's tensions); replay.launch
+  # exit_at_end:=true ends by itself after the goals' replay, and watch:=true delivers tf and the markers.
+  add_test(NAME kt_bringup_watchable_bag
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/waypoints/watchable_bag.sh ${CATKIN_DEVEL_PREFIX})
   # README command (1)'s demo (tools/run_demo.sh, demo.launch): it ends by itself, the report and the picture.
   add_test(NAME kt_bringup_demo_end_to_end
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/waypoints/demo_end_to_end.sh ${CATKIN_DEVEL_PREFIX}

@@ -118,6 +118,7 @@ add_library(kt_limb_sim_adapter STATIC
   src/node/limb_state_conversions.cpp
   src/node/rod_markers.cpp
   src/node/sensor_outputs.cpp
+  src/node/tendon_joint_state.cpp
 )
 target_include_directories(kt_limb_sim_adapter PUBLIC src/node ${catkin_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(kt_limb_sim_adapter PUBLIC kt_cosserat_model kt_limb_file kt_ros_node_helpers ${catkin_LIBRARIES}

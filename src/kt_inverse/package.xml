@@ -28,6 +28,8 @@
   <depend>std_srvs</depend>
   <depend>tf2_ros</depend>
   <depend>tf2_geometry_msgs</depend>
+  <!-- kt/tendon_command_joint_states -->
+  <depend>sensor_msgs</depend>
   <!-- kt_inverse_node's ReachTip action server and kt_reach -->
   <depend>actionlib</depend>
   <!-- kt_inverse_refiner and the tools build on its model library; test_train runs its kt_dataset -->

@@ -22,5 +22,9 @@ mocap:
   frame: ""                  # frame of the pose: "" (world_frame), world_frame or base_frame
   marker_offset: [0.0, 0.0, 0.0]  # m, the marker's position in tip_frame (the assembler's tip_offset is minus it)
 tendon_states:
-  enabled: false             # publish kt/tendon_states (sensor_msgs/JointState tendon1..4, effort = applied tension N)
+  enabled: false             # publish kt/tendon_states (JointState of the URDF's tendon joints, effort = tension N)
   rate: 100.0                # Hz
+
+# The tendons as joints for the tools that plot and record joints (rqt_plot, PlotJuggler, rosbag), on by default.
+joint_states:
+  enabled: true              # publish joint_states (JointState: the URDF's tendon joints, effort = applied tension N)

@@ -8,6 +8,15 @@
          nominal length, which must equal the node's geometry/length parameter (config/limb.yaml) - the node refuses
          to start otherwise. The joint is `floating` because the tip moves: the node publishes the actual
          limb_base -> limb_tip on /tf from the solved shape. (Do not run robot_state_publisher on this description.)
+       * the four prismatic joints below `limb_base` are the tendons: their names are the tendons' names in
+         sensor_msgs/JointState (joint_states: effort = the applied tension, N; kt/tendon_command_joint_states: the
+         commanded one). Tendon i is the joint whose origin lies at the limb file's geometry/tendon_angles[i] about +x
+         of limb_base (from +y); the nodes refuse joints that do not match those angles one to one. A URDF without
+         such joints names them tendon1..tendon4. Each joint's origin is where its tendon leaves the base section
+         (geometry/tendon_offset_base from the axis), its axis -x: a positive position would be the tendon drawn out
+         towards its actuator. No position is published (the excursion is not modelled); the limits only satisfy
+         URDF (effort: max_tension; the excursion cannot exceed the limb's length). limb_sim_node broadcasts each
+         tendon link as a static transform at the joint's origin, for rviz's RobotModel.
 
      Frames (REP-103, SI units): limb_base is at the centre of the base section; at rest the rod lies along +x of
      limb_base; tendon 1 is on +y, 2 on +z, 3 on -y, 4 on -z of limb_base. The mount hangs the limb: rpy = (0, pi/2, 0)
@@ -53,6 +62,12 @@
     </visual>
   </link>
 
+  <!-- Tendons 1..4 (+y, +z, -y, -z of limb_base), where they leave the base section. -->
+  <link name="tendon1_exit"/>
+  <link name="tendon2_exit"/>
+  <link name="tendon3_exit"/>
+  <link name="tendon4_exit"/>
+
   <joint name="limb_mount" type="fixed">
     <parent link="world"/>
     <child link="limb_base"/>
@@ -63,5 +78,34 @@
     <parent link="limb_base"/>
     <child link="limb_tip"/>
     <origin xyz="0.6 0 0" rpy="0 0 0"/>
+  </joint>
+
+  <joint name="tendon1" type="prismatic">
+    <parent link="limb_base"/>
+    <child link="tendon1_exit"/>
+    <origin xyz="0 0.02 0" rpy="0 0 0"/>
+    <axis xyz="-1 0 0"/>
+    <limit lower="-0.6" upper="0.6" effort="10.0" velocity="1.0"/>
+  </joint>
+  <joint name="tendon2" type="prismatic">
+    <parent link="limb_base"/>
+    <child link="tendon2_exit"/>
+    <origin xyz="0 0 0.02" rpy="0 0 0"/>
+    <axis xyz="-1 0 0"/>
+    <limit lower="-0.6" upper="0.6" effort="10.0" velocity="1.0"/>
+  </joint>
+  <joint name="tendon3" type="prismatic">
+    <parent link="limb_base"/>
+    <child link="tendon3_exit"/>
+    <origin xyz="0 -0.02 0" rpy="0 0 0"/>
+    <axis xyz="-1 0 0"/>
+    <limit lower="-0.6" upper="0.6" effort="10.0" velocity="1.0"/>
+  </joint>
+  <joint name="tendon4" type="prismatic">
+    <parent link="limb_base"/>
+    <child link="tendon4_exit"/>
+    <origin xyz="0 0 -0.02" rpy="0 0 0"/>
+    <axis xyz="-1 0 0"/>
+    <limit lower="-0.6" upper="0.6" effort="10.0" velocity="1.0"/>
   </joint>
 </robot>

@@ -1,11 +1,15 @@
-// Reading the mount and the nominal shape from the limb's URDF with urdfdom, without a master.
+// Reading the mount, the nominal shape and the tendon joints from the limb's URDF with urdfdom, without a master.
 #include "limb_description.hpp"
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <string>
+#include <vector>
 
 using namespace kt_cosserat_sim::limb_sim;
+using kt_cosserat_sim::kTendonCount;
 
 namespace {
 
@@ -109,5 +113,84 @@ TEST(LimbDescription, FramesInTheWrongOrderAreRejected) {
     FAIL() << "no error";
   } catch (const DescriptionError& e) {
     EXPECT_NE(std::string(e.what()).find("is not below link 'limb_tip'"), std::string::npos) << e.what();
+  }
+}
+
+namespace {
+
+// The limb's URDF with prismatic joints `names` below limb_base at the origins `origins` ("x y z"), in that order.
+std::string withTendons(const std::vector<std::string>& names, const std::vector<std::string>& origins) {
+  std::string xml = urdf(kHanging, kStraight);
+  std::string extra;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    extra += "<link name=\"" + names[i] + "_exit\"/><joint name=\"" + names[i] +
+             "\" type=\"prismatic\"><parent link=\"limb_base\"/><child link=\"" + names[i] + "_exit\"/><origin xyz=\"" +
+             origins[i] +
+             "\"/><axis xyz=\"-1 0 0\"/><limit lower=\"-0.6\" upper=\"0.6\" effort=\"10\" velocity=\"1\"/></joint>";
+  }
+  return xml.insert(xml.rfind("</robot>"), extra);
+}
+
+const std::array<double, kTendonCount> kShippedAngles = {0.0, 0.5 * M_PI, M_PI, 1.5 * M_PI};
+const std::vector<std::string> kOnAxes = {"0 0.02 0", "0 0 0.02", "0 -0.02 0", "0 0 -0.02"};
+
+std::string tendonError(const std::string& xml, const std::array<double, kTendonCount>& angles = kShippedAngles) {
+  try {
+    parseTendonJoints(xml, "limb_base", angles);
+  } catch (const DescriptionError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(TendonJoints, OrderedByTheirAngleNotByNameOrDeclaration) {
+  // Declared -z, -y, +z, +y: tendons 4, 3, 2, 1.
+  const std::string xml =
+      withTendons({"pull_a", "pull_b", "pull_c", "pull_d"}, {"0 0 -0.02", "0 -0.02 0", "0.001 0 0.02", "0 0.02 0"});
+  const std::vector<TendonJoint> joints = parseTendonJoints(xml, "limb_base", kShippedAngles);
+  ASSERT_EQ(joints.size(), 4u);
+  const std::array<std::string, kTendonCount> names = tendonNames(joints);
+  EXPECT_EQ(names, (std::array<std::string, kTendonCount>{"pull_d", "pull_c", "pull_b", "pull_a"}));
+  EXPECT_EQ(joints[1].link, "pull_c_exit");
+  EXPECT_TRUE(joints[1].base_T_link.translation().isApprox(Eigen::Vector3d(0.001, 0, 0.02)));
+  // The whole description still parses as before.
+  const LimbDescription d = parseLimbDescription(xml, "world", "limb_base", "limb_tip");
+  EXPECT_NO_THROW(checkNominalShape(d, 0.6));
+}
+
+TEST(TendonJoints, FollowTheLimbsTendonAngles) {
+  const std::string xml =
+      withTendons({"t1", "t2", "t3", "t4"}, {"0 0.01 0.01", "0 -0.01 0.01", "0 -0.01 -0.01", "0 0.01 -0.01"});
+  const std::array<double, kTendonCount> rotated = {0.25 * M_PI, 0.75 * M_PI, 1.25 * M_PI, 1.75 * M_PI};
+  EXPECT_EQ(tendonNames(parseTendonJoints(xml, "limb_base", rotated)),
+            (std::array<std::string, kTendonCount>{"t1", "t2", "t3", "t4"}));
+  // The same joints against the shipped angles: no tendon is there.
+  const std::string e = tendonError(xml);
+  EXPECT_NE(e.find("tendon joint 't1' lies at 0.785398163 rad"), std::string::npos) << e;
+  EXPECT_NE(e.find("where no tendon of the limb is"), std::string::npos) << e;
+}
+
+TEST(TendonJoints, NoneNamesThemByTheLoadCellConvention) {
+  const std::vector<TendonJoint> joints = parseTendonJoints(urdf(kHanging, kStraight), "limb_base", kShippedAngles);
+  EXPECT_TRUE(joints.empty());
+  EXPECT_EQ(tendonNames(joints), kDefaultTendonNames);
+  EXPECT_EQ(kDefaultTendonNames[0], "tendon1");
+}
+
+TEST(TendonJoints, BadJointsAreClearErrors) {
+  std::string e = tendonError(withTendons({"a", "b", "c"}, {"0 0.02 0", "0 0 0.02", "0 -0.02 0"}));
+  EXPECT_NE(e.find("3 prismatic joints below 'limb_base'"), std::string::npos) << e;
+  e = tendonError(withTendons({"a", "b", "c", "d"}, {"0 0.02 0", "0 0 0.02", "0.1 0 0", "0 0 -0.02"}));
+  EXPECT_NE(e.find("tendon joint 'c' has its origin on the axis"), std::string::npos) << e;
+  e = tendonError(withTendons({"a", "b", "c", "d"}, {"0 0.02 0", "0 0 0.02", "0 0.03 0", "0 0 -0.02"}));
+  EXPECT_NE(e.find("where another joint is"), std::string::npos) << e;
+  EXPECT_NE(tendonError("<robot name=\"x\"><link name=\"world\"></robot>").find("not a valid URDF"), std::string::npos);
+  try {
+    parseTendonJoints(withTendons({"a", "b", "c", "d"}, kOnAxes), "base", kShippedAngles);
+    FAIL() << "no error";
+  } catch (const DescriptionError& error) {
+    EXPECT_NE(std::string(error.what()).find("no link 'base'"), std::string::npos) << error.what();
   }
 }

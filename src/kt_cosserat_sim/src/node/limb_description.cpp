@@ -83,10 +83,7 @@ Eigen::Isometry3d chainTransform(const urdf::ModelInterface& model, const std::s
   return T;
 }
 
-}  // namespace
-
-LimbDescription parseLimbDescription(const std::string& urdf_xml, const std::string& world_frame,
-                                     const std::string& base_frame, const std::string& tip_frame) {
+urdf::ModelInterfaceSharedPtr parseModel(const std::string& urdf_xml) {
   if (urdf_xml.find_first_not_of(" \t\r\n") == std::string::npos) {
     throw DescriptionError("robot_description is empty");
   }
@@ -100,6 +97,17 @@ LimbDescription parseLimbDescription(const std::string& urdf_xml, const std::str
     throw DescriptionError("robot_description is not a valid URDF" +
                            (handler.text().empty() ? std::string() : ": " + handler.text()));
   }
+  return model;
+}
+
+// |a - b| wrapped to [0, pi].
+double angleBetween(double a, double b) { return std::abs(std::remainder(a - b, 2.0 * M_PI)); }
+
+}  // namespace
+
+LimbDescription parseLimbDescription(const std::string& urdf_xml, const std::string& world_frame,
+                                     const std::string& base_frame, const std::string& tip_frame) {
+  const urdf::ModelInterfaceSharedPtr model = parseModel(urdf_xml);
   for (const std::string& frame : {world_frame, base_frame, tip_frame}) {
     if (!model->getLink(frame)) {
       throw DescriptionError("robot_description (robot '" + model->getName() + "') has no link '" + frame + "'");
@@ -127,6 +135,58 @@ void checkNominalShape(const LimbDescription& description, double length, double
         << "geometry/length = " << length << " m";
     throw DescriptionError(out.str());
   }
+}
+
+std::vector<TendonJoint> parseTendonJoints(const std::string& urdf_xml, const std::string& base_frame,
+                                           const std::array<double, kTendonCount>& tendon_angles, double tolerance) {
+  const urdf::ModelInterfaceSharedPtr model = parseModel(urdf_xml);
+  const urdf::LinkConstSharedPtr base = model->getLink(base_frame);
+  if (!base)
+    throw DescriptionError("robot_description (robot '" + model->getName() + "') has no link '" + base_frame + "'");
+  std::vector<TendonJoint> found;
+  for (const urdf::JointSharedPtr& joint : base->child_joints) {
+    if (joint->type != urdf::Joint::PRISMATIC) continue;
+    found.push_back({joint->name, joint->child_link_name, toIsometry(joint->parent_to_joint_origin_transform)});
+  }
+  if (found.empty()) return found;
+  if (found.size() != kTendonCount) {
+    throw DescriptionError("robot_description: " + std::to_string(found.size()) + " prismatic joints below '" +
+                           base_frame + "' (the tendons); there must be " + std::to_string(kTendonCount) + " or none");
+  }
+  std::vector<TendonJoint> ordered(kTendonCount);
+  std::vector<bool> taken(kTendonCount, false);
+  for (const TendonJoint& joint : found) {
+    const Eigen::Vector3d origin = joint.base_T_link.translation();
+    std::ostringstream out;
+    out.precision(9);
+    if (std::hypot(origin.y(), origin.z()) < 1e-9) {
+      out << "robot_description: tendon joint '" << joint.name << "' has its origin on the axis of '" << base_frame
+          << "'; it must lie off the axis at its tendon's angle";
+      throw DescriptionError(out.str());
+    }
+    const double angle = std::atan2(origin.z(), origin.y());
+    int tendon = -1;
+    for (int i = 0; i < kTendonCount; ++i) {
+      if (angleBetween(angle, tendon_angles[i]) <= tolerance) tendon = i;
+    }
+    if (tendon < 0 || taken[tendon]) {
+      out << "robot_description: tendon joint '" << joint.name << "' lies at " << angle << " rad about +x of '"
+          << base_frame << "' (from +y), where " << (tendon < 0 ? "no tendon of the limb is" : "another joint is")
+          << " (geometry/tendon_angles: " << tendon_angles[0] << ", " << tendon_angles[1] << ", " << tendon_angles[2]
+          << ", " << tendon_angles[3] << " rad)";
+      throw DescriptionError(out.str());
+    }
+    taken[tendon] = true;
+    ordered[tendon] = joint;
+  }
+  return ordered;
+}
+
+std::array<std::string, kTendonCount> tendonNames(const std::vector<TendonJoint>& joints) {
+  if (joints.size() != kTendonCount) return kDefaultTendonNames;
+  std::array<std::string, kTendonCount> names;
+  for (int i = 0; i < kTendonCount; ++i) names[i] = joints[i].name;
+  return names;
 }
 
 }  // namespace limb_sim

@@ -6,9 +6,11 @@
 
 #include "limb_description.hpp"
 #include "limb_sim_parameters.hpp"
+#include "limb_sim_reconfigure.hpp"
 #include "limb_state_conversions.hpp"
 #include "rod_markers.hpp"
 #include "sensor_outputs.hpp"
+#include "tendon_joint_state.hpp"
 
 #include "kt_cosserat_sim/forward_solver.hpp"
 
@@ -69,13 +71,18 @@ class LimbSimNode::Impl {
     mount_header.stamp = ros::Time::now();
     mount_header.frame_id = params_.world_frame;
     static_broadcaster_.sendTransform(toTransform(description_.world_T_base, mount_header, params_.base_frame));
+    // The tendon joints' links at their origins (no excursion is modelled), so that a RobotModel finds every link.
+    mount_header.frame_id = params_.base_frame;
+    for (const TendonJoint& joint : tendon_joints_) {
+      static_broadcaster_.sendTransform(toTransform(joint.base_T_link, mount_header, joint.link));
+    }
+    if (params_.joint_states) joint_state_pub_ = nh.advertise<sensor_msgs::JointState>("joint_states", 10);
 
     publishState();
     publishMarkers();
     command_sub_ = nh.subscribe("kt/tendon_command", 10, &Impl::onCommand, this, ros::TransportHints().tcpNoDelay());
-    if (params_.publish_rate > 0.0) {
-      timer_ = nh.createTimer(ros::Duration(1.0 / params_.publish_rate), &Impl::onTimer, this);
-    }
+    // Stopped at rate 0; the live parameters start, stop and retime it.
+    timer_ = nh.createTimer(republishPeriod(), &Impl::onTimer, this, false, params_.publish_rate > 0.0);
     startSensorOutputs(nh);
     const Eigen::Vector3d tip = shape_.tipPosition();
     ROS_INFO(
@@ -191,11 +198,7 @@ class LimbSimNode::Impl {
 
   // The tensions applied now (the last accepted command, as in kt/limb_state), stamped now.
   void onTendonTimer(const ros::TimerEvent&) {
-    sensor_msgs::JointState msg;
-    msg.header.stamp = ros::Time::now();
-    msg.name = {"tendon1", "tendon2", "tendon3", "tendon4"};
-    msg.effort.assign(attempt_.tensions.data(), attempt_.tensions.data() + kTendonCount);
-    tendon_pub_.publish(msg);
+    tendon_pub_.publish(toJointState(tendon_names_, attempt_.tensions, ros::Time::now()));
   }
 
   // State, tip pose and the tip's tf, all stamped now: they describe the limb as it currently is.
@@ -208,6 +211,7 @@ class LimbSimNode::Impl {
     state_pub_.publish(state);
     tip_pub_.publish(toTipPose(*state));
     broadcaster_.sendTransform(toTransform(toIsometry(state->tip_pose), header, params_.tip_frame));
+    if (joint_state_pub_) joint_state_pub_.publish(toJointState(tendon_names_, attempt_.tensions, header.stamp));
   }
 
   // Markers only change with the shape; the topic is latched. Stamp zero: rviz uses the latest transform.
@@ -240,8 +244,10 @@ class LimbSimNode::Impl {
   std::unique_ptr<ForwardSolver> solver_;
   RodSolution shape_;    // the last good (converged) shape
   RodSolution attempt_;  // the solve of the last accepted command: tensions, converged, iterations, residual, message
+  std::vector<TendonJoint> tendon_joints_;  // the URDF's, in tendon order; empty without tendon joints
+  std::array<std::string, kTendonCount> tendon_names_;
 
-  ros::Publisher state_pub_, tip_pub_, marker_pub_;
+  ros::Publisher state_pub_, tip_pub_, marker_pub_, joint_state_pub_;
   ros::Subscriber command_sub_;
   ros::Timer timer_;
 

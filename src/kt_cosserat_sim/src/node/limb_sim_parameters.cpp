@@ -68,7 +68,9 @@ std::string toYaml(const LimbSimParameters& p) {
       << ", " << yamlNumber(p.mocap.marker_offset.z()) << "]\n"
       << "tendon_states:\n"
       << "  enabled: " << (p.tendon_states.enabled ? "true" : "false") << "\n"
-      << "  rate: " << yamlNumber(p.tendon_states.rate) << "\n";
+      << "  rate: " << yamlNumber(p.tendon_states.rate) << "\n"
+      << "joint_states:\n"
+      << "  enabled: " << (p.joint_states ? "true" : "false") << "\n";
   return out.str();
 }
 
@@ -181,6 +183,7 @@ LimbSimParameters loadFromROS(const ros::NodeHandle& private_nh) {
   p.mocap.marker_offset = Eigen::Vector3d(marker_offset[0], marker_offset[1], marker_offset[2]);
   r.get("tendon_states/enabled", p.tendon_states.enabled);
   r.get("tendon_states/rate", p.tendon_states.rate);
+  r.get("joint_states/enabled", p.joint_states);
 
   r.requireDictionaries();
   for (const std::string& key : r.unknownKeys()) {

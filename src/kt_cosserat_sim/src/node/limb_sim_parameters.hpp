@@ -26,6 +26,8 @@ struct LimbSimParameters {
   // Sensor-like outputs of the real-limb path (kt/mocap/tip, kt/tendon_states; sensor_outputs.hpp), off by default.
   MocapOptions mocap;
   TendonStateOptions tendon_states;
+  // joint_states (sensor_msgs/JointState): the URDF's tendon joints, effort = the applied tensions, with every state.
+  bool joint_states = true;
 
   // Describes the first problem found, or nothing when the set is usable (the library's validate() included).
   std::optional<std::string> validate() const;

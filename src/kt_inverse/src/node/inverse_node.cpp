@@ -45,6 +45,7 @@
 #include "reach_tip_server.hpp"
 #include "sequence_gaps.hpp"
 #include "solve_tip_adapter.hpp"
+#include "tendon_joint_state.hpp"
 #include "waypoint_executor.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
@@ -116,6 +117,10 @@ class InverseNode::Impl {
     // Latched: a command is a set-point, and a limb that connects after it was published (at start-up, the first
     // goal can beat the limb's connection) must still receive it.
     command_pub_ = nh.advertise<kt_msgs::TendonForces>("kt/tendon_command", 10, true);
+    // The commands again as the URDF's tendon joints (effort = tension), for the tools that plot joints.
+    tendon_names_ = kt_cosserat_sim::limb_sim::tendonNames(kt_cosserat_sim::limb_sim::readTendonJoints(
+        nh, params_.base_frame, params_.model.geometry.tendon_angle, "kt_inverse_node"));
+    command_joints_pub_ = nh.advertise<sensor_msgs::JointState>("kt/tendon_command_joint_states", 10, true);
     marker_pub_ = nh.advertise<visualization_msgs::MarkerArray>("kt/ik_markers", 1, true);
     ik_result_pub_ = nh.advertise<kt_msgs::IkResult>("kt/ik_result", 100);
     diagnostics_pub_ = nh.advertise<diagnostic_msgs::DiagnosticArray>("/diagnostics", 10);
@@ -429,6 +434,8 @@ class InverseNode::Impl {
       const auto elapsed = std::chrono::steady_clock::now() - command.waypoint.received;
       latency_.add(std::chrono::duration<double, std::micro>(elapsed).count());
     }
+    command_joints_pub_.publish(
+        kt_cosserat_sim::limb_sim::toJointState(tendon_names_, command.tension, msg->header.stamp));
     goal_ = command.waypoint.target;
     markers_changed_ = true;
   }
@@ -567,6 +574,8 @@ class InverseNode::Impl {
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;
   ros::Publisher command_pub_, marker_pub_, diagnostics_pub_, ik_result_pub_;
+  ros::Publisher command_joints_pub_;        // kt/tendon_command_joint_states
+  std::array<std::string, 4> tendon_names_;  // their JointState names (the URDF's tendon joints)
   ros::Subscriber goal_sub_, path_sub_, state_sub_;
   ros::ServiceServer reset_srv_;
   std::unique_ptr<ReachTipServer> reach_tip_;
