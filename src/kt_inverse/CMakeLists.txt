@@ -193,7 +193,7 @@ add_dependencies(kt_inverse_node_adapter ${catkin_EXPORTED_TARGETS})
 # position-independent for the nodelet library.
 add_library(kt_inverse_solve_tip STATIC src/node/solve_tip_service.cpp)
 target_include_directories(kt_inverse_solve_tip PUBLIC src/node)
-target_link_libraries(kt_inverse_solve_tip PUBLIC kt_inverse_executor kt_inverse_refiner)
+target_link_libraries(kt_inverse_solve_tip PUBLIC kt_inverse_executor kt_inverse_refiner kt_limb_file)
 add_library(kt_inverse_solve_tip_adapter STATIC src/node/solve_tip_adapter.cpp)
 target_link_libraries(kt_inverse_solve_tip_adapter PUBLIC kt_inverse_solve_tip kt_inverse_node_adapter)
 add_dependencies(kt_inverse_solve_tip_adapter ${catkin_EXPORTED_TARGETS})

@@ -328,7 +328,8 @@ struct TipRefiner::Solver {
   Deadline deadline;
 
   std::optional<Vector3d> tip(const Vector4d& T) {
-    if (deadline && std::chrono::steady_clock::now() >= *deadline) throw DeadlinePassed("the refiner's deadline passed");
+    if (deadline && std::chrono::steady_clock::now() >= *deadline)
+      throw DeadlinePassed("the refiner's deadline passed");
     ++solves;
     const kt_cosserat_sim::RodSolution rod = forward->solve(T);
     if (!rod.converged || rod.p.empty()) {

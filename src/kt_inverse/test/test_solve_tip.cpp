@@ -165,6 +165,26 @@ TEST(SolveTip, TheRedundancyOptionPicksAmongTheTensionsThatReach) {
   EXPECT_LT((again.tension - node_default.tension).norm(), 1e-6);
 }
 
+TEST(SolveTip, TheIkModelTheNodePlansOnNowIsTheOneSolved) {
+  const LimbModel model = limbModel();
+  LimbModel refit = model;
+  refit.material.youngs_modulus *= 1.2;
+  TipSolver solver = makeSolver(model);
+  Limb limb(model), stiff(refit);
+  const Eigen::Vector3d target = stiff.apply(Eigen::Vector4d(2, 6, 1, 3));
+  LimbSnapshot snapshot;
+  snapshot.model = refit;
+  const TipAnswer on_refit = solver.solve(seeded(target), snapshot);
+  ASSERT_EQ(on_refit.status, TipStatus::kReached) << on_refit.message;
+  EXPECT_LT((stiff.apply(on_refit.tension) - target).norm(), 1e-5);
+  // The tips of a stiffer limb lie off the configured model's (thin) reachable set.
+  snapshot.model = model;
+  const TipAnswer on_model = solver.solve(seeded(target), snapshot);
+  EXPECT_EQ(on_model.status, TipStatus::kUnreachable) << on_model.message;
+  EXPECT_GT(on_model.nearest_distance, 1e-4);
+  EXPECT_LT((limb.apply(on_model.tension) - on_model.model_tip).norm(), 1e-6);
+}
+
 TEST(SolveTip, UnderFrictionTheSeedChangesTheAnswerAndEachPlanReachesTheTargetFromItsSeed) {
   const LimbModel model = limbModel(0.2);
   TipSolver solver = makeSolver(model);

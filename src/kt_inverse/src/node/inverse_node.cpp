@@ -299,7 +299,10 @@ class InverseNode::Impl {
     } else {
       LimbSnapshot limb;
       limb.measured = executor_.latestMeasurement();
-      if (closed_loop_) limb.friction = closed_loop_->frictionState();
+      if (closed_loop_) {
+        limb.friction = closed_loop_->frictionState();
+        limb.model = closed_loop_->model();
+      }
       const Eigen::Vector3d base_target(target.x, target.y, target.z);
       res = tipResponse(tip_solver_->solve(tipQuery(req, base_target, params_.refiner), limb));
     }

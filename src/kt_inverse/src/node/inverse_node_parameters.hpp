@@ -6,8 +6,8 @@
 #include "model_limb_check.hpp"
 #include "waypoint_executor.hpp"
 
-#include "kt_inverse/model_config.hpp"
 #include "kt_inverse/maneuver_planner.hpp"
+#include "kt_inverse/model_config.hpp"
 #include "kt_inverse/tip_refiner.hpp"
 
 #include "kt_cosserat_sim/ros_parameter_reader.hpp"

@@ -1,5 +1,7 @@
 #include "solve_tip_service.hpp"
 
+#include "kt_cosserat_sim/limb_file.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -61,6 +63,13 @@ ManeuverPlanner& TipSolver::planner(const RefinerOptions& options) {
   return *other_planner_;
 }
 
+void TipSolver::useModel(const kt_cosserat_sim::LimbModel& model) {
+  if (kt_cosserat_sim::compareLimbModels(model, model_).empty()) return;
+  default_planner_ = ManeuverPlanner(model, solver_, refiner_, maneuvers_);
+  other_planner_.reset();
+  model_ = model;
+}
+
 TipAnswer TipSolver::solve(const TipQuery& query, const LimbSnapshot& limb) {
   if (!query.target.allFinite()) return refusal(TipStatus::kRejected, "the target is not finite");
   if (!(query.timeout >= 0.0) || !std::isfinite(query.timeout)) {
@@ -83,9 +92,10 @@ TipAnswer TipSolver::solve(const TipQuery& query, const LimbSnapshot& limb) {
   }
   ManeuverPlanner* chosen = nullptr;
   try {
+    if (limb.model) useModel(*limb.model);
     chosen = &planner(options);
   } catch (const std::invalid_argument& e) {
-    return refusal(TipStatus::kRejected, std::string("redundancy: ") + e.what());
+    return refusal(TipStatus::kFailed, std::string("the IK model's planner: ") + e.what());
   }
   const auto start = std::chrono::steady_clock::now();
   const Deadline deadline = query.timeout > 0.0

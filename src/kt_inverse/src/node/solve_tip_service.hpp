@@ -2,7 +2,8 @@
 // an approach maneuver under tendon friction) that put the IK model's tip on a target, planned as the node plans a
 // goal's first command (the learned model's guess refined by a ManeuverPlanner on the same limb model, refiner and
 // maneuver options and tension box), from a seed state, without commanding anything. TipSolver owns its own learned
-// model and planner: a query leaves the node's model history, friction state and queue as they were.
+// model and planner: a query leaves the node's model history, friction state and queue as they were. The IK model is
+// the one the node plans on at the query (LimbSnapshot::model: its online refit, closed_loop_ik.hpp, included).
 //
 // The state the query starts from:
 // - a seed (TipQuery::seed): the limb holds those tensions, pulled on from rest (its friction state is the one that
@@ -39,10 +40,13 @@ struct TipQuery {
   double timeout = 0.0;                              // s, the most the solve may take; 0: no limit
 };
 
-/// What the node knows of the limb, for a query without a seed.
+/// What the node knows of the limb: its measured state and friction state for a query without a seed, and the IK
+/// model it plans on now.
 struct LimbSnapshot {
   std::optional<Measurement> measured;                     // the latest measured limb state
   std::optional<kt_cosserat_sim::FrictionState> friction;  // the IK model's friction state the node carries
+  /// ClosedLoopIk::model(): the configured IK model, or its online refit (same tension box); unset: the solver's.
+  std::optional<kt_cosserat_sim::LimbModel> model;
 };
 
 /// The numbers are kt_msgs/SolveTip's status codes.
@@ -78,6 +82,8 @@ class TipSolver {
  private:
   // The planner of `options`: the default one, or one made for another redundancy (kept until another is asked).
   ManeuverPlanner& planner(const RefinerOptions& options);
+  // The planners made again for `model` when it is another than model_.
+  void useModel(const kt_cosserat_sim::LimbModel& model);
   TipAnswer plan(ManeuverPlanner& planner, const TipQuery& query, const LimbSnapshot& limb);
 
   std::unique_ptr<TensionPredictor> guess_;
