@@ -2,6 +2,8 @@
      to the limb out. No player, no rviz.
      Topics: kt/goal (geometry_msgs/PointStamped), kt/goal_path (nav_msgs/Path) in; kt/tendon_command,
      kt/ik_result (kt_msgs/IkResult), kt/ik_markers, /diagnostics out; service kt_inverse_node/reset (std_srvs/Trigger).
+     The tendons as joints (sensor_msgs/JointState, the URDF's tendon joints): joint_states (applied tensions, the
+     limb) and kt/tendon_command_joint_states (commanded, the inverse node).
      The limb: `limb` (a limb file, kt_cosserat_sim/docs/limb_file.md) is the IK model's (kt_inverse_node ~model/)
      and the simulated limb's; `sim_limb` gives the simulated limb another one (a model mismatch).
      A model folder of kt_make_model (kt_inverse/docs/pipeline.md): model_dir:=DIR runs DIR/model.ktw with its

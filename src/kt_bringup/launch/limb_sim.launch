@@ -1,6 +1,7 @@
 <!-- The simulated limb: loads the URDF as robot_description and the limb's parameters, starts limb_sim_node.
      Topics: kt/tendon_command (in, kt_msgs/TendonForces), kt/limb_state (kt_msgs/LimbState), kt/tip_pose
-     (geometry_msgs/PoseStamped), kt/markers (visualization_msgs/MarkerArray), tf world -> limb_base -> limb_tip.
+     (geometry_msgs/PoseStamped), kt/markers (visualization_msgs/MarkerArray), joint_states (sensor_msgs/JointState:
+     the URDF's tendon joints, effort = applied tension), tf world -> limb_base -> limb_tip.
      Parameters: the limb file `limb` (model and solver; kt_cosserat_sim/docs/limb_file.md) as the text ~limb_yaml,
      then the node's own `config` (rate, markers, sensor-like outputs) into the node's private namespace; the frames
      from the arguments. One limb of several: limb_name:=left names its frames left/limb_base, left/limb_tip (the
