@@ -219,7 +219,11 @@ TEST(SolveTip, APassedTimeoutFailsAndTheSolverAnswersNormallyAfterIt) {
   EXPECT_EQ(timed_out.status, TipStatus::kFailed);
   EXPECT_NE(timed_out.message.find("timeout"), std::string::npos) << timed_out.message;
   EXPECT_TRUE(timed_out.plan.empty());
-  // A timeout that does not pass changes nothing: the answer of a fresh solver without one.
+  // A timeout that does not pass changes nothing: the answer of a fresh solver without one; one far beyond any
+  // clock's range is no limit.
+  query.timeout = 1e300;
+  const TipAnswer endless = solver.solve(query, LimbSnapshot{});
+  EXPECT_EQ(endless.status, TipStatus::kReached) << endless.message;
   query.timeout = 600.0;
   const TipAnswer in_time = solver.solve(query, LimbSnapshot{});
   TipSolver fresh = makeSolver(model);

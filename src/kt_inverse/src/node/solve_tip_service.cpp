@@ -12,6 +12,9 @@ namespace kt_inverse {
 namespace inverse_node {
 namespace {
 
+// s: a longer timeout is no limit (a deadline that far ahead would overflow steady_clock's nanoseconds).
+constexpr double kLongestTimeout = 1e6;
+
 std::unique_ptr<TensionPredictor> checked(std::unique_ptr<TensionPredictor> guess) {
   if (!guess) throw std::invalid_argument("TipSolver needs a learned model for its warm start");
   return guess;
@@ -98,7 +101,7 @@ TipAnswer TipSolver::solve(const TipQuery& query, const LimbSnapshot& limb) {
     return refusal(TipStatus::kFailed, std::string("the IK model's planner: ") + e.what());
   }
   const auto start = std::chrono::steady_clock::now();
-  const Deadline deadline = query.timeout > 0.0
+  const Deadline deadline = query.timeout > 0.0 && query.timeout < kLongestTimeout
                                 ? Deadline(start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
                                                        std::chrono::duration<double>(query.timeout)))
                                 : std::nullopt;

@@ -37,7 +37,7 @@ struct TipQuery {
   Eigen::Vector3d target = Eigen::Vector3d::Zero();  // m, in the base frame (the node applied its goal policy)
   std::string redundancy;                            // parseRedundancy's text; empty: the solver's refiner options
   std::optional<Eigen::Vector4d> seed;               // N, the tensions the limb holds (see the file comment)
-  double timeout = 0.0;                              // s, the most the solve may take; 0: no limit
+  double timeout = 0.0;                              // s, the most the solve may take; 0 (or >= 1e6): no limit
 };
 
 /// What the node knows of the limb: its measured state and friction state for a query without a seed, and the IK
