@@ -24,6 +24,10 @@
   <arg name="count" default="24" doc="points per pass (circle, figure_eight, random)"/>
   <arg name="loops" default="1" doc="passes over the trajectory; 0: forever"/>
   <arg name="timeout" default="300" doc="s after which the report is written and the demo fails (not with loops 0)"/>
+  <arg name="limb_name" default=""
+       doc="bringup.launch's limb_name: the tf prefix of the limb's frames (the goals' and the picture's frame follow); run the demo in a namespace of that name"/>
+  <arg name="base_xyz" default="0 0 0" doc="bringup.launch's base_xyz: m, the limb's mount moved by this in world"/>
+  <arg name="base" value="$(eval limb_name + '/limb_base' if limb_name else 'limb_base')"/>
 
   <include file="$(find kt_bringup)/launch/bringup.launch">
     <arg name="variant" value="$(arg variant)"/>
@@ -31,6 +35,8 @@
     <arg name="limb" value="$(arg limb)"/>
     <arg name="sim_limb" value="$(arg sim_limb)"/>
     <arg name="steps_per_waypoint" value="$(arg steps_per_waypoint)"/>
+    <arg name="limb_name" value="$(arg limb_name)"/>
+    <arg name="base_xyz" value="$(arg base_xyz)"/>
   </include>
 
   <node pkg="kt_bringup" type="waypoint_player" name="waypoint_player" output="screen">
@@ -40,6 +46,7 @@
     <param name="rate" value="$(arg rate)"/>
     <param name="count" value="$(arg count)"/>
     <param name="loops" value="$(arg loops)"/>
+    <param name="frame" value="$(arg base)"/>
   </node>
 
   <node pkg="kt_bringup" type="tracking_report_node" name="tracking_report" output="screen">
@@ -50,6 +57,7 @@
 
   <node if="$(arg use_snapshot)" pkg="kt_bringup" type="marker_snapshot_node" name="marker_snapshot" output="screen">
     <param name="output" value="$(arg snapshot)"/>
+    <param name="frame" value="$(arg base)"/>
   </node>
 
   <include if="$(arg use_rviz)" file="$(find kt_bringup)/launch/rviz.launch"/>
