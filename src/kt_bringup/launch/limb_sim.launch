@@ -24,7 +24,6 @@
   <arg name="world_frame" default="world" doc="the URDF's root link: the world frame the limbs share (never prefixed)"/>
   <arg name="base_frame" default="limb_base" doc="the URDF's link of the base section (tf: limb_name/base_frame)"/>
   <arg name="tip_frame" default="limb_tip" doc="the URDF's link of the tip (tf: limb_name/tip_frame)"/>
-  <arg name="tf_prefix" value="$(eval limb_name + '/' if limb_name else '')"/>
 
   <param name="robot_description"
          command="python3 $(find kt_bringup)/scripts/limb_urdf.py '$(arg urdf)' --prefix '$(arg limb_name)' --offset '$(arg base_xyz)'"/>
@@ -35,7 +34,7 @@
     <param name="limb_yaml" type="str" textfile="$(arg limb)"/>
     <rosparam command="load" file="$(arg config)"/>
     <param name="world_frame" value="$(arg world_frame)"/>
-    <param name="base_frame" value="$(arg tf_prefix)$(arg base_frame)"/>
-    <param name="tip_frame" value="$(arg tf_prefix)$(arg tip_frame)"/>
+    <param name="base_frame" value="$(eval limb_name + '/' + base_frame if limb_name else base_frame)"/>
+    <param name="tip_frame" value="$(eval limb_name + '/' + tip_frame if limb_name else tip_frame)"/>
   </node>
 </launch>
