@@ -8,12 +8,17 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp kt_msgs geometry_msgs visualization_msgs tf2_ros tf2_msgs sensor_msgs)
+find_package(catkin REQUIRED COMPONENTS roscpp kt_msgs geometry_msgs visualization_msgs tf2_ros tf2_msgs sensor_msgs
+             diagnostic_msgs dynamic_reconfigure)
 find_package(Eigen3 REQUIRED)
 
 # The Python package kt_cosserat_sim (setup.py, python/): output_file, how the Python tools (make_calibration_samples
 # here, kt_inverse's kt_make_model) write files, with kt_output_file's rules (docs/tools.md).
 catkin_python_setup()
+
+# limb_sim_node's live parameters (cfg/LimbSim.cfg -> kt_cosserat_sim/LimbSimConfig.h, limb_sim_reconfigure.hpp);
+# after catkin_python_setup, before catkin_package (dynamic_reconfigure's rule).
+generate_dynamic_reconfigure_options(cfg/LimbSim.cfg)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -118,6 +123,7 @@ add_library(kt_limb_sim_adapter STATIC
   src/node/limb_state_conversions.cpp
   src/node/rod_markers.cpp
   src/node/sensor_outputs.cpp
+  src/node/limb_sim_live_settings.cpp
   src/node/tendon_joint_state.cpp
 )
 target_include_directories(kt_limb_sim_adapter PUBLIC src/node ${catkin_INCLUDE_DIRS} ${urdfdom_INCLUDE_DIRS})
@@ -126,7 +132,8 @@ target_link_libraries(kt_limb_sim_adapter PUBLIC kt_cosserat_model kt_limb_file 
 add_dependencies(kt_limb_sim_adapter ${catkin_EXPORTED_TARGETS})
 
 # kt_limb_sim_node_core: the node's ROS side (limb_sim_node.hpp), shared by the executable and the nodelet.
-add_library(kt_limb_sim_node_core STATIC src/node/limb_sim_node.cpp)
+add_library(kt_limb_sim_node_core STATIC src/node/limb_sim_node.cpp src/node/limb_sim_reconfigure.cpp)
+add_dependencies(kt_limb_sim_node_core ${PROJECT_NAME}_gencfg)
 target_link_libraries(kt_limb_sim_node_core PUBLIC kt_limb_sim_adapter)
 add_executable(limb_sim_node src/node/limb_sim_main.cpp)
 target_link_libraries(limb_sim_node kt_limb_sim_node_core)

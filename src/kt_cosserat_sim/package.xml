@@ -32,6 +32,9 @@
   <!-- the nodelets (nodelet_plugins.xml); rospack finds their plugin file through the dependency on nodelet -->
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
+  <!-- the live parameters (cfg/LimbSim.cfg) and their /diagnostics status -->
+  <depend>dynamic_reconfigure</depend>
+  <depend>diagnostic_msgs</depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
   <export>
