@@ -9,11 +9,11 @@
 
 #include <kt_cosserat_sim/LimbSimConfig.h>
 
-#include <boost/thread/recursive_mutex.hpp>
 #include <dynamic_reconfigure/server.h>
 #include <ros/node_handle.h>
 #include <ros/publisher.h>
 #include <ros/timer.h>
+#include <boost/thread/recursive_mutex.hpp>
 
 #include <cstdint>
 #include <functional>
@@ -40,7 +40,7 @@ class LimbSimReconfigure {
   bool refused_ = false;  // the last request was refused
   ros::Publisher diagnostics_pub_;
   ros::Timer diagnostics_timer_;
-  boost::recursive_mutex mutex_;  // the server's: updateConfig() must not run during an update
+  boost::recursive_mutex mutex_;                       // the server's: updateConfig() must not run during an update
   dynamic_reconfigure::Server<LimbSimConfig> server_;  // after the members its callback uses
 };
 

@@ -41,6 +41,8 @@
 #include "ik_markers.hpp"
 #include "ik_result.hpp"
 #include "inverse_node_parameters.hpp"
+#include "inverse_node_reconfigure.hpp"
+#include "live_inverse_model.hpp"
 #include "reach_tip_action.hpp"
 #include "reach_tip_server.hpp"
 #include "sequence_gaps.hpp"
@@ -109,10 +111,11 @@ class InverseNode::Impl {
  public:
   Impl(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const InverseNodeParameters& params)
       : params_(params),
-        executor_(makeInverseModel(params, closed_loop_, limb_check_), params.executorOptions(),
+        executor_(makeInverseModel(params, live_, limb_check_), params.executorOptions(),
                   [this] { return closed_loop_ ? closed_loop_->pending() : 0; },
-                  [this](const Waypoint& waypoint) { applyRedundancy(waypoint); }),
+                  [this](const Waypoint& waypoint) { startWaypoint(waypoint); }),
         tf_listener_(tf_buffer_) {
+    closed_loop_ = live_->closedLoop();
     node_name_ = private_nh.getNamespace();
     // Latched: a command is a set-point, and a limb that connects after it was published (at start-up, the first
     // goal can beat the limb's connection) must still receive it.
@@ -148,9 +151,36 @@ class InverseNode::Impl {
     else
       ROS_WARN("kt_inverse_node: %s", limb_check_.message.c_str());
     model_limb_status_ = modelLimbStatus();
+    reconfigure_ = std::make_unique<InverseNodeReconfigure>(
+        private_nh, params_, [this](const InverseNodeParameters& next) { return acceptLiveParameters(next); });
   }
 
  private:
+  // A set of live parameters (dynamic_reconfigure, inverse_node_reconfigure.hpp): the node's values at once
+  // (/diagnostics), the model's and the executor's from the next waypoint on (startWaypoint).
+  std::optional<std::string> acceptLiveParameters(const InverseNodeParameters& next) {
+    try {
+      live_->stage(next);
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    params_ = next;
+    live_staged_ = true;
+    return std::nullopt;
+  }
+
+  // Before each waypoint's first step.
+  void startWaypoint(const Waypoint& waypoint) {
+    if (live_staged_) {
+      live_staged_ = false;
+      executor_.setStepOptions(params_.steps_per_waypoint, params_.tolerance);
+      live_->apply();
+      closed_loop_ = live_->closedLoop();
+      goal_redundancy_set_ = false;  // the model applied has the node's
+    }
+    applyRedundancy(waypoint);
+  }
+
   // An action goal's own redundancy objective for its waypoint; the node's again for the next waypoint without one.
   void applyRedundancy(const Waypoint& waypoint) {
     const bool own = goal_refiner_ && waypoint.request == goal_refiner_request_;
@@ -534,6 +564,10 @@ class InverseNode::Impl {
         keyValue("last_rejection", last_rejection_.empty() ? "none" : last_rejection_),
         keyValue("last_model_failure", last_model_failure_.empty() ? "none" : last_model_failure_),
         keyValue("refine", params_.refine ? redundancyName(params_.refiner) : "off"),
+        keyValue("tolerance", number(params_.tolerance)),
+        keyValue("feedback_gain", number(params_.feedback.gain)),
+        keyValue("feedback_max_step", number(params_.feedback.max_step)),
+        keyValue("last_reconfigure", reconfigure_->last()),
         keyValue("model_limb", modelLimbSummary()),
         keyValue("last_goal_result",
                  last_result_ ? (last_result_->message.empty() ? "reached" : last_result_->message) : "none yet"),
@@ -571,7 +605,9 @@ class InverseNode::Impl {
   static std::int64_t nowNs() { return static_cast<std::int64_t>(ros::Time::now().toNSec()); }
 
   InverseNodeParameters params_;
-  ClosedLoopIk* closed_loop_ = nullptr;  // inside executor_ when ~refine is on (set by its initialiser)
+  LiveInverseModel* live_ = nullptr;     // inside executor_ (set by its initialiser)
+  ClosedLoopIk* closed_loop_ = nullptr;  // live_'s when ~refine is on
+  bool live_staged_ = false;             // live parameters wait for the next waypoint
   ModelLimbCheck limb_check_;            // set by executor_'s initialiser
   WaypointExecutor executor_;
   tf2_ros::Buffer tf_buffer_;
@@ -589,6 +625,7 @@ class InverseNode::Impl {
   ros::ServiceServer solve_tip_srv_;
   ros::Timer diagnostics_timer_, marker_timer_;
   diagnostic_msgs::DiagnosticStatus model_limb_status_;
+  std::unique_ptr<InverseNodeReconfigure> reconfigure_;  // the live parameters' server
   std::string node_name_;  // resolved (a nodelet's own name), the prefix of the diagnostics' names
 
   LatencyStats latency_;

@@ -8,9 +8,9 @@
 
 #include <kt_inverse/InverseNodeConfig.h>
 
-#include <boost/thread/recursive_mutex.hpp>
 #include <dynamic_reconfigure/server.h>
 #include <ros/node_handle.h>
+#include <boost/thread/recursive_mutex.hpp>
 
 #include <cstdint>
 #include <functional>
@@ -37,7 +37,7 @@ class InverseNodeReconfigure {
   InverseNodeParameters current_;
   Accept accept_;
   std::string last_ = "none";
-  boost::recursive_mutex mutex_;  // the server's: updateConfig() must not run during an update
+  boost::recursive_mutex mutex_;                           // the server's: updateConfig() must not run during an update
   dynamic_reconfigure::Server<InverseNodeConfig> server_;  // after the members its callback uses
 };
 
