@@ -212,6 +212,35 @@ TEST(WaypointExecutorLive, StepOptionsChangeWhileItRunsAndAreChecked) {
   EXPECT_EQ(commands, 3);
 }
 
+// The node sets new steps and tolerance as the next waypoint starts, before it reports the one that ended: that one's
+// result must still name the tolerance it was judged by.
+TEST(WaypointExecutorLive, AnEndedWaypointCarriesTheToleranceItWasJudgedBy) {
+  int steps = 0, starts = 0;
+  WaypointExecutor* self = nullptr;
+  ExecutorOptions options;
+  options.tolerance = 0.5;  // the first answer is within it
+  WaypointExecutor executor(std::make_unique<CountingModel>(steps), options, {}, [&](const Waypoint&) {
+    if (++starts == 2) self->setStepOptions(1, 0.001);
+  });
+  self = &executor;
+  Measurement m;
+  m.tip = Eigen::Vector3d(0.6, 0, 0);
+  m.stamp_ns = 1;
+  executor.onMeasurement(m, 1);
+  Waypoint a, b;
+  a.target = kGoal;
+  b.target = kGoal + Eigen::Vector3d(0.01, 0, 0);
+  const auto first = executor.addWaypoints({a, b}, 10);
+  ASSERT_TRUE(first && first->command);
+  m.tension = first->command->tension;
+  m.stamp_ns = 11;
+  const WaypointExecutor::Result result = executor.onMeasurement(m, 11);
+  ASSERT_TRUE(result.ended);
+  EXPECT_TRUE(result.command) << "the second waypoint started";
+  EXPECT_EQ(executor.options().tolerance, 0.001);
+  EXPECT_EQ(executor.toleranceOf(*result.ended), 0.5);
+}
+
 }  // namespace
 }  // namespace inverse_node
 }  // namespace kt_inverse

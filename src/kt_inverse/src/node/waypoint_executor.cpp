@@ -106,6 +106,9 @@ WaypointExecutor::Result WaypointExecutor::onMeasurement(const Measurement& m, s
     result.finished_error = error;
     result.finished_tip = latest_->tip;
     result.ended = *active_;
+    // The tolerance it was judged by: the next waypoint may start with another (setStepOptions) before the caller
+    // reports this one.
+    result.ended->tolerance = toleranceOf(*active_);
     result.ended_steps = steps_done_;
     active_.reset();
   }
