@@ -193,6 +193,10 @@ if(CATKIN_ENABLE_TESTING)
     add_dependencies(tests test_bringup_nodelet)
   endif()
   add_rostest(test/nodelet/bringup_nodelet.test DEPENDENCIES test_bringup_nodelet kt_inverse_nodelets kt_limb_sim_nodelet)
+  # bringup_nodelet.launch against bringup.launch and limb_sim.launch: the same arguments and parameters (offline).
+  catkin_run_tests_target("pyunit" test_nodelet_launch "pyunit-test_nodelet_launch.xml"
+    COMMAND "${PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test/nodelet/test_nodelet_launch.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pyunit-test_nodelet_launch.xml"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 endif()
 
 # ---- sensor inputs of a real limb ----
