@@ -9,7 +9,7 @@ endif()
 add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS roscpp kt_msgs geometry_msgs nav_msgs visualization_msgs diagnostic_msgs
-             std_srvs tf2_ros tf2_geometry_msgs actionlib)
+             std_srvs tf2_ros tf2_geometry_msgs sensor_msgs actionlib)
 find_package(Eigen3 REQUIRED)
 
 catkin_package(
