@@ -1,10 +1,11 @@
-// kt_inverse_node's ReachTip action server (actionlib's SimpleActionServer on the node's callback queue, no thread of
-// its own): it accepts every goal at once, numbers it (a request tag of the waypoint executor) and hands it to the
-// node; a new goal or a cancel first preempts the running goal through the node, which ends its waypoint and
-// answers with finish(). The rules of what the goals do are the node's (inverse_node.cpp, inverse_node.md).
+// kt_inverse_node's ReachTip action server (actionlib's ActionServer on the node's callback queue, no thread of its
+// own): every goal that arrives is accepted in arrival order (none is dropped by its stamp, as SimpleActionServer
+// would for clients with skewed clocks), numbered (a request tag of the waypoint executor) and handed to the node; a
+// new goal or a cancel first preempts the running goal through the node, which ends its waypoint and answers with
+// finish(). The rules of what the goals do are the node's (inverse_node.cpp, inverse_node.md).
 #pragma once
 
-#include <actionlib/server/simple_action_server.h>
+#include <actionlib/server/action_server.h>
 #include <kt_msgs/IkResult.h>
 #include <kt_msgs/ReachTipAction.h>
 #include <ros/node_handle.h>
@@ -36,12 +37,16 @@ class ReachTipServer {
   void finish(std::uint64_t request, const kt_msgs::IkResult& result);
 
  private:
-  void onGoal();
-  void onPreempt();
+  using Server = actionlib::ActionServer<kt_msgs::ReachTipAction>;
+  void onGoal(Server::GoalHandle goal);
+  void onCancel(Server::GoalHandle goal);
+  // Preempts the running goal through the node; answers it here if the node did not.
+  void preemptRunning(const std::string& why);
 
-  actionlib::SimpleActionServer<kt_msgs::ReachTipAction> server_;
+  Server server_;
   Start start_;
   Preempt preempt_;
+  Server::GoalHandle current_;
   std::uint64_t active_ = 0, last_ = 0;
 };
 
