@@ -68,7 +68,9 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("~end_delay = " + std::to_string(end_delay) + " s must be in [0, 3600]");
     }
     if (bag.empty()) throw std::invalid_argument("~bag (the bag file to play) is not set");
-    if (!std::filesystem::is_regular_file(bag)) throw std::invalid_argument(bag + ": no such bag file");
+    if (!std::filesystem::exists(bag)) throw std::invalid_argument(bag + ": no such bag file");
+    // A FIFO or a device would block rosbag or never end.
+    if (!std::filesystem::is_regular_file(bag)) throw std::invalid_argument(bag + ": not a regular file");
     kt_cosserat_sim::bag::checkBagFile(bag);
   } catch (const std::exception& e) {
     ROS_FATAL("play_to_end: %s", e.what());
