@@ -1,8 +1,8 @@
 // kt_inverse_node's ReachTip action server (actionlib's ActionServer on the node's callback queue, no thread of its
-// own): every goal that arrives is accepted in arrival order (none is dropped by its stamp, as SimpleActionServer
-// would for clients with skewed clocks), numbered (a request tag of the waypoint executor) and handed to the node; a
-// new goal or a cancel first preempts the running goal through the node, which ends its waypoint and answers with
-// finish(). The rules of what the goals do are the node's (inverse_node.cpp, inverse_node.md).
+// own): every goal that arrives is accepted in arrival order (SimpleActionServer recalls, without a result, a goal
+// stamped before one it has, which concurrent clients hit), numbered (a request tag of the waypoint executor) and
+// handed to the node; a new goal or a cancel first preempts the running goal through the node, which ends its waypoint
+// and answers with finish(). The rules of what the goals do are the node's (inverse_node.cpp, inverse_node.md).
 #pragma once
 
 #include <actionlib/server/action_server.h>
