@@ -224,7 +224,6 @@ class InverseNode::Impl {
     handle(executor_.cancel(request, nowNs()), why);
   }
 
-
   void onGoal(const ros::MessageEvent<const geometry_msgs::PointStamped>& event) {
     const auto received = std::chrono::steady_clock::now();
     const geometry_msgs::PointStamped::ConstPtr& msg = event.getMessage();
@@ -617,12 +616,12 @@ class InverseNode::Impl {
   std::array<std::string, 4> tendon_names_;  // their JointState names (the URDF's tendon joints)
   ros::Subscriber goal_sub_, path_sub_, state_sub_;
   ros::ServiceServer reset_srv_;
+  std::unique_ptr<TipSolver> tip_solver_;  // kt/solve_tip's own learned model and planner
+  ros::ServiceServer solve_tip_srv_;
   std::unique_ptr<ReachTipServer> reach_tip_;
   std::optional<RefinerOptions> goal_refiner_;  // the redundancy objective of action goal goal_refiner_request_
   std::uint64_t goal_refiner_request_ = 0;
   bool goal_redundancy_set_ = false;  // the model has an action goal's redundancy objective, not the node's
-  std::unique_ptr<TipSolver> tip_solver_;  // kt/solve_tip's own learned model and planner
-  ros::ServiceServer solve_tip_srv_;
   ros::Timer diagnostics_timer_, marker_timer_;
   diagnostic_msgs::DiagnosticStatus model_limb_status_;
   std::unique_ptr<InverseNodeReconfigure> reconfigure_;  // the live parameters' server
