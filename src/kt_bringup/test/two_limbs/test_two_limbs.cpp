@@ -24,6 +24,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <functional>
 #include <map>
 #include <memory>
@@ -350,6 +351,35 @@ TEST(TwoLimbs, AClickedPointIsAGoalOfItsNamespacesLimb) {
   EXPECT_LT((toEigen(result->goal) - goal).norm(), 1e-9);
   EXPECT_FALSE(harness->right.hasResultFor(stamp));
   EXPECT_FALSE(harness->right.commandedFor(stamp));
+}
+
+// Clicks the limb cannot follow go through the same goal policy: a point on the floor grid under the limb (1 m
+// below its base) is driven to the nearest reachable tip and reported UNREACHABLE, a NaN point is refused (never
+// REACHED), and the next good click is still reached.
+TEST(TwoLimbs, ClickedPointsTheLimbCannotFollowAreAnsweredAndTheNextOneIsReached) {
+  ASSERT_TRUE(harness->waitForBoth());
+  Limb& left = harness->left;
+  const std::optional<Eigen::Isometry3d> world_T_left = harness->pose("world", "left/limb_base");
+  ASSERT_TRUE(world_T_left);
+  const Eigen::Vector3d floor(world_T_left->translation().x(), world_T_left->translation().y(), 0.0);
+  const std::optional<kt_msgs::IkResult> on_floor = left.resultFor(left.send(floor, "world", /*clicked=*/true));
+  ASSERT_TRUE(on_floor) << "no left/kt/ik_result for a clicked point on the floor";
+  EXPECT_EQ(on_floor->status, kt_msgs::IkResult::UNREACHABLE) << on_floor->message;
+  EXPECT_FALSE(on_floor->reachable);
+  EXPECT_GT(on_floor->nearest_distance, 0.1);
+
+  const ros::Time nan_stamp = left.send(Eigen::Vector3d(std::nan(""), 0.0, 0.0), "world", /*clicked=*/true);
+  const std::optional<kt_msgs::IkResult> nan_result = left.resultFor(nan_stamp, ros::Duration(2.0));
+  // A refused goal is answered by a REJECTED result or by none (the goal policy's log and diagnostics): never more.
+  if (nan_result) {
+    EXPECT_EQ(nan_result->status, kt_msgs::IkResult::REJECTED) << nan_result->message;
+  }
+  EXPECT_FALSE(left.commandedFor(nan_stamp));
+
+  const Eigen::Vector3d goal = reachableTip({2, 0, 0, 3});
+  const std::optional<kt_msgs::IkResult> result = left.resultFor(left.send(*world_T_left * goal, "world", true));
+  ASSERT_TRUE(result) << "no left/kt/ik_result for the good click after the bad ones";
+  EXPECT_EQ(result->status, kt_msgs::IkResult::REACHED) << result->message;
 }
 
 }  // namespace
