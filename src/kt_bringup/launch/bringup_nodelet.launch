@@ -35,7 +35,6 @@
   <arg name="base_frame" default="limb_base" doc="the URDF's link of the base section (tf: limb_name/base_frame)"/>
   <arg name="tip_frame" default="limb_tip" doc="the URDF's link of the tip (tf: limb_name/tip_frame)"/>
 
-  <arg name="tf_prefix" value="$(eval limb_name + '/' if limb_name else '')"/>
 
   <node pkg="nodelet" type="nodelet" name="kt_nodelet_manager" args="manager" output="screen"
         required="$(arg required)" respawn="$(arg respawn)"/>
@@ -48,8 +47,8 @@
     <param name="limb_yaml" type="str" textfile="$(arg sim_limb)"/>
     <rosparam command="load" file="$(arg sim_config)"/>
     <param name="world_frame" value="$(arg world_frame)"/>
-    <param name="base_frame" value="$(arg tf_prefix)$(arg base_frame)"/>
-    <param name="tip_frame" value="$(arg tf_prefix)$(arg tip_frame)"/>
+    <param name="base_frame" value="$(eval limb_name + '/' + base_frame if limb_name else base_frame)"/>
+    <param name="tip_frame" value="$(eval limb_name + '/' + tip_frame if limb_name else tip_frame)"/>
   </node>
 
   <!-- bringup.launch's kt_inverse_node parameters -->
