@@ -175,6 +175,9 @@ LimbSimParameters loadFromROS(const ros::NodeHandle& private_nh) {
   r.get("mocap/enabled", p.mocap.enabled);
   r.get("mocap/rate", p.mocap.rate);
   r.get("mocap/noise_std", p.mocap.noise_std);
+  // The live parameters' server (cfg/LimbSim.cfg) names it mocap_noise_std; a restarted node reads mocap/noise_std,
+  // which the server keeps in step.
+  r.expect("mocap_noise_std");
   r.get("mocap/delay", p.mocap.delay);
   r.get("mocap/seed", p.mocap.seed);
   r.get("mocap/frame", p.mocap.frame);
