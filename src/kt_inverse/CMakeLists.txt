@@ -9,8 +9,11 @@ endif()
 add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS roscpp kt_msgs geometry_msgs nav_msgs visualization_msgs diagnostic_msgs
-             std_srvs tf2_ros tf2_geometry_msgs sensor_msgs actionlib)
+             std_srvs tf2_ros tf2_geometry_msgs sensor_msgs dynamic_reconfigure actionlib)
 find_package(Eigen3 REQUIRED)
+
+# kt_inverse_node's live parameters (cfg/InverseNode.cfg -> kt_inverse/InverseNodeConfig.h, inverse_node_reconfigure.hpp).
+generate_dynamic_reconfigure_options(cfg/InverseNode.cfg)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -35,7 +38,8 @@ add_library(kt_inverse_runtime
 )
 target_include_directories(kt_inverse_runtime PUBLIC include ${EIGEN3_INCLUDE_DIRS})
 # writeWeights goes through kt_cosserat_sim's file writer (tools/output_file.hpp), as every tool's output does.
-target_link_libraries(kt_inverse_runtime PRIVATE kt_output_file)
+find_package(ZLIB REQUIRED)  # zlib1g-dev: the weights file's CRC-32
+target_link_libraries(kt_inverse_runtime PRIVATE kt_output_file ZLIB::ZLIB)
 # The shipped trained models (models/*.ktw, see models/README.md); $KT_INVERSE_MODEL_DIR overrides at run time.
 target_compile_definitions(kt_inverse_runtime PRIVATE KT_INVERSE_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models")
 
@@ -175,11 +179,13 @@ target_include_directories(kt_inverse_executor PUBLIC src/node)
 target_link_libraries(kt_inverse_executor PUBLIC kt_inverse_runtime)
 # kt_inverse_closed_loop: the node's refined inverse kinematics with closed-loop correction (closed_loop_ik.hpp:
 # the learned guess refined by TipRefiner, then ClosedLoopCorrector's steps from the measured tip); ROS-free.
-add_library(kt_inverse_closed_loop STATIC src/node/closed_loop_corrector.cpp src/node/closed_loop_ik.cpp)
+add_library(kt_inverse_closed_loop STATIC src/node/closed_loop_corrector.cpp src/node/closed_loop_ik.cpp
+            src/node/model_adaptation.cpp)
 target_include_directories(kt_inverse_closed_loop PUBLIC src/node)
-target_link_libraries(kt_inverse_closed_loop PUBLIC kt_inverse_runtime kt_inverse_refiner)
+# model_adaptation.cpp refits the IK model with kt_cosserat_sim's calibration (Ceres).
+target_link_libraries(kt_inverse_closed_loop PUBLIC kt_inverse_runtime kt_inverse_refiner PRIVATE kt_calibration)
 add_library(kt_inverse_node_adapter STATIC src/node/inverse_node_parameters.cpp src/node/ik_markers.cpp
-            src/node/ik_result.cpp src/node/reach_tip_action.cpp)
+            src/node/ik_result.cpp src/node/reach_tip_action.cpp src/node/live_inverse_model.cpp src/node/inverse_node_live_settings.cpp)
 # kt_inverse_model_limb: the model file's limb against the IK model (model_limb_check.hpp); ROS-free.
 add_library(kt_inverse_model_limb STATIC src/node/model_limb_check.cpp)
 target_include_directories(kt_inverse_model_limb PUBLIC src/node)
@@ -199,7 +205,9 @@ target_link_libraries(kt_inverse_solve_tip_adapter PUBLIC kt_inverse_solve_tip k
 add_dependencies(kt_inverse_solve_tip_adapter ${catkin_EXPORTED_TARGETS})
 set_target_properties(kt_inverse_solve_tip kt_inverse_solve_tip_adapter PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # kt_inverse_node_core: the node's ROS side (inverse_node.hpp), shared by the executable and the nodelet.
-add_library(kt_inverse_node_core STATIC src/node/inverse_node.cpp src/node/reach_tip_server.cpp)
+add_library(kt_inverse_node_core STATIC src/node/inverse_node.cpp src/node/inverse_node_reconfigure.cpp
+            src/node/reach_tip_server.cpp)
+add_dependencies(kt_inverse_node_core ${PROJECT_NAME}_gencfg)
 target_link_libraries(kt_inverse_node_core PUBLIC kt_inverse_node_adapter)
 target_link_libraries(kt_inverse_node_core PUBLIC kt_inverse_solve_tip_adapter)
 add_executable(kt_inverse_node src/node/inverse_node_main.cpp)
@@ -297,13 +305,26 @@ if(CATKIN_ENABLE_TESTING)
   if(TARGET tests)
     add_dependencies(tests test_ik_result)
   endif()
+  # Live parameters (dynamic_reconfigure's Python client, test/ros/test_inverse_node_live_parameters.py): the server
+  # starts from the loaded values; steps_per_waypoint 1 -> 3 seen in kt/ik_result.steps, /diagnostics and rosparam;
+  # a pretension above max_tension refused and logged; refine switched off and on.
+  add_rostest(test/ros/inverse_node_live_parameters.test DEPENDENCIES kt_inverse_node limb_sim_node)
   # The model trained for another limb than the IK model's: the "model limb" WARN, goals still reached.
-  # A hysteretic limb (tendon friction 0.2 with E x1.2): goals of other histories, approach maneuvers.
+  # Hysteretic limbs (tendon friction 0.2 with E x1.2; 0.3): goals of other histories, approach maneuvers, the refit.
   # A limb with tendon friction and no model: the shipped model trained for it (model_file on /diagnostics).
   foreach(test_file inverse_node_mismatch_stiff inverse_node_mismatch_soft inverse_node_ik_result
-                    inverse_node_model_limb inverse_node_friction_stiff inverse_node_friction_default)
+                    inverse_node_model_limb inverse_node_friction_stiff inverse_node_friction_mu03
+                    inverse_node_friction_default)
     add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_ik_result limb_sim_node)
   endforeach()
+  # kt/solve_tip under rostest: answers on the IK model, rejections, the timeout; the limb never moves.
+  add_executable(test_solve_tip EXCLUDE_FROM_ALL test/ros/test_solve_tip.cpp)
+  target_link_libraries(test_solve_tip kt_cosserat_model kt_rostest_support)
+  add_dependencies(test_solve_tip ${catkin_EXPORTED_TARGETS})
+  if(TARGET tests)
+    add_dependencies(tests test_solve_tip)
+  endif()
+  add_rostest(test/ros/inverse_node_solve_tip.test DEPENDENCIES kt_inverse_node test_solve_tip limb_sim_node)
   # The ReachTip action (kt/reach_tip): reached with feedback, unreachable, preempted (a newer goal, kt/goal),
   # cancelled, refused goals, a goal's own redundancy, goals before the first limb state; kt_reach's exit status.
   add_executable(test_reach_tip EXCLUDE_FROM_ALL test/ros/test_reach_tip.cpp)
@@ -317,14 +338,6 @@ if(CATKIN_ENABLE_TESTING)
   foreach(test_file reach_tip reach_tip_no_state)
     add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_reach_tip limb_sim_node kt_reach)
   endforeach()
-  # kt/solve_tip under rostest: answers on the IK model, rejections, the timeout; the limb never moves.
-  add_executable(test_solve_tip EXCLUDE_FROM_ALL test/ros/test_solve_tip.cpp)
-  target_link_libraries(test_solve_tip kt_cosserat_model kt_rostest_support)
-  add_dependencies(test_solve_tip ${catkin_EXPORTED_TARGETS})
-  if(TARGET tests)
-    add_dependencies(tests test_solve_tip)
-  endif()
-  add_rostest(test/ros/inverse_node_solve_tip.test DEPENDENCIES kt_inverse_node test_solve_tip limb_sim_node)
 endif()
 
 # ---- benchmarks ----

@@ -28,15 +28,17 @@
   <depend>std_srvs</depend>
   <depend>tf2_ros</depend>
   <depend>tf2_geometry_msgs</depend>
-  <!-- kt/tendon_command_joint_states -->
-  <depend>sensor_msgs</depend>
   <!-- kt_inverse_node's ReachTip action server and kt_reach -->
   <depend>actionlib</depend>
+  <!-- kt/tendon_command_joint_states -->
+  <depend>sensor_msgs</depend>
   <!-- kt_inverse_refiner and the tools build on its model library; test_train runs its kt_dataset -->
   <depend>kt_cosserat_sim</depend>
   <!-- the nodelets (nodelet_plugins.xml); rospack finds their plugin file through the dependency on nodelet -->
   <depend>nodelet</depend>
   <depend>pluginlib</depend>
+  <!-- the live parameters (cfg/InverseNode.cfg) -->
+  <depend>dynamic_reconfigure</depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
   <export>

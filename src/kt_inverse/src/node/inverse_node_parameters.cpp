@@ -58,7 +58,7 @@ ManeuverOptions InverseNodeParameters::maneuverOptions() const {
   return o;
 }
 
-std::optional<std::string> InverseNodeParameters::validate() const {
+std::optional<std::string> InverseNodeParameters::validateValues() const {
   if (steps_per_waypoint < 1) {
     return "steps_per_waypoint = " + std::to_string(steps_per_waypoint) + " must be at least 1";
   }
@@ -104,11 +104,17 @@ std::optional<std::string> InverseNodeParameters::validate() const {
   if (auto problem = kt_cosserat_sim::validate(model)) return "IK model (~model/): " + *problem;
   if (auto problem = kt_cosserat_sim::validate(solver)) return "IK model solver (~model/solver): " + *problem;
   if (auto problem = kt_inverse::validate(refiner, max_tension)) return "refinement: " + *problem;
+  if (auto problem = inverse_node::validate(adaptation)) return "feedback/adapt_samples: " + *problem;
   try {
     ClosedLoopCorrector check(feedback, max_tension);
   } catch (const std::invalid_argument& e) {
     return e.what();
   }
+  return std::nullopt;
+}
+
+std::optional<std::string> InverseNodeParameters::validate() const {
+  if (auto problem = validateValues()) return problem;
   std::string path;
   try {
     path = modelPath();

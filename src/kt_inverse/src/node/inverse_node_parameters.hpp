@@ -3,6 +3,7 @@
 #pragma once
 
 #include "closed_loop_corrector.hpp"
+#include "model_adaptation.hpp"
 #include "model_limb_check.hpp"
 #include "waypoint_executor.hpp"
 
@@ -47,6 +48,9 @@ struct InverseNodeParameters {
   bool refine = true;
   RefinerOptions refiner;
   FeedbackOptions feedback;
+  // With tendon friction: the IK model refitted online to the limb from the commands and measured tips
+  // (model_adaptation.hpp; ~feedback/adapt, ~feedback/adapt_samples).
+  AdaptationOptions adaptation;
   // With tendon friction: approach maneuvers (several commands per goal, ManeuverPlanner); off where intermediate
   // motion is not allowed (every goal then gets single commands).
   bool maneuvers = true;
@@ -66,6 +70,8 @@ struct InverseNodeParameters {
   ManeuverOptions maneuverOptions() const;
   /// Describes the first problem found (the model file unreadable included), or nothing when the set is usable.
   std::optional<std::string> validate() const;
+  /// validate() without the model file (it is not read): the check of a set changed while the node runs.
+  std::optional<std::string> validateValues() const;
 };
 
 /// With model_file empty and an IK model (`model`) with tendon friction, sets model_file to the shipped model of
