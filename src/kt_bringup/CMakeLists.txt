@@ -238,6 +238,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/real_limb/real_limb.test DEPENDENCIES limb_state_assembler test_real_limb)
   # The same with the marker off the tip (tip_offset) and the mocap pose in limb_base.
   add_rostest(test/real_limb/real_limb_offset.test DEPENDENCIES limb_state_assembler test_real_limb)
+  # A hysteretic limb (tendon friction 0.2, E x1.2) on the same path: goals of other histories within 1 mm.
+  add_rostest(test/real_limb/real_limb_friction.test DEPENDENCIES limb_state_assembler test_real_limb)
   # The assembler alone: TendonForces tensions, tips through tf2 with an offset, no tips -> no state and a WARN.
   add_executable(test_assembler_node EXCLUDE_FROM_ALL test/sensors/test_assembler_node.cpp)
   target_include_directories(test_assembler_node PRIVATE ${catkin_INCLUDE_DIRS})
