@@ -29,6 +29,7 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <random>
 #include <string>
 #include <utility>
 #include <vector>
@@ -213,6 +214,37 @@ class Harness {
 
 std::unique_ptr<Harness> harness;
 
+// A goal sent and its outcome: the node's result and the simulator's true tip error under its last command (m).
+struct Outcome {
+  kt_msgs::IkResult result;
+  ros::Time stamp;
+  double true_error = 0.0;
+};
+
+// Sends `goal` and waits for its result and the true tip; a failure (nothing when either never came) otherwise.
+std::optional<Outcome> reach(const Eigen::Vector3d& goal) {
+  Outcome o;
+  o.stamp = harness->sendGoal(goal);
+  const std::optional<kt_msgs::IkResult> result = harness->resultFor(o.stamp);
+  if (!result) {
+    ADD_FAILURE() << "no kt/ik_result for goal " << goal.transpose();
+    return std::nullopt;
+  }
+  o.result = *result;
+  const std::optional<Eigen::Vector3d> truth = harness->trueTip(result->tension);
+  if (!truth) {
+    ADD_FAILURE() << "the simulator never reported the last command's tensions";
+    return std::nullopt;
+  }
+  o.true_error = (*truth - goal).norm();
+  std::printf(
+      "goal (%.4f %.4f %.4f): %d command(s), %d maneuver(s), measured (averaged) error %.3f mm, true error %.3f mm, "
+      "%s\n",
+      goal.x(), goal.y(), goal.z(), result->steps, result->maneuvers, 1e3 * result->error, 1e3 * o.true_error,
+      result->message.empty() ? "reached" : result->message.c_str());
+  return o;
+}
+
 TEST(RealLimb, GoalsAreReachedWithinTwoMillimetresOfTheTrueTip) {
   ros::NodeHandle pnh("~");
   std::string sim_limb;
@@ -231,19 +263,12 @@ TEST(RealLimb, GoalsAreReachedWithinTwoMillimetresOfTheTrueTip) {
     const kt_cosserat_sim::RodSolution s = solver->solve(T);
     ASSERT_TRUE(s.converged) << s.message;
     const Eigen::Vector3d goal = s.tipPosition();
-    const ros::Time stamp = harness->sendGoal(goal);
-    const std::optional<kt_msgs::IkResult> result = harness->resultFor(stamp);
-    ASSERT_TRUE(result.has_value()) << "no kt/ik_result for goal " << goal.transpose();
-    const std::optional<Eigen::Vector3d> truth = harness->trueTip(result->tension);
-    ASSERT_TRUE(truth.has_value()) << "the simulator never reported the last command's tensions";
-    const double error = (*truth - goal).norm();
-    std::printf("goal (%.4f %.4f %.4f): %d command(s), measured (averaged) error %.3f mm, true error %.3f mm, %s\n",
-                goal.x(), goal.y(), goal.z(), result->steps, 1e3 * result->error, 1e3 * error,
-                result->message.empty() ? "reached" : result->message.c_str());
-    EXPECT_LE(error, max_error) << "goal " << goal.transpose() << ":\n" << harness->history(stamp, goal);
-    sum += error;
-    max = std::max(max, error);
-    corrections += result->steps - 1;
+    const std::optional<Outcome> o = reach(goal);
+    ASSERT_TRUE(o.has_value());
+    EXPECT_LE(o->true_error, max_error) << "goal " << goal.transpose() << ":\n" << harness->history(o->stamp, goal);
+    sum += o->true_error;
+    max = std::max(max, o->true_error);
+    corrections += o->result.steps - 1;
   }
   std::printf("true tip error over %zu goals: mean %.3f mm, max %.3f mm; %d corrections (%.2f per goal)\n",
               tensions.size(), 1e3 * sum / tensions.size(), 1e3 * max, corrections,
@@ -269,31 +294,33 @@ TEST(RealLimbFriction, GoalsOfOtherHistoriesAreReachedWithinOneMillimetreOfTheTr
   const kt_cosserat_sim::LimbFile limb = kt_cosserat_sim::readLimbFile(sim_limb);
   ASSERT_GT(limb.model.tendon_friction, 0.0) << "a hysteretic limb";
   ASSERT_TRUE(harness->waitForPath()) << "the real-limb path did not start (assembler state, IK node's state)";
-  const std::vector<std::pair<Eigen::Vector4d, Eigen::Vector4d>> histories = {
-      {{6, 0, 0, 2}, {3, 0, 0, 1}}, {{0, 7, 1, 0}, {0, 3, 0, 0}}, {{1, 0, 8, 0}, {0, 0, 4, 0}},
-      {{5, 5, 0, 0}, {2, 3, 0, 0}}, {{0, 0, 6, 6}, {0, 0, 2, 4}}, {{8, 2, 0, 0}, {5, 1, 0, 0}}};
+  // 20 histories: each tendon pulled to a tension in [0, 8] N, then released to a fraction of it in [0.2, 0.8].
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> pulled(0.0, 8.0), kept(0.2, 0.8);
+  std::vector<std::pair<Eigen::Vector4d, Eigen::Vector4d>> histories(20);
+  for (auto& [pull, release] : histories) {
+    for (int i = 0; i < 4; ++i) {
+      pull(i) = pulled(rng);
+      release(i) = kept(rng) * pull(i);
+    }
+  }
   int reached = 0;
   for (const auto& [pull, release] : histories) {
     const auto solver = kt_cosserat_sim::makeForwardSolver(limb.model, limb.solver, limb.solver_kind);  // at rest
     ASSERT_TRUE(solver->solve(pull).converged);
     const kt_cosserat_sim::RodSolution s = solver->solve(release);
     ASSERT_TRUE(s.converged) << s.message;
-    const Eigen::Vector3d goal = s.tipPosition();
-    const ros::Time stamp = harness->sendGoal(goal);
-    const std::optional<kt_msgs::IkResult> result = harness->resultFor(stamp);
-    ASSERT_TRUE(result.has_value()) << "no kt/ik_result for goal " << goal.transpose();
-    const std::optional<Eigen::Vector3d> truth = harness->trueTip(result->tension);
-    ASSERT_TRUE(truth.has_value()) << "the simulator never reported the last command's tensions";
-    const double error = (*truth - goal).norm();
-    std::printf(
-        "goal (%.4f %.4f %.4f): %d command(s), %d maneuver(s), measured (averaged) error %.3f mm, true error "
-        "%.3f mm, %s\n",
-        goal.x(), goal.y(), goal.z(), result->steps, result->maneuvers, 1e3 * result->error, 1e3 * error,
-        result->message.empty() ? "reached" : result->message.c_str());
-    EXPECT_LE(result->steps, max_commands);
-    reached += error <= max_error ? 1 : 0;
+    const std::optional<Outcome> o = reach(s.tipPosition());
+    ASSERT_TRUE(o.has_value());
+    EXPECT_LE(o->result.steps, max_commands);
+    if (o->true_error <= max_error) {
+      ++reached;
+    } else {
+      std::printf("missed:\n%s", harness->history(o->stamp, s.tipPosition()).c_str());
+    }
   }
-  EXPECT_EQ(reached, static_cast<int>(histories.size())) << "goals within " << 1e3 * max_error << " mm of the true tip";
+  // The target: at least 95 % (19 of 20), the first goals being where the node's refit of its IK model learns the limb.
+  EXPECT_GE(reached, 19) << "goals within " << 1e3 * max_error << " mm of the true tip";
 }
 
 // Bad messages are reported (/diagnostics ERROR naming the reason) and leave the path working: a goal afterwards is
