@@ -475,6 +475,7 @@ ManeuverPlanner::ManeuverPlanner(ManeuverPlanner&&) noexcept = default;
 ManeuverPlanner& ManeuverPlanner::operator=(ManeuverPlanner&&) noexcept = default;
 
 TipRefiner& ManeuverPlanner::refiner() { return impl_->full; }
+const TipRefiner& ManeuverPlanner::refiner() const { return impl_->full; }
 
 void ManeuverPlanner::setRedundancy(Redundancy redundancy, double pretension) {
   impl_->full.setRedundancy(redundancy, pretension);  // validates first: a refused set changes nothing

@@ -85,6 +85,7 @@ class ManeuverPlanner {
 
   const ManeuverOptions& options() const { return options_; }
   TipRefiner& refiner();
+  const TipRefiner& refiner() const;
   /// TipRefiner::setRedundancy on every refiner of the planner.
   void setRedundancy(Redundancy redundancy, double pretension);
 

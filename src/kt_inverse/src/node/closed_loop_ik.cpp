@@ -34,9 +34,8 @@ ClosedLoopIk::ClosedLoopIk(std::unique_ptr<TensionPredictor> guess, const kt_cos
       refiner_options_(refiner),
       maneuver_options_(maneuvers),
       planner_(model, solver, refiner, maneuvers),
-      refiner_(&planner_.refiner()),
       adaptation_(model, solver, adaptation),
-      corrector_(feedback, refiner_->maxTension()),
+      corrector_(feedback, planner_.refiner().maxTension()),
       friction_on_(model.tendon_friction > 0.0),
       max_commands_(checkedCommands(max_commands)) {}
 
@@ -51,7 +50,6 @@ void ClosedLoopIk::reset() {
     adapted_ = false;
     model_ = configured_model_;
     planner_ = ManeuverPlanner(model_, solver_, refiner_options_, maneuver_options_);
-    refiner_ = &planner_.refiner();
   }
 }
 
@@ -77,7 +75,7 @@ Eigen::Vector4d ClosedLoopIk::predict(const Eigen::Vector3d& r, const Eigen::Vec
 }
 
 IkStep ClosedLoopIk::first(const Eigen::Vector3d& r, const Eigen::Vector4d& T, const Eigen::Vector3d& r_d) {
-  const double max_tension = refiner_->maxTension();
+  const double max_tension = refiner().maxTension();
   const Eigen::Vector4d guess = clampTensions(guess_->predict(r, T, r_d), max_tension);
   const Eigen::Vector4d previous = last_ ? last_->tensions : clampTensions(T, max_tension);
   pending_.clear();
@@ -111,7 +109,7 @@ void ClosedLoopIk::queue(const RefineResult& plan) {
 IkStep ClosedLoopIk::sendPending(IkStep step) {
   const Eigen::Vector4d T = pending_.front();
   kt_cosserat_sim::FrictionState after;
-  const std::optional<Eigen::Vector3d> tip = refiner_->tip(T, friction_, &after);
+  const std::optional<Eigen::Vector3d> tip = refiner().tip(T, friction_, &after);
   if (!tip) throw std::runtime_error("the IK model could not be solved for a command of the plan");
   // Only now: a throw above leaves the plan, the state and the goal as they were.
   pending_.pop_front();
@@ -134,13 +132,13 @@ IkStep ClosedLoopIk::correction(const Eigen::Vector3d& r) {
   }
   step.tensions = corrector_.correct(r);
   kt_cosserat_sim::FrictionState after;
-  const std::optional<Eigen::Vector3d> tip = refiner_->tip(step.tensions, friction_, &after);
+  const std::optional<Eigen::Vector3d> tip = refiner().tip(step.tensions, friction_, &after);
   if (!tip) throw std::runtime_error("the IK model could not be solved for the corrected command");
   friction_ = after;
   step.model_tip = *tip;
   const double distance = (*tip - step.goal).norm();
   step.nearest_distance = std::min(step.nearest_distance, distance);
-  step.reachable = step.reachable || withinReach(refiner_->options(), distance);
+  step.reachable = step.reachable || withinReach(refiner().options(), distance);
   return step;
 }
 
@@ -151,12 +149,12 @@ TipJacobian ClosedLoopIk::modelJacobian(const Eigen::Vector4d& at, const Eigen::
     // bound of the box.
     const int tendon = at(pair) >= at(pair + 2) ? pair : pair + 2;
     const double sign = tendon == pair ? 1.0 : -1.0;  // d(T_i - T_{i+2}) / dT_tendon
-    const double step = at(tendon) + kJacobianStep <= refiner_->maxTension() ? kJacobianStep : -kJacobianStep;
+    const double step = at(tendon) + kJacobianStep <= refiner().maxTension() ? kJacobianStep : -kJacobianStep;
     Eigen::Vector4d T = at;
     T(tendon) += step;
     // From the state the command left (friction_, whose base tensions are `at`): with friction, the response to
     // pulling the tendon on (one-sided: releasing it first only slides it near the base, tip_refiner.cpp).
-    const std::optional<Eigen::Vector3d> moved = refiner_->tip(T, friction_);
+    const std::optional<Eigen::Vector3d> moved = refiner().tip(T, friction_);
     if (!moved) throw std::runtime_error("the IK model could not be solved for its tip Jacobian");
     J.col(pair) = sign * (*moved - tip) / step;
   }
@@ -180,7 +178,6 @@ void ClosedLoopIk::adapt(IkStep& step) {
   model_ = refit->model;
   adapted_ = true;
   planner_ = std::move(planner);
-  refiner_ = &planner_.refiner();
   friction_ = state;
   step.model_tip = *tip;
   secant_ = Eigen::Matrix3d::Identity();
@@ -207,11 +204,11 @@ IkStep ClosedLoopIk::frictionCorrection(const Eigen::Vector3d& r) {
   const int sent = step.corrections + 1;
   // A single command from the state the limb is in first; when its model tip cannot come close to the target
   // (the stuck profiles bound what one command reaches), an approach maneuver, if the goal has the commands left.
-  const RefineResult single = refiner_->refine(target, step.tensions, step.tensions, friction_);
+  const RefineResult single = refiner().refine(target, step.tensions, step.tensions, friction_);
   if (single.status == RefineStatus::kSolverFailed) {
     throw std::runtime_error("the IK model could not be solved for a correction: " + single.message);
   }
-  if (!(withinReach(refiner_->options(), single.distance) || single.distance <= kSingleCommandMiss * error)) {
+  if (!(withinReach(refiner().options(), single.distance) || single.distance <= kSingleCommandMiss * error)) {
     const RefineResult plan = planner_.plan(target, step.tensions, step.tensions, friction_);
     if (plan.status != RefineStatus::kSolverFailed && plan.reachable && sent + plan.commands() <= max_commands_) {
       step.maneuvers += plan.maneuver() ? 1 : 0;
@@ -224,10 +221,10 @@ IkStep ClosedLoopIk::frictionCorrection(const Eigen::Vector3d& r) {
 }
 
 Eigen::Vector2d ClosedLoopIk::coContraction(const Eigen::Vector4d& T) const {
-  const RefinerOptions& o = refiner_->options();
+  const RefinerOptions& o = refiner().options();
   switch (o.redundancy) {
     case Redundancy::kMinTension: return Eigen::Vector2d::Zero();
-    case Redundancy::kPretension: return Eigen::Vector2d::Constant(std::min(o.pretension, refiner_->maxTension()));
+    case Redundancy::kPretension: return Eigen::Vector2d::Constant(std::min(o.pretension, refiner().maxTension()));
     case Redundancy::kMinChange: break;
   }
   return Eigen::Vector2d(std::min(T(0), T(2)), std::min(T(1), T(3)));

@@ -127,6 +127,9 @@ class ClosedLoopIk : public TensionPredictor {
   // Replaces the IK model by its refit to the record (nothing when there is none): the planner and the friction state
   // follow, and the goal's offset estimate starts again; the last command's tip on the new model goes into `step`.
   void adapt(IkStep& step);
+  // planner_'s refiner (the planner is replaced by a refit).
+  TipRefiner& refiner() { return planner_.refiner(); }
+  const TipRefiner& refiner() const { return planner_.refiner(); }
 
   kt_cosserat_sim::LimbModel model_;  // the IK model in use (configured_model_ or its refit)
   kt_cosserat_sim::LimbModel configured_model_;
@@ -135,7 +138,6 @@ class ClosedLoopIk : public TensionPredictor {
   RefinerOptions refiner_options_;  // with the redundancy of setRedundancy
   ManeuverOptions maneuver_options_;
   ManeuverPlanner planner_;  // TipRefiner's answers without friction
-  TipRefiner* refiner_;      // planner_'s
   ModelAdaptation adaptation_;
   ClosedLoopCorrector corrector_;
   bool friction_on_;  // the IK model has tendon friction
