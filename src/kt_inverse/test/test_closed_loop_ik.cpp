@@ -209,6 +209,43 @@ TEST(ClosedLoopIk, WithFrictionTheIkModelCarriesTheStateOfItsCommands) {
 // to the limb on the way (ModelAdaptation), so that from the second goal on a goal takes its one plan; without the
 // refit (adaptation off) the goal-by-goal offset correction misses some of them within the commands. The full
 // measurement is kt_inverse_closed_loop_bench (inverse_node.md).
+// Four goals of `limb_model` after other histories (friction_goals.hpp, seed 1), each driven as the executor drives
+// the IK until the tip is within 0.5 mm or the goal has used its 10 commands (a plan is sent whole); the errors after
+// each command are printed under `label`. Returns the goals reached and the maneuvers planned.
+struct Driven {
+  int reached = 0, maneuvers = 0;
+};
+Driven driveFourGoals(ClosedLoopIk& ik, const LimbModel& limb_model, const char* label) {
+  auto limb = kt_cosserat_sim::makeForwardSolver(limb_model, SolverOptions{});
+  test::FrictionGoals goals(limb_model, 1);
+  Eigen::Vector4d T = Eigen::Vector4d::Zero();
+  Eigen::Vector3d tip = limb->solve(T).tipPosition();
+  Driven driven;
+  for (int g = 0; g < 4; ++g) {
+    const Eigen::Vector3d goal = goals.next();
+    int sent = 0;
+    double error = 0.0;
+    std::printf("%s, goal %d: error after each command, mm:", label, g);
+    do {
+      const bool mid_plan = ik.pending() > 0;
+      T = ik.predict(tip, T, goal);
+      if (mid_plan || ik.pending() > 0) {
+        EXPECT_GT(ik.last()->maneuvers, 0) << "a plan of several commands";
+      }
+      tip = limb->solve(T).tipPosition();
+      error = (tip - goal).norm();
+      ++sent;
+      std::printf(" %.3f", 1e3 * error);
+    } while (error > 5e-4 && (sent < 10 || ik.pending() > 0));
+    std::printf("\n");
+    EXPECT_LE(sent, 10);
+    EXPECT_EQ(ik.last()->corrections, sent - 1);
+    driven.reached += error <= 5e-4 ? 1 : 0;
+    driven.maneuvers += ik.last()->maneuvers;
+  }
+  return driven;
+}
+
 TEST(ClosedLoopIk, HystereticLimbsReachTheirGoalsWithinHalfAMillimetreInTenCommands) {
   for (const bool stiff : {true, false}) {
     LimbModel model, limb_model;
@@ -217,35 +254,9 @@ TEST(ClosedLoopIk, HystereticLimbsReachTheirGoalsWithinHalfAMillimetreInTenComma
     if (stiff) limb_model.material.youngs_modulus *= 1.2;
     ClosedLoopIk ik(loadPredictor(shippedModelPath(ModelKind::kFfnn)), model, SolverOptions{}, RefinerOptions{},
                     FeedbackOptions{}, ManeuverOptions{}, 10);
-    auto limb = kt_cosserat_sim::makeForwardSolver(limb_model, SolverOptions{});
-    test::FrictionGoals goals(limb_model, 1);
-    Eigen::Vector4d T = Eigen::Vector4d::Zero();
-    Eigen::Vector3d tip = limb->solve(T).tipPosition();
-    int reached = 0, maneuvers = 0;
-    for (int g = 0; g < 4; ++g) {
-      const Eigen::Vector3d goal = goals.next();
-      int sent = 0;
-      double error = 0.0;
-      std::printf("%s, goal %d: error after each command, mm:", stiff ? "mu 0.2, E x1.2" : "mu 0.3", g);
-      do {
-        const bool mid_plan = ik.pending() > 0;
-        T = ik.predict(tip, T, goal);
-        if (mid_plan || ik.pending() > 0) {
-          EXPECT_GT(ik.last()->maneuvers, 0) << "a plan of several commands";
-        }
-        tip = limb->solve(T).tipPosition();
-        error = (tip - goal).norm();
-        ++sent;
-        std::printf(" %.3f", 1e3 * error);
-      } while (error > 5e-4 && (sent < 10 || ik.pending() > 0));
-      std::printf("\n");
-      EXPECT_LE(sent, 10);
-      EXPECT_EQ(ik.last()->corrections, sent - 1);
-      reached += error <= 5e-4 ? 1 : 0;
-      maneuvers += ik.last()->maneuvers;
-    }
-    EXPECT_EQ(reached, 4) << (stiff ? "E x1.2" : "mu 0.3");
-    EXPECT_GT(maneuvers, 0) << "these goals need approach maneuvers";
+    const Driven driven = driveFourGoals(ik, limb_model, stiff ? "mu 0.2, E x1.2" : "mu 0.3");
+    EXPECT_EQ(driven.reached, 4) << (stiff ? "E x1.2" : "mu 0.3");
+    EXPECT_GT(driven.maneuvers, 0) << "these goals need approach maneuvers";
     // The refit moved the IK model towards the limb's parameters.
     if (stiff) {
       EXPECT_NEAR(ik.model().material.youngs_modulus / limb_model.material.youngs_modulus, 1.0, 0.02);
@@ -268,24 +279,7 @@ TEST(ClosedLoopIk, WithoutTheRefitAHystereticLimbMissesGoals) {
   off.enabled = false;
   ClosedLoopIk ik(loadPredictor(shippedModelPath(ModelKind::kFfnn)), model, SolverOptions{}, RefinerOptions{},
                   FeedbackOptions{}, ManeuverOptions{}, 10, off);
-  auto limb = kt_cosserat_sim::makeForwardSolver(limb_model, SolverOptions{});
-  test::FrictionGoals goals(limb_model, 1);
-  Eigen::Vector4d T = Eigen::Vector4d::Zero();
-  Eigen::Vector3d tip = limb->solve(T).tipPosition();
-  int reached = 0;
-  for (int g = 0; g < 4; ++g) {
-    const Eigen::Vector3d goal = goals.next();
-    int sent = 0;
-    double error = 0.0;
-    do {
-      T = ik.predict(tip, T, goal);
-      tip = limb->solve(T).tipPosition();
-      error = (tip - goal).norm();
-      ++sent;
-    } while (error > 5e-4 && (sent < 10 || ik.pending() > 0));
-    reached += error <= 5e-4 ? 1 : 0;
-  }
-  EXPECT_LT(reached, 4);
+  EXPECT_LT(driveFourGoals(ik, limb_model, "mu 0.3, no refit").reached, 4);
   EXPECT_EQ(ik.model().tendon_friction, 0.2) << "no refit";
 }
 
