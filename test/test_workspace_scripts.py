@@ -14,6 +14,7 @@ import subprocess
 import sys
 import tempfile
 import unittest
+import xml.etree.ElementTree as ET
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 sys.path.insert(0, os.path.join(REPO, 'tools'))
@@ -122,6 +123,53 @@ class CiEntryPoint(unittest.TestCase):
         self.assertRegex(text, r'(?m)^exec bash tools/test\.sh\b')
         with open(os.path.join(REPO, 'README.md')) as f:
             self.assertIn('bash tools/test.sh', f.read())
+
+
+class IsolatedBuild(unittest.TestCase):
+    """tools/isolated_build.sh's arguments and JUnit file, without a build (a folder that is no install space)."""
+
+    SCRIPT = os.path.join(REPO, 'tools', 'isolated_build.sh')
+    STEPS = ['libraries', 'bringup_goal', 'kt_ik', 'kt_forward']
+
+    def setUp(self):
+        # Characters that XML must escape, in the path the failure messages quote.
+        self.dir = tempfile.mkdtemp(prefix='isolated_build_test.&<"\'>')
+        self.addCleanup(shutil.rmtree, self.dir)
+
+    def run_script(self, *args):
+        return subprocess.run(['bash', self.SCRIPT] + list(args), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                              universal_newlines=True, timeout=120)
+
+    def test_bad_arguments_are_refused_before_anything_is_done(self):
+        junit = os.path.join(self.dir, 'results.xml')
+        # Each with a --prefix where it can have one: a script that took the arguments would not start a build.
+        for args in (['--prefix', self.dir, '--bogus'], ['--prefix', self.dir, '--junit'], ['--prefix'],
+                     ['--prefix', ''], ['--prefix', self.dir, '--install'], ['--run', '--prefix', self.dir],
+                     ['--prefix', self.dir, '--junit', self.dir], ['--prefix', self.dir, '--junit', junit, 'extra']):
+            done = self.run_script(*args)
+            self.assertEqual(2, done.returncode, (args, done.stderr))
+            self.assertIn('isolated_build.sh: ', done.stderr, args)
+            self.assertEqual([], os.listdir(self.dir), args)
+
+    def test_junit_file_has_one_failed_testcase_per_step_that_could_not_run(self):
+        junit = os.path.join(self.dir, 'kt_soft_limb', 'isolated_install.xml')
+        done = self.run_script('--prefix', self.dir, '--junit', junit)
+        self.assertEqual(1, done.returncode, done.stderr)
+        self.assertIn('0 steps passed, 4 failed', done.stdout)
+        suite = ET.parse(junit).getroot()
+        self.assertEqual('testsuite', suite.tag)
+        self.assertEqual(('4', '4'), (suite.get('tests'), suite.get('failures')))
+        self.assertEqual(self.STEPS, [case.get('name') for case in suite.iter('testcase')])
+        for case in suite.iter('testcase'):
+            failure = case.find('failure')
+            self.assertIsNotNone(failure, case.get('name'))
+            self.assertIn('no %s/setup.bash: not an install space' % self.dir, failure.get('message'))
+
+    def test_test_command_runs_it_unless_switched_off(self):
+        with open(os.path.join(REPO, 'tools', 'test.sh')) as f:
+            text = f.read()
+        self.assertRegex(text, r'"\$\{KT_ISOLATED:-1\}" != 0')
+        self.assertRegex(text, r'tools/isolated_build\.sh" --run --junit "\$results/kt_soft_limb/isolated_install\.xml"')
 
 
 class Counting(unittest.TestCase):

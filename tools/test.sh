@@ -9,7 +9,9 @@
 # Environment: KT_TEST_JOBS (default 1) tests run at once; KT_TEST_TIMEOUT (default 900) seconds per test;
 # KT_TEST_REGEX, when set, runs only the ctest tests whose name matches (ctest -R); KT_SANITIZE=0 skips the sanitizer
 # build and fuzz runs (tools/sanitize.sh, build-asan/), which otherwise run after the tests and count with them
-# (they are skipped when KT_TEST_REGEX is set too).
+# (they are skipped when KT_TEST_REGEX is set too). KT_ISOLATED=0 skips the isolated per-package build and the run
+# from its install space (tools/isolated_build.sh --run, build-isolated/), which otherwise run after the tests and
+# count as the testcases of build/test_results/kt_soft_limb/isolated_install.xml (skipped with KT_TEST_REGEX too).
 set -euo pipefail
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -39,6 +41,11 @@ if [ -n "${KT_TEST_REGEX:-}" ]; then
 fi
 # ctest's verdict is only one input of the count below, which decides the exit status.
 ctest "${ctest_args[@]}" || true
+
+if [ -z "${KT_TEST_REGEX:-}" ] && [ "${KT_ISOLATED:-1}" != 0 ]; then
+  # Its failures are the testcases' of its JUnit file, not its exit status.
+  bash "$repo/tools/isolated_build.sh" --run --junit "$results/kt_soft_limb/isolated_install.xml" || true
+fi
 
 count_args=("$build" --ctest-junit "$build/ctest-junit.xml")
 if [ -n "${KT_TEST_REGEX:-}" ]; then
