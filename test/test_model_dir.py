@@ -20,7 +20,7 @@ import yaml
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 KT_MAKE_MODEL = os.path.join(REPO, 'src', 'kt_inverse', 'scripts', 'kt_make_model')
-LIMB_YAML = os.path.join(REPO, 'src', 'kt_bringup', 'config', 'limb.yaml')
+LIMB_YAML = os.path.join(REPO, 'src', 'kt_cosserat_sim', 'config', 'limb.yaml')
 STIFF_E = 87500.0
 DIAGNOSTIC_NAME = '/kt_inverse_node: inverse kinematics'
 MODEL_LIMB_DIAGNOSTIC = '/kt_inverse_node: model limb'

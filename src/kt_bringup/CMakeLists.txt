@@ -29,7 +29,7 @@ target_link_libraries(tendon_sequence_player kt_tendon_sequence kt_end_parent_la
 add_dependencies(tendon_sequence_player ${catkin_EXPORTED_TARGETS})
 
 install(TARGETS tendon_sequence_player RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY config launch urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY config launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
@@ -45,12 +45,6 @@ if(CATKIN_ENABLE_TESTING)
   # The launch files parse and name existing packages, nodes and files.
   roslaunch_add_file_check(launch)
 
-  # config/limb.yaml (the limb file) and config/limb_sim.yaml (the node's own keys) hold every parameter of
-  # limb_sim_node, each in one of them, at the library's default (Python unittest, offline;
-  # registered like the workspace's kt_add_pyunit, which this package cannot rely on when built alone).
-  catkin_run_tests_target("pyunit" test_limb_yaml "pyunit-test_limb_yaml.xml"
-    COMMAND "${PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test/test_limb_yaml.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pyunit-test_limb_yaml.xml"
-    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
 
   # tendon_demo.launch end to end (simulator + player): the CSV it writes matches /kt/limb_state.
   add_executable(test_demo_output EXCLUDE_FROM_ALL test/test_demo_output.cpp)
@@ -253,20 +247,15 @@ endif()
 
 # ---- several limbs, goals from rviz ----
 # clicked_goal_relay: rviz's Publish Point tool (clicked_point) to kt/goal (launch/rviz.launch clicked_goals:=true).
-# scripts/limb_urdf.py names a limb's URDF links limb_name/... and moves its mount (limb_sim.launch limb_name:=,
-# base_xyz:=); launch/two_limbs.launch runs two limbs side by side.
+# kt_cosserat_sim's scripts/limb_urdf.py names a limb's URDF links limb_name/... and moves its mount
+# (limb_sim.launch limb_name:=, base_xyz:=); launch/two_limbs.launch runs two limbs side by side.
 add_executable(clicked_goal_relay src/rviz/clicked_goal_relay.cpp)
 target_include_directories(clicked_goal_relay PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(clicked_goal_relay ${catkin_LIBRARIES})
 add_dependencies(clicked_goal_relay ${catkin_EXPORTED_TARGETS})
 install(TARGETS clicked_goal_relay RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(PROGRAMS scripts/limb_urdf.py DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/scripts)
 
 if(CATKIN_ENABLE_TESTING)
-  # limb_urdf.py: the prefixed links, the moved mount, the unchanged default, its refusals (Python unittest, offline).
-  catkin_run_tests_target("pyunit" test_limb_urdf "pyunit-test_limb_urdf.xml"
-    COMMAND "${PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test/test_limb_urdf.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pyunit-test_limb_urdf.xml"
-    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   # two_limbs.launch under rostest: both limbs driven apart (goals, tf, topics, diagnostics), a clicked point a goal.
   add_executable(test_two_limbs EXCLUDE_FROM_ALL test/two_limbs/test_two_limbs.cpp)
   target_include_directories(test_two_limbs PRIVATE ${catkin_INCLUDE_DIRS})

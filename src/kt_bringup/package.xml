@@ -3,8 +3,8 @@
   <name>kt_bringup</name>
   <version>0.1.0</version>
   <description>
-    Bring-up of the simulated soft limb: its URDF (mount and nominal shape), its limb file (config/limb.yaml) and the
-    simulator's own parameters (config/limb_sim.yaml), launch files for the simulator (limb_sim.launch), the
+    Bring-up of the simulated soft limb (its URDF, limb file and limb_sim.launch are kt_cosserat_sim's, the inverse
+    node's parameters and inverse_node.launch kt_inverse's): bringup.launch (the limb and kt_inverse_node), the
     inverse-kinematics demo (demo.launch), recording and replaying sessions (record.launch, replay.launch) and the
     tendon demo (tendon_demo.launch); waypoint_player (goal trajectories), tracking_report_node and kt_bag_report
     (tracking error live and from a bag), and tendon_sequence_player, which drives the limb through a scripted tendon

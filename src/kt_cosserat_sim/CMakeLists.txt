@@ -25,6 +25,7 @@ catkin_package(
   LIBRARIES kt_cosserat_model kt_limb_file
   CATKIN_DEPENDS kt_msgs geometry_msgs
   DEPENDS EIGEN3
+  CFG_EXTRAS kt_cosserat_sim-extras.cmake  # kt_cosserat_sim_LIMB_YAML: the shipped limb file, for other packages' tests
 )
 
 # ---- ROS-free model library (Eigen only) ----
@@ -90,7 +91,7 @@ if(CATKIN_ENABLE_TESTING)
   if(TARGET test_limb_file)
     target_link_libraries(test_limb_file kt_limb_file GTest::gtest_main)
     target_compile_definitions(test_limb_file PRIVATE
-                               KT_LIMB_YAML="${CMAKE_CURRENT_SOURCE_DIR}/../kt_bringup/config/limb.yaml")
+                               KT_LIMB_YAML="${CMAKE_CURRENT_SOURCE_DIR}/config/limb.yaml")
   endif()
   catkin_add_gtest(test_forward_cli test/test_forward_cli.cpp)
   if(TARGET test_forward_cli)
@@ -181,9 +182,26 @@ target_link_libraries(kt_limb_sim_nodelet kt_limb_sim_node_core ${nodelet_LIBRAR
 kt_position_independent_closure(kt_limb_sim_nodelet)
 install(TARGETS kt_limb_sim_nodelet LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# The shipped limb: its limb file (config/limb.yaml), the node's own parameters (config/limb_sim.yaml), its URDF
+# (urdf/limb.urdf) and launch/limb_sim.launch, which loads them with scripts/limb_urdf.py (the URDF of one limb of
+# several: prefixed links, a moved mount).
+install(DIRECTORY config launch urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(PROGRAMS scripts/limb_urdf.py DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/scripts)
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
+  find_package(roslaunch REQUIRED)
+  # launch/limb_sim.launch parses and names existing packages, nodes and files.
+  roslaunch_add_file_check(launch)
+  # config/limb.yaml (the limb file) and config/limb_sim.yaml (the node's own keys) hold every parameter of
+  # limb_sim_node, each in one of them, at the library's default (offline).
+  catkin_run_tests_target("pyunit" test_limb_yaml "pyunit-test_limb_yaml.xml"
+    COMMAND "${PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test/test_limb_yaml.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pyunit-test_limb_yaml.xml"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  # limb_urdf.py: the prefixed links, the moved mount, the unchanged default, its refusals (offline).
+  catkin_run_tests_target("pyunit" test_limb_urdf "pyunit-test_limb_urdf.xml"
+    COMMAND "${PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test/test_limb_urdf.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pyunit-test_limb_urdf.xml"
+    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   # Units, no master: conversions, markers, URDF reading, parameter validation, the mocap-like sampler and delay.
   catkin_add_gtest(test_limb_sim_units
     test/test_limb_state_conversions.cpp

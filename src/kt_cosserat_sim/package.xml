@@ -4,7 +4,9 @@
   <version>0.1.0</version>
   <description>
     Steady-state Cosserat model of the tapered four-tendon silicone limb: a ROS-free C++/Eigen library, the
-    kt_forward and kt_dataset command-line tools, and the simulated-limb node.
+    kt_forward and kt_dataset command-line tools, and the simulated-limb node. The shipped limb: its limb file
+    (config/limb.yaml), its URDF (urdf/limb.urdf: mount and nominal shape), the node's own parameters
+    (config/limb_sim.yaml) and launch/limb_sim.launch, which starts the node with them.
   </description>
   <maintainer email="dev@kt.local">KT developers</maintainer>
   <license>BSD-3-Clause</license>
@@ -35,8 +37,13 @@
   <!-- the live parameters (cfg/LimbSim.cfg) and their /diagnostics status -->
   <depend>dynamic_reconfigure</depend>
   <depend>diagnostic_msgs</depend>
+  <!-- launch/limb_sim.launch (scripts/limb_urdf.py writes its robot_description); test_limb_yaml reads YAML -->
+  <exec_depend>roslaunch</exec_depend>
+  <exec_depend>python3</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>roslaunch</test_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>python3-yaml</test_depend>
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
   </export>

@@ -129,12 +129,14 @@ if(CATKIN_ENABLE_TESTING)
     add_dependencies(test_kt_ik kt_ik)
   endif()
   # kt_weights_info as a process (the report, --set-limb and its refusals); the shipped models carry
-  # kt_bringup/config/limb.yaml's limb and the tensors of the version 1 files they were stamped from.
+  # kt_cosserat_sim's shipped limb (kt_cosserat_sim_LIMB_YAML, its config/limb.yaml, from its find_package) and the
+  # tensors of the version 1 files they were stamped from.
+  find_package(kt_cosserat_sim REQUIRED)
   catkin_add_gtest(test_kt_weights_info test/test_weights_info.cpp)
   if(TARGET test_kt_weights_info)
     target_link_libraries(test_kt_weights_info kt_inverse_runtime kt_limb_file kt_output_file GTest::gtest_main)
     target_compile_definitions(test_kt_weights_info PRIVATE KT_WEIGHTS_INFO_BINARY="$<TARGET_FILE:kt_weights_info>"
-                               KT_LIMB_YAML="${CMAKE_CURRENT_SOURCE_DIR}/../kt_bringup/config/limb.yaml"
+                               KT_LIMB_YAML="${kt_cosserat_sim_LIMB_YAML}"
                                KT_INVERSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
     add_dependencies(test_kt_weights_info kt_weights_info)
   endif()
@@ -234,8 +236,13 @@ target_link_libraries(kt_inverse_nodelets kt_inverse_node_core kt_inverse_latenc
 kt_position_independent_closure(kt_inverse_nodelets)  # kt_cosserat_sim/CMakeLists.txt
 install(TARGETS kt_inverse_nodelets LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# launch/inverse_node.launch: the node with config/inverse_node.yaml (kt_bringup's bringup.launch includes it).
+install(DIRECTORY launch DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
+  find_package(roslaunch REQUIRED)
+  # launch/inverse_node.launch parses and names existing packages, nodes and files.
+  roslaunch_add_file_check(launch)
   # No master: the bounded newest-wins queue, the sequence-gap count, the executor's steps/tolerance/queue over
   # small random models, the goal range, the parameters' validation, the markers and the model limb check.
   catkin_add_gtest(test_kt_inverse_node_units test/test_goal_queue.cpp test/test_sequence_gaps.cpp

@@ -39,7 +39,10 @@
   <depend>pluginlib</depend>
   <!-- the live parameters (cfg/InverseNode.cfg) -->
   <depend>dynamic_reconfigure</depend>
+  <!-- launch/inverse_node.launch; its default IK model is kt_cosserat_sim's config/limb.yaml -->
+  <exec_depend>roslaunch</exec_depend>
   <test_depend>rostest</test_depend>
+  <test_depend>roslaunch</test_depend>
   <test_depend>gtest</test_depend>
   <export>
     <nodelet plugin="${prefix}/nodelet_plugins.xml"/>

@@ -1,5 +1,5 @@
-<!-- The simulated limb (limb_sim.launch) and the inverse kinematics node kt_inverse_node: goals in, tendon commands
-     to the limb out. No player, no rviz.
+<!-- The simulated limb (kt_cosserat_sim's limb_sim.launch) and the inverse kinematics node kt_inverse_node
+     (kt_inverse's inverse_node.launch): goals in, tendon commands to the limb out. No player, no rviz.
      Topics: kt/goal (geometry_msgs/PointStamped), kt/goal_path (nav_msgs/Path) in; kt/tendon_command,
      kt/ik_result (kt_msgs/IkResult), kt/ik_markers, /diagnostics out; service kt_inverse_node/reset (std_srvs/Trigger).
      The tendons as joints (sensor_msgs/JointState, the URDF's tendon joints): joint_states (applied tensions, the
@@ -19,15 +19,15 @@
               rostopic pub -1 /kt/goal geometry_msgs/PointStamped \
                 '{header: {frame_id: limb_base}, point: {x: 0.212509, y: 0.070823, z: 0.177035}}' -->
 <launch>
-  <arg name="config" default="$(find kt_bringup)/config/inverse_node.yaml" doc="YAML of kt_inverse_node's parameters"/>
+  <arg name="config" default="$(find kt_inverse)/config/inverse_node.yaml" doc="YAML of kt_inverse_node's parameters"/>
   <arg name="variant" default="stream" doc="window | stream | ffnn (overrides the config)"/>
   <arg name="model" default="config"
        doc="a shipped model's name (kt_stream_mixture_mu02, ...: kt_inverse/models/README.md) or a weights file, run with the variant it holds (overrides the config and variant); config: the config's model_file (its &quot;&quot;: the variant's shipped model for the limb's tendon friction)"/>
   <arg name="steps_per_waypoint" default="1" doc="model steps per waypoint (overrides the config)"/>
   <arg name="model_dir" default=""
        doc="a kt_make_model folder: DIR/model.ktw with the variant of DIR/inverse_node.yaml (over variant and the config's model_file; model:= still replaces the file), DIR/limb.yaml as the default limb"/>
-  <arg name="limb" default="$(eval str(model_dir) + '/limb.yaml' if model_dir else find('kt_bringup') + '/config/limb.yaml')"
-       doc="limb file of the IK model (kt_inverse_node's ~model/) and, unless sim_limb is given, of the simulated limb (default: model_dir's limb.yaml, else config/limb.yaml)"/>
+  <arg name="limb" default="$(eval str(model_dir) + '/limb.yaml' if model_dir else find('kt_cosserat_sim') + '/config/limb.yaml')"
+       doc="limb file of the IK model (kt_inverse_node's ~model/) and, unless sim_limb is given, of the simulated limb (default: model_dir's limb.yaml, else kt_cosserat_sim's config/limb.yaml)"/>
   <arg name="sim_limb" default="$(arg limb)" doc="limb file of the simulated limb (default: limb)"/>
   <arg name="ik_model" default="$(arg limb)"
        doc="older name: a limb file for kt_inverse_node's ~model/ only (default: limb); none: the library's defaults"/>
@@ -35,9 +35,9 @@
        doc="restart limb_sim_node and kt_inverse_node whenever one exits (a crash, rosnode kill); each recovers"/>
   <arg name="required" default="$(eval not respawn)"
        doc="end the whole launch when either node exits; default: true unless respawn (roslaunch allows one)"/>
-  <arg name="sim_config" default="$(find kt_bringup)/config/limb_sim.yaml"
+  <arg name="sim_config" default="$(find kt_cosserat_sim)/config/limb_sim.yaml"
        doc="YAML of limb_sim_node's own parameters (limb_sim.launch's config)"/>
-  <arg name="urdf" default="$(find kt_bringup)/urdf/limb.urdf" doc="URDF of the mount and nominal shape"/>
+  <arg name="urdf" default="$(find kt_cosserat_sim)/urdf/limb.urdf" doc="URDF of the mount and nominal shape"/>
   <arg name="limb_name" default=""
        doc="the limb's name, the tf prefix of its frames (left: left/limb_base, left/limb_tip); empty: no prefix"/>
   <arg name="base_xyz" default="0 0 0" doc="m, the limb's mount moved by this in the world frame (limbs side by side)"/>
@@ -45,7 +45,7 @@
   <arg name="base_frame" default="limb_base" doc="the URDF's link of the base section (tf: limb_name/base_frame)"/>
   <arg name="tip_frame" default="limb_tip" doc="the URDF's link of the tip (tf: limb_name/tip_frame)"/>
 
-  <include file="$(find kt_bringup)/launch/limb_sim.launch">
+  <include file="$(find kt_cosserat_sim)/launch/limb_sim.launch">
     <arg name="limb" value="$(arg sim_limb)"/>
     <arg name="config" value="$(arg sim_config)"/>
     <arg name="urdf" value="$(arg urdf)"/>
@@ -57,16 +57,16 @@
     <arg name="base_frame" value="$(arg base_frame)"/>
     <arg name="tip_frame" value="$(arg tip_frame)"/>
   </include>
-  <node pkg="kt_inverse" type="kt_inverse_node" name="kt_inverse_node" output="screen" required="$(arg required)"
-        respawn="$(arg respawn)">
-    <rosparam command="load" file="$(arg config)"/>
-    <!-- model_dir: the folder's variant is that of its model (a param tag would win over any rosparam load) -->
-    <param unless="$(eval model_dir != '')" name="variant" value="$(arg variant)"/>
-    <rosparam if="$(eval model_dir != '')" command="load" file="$(arg model_dir)/inverse_node.yaml"/>
-    <param if="$(eval model_dir != '')" name="model_file" value="$(arg model_dir)/model.ktw"/>
-    <param if="$(eval model != 'config')" name="model_file" value="$(arg model)"/>
-    <param name="steps_per_waypoint" value="$(arg steps_per_waypoint)"/>
-    <param if="$(eval ik_model != 'none')" name="model/limb_yaml" type="str" textfile="$(arg ik_model)"/>
-    <param name="base_frame" value="$(eval limb_name + '/' + base_frame if limb_name else base_frame)"/>
-  </node>
+  <include file="$(find kt_inverse)/launch/inverse_node.launch">
+    <arg name="config" value="$(arg config)"/>
+    <arg name="variant" value="$(arg variant)"/>
+    <arg name="model" value="$(arg model)"/>
+    <arg name="steps_per_waypoint" value="$(arg steps_per_waypoint)"/>
+    <arg name="model_dir" value="$(arg model_dir)"/>
+    <arg name="ik_model" value="$(arg ik_model)"/>
+    <arg name="respawn" value="$(arg respawn)"/>
+    <arg name="required" value="$(arg required)"/>
+    <arg name="limb_name" value="$(arg limb_name)"/>
+    <arg name="base_frame" value="$(arg base_frame)"/>
+  </include>
 </launch>

@@ -9,15 +9,15 @@
               rostopic pub -1 /kt/goal geometry_msgs/PointStamped \
                 '{header: {frame_id: limb_base}, point: {x: 0.212509, y: 0.070823, z: 0.177035}}' -->
 <launch>
-  <arg name="config" default="$(find kt_bringup)/config/inverse_node.yaml" doc="YAML of kt_inverse_node's parameters"/>
+  <arg name="config" default="$(find kt_inverse)/config/inverse_node.yaml" doc="YAML of kt_inverse_node's parameters"/>
   <arg name="variant" default="stream" doc="window | stream | ffnn (overrides the config)"/>
   <arg name="model" default="config"
        doc="a shipped model's name (kt_stream_mixture_mu02, ...: kt_inverse/models/README.md) or a weights file, run with the variant it holds (overrides the config and variant); config: the config's model_file (its &quot;&quot;: the variant's shipped model for the limb's tendon friction)"/>
   <arg name="steps_per_waypoint" default="1" doc="model steps per waypoint (overrides the config)"/>
   <arg name="model_dir" default=""
        doc="a kt_make_model folder: DIR/model.ktw with the variant of DIR/inverse_node.yaml (over variant and the config's model_file; model:= still replaces the file), DIR/limb.yaml as the default limb"/>
-  <arg name="limb" default="$(eval str(model_dir) + '/limb.yaml' if model_dir else find('kt_bringup') + '/config/limb.yaml')"
-       doc="limb file of the IK model (kt_inverse_node's ~model/) and, unless sim_limb is given, of the simulated limb (default: model_dir's limb.yaml, else config/limb.yaml)"/>
+  <arg name="limb" default="$(eval str(model_dir) + '/limb.yaml' if model_dir else find('kt_cosserat_sim') + '/config/limb.yaml')"
+       doc="limb file of the IK model (kt_inverse_node's ~model/) and, unless sim_limb is given, of the simulated limb (default: model_dir's limb.yaml, else kt_cosserat_sim's config/limb.yaml)"/>
   <arg name="sim_limb" default="$(arg limb)" doc="limb file of the simulated limb (default: limb)"/>
   <arg name="ik_model" default="$(arg limb)"
        doc="older name: a limb file for kt_inverse_node's ~model/ only (default: limb); none: the library's defaults"/>
@@ -25,9 +25,9 @@
        doc="restart limb_sim_node and kt_inverse_node whenever one exits (a crash, rosnode kill); each recovers"/>
   <arg name="required" default="$(eval not respawn)"
        doc="end the whole launch when either node exits; default: true unless respawn (roslaunch allows one)"/>
-  <arg name="sim_config" default="$(find kt_bringup)/config/limb_sim.yaml"
+  <arg name="sim_config" default="$(find kt_cosserat_sim)/config/limb_sim.yaml"
        doc="YAML of limb_sim_node's own parameters (limb_sim.launch's config)"/>
-  <arg name="urdf" default="$(find kt_bringup)/urdf/limb.urdf" doc="URDF of the mount and nominal shape"/>
+  <arg name="urdf" default="$(find kt_cosserat_sim)/urdf/limb.urdf" doc="URDF of the mount and nominal shape"/>
   <arg name="limb_name" default=""
        doc="the limb's name, the tf prefix of its frames (left: left/limb_base, left/limb_tip); empty: no prefix"/>
   <arg name="base_xyz" default="0 0 0" doc="m, the limb's mount moved by this in the world frame (limbs side by side)"/>
@@ -41,7 +41,7 @@
 
   <!-- limb_sim.launch's robot_description and parameters -->
   <param name="robot_description"
-         command="python3 $(find kt_bringup)/scripts/limb_urdf.py '$(arg urdf)' --prefix '$(arg limb_name)' --offset '$(arg base_xyz)'"/>
+         command="python3 $(find kt_cosserat_sim)/scripts/limb_urdf.py '$(arg urdf)' --prefix '$(arg limb_name)' --offset '$(arg base_xyz)'"/>
   <node pkg="nodelet" type="nodelet" name="limb_sim_node" args="load kt_cosserat_sim/LimbSimNodelet kt_nodelet_manager"
         output="screen" required="$(arg required)" respawn="$(arg respawn)">
     <param name="limb_yaml" type="str" textfile="$(arg sim_limb)"/>

@@ -15,7 +15,7 @@
   <arg name="use_rviz" default="false" doc="start rviz (rviz.launch; needs a display)"/>
   <arg name="variant" default="stream" doc="inverse model: window, stream or ffnn (the shipped model of the variant)"/>
   <arg name="model" default="config" doc="bringup.launch's model: a shipped model's name or a weights file (over variant)"/>
-  <arg name="limb" default="$(find kt_bringup)/config/limb.yaml" doc="bringup.launch's limb: the limb file of the IK model and the simulated limb"/>
+  <arg name="limb" default="$(find kt_cosserat_sim)/config/limb.yaml" doc="bringup.launch's limb: the limb file of the IK model and the simulated limb"/>
   <arg name="sim_limb" default="$(arg limb)" doc="bringup.launch's sim_limb: another limb file for the simulated limb"/>
   <arg name="steps_per_waypoint" default="1" doc="commands per goal at most (bringup.launch's; maneuvers and corrections count)"/>
   <arg name="shape" default="circle" doc="circle, figure_eight, random or file"/>

@@ -19,10 +19,10 @@
        doc="a model folder of kt_make_model (kt_inverse/docs/pipeline.md): its model.ktw, variant and limb.yaml; empty: the config's model"/>
   <arg name="model" default="config"
        doc="a shipped model's name (kt_inverse/models/README.md) or a weights file, run with the variant it holds (over model_dir's model.ktw); config: model_dir's, else the config's model"/>
-  <arg name="limb" default="$(eval str(model_dir) + '/limb.yaml' if model_dir else find('kt_bringup') + '/config/limb.yaml')"
+  <arg name="limb" default="$(eval str(model_dir) + '/limb.yaml' if model_dir else find('kt_cosserat_sim') + '/config/limb.yaml')"
        doc="limb file of the IK model (kt_inverse_node ~model/); default: model_dir's limb.yaml, else config/limb.yaml"/>
   <arg name="sim_limb" default="$(find kt_bringup)/config/limb_stiffer.yaml" doc="limb file of the simulated limb"/>
-  <arg name="urdf" default="$(find kt_bringup)/urdf/limb.urdf" doc="URDF of the mount (world -> limb_base)"/>
+  <arg name="urdf" default="$(find kt_cosserat_sim)/urdf/limb.urdf" doc="URDF of the mount (world -> limb_base)"/>
   <arg name="noise" default="0.001" doc="m, standard deviation of the simulated mocap noise per axis"/>
   <arg name="delay" default="0.02" doc="s from a mocap sample's stamp to its publication (whole periods of mocap_rate)"/>
   <arg name="mocap_rate" default="100.0" doc="Hz of the simulated mocap and load cells"/>
@@ -31,7 +31,7 @@
   <arg name="marker_offset" default="[0.0, 0.0, 0.0]" doc="m, the simulated marker in limb_tip (tip_offset: its negative)"/>
   <arg name="tension_source" default="joint_state" doc="joint_state (kt/tendon_states) or tendon_forces (kt/tendon_forces)"/>
   <arg name="tip_offset" default="[0.0, 0.0, 0.0]" doc="m, the tip in the marker's frame"/>
-  <arg name="config" default="$(find kt_bringup)/config/inverse_node.yaml" doc="YAML of kt_inverse_node's parameters"/>
+  <arg name="config" default="$(find kt_inverse)/config/inverse_node.yaml" doc="YAML of kt_inverse_node's parameters"/>
   <arg name="average_samples" default="20" doc="states per command whose median judges it (noise / ~sqrt(N / 1.57))"/>
   <arg name="settle_time" default="0.0" doc="s after a command before its states count (a real limb: its settling time)"/>
   <arg name="steps_per_waypoint" default="10" doc="commands per goal: the refined one and its corrections"/>
@@ -41,7 +41,7 @@
   <group if="$(arg simulate)">
     <param name="robot_description" textfile="$(arg urdf)"/>
     <node pkg="kt_cosserat_sim" type="limb_sim_node" name="limb_sim_node" output="screen" required="$(arg required)">
-      <rosparam command="load" file="$(find kt_bringup)/config/limb_sim.yaml"/>
+      <rosparam command="load" file="$(find kt_cosserat_sim)/config/limb_sim.yaml"/>
       <param name="limb_yaml" type="str" textfile="$(arg sim_limb)"/>
       <remap from="kt/limb_state" to="kt/sim/limb_state"/>
       <remap from="kt/tip_pose" to="kt/sim/tip_pose"/>

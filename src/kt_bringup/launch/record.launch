@@ -14,7 +14,7 @@
   <arg name="variant" default="stream" doc="inverse model: window, stream or ffnn"/>
   <arg name="model" default="config" doc="a shipped model's name or a weights file (bringup.launch's model); config: inverse_node.yaml's (the shipped model of the variant)"/>
   <arg name="steps_per_waypoint" default="1" doc="model steps per waypoint"/>
-  <arg name="limb" default="$(find kt_bringup)/config/limb.yaml" doc="limb file of the IK model and the simulated limb (bringup.launch's limb)"/>
+  <arg name="limb" default="$(find kt_cosserat_sim)/config/limb.yaml" doc="limb file of the IK model and the simulated limb (bringup.launch's limb)"/>
   <arg name="sim_limb" default="$(arg limb)" doc="limb file of the simulated limb (bringup.launch's sim_limb)"/>
 
   <include file="$(find kt_bringup)/launch/bringup.launch">

@@ -11,12 +11,12 @@
   <arg name="output" default="$(arg output_dir)/demo_tip_positions.csv" doc="CSV of the tip per step"/>
   <arg name="sequence" default="$(find kt_bringup)/config/demo_sequence.csv" doc="CSV of steps label,T1,T2,T3,T4"/>
   <arg name="hold" default="0.25" doc="seconds the limb stays at each step (for rviz)"/>
-  <arg name="limb" default="$(find kt_bringup)/config/limb.yaml" doc="limb file: the limb model and its solver"/>
-  <arg name="config" default="$(find kt_bringup)/config/limb_sim.yaml" doc="YAML of limb_sim_node's own parameters"/>
-  <arg name="urdf" default="$(find kt_bringup)/urdf/limb.urdf" doc="URDF of the mount and nominal shape"/>
+  <arg name="limb" default="$(find kt_cosserat_sim)/config/limb.yaml" doc="limb file: the limb model and its solver"/>
+  <arg name="config" default="$(find kt_cosserat_sim)/config/limb_sim.yaml" doc="YAML of limb_sim_node's own parameters"/>
+  <arg name="urdf" default="$(find kt_cosserat_sim)/urdf/limb.urdf" doc="URDF of the mount and nominal shape"/>
   <arg name="required" default="true" doc="end the launch when the player is done (false: keep the limb running)"/>
 
-  <include file="$(find kt_bringup)/launch/limb_sim.launch">
+  <include file="$(find kt_cosserat_sim)/launch/limb_sim.launch">
     <arg name="limb" value="$(arg limb)"/>
     <arg name="config" value="$(arg config)"/>
     <arg name="urdf" value="$(arg urdf)"/>

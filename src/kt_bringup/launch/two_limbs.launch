@@ -14,7 +14,7 @@
   <arg name="right_xyz" default="0 -0.4 0" doc="m, the right limb's mount moved by this in world"/>
   <arg name="variant" default="stream" doc="inverse model of both: window, stream or ffnn"/>
   <arg name="model" default="config" doc="bringup.launch's model of both: a shipped model's name or a weights file"/>
-  <arg name="limb" default="$(find kt_bringup)/config/limb.yaml" doc="limb file of both limbs (IK model and simulated)"/>
+  <arg name="limb" default="$(find kt_cosserat_sim)/config/limb.yaml" doc="limb file of both limbs (IK model and simulated)"/>
   <arg name="left_sim_limb" default="$(arg limb)" doc="limb file of the simulated left limb"/>
   <arg name="right_sim_limb" default="$(arg limb)" doc="limb file of the simulated right limb"/>
   <arg name="steps_per_waypoint" default="1" doc="commands per goal at most (both)"/>

@@ -17,11 +17,13 @@ import threading
 import time
 import unittest
 
+import rospkg
 import yaml
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 KT_MAKE_MODEL = os.path.join(HERE, '..', 'scripts', 'kt_make_model')
-LIMB_YAML = os.path.join(HERE, '..', '..', 'kt_bringup', 'config', 'limb.yaml')
+# The shipped limb: kt_cosserat_sim's, where $(find kt_cosserat_sim) has it.
+LIMB_YAML = os.path.join(rospkg.RosPack().get_path('kt_cosserat_sim'), 'config', 'limb.yaml')
 # A few seconds per run: 30 episodes x 20 steps, the FFNN for 3 epochs, the evaluation on 3 test episodes.
 TINY_DATA = ['--config', 'ffnn', '--episodes', '30', '--steps', '20', '--eval-episodes', '3']
 TINY = TINY_DATA + ['--set', 'epochs=3']
@@ -61,7 +63,7 @@ class KtMakeModel(unittest.TestCase):
         with open(LIMB_YAML) as f:
             text = f.read()
         stiff, count = re.subn(r'youngs_modulus: *70000\.0', 'youngs_modulus: 87500.0', text)
-        assert count == 1, 'config/limb.yaml has no "youngs_modulus: 70000.0"'
+        assert count == 1, LIMB_YAML + ' has no "youngs_modulus: 70000.0"'
         cls.stiff_limb = os.path.join(cls.tmp, 'stiff_limb.yaml')
         with open(cls.stiff_limb, 'w') as f:
             f.write(stiff)

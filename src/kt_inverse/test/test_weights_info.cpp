@@ -1,6 +1,6 @@
 // kt_weights_info as a process: the report of a version 2 file with a limb and of a version 1 file, --set-limb (the
 // tensors kept byte for byte, the limb replaced) and its refusals; and the shipped models: stamped with
-// kt_bringup/config/limb.yaml's limb, their tensors those of the version 1 files they were stamped from.
+// kt_cosserat_sim/config/limb.yaml's limb, their tensors those of the version 1 files they were stamped from.
 #include <gtest/gtest.h>
 #include <unistd.h>
 

@@ -1,19 +1,24 @@
 #!/usr/bin/env python3
 """launch/bringup_nodelet.launch is launch/bringup.launch with nodelets: the same arguments (names, defaults, docs),
-kt_inverse_node's parameters as bringup.launch sets them, limb_sim_node's and robot_description as limb_sim.launch
-sets them for bringup.launch (its limb and config are bringup.launch's sim_limb and sim_config), and both nodelets
-in the one manager, required and respawned as bringup.launch's nodes. Offline: the launch files' XML only."""
+kt_inverse_node's parameters as kt_inverse's inverse_node.launch sets them for bringup.launch, limb_sim_node's and
+robot_description as kt_cosserat_sim's limb_sim.launch sets them for bringup.launch (its limb and config are
+bringup.launch's sim_limb and sim_config), and both nodelets in the one manager, required and respawned as
+bringup.launch's nodes. Offline: the launch files' XML only."""
 import os
 import re
 import sys
 import unittest
 import xml.etree.ElementTree as ET
 
+import rospkg
+
 LAUNCH = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', '..', 'launch')
 
 
-def parse(name):
-    return ET.parse(os.path.join(LAUNCH, name)).getroot()
+def parse(name, package=None):
+    """A launch file of this package, or of `package` where $(find package) has it."""
+    folder = os.path.join(rospkg.RosPack().get_path(package), 'launch') if package else LAUNCH
+    return ET.parse(os.path.join(folder, name)).getroot()
 
 
 def user_args(root):
@@ -38,7 +43,8 @@ class NodeletLaunchMatchesBringup(unittest.TestCase):
 
     def setUp(self):
         self.bringup = parse('bringup.launch')
-        self.limb_sim = parse('limb_sim.launch')
+        self.limb_sim = parse('limb_sim.launch', 'kt_cosserat_sim')
+        self.inverse_node = parse('inverse_node.launch', 'kt_inverse')
         self.nodelet = parse('bringup_nodelet.launch')
 
     def test_same_arguments(self):
@@ -46,7 +52,7 @@ class NodeletLaunchMatchesBringup(unittest.TestCase):
 
     def test_inverse_node_parameters_are_bringups(self):
         self.assertEqual(children(node(self.nodelet, 'kt_inverse_node')),
-                         children(node(self.bringup, 'kt_inverse_node')))
+                         children(node(self.inverse_node, 'kt_inverse_node')))
 
     def test_limb_parameters_are_limb_sims(self):
         # bringup.launch passes sim_limb as limb_sim.launch's limb, sim_config as its config

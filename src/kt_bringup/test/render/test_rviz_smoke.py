@@ -16,11 +16,15 @@ import time
 import unittest
 import xmlrpc.client
 
+import rospkg
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 LIMB_CONFIG = os.path.join(HERE, '..', '..', 'config', 'limb.rviz')
 TWO_LIMBS_CONFIG = os.path.join(HERE, '..', '..', 'config', 'two_limbs.rviz')
-LIMB_URDF = os.path.join(HERE, '..', '..', 'scripts', 'limb_urdf.py')
-URDF = os.path.join(HERE, '..', '..', 'urdf', 'limb.urdf')
+# The limb's URDF and the script that prefixes it: kt_cosserat_sim's, where $(find kt_cosserat_sim) has them.
+COSSERAT_SIM = rospkg.RosPack().get_path('kt_cosserat_sim')
+LIMB_URDF = os.path.join(COSSERAT_SIM, 'scripts', 'limb_urdf.py')
+URDF = os.path.join(COSSERAT_SIM, 'urdf', 'limb.urdf')
 RVIZ_SECONDS = 10.0
 NAMESPACE = '/left'
 

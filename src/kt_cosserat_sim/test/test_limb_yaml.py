@@ -76,4 +76,4 @@ class LimbYaml(unittest.TestCase):
 
 if __name__ == '__main__':
     import rosunit
-    rosunit.unitrun('kt_bringup', 'test_limb_yaml', LimbYaml)
+    rosunit.unitrun('kt_cosserat_sim', 'test_limb_yaml', LimbYaml)

@@ -102,4 +102,4 @@ class LimbUrdf(unittest.TestCase):
 
 if __name__ == '__main__':
     import rosunit
-    rosunit.unitrun('kt_bringup', 'test_limb_urdf', LimbUrdf)
+    rosunit.unitrun('kt_cosserat_sim', 'test_limb_urdf', LimbUrdf)
