@@ -62,7 +62,7 @@ endif()
 add_subdirectory(src)
 
 # ---- the kt_soft_limb package itself: workspace-level integration tests ----
-find_package(catkin REQUIRED)
+find_package(catkin REQUIRED COMPONENTS kt_common)  # kt_common: kt_add_pyunit
 
 # rospack stops descending at the first package.xml, so with ROS_PACKAGE_PATH=<repo> (what catkin's devel space
 # sets) it would only see kt_soft_limb. This hook puts <repo>/src in front of ROS_PACKAGE_PATH so that rospack,
@@ -73,7 +73,6 @@ catkin_package()
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
-  include(cmake/kt_add_pyunit.cmake)
 
   # Python unittests (stdlib + rosunit, no ROS graph): checks of the workspace scripts themselves.
   kt_add_pyunit(test/test_workspace_scripts.py)

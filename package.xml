@@ -10,8 +10,10 @@
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
-  <!-- The packages under src/ are built by this package's CMakeLists.txt (add_subdirectory(src)), so they are
-       not build dependencies an outer workspace could resolve; they are what the tests of test/ run. -->
+  <!-- The packages under src/ are built by this package's CMakeLists.txt (add_subdirectory(src)), before this
+       package declares itself: kt_common for its CMake helpers (kt_add_pyunit), the others for what the tests of
+       test/ run. -->
+  <build_depend>kt_common</build_depend>
   <test_depend>rostest</test_depend>
   <test_depend>rosunit</test_depend>
   <test_depend>kt_msgs</test_depend>

@@ -19,21 +19,20 @@
   <!-- off-screen marker rendering: marker_snapshot_node (OSMesa), config/limb.rviz and launch/rviz.launch -->
   <depend>visualization_msgs</depend>
   <depend>std_srvs</depend>
-  <build_depend>kt_inverse</build_depend>
+  <depend>kt_common</depend>
+  <depend>kt_inverse</depend>
   <depend>libosmesa6-dev</depend>
   <exec_depend>rviz</exec_depend>
   <!-- waypoints, record/replay: waypoint_player (kt_cosserat_model), kt_bag_report (rosbag) -->
   <depend>geometry_msgs</depend>
   <depend>rosbag</depend>
-  <build_depend>kt_cosserat_sim</build_depend>
+  <depend>kt_cosserat_sim</depend>
   <!-- sensor inputs: limb_state_assembler (mocap PoseStamped + JointState/TendonForces -> LimbState) -->
   <depend>sensor_msgs</depend>
   <depend>diagnostic_msgs</depend>
   <depend>tf2_ros</depend>
   <depend>tf2_eigen</depend>
   <depend>message_filters</depend>
-  <exec_depend>kt_cosserat_sim</exec_depend>
-  <exec_depend>kt_inverse</exec_depend>
   <exec_depend>roslaunch</exec_depend>
   <!-- launch/bringup_nodelet.launch: the nodelet manager (its test calls the manager's services) -->
   <depend>nodelet</depend>
@@ -42,5 +41,4 @@
   <test_depend>gtest</test_depend>
   <!-- test_offscreen_renderer draws solved rods (kt_cosserat_model); test_rviz_smoke needs xvfb-run (Debian package
        xvfb, no rosdep key: the test skips itself without it) -->
-  <test_depend>kt_cosserat_sim</test_depend>
 </package>

@@ -15,6 +15,7 @@
   <build_depend>eigen</build_depend>
   <build_export_depend>eigen</build_export_depend>
   <depend>roscpp</depend>
+  <depend>kt_common</depend>
   <depend>kt_msgs</depend>
   <depend>geometry_msgs</depend>
   <depend>visualization_msgs</depend>

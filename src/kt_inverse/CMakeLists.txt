@@ -1,16 +1,14 @@
 cmake_minimum_required(VERSION 3.16)
 project(kt_inverse)
 
-set(CMAKE_CXX_STANDARD 17)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE Release)
-endif()
-add_compile_options(-Wall -Wextra)
-
-find_package(catkin REQUIRED COMPONENTS roscpp kt_msgs geometry_msgs nav_msgs visualization_msgs diagnostic_msgs
+find_package(catkin REQUIRED COMPONENTS kt_common kt_cosserat_sim roscpp kt_msgs geometry_msgs nav_msgs visualization_msgs diagnostic_msgs
              std_srvs tf2_ros tf2_geometry_msgs sensor_msgs dynamic_reconfigure actionlib)
+kt_package_defaults()  # kt_common's CMake helpers
 find_package(Eigen3 REQUIRED)
+# What this package links of the packages below it, all exported by their catkin_package().
+kt_import_package_libraries(kt_common kt_common)
+kt_import_package_libraries(kt_cosserat_sim kt_cosserat_model kt_limb_file kt_cli_tools kt_dataset_hdf5 kt_calibration
+                            kt_limb_sim_adapter)
 
 # kt_inverse_node's live parameters (cfg/InverseNode.cfg -> kt_inverse/InverseNodeConfig.h, inverse_node_reconfigure.hpp).
 generate_dynamic_reconfigure_options(cfg/InverseNode.cfg)
@@ -18,7 +16,7 @@ generate_dynamic_reconfigure_options(cfg/InverseNode.cfg)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES kt_inverse_runtime kt_inverse_refiner kt_inverse_plot
-  CATKIN_DEPENDS roscpp kt_msgs geometry_msgs nav_msgs visualization_msgs diagnostic_msgs std_srvs tf2_ros
+  CATKIN_DEPENDS kt_common kt_cosserat_sim roscpp kt_msgs geometry_msgs nav_msgs visualization_msgs diagnostic_msgs std_srvs tf2_ros
                  tf2_geometry_msgs actionlib
   DEPENDS EIGEN3
 )
@@ -28,7 +26,7 @@ catkin_package(
 # the GPT (window and stream variants) and the FFNN, seeded random weights for tests and benchmarks. No ROS, no
 # libtorch. Portable by default (AVX2/FMA matrix kernels chosen at run time); the workspace's -DKT_NATIVE=ON builds
 # everything with -march=native.
-add_library(kt_inverse_runtime
+add_library(kt_inverse_runtime SHARED
   src/model_config.cpp
   src/weights_file.cpp
   src/gpt_runtime.cpp
@@ -37,32 +35,34 @@ add_library(kt_inverse_runtime
   src/tension_predictor.cpp
 )
 target_include_directories(kt_inverse_runtime PUBLIC include ${EIGEN3_INCLUDE_DIRS})
-# writeWeights goes through kt_cosserat_sim's file writer (tools/output_file.hpp), as every tool's output does.
+# writeWeights goes through kt_common's file writer (kt_common/output_file.hpp), as every tool's output does.
 find_package(ZLIB REQUIRED)  # zlib1g-dev: the weights file's CRC-32
-target_link_libraries(kt_inverse_runtime PRIVATE kt_output_file ZLIB::ZLIB)
-# The shipped trained models (models/*.ktw, see models/README.md); $KT_INVERSE_MODEL_DIR overrides at run time.
+target_link_libraries(kt_inverse_runtime PRIVATE kt_common::kt_common ZLIB::ZLIB)
+# The shipped trained models (models/*.ktw, see models/README.md): the installed share/kt_inverse/models found beside
+# the library (dladdr), else this source folder's; $KT_INVERSE_MODEL_DIR overrides at run time.
 target_compile_definitions(kt_inverse_runtime PRIVATE KT_INVERSE_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models")
+target_link_libraries(kt_inverse_runtime PRIVATE ${CMAKE_DL_LIBS})
 
 # ---- exact inverse kinematics (Eigen + kt_cosserat_sim's model) ----
 # kt_inverse_refiner: TipRefiner (include/kt_inverse/tip_refiner.hpp, docs/exact_ik.md), the model-based refinement
 # of a learned guess: bounded Gauss-Newton with the redundancy resolved in the Jacobian's null space, nearest
 # reachable tip for unreachable goals. No ROS.
 # ManeuverPlanner (include/kt_inverse/maneuver_planner.hpp): approach maneuvers under tendon friction.
-add_library(kt_inverse_refiner src/tip_refiner.cpp src/maneuver_planner.cpp)
+add_library(kt_inverse_refiner SHARED src/tip_refiner.cpp src/maneuver_planner.cpp)
 target_include_directories(kt_inverse_refiner PUBLIC include ${EIGEN3_INCLUDE_DIRS})
-target_link_libraries(kt_inverse_refiner PUBLIC kt_cosserat_model)
+target_link_libraries(kt_inverse_refiner PUBLIC kt_cosserat_sim::kt_cosserat_model)
 # kt_inverse_default_model: the shipped model run when none is given, chosen for the limb's tendon friction
 # (include/kt_inverse/default_model.hpp; kt_ik, kt_evaluate, kt_inverse_node). No ROS.
 add_library(kt_inverse_default_model STATIC src/default_model.cpp)
-target_link_libraries(kt_inverse_default_model PUBLIC kt_inverse_runtime kt_limb_file)
+target_link_libraries(kt_inverse_default_model PUBLIC kt_inverse_runtime kt_cosserat_sim::kt_limb_file)
 
 # ---- plotting (libpng only) ----
 # kt_inverse_plot: PNG figures of the tools (kt_train's loss history, kt_evaluate's tip scatter) with an embedded
 # bitmap font; no ROS, no libtorch.
 find_package(PNG REQUIRED)
-add_library(kt_inverse_plot src/plot.cpp src/plot_font.cpp src/plot_chart.cpp src/plot_figures.cpp)
+add_library(kt_inverse_plot SHARED src/plot.cpp src/plot_font.cpp src/plot_chart.cpp src/plot_figures.cpp)
 target_include_directories(kt_inverse_plot PUBLIC include ${EIGEN3_INCLUDE_DIRS})
-target_link_libraries(kt_inverse_plot PUBLIC PNG::PNG PRIVATE kt_output_file)  # writePng: the tools' file writer
+target_link_libraries(kt_inverse_plot PUBLIC PNG::PNG PRIVATE kt_common::kt_common)  # writePng: the tools' file writer
 
 # ---- trainer (libtorch) ----
 # kt_train (trainer/): trains the GPT (window / stream) and the FFNN with Debian's libtorch on a kt_dataset HDF5 file
@@ -73,29 +73,26 @@ find_package(Torch REQUIRED)  # libtorch-dev: /usr/share/cmake/Torch
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
 add_library(kt_trainer_data STATIC trainer/train_config.cpp trainer/training_data.cpp)
 target_include_directories(kt_trainer_data PUBLIC trainer)
-target_link_libraries(kt_trainer_data PUBLIC kt_dataset_hdf5 kt_limb_file kt_inverse_runtime)
-add_library(kt_trainer STATIC trainer/torch_models.cpp trainer/tension_loss.cpp trainer/train.cpp)
-target_link_libraries(kt_trainer PUBLIC kt_trainer_data kt_inverse_runtime kt_inverse_plot kt_output_file
-                      ${TORCH_LIBRARIES})
+find_package(yaml-cpp REQUIRED)  # the configurations (config/train/*.yaml)
+target_link_libraries(kt_trainer_data PUBLIC kt_cosserat_sim::kt_dataset_hdf5 kt_cosserat_sim::kt_limb_file kt_inverse_runtime PRIVATE yaml-cpp)
+# Its loss-history figure (Fig. 4) is drawn by scripts/kt_plot_loss_history (matplotlib), found as kt_evaluate finds
+# its figure script (tools/figure_script.hpp).
+add_library(kt_trainer STATIC trainer/torch_models.cpp trainer/tension_loss.cpp trainer/train.cpp
+            tools/figure_script.cpp)
+target_include_directories(kt_trainer PRIVATE tools)
+target_compile_definitions(kt_trainer PRIVATE KT_INVERSE_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
+target_link_libraries(kt_trainer PUBLIC kt_trainer_data kt_inverse_runtime kt_common::kt_common ${TORCH_LIBRARIES})
 add_executable(kt_train trainer/kt_train.cpp)
-target_compile_definitions(kt_train PRIVATE KT_TRAIN_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config")
-target_link_libraries(kt_train kt_trainer kt_output_file)
+target_compile_definitions(kt_train PRIVATE KT_TRAIN_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config/train")
+target_link_libraries(kt_train kt_trainer)
 install(TARGETS kt_train RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY config/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/config)
 if(CATKIN_ENABLE_TESTING)
   # test_train: trains ci_small on a small kt_dataset file, resume, export/readWeights, runtime = libtorch.
-  catkin_add_gtest(test_train test/test_train.cpp)
-  if(TARGET test_train)
-    target_link_libraries(test_train kt_trainer GTest::gtest_main)
-    target_compile_definitions(test_train PRIVATE KT_TRAIN_BINARY="$<TARGET_FILE:kt_train>"
-                               KT_DATASET_BINARY="$<TARGET_FILE:kt_dataset>")
-    add_dependencies(test_train kt_train kt_dataset)
-  endif()
+  kt_add_gtest(test_train test/test_train.cpp LIBRARIES kt_trainer TOOLS kt_train kt_cosserat_sim/kt_dataset
+               DEFINITIONS KT_TRAIN_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config/train")
   # test_train_parity: the Eigen runtime equals the trainer's libtorch forward of the same weights (1e-5 relative).
-  catkin_add_gtest(test_train_parity test/test_train_parity.cpp)
-  if(TARGET test_train_parity)
-    target_link_libraries(test_train_parity kt_trainer GTest::gtest_main)
-  endif()
+  kt_add_gtest(test_train_parity test/test_train_parity.cpp LIBRARIES kt_trainer)
 endif()
 
 # ---- tools (Eigen runtime + the simulator; no libtorch) ----
@@ -103,58 +100,37 @@ endif()
 # Fig. 5). They reuse kt_cosserat_sim's command-line pieces (simulator flags, the dataset reader).
 add_library(kt_ik_tools STATIC tools/ik_rollout.cpp tools/ik_cli.cpp tools/evaluation.cpp)
 target_include_directories(kt_ik_tools PUBLIC tools)
-target_link_libraries(kt_ik_tools PUBLIC kt_inverse_runtime kt_inverse_refiner kt_inverse_default_model kt_cli_tools)
+target_link_libraries(kt_ik_tools PUBLIC kt_inverse_runtime kt_inverse_refiner kt_inverse_default_model kt_cosserat_sim::kt_cli_tools)
 add_executable(kt_ik tools/kt_ik.cpp)
 target_link_libraries(kt_ik kt_ik_tools)
-add_executable(kt_evaluate tools/kt_evaluate.cpp)
-target_link_libraries(kt_evaluate kt_ik_tools kt_dataset_hdf5 kt_inverse_plot)
+# Its Fig. 5 is drawn by scripts/kt_plot_tip_scatter (matplotlib), found beside the executable when installed, else
+# in the source scripts/ (devel space).
+add_executable(kt_evaluate tools/kt_evaluate.cpp tools/figure_script.cpp)
+target_link_libraries(kt_evaluate kt_ik_tools kt_cosserat_sim::kt_dataset_hdf5)
+target_compile_definitions(kt_evaluate PRIVATE KT_INVERSE_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
+# scripts/kt_plot_csv (matplotlib): a line chart of two columns of a CSV file (the hysteresis figure of
+# kt_cosserat_sim's limb_model.md).
+install(PROGRAMS scripts/kt_plot_tip_scatter scripts/kt_plot_loss_history scripts/kt_plot_csv
+        DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # kt_weights_info: a weights file's version, kind, configuration, parameters, CRC and metadata (the limb it was
 # trained for); --set-limb stamps a file with a limb file's limb (docs/kt_weights_format.md).
 add_executable(kt_weights_info tools/kt_weights_info.cpp)
-target_link_libraries(kt_weights_info kt_inverse_runtime kt_limb_file kt_output_file)
-# kt_plot_csv: a line chart of two columns of a CSV file (the hysteresis figure of kt_cosserat_sim's limb_model.md).
-add_library(kt_plot_csv_tools STATIC tools/plot_csv.cpp)
-target_include_directories(kt_plot_csv_tools PUBLIC tools)
-target_link_libraries(kt_plot_csv_tools PUBLIC kt_inverse_plot kt_cli_tools)
-add_executable(kt_plot_csv tools/kt_plot_csv.cpp)
-target_link_libraries(kt_plot_csv kt_plot_csv_tools kt_output_file)
-install(TARGETS kt_ik kt_evaluate kt_weights_info kt_plot_csv RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+target_link_libraries(kt_weights_info kt_inverse_runtime kt_cosserat_sim::kt_limb_file kt_common::kt_common)
+install(TARGETS kt_ik kt_evaluate kt_weights_info RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY models/ DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/models)
 if(CATKIN_ENABLE_TESTING)
   # The kt_ik contract on streams and as a process (random weights; the shipped models load and run).
-  catkin_add_gtest(test_kt_ik test/test_kt_ik.cpp)
-  if(TARGET test_kt_ik)
-    target_link_libraries(test_kt_ik kt_ik_tools GTest::gtest_main)
-    target_compile_definitions(test_kt_ik PRIVATE KT_IK_BINARY="$<TARGET_FILE:kt_ik>")
-    add_dependencies(test_kt_ik kt_ik)
-  endif()
+  kt_add_gtest(test_kt_ik test/test_kt_ik.cpp LIBRARIES kt_ik_tools TOOLS kt_ik)
   # kt_weights_info as a process (the report, --set-limb and its refusals); the shipped models carry
   # kt_cosserat_sim's shipped limb (kt_cosserat_sim_LIMB_YAML, its config/limb.yaml, from its find_package) and the
   # tensors of the version 1 files they were stamped from.
-  find_package(kt_cosserat_sim REQUIRED)
-  catkin_add_gtest(test_kt_weights_info test/test_weights_info.cpp)
-  if(TARGET test_kt_weights_info)
-    target_link_libraries(test_kt_weights_info kt_inverse_runtime kt_limb_file kt_output_file GTest::gtest_main)
-    target_compile_definitions(test_kt_weights_info PRIVATE KT_WEIGHTS_INFO_BINARY="$<TARGET_FILE:kt_weights_info>"
-                               KT_LIMB_YAML="${kt_cosserat_sim_LIMB_YAML}"
-                               KT_INVERSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
-    add_dependencies(test_kt_weights_info kt_weights_info)
-  endif()
-  # kt_plot_csv's CSV reading and series (csvChart), a rendered chart, the tool's refusals.
-  catkin_add_gtest(test_kt_plot_csv test/test_plot_csv.cpp)
-  if(TARGET test_kt_plot_csv)
-    target_link_libraries(test_kt_plot_csv kt_plot_csv_tools GTest::gtest_main)
-    target_compile_definitions(test_kt_plot_csv PRIVATE KT_PLOT_CSV_BINARY="$<TARGET_FILE:kt_plot_csv>")
-    add_dependencies(test_kt_plot_csv kt_plot_csv)
-  endif()
+  kt_add_gtest(test_kt_weights_info test/test_weights_info.cpp LIBRARIES kt_inverse_runtime kt_cosserat_sim::kt_limb_file
+               kt_common::kt_common
+               DEFINITIONS KT_LIMB_YAML="${kt_cosserat_sim_LIMB_YAML}"
+               KT_INVERSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data" TOOLS kt_weights_info)
   # The evaluation's statistics and closed loop on a small dataset, kt_evaluate's outputs.
-  catkin_add_gtest(test_kt_evaluate test/test_evaluation.cpp)
-  if(TARGET test_kt_evaluate)
-    target_link_libraries(test_kt_evaluate kt_ik_tools kt_dataset_hdf5 GTest::gtest_main)
-    target_compile_definitions(test_kt_evaluate PRIVATE KT_EVALUATE_BINARY="$<TARGET_FILE:kt_evaluate>"
-                               KT_DATASET_BINARY="$<TARGET_FILE:kt_dataset>")
-    add_dependencies(test_kt_evaluate kt_evaluate kt_dataset)
-  endif()
+  kt_add_gtest(test_kt_evaluate test/test_evaluation.cpp LIBRARIES kt_ik_tools kt_cosserat_sim::kt_dataset_hdf5
+               TOOLS kt_evaluate kt_cosserat_sim/kt_dataset)
 endif()
 
 # ---- the pipeline (docs/pipeline.md) ----
@@ -165,17 +141,22 @@ endif()
 install(PROGRAMS scripts/kt_make_model DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 if(CATKIN_ENABLE_TESTING)
   # End to end on a tiny configuration: the installed folder, resume after --epochs-this-run / SIGINT / SIGTERM
-  # (the dataset kept), changed inputs refused unless --force, bad arguments (Python unittest, like kt_add_pyunit).
-  catkin_run_tests_target("pyunit" test_kt_make_model "pyunit-test_kt_make_model.xml"
-    COMMAND "${PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test/test_kt_make_model.py --gtest_output=xml:${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pyunit-test_kt_make_model.xml"
-    WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  # (the dataset kept), changed inputs refused unless --force, bad arguments (Python unittest).
+  kt_add_pyunit(test/test_kt_make_model.py)
+  # kt_plot_tip_scatter: the PNG it draws from a tip scatter CSV, its refusals (bad CSV, existing output).
+  kt_add_pyunit(test/test_kt_plot_tip_scatter.py)
+  # kt_plot_loss_history: the PNG it draws from a loss history CSV, its refusals (bad CSV, existing output).
+  kt_add_pyunit(test/test_kt_plot_loss_history.py)
+  # kt_plot_csv: its CSV reading and series, the PNG of the requested size, its refusals (bad CSV or arguments,
+  # existing output, links, FIFOs, devices, the input).
+  kt_add_pyunit(test/test_kt_plot_csv.py)
 endif()
 
 # ---- ROS node ----
 # kt_inverse_node: a thin ROS adapter (src/node/inverse_node.cpp) over kt_inverse_runtime, no libtorch. The
 # execution logic (goal queue, steps, tolerance) is ROS-free in kt_inverse_executor and unit-tested without a
 # master; parameters and markers are in kt_inverse_node_adapter; the node itself is tested by rostest
-# (test/ros/*.test, with limb_sim_node). kt_inverse_latency measures goal -> command latency of a running node.
+# (test/ros/*.test, with). kt_inverse_latency measures goal -> command latency of a running node.
 add_library(kt_inverse_executor STATIC src/node/waypoint_executor.cpp)
 target_include_directories(kt_inverse_executor PUBLIC src/node)
 target_link_libraries(kt_inverse_executor PUBLIC kt_inverse_runtime)
@@ -185,27 +166,25 @@ add_library(kt_inverse_closed_loop STATIC src/node/closed_loop_corrector.cpp src
             src/node/model_adaptation.cpp)
 target_include_directories(kt_inverse_closed_loop PUBLIC src/node)
 # model_adaptation.cpp refits the IK model with kt_cosserat_sim's calibration (Ceres).
-target_link_libraries(kt_inverse_closed_loop PUBLIC kt_inverse_runtime kt_inverse_refiner PRIVATE kt_calibration)
+target_link_libraries(kt_inverse_closed_loop PUBLIC kt_inverse_runtime kt_inverse_refiner PRIVATE kt_cosserat_sim::kt_calibration)
 add_library(kt_inverse_node_adapter STATIC src/node/inverse_node_parameters.cpp src/node/ik_markers.cpp
             src/node/ik_result.cpp src/node/reach_tip_action.cpp src/node/live_inverse_model.cpp src/node/inverse_node_live_settings.cpp)
 # kt_inverse_model_limb: the model file's limb against the IK model (model_limb_check.hpp); ROS-free.
 add_library(kt_inverse_model_limb STATIC src/node/model_limb_check.cpp)
 target_include_directories(kt_inverse_model_limb PUBLIC src/node)
-target_link_libraries(kt_inverse_model_limb PUBLIC kt_inverse_runtime kt_limb_file)
+target_link_libraries(kt_inverse_model_limb PUBLIC kt_inverse_runtime kt_cosserat_sim::kt_limb_file)
 target_include_directories(kt_inverse_node_adapter PUBLIC ${catkin_INCLUDE_DIRS})
 target_link_libraries(kt_inverse_node_adapter PUBLIC kt_inverse_executor kt_inverse_closed_loop kt_inverse_model_limb
-                      kt_inverse_default_model kt_limb_sim_adapter kt_ros_node_helpers ${catkin_LIBRARIES})
+                      kt_inverse_default_model kt_cosserat_sim::kt_limb_sim_adapter ${catkin_LIBRARIES})
 add_dependencies(kt_inverse_node_adapter ${catkin_EXPORTED_TARGETS})
 # kt/solve_tip: the IK query on the node's IK model, ROS-free (solve_tip_service.hpp), and its ROS side without a
-# master (solve_tip_adapter.hpp: the solver of the node's parameters, the kt_msgs/SolveTip conversions);
-# position-independent for the nodelet library.
+# master (solve_tip_adapter.hpp: the solver of the node's parameters, the kt_msgs/SolveTip conversions).
 add_library(kt_inverse_solve_tip STATIC src/node/solve_tip_service.cpp)
 target_include_directories(kt_inverse_solve_tip PUBLIC src/node)
-target_link_libraries(kt_inverse_solve_tip PUBLIC kt_inverse_executor kt_inverse_refiner kt_limb_file)
+target_link_libraries(kt_inverse_solve_tip PUBLIC kt_inverse_executor kt_inverse_refiner kt_cosserat_sim::kt_limb_file)
 add_library(kt_inverse_solve_tip_adapter STATIC src/node/solve_tip_adapter.cpp)
 target_link_libraries(kt_inverse_solve_tip_adapter PUBLIC kt_inverse_solve_tip kt_inverse_node_adapter)
 add_dependencies(kt_inverse_solve_tip_adapter ${catkin_EXPORTED_TARGETS})
-set_target_properties(kt_inverse_solve_tip kt_inverse_solve_tip_adapter PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # kt_inverse_node_core: the node's ROS side (inverse_node.hpp), shared by the executable and the nodelet.
 add_library(kt_inverse_node_core STATIC src/node/inverse_node.cpp src/node/inverse_node_reconfigure.cpp
             src/node/reach_tip_server.cpp)
@@ -223,7 +202,7 @@ target_link_libraries(kt_inverse_latency kt_inverse_latency_probe)
 # kt_reach: one ReachTip goal from the command line (src/node/reach_tip_client.cpp, inverse_node.md).
 add_executable(kt_reach src/node/reach_tip_client.cpp)
 target_include_directories(kt_reach PRIVATE ${catkin_INCLUDE_DIRS})
-target_link_libraries(kt_reach kt_cli_tools ${catkin_LIBRARIES})
+target_link_libraries(kt_reach kt_common::kt_common ${catkin_LIBRARIES})
 add_dependencies(kt_reach ${catkin_EXPORTED_TARGETS})
 install(TARGETS kt_inverse_node kt_inverse_latency kt_reach RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # kt_inverse_nodelets (nodelet_plugins.xml): kt_inverse/InverseNodelet, the node in a nodelet manager
@@ -233,7 +212,6 @@ find_package(nodelet REQUIRED)  # libnodeletlib-dev (its pluginlib, pluginlib-de
 add_library(kt_inverse_nodelets SHARED src/node/inverse_nodelet.cpp src/node/latency_nodelet.cpp)
 target_include_directories(kt_inverse_nodelets PRIVATE ${nodelet_INCLUDE_DIRS})
 target_link_libraries(kt_inverse_nodelets kt_inverse_node_core kt_inverse_latency_probe ${nodelet_LIBRARIES})
-kt_position_independent_closure(kt_inverse_nodelets)  # kt_cosserat_sim/CMakeLists.txt
 install(TARGETS kt_inverse_nodelets LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(FILES nodelet_plugins.xml DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # launch/inverse_node.launch: the node with config/inverse_node.yaml (kt_bringup's bringup.launch includes it).
@@ -245,25 +223,17 @@ if(CATKIN_ENABLE_TESTING)
   roslaunch_add_file_check(launch)
   # No master: the bounded newest-wins queue, the sequence-gap count, the executor's steps/tolerance/queue over
   # small random models, the goal range, the parameters' validation, the markers and the model limb check.
-  catkin_add_gtest(test_kt_inverse_node_units test/test_goal_queue.cpp test/test_sequence_gaps.cpp
-                   test/test_waypoint_executor.cpp test/ros/test_node_units.cpp test/test_model_limb_check.cpp)
-  if(TARGET test_kt_inverse_node_units)
-    target_link_libraries(test_kt_inverse_node_units kt_inverse_node_adapter GTest::gtest_main)
-  endif()
+  kt_add_gtest(test_kt_inverse_node_units test/test_goal_queue.cpp test/test_sequence_gaps.cpp
+               test/test_waypoint_executor.cpp test/ros/test_node_units.cpp test/test_model_limb_check.cpp LIBRARIES
+               kt_inverse_node_adapter)
   # No master: the live parameters (dynamic_reconfigure): a requested set accepted or refused (the node's validation),
   # the inverse model's settings replaced between waypoints (learned model and friction state kept), the executor's
   # steps and tolerance.
-  catkin_add_gtest(test_kt_inverse_live_parameters test/test_live_parameters.cpp)
-  if(TARGET test_kt_inverse_live_parameters)
-    target_link_libraries(test_kt_inverse_live_parameters kt_inverse_node_adapter GTest::gtest_main)
-  endif()
+  kt_add_gtest(test_kt_inverse_live_parameters test/test_live_parameters.cpp LIBRARIES kt_inverse_node_adapter)
   # No master: the corrector on synthetic plants; ClosedLoopIk against simulated limbs equal to the IK model and
   # with Young's modulus x1.2 / x0.8 (reached within 0.5 mm in 5 corrections), unreachable goals, bad input.
-  catkin_add_gtest(test_kt_inverse_closed_loop test/test_closed_loop_corrector.cpp test/test_closed_loop_ik.cpp
-                   test/test_model_adaptation.cpp)
-  if(TARGET test_kt_inverse_closed_loop)
-    target_link_libraries(test_kt_inverse_closed_loop kt_inverse_closed_loop GTest::gtest_main)
-  endif()
+  kt_add_gtest(test_kt_inverse_closed_loop test/test_closed_loop_corrector.cpp test/test_closed_loop_ik.cpp
+               test/test_model_adaptation.cpp LIBRARIES kt_inverse_closed_loop)
   # The closed loop on hysteretic limbs, measured (inverse_node.md, "Tendon friction"):
   #   devel/lib/kt_inverse/kt_inverse_closed_loop_bench --limb stiff|mu03 --goals 40
   add_executable(kt_inverse_closed_loop_bench EXCLUDE_FROM_ALL test/bench_closed_loop_friction.cpp)
@@ -271,79 +241,47 @@ if(CATKIN_ENABLE_TESTING)
   set_target_properties(kt_inverse_closed_loop_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                         ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
   # No master: the status and reason of kt/ik_result (makeIkResult), the exact-IK parameters' validation.
-  catkin_add_gtest(test_kt_inverse_ik_result test/test_ik_result.cpp)
-  if(TARGET test_kt_inverse_ik_result)
-    target_link_libraries(test_kt_inverse_ik_result kt_inverse_node_adapter GTest::gtest_main)
-  endif()
+  kt_add_gtest(test_kt_inverse_ik_result test/test_ik_result.cpp LIBRARIES kt_inverse_node_adapter)
   # No master: kt/solve_tip's query (reached goals on the model, unreachable ones' nearest tip, rejections, the seed
   # under friction, the timeout) and its kt_msgs/SolveTip response.
-  catkin_add_gtest(test_kt_inverse_solve_tip test/test_solve_tip.cpp)
-  if(TARGET test_kt_inverse_solve_tip)
-    target_link_libraries(test_kt_inverse_solve_tip kt_inverse_solve_tip_adapter GTest::gtest_main)
-  endif()
+  kt_add_gtest(test_kt_inverse_solve_tip test/test_solve_tip.cpp LIBRARIES kt_inverse_solve_tip_adapter)
   # The node under rostest with the simulated limb: reaching goals (limb_base, world, limb_tip), rejections, an
   # absurd goal, paths (whole, an overlong one refused), reset, a goal flood and its accounting, the limb state's
   # rate (hztest), no limb state yet, limb_sim_node killed and respawned (bringup.launch respawn:=true); the node's
   # start-up (bad model files and parameter types, SIGINT) with the node as the test's child process.
-  # The rostest nodes' shared pieces (test/ros/rostest_support.hpp: the polling wait, the harness main), also
-  # linked by kt_bringup's rostest nodes.
-  add_library(kt_rostest_support INTERFACE)
-  target_include_directories(kt_rostest_support INTERFACE test/ros ${catkin_INCLUDE_DIRS})
-  target_link_libraries(kt_rostest_support INTERFACE ${catkin_LIBRARIES} GTest::gtest)
-  add_executable(test_inverse_node EXCLUDE_FROM_ALL test/ros/test_inverse_node.cpp)
-  target_link_libraries(test_inverse_node kt_inverse_runtime kt_rostest_support)
-  target_include_directories(test_inverse_node PRIVATE ${catkin_INCLUDE_DIRS})
+  # The test nodes share kt_cosserat_sim's rostest support (kt_cosserat_sim/testing/rostest_support.hpp). The nodes
+  # of kt_cosserat_sim they launch (limb_sim_node) come from the normal build of the workspace.
   # The start-up tests run the node binary themselves (inverse_node_start_up.test).
-  target_compile_definitions(test_inverse_node PRIVATE KT_INVERSE_NODE_BINARY="$<TARGET_FILE:kt_inverse_node>")
-  add_dependencies(test_inverse_node kt_inverse_node ${catkin_EXPORTED_TARGETS})
-  if(TARGET tests)
-    add_dependencies(tests test_inverse_node)
-  endif()
+  kt_add_rostest_node(test_inverse_node test/ros/test_inverse_node.cpp LIBRARIES kt_inverse_runtime
+                      TOOLS kt_inverse_node)
   foreach(test_file inverse_node inverse_node_default_variant inverse_node_flood inverse_node_no_state
                     inverse_node_restart inverse_node_model_failure inverse_node_start_up)
-    add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_inverse_node limb_sim_node)
+    add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_inverse_node)
   endforeach()
   # Exact IK under rostest: closed-loop correction on limbs with Young's modulus x1.2 / x0.8 (0.5 mm in 5
   # corrections), kt/ik_result, an unreachable goal (diagnostics WARN, nearest-reachable marker), a NaN goal.
-  add_executable(test_ik_result EXCLUDE_FROM_ALL test/ros/test_ik_result.cpp)
-  target_link_libraries(test_ik_result kt_cosserat_model kt_rostest_support)
-  target_include_directories(test_ik_result PRIVATE ${catkin_INCLUDE_DIRS})
-  add_dependencies(test_ik_result ${catkin_EXPORTED_TARGETS})
-  if(TARGET tests)
-    add_dependencies(tests test_ik_result)
-  endif()
+  kt_add_rostest_node(test_ik_result test/ros/test_ik_result.cpp LIBRARIES kt_cosserat_sim::kt_cosserat_model)
   # Live parameters (dynamic_reconfigure's Python client, test/ros/test_inverse_node_live_parameters.py): the server
   # starts from the loaded values; steps_per_waypoint 1 -> 3 seen in kt/ik_result.steps, /diagnostics and rosparam;
   # a pretension above max_tension refused and logged; refine switched off and on.
-  add_rostest(test/ros/inverse_node_live_parameters.test DEPENDENCIES kt_inverse_node limb_sim_node)
+  add_rostest(test/ros/inverse_node_live_parameters.test DEPENDENCIES kt_inverse_node)
   # The model trained for another limb than the IK model's: the "model limb" WARN, goals still reached.
   # Hysteretic limbs (tendon friction 0.2 with E x1.2; 0.3): goals of other histories, approach maneuvers, the refit.
   # A limb with tendon friction and no model: the shipped model trained for it (model_file on /diagnostics).
   foreach(test_file inverse_node_mismatch_stiff inverse_node_mismatch_soft inverse_node_ik_result
                     inverse_node_model_limb inverse_node_friction_stiff inverse_node_friction_mu03
                     inverse_node_friction_default)
-    add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_ik_result limb_sim_node)
+    add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_ik_result)
   endforeach()
   # kt/solve_tip under rostest: answers on the IK model, rejections, the timeout; the limb never moves.
-  add_executable(test_solve_tip EXCLUDE_FROM_ALL test/ros/test_solve_tip.cpp)
-  target_link_libraries(test_solve_tip kt_cosserat_model kt_rostest_support)
-  add_dependencies(test_solve_tip ${catkin_EXPORTED_TARGETS})
-  if(TARGET tests)
-    add_dependencies(tests test_solve_tip)
-  endif()
-  add_rostest(test/ros/inverse_node_solve_tip.test DEPENDENCIES kt_inverse_node test_solve_tip limb_sim_node)
+  kt_add_rostest_node(test_solve_tip test/ros/test_solve_tip.cpp LIBRARIES kt_cosserat_sim::kt_cosserat_model)
+  add_rostest(test/ros/inverse_node_solve_tip.test DEPENDENCIES kt_inverse_node test_solve_tip)
   # The ReachTip action (kt/reach_tip): reached with feedback, unreachable, preempted (a newer goal, kt/goal),
   # cancelled, refused goals, a goal's own redundancy, goals before the first limb state; kt_reach's exit status.
-  add_executable(test_reach_tip EXCLUDE_FROM_ALL test/ros/test_reach_tip.cpp)
-  target_link_libraries(test_reach_tip kt_cosserat_model kt_rostest_support)
-  target_include_directories(test_reach_tip PRIVATE ${catkin_INCLUDE_DIRS})
-  target_compile_definitions(test_reach_tip PRIVATE KT_REACH_BINARY="$<TARGET_FILE:kt_reach>")
-  add_dependencies(test_reach_tip kt_reach ${catkin_EXPORTED_TARGETS})
-  if(TARGET tests)
-    add_dependencies(tests test_reach_tip)
-  endif()
+  kt_add_rostest_node(test_reach_tip test/ros/test_reach_tip.cpp LIBRARIES kt_cosserat_sim::kt_cosserat_model
+                      TOOLS kt_reach)
   foreach(test_file reach_tip reach_tip_no_state)
-    add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_reach_tip limb_sim_node kt_reach)
+    add_rostest(test/ros/${test_file}.test DEPENDENCIES kt_inverse_node test_reach_tip kt_reach)
   endforeach()
 endif()
 
@@ -367,46 +305,24 @@ target_link_libraries(kt_warm_start_bench kt_ik_tools)
 if(CATKIN_ENABLE_TESTING)
   # The refiner: known tensions recovered, bounds, the redundancy objectives, unreachable goals against a brute-force
   # grid, bad input.
-  catkin_add_gtest(test_kt_inverse_refiner test/test_tip_refiner.cpp)
-  if(TARGET test_kt_inverse_refiner)
-    target_link_libraries(test_kt_inverse_refiner kt_inverse_refiner GTest::gtest_main)
-  endif()
+  kt_add_gtest(test_kt_inverse_refiner test/test_tip_refiner.cpp LIBRARIES kt_inverse_refiner)
   # Approach maneuvers under friction: goals of other histories reached, every answer replayed on an independent
   # solver carrying the friction state; maneuvers off and mu = 0 give TipRefiner's answers.
-  catkin_add_gtest(test_kt_inverse_maneuver test/test_maneuver_planner.cpp)
-  if(TARGET test_kt_inverse_maneuver)
-    target_link_libraries(test_kt_inverse_maneuver kt_inverse_refiner GTest::gtest_main)
-  endif()
+  kt_add_gtest(test_kt_inverse_maneuver test/test_maneuver_planner.cpp LIBRARIES kt_inverse_refiner)
   # The default model for a limb: frictionless -> the variant's paper model without reading a file, friction -> the
   # shipped model trained for it (exact or nearest), over a folder of small stamped models and the package's own.
-  catkin_add_gtest(test_kt_inverse_default_model test/test_default_model.cpp)
-  if(TARGET test_kt_inverse_default_model)
-    target_link_libraries(test_kt_inverse_default_model kt_inverse_default_model GTest::gtest_main)
-  endif()
+  kt_add_gtest(test_kt_inverse_default_model test/test_default_model.cpp LIBRARIES kt_inverse_default_model)
   # The container: round trip with metadata, version 1 files (test/data/weights_v1_ffnn_tiny.ktw), every bound of
   # the configuration and the metadata, hostile sizes, non-regular files.
-  catkin_add_gtest(test_kt_inverse_weights test/test_weights_file.cpp)
-  if(TARGET test_kt_inverse_weights)
-    target_link_libraries(test_kt_inverse_weights kt_inverse_runtime GTest::gtest_main)
-    target_compile_definitions(test_kt_inverse_weights PRIVATE
-                               KT_INVERSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
-  endif()
+  kt_add_gtest(test_kt_inverse_weights test/test_weights_file.cpp LIBRARIES kt_inverse_runtime DEFINITIONS
+               KT_INVERSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
   # Token assembly and masking, causality, window KV cache / sliding recompute and stream rolling cache against
   # full recomputes, FFNN, loader errors.
-  catkin_add_gtest(test_kt_inverse_runtime test/test_gpt_runtime.cpp)
-  if(TARGET test_kt_inverse_runtime)
-    target_link_libraries(test_kt_inverse_runtime kt_inverse_runtime GTest::gtest_main)
-  endif()
+  kt_add_gtest(test_kt_inverse_runtime test/test_gpt_runtime.cpp LIBRARIES kt_inverse_runtime)
   # No heap allocation in step()/predict(): its own executable, it replaces malloc with a counting wrapper.
-  catkin_add_gtest(test_kt_inverse_no_allocation test/test_no_allocation.cpp)
-  if(TARGET test_kt_inverse_no_allocation)
-    target_link_libraries(test_kt_inverse_no_allocation kt_inverse_runtime GTest::gtest_main)
-  endif()
+  kt_add_gtest(test_kt_inverse_no_allocation test/test_no_allocation.cpp LIBRARIES kt_inverse_runtime)
   # PNG round trip, chart geometry (where a data point lands), log/NaN/empty data, colour bar, font, viridis.
-  catkin_add_gtest(test_kt_inverse_plot test/test_plot.cpp)
-  if(TARGET test_kt_inverse_plot)
-    target_link_libraries(test_kt_inverse_plot kt_inverse_plot GTest::gtest_main)
-  endif()
+  kt_add_gtest(test_kt_inverse_plot test/test_plot.cpp LIBRARIES kt_inverse_plot)
 endif()
 
 install(TARGETS kt_inverse_runtime kt_inverse_refiner kt_inverse_plot

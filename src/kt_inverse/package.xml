@@ -33,6 +33,7 @@
   <!-- kt/tendon_command_joint_states -->
   <depend>sensor_msgs</depend>
   <!-- kt_inverse_refiner and the tools build on its model library; test_train runs its kt_dataset -->
+  <depend>kt_common</depend>
   <depend>kt_cosserat_sim</depend>
   <!-- the nodelets (nodelet_plugins.xml); rospack finds their plugin file through the dependency on nodelet -->
   <depend>nodelet</depend>

@@ -11,7 +11,7 @@
 #include <string>
 
 #include "bag_report/session_bag.hpp"
-#include "calibration_bag.hpp"
+#include "kt_cosserat_sim/calibration_bag.hpp"
 #include "fuzz_driver.hpp"
 
 namespace {

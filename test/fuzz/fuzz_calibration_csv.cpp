@@ -5,7 +5,7 @@
 #include <sstream>
 #include <string>
 
-#include "calibration_samples.hpp"
+#include "kt_cosserat_sim/calibration_samples.hpp"
 #include "fuzz_driver.hpp"
 
 int main(int argc, char** argv) {

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "dataset_hdf5.hpp"
+#include "kt_cosserat_sim/dataset_hdf5.hpp"
 #include "fuzz_driver.hpp"
 
 namespace {

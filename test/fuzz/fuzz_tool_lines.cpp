@@ -3,7 +3,7 @@
 // (tensions within [0, max_tension]) or rejected with a message; nothing is thrown.
 #include <string>
 
-#include "forward_cli.hpp"
+#include "kt_cosserat_sim/forward_cli.hpp"
 #include "fuzz_driver.hpp"
 #include "ik_cli.hpp"
 

@@ -110,8 +110,8 @@ int run(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
 
   const std::vector<TendonStep> steps = kt_bringup::loadTendonSequence(sequence_file, max_tension);
   // Refused before the sequence is played, not after: a device, a FIFO, a symbolic link or the sequence file itself.
-  const kt_cosserat_sim::cli::OutputTarget record_target = kt_bringup::tipCsvTarget(output_file, sequence_file);
-  if (auto problem = kt_cosserat_sim::cli::outputProblem(record_target)) {
+  const kt_common::OutputTarget record_target = kt_bringup::tipCsvTarget(output_file, sequence_file);
+  if (auto problem = kt_common::outputProblem(record_target)) {
     throw std::runtime_error("~output_file: " + *problem);
   }
   ROS_INFO("tendon_sequence_player: %zu steps from %s", steps.size(), sequence_file.c_str());

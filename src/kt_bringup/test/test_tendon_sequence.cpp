@@ -127,7 +127,7 @@ TEST(TipRecord, NeverWritesThroughALinkOrOverTheSequence) {
   EXPECT_TRUE(fs::is_symlink(dir / "link.csv"));
   // resolvePath keeps a link that is the last component: the writer sees it.
   EXPECT_EQ(resolvePath((dir / "link.csv").string()), fs::canonical(dir).string() + "/link.csv");
-  const std::optional<std::string> same = kt_cosserat_sim::cli::outputProblem(tipCsvTarget(sequence, sequence));
+  const std::optional<std::string> same = kt_common::outputProblem(tipCsvTarget(sequence, sequence));
   ASSERT_TRUE(same.has_value());
   EXPECT_NE(same->find("is the input"), std::string::npos) << *same;
   EXPECT_EQ(text(victim), "precious");

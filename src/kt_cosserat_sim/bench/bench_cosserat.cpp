@@ -12,7 +12,7 @@
 //   BM_Shooting_GravityWarmWalk    the shooting solver along the smooth walk, fresh water
 // BM_Dataset/threads:T generates 4 episodes x 200 steps (the paper's protocol, gravity on) per iteration on T
 // threads and reports real time; items_per_second = solved steps per second.
-#include "dataset.hpp"
+#include "kt_cosserat_sim/dataset.hpp"
 
 #include "kt_cosserat_sim/forward_solver.hpp"
 

@@ -4,7 +4,7 @@
 #include "kt_cosserat_sim/bag_file_check.hpp"
 #include "kt_cosserat_sim/bag_messages.hpp"
 
-#include "file_patch.hpp"
+#include "kt_common/testing/file_patch.hpp"
 
 #include <gtest/gtest.h>
 #include <rosbag/bag.h>
@@ -19,10 +19,6 @@ namespace kt_cosserat_sim {
 namespace bag {
 namespace {
 
-using cli::readBytes;
-using cli::uint32Bytes;
-using cli::writeBytes;
-using cli::writePatchedCopy;
 
 class BagInput : public ::testing::Test {
  protected:
@@ -131,34 +127,34 @@ TEST_F(BagInput, BagsOfEachCompressionAreReadAsWritten) {
 // would allocate them (effort[] of 2^29 + 1 made it allocate 4 GiB and then read the rest of the message wrongly).
 TEST_F(BagInput, MessageLengthsAreBoundedBeforeAllocation) {
   const std::string good = writeSmallBag(path("good.bag"), rosbag::compression::Uncompressed);
-  const std::string effort_count = "tendon4" + uint32Bytes(0) + uint32Bytes(0) + uint32Bytes(4);
-  const std::string names = uint32Bytes(4) + uint32Bytes(7) + "tendon1";
-  const std::string backbone = uint32Bytes(3) + std::string(24, '\0');  // the three points, first at 0
-  const std::string frame = uint32Bytes(9) + "limb_base";
+  const std::string effort_count = "tendon4" + kt_common::uint32Bytes(0) + kt_common::uint32Bytes(0) + kt_common::uint32Bytes(4);
+  const std::string names = kt_common::uint32Bytes(4) + kt_common::uint32Bytes(7) + "tendon1";
+  const std::string backbone = kt_common::uint32Bytes(3) + std::string(24, '\0');  // the three points, first at 0
+  const std::string frame = kt_common::uint32Bytes(9) + "limb_base";
   const struct {
     std::string from, to, error;
   } cases[] = {
-      {effort_count, effort_count.substr(0, 15) + uint32Bytes((1u << 29) + 1),
+      {effort_count, effort_count.substr(0, 15) + kt_common::uint32Bytes((1u << 29) + 1),
        "/kt/tendon_states message 1: effort[] has 536870913 elements; at most 1024 are read"},
-      {effort_count, effort_count.substr(0, 15) + uint32Bytes(1000),
+      {effort_count, effort_count.substr(0, 15) + kt_common::uint32Bytes(1000),
        "/kt/tendon_states message 1: effort[] has 1000 elements of at least 8 bytes, and 32 bytes are left"},
-      {effort_count, effort_count.substr(0, 15) + uint32Bytes(3),
+      {effort_count, effort_count.substr(0, 15) + kt_common::uint32Bytes(3),
        "/kt/tendon_states message 1: 8 bytes after the last field"},
-      {names, uint32Bytes(20000000) + names.substr(4),
+      {names, kt_common::uint32Bytes(20000000) + names.substr(4),
        "/kt/tendon_states message 1: name[] has 20000000 elements; at most 1024 are read"},
-      {backbone, uint32Bytes(10000000) + backbone.substr(4),
+      {backbone, kt_common::uint32Bytes(10000000) + backbone.substr(4),
        "/kt/limb_state message 1: backbone[] has 10000000 elements; at most 200000 are read"},
       // 24 * 178956971 wraps to 8 bytes in uint32 arithmetic.
-      {backbone, uint32Bytes(178956971) + backbone.substr(4),
+      {backbone, kt_common::uint32Bytes(178956971) + backbone.substr(4),
        "/kt/limb_state message 1: backbone[] has 178956971 elements; at most"},
-      {backbone, uint32Bytes(5000) + backbone.substr(4),
+      {backbone, kt_common::uint32Bytes(5000) + backbone.substr(4),
        "/kt/limb_state message 1: backbone[] has 5000 elements of at least 24 bytes"},
-      {frame, uint32Bytes(0x80000000u) + "limb_base",
+      {frame, kt_common::uint32Bytes(0x80000000u) + "limb_base",
        "/kt/limb_state message 1: header.frame_id has 2147483648 bytes, and"},
   };
   for (const auto& c : cases) {
     const std::string crafted = path("crafted.bag");
-    writePatchedCopy(good, crafted, c.from, c.to);
+    kt_common::writePatchedCopy(good, crafted, c.from, c.to);
     EXPECT_NE(std::string::npos, errorOf(crafted).find(crafted + ": " + c.error)) << errorOf(crafted);
     EXPECT_EQ(kAllRead, readAll(good)) << "after " << c.error;
   }
@@ -175,7 +171,7 @@ std::size_t fieldValue(const std::string& bytes, const std::string& field, std::
 TEST_F(BagInput, CraftedRecordsAreRefusedBeforeRosbagReadsThem) {
   const std::string good = writeSmallBag(path("good.bag"), rosbag::compression::Uncompressed);
   const std::string lz4 = writeSmallBag(path("lz4.bag"), rosbag::compression::LZ4);
-  const std::string bytes = readBytes(good);
+  const std::string bytes = kt_common::readBytes(good);
   // The chunk record: its header length is the uint32 before its first field, "compression=".
   const std::size_t chunk_header = fieldValue(bytes, "compression=none") - 16 - 8;
   const std::size_t chunk_size = fieldValue(bytes, "size=", chunk_header);
@@ -189,27 +185,27 @@ TEST_F(BagInput, CraftedRecordsAreRefusedBeforeRosbagReadsThem) {
     std::size_t at;
     std::string value, error;
   };
-  const std::string lz4_bytes = readBytes(lz4);
+  const std::string lz4_bytes = kt_common::readBytes(lz4);
   const std::vector<Case> cases = {
-      {"record header length", good, chunk_header, uint32Bytes(0x7fffffff), "a record header of 2147483647 bytes"},
-      {"chunk size", good, chunk_size, uint32Bytes(0xfffffff0u), "the chunk at"},
+      {"record header length", good, chunk_header, kt_common::uint32Bytes(0x7fffffff), "a record header of 2147483647 bytes"},
+      {"chunk size", good, chunk_size, kt_common::uint32Bytes(0xfffffff0u), "the chunk at"},
       {"lz4 chunk size", lz4, fieldValue(lz4_bytes, "size=", fieldValue(lz4_bytes, "compression=lz4")),
-       uint32Bytes(1 << 20), "does not decompress to its declared 1048576 bytes"},
-      {"index entry offset", good, first_entry + 8, uint32Bytes(100000), "is not a message record of connection"},
-      {"index connection", good, index_conn, uint32Bytes(77), "connection 77 has no connection record"},
-      {"index time", good, first_entry + 4, uint32Bytes(1000000000), "a time of 1e9 ns or more"},
-      {"index count", good, index_op - 4 - 8, uint32Bytes(0x7fffffff), "2147483647 entries"},
-      {"header field length", good, chunk_header + 4, uint32Bytes(5000), "runs past its header"},
+       kt_common::uint32Bytes(1 << 20), "does not decompress to its declared 1048576 bytes"},
+      {"index entry offset", good, first_entry + 8, kt_common::uint32Bytes(100000), "is not a message record of connection"},
+      {"index connection", good, index_conn, kt_common::uint32Bytes(77), "connection 77 has no connection record"},
+      {"index time", good, first_entry + 4, kt_common::uint32Bytes(1000000000), "a time of 1e9 ns or more"},
+      {"index count", good, index_op - 4 - 8, kt_common::uint32Bytes(0x7fffffff), "2147483647 entries"},
+      {"header field length", good, chunk_header + 4, kt_common::uint32Bytes(5000), "runs past its header"},
       {"version", good, 9, "1.2\n", "not a readable bag (its first line is not #ROSBAG V2.0"},
   };
   for (const Case& c : cases) {
-    std::string crafted = readBytes(c.bag);
+    std::string crafted = kt_common::readBytes(c.bag);
     crafted.replace(c.at, c.value.size(), c.value);
-    writeBytes(path("crafted.bag"), crafted);
+    kt_common::writeBytes(path("crafted.bag"), crafted);
     EXPECT_NE(std::string::npos, errorOf(path("crafted.bag")).find(c.error))
         << c.name << ": " << errorOf(path("crafted.bag"));
   }
-  writeBytes(path("cut.bag"), bytes.substr(0, bytes.size() / 2));
+  kt_common::writeBytes(path("cut.bag"), bytes.substr(0, bytes.size() / 2));
   EXPECT_NE(std::string::npos, errorOf(path("cut.bag")).find("run past the end")) << errorOf(path("cut.bag"));
   EXPECT_EQ(kAllRead, readAll(good));
   EXPECT_EQ(kAllRead, readAll(lz4));
@@ -222,7 +218,7 @@ TEST_F(BagInput, EveryByteChangedIsRefusedOrReadWithoutACrash) {
   const std::string good = writeSmallBag(path("good.bag"), rosbag::compression::Uncompressed, 1);
   const std::map<std::string, int> one_each = readAll(good);
   ASSERT_EQ(5u, one_each.size());
-  const std::string bytes = readBytes(good);
+  const std::string bytes = kt_common::readBytes(good);
   std::vector<bool> definition(bytes.size(), false);
   const std::string field = "message_definition=";
   for (std::size_t at = bytes.find(field); at != std::string::npos; at = bytes.find(field, at + 1)) {
@@ -237,7 +233,7 @@ TEST_F(BagInput, EveryByteChangedIsRefusedOrReadWithoutACrash) {
     std::string crafted = bytes;
     crafted[at] = at % 2 == 0 && bytes[at] != static_cast<char>(0xff) ? static_cast<char>(0xff)
                                                                       : static_cast<char>(bytes[at] + 1);
-    writeBytes(path("crafted.bag"), crafted);
+    kt_common::writeBytes(path("crafted.bag"), crafted);
     try {
       readAll(path("crafted.bag"));
       ++read;

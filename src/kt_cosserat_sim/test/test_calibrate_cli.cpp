@@ -2,9 +2,9 @@
 // with the mount fitted, JointState + LimbState in limb_base), tendon friction from a CSV and a bag in time order,
 // the outputs and the exit statuses.
 #include "calibrate_cli.hpp"
-#include "file_patch.hpp"
-#include "limb_description.hpp"
-#include "run_process.hpp"
+#include "kt_common/testing/file_patch.hpp"
+#include "kt_cosserat_sim/limb_description.hpp"
+#include "kt_common/testing/run_process.hpp"
 
 #include "kt_cosserat_sim/forward_solver.hpp"
 
@@ -30,8 +30,8 @@ std::string temporaryDirectory() {
   return directory;
 }
 
-ProcessResult calibrate(const std::string& args) {
-  return runProcess(std::string("'") + KT_CALIBRATE_BINARY + "' " + args, "");
+kt_common::ProcessResult calibrate(const std::string& args) {
+  return kt_common::runProcess(std::string("'") + KT_CALIBRATE_BINARY + "' " + args, "");
 }
 
 LimbFile stiffer() {
@@ -155,7 +155,7 @@ TEST(CalibrateCli, FitsACsvAndWritesTheLimbFileAndReport) {
   const std::string dir = temporaryDirectory();
   const LimbFile truth = stiffer();
   const std::string csv = writeCsv(dir + "/samples.csv", measure(truth, 12, 1));
-  const ProcessResult run = calibrate("--csv '" + csv + "' --fit youngs_modulus --out '" + dir +
+  const kt_common::ProcessResult run = calibrate("--csv '" + csv + "' --fit youngs_modulus --out '" + dir +
                                       "/fitted.yaml' --report '" + dir + "/report.csv'");
   ASSERT_EQ(run.status, 0) << run.err;
   EXPECT_NE(run.out.find("material/youngs_modulus"), std::string::npos) << run.out;
@@ -164,17 +164,17 @@ TEST(CalibrateCli, FitsACsvAndWritesTheLimbFileAndReport) {
   EXPECT_NE(run.err.find("iteration   0: cost"), std::string::npos) << run.err;
   const LimbFile fitted = readLimbFile(dir + "/fitted.yaml");
   EXPECT_NEAR(fitted.model.material.youngs_modulus, truth.model.material.youngs_modulus, 1.0);
-  const std::string report = readWholeFile(dir + "/report.csv");
+  const std::string report = kt_common::readWholeFile(dir + "/report.csv");
   EXPECT_EQ(std::count(report.begin(), report.end(), '\n'), 13);
   EXPECT_EQ(report.rfind("sample,source,T1,T2,T3,T4,x,y,z,used,error_before_mm,error_after_mm\n", 0), 0u);
 
   // Outputs: an existing one is kept without --force (before any work); never an input.
-  const ProcessResult again = calibrate("--csv '" + csv + "' --fit youngs_modulus --out '" + dir + "/fitted.yaml'");
+  const kt_common::ProcessResult again = calibrate("--csv '" + csv + "' --fit youngs_modulus --out '" + dir + "/fitted.yaml'");
   EXPECT_EQ(again.status, 1);
   EXPECT_NE(again.err.find("--force"), std::string::npos) << again.err;
   EXPECT_EQ(calibrate("--csv '" + csv + "' --fit youngs_modulus --force --out '" + csv + "'").status, 1);
   // Two outputs that are one file: said so, not that the file is an input.
-  const ProcessResult same =
+  const kt_common::ProcessResult same =
       calibrate("--csv '" + csv + "' --fit youngs_modulus --out '" + dir + "/a' --report '" + dir + "/a'");
   EXPECT_EQ(same.status, 1);
   EXPECT_NE(same.err.find("the outputs " + dir + "/a and " + dir + "/a are the same file"), std::string::npos)
@@ -183,7 +183,7 @@ TEST(CalibrateCli, FitsACsvAndWritesTheLimbFileAndReport) {
 
   // The start limb from a file: the true limb fits the noise-free tips from the start.
   std::ofstream(dir + "/truth.yaml") << toLimbYaml(truth);
-  const ProcessResult from_truth =
+  const kt_common::ProcessResult from_truth =
       calibrate("--csv '" + csv + "' --limb '" + dir + "/truth.yaml' --fit youngs_modulus");
   ASSERT_EQ(from_truth.status, 0) << from_truth.err;
   EXPECT_NE(from_truth.out.find("tip error before: mean 0.000 mm"), std::string::npos) << from_truth.out;
@@ -198,19 +198,19 @@ TEST(CalibrateCli, FitsACsvAndWritesTheLimbFileAndReport) {
 TEST(CalibrateCli, RefusesBadSamplesWithExitStatus2) {
   const std::string dir = temporaryDirectory();
   const std::string csv = writeCsv(dir + "/samples.csv", measure(stiffer(), 4, 2));
-  const ProcessResult few = calibrate("--csv '" + csv + "' --fit youngs_modulus,tendon_offset_base");
+  const kt_common::ProcessResult few = calibrate("--csv '" + csv + "' --fit youngs_modulus,tendon_offset_base");
   EXPECT_EQ(few.status, 2);
   EXPECT_NE(few.err.find("refused: too few samples: 4 for 2 unknowns"), std::string::npos) << few.err;
   std::ofstream(dir + "/bad.csv") << "1 2 3 4 0.6 0 0\n1 2 3 4 0.6 0\n";
-  const ProcessResult bad = calibrate("--csv '" + dir + "/bad.csv' --fit youngs_modulus");
+  const kt_common::ProcessResult bad = calibrate("--csv '" + dir + "/bad.csv' --fit youngs_modulus");
   EXPECT_EQ(bad.status, 2);
   EXPECT_NE(bad.err.find("bad.csv:2: 6 fields, expected 7"), std::string::npos) << bad.err;
-  const ProcessResult missing = calibrate("--csv '" + dir + "/none.csv' --fit youngs_modulus");
+  const kt_common::ProcessResult missing = calibrate("--csv '" + dir + "/none.csv' --fit youngs_modulus");
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.err.find("none.csv: cannot be read"), std::string::npos) << missing.err;
   std::ofstream(dir + "/limb.yaml") << "material:\n  youngs_modulus: -1.0\n";
   // A bad limb file is refused by the tools' shared flag parser, naming the key.
-  const ProcessResult bad_limb = calibrate("--csv '" + csv + "' --limb '" + dir + "/limb.yaml' --fit youngs_modulus");
+  const kt_common::ProcessResult bad_limb = calibrate("--csv '" + csv + "' --limb '" + dir + "/limb.yaml' --fit youngs_modulus");
   EXPECT_NE(bad_limb.status, 0);
   EXPECT_NE(bad_limb.err.find("youngs_modulus"), std::string::npos) << bad_limb.err;
   EXPECT_EQ(calibrate("--csv '" + csv + "' --fit youngs_modulus --max-tension 1").status, 2)
@@ -223,7 +223,7 @@ TEST(CalibrateCli, BagWithCommandsAndMocapTipsFitsTheMountAndWritesItsUrdf) {
   const LimbFile truth = stiffer();
   const Eigen::Isometry3d mount = hangingMount();
   writeBag(dir + "/run.bag", measure(truth, 24, 3), false, mount, "world");
-  const ProcessResult run = calibrate("--bag '" + dir +
+  const kt_common::ProcessResult run = calibrate("--bag '" + dir +
                                       "/run.bag' --tension-topic /kt/tendon_command --tip-topic "
                                       "/kt/mocap/tip --settle 0.5 --fit youngs_modulus,mount --urdf-out '" +
                                       dir + "/mount.urdf' --out '" + dir + "/limb.yaml'");
@@ -232,24 +232,24 @@ TEST(CalibrateCli, BagWithCommandsAndMocapTipsFitsTheMountAndWritesItsUrdf) {
       << run.err;
   EXPECT_NE(run.out.find("mount (world -> limb_base): <origin xyz="), std::string::npos) << run.out;
   const limb_sim::LimbDescription urdf =
-      limb_sim::parseLimbDescription(readWholeFile(dir + "/mount.urdf"), "world", "limb_base", "limb_tip");
+      limb_sim::parseLimbDescription(kt_common::readWholeFile(dir + "/mount.urdf"), "world", "limb_base", "limb_tip");
   EXPECT_LT((urdf.world_T_base.translation() - mount.translation()).norm(), 1e-5);
   EXPECT_LT(Eigen::AngleAxisd(urdf.world_T_base.linear().transpose() * mount.linear()).angle(), 1e-5);
   EXPECT_NEAR(urdf.nominalLength(), truth.model.geometry.length, 1e-12);
   EXPECT_NEAR(readLimbFile(dir + "/limb.yaml").model.material.youngs_modulus, truth.model.material.youngs_modulus, 1.0);
 
   // Without the settle time the moving tips are averaged in: the fit is off by millimetres.
-  const ProcessResult unsettled = calibrate("--bag '" + dir + "/run.bag' --settle 0 --fit youngs_modulus,mount");
+  const kt_common::ProcessResult unsettled = calibrate("--bag '" + dir + "/run.bag' --settle 0 --fit youngs_modulus,mount");
   ASSERT_EQ(unsettled.status, 0) << unsettled.err;
   EXPECT_EQ(unsettled.out.find("tip error after:  mean 0.000 mm"), std::string::npos) << unsettled.out;
 
   // A topic that is not in the bag, or of another type: refused with what the bag has.
-  const ProcessResult missing = calibrate("--bag '" + dir + "/run.bag' --tip-topic /kt/limb_state --fit mount");
+  const kt_common::ProcessResult missing = calibrate("--bag '" + dir + "/run.bag' --tip-topic /kt/limb_state --fit mount");
   EXPECT_EQ(missing.status, 2);
   EXPECT_NE(missing.err.find("no messages on /kt/limb_state; the bag has /kt/tendon_command (kt_msgs/TendonForces)"),
             std::string::npos)
       << missing.err;
-  const ProcessResult wrong =
+  const kt_common::ProcessResult wrong =
       calibrate("--bag '" + dir + "/run.bag' --tension-topic /kt/mocap/tip --fit youngs_modulus,mount");
   EXPECT_EQ(wrong.status, 2);
   EXPECT_NE(wrong.err.find("has type geometry_msgs/PoseStamped"), std::string::npos) << wrong.err;
@@ -262,7 +262,7 @@ TEST(CalibrateCli, BagWithMeasuredTensionsAndLimbStates) {
   const std::string dir = temporaryDirectory();
   const LimbFile truth = stiffer();
   writeBag(dir + "/run.bag", measure(truth, 24, 4), true, Eigen::Isometry3d::Identity(), "limb_base");
-  const ProcessResult run = calibrate("--bag '" + dir +
+  const kt_common::ProcessResult run = calibrate("--bag '" + dir +
                                       "/run.bag' --tension-topic /kt/tendon_states --tip-topic /kt/limb_state "
                                       "--fit youngs_modulus --out '" +
                                       dir + "/limb.yaml'");
@@ -279,7 +279,7 @@ TEST(CalibrateCli, BagWithMeasuredTensionsAndLimbStates) {
                            "/run.bag' --tension-topic /kt/tendon_states --tip-topic /kt/limb_state "
                            "--fit youngs_modulus,mount --urdf-out '" +
                            dir + "/mount.urdf' --out '" + dir + "/mounted.yaml'";
-  const ProcessResult self = calibrate(base);
+  const kt_common::ProcessResult self = calibrate(base);
   EXPECT_EQ(self.status, 2);
   EXPECT_NE(self.err.find("name it with --mount-frame"), std::string::npos) << self.err;
   EXPECT_FALSE(std::filesystem::exists(dir + "/mounted.yaml"));
@@ -324,7 +324,7 @@ TEST(CalibrateCli, FitsTendonFrictionFromACsvInTimeOrderAndRefusesOneWithoutRele
   const LimbFile truth = frictionTruth();
   const std::string csv = writeCsv(dir + "/cycles.csv", measureHistory(truth, pullReleaseCycles()));
   const std::string fit = "--fit youngs_modulus,tendon_friction --out '" + dir + "/fitted.yaml' --force";
-  const ProcessResult run = calibrate("--csv '" + csv + "' " + fit);
+  const kt_common::ProcessResult run = calibrate("--csv '" + csv + "' " + fit);
   ASSERT_EQ(run.status, 0) << run.err;
   EXPECT_NE(run.err.find("the lines are replayed in time order from rest"), std::string::npos) << run.err;
   EXPECT_NE(run.out.find("tendon_friction             0.2 +- "), std::string::npos) << run.out;
@@ -337,18 +337,18 @@ TEST(CalibrateCli, FitsTendonFrictionFromACsvInTimeOrderAndRefusesOneWithoutRele
   std::vector<Tensions> rising;
   for (int k = 1; k <= 12; ++k) rising.push_back(Tensions(0.5 * k, 0.25 * k, 0, 0));
   const std::string monotone = writeCsv(dir + "/rising.csv", measureHistory(truth, rising));
-  const ProcessResult refused = calibrate("--csv '" + monotone + "' " + fit);
+  const kt_common::ProcessResult refused = calibrate("--csv '" + monotone + "' " + fit);
   EXPECT_EQ(refused.status, 2);
   EXPECT_NE(refused.err.find("refused: the data cannot determine tendon_friction: no tendon is released"),
             std::string::npos)
       << refused.err;
   EXPECT_NE(refused.err.find("pulled up and released again"), std::string::npos) << refused.err;
-  const std::string first = readWholeFile(dir + "/fitted.yaml");
+  const std::string first = kt_common::readWholeFile(dir + "/fitted.yaml");
   ASSERT_EQ(calibrate("--csv '" + csv + "' " + fit).status, 0);
-  EXPECT_EQ(readWholeFile(dir + "/fitted.yaml"), first);
+  EXPECT_EQ(kt_common::readWholeFile(dir + "/fitted.yaml"), first);
 
   // A robust loss needs one residual block per sample, which the replay is not.
-  const ProcessResult robust = calibrate("--csv '" + csv + "' --fit tendon_friction --loss huber:0.002");
+  const kt_common::ProcessResult robust = calibrate("--csv '" + csv + "' --fit tendon_friction --loss huber:0.002");
   EXPECT_EQ(robust.status, 2);
   EXPECT_NE(robust.err.find("robust loss is not available with tendon friction"), std::string::npos) << robust.err;
   std::filesystem::remove_all(dir);
@@ -386,7 +386,7 @@ TEST(CalibrateCli, BagWithFrictionReplaysItsUnsettledHolds) {
   LimbFile start = truth;  // E known, mu fitted from 0
   start.model.tendon_friction = 0.0;
   std::ofstream(dir + "/start.yaml") << toLimbYaml(start);
-  const ProcessResult run = calibrate("--bag '" + dir + "/run.bag' --fit tendon_friction --limb '" + dir +
+  const kt_common::ProcessResult run = calibrate("--bag '" + dir + "/run.bag' --fit tendon_friction --limb '" + dir +
                                       "/start.yaml' --out '" + dir + "/fitted.yaml'");
   ASSERT_EQ(run.status, 0) << run.err;
   EXPECT_NE(run.err.find("27 holds, 26 samples (1 holds without 3 tips after 0.5 s)"), std::string::npos) << run.err;
@@ -408,26 +408,26 @@ TEST(CalibrateCli, CraftedBagLengthsAreRefusedInBoundedMemory) {
       " --tension-topic /kt/tendon_states --tip-topic /kt/limb_state --fit youngs_modulus --out '" + dir +
       "/limb.yaml'";
   // The first message's names (tendon3 first), its empty position[] and velocity[], its four efforts.
-  const std::string efforts = "tendon4" + uint32Bytes(0) + uint32Bytes(0) + uint32Bytes(4);
-  const std::string names = uint32Bytes(4) + uint32Bytes(7) + "tendon3";
+  const std::string efforts = "tendon4" + kt_common::uint32Bytes(0) + kt_common::uint32Bytes(0) + kt_common::uint32Bytes(4);
+  const std::string names = kt_common::uint32Bytes(4) + kt_common::uint32Bytes(7) + "tendon3";
   const struct {
     std::string from, to, error;
   } cases[] = {
-      {efforts, efforts.substr(0, 15) + uint32Bytes((1u << 29) + 1),
+      {efforts, efforts.substr(0, 15) + kt_common::uint32Bytes((1u << 29) + 1),
        "/kt/tendon_states message 1: effort[] has 536870913 elements; at most 1024 are read"},
-      {names, uint32Bytes(20000000) + names.substr(4),
+      {names, kt_common::uint32Bytes(20000000) + names.substr(4),
        "/kt/tendon_states message 1: name[] has 20000000 elements; at most 1024 are read"},
   };
   for (const auto& c : cases) {
-    writePatchedCopy(dir + "/run.bag", dir + "/crafted.bag", c.from, c.to);
-    const ProcessResult run = runProcess(
+    kt_common::writePatchedCopy(dir + "/run.bag", dir + "/crafted.bag", c.from, c.to);
+    const kt_common::ProcessResult run = kt_common::runProcess(
         std::string("ulimit -v 2097152; '") + KT_CALIBRATE_BINARY + "' --bag '" + dir + "/crafted.bag'" + args, "");
     EXPECT_EQ(run.status, 2) << run.err;
     EXPECT_NE(run.err.find(dir + "/crafted.bag: " + c.error), std::string::npos) << run.err;
     EXPECT_LT(run.peak_rss_kb, 200 * 1024) << c.error;
     EXPECT_FALSE(std::filesystem::exists(dir + "/limb.yaml"));
   }
-  const ProcessResult clean = calibrate("--bag '" + dir + "/run.bag'" + args);
+  const kt_common::ProcessResult clean = calibrate("--bag '" + dir + "/run.bag'" + args);
   ASSERT_EQ(clean.status, 0) << clean.err;
   EXPECT_EQ(truth.model.material.youngs_modulus, 87500.0);
   EXPECT_NEAR(readLimbFile(dir + "/limb.yaml").model.material.youngs_modulus, 87500.0, 0.001 * 87500.0);

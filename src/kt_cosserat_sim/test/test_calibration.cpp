@@ -1,8 +1,8 @@
 // The calibration core: the CSV reader, the quasi-static pairing, the fit (parameters recovered from synthetic
 // measurements, the mount, a robust loss against outliers, tendon friction from holds in time order) and every
 // refusal.
-#include "calibration.hpp"
-#include "calibration_samples.hpp"
+#include "kt_cosserat_sim/calibration.hpp"
+#include "kt_cosserat_sim/calibration_samples.hpp"
 
 #include "kt_cosserat_sim/forward_solver.hpp"
 

@@ -1,10 +1,10 @@
 // kt_dataset: the tension protocols (the paper's iid one as it was, walk, point_to_point, reversal, mixture), the
 // seeded split, thread-count independence, the Table I statistics on a
 // hand-computed set, the HDF5 layout, and a small run of the built binary read back.
-#include "dataset.hpp"
-#include "dataset_cli.hpp"
-#include "dataset_hdf5.hpp"
-#include "run_process.hpp"
+#include "kt_cosserat_sim/dataset.hpp"
+#include "kt_cosserat_sim/dataset_cli.hpp"
+#include "kt_cosserat_sim/dataset_hdf5.hpp"
+#include "kt_common/testing/run_process.hpp"
 #include "table_one.hpp"
 
 #include <gtest/gtest.h>
@@ -594,7 +594,7 @@ TEST(DatasetHdf5, RoundTripsIncludingFailedSteps) {
   EXPECT_EQ(dataset.rest_tip, read.rest_tip);
   EXPECT_EQ(1u, read.failure_count);
   EXPECT_EQ(0, access(path.c_str(), F_OK));
-  EXPECT_EQ("set.h5\n", runProcess("ls -A '" + dir + "'", "").out);  // no temporary left
+  EXPECT_EQ("set.h5\n", kt_common::runProcess("ls -A '" + dir + "'", "").out);  // no temporary left
   std::remove(path.c_str());
   rmdir(dir.c_str());
 }
@@ -639,7 +639,7 @@ TEST(DatasetHdf5, StoresTheModeOfEachEpisode) {
   bad.mode[3] = 5;
   ASSERT_TRUE(validateValues(bad, 10.0));
   EXPECT_EQ("episode 3: mode 5 is not one of 0 iid, 1 walk, 2 point_to_point, 3 reversal", *validateValues(bad, 10.0));
-  runProcess("rm -rf '" + dir + "'", "");
+  kt_common::runProcess("rm -rf '" + dir + "'", "");
 }
 
 TEST(DatasetHdf5, ReportsAnUnwritablePath) {
@@ -735,7 +735,7 @@ TEST(DatasetHdf5, RefusesArraysNotStoredAsKtDatasetWritesThem) {
 
   writeDatasetHdf5({path, true, {}, false}, dataset, config);
   EXPECT_TRUE(bitwiseEqual(dataset.tensions, readDatasetHdf5(path).tensions));
-  runProcess("rm -rf '" + dir + "'", "");
+  kt_common::runProcess("rm -rf '" + dir + "'", "");
 }
 
 // 30 bytes of a small file set to random values (seeds 0-299) or 30 of its bits flipped (300-399): each damaged file
@@ -789,7 +789,7 @@ TEST(DatasetHdf5, DamagedFilesAreAnErrorNeverACrash) {
   EXPECT_GT(read, 0);  // e.g. a changed tension value
   std::ofstream(path, std::ios::binary | std::ios::trunc) << image;
   EXPECT_TRUE(bitwiseEqual(dataset.tip_position, readDatasetHdf5(path).tip_position));
-  runProcess("rm -rf '" + dir + "'", "");
+  kt_common::runProcess("rm -rf '" + dir + "'", "");
 }
 
 TEST(DatasetValues, RejectsImplausibleTensionsAndTips) {
@@ -903,13 +903,13 @@ TEST(KtDatasetBinary, SmallRunGivesAReadableFileWithTheDocumentedLayout) {
 namespace {
 
 struct DatasetBinaryRun {
-  ProcessResult run;
+  kt_common::ProcessResult run;
   std::string command;
 };
 
 DatasetBinaryRun runDataset(const std::string& flags, const std::string& prefix = "") {
   const std::string command = prefix + "'" + KT_DATASET_BINARY + "' --episodes 3 --steps 4 --quiet " + flags;
-  return {runProcess(command, ""), command};
+  return {kt_common::runProcess(command, ""), command};
 }
 
 }  // namespace
@@ -928,12 +928,12 @@ TEST(KtDatasetBinary, RefusesAnExistingFileWithoutForceAndReplacesItWithForce) {
   EXPECT_EQ(0, forced.run.status) << forced.run.err;
   EXPECT_NE(first, readFile(path));
   EXPECT_EQ(3, readDatasetHdf5(path).episodes);
-  runProcess("rm -rf '" + dir + "'", "");
+  kt_common::runProcess("rm -rf '" + dir + "'", "");
 }
 
 TEST(KtDatasetBinary, RefusesDevicesFifosAndFoldersEvenWithForce) {
   const std::string dir = temporaryDirectory();
-  const std::string device = characterDeviceIn(dir);
+  const std::string device = kt_common::characterDeviceIn(dir);
   ASSERT_EQ(0, mkfifo((dir + "/fifo").c_str(), 0644));
   for (const std::string& target : {device, std::string("/dev/null"), dir + "/fifo", dir}) {
     const auto refused = runDataset("--force --out '" + target + "'");
@@ -941,13 +941,13 @@ TEST(KtDatasetBinary, RefusesDevicesFifosAndFoldersEvenWithForce) {
     EXPECT_NE(std::string::npos, refused.run.err.find("not a regular file; refusing to replace it"))
         << target << ": " << refused.run.err;
   }
-  EXPECT_TRUE(isCharacterDevice(device));
-  EXPECT_TRUE(isCharacterDevice("/dev/null"));
+  EXPECT_TRUE(kt_common::isCharacterDevice(device));
+  EXPECT_TRUE(kt_common::isCharacterDevice("/dev/null"));
   struct stat fifo {};
   ASSERT_EQ(0, lstat((dir + "/fifo").c_str(), &fifo));
   EXPECT_TRUE(S_ISFIFO(fifo.st_mode));
   EXPECT_EQ(0, runDataset("--out '" + dir + "/good.h5'").run.status);  // a good target still works
-  runProcess("rm -rf '" + dir + "'", "");
+  kt_common::runProcess("rm -rf '" + dir + "'", "");
 }
 
 TEST(KtDatasetBinary, AFailedWriteIsAnErrorWithTheOldFileIntactAndNoTemporary) {
@@ -962,9 +962,9 @@ TEST(KtDatasetBinary, AFailedWriteIsAnErrorWithTheOldFileIntactAndNoTemporary) {
   EXPECT_EQ(1, failed.run.status) << failed.run.err;
   EXPECT_NE(std::string::npos, failed.run.err.find("cannot write " + path + ": File too large")) << failed.run.err;
   EXPECT_EQ(before, readFile(path));
-  EXPECT_EQ("set.h5\n", runProcess("ls -A '" + dir + "'", "").out);
+  EXPECT_EQ("set.h5\n", kt_common::runProcess("ls -A '" + dir + "'", "").out);
   EXPECT_EQ(0, runDataset("--force --out '" + path + "'").run.status);
-  runProcess("rm -rf '" + dir + "'", "");
+  kt_common::runProcess("rm -rf '" + dir + "'", "");
 }
 
 TEST(KtDatasetBinary, BadNumbersAreUsageErrorsAndCreateNothing) {
@@ -977,11 +977,11 @@ TEST(KtDatasetBinary, BadNumbersAreUsageErrorsAndCreateNothing) {
     EXPECT_EQ(1, refused.run.status) << flags;
     EXPECT_NE(std::string::npos, refused.run.err.find("Try ")) << flags << ": " << refused.run.err;
   }
-  EXPECT_EQ("", runProcess("ls -A '" + dir + "'", "").out);
+  EXPECT_EQ("", kt_common::runProcess("ls -A '" + dir + "'", "").out);
   const auto coarse = runDataset(out + "--nodes 5");
   EXPECT_EQ(0, coarse.run.status) << coarse.run.err;
   EXPECT_NE(std::string::npos, coarse.run.err.find("warning: --nodes 5 is below 22")) << coarse.run.err;
-  runProcess("rm -rf '" + dir + "'", "");
+  kt_common::runProcess("rm -rf '" + dir + "'", "");
 }
 
 // ---- the limb of the data (format version 2) ----
@@ -1015,7 +1015,7 @@ TEST(KtDatasetBinary, StoresTheLimbFileOfTheRunAndReadsItBack) {
   EXPECT_EQ(1, bad.run.status);
   EXPECT_NE(std::string::npos, bad.run.err.find(dir + ": is a directory")) << bad.run.err;
   EXPECT_NE(0, access((dir + "/bad.h5").c_str(), F_OK));
-  runProcess("rm -rf '" + dir + "'", "");
+  kt_common::runProcess("rm -rf '" + dir + "'", "");
 }
 
 // A file of format 3 or older (its limb a root attribute, no /limb_yaml) is refused as one; a /limb_yaml that is not
@@ -1053,5 +1053,5 @@ TEST(DatasetHdf5, AnOlderFormatAndABrokenLimbAreRefused) {
     file.createDataSet("limb_yaml", type, H5::DataSpace(H5S_SCALAR)).write(broken, type);
   }
   EXPECT_NE(std::string::npos, error().find(path + ": /limb_yaml: malformed YAML")) << error();
-  runProcess("rm -rf '" + dir + "'", "");
+  kt_common::runProcess("rm -rf '" + dir + "'", "");
 }

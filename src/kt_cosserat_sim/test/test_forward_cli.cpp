@@ -1,7 +1,7 @@
 // kt_forward: argument parsing, line parsing and messages in-process, and the built binary as a subprocess
 // (exit status, order of the good lines, digits, the spec's worked examples, --gravity, --backbone).
-#include "forward_cli.hpp"
-#include "run_process.hpp"
+#include "kt_cosserat_sim/forward_cli.hpp"
+#include "kt_common/testing/run_process.hpp"
 
 #include "kt_cosserat_sim/forward_solver.hpp"
 
@@ -53,8 +53,8 @@ int significantDigits(const std::string& token) {
 }
 
 // Runs the built kt_forward with `args`, `input` on stdin.
-ProcessResult runBinary(const std::string& args, const std::string& input) {
-  return runProcess(std::string("'") + KT_FORWARD_BINARY + "' " + args, input);
+kt_common::ProcessResult runBinary(const std::string& args, const std::string& input) {
+  return kt_common::runProcess(std::string("'") + KT_FORWARD_BINARY + "' " + args, input);
 }
 
 }  // namespace
@@ -213,13 +213,13 @@ TEST(ModelFlags, TheMinimumNodeCountIsAccurateToFiveHundredthsOfAMillimetre) {
 
 // One rule for numbers outside the normal range in every tool (kt_ik rejected 1e-320, kt_forward accepted it).
 TEST(ParseDouble, AcceptsSubnormalsRoundsTinyToZeroAndOverflowsToInfinity) {
-  ASSERT_TRUE(parseFiniteDouble("1e-320"));
-  EXPECT_EQ(1e-320, *parseFiniteDouble("1e-320"));
-  EXPECT_EQ(0.0, *parseFiniteDouble("1e-400"));
-  EXPECT_FALSE(parseFiniteDouble("1e400"));
-  EXPECT_TRUE(std::isinf(*parseDouble("1e400")));
-  EXPECT_TRUE(std::isnan(*parseDouble("nan")));
-  EXPECT_FALSE(parseDouble("1e-320x"));
+  ASSERT_TRUE(kt_common::parseFiniteDouble("1e-320"));
+  EXPECT_EQ(1e-320, *kt_common::parseFiniteDouble("1e-320"));
+  EXPECT_EQ(0.0, *kt_common::parseFiniteDouble("1e-400"));
+  EXPECT_FALSE(kt_common::parseFiniteDouble("1e400"));
+  EXPECT_TRUE(std::isinf(*kt_common::parseDouble("1e400")));
+  EXPECT_TRUE(std::isnan(*kt_common::parseDouble("nan")));
+  EXPECT_FALSE(kt_common::parseDouble("1e-320x"));
   EXPECT_EQ(1e-320, parseTensionLine("1e-320 0 0 0", 10.0).tensions(0));
   EXPECT_EQ(TensionLine::Kind::kTensions, parseTensionLine("1e-320 0 0 0", 10.0).kind);
   EXPECT_EQ(TensionLine::Kind::kError, parseTensionLine("1e400 0 0 0", 10.0).kind);
@@ -270,7 +270,7 @@ TEST(RunForward, AllGoodLinesExitZero) {
 // ---- the built binary ----
 
 TEST(KtForwardBinary, ExitsTwoAndPrintsTheGoodLinesInOrder) {
-  const ProcessResult run = runBinary("--gravity 0", "0 0 0 0\n1 2 3\n1 0 0 0\nnan 0 0 0\n0 0 11 0\n3 9 1 4\n");
+  const kt_common::ProcessResult run = runBinary("--gravity 0", "0 0 0 0\n1 2 3\n1 0 0 0\nnan 0 0 0\n0 0 11 0\n3 9 1 4\n");
   EXPECT_EQ(2, run.status);
   const auto printed = lines(run.out);
   ASSERT_EQ(3u, printed.size()) << run.out;
@@ -305,7 +305,7 @@ TEST(KtForwardBinary, ReproducesTheWorkedExamplesOfTheSpecification) {
   for (const auto& [grid, tolerance] : {std::pair<std::string, double>{" --nodes 97", 2e-6}, {"", 5e-5}}) {
     for (const Example& example : examples) {
       const std::string flags = example.flags + grid;
-      const ProcessResult run = runBinary(flags, std::string(example.tensions) + "\n");
+      const kt_common::ProcessResult run = runBinary(flags, std::string(example.tensions) + "\n");
       EXPECT_EQ(0, run.status) << flags << " / " << example.tensions << ": " << run.err;
       const auto printed = lines(run.out);
       ASSERT_EQ(1u, printed.size()) << run.out;
@@ -318,7 +318,7 @@ TEST(KtForwardBinary, ReproducesTheWorkedExamplesOfTheSpecification) {
 }
 
 TEST(KtForwardBinary, PrintsAtLeastNineSignificantDigits) {
-  const ProcessResult run = runBinary("", "3 9 1 4\n");
+  const kt_common::ProcessResult run = runBinary("", "3 9 1 4\n");
   ASSERT_EQ(0, run.status) << run.err;
   std::istringstream in(run.out);
   std::string token;
@@ -331,8 +331,8 @@ TEST(KtForwardBinary, PrintsAtLeastNineSignificantDigits) {
 }
 
 TEST(KtForwardBinary, GravityZeroDiffersFromTheDefault) {
-  const ProcessResult off = runBinary("--gravity 0", "3 9 1 4\n");
-  const ProcessResult on = runBinary("", "3 9 1 4\n");
+  const kt_common::ProcessResult off = runBinary("--gravity 0", "3 9 1 4\n");
+  const kt_common::ProcessResult on = runBinary("", "3 9 1 4\n");
   ASSERT_EQ(0, off.status) << off.err;
   ASSERT_EQ(0, on.status) << on.err;
   EXPECT_GT((parsePoint(lines(off.out).at(0)) - parsePoint(lines(on.out).at(0))).norm(), 0.01);
@@ -342,8 +342,8 @@ TEST(KtForwardBinary, GravityZeroDiffersFromTheDefault) {
 // (released) are two shapes; without friction they are one, and repeating a line keeps its direction.
 TEST(KtForwardBinary, TendonFrictionCarriesTheSlidingDirectionFromLineToLine) {
   const char* input = "0 0 0 0\n3 0 0 0\n5 0 0 0\n3 0 0 0\n3 0 0 0\n";
-  const ProcessResult with = runBinary("--tendon-friction 0.2", input);
-  const ProcessResult without = runBinary("--tendon-friction 0", input);
+  const kt_common::ProcessResult with = runBinary("--tendon-friction 0.2", input);
+  const kt_common::ProcessResult without = runBinary("--tendon-friction 0", input);
   ASSERT_EQ(0, with.status) << with.err;
   ASSERT_EQ(0, without.status) << without.err;
   const auto a = lines(with.out);
@@ -356,8 +356,8 @@ TEST(KtForwardBinary, TendonFrictionCarriesTheSlidingDirectionFromLineToLine) {
 }
 
 TEST(KtForwardBinary, BackbonePrintsEveryNodeThenAnEmptyLine) {
-  const ProcessResult tip = runBinary("--nodes 11", "1 0 0 0\n0 0 2 1\n");
-  const ProcessResult backbone = runBinary("--nodes 11 --backbone", "1 0 0 0\nbad\n0 0 2 1\n");
+  const kt_common::ProcessResult tip = runBinary("--nodes 11", "1 0 0 0\n0 0 2 1\n");
+  const kt_common::ProcessResult backbone = runBinary("--nodes 11 --backbone", "1 0 0 0\nbad\n0 0 2 1\n");
   ASSERT_EQ(0, tip.status) << tip.err;
   EXPECT_EQ(2, backbone.status);
   const auto tips = lines(tip.out);
@@ -377,7 +377,7 @@ TEST(KtForwardBinary, BackbonePrintsEveryNodeThenAnEmptyLine) {
 
 TEST(KtForwardBinary, ReportsASolverFailureAsALineError) {
   // 40 N of co-contraction compresses the soft tip beyond the range of the linear extensible law.
-  const ProcessResult run = runBinary("--extensible --gravity 0", "1 0 0 0\n10 10 10 10\n0 1 0 0\n");
+  const kt_common::ProcessResult run = runBinary("--extensible --gravity 0", "1 0 0 0\n10 10 10 10\n0 1 0 0\n");
   EXPECT_EQ(2, run.status);
   EXPECT_EQ(2u, lines(run.out).size()) << run.out;
   EXPECT_EQ(0u, run.err.rfind("line 2: extensible law out of range", 0)) << run.err;
@@ -385,20 +385,20 @@ TEST(KtForwardBinary, ReportsASolverFailureAsALineError) {
 
 TEST(KtForwardBinary, RaisingMaxTensionAcceptsLargerTensions) {
   EXPECT_EQ(2, runBinary("", "12 0 0 0\n").status);
-  const ProcessResult run = runBinary("--max-tension 15", "12 0 0 0\n");
+  const kt_common::ProcessResult run = runBinary("--max-tension 15", "12 0 0 0\n");
   EXPECT_EQ(0, run.status) << run.err;
   EXPECT_EQ(1u, lines(run.out).size());
 }
 
 TEST(KtForwardBinary, ACoarseGridWarnsAndAHugeOneIsAUsageError) {
-  const ProcessResult coarse = runBinary("--nodes 2", "1 1 1 1\n");
+  const kt_common::ProcessResult coarse = runBinary("--nodes 2", "1 1 1 1\n");
   EXPECT_EQ(0, coarse.status);
   EXPECT_EQ(1u, lines(coarse.out).size());
   EXPECT_NE(std::string::npos, coarse.err.find("warning: --nodes 2 is below 22")) << coarse.err;
-  const ProcessResult huge = runBinary("--nodes 2147483647", "1 1 1 1\n");
+  const kt_common::ProcessResult huge = runBinary("--nodes 2147483647", "1 1 1 1\n");
   EXPECT_EQ(1, huge.status);
   EXPECT_NE(std::string::npos, huge.err.find("not an integer in [2, 10000]")) << huge.err;
-  const ProcessResult subnormal = runBinary("", "1e-320 0 0 0\n");
+  const kt_common::ProcessResult subnormal = runBinary("", "1e-320 0 0 0\n");
   EXPECT_EQ(0, subnormal.status) << subnormal.err;
   EXPECT_EQ("", subnormal.err);
 }
@@ -406,12 +406,12 @@ TEST(KtForwardBinary, ACoarseGridWarnsAndAHugeOneIsAUsageError) {
 TEST(KtForwardBinary, UsageErrorsExitOneBeforeReadingInput) {
   for (const char* flags : {"--frobnicate", "--nodes 1", "--gravity", "--gravity -1", "--fluid-density 1e308",
                             "--nodes 2147483647", "extra"}) {
-    const ProcessResult run = runBinary(flags, "0 0 0 0\n");
+    const kt_common::ProcessResult run = runBinary(flags, "0 0 0 0\n");
     EXPECT_EQ(1, run.status) << flags;
     EXPECT_TRUE(run.out.empty()) << flags;
     EXPECT_NE(std::string::npos, run.err.find("--help")) << flags << ": " << run.err;
   }
-  const ProcessResult help = runBinary("--help", "");
+  const kt_common::ProcessResult help = runBinary("--help", "");
   EXPECT_EQ(0, help.status);
   EXPECT_EQ(0u, help.out.rfind("usage: ", 0)) << help.out;
   for (const char* flag : {"--fluid-density", "--gravity", "--nodes", "--extensible", "--backbone", "--max-tension",
@@ -432,7 +432,7 @@ class LimbFileFixture : public ::testing::Test {
     ASSERT_NE(nullptr, mkdtemp(pattern));
     dir_ = pattern;
   }
-  void TearDown() override { runProcess("rm -rf '" + dir_ + "'", ""); }
+  void TearDown() override { kt_common::runProcess("rm -rf '" + dir_ + "'", ""); }
   std::string write(const std::string& name, const std::string& text) {
     const std::string path = dir_ + "/" + name;
     std::ofstream(path) << text;
@@ -470,11 +470,11 @@ TEST_F(LimbFileFixture, ABadFileIsAUsageErrorWithTheFilesMessage) {
   // The flags' limits still hold over a valid file; a file's own value outside them is the file's business.
   EXPECT_NE(std::string::npos, parseForwardArgs({"--limb", good, "--gravity", "500"}).error.find("--gravity 500"));
 
-  const ProcessResult run = runBinary("--limb '" + typo + "'", "1 0 0 0\n");
+  const kt_common::ProcessResult run = runBinary("--limb '" + typo + "'", "1 0 0 0\n");
   EXPECT_EQ(1, run.status);
   EXPECT_TRUE(run.out.empty()) << run.out;
   EXPECT_NE(std::string::npos, run.err.find(typo + ": material/youngs_modulu: unknown key")) << run.err;
-  const ProcessResult invalid =
+  const kt_common::ProcessResult invalid =
       runBinary("--limb '" + write("soft.yaml", "material:\n  youngs_modulus: -1.0\n") + "'", "");
   EXPECT_EQ(1, invalid.status);
   EXPECT_NE(std::string::npos, invalid.err.find("invalid limb: youngs_modulus = -1 must be positive")) << invalid.err;
@@ -489,8 +489,8 @@ TEST_F(LimbFileFixture, ABadFileIsAUsageErrorWithTheFilesMessage) {
 // A limb 25 % stiffer bends less: kt_forward --limb gives the library's tip for that limb, digit for digit.
 TEST_F(LimbFileFixture, AStifferLimbFileMovesTheTipAsTheLibrarySays) {
   const std::string stiff = write("stiff.yaml", "material:\n  youngs_modulus: 87500.0\n");
-  const ProcessResult base = runBinary("", "5 0 0 0\n");
-  const ProcessResult run = runBinary("--limb '" + stiff + "'", "5 0 0 0\n");
+  const kt_common::ProcessResult base = runBinary("", "5 0 0 0\n");
+  const kt_common::ProcessResult run = runBinary("--limb '" + stiff + "'", "5 0 0 0\n");
   ASSERT_EQ(0, run.status) << run.err;
   ASSERT_EQ(0, base.status) << base.err;
   LimbModel model;
@@ -503,7 +503,7 @@ TEST_F(LimbFileFixture, AStifferLimbFileMovesTheTipAsTheLibrarySays) {
 
 TEST_F(LimbFileFixture, PrintLimbWritesTheEffectiveLimbFile) {
   const std::string stiff = write("stiff.yaml", "material:\n  youngs_modulus: 87500.0\n");
-  const ProcessResult printed = runBinary("--limb '" + stiff + "' --extensible --print-limb", "");
+  const kt_common::ProcessResult printed = runBinary("--limb '" + stiff + "' --extensible --print-limb", "");
   ASSERT_EQ(0, printed.status) << printed.err;
   const LimbFile limb = parseLimbYaml(printed.out, "printed");
   EXPECT_EQ(87500.0, limb.model.material.youngs_modulus);
@@ -516,27 +516,27 @@ TEST_F(LimbFileFixture, PrintLimbWritesTheEffectiveLimbFile) {
 // or, for a direction of any finite length, the same answer as its unit vector; a good file afterwards as usual.
 TEST_F(LimbFileFixture, ABadSolverOrGravityDirectionNeverHangsNorSilentlyDropsGravity) {
   // `timeout`: a regression fails here instead of hanging the suite.
-  const ProcessResult endless =
-      runProcess(std::string("timeout 600 '") + KT_FORWARD_BINARY + "' --limb '" +
+  const kt_common::ProcessResult endless =
+      kt_common::runProcess(std::string("timeout 600 '") + KT_FORWARD_BINARY + "' --limb '" +
                      write("endless.yaml", "solver: {tolerance: 1.0e-300, max_iterations: 2147483647}\n") + "'",
                  "1 0 0 0\n");
   EXPECT_EQ(1, endless.status);
   EXPECT_TRUE(endless.out.empty()) << endless.out;
   EXPECT_NE(std::string::npos, endless.err.find("solver: tolerance = 1e-300 must be in [1e-12, 0.001] N m"))
       << endless.err;
-  const ProcessResult twice = runBinary(
+  const kt_common::ProcessResult twice = runBinary(
       "--limb '" + write("twice.yaml", "geometry:\n  length: 0.6\ngeometry:\n  tendon_offset_tip: 0.003\n") + "'",
       "1 0 0 0\n");
   EXPECT_EQ(1, twice.status);
   EXPECT_NE(std::string::npos, twice.err.find("geometry: duplicate section")) << twice.err;
 
-  const ProcessResult unit = runBinary("", "3 0 1 0\n");
+  const kt_common::ProcessResult unit = runBinary("", "3 0 1 0\n");
   ASSERT_EQ(0, unit.status) << unit.err;
-  const ProcessResult huge = runBinary(
+  const kt_common::ProcessResult huge = runBinary(
       "--limb '" + write("huge.yaml", "environment:\n  gravity_direction: [1.0e+300, 0, 0]\n") + "'", "3 0 1 0\n");
   ASSERT_EQ(0, huge.status) << huge.err;
   EXPECT_EQ(unit.out, huge.out);
-  const ProcessResult weightless = runBinary("--gravity 0", "3 0 1 0\n");
+  const kt_common::ProcessResult weightless = runBinary("--gravity 0", "3 0 1 0\n");
   EXPECT_GT((parsePoint(lines(huge.out).at(0)) - parsePoint(lines(weightless.out).at(0))).norm(), 1e-3)
       << "gravity must still act";
 }

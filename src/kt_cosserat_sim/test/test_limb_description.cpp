@@ -1,5 +1,5 @@
 // Reading the mount, the nominal shape and the tendon joints from the limb's URDF with urdfdom, without a master.
-#include "limb_description.hpp"
+#include "kt_cosserat_sim/limb_description.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // limb_sim_node's live parameters without a master: a requested set accepted (each change named old -> new) or
 // refused whole by the node's validation, and the mocap sampler's noise changed while it runs.
 #include "limb_sim_live_settings.hpp"
-#include "sensor_outputs.hpp"
+#include "kt_cosserat_sim/sensor_outputs.hpp"
 
 #include <gtest/gtest.h>
 

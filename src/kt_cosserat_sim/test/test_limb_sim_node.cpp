@@ -6,7 +6,7 @@
 // every accepted command in order. The node warm-starts from its previous solution, so the replay makes the
 // comparison exact (1e-9) rather than "within the solver tolerance". The tests of one binary therefore run in
 // declaration order and share that replay.
-#include "limb_description.hpp"
+#include "kt_cosserat_sim/limb_description.hpp"
 #include "limb_state_conversions.hpp"
 
 #include "kt_cosserat_sim/forward_solver.hpp"

@@ -1,5 +1,5 @@
 // Validation of limb_sim_node's parameter set (loading from the parameter server is covered by the rostests).
-#include "limb_sim_parameters.hpp"
+#include "kt_cosserat_sim/limb_sim_parameters.hpp"
 
 #include <gtest/gtest.h>
 

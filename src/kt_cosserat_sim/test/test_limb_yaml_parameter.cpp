@@ -3,7 +3,7 @@
 // with a section written twice stops the node as it stops kt_forward (rosparam's load of that file kept the last
 // section, and the node and kt_forward disagreed), a good file is the tools' limb bit for bit, and the limb
 // given both as limb_yaml and as parameters is refused. No node runs: the loader is called on namespaces set here.
-#include "limb_sim_parameters.hpp"
+#include "kt_cosserat_sim/limb_sim_parameters.hpp"
 
 #include "kt_cosserat_sim/limb_file.hpp"
 

@@ -1,7 +1,7 @@
 // The mocap-like sampler (frame, marker offset, noise statistics, reproducibility) and the delay line of
 // limb_sim_node's sensor outputs, and the validation of their options.
-#include "limb_sim_parameters.hpp"
-#include "sensor_outputs.hpp"
+#include "kt_cosserat_sim/limb_sim_parameters.hpp"
+#include "kt_cosserat_sim/sensor_outputs.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,8 +1,8 @@
 #include "calibrate_cli.hpp"
 
-#include "calibration_bag.hpp"
-#include "limb_description.hpp"
-#include "output_file.hpp"
+#include "kt_common/output_file.hpp"
+#include "kt_cosserat_sim/calibration_bag.hpp"
+#include "kt_cosserat_sim/limb_description.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -14,74 +14,57 @@ namespace kt_cosserat_sim {
 namespace cli {
 namespace {
 
-FlagResult stringFlag(const std::string& flag, ArgCursor& cursor, std::string& target, std::string& error) {
-  const auto value = cursor.value();
-  if (!value || value->empty()) {
-    error = flag + " needs a value";
-    return FlagResult::kError;
-  }
-  target = *value;
-  return FlagResult::kParsed;
+using kt_common::cli::ArgParser;
+using kt_common::cli::UsageError;
+
+void stringFlag(ArgParser& parser, const std::string& flag, std::string& target) {
+  parser.option(flag, kt_common::cli::nonEmpty(flag, [&target](const std::string& value) { target = value; }));
 }
 
 template <class Number, class Parse>
-FlagResult numberFlag(const std::string& flag, ArgCursor& cursor, Number& target, Parse parse, Number lo, Number hi,
-                      std::string& error) {
-  const auto value = cursor.value();
-  const auto number = value ? parse(*value) : std::nullopt;
-  if (!number || !(*number >= lo && *number <= hi)) {
+void numberFlag(ArgParser& parser, const std::string& flag, Number& target, Parse parse, Number lo, Number hi) {
+  const auto refused = [flag, lo, hi](const std::string& value) {
     std::ostringstream out;
-    out << flag << ": '" << value.value_or("") << "' is not a number in [" << lo << ", " << hi << "]";
-    error = out.str();
-    return FlagResult::kError;
-  }
-  target = *number;
-  return FlagResult::kParsed;
+    out << flag << ": '" << value << "' is not a number in [" << lo << ", " << hi << "]";
+    return out.str();
+  };
+  parser.option(
+      flag,
+      [&target, parse, lo, hi, refused](const std::string& value) {
+        const auto number = parse(value);
+        if (!number || !(*number >= lo && *number <= hi)) throw UsageError(refused(value));
+        target = *number;
+      },
+      refused(""));
 }
 
-FlagResult parseOwnFlag(const std::string& flag, ArgCursor& cursor, CalibrateOptions& o, std::string& error) {
-  if (flag == "--csv") return stringFlag(flag, cursor, o.csv, error);
-  if (flag == "--bag") return stringFlag(flag, cursor, o.bag, error);
-  if (flag == "--tension-topic") return stringFlag(flag, cursor, o.tension_topic, error);
-  if (flag == "--tip-topic") return stringFlag(flag, cursor, o.tip_topic, error);
-  if (flag == "--out") return stringFlag(flag, cursor, o.out, error);
-  if (flag == "--urdf-out") return stringFlag(flag, cursor, o.urdf_out, error);
-  if (flag == "--report") return stringFlag(flag, cursor, o.report, error);
-  if (flag == "--mount-frame") return stringFlag(flag, cursor, o.mount_frame, error);
-  if (flag == "--settle") return numberFlag(flag, cursor, o.pairing.settle, parseFiniteDouble, 0.0, 3600.0, error);
-  if (flag == "--tension-tolerance") {
-    return numberFlag(flag, cursor, o.pairing.tolerance, parseFiniteDouble, 0.0, 1000.0, error);
-  }
-  if (flag == "--min-tips") return numberFlag(flag, cursor, o.pairing.min_tips, parseInt, 1, 1000000, error);
-  if (flag == "--threads") return numberFlag(flag, cursor, o.fit.threads, parseInt, 1, 256, error);
-  if (flag == "--max-iterations") return numberFlag(flag, cursor, o.fit.max_iterations, parseInt, 1, 10000, error);
-  if (flag == "--max-failed-fraction") {
-    return numberFlag(flag, cursor, o.fit.max_failed_fraction, parseFiniteDouble, 0.0, 1.0, error);
-  }
-  if (flag == "--fit" || flag == "--loss") {
-    std::string text;
-    if (stringFlag(flag, cursor, text, error) == FlagResult::kError) return FlagResult::kError;
-    try {
-      if (flag == "--fit") {
-        o.fit.fit = calibration::parseFitList(text);
-      } else {
-        o.fit.loss = calibration::parseLoss(text);
-      }
-    } catch (const std::invalid_argument& e) {
-      error = flag + ": " + e.what();
-      return FlagResult::kError;
-    }
-    return FlagResult::kParsed;
-  }
-  if (flag == "--force") {
-    if (cursor.hasInlineValue()) {
-      error = "--force takes no value";
-      return FlagResult::kError;
-    }
-    o.force = true;
-    return FlagResult::kParsed;
-  }
-  return FlagResult::kNotAModelFlag;
+void addOwnFlags(ArgParser& parser, CalibrateOptions& o) {
+  stringFlag(parser, "--csv", o.csv);
+  stringFlag(parser, "--bag", o.bag);
+  stringFlag(parser, "--tension-topic", o.tension_topic);
+  stringFlag(parser, "--tip-topic", o.tip_topic);
+  stringFlag(parser, "--out", o.out);
+  stringFlag(parser, "--urdf-out", o.urdf_out);
+  stringFlag(parser, "--report", o.report);
+  stringFlag(parser, "--mount-frame", o.mount_frame);
+  numberFlag(parser, "--settle", o.pairing.settle, kt_common::parseFiniteDouble, 0.0, 3600.0);
+  numberFlag(parser, "--tension-tolerance", o.pairing.tolerance, kt_common::parseFiniteDouble, 0.0, 1000.0);
+  numberFlag(parser, "--min-tips", o.pairing.min_tips, kt_common::parseInt, 1, 1000000);
+  numberFlag(parser, "--threads", o.fit.threads, kt_common::parseInt, 1, 256);
+  numberFlag(parser, "--max-iterations", o.fit.max_iterations, kt_common::parseInt, 1, 10000);
+  numberFlag(parser, "--max-failed-fraction", o.fit.max_failed_fraction, kt_common::parseFiniteDouble, 0.0, 1.0);
+  const auto listFlag = [&](const std::string& flag, const std::function<void(const std::string&)>& apply) {
+    parser.option(flag, kt_common::cli::nonEmpty(flag, [flag, apply](const std::string& text) {
+                    try {
+                      apply(text);
+                    } catch (const std::invalid_argument& e) {
+                      throw UsageError(flag + ": " + e.what());
+                    }
+                  }));
+  };
+  listFlag("--fit", [&o](const std::string& text) { o.fit.fit = calibration::parseFitList(text); });
+  listFlag("--loss", [&o](const std::string& text) { o.fit.loss = calibration::parseLoss(text); });
+  parser.flag("--force", o.force);
 }
 
 bool fitsMount(const CalibrateOptions& o) {
@@ -136,10 +119,7 @@ void writeReport(std::ostream& out, const std::vector<calibration::Sample>& samp
 CalibrateArgs parseCalibrateArgs(const std::vector<std::string>& args) {
   CalibrateArgs result;
   CalibrateOptions& o = result.options;
-  result.error =
-      parseToolArgs(args, o.model, o.help, [&](const std::string& flag, ArgCursor& cursor, std::string& error) {
-        return parseOwnFlag(flag, cursor, o, error);
-      });
+  result.error = parseToolArgs(args, o.model, o.help, [&](ArgParser& parser) { addOwnFlags(parser, o); });
   if (!result.error.empty() || o.help) return result;
   if (o.csv.empty() == o.bag.empty()) {
     result.error = "give the samples with exactly one of --csv FILE and --bag FILE";
@@ -214,7 +194,7 @@ std::string calibrateUsage(const std::string& program) {
       << "                         nominal shape, as limb_sim_node reads it\n"
       << "  --mount-frame NAME     the URDF's parent link (default: the bag's tip frame, else world)\n"
       << "  --report FILE          per-sample tensions, tips and tip errors before and after, CSV\n"
-      << forceFlagHelp() << "  --help                 print this help and exit\n"
+      << kt_common::forceFlagHelp() << "  --help                 print this help and exit\n"
       << "\n"
       << "exit status: 0 fitted, 1 usage error, 2 refused or failed (the reason on stderr).\n";
   return out.str();
@@ -262,7 +242,7 @@ int runCalibrate(const CalibrateOptions& options, std::ostream& out, std::ostrea
   const std::string input = options.csv.empty() ? options.bag : options.csv;
   const std::vector<std::string> outputs = {options.out, options.urdf_out, options.report};
   const auto target = [&](std::size_t k) {
-    OutputTarget t{outputs[k], options.force, {input}};
+    kt_common::OutputTarget t{outputs[k], options.force, {input}};
     if (!options.model.limb_path.empty()) t.inputs.push_back(options.model.limb_path);
     for (std::size_t other = 0; other < outputs.size(); ++other) {
       if (other != k && !outputs[other].empty()) t.other_outputs.push_back(outputs[other]);
@@ -271,7 +251,7 @@ int runCalibrate(const CalibrateOptions& options, std::ostream& out, std::ostrea
   };
   for (std::size_t k = 0; k < outputs.size(); ++k) {
     if (outputs[k].empty()) continue;
-    if (auto problem = outputProblem(target(k))) {
+    if (auto problem = kt_common::outputProblem(target(k))) {
       err << "kt_calibrate: " << *problem << '\n';
       return 1;
     }
@@ -352,15 +332,15 @@ int runCalibrate(const CalibrateOptions& options, std::ostream& out, std::ostrea
     const std::string urdf =
         options.urdf_out.empty() ? "" : calibratedUrdf(*result.mount, result.limb.model.geometry.length, parent);
     if (!options.out.empty()) {
-      writeOutputBytes(target(0), toLimbYaml(result.limb));
+      kt_common::writeOutputBytes(target(0), toLimbYaml(result.limb));
       out << "wrote " << options.out << '\n';
     }
     if (!options.urdf_out.empty()) {
-      writeOutputBytes(target(1), urdf);
+      kt_common::writeOutputBytes(target(1), urdf);
       out << "wrote " << options.urdf_out << '\n';
     }
     if (!options.report.empty()) {
-      writeOutputStream(target(2), [&](std::ostream& file) { writeReport(file, samples, result); });
+      kt_common::writeOutputStream(target(2), [&](std::ostream& file) { writeReport(file, samples, result); });
       out << "wrote " << options.report << '\n';
     }
   } catch (const std::exception& e) {

@@ -7,9 +7,9 @@
 // parameters the data do not determine, an unreadable limb file or bag) or an output that cannot be written.
 #pragma once
 
-#include "calibration.hpp"
-#include "calibration_samples.hpp"
-#include "model_flags.hpp"
+#include "kt_cosserat_sim/calibration.hpp"
+#include "kt_cosserat_sim/calibration_samples.hpp"
+#include "kt_cosserat_sim/model_flags.hpp"
 
 #include <iosfwd>
 #include <string>

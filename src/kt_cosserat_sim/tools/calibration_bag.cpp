@@ -1,4 +1,4 @@
-#include "calibration_bag.hpp"
+#include "kt_cosserat_sim/calibration_bag.hpp"
 
 #include "kt_cosserat_sim/bag_messages.hpp"
 

@@ -1,4 +1,4 @@
-#include "dataset.hpp"
+#include "kt_cosserat_sim/dataset.hpp"
 
 #include <algorithm>
 #include <atomic>

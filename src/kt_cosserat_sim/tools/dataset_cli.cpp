@@ -1,4 +1,4 @@
-#include "dataset_cli.hpp"
+#include "kt_cosserat_sim/dataset_cli.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -12,107 +12,59 @@ DatasetArgs parseDatasetArgs(const std::vector<std::string>& args) {
   DatasetOptions& options = result.options;
   DatasetConfig& config = options.config;
   bool step_given = false;
-  ArgCursor cursor(args);
-  auto needValue = [&](const std::string& flag) -> std::optional<std::string> {
-    auto value = cursor.value();
-    if (!value) result.error = flag + " needs a value";
-    return value;
+  using kt_common::cli::UsageError;
+  kt_common::cli::ArgParser parser;
+  const auto positiveInt = [&](const std::string& flag, int& target) {
+    parser.option(flag, [flag, &target](const std::string& text) {
+      const auto value = kt_common::parseInt(text);
+      if (!value || *value < 1) throw UsageError(flag + ": '" + text + "' is not a positive integer");
+      target = *value;
+    });
   };
-  auto positiveInt = [&](const std::string& flag, int& target) {
-    const auto text = needValue(flag);
-    if (!text) return false;
-    const auto value = parseInt(*text);
-    if (!value || *value < 1) {
-      result.error = flag + ": '" + *text + "' is not a positive integer";
-      return false;
-    }
-    target = *value;
-    return true;
-  };
-  auto noValue = [&](const std::string& flag) {
-    if (cursor.hasInlineValue()) result.error = flag + " takes no value";
-    return !cursor.hasInlineValue();
-  };
-  while (!cursor.done()) {
-    const std::string flag = cursor.next();
-    if (flag == "--help" || flag == "-h") {
-      options.help = true;
-    } else if (flag == "--episodes") {
-      if (!positiveInt(flag, config.episodes)) return result;
-    } else if (flag == "--steps") {
-      if (!positiveInt(flag, config.steps)) return result;
-    } else if (flag == "--threads") {
-      if (!positiveInt(flag, config.threads)) return result;
-    } else if (flag == "--seed") {
-      const auto text = needValue(flag);
-      if (!text) return result;
-      const auto value = parseUnsigned(*text);
-      if (!value) {
-        result.error = "--seed: '" + *text + "' is not a non-negative integer";
-        return result;
-      }
-      config.seed = *value;
-    } else if (flag == "--mode") {
-      const auto text = needValue(flag);
-      if (!text) return result;
-      const auto mode = parseTensionMode(*text);
-      if (!mode) {
-        result.error = "--mode: '" + *text + "' is not one of iid, walk, point_to_point, reversal, mixture";
-        return result;
-      }
-      config.mode = *mode;
-    } else if (flag == "--step") {
-      const auto text = needValue(flag);
-      if (!text) return result;
-      const auto value = parseFiniteDouble(*text);
-      if (!value || *value <= 0.0) {
-        result.error = "--step: '" + *text + "' is not a positive number of newtons";
-        return result;
-      }
-      config.shape.walk_step_min = config.shape.walk_step_max = *value;
-      step_given = true;
-    } else if (flag == "--step-range") {
-      const auto text = needValue(flag);
-      if (!text) return result;
-      const std::size_t colon = text->find(':');
-      const auto lo = parseFiniteDouble(text->substr(0, colon));
-      const auto hi = colon == std::string::npos ? std::nullopt : parseFiniteDouble(text->substr(colon + 1));
-      if (!lo || !hi || *lo <= 0.0 || *hi < *lo) {
-        result.error = "--step-range: '" + *text + "' is not LO:HI newtons with 0 < LO <= HI";
-        return result;
-      }
-      config.shape.walk_step_min = *lo;
-      config.shape.walk_step_max = *hi;
-      step_given = true;
-    } else if (flag == "--out") {
-      const auto text = needValue(flag);
-      if (!text) return result;
-      if (text->empty()) {
-        result.error = "--out needs a file name";
-        return result;
-      }
-      options.out = *text;
-    } else if (flag == "--force") {
-      if (!noValue(flag)) return result;
-      options.force = true;
-    } else if (flag == "--quiet") {
-      if (!noValue(flag)) return result;
-      options.quiet = true;
-    } else {
-      const FlagResult parsed = parseModelFlag(flag, cursor, config.model, result.error);
-      if (parsed == FlagResult::kError) return result;
-      if (parsed == FlagResult::kNotAModelFlag) {
-        result.error = (flag.rfind("-", 0) == 0 ? "unknown option '" : "unexpected argument '") + flag + "'";
-        return result;
-      }
-    }
-  }
+  positiveInt("--episodes", config.episodes);
+  positiveInt("--steps", config.steps);
+  positiveInt("--threads", config.threads);
+  parser.option("--seed", [&](const std::string& text) {
+    const auto value = kt_common::parseUnsigned(text);
+    if (!value) throw UsageError("--seed: '" + text + "' is not a non-negative integer");
+    config.seed = *value;
+  });
+  parser.option("--mode", [&](const std::string& text) {
+    const auto mode = parseTensionMode(text);
+    if (!mode) throw UsageError("--mode: '" + text + "' is not one of iid, walk, point_to_point, reversal, mixture");
+    config.mode = *mode;
+  });
+  parser.option("--step", [&](const std::string& text) {
+    const auto value = kt_common::parseFiniteDouble(text);
+    if (!value || *value <= 0.0) throw UsageError("--step: '" + text + "' is not a positive number of newtons");
+    config.shape.walk_step_min = config.shape.walk_step_max = *value;
+    step_given = true;
+  });
+  parser.option("--step-range", [&](const std::string& text) {
+    const std::size_t colon = text.find(':');
+    const auto lo = kt_common::parseFiniteDouble(text.substr(0, colon));
+    const auto hi = colon == std::string::npos ? std::nullopt : kt_common::parseFiniteDouble(text.substr(colon + 1));
+    if (!lo || !hi || *lo <= 0.0 || *hi < *lo)
+      throw UsageError("--step-range: '" + text + "' is not LO:HI newtons with 0 < LO <= HI");
+    config.shape.walk_step_min = *lo;
+    config.shape.walk_step_max = *hi;
+    step_given = true;
+  });
+  parser.option("--out", [&](const std::string& text) {
+    if (text.empty()) throw UsageError("--out needs a file name");
+    options.out = text;
+  });
+  parser.flag("--force", options.force);
+  parser.flag("--quiet", options.quiet);
+  addModelFlags(parser, config.model);
+  result.error = parser.parse(args, options.help);
+  if (!result.error.empty()) return result;
   if (options.help) return result;
   if (step_given && config.mode != TensionMode::kWalk && config.mode != TensionMode::kMixture) {
     result.error = "--step and --step-range apply to --mode walk and mixture only";
   } else if (auto problem = validate(config)) {
     result.error = *problem;
-  } else if (auto refused = outputProblem(options.outputTarget())) {
+  } else if (auto refused = kt_common::outputProblem(options.outputTarget())) {
     result.error = "--out: " + *refused;  // before hours of generation, not after
   }
   return result;
@@ -155,7 +107,7 @@ std::string datasetUsage(const std::string& program) {
       << "                         episodes x steps is limited to " << kMaxDatasetSteps << "\n"
       << "  --out FILE             output HDF5 file (default " << defaults.out
       << "); an existing file is refused without --force\n"
-      << forceFlagHelp() << "  --quiet                no progress on stderr\n"
+      << kt_common::forceFlagHelp() << "  --quiet                no progress on stderr\n"
       << modelFlagsHelp() << "  --help                 print this help and exit\n"
       << "\n"
       << "Steps the solver does not solve are recorded with converged = 0 and counted in a warning.\n"

@@ -1,4 +1,4 @@
-#include "dataset_hdf5.hpp"
+#include "kt_cosserat_sim/dataset_hdf5.hpp"
 
 #include <H5Cpp.h>
 
@@ -244,8 +244,8 @@ std::string encodeDatasetHdf5(const Dataset& dataset, const DatasetConfig& confi
   }
 }
 
-void writeDatasetHdf5(const OutputTarget& target, const Dataset& dataset, const DatasetConfig& config) {
-  writeOutputBytes(target, encodeDatasetHdf5(dataset, config));
+void writeDatasetHdf5(const kt_common::OutputTarget& target, const Dataset& dataset, const DatasetConfig& config) {
+  kt_common::writeOutputBytes(target, encodeDatasetHdf5(dataset, config));
 }
 
 Dataset readDatasetHdf5(const std::string& path) {

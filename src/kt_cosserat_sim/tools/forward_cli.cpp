@@ -1,4 +1,4 @@
-#include "forward_cli.hpp"
+#include "kt_cosserat_sim/forward_cli.hpp"
 
 #include "kt_cosserat_sim/forward_solver.hpp"
 
@@ -12,19 +12,10 @@ namespace cli {
 
 ForwardArgs parseForwardArgs(const std::vector<std::string>& args) {
   ForwardArgs result;
-  result.error = parseToolArgs(args, result.options.model, result.options.help,
-                               [&](const std::string& flag, ArgCursor& cursor, std::string& error) {
-                                 bool* target = flag == "--backbone"     ? &result.options.backbone
-                                                : flag == "--print-limb" ? &result.options.print_limb
-                                                                         : nullptr;
-                                 if (!target) return FlagResult::kNotAModelFlag;
-                                 if (cursor.hasInlineValue()) {
-                                   error = flag + " takes no value";
-                                   return FlagResult::kError;
-                                 }
-                                 *target = true;
-                                 return FlagResult::kParsed;
-                               });
+  result.error = parseToolArgs(args, result.options.model, result.options.help, [&](kt_common::cli::ArgParser& parser) {
+    parser.flag("--backbone", result.options.backbone);
+    parser.flag("--print-limb", result.options.print_limb);
+  });
   return result;
 }
 
@@ -69,7 +60,7 @@ TensionLine parseTensionLine(const std::string& line, double max_tension) {
   }
   for (int i = 0; i < kTendonCount; ++i) {
     const std::string& token = tokens[static_cast<std::size_t>(i)];
-    const std::optional<double> value = parseDouble(token);
+    const std::optional<double> value = kt_common::parseDouble(token);
     if (!value) {
       result.problem = "tension of tendon " + std::to_string(i + 1) + " ('" + token + "') is not a number";
       return result;

@@ -1,6 +1,6 @@
 // kt_dataset: generates the forward-kinematics dataset to HDF5 and prints the paper's Table I. See dataset_cli.hpp.
-#include "dataset_cli.hpp"
-#include "dataset_hdf5.hpp"
+#include "kt_cosserat_sim/dataset_cli.hpp"
+#include "kt_cosserat_sim/dataset_hdf5.hpp"
 #include "table_one.hpp"
 
 #include <unistd.h>
@@ -17,10 +17,7 @@ int main(int argc, char** argv) {
     std::cout << cli::datasetUsage(program);
     return 0;
   }
-  if (!args.error.empty()) {
-    std::cerr << program << ": " << args.error << "\nTry '" << program << " --help'.\n";
-    return 1;
-  }
+  if (!args.error.empty()) return kt_common::cli::usageError(std::cerr, program, args.error);
   cli::DatasetOptions& options = args.options;
   cli::DatasetConfig& config = options.config;
   if (auto warning = config.model.accuracyWarning()) {

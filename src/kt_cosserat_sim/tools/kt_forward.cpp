@@ -1,5 +1,5 @@
 // kt_forward: forward kinematics of the limb as a filter. See forward_cli.hpp for the contract.
-#include "forward_cli.hpp"
+#include "kt_cosserat_sim/forward_cli.hpp"
 
 #include <exception>
 #include <iostream>
@@ -13,10 +13,7 @@ int main(int argc, char** argv) {
     std::cout << cli::forwardUsage(program);
     return 0;
   }
-  if (!args.error.empty()) {
-    std::cerr << program << ": " << args.error << "\nTry '" << program << " --help'.\n";
-    return 1;
-  }
+  if (!args.error.empty()) return kt_common::cli::usageError(std::cerr, program, args.error);
   if (args.options.print_limb) {
     std::cout << kt_cosserat_sim::toLimbYaml(args.options.model.effectiveLimb());
     return 0;

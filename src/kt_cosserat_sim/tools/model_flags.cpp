@@ -1,51 +1,11 @@
-#include "model_flags.hpp"
+#include "kt_cosserat_sim/model_flags.hpp"
 
 #include "kt_cosserat_sim/shortest_decimal.hpp"
 
-#include <cerrno>
-#include <climits>
-#include <cmath>
-#include <cstdlib>
 #include <sstream>
 
 namespace kt_cosserat_sim {
 namespace cli {
-
-std::optional<double> parseDouble(const std::string& text) {
-  if (text.empty()) return std::nullopt;
-  const char* begin = text.c_str();
-  char* end = nullptr;
-  // ERANGE is not looked at: it flags subnormal results too, which are accepted; overflow shows as an infinity.
-  const double value = std::strtod(begin, &end);
-  if (end == begin || *end != '\0') return std::nullopt;
-  return value;
-}
-
-std::optional<double> parseFiniteDouble(const std::string& text) {
-  const std::optional<double> value = parseDouble(text);
-  if (!value || !std::isfinite(*value)) return std::nullopt;
-  return value;
-}
-
-std::optional<int> parseInt(const std::string& text) {
-  if (text.empty()) return std::nullopt;
-  const char* begin = text.c_str();
-  char* end = nullptr;
-  errno = 0;
-  const long value = std::strtol(begin, &end, 10);
-  if (end == begin || *end != '\0' || errno == ERANGE || value < INT_MIN || value > INT_MAX) return std::nullopt;
-  return static_cast<int>(value);
-}
-
-std::optional<unsigned long long> parseUnsigned(const std::string& text) {
-  if (text.empty() || text[0] == '-' || text[0] == '+') return std::nullopt;
-  const char* begin = text.c_str();
-  char* end = nullptr;
-  errno = 0;
-  const unsigned long long value = std::strtoull(begin, &end, 10);
-  if (end == begin || *end != '\0' || errno == ERANGE) return std::nullopt;
-  return value;
-}
 
 LimbFile ModelFlags::effectiveLimb() const {
   LimbFile effective = limb;
@@ -68,49 +28,8 @@ std::optional<std::string> ModelFlags::accuracyWarning() const {
          std::to_string(kMinAccurateNodes) + ": tips may be off by more than 0.05 mm (2.1 mm at 10 nodes, 278 mm at 2)";
 }
 
-std::string ArgCursor::next() {
-  std::string arg = args_[index_++];
-  inline_value_.reset();
-  if (arg.size() > 2 && arg.compare(0, 2, "--") == 0) {
-    const auto equals = arg.find('=');
-    if (equals != std::string::npos) {
-      inline_value_ = arg.substr(equals + 1);
-      arg.resize(equals);
-    }
-  }
-  return arg;
-}
-
-std::optional<std::string> ArgCursor::value() {
-  if (inline_value_) {
-    std::optional<std::string> value = std::move(inline_value_);
-    inline_value_.reset();
-    return value;
-  }
-  if (done()) return std::nullopt;
-  return args_[index_++];
-}
-
-namespace {
-
-bool numberFlag(const std::string& flag, ArgCursor& cursor, std::optional<double>& target, std::string& error) {
-  const auto text = cursor.value();
-  if (!text) {
-    error = flag + " needs a value";
-    return false;
-  }
-  const auto value = parseFiniteDouble(*text);
-  if (!value) {
-    error = flag + ": '" + *text + "' is not a finite number";
-    return false;
-  }
-  target = *value;
-  return true;
-}
-
-}  // namespace
-
-FlagResult parseModelFlag(const std::string& flag, ArgCursor& cursor, ModelFlags& flags, std::string& error) {
+void addModelFlags(kt_common::cli::ArgParser& parser, ModelFlags& flags) {
+  using kt_common::cli::UsageError;
   struct NumberFlag {
     const char* name;
     std::optional<double>* target;
@@ -127,57 +46,32 @@ FlagResult parseModelFlag(const std::string& flag, ArgCursor& cursor, ModelFlags
       {"--tendon-friction", &flags.tendon_friction, true, 1.0, "must be in [0, 1]"},
   };
   for (const NumberFlag& number : numbers) {
-    if (flag != number.name) continue;
-    if (!numberFlag(flag, cursor, *number.target, error)) return FlagResult::kError;
-    const double value = **number.target;
-    if (value < 0.0 || (value == 0.0 && !number.zero_allowed) || value > number.max) {
-      error = flag + " " + shortestDecimal(value) + " " + number.requirement;
-      return FlagResult::kError;
-    }
-    return FlagResult::kParsed;
+    parser.option(number.name, [number](const std::string& text) {
+      const std::string flag = number.name;
+      const auto value = kt_common::parseFiniteDouble(text);
+      if (!value) throw UsageError(flag + ": '" + text + "' is not a finite number");
+      if (*value < 0.0 || (*value == 0.0 && !number.zero_allowed) || *value > number.max)
+        throw UsageError(flag + " " + shortestDecimal(*value) + " " + number.requirement);
+      *number.target = *value;
+    });
   }
-  if (flag == "--limb") {
-    const auto path = cursor.value();
-    if (!path || path->empty()) {
-      error = "--limb needs a limb file";
-      return FlagResult::kError;
-    }
-    if (!flags.limb_path.empty()) {
-      error = "--limb given twice ('" + flags.limb_path + "' and '" + *path + "')";
-      return FlagResult::kError;
-    }
+  parser.option("--limb", [&flags](const std::string& path) {
+    if (path.empty()) throw UsageError("--limb needs a limb file");
+    if (!flags.limb_path.empty()) throw UsageError("--limb given twice ('" + flags.limb_path + "' and '" + path + "')");
     try {
-      flags.limb = readLimbFile(*path);
+      flags.limb = readLimbFile(path);
     } catch (const LimbFileError& e) {
-      error = e.what();
-      return FlagResult::kError;
+      throw UsageError(e.what());
     }
-    flags.limb_path = *path;
-    return FlagResult::kParsed;
-  }
-  if (flag == "--nodes") {
-    const auto text = cursor.value();
-    if (!text) {
-      error = "--nodes needs a value";
-      return FlagResult::kError;
-    }
-    const auto value = parseInt(*text);
-    if (!value || *value < 2 || *value > kMaxSolverNodes) {
-      error = "--nodes: '" + *text + "' is not an integer in [2, " + std::to_string(kMaxSolverNodes) + "]";
-      return FlagResult::kError;
-    }
+    flags.limb_path = path;
+  });
+  parser.option("--nodes", [&flags](const std::string& text) {
+    const auto value = kt_common::parseInt(text);
+    if (!value || *value < 2 || *value > kMaxSolverNodes)
+      throw UsageError("--nodes: '" + text + "' is not an integer in [2, " + std::to_string(kMaxSolverNodes) + "]");
     flags.nodes = *value;
-    return FlagResult::kParsed;
-  }
-  if (flag == "--extensible") {
-    if (cursor.hasInlineValue()) {
-      error = "--extensible takes no value";
-      return FlagResult::kError;
-    }
-    flags.extensible = true;
-    return FlagResult::kParsed;
-  }
-  return FlagResult::kNotAModelFlag;
+  });
+  parser.flag("--extensible", flags.extensible);
 }
 
 std::string modelFlagsHelp() {
@@ -209,24 +103,13 @@ std::string modelFlagsHelp() {
 }
 
 std::string parseToolArgs(const std::vector<std::string>& args, ModelFlags& flags, bool& help,
-                          const ToolFlagParser& own) {
-  ArgCursor cursor(args);
-  std::string error;
-  while (!cursor.done()) {
-    const std::string flag = cursor.next();
-    if (flag == "--help" || flag == "-h") {
-      help = true;
-      continue;
-    }
-    FlagResult parsed = own(flag, cursor, error);
-    if (parsed == FlagResult::kNotAModelFlag) parsed = parseModelFlag(flag, cursor, flags, error);
-    if (parsed == FlagResult::kError) return error;
-    if (parsed == FlagResult::kNotAModelFlag)
-      return (flag.rfind("-", 0) == 0 ? "unknown option '" : "unexpected argument '") + flag + "'";
-  }
-  if (!help) {
-    if (auto problem = flags.validate()) return *problem;
-  }
+                          const std::function<void(kt_common::cli::ArgParser&)>& own) {
+  kt_common::cli::ArgParser parser;
+  own(parser);
+  addModelFlags(parser, flags);
+  const std::string error = parser.parse(args, help);
+  if (!error.empty() || help) return error;
+  if (auto problem = flags.validate()) return *problem;
   return {};
 }
 

@@ -3,7 +3,7 @@
 // (|p - p_rest|). Computed in metres; printed in millimetres, with the paper's rows and columns.
 #pragma once
 
-#include "dataset.hpp"
+#include "kt_cosserat_sim/dataset.hpp"
 
 #include <Eigen/Core>
 

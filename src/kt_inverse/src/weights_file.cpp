@@ -12,7 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "output_file.hpp"
+#include "kt_common/output_file.hpp"
 
 #include <zlib.h>
 
@@ -260,7 +260,7 @@ std::string encodeWeights(const WeightsFile& w, const std::string& source) {
 }
 
 void writeWeights(const std::string& path, const WeightsFile& w) {
-  kt_cosserat_sim::cli::writeOutputBytes({path, /*force=*/true, {}, /*create_folders=*/false}, encodeWeights(w, path));
+  kt_common::writeOutputBytes({path, /*force=*/true, {}, /*create_folders=*/false}, encodeWeights(w, path));
 }
 
 // ---- reading ----

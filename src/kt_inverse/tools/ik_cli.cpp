@@ -11,56 +11,31 @@
 namespace kt_inverse {
 namespace cli {
 
-using kt_cosserat_sim::cli::ArgCursor;
-using kt_cosserat_sim::cli::FlagResult;
-
 IkArgs parseIkArgs(const std::vector<std::string>& args) {
   IkArgs result;
   IkOptions& o = result.options;
-  result.error = kt_cosserat_sim::cli::parseToolArgs(
-      args, o.model, o.help, [&](const std::string& flag, ArgCursor& cursor, std::string& error) {
-        if (flag == "--refine" || flag == "--no-refine" || flag == "--nearest" || flag == "--maneuvers" ||
-            flag == "--no-maneuvers" || flag == "--print-commands") {
-          if (cursor.hasInlineValue()) {
-            error = flag + " takes no value";
-            return FlagResult::kError;
-          }
-          if (flag == "--nearest") {
-            o.nearest = true;
-          } else if (flag == "--maneuvers" || flag == "--no-maneuvers") {
-            o.maneuvers.enabled = flag == "--maneuvers";
-          } else if (flag == "--print-commands") {
-            o.print_commands = true;
-          } else {
-            o.refine = flag == "--refine";
-          }
-          return FlagResult::kParsed;
-        }
-        if (flag != "--model" && flag != "--variant" && flag != "--redundancy" && flag != "--reach-tolerance")
-          return FlagResult::kNotAModelFlag;
-        const std::optional<std::string> value = cursor.value();
-        if (!value || value->empty()) {
-          error = flag + " needs a value";
-          return FlagResult::kError;
-        }
-        if (flag == "--model") {
-          o.model_file = *value;
-        } else if (flag == "--reach-tolerance") {
-          if (auto problem = parseReachTolerance(*value, o.refiner)) {
-            error = "--reach-tolerance: " + *problem;
-            return FlagResult::kError;
-          }
-        } else if (flag == "--redundancy") {
-          if (auto problem = parseRedundancy(*value, o.refiner)) {
-            error = "--redundancy: " + *problem;
-            return FlagResult::kError;
-          }
-        } else if (!(o.variant = parseVariant(*value))) {
-          error = "--variant: '" + *value + "' is not one of window, stream, ffnn";
-          return FlagResult::kError;
-        }
-        return FlagResult::kParsed;
-      });
+  result.error = kt_cosserat_sim::cli::parseToolArgs(args, o.model, o.help, [&](kt_common::cli::ArgParser& parser) {
+    using kt_common::cli::nonEmpty;
+    using kt_common::cli::UsageError;
+    parser.flag("--nearest", o.nearest);
+    parser.flag("--print-commands", o.print_commands);
+    parser.flag("--maneuvers", [&o] { o.maneuvers.enabled = true; });
+    parser.flag("--no-maneuvers", [&o] { o.maneuvers.enabled = false; });
+    parser.flag("--refine", [&o] { o.refine = true; });
+    parser.flag("--no-refine", [&o] { o.refine = false; });
+    parser.option("--model", nonEmpty("--model", [&o](const std::string& value) { o.model_file = value; }));
+    parser.option("--reach-tolerance", nonEmpty("--reach-tolerance", [&o](const std::string& value) {
+                    if (auto problem = parseReachTolerance(value, o.refiner))
+                      throw UsageError("--reach-tolerance: " + *problem);
+                  }));
+    parser.option("--redundancy", nonEmpty("--redundancy", [&o](const std::string& value) {
+                    if (auto problem = parseRedundancy(value, o.refiner)) throw UsageError("--redundancy: " + *problem);
+                  }));
+    parser.option("--variant", nonEmpty("--variant", [&o](const std::string& value) {
+                    if (!(o.variant = parseVariant(value)))
+                      throw UsageError("--variant: '" + value + "' is not one of window, stream, ffnn");
+                  }));
+  });
   if (result.error.empty() && !o.help) {
     if (o.nearest && !o.refine) {
       result.error = "--nearest needs the refinement (drop --no-refine)";
@@ -123,7 +98,7 @@ std::string ikUsage(const std::string& program) {
 }
 
 std::optional<std::string> parseReachTolerance(const std::string& text, RefinerOptions& options) {
-  const std::optional<double> value = kt_cosserat_sim::cli::parseFiniteDouble(text);
+  const std::optional<double> value = kt_common::parseFiniteDouble(text);
   if (!value) return "'" + text + "' is not a finite number of metres";
   if (auto problem = validateReachTolerance(*value)) return problem;
   options.reach_tolerance = *value;
@@ -156,7 +131,7 @@ GoalLine parseGoalLine(const std::string& line) {
   static const char* const kAxis[3] = {"x", "y", "z"};
   for (int i = 0; i < 3; ++i) {
     const std::string& token = tokens[static_cast<std::size_t>(i)];
-    const std::optional<double> value = kt_cosserat_sim::cli::parseFiniteDouble(token);
+    const std::optional<double> value = kt_common::parseFiniteDouble(token);
     if (!value) {
       result.problem = std::string(kAxis[i]) + " ('" + token + "') is not a finite number";
       return result;

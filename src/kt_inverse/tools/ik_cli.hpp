@@ -47,7 +47,7 @@
 #include "ik_rollout.hpp"
 #include "kt_inverse/model_config.hpp"
 #include "kt_inverse/tip_refiner.hpp"
-#include "model_flags.hpp"
+#include "kt_cosserat_sim/model_flags.hpp"
 
 namespace kt_inverse {
 namespace cli {

@@ -18,7 +18,7 @@
 #include "kt_inverse/maneuver_planner.hpp"
 #include "kt_inverse/tension_predictor.hpp"
 #include "kt_inverse/tip_refiner.hpp"
-#include "model_flags.hpp"
+#include "kt_cosserat_sim/model_flags.hpp"
 
 namespace kt_inverse {
 

@@ -19,10 +19,11 @@
 #include <string>
 #include <vector>
 
+#include "kt_common/cli.hpp"
+#include "kt_common/output_file.hpp"
 #include "kt_cosserat_sim/limb_file.hpp"
 #include "kt_inverse/tension_predictor.hpp"
 #include "kt_inverse/weights_file.hpp"
-#include "output_file.hpp"
 
 namespace {
 
@@ -48,10 +49,7 @@ int fail(const std::string& message) {
   return 1;
 }
 
-int usageError(const std::string& message) {
-  std::cerr << "kt_weights_info: " << message << "\nTry 'kt_weights_info --help'.\n";
-  return 1;
-}
+int usageError(const std::string& message) { return kt_common::cli::usageError(std::cerr, "kt_weights_info", message); }
 
 std::string kindDescription(ModelKind kind) {
   switch (kind) {
@@ -149,7 +147,7 @@ bool printInfo(const std::string& path) {
 
 int setLimb(const std::string& limb_path, const std::string& in, const std::string& out, bool force) {
   // Checked first, so that a refused output costs nothing.
-  if (auto problem = sim::cli::outputProblem({out, force, {in, limb_path}, false})) return fail(*problem);
+  if (auto problem = kt_common::outputProblem({out, force, {in, limb_path}, false})) return fail(*problem);
   WeightsFile w = readWeights(in);
   validateTensors(w, in);  // a model worth stamping: the runtimes would refuse it otherwise
   const sim::LimbFile limb = sim::readLimbFile(limb_path);
@@ -168,7 +166,7 @@ int setLimb(const std::string& limb_path, const std::string& in, const std::stri
   }
   w.metadata[kLimbMetadataKey] = yaml;
   w.metadata["limb_source"] = "kt_weights_info --set-limb " + limb_path;
-  sim::cli::writeOutputBytes({out, force, {in, limb_path}, false}, encodeWeights(w, out));
+  kt_common::writeOutputBytes({out, force, {in, limb_path}, false}, encodeWeights(w, out));
   std::printf("kt_weights_info: wrote %s: the tensors of %s, the limb of %s\n", out.c_str(), in.c_str(),
               limb_path.c_str());
   return 0;
@@ -180,28 +178,22 @@ int main(int argc, char** argv) {
   std::string limb, out;
   std::vector<std::string> files;
   bool force = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](std::string& into) {
-      if (i + 1 >= argc) return false;
-      into = argv[++i];
-      return true;
-    };
-    if (a == "--help" || a == "-h") {
-      std::cout << kUsage << sim::cli::forceFlagHelp();
-      return 0;
-    } else if (a == "--set-limb") {
-      if (!value(limb)) return usageError("--set-limb needs a limb file");
-    } else if (a == "--out") {
-      if (!value(out)) return usageError("--out needs a file");
-    } else if (a == "--force") {
-      force = true;
-    } else if (a.rfind("--", 0) == 0) {
-      return usageError("unknown option '" + a + "'");
-    } else {
-      files.push_back(a);
-    }
+  kt_common::cli::ArgParser parser;
+  parser.option(
+      "--set-limb", [&limb](const std::string& value) { limb = value; }, "--set-limb needs a limb file");
+  parser.option(
+      "--out", [&out](const std::string& value) { out = value; }, "--out needs a file");
+  parser.flag("--force", force);
+  parser.positionals([&files](const std::string& file) { files.push_back(file); },
+                     [](const std::string& argument) { return argument.rfind("--", 0) != 0; });
+  parser.unknownMessage([](const std::string& argument) { return "unknown option '" + argument + "'"; });
+  bool help = false;
+  const std::string problem = parser.parse(std::vector<std::string>(argv + (argc > 0 ? 1 : 0), argv + argc), help);
+  if (help) {
+    std::cout << kUsage << kt_common::forceFlagHelp();
+    return 0;
   }
+  if (!problem.empty()) return usageError(problem);
   if (files.size() != 1) return usageError("expected one weights file, got " + std::to_string(files.size()));
   try {
     if (limb.empty()) {

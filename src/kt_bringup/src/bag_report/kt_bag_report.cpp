@@ -11,6 +11,7 @@
 // against bounds before anything is allocated).
 #include "bag_report/session_bag.hpp"
 #include "bag_report/tracking.hpp"
+#include "kt_common/cli.hpp"
 
 #include <filesystem>
 #include <iostream>
@@ -28,13 +29,13 @@ int usage(const std::string& problem) {
   return 1;
 }
 
-int run(const std::string& bag_path, const kt_cosserat_sim::cli::OutputTarget& csv) {
+int run(const std::string& bag_path, const kt_common::OutputTarget& csv) {
   if (!std::filesystem::is_regular_file(bag_path)) {
     std::cerr << "kt_bag_report: " << bag_path << ": no such bag file\n";
     return 1;
   }
   if (!csv.path.empty()) {
-    if (auto problem = kt_cosserat_sim::cli::outputProblem(csv)) {
+    if (auto problem = kt_common::outputProblem(csv)) {
       std::cerr << "kt_bag_report: --csv: " << *problem << '\n';
       return 1;
     }
@@ -66,32 +67,28 @@ int run(const std::string& bag_path, const kt_cosserat_sim::cli::OutputTarget& c
 
 int main(int argc, char** argv) {
   std::string bag_path;
-  kt_cosserat_sim::cli::OutputTarget csv;
-  for (int i = 1; i < argc; ++i) {
-    const std::string arg = argv[i];
-    if (arg == "--help" || arg == "-h") {
-      std::cout << kUsage
-                << "Tracking error per goal of a bag recorded by record.launch (/kt/goal, /kt/tendon_command,\n"
-                   "/kt/limb_state), as CSV, then a summary line: mean, std, max in mm. A goal or tip that is not\n"
-                   "finite is never counted as reached.\n"
-                   "  --csv FILE             also write the report to FILE (never the bag itself, a device or a FIFO)\n"
-                << kt_cosserat_sim::cli::forceFlagHelp();
-      return 0;
-    }
-    if (arg == "--csv") {
-      if (++i == argc) return usage("--csv needs a file name");
-      csv.path = argv[i];
-      if (csv.path.empty()) return usage("--csv needs a file name");
-    } else if (arg == "--force") {
-      csv.force = true;
-    } else if (!arg.empty() && arg[0] == '-') {
-      return usage("unknown option " + arg);
-    } else if (bag_path.empty()) {
-      bag_path = arg;
-    } else {
-      return usage("more than one bag given");
-    }
+  kt_common::OutputTarget csv;
+  kt_common::cli::ArgParser parser;
+  parser.option("--csv", kt_common::cli::nonEmpty("--csv", [&csv](const std::string& path) { csv.path = path; }),
+                "--csv needs a file name");
+  parser.flag("--force", csv.force);
+  parser.positionals([&bag_path](const std::string& bag) {
+    if (!bag_path.empty()) throw kt_common::cli::UsageError("more than one bag given");
+    bag_path = bag;
+  });
+  parser.unknownMessage([](const std::string& argument) { return "unknown option " + argument; });
+  bool help = false;
+  const std::string problem = parser.parse(std::vector<std::string>(argv + (argc > 0 ? 1 : 0), argv + argc), help);
+  if (help) {
+    std::cout << kUsage
+              << "Tracking error per goal of a bag recorded by record.launch (/kt/goal, /kt/tendon_command,\n"
+                 "/kt/limb_state), as CSV, then a summary line: mean, std, max in mm. A goal or tip that is not\n"
+                 "finite is never counted as reached.\n"
+                 "  --csv FILE             also write the report to FILE (never the bag itself, a device or a FIFO)\n"
+              << kt_common::forceFlagHelp();
+    return 0;
   }
+  if (!problem.empty()) return usage(problem);
   if (bag_path.empty()) return usage("no bag given");
   csv.inputs = {bag_path};
   csv.create_folders = true;

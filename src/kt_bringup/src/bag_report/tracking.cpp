@@ -134,15 +134,15 @@ std::string summaryLine(const TrackingSummary& s) {
   return out.str();
 }
 
-void writeTrackingReport(const kt_cosserat_sim::cli::OutputTarget& target, const std::vector<TrackingRow>& rows) {
-  kt_cosserat_sim::cli::writeOutputStream(target, [&](std::ostream& out) {
+void writeTrackingReport(const kt_common::OutputTarget& target, const std::vector<TrackingRow>& rows) {
+  kt_common::writeOutputStream(target, [&](std::ostream& out) {
     writeTrackingCsv(out, rows);
     out << "# " << summaryLine(summarize(rows)) << '\n';
   });
 }
 
 void writeTrackingReport(const std::string& path, const std::vector<TrackingRow>& rows) {
-  writeTrackingReport(kt_cosserat_sim::cli::OutputTarget{path, true, {}, true}, rows);
+  writeTrackingReport(kt_common::OutputTarget{path, true, {}, true}, rows);
 }
 
 }  // namespace kt_bringup

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "output_file.hpp"
+#include "kt_common/output_file.hpp"
 
 namespace kt_bringup {
 
@@ -71,7 +71,7 @@ void writeTrackingCsv(std::ostream& out, const std::vector<TrackingRow>& rows);
 std::string summaryLine(const TrackingSummary& summary);
 // Writes the CSV, then the summary as '#' lines after it, with output_file.hpp's rules (refused targets, a
 // temporary file renamed on success). Throws std::runtime_error.
-void writeTrackingReport(const kt_cosserat_sim::cli::OutputTarget& target, const std::vector<TrackingRow>& rows);
+void writeTrackingReport(const kt_common::OutputTarget& target, const std::vector<TrackingRow>& rows);
 // The live report's file, rewritten at every update: replaced (--force semantics), parent folders created.
 void writeTrackingReport(const std::string& path, const std::vector<TrackingRow>& rows);
 

@@ -1,7 +1,7 @@
 // rostest node of bringup_nodelet.test: launch/bringup_nodelet.launch runs the simulated limb and kt_inverse_node
 // as nodelets of one manager (the commands and limb states are published by the manager itself), a nodelet whose
 // parameters are refused is not started and leaves the manager and its nodelets running, and a goal is reached.
-#include "rostest_support.hpp"
+#include "kt_cosserat_sim/testing/rostest_support.hpp"
 
 #include <geometry_msgs/PointStamped.h>
 #include <gtest/gtest.h>
@@ -110,7 +110,7 @@ bool contains(const std::vector<std::string>& names, const std::string& name) {
 }
 
 TEST(BringupNodelet, BothNodesRunInOneManager) {
-  ASSERT_TRUE(kt_inverse::test::waitFor([] { return harness->ready(); }, kTimeout))
+  ASSERT_TRUE(kt_cosserat_sim::rostest::waitFor([] { return harness->ready(); }, kTimeout))
       << "no subscriber of kt/goal or no kt/limb_state";
   EXPECT_EQ(publishersOf("/kt/limb_state"), std::vector<std::string>{kManager});
   EXPECT_EQ(publishersOf("/kt/tendon_command"), std::vector<std::string>{kManager});
@@ -137,7 +137,7 @@ TEST(BringupNodelet, RefusedParametersStartNoNodeletAndKeepTheManager) {
     const bool started = ros::service::call(std::string(kManager) + "/load_nodelet", load) && load.response.success;
     EXPECT_FALSE(started) << bad.name << " was started with refused parameters";
     EXPECT_FALSE(contains(loadedNodelets(), bad.name));
-    EXPECT_TRUE(kt_inverse::test::waitFor([&] { return harness->managerLoggedFatal(bad.fatal); }, ros::Duration(10.0)))
+    EXPECT_TRUE(kt_cosserat_sim::rostest::waitFor([&] { return harness->managerLoggedFatal(bad.fatal); }, ros::Duration(10.0)))
         << "no FATAL \"" << bad.fatal << "...\" from the manager";
   }
   const std::vector<std::string> nodelets = loadedNodelets();
@@ -147,13 +147,13 @@ TEST(BringupNodelet, RefusedParametersStartNoNodeletAndKeepTheManager) {
 
 // After the refused loads: the manager still serves the goal (the limb's tip for tensions 3 9 1 4, kt_forward).
 TEST(BringupNodelet, GoalIsReached) {
-  ASSERT_TRUE(kt_inverse::test::waitFor([] { return harness->ready(); }, kTimeout));
+  ASSERT_TRUE(kt_cosserat_sim::rostest::waitFor([] { return harness->ready(); }, kTimeout));
   // Sent again (a new stamp) when no result came within 10 s: one run in five got no result for its single goal
   // (cause not found); a node that never answers still fails.
   std::optional<kt_msgs::IkResult> result;
   for (int attempt = 0; attempt < 6 && !result; ++attempt) {
     const ros::Time stamp = harness->sendGoal(0.212509, 0.070823, 0.177035);
-    kt_inverse::test::waitFor([&] { return (result = harness->resultFor(stamp)).has_value(); }, ros::Duration(10.0));
+    kt_cosserat_sim::rostest::waitFor([&] { return (result = harness->resultFor(stamp)).has_value(); }, ros::Duration(10.0));
   }
   ASSERT_TRUE(result.has_value()) << "no kt/ik_result for any of 6 goals";
   EXPECT_EQ(result->status, kt_msgs::IkResult::REACHED) << result->message;
@@ -163,5 +163,5 @@ TEST(BringupNodelet, GoalIsReached) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  return kt_inverse::test::runWithHarness(argc, argv, "test_bringup_nodelet", harness);
+  return kt_cosserat_sim::rostest::runWithHarness(argc, argv, "test_bringup_nodelet", harness);
 }

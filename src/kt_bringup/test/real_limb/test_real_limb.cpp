@@ -8,7 +8,7 @@
 //   ~max_commands: the most commands a goal may use (RealLimbFriction.*, real_limb_friction.test)
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "kt_cosserat_sim/limb_file.hpp"
-#include "rostest_support.hpp"
+#include "kt_cosserat_sim/testing/rostest_support.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PointStamped.h>
@@ -39,7 +39,7 @@ namespace {
 const ros::Duration kTimeout(60.0);
 
 bool waitFor(const std::function<bool()>& condition, ros::Duration timeout = kTimeout) {
-  return kt_inverse::test::waitFor(condition, timeout);
+  return kt_cosserat_sim::rostest::waitFor(condition, timeout);
 }
 
 Eigen::Vector3d tipOf(const kt_msgs::LimbState& s) {
@@ -351,4 +351,4 @@ TEST(RealLimb, MalformedSensorMessagesAreReportedAndTheGoodOnesStillServe) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return kt_inverse::test::runWithHarness(argc, argv, "test_real_limb", harness); }
+int main(int argc, char** argv) { return kt_cosserat_sim::rostest::runWithHarness(argc, argv, "test_real_limb", harness); }

@@ -2,7 +2,7 @@
 // tensions (tension_source tendon_forces) and tips in `world` (a static transform world -> limb_base broadcast
 // here, tip_offset in the marker's frame): the published state is the tip in limb_base with the offset, the paired
 // tensions and the tip's stamp; with the tips stopped, no state is published and /diagnostics warns.
-#include "rostest_support.hpp"
+#include "kt_cosserat_sim/testing/rostest_support.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PoseStamped.h>
@@ -24,7 +24,7 @@
 namespace {
 
 bool waitFor(const std::function<bool()>& condition, double seconds) {
-  return kt_inverse::test::waitFor(condition, ros::Duration(seconds));
+  return kt_cosserat_sim::rostest::waitFor(condition, ros::Duration(seconds));
 }
 
 struct Received {

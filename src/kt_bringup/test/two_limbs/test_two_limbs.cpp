@@ -7,7 +7,7 @@
 //   ~limb: the limb file of both limbs, to compute goals they reach
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "kt_cosserat_sim/limb_file.hpp"
-#include "rostest_support.hpp"
+#include "kt_cosserat_sim/testing/rostest_support.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PointStamped.h>
@@ -40,7 +40,7 @@ const ros::Duration kTimeout(60.0);
 constexpr double kReachTolerance = 0.0005;  // m: well inside the node's tolerance (2 mm); refinement is exact
 
 bool waitFor(const std::function<bool()>& condition, ros::Duration timeout = kTimeout) {
-  return kt_inverse::test::waitFor(condition, timeout);
+  return kt_cosserat_sim::rostest::waitFor(condition, timeout);
 }
 
 Eigen::Vector3d toEigen(const geometry_msgs::Point& p) { return Eigen::Vector3d(p.x, p.y, p.z); }
@@ -384,4 +384,4 @@ TEST(TwoLimbs, ClickedPointsTheLimbCannotFollowAreAnsweredAndTheNextOneIsReached
 
 }  // namespace
 
-int main(int argc, char** argv) { return kt_inverse::test::runWithHarness(argc, argv, "test_two_limbs", harness); }
+int main(int argc, char** argv) { return kt_cosserat_sim::rostest::runWithHarness(argc, argv, "test_two_limbs", harness); }

@@ -16,16 +16,9 @@
 #include <cstring>
 #include <string>
 
-#include "file_patch.hpp"
-#include "run_process.hpp"
+#include "kt_common/testing/file_patch.hpp"
+#include "kt_common/testing/run_process.hpp"
 
-using kt_cosserat_sim::cli::characterDeviceIn;
-using kt_cosserat_sim::cli::isCharacterDevice;
-using kt_cosserat_sim::cli::ProcessResult;
-using kt_cosserat_sim::cli::readWholeFile;
-using kt_cosserat_sim::cli::runProcess;
-using kt_cosserat_sim::cli::uint32Bytes;
-using kt_cosserat_sim::cli::writePatchedCopy;
 
 namespace {
 
@@ -36,7 +29,7 @@ class KtBagReport : public ::testing::Test {
     ASSERT_NE(nullptr, mkdtemp(directory));
     dir_ = directory;
   }
-  void TearDown() override { runProcess("rm -rf '" + dir_ + "'", ""); }
+  void TearDown() override { kt_common::runProcess("rm -rf '" + dir_ + "'", ""); }
 
   // `goals` goals, each with its command and the limb state that reports it; the goals at x = `goal_x`.
   std::string writeSession(const std::string& name, double goal_x, int goals = 1) {
@@ -67,8 +60,8 @@ class KtBagReport : public ::testing::Test {
     return path;
   }
 
-  ProcessResult report(const std::string& args, const std::string& prefix = "") {
-    return runProcess(prefix + "'" + KT_BAG_REPORT_BINARY + "' " + args, "");
+  kt_common::ProcessResult report(const std::string& args, const std::string& prefix = "") {
+    return kt_common::runProcess(prefix + "'" + KT_BAG_REPORT_BINARY + "' " + args, "");
   }
 
   std::string dir_;
@@ -79,41 +72,41 @@ class KtBagReport : public ::testing::Test {
 TEST_F(KtBagReport, WritesTheCsvAndRefusesAnExistingOneWithoutForce) {
   const std::string bag = writeSession("session.bag", 0.5);
   const std::string csv = dir_ + "/report.csv";
-  const ProcessResult first = report("'" + bag + "' --csv '" + csv + "'");
+  const kt_common::ProcessResult first = report("'" + bag + "' --csv '" + csv + "'");
   ASSERT_EQ(0, first.status) << first.err;
   EXPECT_NE(std::string::npos, first.out.find("# goals 1, reached 1, error mean 3.00 mm")) << first.out;
-  EXPECT_EQ(first.out, readWholeFile(csv));
+  EXPECT_EQ(first.out, kt_common::readWholeFile(csv));
 
-  runProcess("echo mine > '" + csv + "'", "");
-  const ProcessResult refused = report("'" + bag + "' --csv '" + csv + "'");
+  kt_common::runProcess("echo mine > '" + csv + "'", "");
+  const kt_common::ProcessResult refused = report("'" + bag + "' --csv '" + csv + "'");
   EXPECT_EQ(1, refused.status);
   EXPECT_NE(std::string::npos, refused.err.find("exists (use --force to replace it)")) << refused.err;
-  EXPECT_EQ("mine\n", readWholeFile(csv));
-  const ProcessResult forced = report("'" + bag + "' --csv '" + csv + "' --force");
+  EXPECT_EQ("mine\n", kt_common::readWholeFile(csv));
+  const kt_common::ProcessResult forced = report("'" + bag + "' --csv '" + csv + "' --force");
   EXPECT_EQ(0, forced.status) << forced.err;
-  EXPECT_EQ(first.out, readWholeFile(csv));
+  EXPECT_EQ(first.out, kt_common::readWholeFile(csv));
 }
 
 TEST_F(KtBagReport, NeverWritesOverItsInputBagADeviceOrAFifo) {
   const std::string bag = writeSession("session.bag", 0.5);
-  const std::string bytes = readWholeFile(bag);
-  runProcess("ln -s '" + bag + "' '" + dir_ + "/link.bag'", "");
+  const std::string bytes = kt_common::readWholeFile(bag);
+  kt_common::runProcess("ln -s '" + bag + "' '" + dir_ + "/link.bag'", "");
   for (const std::string& target : {bag, dir_ + "/link.bag", dir_ + "/./session.bag"}) {
-    const ProcessResult refused = report("'" + bag + "' --csv '" + target + "' --force");
+    const kt_common::ProcessResult refused = report("'" + bag + "' --csv '" + target + "' --force");
     EXPECT_EQ(1, refused.status) << target;
     EXPECT_NE(std::string::npos, refused.err.find("is the input")) << target << ": " << refused.err;
   }
-  EXPECT_EQ(bytes, readWholeFile(bag));
+  EXPECT_EQ(bytes, kt_common::readWholeFile(bag));
 
-  const std::string device = characterDeviceIn(dir_);
+  const std::string device = kt_common::characterDeviceIn(dir_);
   ASSERT_EQ(0, mkfifo((dir_ + "/fifo").c_str(), 0644));
   for (const std::string& target : {device, std::string("/dev/null"), dir_ + "/fifo"}) {
-    const ProcessResult refused = report("'" + bag + "' --csv '" + target + "' --force");
+    const kt_common::ProcessResult refused = report("'" + bag + "' --csv '" + target + "' --force");
     EXPECT_EQ(1, refused.status) << target;
     EXPECT_NE(std::string::npos, refused.err.find("not a regular file")) << target << ": " << refused.err;
   }
-  EXPECT_TRUE(isCharacterDevice(device));
-  EXPECT_TRUE(isCharacterDevice("/dev/null"));
+  EXPECT_TRUE(kt_common::isCharacterDevice(device));
+  EXPECT_TRUE(kt_common::isCharacterDevice("/dev/null"));
   EXPECT_EQ(0, report("'" + bag + "' --csv '" + dir_ + "/good.csv'").status);  // a good target still works
 }
 
@@ -122,16 +115,16 @@ TEST_F(KtBagReport, AFailedWriteIsAnErrorAndLeavesNoFile) {
   // RLIMIT_FSIZE 512 bytes (one of sh's blocks): room for the error message, not for the CSV; stdout (the same
   // CSV) to /dev/null. SIGXFSZ ignored: librospack rewrites ~/.ros/.rospack_cache when a ROS library loads, which
   // the limit would otherwise kill before kt_bag_report runs.
-  const ProcessResult failed =
+  const kt_common::ProcessResult failed =
       report("'" + bag + "' --csv '" + dir_ + "/out/report.csv' > /dev/null", "ulimit -f 1; trap '' XFSZ; exec ");
   EXPECT_EQ(1, failed.status) << failed.err;
   EXPECT_NE(std::string::npos, failed.err.find("File too large")) << failed.err;
-  EXPECT_EQ("session.bag\n", runProcess("ls -A '" + dir_ + "'", "").out);  // no report, temporary or folder
+  EXPECT_EQ("session.bag\n", kt_common::runProcess("ls -A '" + dir_ + "'", "").out);  // no report, temporary or folder
 }
 
 TEST_F(KtBagReport, ANanGoalIsNotReached) {
   const std::string bag = writeSession("nan.bag", std::nan(""));
-  const ProcessResult run = report("'" + bag + "'");
+  const kt_common::ProcessResult run = report("'" + bag + "'");
   EXPECT_EQ(0, run.status) << run.err;
   EXPECT_NE(std::string::npos, run.out.find("goal is not finite")) << run.out;
   EXPECT_NE(std::string::npos, run.out.find("# goals 1, reached 0")) << run.out;
@@ -146,7 +139,7 @@ TEST_F(KtBagReport, ATopicOfTheWrongTypeIsNamedWithBothTypes) {
     text.data = "not a point";
     bag.write("/kt/goal", ros::Time(1, 0), text);
   }
-  const ProcessResult run = report("'" + path + "'");
+  const kt_common::ProcessResult run = report("'" + path + "'");
   EXPECT_EQ(1, run.status);
   EXPECT_NE(std::string::npos,
             run.err.find("topic /kt/goal has type std_msgs/String, expected geometry_msgs/PointStamped"))
@@ -164,17 +157,17 @@ TEST_F(KtBagReport, CraftedBackboneLengthsAreRefusedInBoundedMemory) {
   double z = 0.003;
   std::string tip_z(8, '\0');
   std::memcpy(tip_z.data(), &z, 8);
-  const std::string backbone = tip_z + std::string(32, '\0') + uint32Bytes(0) + "\x01";
+  const std::string backbone = tip_z + std::string(32, '\0') + kt_common::uint32Bytes(0) + "\x01";
   for (const std::uint32_t count : {10000000u, 178956971u}) {
-    writePatchedCopy(bag, dir_ + "/crafted.bag", backbone, backbone.substr(0, 40) + uint32Bytes(count) + "\x01");
-    const ProcessResult run = report("'" + dir_ + "/crafted.bag'", "ulimit -v 2097152; ");
+    kt_common::writePatchedCopy(bag, dir_ + "/crafted.bag", backbone, backbone.substr(0, 40) + kt_common::uint32Bytes(count) + "\x01");
+    const kt_common::ProcessResult run = report("'" + dir_ + "/crafted.bag'", "ulimit -v 2097152; ");
     EXPECT_EQ(1, run.status) << run.err;
     EXPECT_NE(std::string::npos, run.err.find(dir_ + "/crafted.bag: /kt/limb_state message 1: backbone[] has " +
                                               std::to_string(count) + " elements; at most 200000 are read"))
         << run.err;
     EXPECT_LT(run.peak_rss_kb, 200 * 1024) << count;
   }
-  const ProcessResult clean = report("'" + bag + "'");
+  const kt_common::ProcessResult clean = report("'" + bag + "'");
   EXPECT_EQ(0, clean.status) << clean.err;
   EXPECT_NE(std::string::npos, clean.out.find("# goals 1, reached 1, error mean 3.00 mm")) << clean.out;
 }

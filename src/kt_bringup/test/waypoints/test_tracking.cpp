@@ -101,14 +101,14 @@ TEST(Tracking, TheReportFileRefusesItsInputAndAnExistingFileWithoutForce) {
   const std::string dir = directory, bag = dir + "/session.bag", csv = dir + "/report.csv";
   std::ofstream(bag) << "bag bytes";
   const std::vector<TrackingRow> rows = pairTracking({{1.0, 1, "", {0.5, 0, 0}}}, {}, {});
-  EXPECT_THROW(writeTrackingReport(kt_cosserat_sim::cli::OutputTarget{bag, true, {bag}, false}, rows),
+  EXPECT_THROW(writeTrackingReport(kt_common::OutputTarget{bag, true, {bag}, false}, rows),
                std::runtime_error);
   std::ifstream in(bag);
   EXPECT_EQ("bag bytes", std::string(std::istreambuf_iterator<char>(in), {}));
-  writeTrackingReport(kt_cosserat_sim::cli::OutputTarget{csv, false, {bag}, false}, rows);
-  EXPECT_THROW(writeTrackingReport(kt_cosserat_sim::cli::OutputTarget{csv, false, {bag}, false}, rows),
+  writeTrackingReport(kt_common::OutputTarget{csv, false, {bag}, false}, rows);
+  EXPECT_THROW(writeTrackingReport(kt_common::OutputTarget{csv, false, {bag}, false}, rows),
                std::runtime_error);
-  writeTrackingReport(kt_cosserat_sim::cli::OutputTarget{csv, true, {bag}, false}, rows);
+  writeTrackingReport(kt_common::OutputTarget{csv, true, {bag}, false}, rows);
   writeTrackingReport(dir + "/live/report.csv", rows);  // the live node's form: folders made, replaced each time
   writeTrackingReport(dir + "/live/report.csv", rows);
   std::ifstream live(dir + "/live/report.csv");

@@ -1,4 +1,4 @@
-#include "limb_description.hpp"
+#include "kt_cosserat_sim/limb_description.hpp"
 
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>

@@ -3,7 +3,7 @@
 // (LimbSimParameters::validate) stays authoritative: a set it refuses changes nothing.
 #pragma once
 
-#include "limb_sim_parameters.hpp"
+#include "kt_cosserat_sim/limb_sim_parameters.hpp"
 
 #include <optional>
 #include <string>

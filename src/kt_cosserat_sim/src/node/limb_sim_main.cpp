@@ -1,6 +1,6 @@
 // limb_sim_node: the simulated limb as an executable (limb_sim_node.hpp; the nodelet is limb_sim_nodelet.cpp).
 #include "limb_sim_node.hpp"
-#include "limb_sim_parameters.hpp"
+#include "kt_cosserat_sim/limb_sim_parameters.hpp"
 
 #include <ros/ros.h>
 

@@ -4,13 +4,13 @@
 // limb_description.cpp; the optional sensor-like outputs (mocap tip, tendon tensions) in sensor_outputs.cpp.
 #include "limb_sim_node.hpp"
 
-#include "limb_description.hpp"
-#include "limb_sim_parameters.hpp"
+#include "kt_cosserat_sim/limb_description.hpp"
+#include "kt_cosserat_sim/limb_sim_parameters.hpp"
 #include "limb_sim_reconfigure.hpp"
 #include "limb_state_conversions.hpp"
 #include "rod_markers.hpp"
-#include "sensor_outputs.hpp"
-#include "tendon_joint_state.hpp"
+#include "kt_cosserat_sim/sensor_outputs.hpp"
+#include "kt_cosserat_sim/tendon_joint_state.hpp"
 
 #include "kt_cosserat_sim/forward_solver.hpp"
 

@@ -1,4 +1,4 @@
-#include "limb_sim_parameters.hpp"
+#include "kt_cosserat_sim/limb_sim_parameters.hpp"
 
 #include "kt_cosserat_sim/limb_file.hpp"
 #include "kt_cosserat_sim/limb_file_fields.hpp"

@@ -1,4 +1,4 @@
-#include "sensor_outputs.hpp"
+#include "kt_cosserat_sim/sensor_outputs.hpp"
 
 #include <cmath>
 #include <sstream>

@@ -1,4 +1,4 @@
-#include "tendon_joint_state.hpp"
+#include "kt_cosserat_sim/tendon_joint_state.hpp"
 
 #include <ros/console.h>
 

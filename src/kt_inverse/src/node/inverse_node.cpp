@@ -47,7 +47,7 @@
 #include "reach_tip_server.hpp"
 #include "sequence_gaps.hpp"
 #include "solve_tip_adapter.hpp"
-#include "tendon_joint_state.hpp"
+#include "kt_cosserat_sim/tendon_joint_state.hpp"
 #include "waypoint_executor.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>

@@ -3,7 +3,7 @@
 #include "closed_loop_ik.hpp"
 #include "kt_inverse/default_model.hpp"
 #include "kt_inverse/weights_file.hpp"
-#include "limb_sim_parameters.hpp"
+#include "kt_cosserat_sim/limb_sim_parameters.hpp"
 #include "live_inverse_model.hpp"
 
 #include <ros/console.h>

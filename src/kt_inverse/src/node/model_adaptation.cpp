@@ -1,6 +1,6 @@
 #include "model_adaptation.hpp"
 
-#include "calibration.hpp"
+#include "kt_cosserat_sim/calibration.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -2,7 +2,8 @@
 // feedback and the result, and exits with the result's status (inverse_node.md, "ReachTip action"):
 //   0 REACHED, 3 UNREACHABLE (as kt_ik), 4 NOT_REACHED, 5 FAILED, 6 REJECTED, 7 PREEMPTED,
 //   8 no server or no result within --timeout (the goal is then cancelled), 2 bad arguments, 1 anything else.
-#include "model_flags.hpp"
+#include "kt_common/cli.hpp"
+#include "kt_common/numbers.hpp"
 
 #include <actionlib/client/simple_action_client.h>
 #include <kt_msgs/ReachTipAction.h>
@@ -32,37 +33,46 @@ const char* const kUsage =
     "  2 bad arguments\n";
 
 // The arguments after the program name (ROS remappings already removed), or the problem.
-std::optional<Arguments> parse(const std::vector<std::string>& args, std::string& problem) {
-  namespace cli = kt_cosserat_sim::cli;
+std::optional<Arguments> parse(const std::vector<std::string>& args, std::string& problem, bool& help) {
+  using kt_common::cli::UsageError;
   Arguments a;
   a.goal.target.header.frame_id = "limb_base";
   std::vector<double> xyz;
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& arg = args[i];
-    if (arg.rfind("--", 0) != 0) {
-      const std::optional<double> v = cli::parseFiniteDouble(arg);
-      if (!v) return problem = "'" + arg + "' is not a finite number (m)", std::nullopt;
-      xyz.push_back(*v);
-      continue;
-    }
-    if (i + 1 >= args.size()) return problem = arg + " needs a value", std::nullopt;
-    const std::string& value = args[++i];
-    std::optional<double> number;
-    std::optional<int> count;
-    if (arg == "--frame" && !value.empty()) {
-      a.goal.target.header.frame_id = value;
-    } else if (arg == "--redundancy") {
-      a.goal.redundancy = value;
-    } else if (arg == "--tolerance" && (number = cli::parseFiniteDouble(value)) && *number >= 0.0) {
-      a.goal.tolerance = *number;
-    } else if (arg == "--timeout" && (number = cli::parseFiniteDouble(value)) && *number > 0.0) {
-      a.timeout = *number;
-    } else if (arg == "--max-commands" && (count = cli::parseInt(value)) && *count >= 0) {
-      a.goal.max_commands = *count;
-    } else {
-      return problem = "bad option or value: " + arg + " '" + value + "'", std::nullopt;
-    }
-  }
+  kt_common::cli::ArgParser parser;
+  // A value the option refuses; an option's values are checked as the node checks them.
+  const auto refuse = [](const std::string& flag, const std::string& value) {
+    return UsageError("bad option or value: " + flag + " '" + value + "'");
+  };
+  parser.option("--frame", [&](const std::string& value) {
+    if (value.empty()) throw refuse("--frame", value);
+    a.goal.target.header.frame_id = value;
+  });
+  parser.option("--redundancy", [&](const std::string& value) { a.goal.redundancy = value; });
+  parser.option("--tolerance", [&](const std::string& value) {
+    const std::optional<double> number = kt_common::parseFiniteDouble(value);
+    if (!number || *number < 0.0) throw refuse("--tolerance", value);
+    a.goal.tolerance = *number;
+  });
+  parser.option("--timeout", [&](const std::string& value) {
+    const std::optional<double> number = kt_common::parseFiniteDouble(value);
+    if (!number || *number <= 0.0) throw refuse("--timeout", value);
+    a.timeout = *number;
+  });
+  parser.option("--max-commands", [&](const std::string& value) {
+    const std::optional<int> count = kt_common::parseInt(value);
+    if (!count || *count < 0) throw refuse("--max-commands", value);
+    a.goal.max_commands = *count;
+  });
+  // The coordinates, negative ones included.
+  parser.positionals(
+      [&xyz](const std::string& arg) {
+        const std::optional<double> v = kt_common::parseFiniteDouble(arg);
+        if (!v) throw UsageError("'" + arg + "' is not a finite number (m)");
+        xyz.push_back(*v);
+      },
+      [](const std::string& arg) { return arg.rfind("--", 0) != 0; });
+  problem = parser.parse(args, help);
+  if (!problem.empty() || help) return std::nullopt;
   if (xyz.size() != 3) return problem = "expected the three coordinates X Y Z of the target", std::nullopt;
   a.goal.target.point.x = xyz[0];
   a.goal.target.point.y = xyz[1];
@@ -114,9 +124,10 @@ void printResult(const kt_msgs::ReachTipResult& r) {
 int main(int argc, char** argv) {
   ros::init(argc, argv, "kt_reach", ros::init_options::AnonymousName);
   std::string problem;
-  const std::vector<std::string> args(argv + 1, argv + argc);
-  if (args.size() == 1 && (args[0] == "--help" || args[0] == "-h")) return std::fputs(kUsage, stdout), 0;
-  const std::optional<Arguments> a = parse(args, problem);
+  const std::vector<std::string> args(argv + (argc > 0 ? 1 : 0), argv + argc);
+  bool help = false;
+  const std::optional<Arguments> a = parse(args, problem, help);
+  if (help) return std::fputs(kUsage, stdout), 0;
   if (!a) {
     std::fprintf(stderr, "kt_reach: %s\n%s", problem.c_str(), kUsage);
     return kBadArguments;

@@ -9,7 +9,7 @@
 //                           the model was trained for its IK model's limb (OK)
 #include "../friction_goals.hpp"
 #include "kt_cosserat_sim/forward_solver.hpp"
-#include "rostest_support.hpp"
+#include "kt_cosserat_sim/testing/rostest_support.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PointStamped.h>
@@ -50,7 +50,7 @@ class Harness {
   }
 
   bool waitFor(const std::function<bool()>& condition, ros::Duration timeout = kTimeout) {
-    return kt_inverse::test::waitFor(condition, timeout);
+    return kt_cosserat_sim::rostest::waitFor(condition, timeout);
   }
 
   // Connected, and the node has a limb state (its diagnostics no longer say it has none: a goal before it would be
@@ -319,4 +319,4 @@ TEST(IkResult, NanGoalPublishesNothing) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return kt_inverse::test::runWithHarness(argc, argv, "test_ik_result", harness); }
+int main(int argc, char** argv) { return kt_cosserat_sim::rostest::runWithHarness(argc, argv, "test_ik_result", harness); }

@@ -5,7 +5,7 @@
 // limb_sim_node killed and respawned, the node without a limb state, and the node's start-up as a child process (a
 // model file that is not a regular file, a value where a dictionary of parameters belongs, SIGINT).
 #include "kt_inverse/tension_predictor.hpp"
-#include "rostest_support.hpp"
+#include "kt_cosserat_sim/testing/rostest_support.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PointStamped.h>
@@ -75,7 +75,7 @@ class Harness {
   }
 
   bool waitFor(const std::function<bool()>& condition, ros::Duration timeout = kTimeout) {
-    return kt_inverse::test::waitFor(condition, timeout);
+    return kt_cosserat_sim::rostest::waitFor(condition, timeout);
   }
 
   // The node is subscribed and publishing; with `with_limb`, a limb state has arrived at the node too (its
@@ -796,4 +796,4 @@ TEST(StartUp, SigintEndsTheNodeDuringItsStartUpAndWhenRunning) {
   EXPECT_TRUE(contains(running.output, "was trained for the IK model's limb")) << running.output;
 }
 
-int main(int argc, char** argv) { return kt_inverse::test::runWithHarness(argc, argv, "test_inverse_node", harness); }
+int main(int argc, char** argv) { return kt_cosserat_sim::rostest::runWithHarness(argc, argv, "test_inverse_node", harness); }

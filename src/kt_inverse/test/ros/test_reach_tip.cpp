@@ -4,7 +4,7 @@
 // goals before the first limb state answered REJECTED (action and kt/ik_result), and the kt_reach client's output and
 // exit status. Every action goal must get a result; the status is the action's and the node's kt/ik_result's.
 #include "kt_cosserat_sim/forward_solver.hpp"
-#include "rostest_support.hpp"
+#include "kt_cosserat_sim/testing/rostest_support.hpp"
 
 #include <actionlib/client/simple_action_client.h>
 #include <geometry_msgs/PointStamped.h>
@@ -45,7 +45,7 @@ class Harness {
   }
 
   bool waitFor(const std::function<bool()>& condition, ros::Duration timeout = kTimeout) {
-    return kt_inverse::test::waitFor(condition, timeout);
+    return kt_cosserat_sim::rostest::waitFor(condition, timeout);
   }
   bool serverUp() {
     return client_.waitForServer(kTimeout) && waitFor([&] { return result_sub_.getNumPublishers(); });
@@ -352,4 +352,4 @@ TEST(ReachTipCli, NoServerIsATimeout) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return kt_inverse::test::runWithHarness(argc, argv, "test_reach_tip", harness); }
+int main(int argc, char** argv) { return kt_cosserat_sim::rostest::runWithHarness(argc, argv, "test_reach_tip", harness); }

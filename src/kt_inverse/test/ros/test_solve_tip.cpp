@@ -3,7 +3,7 @@
 // the goal policy's rejections, an unreachable target's nearest tip, a passed timeout; and none of it moves the limb:
 // no kt/tendon_command, the limb state and the node's counters unchanged, until a goal on kt/goal is commanded.
 #include "kt_cosserat_sim/forward_solver.hpp"
-#include "rostest_support.hpp"
+#include "kt_cosserat_sim/testing/rostest_support.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
 #include <geometry_msgs/PointStamped.h>
@@ -40,7 +40,7 @@ class Harness {
   // The service is up, the node has a limb state, and the first state seen is kept as the limb's at rest.
   bool waitForNode() {
     if (!client_.waitForExistence(kTimeout)) return false;
-    return kt_inverse::test::waitFor(
+    return kt_cosserat_sim::rostest::waitFor(
         [&] {
           std::lock_guard<std::mutex> lock(mutex_);
           return first_state_ && diagnostics_ && diagnostics_->message.find("no limb state") == std::string::npos &&
@@ -209,7 +209,7 @@ TEST(SolveTip, AnswersPutTheModelTipOnTheTargetAndNothingMovesTheLimb) {
   // Nothing was commanded, the limb did not move, the node counted no goal (a diagnostics report made after the
   // calls says so).
   const ros::Time calls_done = ros::Time::now();
-  ASSERT_TRUE(kt_inverse::test::waitFor([&] { return harness->diagnosticsStamp() > calls_done + ros::Duration(0.1); },
+  ASSERT_TRUE(kt_cosserat_sim::rostest::waitFor([&] { return harness->diagnosticsStamp() > calls_done + ros::Duration(0.1); },
                                         kTimeout));
   EXPECT_EQ(harness->commands(), commands_before);
   const kt_msgs::LimbState first = harness->firstState(), last = harness->lastState();
@@ -223,8 +223,8 @@ TEST(SolveTip, AnswersPutTheModelTipOnTheTargetAndNothingMovesTheLimb) {
 
   // The command subscription works: a goal on kt/goal is commanded, and the limb moves to it.
   harness->sendGoal(target);
-  EXPECT_TRUE(kt_inverse::test::waitFor([&] { return harness->commands() > commands_before; }, kTimeout));
-  EXPECT_TRUE(kt_inverse::test::waitFor(
+  EXPECT_TRUE(kt_cosserat_sim::rostest::waitFor([&] { return harness->commands() > commands_before; }, kTimeout));
+  EXPECT_TRUE(kt_cosserat_sim::rostest::waitFor(
       [&] {
         const kt_msgs::LimbState s = harness->lastState();
         const Eigen::Vector3d tip(s.tip_pose.position.x, s.tip_pose.position.y, s.tip_pose.position.z);
@@ -235,4 +235,4 @@ TEST(SolveTip, AnswersPutTheModelTipOnTheTargetAndNothingMovesTheLimb) {
 
 }  // namespace
 
-int main(int argc, char** argv) { return kt_inverse::test::runWithHarness(argc, argv, "test_solve_tip", harness); }
+int main(int argc, char** argv) { return kt_cosserat_sim::rostest::runWithHarness(argc, argv, "test_solve_tip", harness); }

@@ -4,7 +4,7 @@
 // index) and is solved from rest by one solver in order.
 #pragma once
 
-#include "model_flags.hpp"
+#include "kt_cosserat_sim/model_flags.hpp"
 
 #include "kt_cosserat_sim/forward_solver.hpp"
 

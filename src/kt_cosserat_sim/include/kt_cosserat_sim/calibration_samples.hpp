@@ -2,7 +2,7 @@
 // from a bag by calibration_bag.hpp) paired by the quasi-static rule below. ROS-free.
 #pragma once
 
-#include "calibration.hpp"
+#include "kt_cosserat_sim/calibration.hpp"
 
 #include <istream>
 #include <stdexcept>

@@ -3,7 +3,7 @@
 // kt/tendon_command_joint_states. Names are the URDF's tendon joints (limb_description.hpp, parseTendonJoints).
 #pragma once
 
-#include "limb_description.hpp"
+#include "kt_cosserat_sim/limb_description.hpp"
 
 #include "kt_cosserat_sim/limb_parameters.hpp"
 

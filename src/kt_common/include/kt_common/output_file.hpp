@@ -26,8 +26,7 @@
 #include <string>
 #include <vector>
 
-namespace kt_cosserat_sim {
-namespace cli {
+namespace kt_common {
 
 struct OutputTarget {
   std::string path;
@@ -55,5 +54,4 @@ void writeOutputBytes(const OutputTarget& target, const std::string& bytes);
 // The --force line of a tool's --help, aligned with the other flags.
 std::string forceFlagHelp();
 
-}  // namespace cli
-}  // namespace kt_cosserat_sim
+}  // namespace kt_common

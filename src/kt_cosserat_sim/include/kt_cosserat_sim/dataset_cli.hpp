@@ -7,8 +7,8 @@
 // write the file.
 #pragma once
 
-#include "dataset.hpp"
-#include "output_file.hpp"
+#include "kt_cosserat_sim/dataset.hpp"
+#include "kt_common/output_file.hpp"
 
 #include <string>
 #include <vector>
@@ -23,7 +23,7 @@ struct DatasetOptions {
   bool quiet = false;
   bool help = false;
 
-  OutputTarget outputTarget() const { return {out, force, {}, false}; }
+  kt_common::OutputTarget outputTarget() const { return {out, force, {}, false}; }
 };
 
 struct DatasetArgs {

@@ -1,8 +1,8 @@
 // output_file.hpp: the tools' file-writing rules. Existing files only with force, never a device, FIFO, directory,
 // symbolic link, one of the inputs or another output; missing folders; a failed write (an exception in the producer,
 // RLIMIT_FSIZE) leaves the old file intact and no temporary behind; a good write still works after every refusal.
-#include "output_file.hpp"
-#include "run_process.hpp"
+#include "kt_common/output_file.hpp"
+#include "kt_common/testing/run_process.hpp"
 
 #include <gtest/gtest.h>
 
@@ -19,7 +19,6 @@
 #include <string>
 #include <vector>
 
-using namespace kt_cosserat_sim::cli;
 
 namespace {
 
@@ -30,7 +29,7 @@ class OutputFileTest : public ::testing::Test {
     ASSERT_NE(nullptr, mkdtemp(directory));
     dir_ = directory;
   }
-  void TearDown() override { runProcess("rm -rf '" + dir_ + "'", ""); }
+  void TearDown() override { kt_common::runProcess("rm -rf '" + dir_ + "'", ""); }
 
   std::string path(const std::string& name) const { return dir_ + "/" + name; }
   // The names in the folder: a leftover temporary would show here.
@@ -46,17 +45,17 @@ class OutputFileTest : public ::testing::Test {
     std::sort(names.begin(), names.end());
     return names;
   }
-  std::string refusal(const OutputTarget& target) {
+  std::string refusal(const kt_common::OutputTarget& target) {
     try {
-      writeOutputBytes(target, "new");
+      kt_common::writeOutputBytes(target, "new");
     } catch (const std::runtime_error& e) {
       return e.what();
     }
     return "";
   }
   void expectGoodWriteStillWorks() {
-    writeOutputBytes({path("good.txt"), true, {}, false}, "good");
-    EXPECT_EQ("good", readWholeFile(path("good.txt")));
+    kt_common::writeOutputBytes({path("good.txt"), true, {}, false}, "good");
+    EXPECT_EQ("good", kt_common::readWholeFile(path("good.txt")));
   }
 
   std::string dir_;
@@ -65,8 +64,8 @@ class OutputFileTest : public ::testing::Test {
 }  // namespace
 
 TEST_F(OutputFileTest, WritesANewFileWithTheUsualMode) {
-  writeOutputBytes({path("a.txt"), false, {}, false}, "hello");
-  EXPECT_EQ("hello", readWholeFile(path("a.txt")));
+  kt_common::writeOutputBytes({path("a.txt"), false, {}, false}, "hello");
+  EXPECT_EQ("hello", kt_common::readWholeFile(path("a.txt")));
   struct stat s {};
   ASSERT_EQ(0, stat(path("a.txt").c_str(), &s));
   const mode_t mask = umask(0);
@@ -77,24 +76,24 @@ TEST_F(OutputFileTest, WritesANewFileWithTheUsualMode) {
 
 TEST_F(OutputFileTest, RefusesAnExistingFileWithoutForceAndReplacesItWithForce) {
   std::ofstream(path("a.txt")) << "old";
-  const OutputTarget keep{path("a.txt"), false, {}, false};
-  ASSERT_TRUE(outputProblem(keep));
-  EXPECT_NE(std::string::npos, outputProblem(keep)->find("exists (use --force to replace it)"));
+  const kt_common::OutputTarget keep{path("a.txt"), false, {}, false};
+  ASSERT_TRUE(kt_common::outputProblem(keep));
+  EXPECT_NE(std::string::npos, kt_common::outputProblem(keep)->find("exists (use --force to replace it)"));
   EXPECT_NE(std::string::npos, refusal(keep).find("exists")) << refusal(keep);
-  EXPECT_EQ("old", readWholeFile(path("a.txt")));
-  writeOutputBytes({path("a.txt"), true, {}, false}, "new");
-  EXPECT_EQ("new", readWholeFile(path("a.txt")));
+  EXPECT_EQ("old", kt_common::readWholeFile(path("a.txt")));
+  kt_common::writeOutputBytes({path("a.txt"), true, {}, false}, "new");
+  EXPECT_EQ("new", kt_common::readWholeFile(path("a.txt")));
   EXPECT_EQ(std::vector<std::string>{"a.txt"}, entries());
 }
 
 TEST_F(OutputFileTest, RefusesADeviceEvenWithForceAndLeavesItADevice) {
-  const std::string device = characterDeviceIn(dir_);
+  const std::string device = kt_common::characterDeviceIn(dir_);
   const std::string problem = refusal({device, true, {}, false});
   EXPECT_NE(std::string::npos, problem.find("is a character device, not a regular file")) << problem;
-  EXPECT_TRUE(isCharacterDevice(device));
+  EXPECT_TRUE(kt_common::isCharacterDevice(device));
   const std::string null_problem = refusal({"/dev/null", true, {}, false});
   EXPECT_NE(std::string::npos, null_problem.find("character device")) << null_problem;
-  EXPECT_TRUE(isCharacterDevice("/dev/null"));
+  EXPECT_TRUE(kt_common::isCharacterDevice("/dev/null"));
   expectGoodWriteStillWorks();
 }
 
@@ -120,7 +119,7 @@ TEST_F(OutputFileTest, RefusesAnInputByPathByHardLinkAndBySymlinkEvenWithForce) 
     const std::string problem = refusal({target, true, inputs, false});
     EXPECT_NE(std::string::npos, problem.find("is the input")) << target << ": " << problem;
   }
-  EXPECT_EQ("precious", readWholeFile(path("input.bag")));
+  EXPECT_EQ("precious", kt_common::readWholeFile(path("input.bag")));
   expectGoodWriteStillWorks();
 }
 
@@ -141,9 +140,9 @@ TEST_F(OutputFileTest, NeverWritesThroughOrReplacesASymbolicLink) {
   }
   EXPECT_FALSE(std::ifstream(path("nowhere")).good());
   ASSERT_EQ(0, symlink(path("victim.txt").c_str(), path("out.txt.tmp").c_str()));
-  writeOutputBytes({path("out.txt"), false, {}, false}, "new");
-  EXPECT_EQ("new", readWholeFile(path("out.txt")));
-  EXPECT_EQ("precious", readWholeFile(path("victim.txt")));
+  kt_common::writeOutputBytes({path("out.txt"), false, {}, false}, "new");
+  EXPECT_EQ("new", kt_common::readWholeFile(path("out.txt")));
+  EXPECT_EQ("precious", kt_common::readWholeFile(path("victim.txt")));
   struct stat s {};
   ASSERT_EQ(0, lstat(path("out.txt").c_str(), &s));
   EXPECT_TRUE(S_ISREG(s.st_mode));
@@ -153,7 +152,7 @@ TEST_F(OutputFileTest, NeverWritesThroughOrReplacesASymbolicLink) {
 
 // Two outputs of one tool that are one file (`--out f --report f`): the message says so, not that f is an input.
 TEST_F(OutputFileTest, RefusesAnOutputThatIsAnotherOutput) {
-  OutputTarget target{path("f"), true, {path("samples.csv")}, false, {path("f")}};
+  kt_common::OutputTarget target{path("f"), true, {path("samples.csv")}, false, {path("f")}};
   const std::string problem = refusal(target);
   EXPECT_EQ("cannot write " + path("f") + ": the outputs " + path("f") + " and " + path("f") +
                 " are the same file; give each output its own file",
@@ -162,33 +161,33 @@ TEST_F(OutputFileTest, RefusesAnOutputThatIsAnotherOutput) {
   ASSERT_EQ(0, link(path("report.md").c_str(), path("hard.md").c_str()));
   target = {path("hard.md"), true, {}, false, {path("report.md")}};
   EXPECT_NE(std::string::npos, refusal(target).find("are the same file")) << refusal(target);
-  EXPECT_EQ("old", readWholeFile(path("report.md")));
+  EXPECT_EQ("old", kt_common::readWholeFile(path("report.md")));
   target.other_outputs = {path("other.md")};
-  writeOutputBytes(target, "new");
-  EXPECT_EQ("new", readWholeFile(path("hard.md")));
+  kt_common::writeOutputBytes(target, "new");
+  EXPECT_EQ("new", kt_common::readWholeFile(path("hard.md")));
 }
 
 TEST_F(OutputFileTest, MissingFoldersAreRefusedOrCreatedOnRequest) {
   const std::string nested = path("a/b/report.csv");
   EXPECT_NE(std::string::npos, refusal({nested, false, {}, false}).find("does not exist"));
   EXPECT_EQ(std::vector<std::string>{}, entries());
-  EXPECT_FALSE(outputProblem({nested, false, {}, true}));
-  writeOutputBytes({nested, false, {}, true}, "x");
-  EXPECT_EQ("x", readWholeFile(nested));
+  EXPECT_FALSE(kt_common::outputProblem({nested, false, {}, true}));
+  kt_common::writeOutputBytes({nested, false, {}, true}, "x");
+  EXPECT_EQ("x", kt_common::readWholeFile(nested));
   std::ofstream(path("plain")) << "";
   EXPECT_NE(std::string::npos, refusal({path("plain/report.csv"), false, {}, true}).find("Not a directory"));
 }
 
 TEST_F(OutputFileTest, AFailedProducerLeavesTheOldFileAndNoTemporaryOrFolder) {
   std::ofstream(path("a.txt")) << "old";
-  EXPECT_THROW(writeOutputFile({path("a.txt"), true, {}, false},
+  EXPECT_THROW(kt_common::writeOutputFile({path("a.txt"), true, {}, false},
                                [](const std::string& temporary) {
                                  std::ofstream(temporary) << "half";
                                  throw std::runtime_error("producer failed");
                                }),
                std::runtime_error);
-  EXPECT_EQ("old", readWholeFile(path("a.txt")));
-  EXPECT_THROW(writeOutputFile({path("new/b.txt"), false, {}, true},
+  EXPECT_EQ("old", kt_common::readWholeFile(path("a.txt")));
+  EXPECT_THROW(kt_common::writeOutputFile({path("new/b.txt"), false, {}, true},
                                [](const std::string&) { throw std::runtime_error("producer failed"); }),
                std::runtime_error);
   EXPECT_EQ(std::vector<std::string>{"a.txt"}, entries());  // no temporary, no folder "new"
@@ -204,7 +203,7 @@ TEST_F(OutputFileTest, AWriteBeyondTheFileSizeLimitIsAnErrorNotAKill) {
     setrlimit(RLIMIT_FSIZE, &limit);
     signal(SIGXFSZ, SIG_DFL);
     try {
-      writeOutputBytes({path("a.txt"), true, {}, false}, std::string(1 << 20, 'x'));
+      kt_common::writeOutputBytes({path("a.txt"), true, {}, false}, std::string(1 << 20, 'x'));
     } catch (const std::runtime_error& e) {
       _exit(std::string(e.what()).find("File too large") != std::string::npos ? 3 : 4);
     }
@@ -214,13 +213,13 @@ TEST_F(OutputFileTest, AWriteBeyondTheFileSizeLimitIsAnErrorNotAKill) {
   ASSERT_EQ(child, waitpid(child, &status, 0));
   ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
   EXPECT_EQ(3, WEXITSTATUS(status));
-  EXPECT_EQ("old", readWholeFile(path("a.txt")));
+  EXPECT_EQ("old", kt_common::readWholeFile(path("a.txt")));
   EXPECT_EQ(std::vector<std::string>{"a.txt"}, entries());
   expectGoodWriteStillWorks();
 }
 
 TEST_F(OutputFileTest, StreamsAreWrittenWhole) {
-  writeOutputStream({path("s.csv"), false, {}, false}, [](std::ostream& out) { out << "a,b\n1,2\n"; });
-  EXPECT_EQ("a,b\n1,2\n", readWholeFile(path("s.csv")));
-  EXPECT_TRUE(outputProblem({"", false, {}, false}));
+  kt_common::writeOutputStream({path("s.csv"), false, {}, false}, [](std::ostream& out) { out << "a,b\n1,2\n"; });
+  EXPECT_EQ("a,b\n1,2\n", kt_common::readWholeFile(path("s.csv")));
+  EXPECT_TRUE(kt_common::outputProblem({"", false, {}, false}));
 }

@@ -1,4 +1,4 @@
-#include "output_file.hpp"
+#include "kt_common/output_file.hpp"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -13,8 +13,7 @@
 #include <stdexcept>
 #include <system_error>
 
-namespace kt_cosserat_sim {
-namespace cli {
+namespace kt_common {
 namespace {
 
 namespace fs = std::filesystem;
@@ -223,5 +222,4 @@ std::string forceFlagHelp() {
   return "  --force                replace existing output files (never devices, FIFOs or inputs)\n";
 }
 
-}  // namespace cli
-}  // namespace kt_cosserat_sim
+}  // namespace kt_common

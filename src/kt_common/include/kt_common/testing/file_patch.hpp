@@ -8,8 +8,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace kt_cosserat_sim {
-namespace cli {
+namespace kt_common {
 
 inline std::string readBytes(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -41,5 +40,4 @@ inline void writePatchedCopy(const std::string& source, const std::string& targe
   writeBytes(target, bytes);
 }
 
-}  // namespace cli
-}  // namespace kt_cosserat_sim
+}  // namespace kt_common

@@ -1,7 +1,7 @@
 // kt_calibrate's bag input: the tension and tip time series of a recording (rosbag), for pairQuasiStatic.
 #pragma once
 
-#include "calibration_samples.hpp"
+#include "kt_cosserat_sim/calibration_samples.hpp"
 
 #include <string>
 #include <vector>

@@ -15,7 +15,7 @@
 // Successive configurations warm-start the solver from the previous solution.
 #pragma once
 
-#include "model_flags.hpp"
+#include "kt_cosserat_sim/model_flags.hpp"
 
 #include "kt_cosserat_sim/limb_parameters.hpp"
 

@@ -13,8 +13,8 @@
 // settings and the model parameters as attributes for h5py users (see encodeDatasetHdf5), which the reader ignores.
 #pragma once
 
-#include "dataset.hpp"
-#include "output_file.hpp"
+#include "kt_cosserat_sim/dataset.hpp"
+#include "kt_common/output_file.hpp"
 
 #include <string>
 
@@ -36,7 +36,7 @@ std::string encodeDatasetHdf5(const Dataset& dataset, const DatasetConfig& confi
 
 // Writes the file with writeOutputBytes (refused targets, temporary file renamed on success; output_file.hpp).
 // Throws std::runtime_error on failure.
-void writeDatasetHdf5(const OutputTarget& target, const Dataset& dataset, const DatasetConfig& config);
+void writeDatasetHdf5(const kt_common::OutputTarget& target, const Dataset& dataset, const DatasetConfig& config);
 
 // Reads the arrays, /rest_tip and /limb_yaml back (not the failure messages); throws std::runtime_error on
 // failure: not a regular file, a file of format 3 or older, a /mode code above 3, a /limb_yaml that is not a limb

@@ -16,8 +16,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace kt_cosserat_sim {
-namespace cli {
+namespace kt_common {
 
 struct ProcessResult {
   std::string out;
@@ -76,5 +75,4 @@ inline ProcessResult runProcess(const std::string& command, const std::string& i
   return run;
 }
 
-}  // namespace cli
-}  // namespace kt_cosserat_sim
+}  // namespace kt_common

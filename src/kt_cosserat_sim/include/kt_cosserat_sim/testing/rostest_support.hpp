@@ -1,6 +1,5 @@
-// Shared pieces of the rostest nodes (kt_inverse's and kt_bringup's, through the INTERFACE target
-// kt_rostest_support): the harnesses' callbacks run on an AsyncSpinner, so the test thread only polls a condition
-// until it holds or the timeout passes; and the main of a rostest node whose tests share one harness.
+// Shared pieces of the rostest nodes of the packages (here, kt_inverse, kt_bringup): the harnesses' callbacks run
+// on an AsyncSpinner, so the test thread only polls a condition until it holds or the timeout passes; and the main of a rostest node whose tests share one harness.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -9,8 +8,8 @@
 #include <functional>
 #include <memory>
 
-namespace kt_inverse {
-namespace test {
+namespace kt_cosserat_sim {
+namespace rostest {
 
 inline bool waitFor(const std::function<bool()>& condition, ros::Duration timeout) {
   const ros::Time end = ros::Time::now() + timeout;
@@ -35,5 +34,5 @@ int runWithHarness(int argc, char** argv, const char* node_name, std::unique_ptr
   return result;
 }
 
-}  // namespace test
-}  // namespace kt_inverse
+}  // namespace rostest
+}  // namespace kt_cosserat_sim

@@ -5,7 +5,7 @@
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "kt_cosserat_sim/limb_parameters.hpp"
 #include "kt_cosserat_sim/ros_parameter_reader.hpp"
-#include "sensor_outputs.hpp"
+#include "kt_cosserat_sim/sensor_outputs.hpp"
 
 #include <optional>
 #include <stdexcept>

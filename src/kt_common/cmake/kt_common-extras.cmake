@@ -1,0 +1,128 @@
+# The CMake helpers of the workspace's packages, found with the package: find_package(catkin REQUIRED COMPONENTS
+# kt_common ...) includes this file (catkin_package(CFG_EXTRAS) of kt_common), in a workspace built as one CMake tree
+# and in a per-package (isolated) build alike.
+
+# kt_package_defaults(): the compile settings of every package of the workspace. C++17; Release unless a build type
+# is given; warnings; position-independent code everywhere, since the packages' libraries are shared and their
+# static helpers end up in the nodelet libraries.
+macro(kt_package_defaults)
+  set(CMAKE_CXX_STANDARD 17)
+  set(CMAKE_CXX_STANDARD_REQUIRED ON)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release)
+  endif()
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  add_compile_options(-Wall -Wextra)
+endmacro()
+
+# kt_import_package_libraries(<package> <library>...): for each <library>, one of the libraries <package> exports
+# (its catkin_package(LIBRARIES ...); <package> found as a catkin component), an imported target <package>::<library>
+# to link: the library with the package's include directories. It stands for the library's target when the workspace
+# is one CMake tree and for its file in a per-package build. A library the package does not export is an error, so
+# that no package links another's internals.
+function(kt_import_package_libraries package)
+  foreach(library IN LISTS ARGN)
+    set(found "")
+    foreach(item IN LISTS ${package}_LIBRARIES)
+      if(item STREQUAL library OR item MATCHES "/lib${library}\\.(so|a)$")
+        set(found ${item})
+        break()
+      endif()
+    endforeach()
+    if(NOT found)
+      message(FATAL_ERROR "${PROJECT_NAME}: package '${package}' exports no library '${library}' (its "
+                          "catkin_package(LIBRARIES ...): ${${package}_LIBRARIES}); is '${package}' a component of "
+                          "find_package(catkin ...)?")
+    endif()
+    if(NOT TARGET ${package}::${library})
+      add_library(${package}::${library} INTERFACE IMPORTED)
+      set_target_properties(${package}::${library} PROPERTIES INTERFACE_LINK_LIBRARIES "${found}"
+                            INTERFACE_INCLUDE_DIRECTORIES "${${package}_INCLUDE_DIRS}")
+    endif()
+  endforeach()
+endfunction()
+
+# kt_package_executable(<variable> <package> <executable>): the path of an executable of another package in its
+# devel or install space (catkin's lib/<package>/), for tests that run it as a process.
+function(kt_package_executable variable package executable)
+  get_filename_component(path "${${package}_DIR}/../../../lib/${package}/${executable}" ABSOLUTE)
+  set(${variable} ${path} PARENT_SCOPE)
+endfunction()
+
+# Shared by the test helpers below: LIBRARIES linked, INCLUDE_DIRS (the package's private headers), DEFINITIONS
+# compiled in, and TOOLS: executables the test runs
+# as processes, each passed as the definition KT_<NAME>_BINARY="<path>" (kt_forward -> KT_FORWARD_BINARY); a tool of
+# this package is its target, built before the test; <package>/<executable> names another package's executable.
+function(_kt_test_target_settings target)
+  cmake_parse_arguments(arg "" "" "LIBRARIES;INCLUDE_DIRS;DEFINITIONS;TOOLS" ${ARGN})
+  target_link_libraries(${target} ${arg_LIBRARIES})
+  target_include_directories(${target} PRIVATE ${arg_INCLUDE_DIRS})
+  if(arg_DEFINITIONS)
+    target_compile_definitions(${target} PRIVATE ${arg_DEFINITIONS})
+  endif()
+  foreach(tool IN LISTS arg_TOOLS)
+    if(tool MATCHES "^([^/]+)/([^/]+)$")
+      set(executable ${CMAKE_MATCH_2})
+      kt_package_executable(path ${CMAKE_MATCH_1} ${executable})
+    else()
+      set(executable ${tool})
+      set(path "$<TARGET_FILE:${tool}>")
+      add_dependencies(${target} ${tool})
+    endif()
+    string(TOUPPER "${executable}" name)
+    target_compile_definitions(${target} PRIVATE ${name}_BINARY="${path}")
+  endforeach()
+endfunction()
+
+# kt_add_gtest(<name> <source>... [LIBRARIES ...] [INCLUDE_DIRS ...] [DEFINITIONS ...] [TOOLS ...]):
+# a gtest of the package (catkin_add_gtest: built by the `tests` target, run by ctest and run_tests) with gtest's
+# main().
+function(kt_add_gtest name)
+  cmake_parse_arguments(arg "" "" "LIBRARIES;INCLUDE_DIRS;DEFINITIONS;TOOLS" ${ARGN})
+  catkin_add_gtest(${name} ${arg_UNPARSED_ARGUMENTS})
+  if(NOT TARGET ${name})  # no gtest: catkin has said so
+    return()
+  endif()
+  _kt_test_target_settings(${name} LIBRARIES ${arg_LIBRARIES} GTest::gtest_main INCLUDE_DIRS ${arg_INCLUDE_DIRS}
+                           DEFINITIONS ${arg_DEFINITIONS} TOOLS ${arg_TOOLS})
+endfunction()
+
+# kt_add_rostest_node(<name> <source>... [LIBRARIES ...] [INCLUDE_DIRS ...] [DEFINITIONS ...] [TOOLS ...]): the gtest node of a rostest
+# (it has its own main(), which starts ROS): built by the `tests` target only, with the package's catkin libraries.
+function(kt_add_rostest_node name)
+  cmake_parse_arguments(arg "" "" "LIBRARIES;INCLUDE_DIRS;DEFINITIONS;TOOLS" ${ARGN})
+  add_executable(${name} EXCLUDE_FROM_ALL ${arg_UNPARSED_ARGUMENTS})
+  _kt_test_target_settings(${name} LIBRARIES ${arg_LIBRARIES} ${catkin_LIBRARIES} GTest::gtest
+                           INCLUDE_DIRS ${arg_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS} DEFINITIONS ${arg_DEFINITIONS}
+                           TOOLS ${arg_TOOLS})
+  if(catkin_EXPORTED_TARGETS)
+    add_dependencies(${name} ${catkin_EXPORTED_TARGETS})
+  endif()
+  if(TARGET tests)
+    add_dependencies(tests ${name})
+  endif()
+endfunction()
+
+
+# kt_add_pyunit(<script.py> [WORKING_DIRECTORY dir])
+#
+# Registers a Python unittest script as a catkin test, the way catkin_add_gtest registers a gtest: it runs under
+# `run_tests` and ctest, and writes JUnit XML to ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pyunit-<name>.xml.
+# The script must end with `rosunit.unitrun(<package>, <name>, <TestCase>)`, which takes the result file from the
+# --gtest_output=xml:<file> argument. (Debian's catkin_add_nosetests would need python3-nose, which this
+# workspace does not otherwise need; rosunit comes with rostest.)
+function(kt_add_pyunit script)
+  cmake_parse_arguments(_pyunit "" "WORKING_DIRECTORY" "" ${ARGN})
+  get_filename_component(_name ${script} NAME_WE)
+  get_filename_component(_path ${script} ABSOLUTE)
+  if(NOT EXISTS ${_path})
+    message(FATAL_ERROR "kt_add_pyunit: no such file: ${_path}")
+  endif()
+  if(NOT _pyunit_WORKING_DIRECTORY)
+    set(_pyunit_WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  endif()
+  set(_xml ${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pyunit-${_name}.xml)
+  catkin_run_tests_target("pyunit" ${_name} "pyunit-${_name}.xml"
+    COMMAND "${PYTHON_EXECUTABLE} ${_path} --gtest_output=xml:${_xml}"
+    WORKING_DIRECTORY ${_pyunit_WORKING_DIRECTORY})
+endfunction()
