@@ -16,17 +16,15 @@
 #include <string>
 #include <vector>
 
-#include "dataset_hdf5.hpp"
 #include "evaluation.hpp"
 #include "ik_rollout.hpp"
+#include "kt_common/testing/run_process.hpp"
+#include "kt_cosserat_sim/dataset_hdf5.hpp"
 #include "kt_inverse/random_weights.hpp"
-#include "run_process.hpp"
 
 using namespace kt_inverse;
 using kt_cosserat_sim::cli::Dataset;
 using kt_cosserat_sim::cli::ModelFlags;
-using kt_cosserat_sim::cli::readWholeFile;
-using kt_cosserat_sim::cli::runProcess;
 
 namespace {
 
@@ -42,8 +40,8 @@ WeightsFile smallWeights(ModelKind kind, unsigned seed = 11) {
 }
 
 // The real kt_dataset with `arguments`, quiet, writing `path` (in kDir).
-kt_cosserat_sim::cli::ProcessResult makeDataset(const std::string& path, const std::string& arguments) {
-  return runProcess(
+kt_common::ProcessResult makeDataset(const std::string& path, const std::string& arguments) {
+  return kt_common::runProcess(
       "mkdir -p '" + kDir + "' && '" + KT_DATASET_BINARY + "' " + arguments + " --quiet --out '" + path + "'", "");
 }
 
@@ -55,6 +53,20 @@ const Dataset& smallDataset() {
     return kt_cosserat_sim::cli::readDatasetHdf5(kDir + "/d.h5");
   }();
   return d;
+}
+
+// The lines of a CSV text after its header, each split at its commas (the tools' CSVs quote no field).
+std::vector<std::vector<std::string>> csvRows(const std::string& text) {
+  std::istringstream in(text);
+  std::vector<std::vector<std::string>> rows;
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<std::string>& fields = rows.emplace_back();
+    std::istringstream cells(line);
+    for (std::string cell; std::getline(cells, cell, ',');) fields.push_back(cell);
+  }
+  return rows;
 }
 
 }  // namespace
@@ -567,13 +579,13 @@ TEST(Evaluation, SummaryCsvHoldsEveryFigureInLongFormatInSiUnits) {
 TEST(KtEvaluateBinary, AnEpisodeTheModelRefusesIsAWarningAndARefusedCount) {
   int bad = 0;
   const Dataset d = withAFarTip(bad);
-  kt_cosserat_sim::cli::OutputTarget target;
+  kt_common::OutputTarget target;
   target.path = kDir + "/far_tip.h5";
   target.force = true;
   kt_cosserat_sim::cli::writeDatasetHdf5(target, d, {});
   const std::string f = kDir + "/far_tip_ffnn.ktw";
   writeWeights(f, smallWeights(ModelKind::kFfnn));
-  const auto run = runProcess(
+  const auto run = kt_common::runProcess(
       std::string("'") + KT_EVALUATE_BINARY + "' --data '" + target.path + "' --model '" + f + "' --no-refine", "");
   EXPECT_EQ(0, run.status) << run.err;
   EXPECT_NE(std::string::npos,
@@ -592,52 +604,70 @@ TEST(KtEvaluateBinary, WritesTheReportFiguresAndRolloutsAndRejectsBadArguments) 
   const std::string w = kDir + "/w.ktw", f = kDir + "/f.ktw";
   writeWeights(w, smallWeights(ModelKind::kGptWindow));
   writeWeights(f, smallWeights(ModelKind::kFfnn));
-  const auto run = runProcess(bin + " --data '" + kDir + "/d.h5' --model '" + w + "' --model '" + f +
-                                  "' --figure-episodes 2 --out-dir '" + kDir + "'",
-                              "");
+  const auto run = kt_common::runProcess(bin + " --data '" + kDir + "/d.h5' --model '" + w + "' --model '" + f +
+                                             "' --figure-episodes 2 --out-dir '" + kDir + "'",
+                                         "");
   ASSERT_EQ(0, run.status) << run.err;
   EXPECT_NE(std::string::npos, run.out.find("| window |")) << run.out;
   EXPECT_NE(std::string::npos, run.out.find("| ffnn |")) << run.out;
-  EXPECT_EQ(run.out, readWholeFile(kDir + "/evaluation.md"));
+  EXPECT_EQ(run.out, kt_common::readWholeFile(kDir + "/evaluation.md"));
   for (const char* v : {"window", "ffnn"}) {
-    const std::string png = readWholeFile(kDir + "/fig5_" + v + ".png");
+    const std::string png = kt_common::readWholeFile(kDir + "/fig5_" + v + ".png");
     ASSERT_GT(png.size(), 8u) << v;
     EXPECT_EQ("\x89PNG\r\n\x1a\n", png.substr(0, 8));
-    std::istringstream csv(readWholeFile(kDir + "/rollout_" + v + ".csv"));
+    std::istringstream csv(kt_common::readWholeFile(kDir + "/rollout_" + v + ".csv"));
     std::string header;
     std::getline(csv, header);
     EXPECT_EQ(0u, header.find("episode,step,goal_x"));
     int rows = 0;
     for (std::string l; std::getline(csv, l);) ++rows;
     EXPECT_EQ(22, rows);
+    // Fig. 5's points: the goal and tip of each solved step of the two figure episodes (the whole test split here),
+    // as in the rollout, and their distance.
+    const std::string points = kt_common::readWholeFile(kDir + "/fig5_" + v + ".csv");
+    EXPECT_EQ(0u, points.find("goal_x,goal_y,goal_z,tip_x,tip_y,tip_z,error\n")) << points;
+    std::vector<std::vector<std::string>> expected;
+    for (const auto& step : csvRows(kt_common::readWholeFile(kDir + "/rollout_" + v + ".csv")))
+      if (step.at(16) == "1") expected.emplace_back(step.begin() + 2, step.begin() + 8);
+    const auto figure = csvRows(points);
+    ASSERT_EQ(expected.size(), figure.size()) << v;
+    ASSERT_GT(figure.size(), 0u);
+    for (std::size_t i = 0; i < figure.size(); ++i) {
+      ASSERT_EQ(7u, figure[i].size());
+      EXPECT_EQ(expected[i], std::vector<std::string>(figure[i].begin(), figure[i].begin() + 6)) << i;
+      const Eigen::Vector3d goal(std::stod(figure[i][0]), std::stod(figure[i][1]), std::stod(figure[i][2]));
+      const Eigen::Vector3d tip(std::stod(figure[i][3]), std::stod(figure[i][4]), std::stod(figure[i][5]));
+      EXPECT_NEAR((tip - goal).norm(), std::stod(figure[i][6]), 1e-8) << i;  // 9 digits each
+    }
   }
-  EXPECT_EQ(1, runProcess(bin, "").status);
-  const auto missing = runProcess(bin + " --data /nonexistent.h5 --model '" + w + "'", "");
+  EXPECT_EQ(1, kt_common::runProcess(bin, "").status);
+  const auto missing = kt_common::runProcess(bin + " --data /nonexistent.h5 --model '" + w + "'", "");
   EXPECT_EQ(1, missing.status);
   EXPECT_NE(std::string::npos, missing.err.find("/nonexistent.h5")) << missing.err;
-  EXPECT_EQ(1, runProcess(bin + " --data x.h5 --episodes -1", "").status);
-  const auto bad_redundancy = runProcess(bin + " --data x.h5 --redundancy most", "");
+  EXPECT_EQ(1, kt_common::runProcess(bin + " --data x.h5 --episodes -1", "").status);
+  const auto bad_redundancy = kt_common::runProcess(bin + " --data x.h5 --redundancy most", "");
   EXPECT_EQ(1, bad_redundancy.status);
   EXPECT_NE(std::string::npos, bad_redundancy.err.find("--redundancy: redundancy 'most'")) << bad_redundancy.err;
-  EXPECT_EQ(1, runProcess(bin + " --data x.h5 --redundancy pretension=11", "").status);
+  EXPECT_EQ(1, kt_common::runProcess(bin + " --data x.h5 --redundancy pretension=11", "").status);
   for (const char* bad : {"-1e-6", "nan", "0.01"}) {
-    const auto bad_reach = runProcess(bin + " --data x.h5 --reach-tolerance " + bad, "");
+    const auto bad_reach = kt_common::runProcess(bin + " --data x.h5 --reach-tolerance " + bad, "");
     EXPECT_EQ(1, bad_reach.status) << bad;
     EXPECT_NE(std::string::npos, bad_reach.err.find("kt_evaluate: --reach-tolerance: ")) << bad_reach.err;
   }
-  const auto strict = runProcess(bin + " --data '" + kDir + "/d.h5' --model '" + f + "' --reach-tolerance 1e-6", "");
+  const auto strict =
+      kt_common::runProcess(bin + " --data '" + kDir + "/d.h5' --model '" + f + "' --reach-tolerance 1e-6", "");
   EXPECT_EQ(0, strict.status) << strict.err;
   EXPECT_NE(std::string::npos, strict.out.find("reach tolerance of 0.0010 mm")) << strict.out;
   EXPECT_NE(std::string::npos, run.out.find("| window + refinement |")) << run.out;
-  const auto raw = runProcess(bin + " --data '" + kDir + "/d.h5' --model '" + f + "' --no-refine", "");
+  const auto raw = kt_common::runProcess(bin + " --data '" + kDir + "/d.h5' --model '" + f + "' --no-refine", "");
   EXPECT_EQ(0, raw.status) << raw.err;
   EXPECT_EQ(std::string::npos, raw.out.find("refinement |")) << raw.out;
   EXPECT_EQ(std::string::npos, raw.err.find("another limb")) << raw.err;  // the dataset's own limb
 
   // --limb: the closed loop runs the file's limb; the dataset's limb (the defaults) differs, which is said.
-  runProcess("printf 'material:\\n  youngs_modulus: 87500.0\\n' > '" + kDir + "/stiff.yaml'", "");
+  kt_common::runProcess("printf 'material:\\n  youngs_modulus: 87500.0\\n' > '" + kDir + "/stiff.yaml'", "");
   const std::string stiff_run = bin + " --data '" + kDir + "/d.h5' --model '" + f + "' --no-refine --limb '" + kDir;
-  const auto stiff = runProcess(stiff_run + "/stiff.yaml'", "");
+  const auto stiff = kt_common::runProcess(stiff_run + "/stiff.yaml'", "");
   EXPECT_EQ(0, stiff.status) << stiff.err;
   EXPECT_NE(std::string::npos,
             stiff.err.find("was made with another limb than the one evaluated (--limb and the model flags):\n"
@@ -650,55 +680,78 @@ TEST(KtEvaluateBinary, WritesTheReportFiguresAndRolloutsAndRejectsBadArguments) 
   };
   ASSERT_FALSE(tableThreeRow(raw.out).empty()) << raw.out;
   EXPECT_NE(tableThreeRow(raw.out), tableThreeRow(stiff.out));
-  const auto bad_limb = runProcess(stiff_run + "'", "");  // a folder
+  const auto bad_limb = kt_common::runProcess(stiff_run + "'", "");  // a folder
   EXPECT_EQ(1, bad_limb.status);
   EXPECT_NE(std::string::npos, bad_limb.err.find(kDir + ": is a directory, not a limb file")) << bad_limb.err;
-  runProcess("rm -rf '" + kDir + "'", "");
+  kt_common::runProcess("rm -rf '" + kDir + "'", "");
 }
 
 // --out-dir D once computed everything and then failed when D did not exist; existing files were overwritten;
 // tensions of 1e300 N in a dataset gave a 63-digit Table II.
 TEST(KtEvaluateBinary, CreatesTheFolderChecksTheFilesBeforeEvaluatingAndRefusesImplausibleData) {
-  runProcess("mkdir -p '" + kDir + "'", "");  // the file again: the test before removes kDir
+  kt_common::runProcess("mkdir -p '" + kDir + "'", "");  // the file again: the test before removes kDir
   kt_cosserat_sim::cli::writeDatasetHdf5({kDir + "/d.h5", true, {}, false}, smallDataset(), {});
   const std::string bin = std::string("'") + KT_EVALUATE_BINARY + "'";
   const std::string f = kDir + "/f.ktw", out = kDir + "/new/eval";
   writeWeights(f, smallWeights(ModelKind::kFfnn));
   const std::string base = bin + " --data '" + kDir + "/d.h5' --model '" + f + "' --out-dir '" + out + "'";
-  const auto created = runProcess(base, "");
+  const auto created = kt_common::runProcess(base, "");
   ASSERT_EQ(0, created.status) << created.err;
-  const std::string report = readWholeFile(out + "/evaluation.md");
+  const std::string report = kt_common::readWholeFile(out + "/evaluation.md");
   EXPECT_EQ(created.out, report);
 
   std::ofstream(out + "/rollout_ffnn.csv") << "mine";
-  const auto refused = runProcess(base, "");
+  const auto refused = kt_common::runProcess(base, "");
   EXPECT_EQ(1, refused.status);
   EXPECT_NE(std::string::npos, refused.err.find(out + "/evaluation.md exists (use --force to replace it)"))
       << refused.err;
   EXPECT_EQ(std::string::npos, refused.err.find(f + " ...")) << "refused before the evaluation: " << refused.err;
-  EXPECT_EQ("mine", readWholeFile(out + "/rollout_ffnn.csv"));
+  EXPECT_EQ("mine", kt_common::readWholeFile(out + "/rollout_ffnn.csv"));
 
-  const auto forced = runProcess(base + " --force", "");
+  const auto forced = kt_common::runProcess(base + " --force", "");
   EXPECT_EQ(0, forced.status) << forced.err;
-  EXPECT_EQ(0u, readWholeFile(out + "/rollout_ffnn.csv").find("episode,step"));
+  EXPECT_EQ(0u, kt_common::readWholeFile(out + "/rollout_ffnn.csv").find("episode,step"));
 
   ASSERT_EQ(0, ::unlink((out + "/fig5_ffnn.png").c_str()));
   ASSERT_EQ(0, ::mkfifo((out + "/fig5_ffnn.png").c_str(), 0644));
-  const auto fifo = runProcess(base + " --force", "");
+  const auto fifo = kt_common::runProcess(base + " --force", "");
   EXPECT_EQ(1, fifo.status);
   EXPECT_NE(std::string::npos, fifo.err.find("fig5_ffnn.png is a FIFO")) << fifo.err;
 
   Dataset huge = smallDataset();
   huge.tensions[4 * huge.stepIndex(1, 2)] = 1e300;
   kt_cosserat_sim::cli::writeDatasetHdf5({kDir + "/huge.h5", true, {}, false}, huge, {});
-  const auto implausible = runProcess(bin + " --data '" + kDir + "/huge.h5' --model '" + f + "'", "");
+  const auto implausible = kt_common::runProcess(bin + " --data '" + kDir + "/huge.h5' --model '" + f + "'", "");
   EXPECT_EQ(1, implausible.status);
   EXPECT_NE(
       std::string::npos,
       implausible.err.find("huge.h5: episode 1 step 2: tension of tendon 1 is 1e+300 N, above the maximum of 10 N"))
       << implausible.err;
   EXPECT_EQ("", implausible.out);
-  runProcess("rm -rf '" + kDir + "'", "");
+  kt_common::runProcess("rm -rf '" + kDir + "'", "");
+}
+
+// Fig. 5 is drawn by a Python script: without matplotlib the figure is missing, which is said (exit 1), and the
+// report and every CSV, the figure's points included, are written all the same.
+TEST(KtEvaluateBinary, WithoutMatplotlibWritesTheReportAndTheFiguresPointsAndSaysSo) {
+  const std::string fake = kDir + "/fake", out = kDir + "/no_matplotlib", f = kDir + "/f.ktw";
+  kt_common::runProcess("mkdir -p '" + fake + "/matplotlib' && echo 'raise ImportError(\"not here\")' > '" + fake +
+                            "/matplotlib/__init__.py'",
+                        "");
+  kt_cosserat_sim::cli::writeDatasetHdf5({kDir + "/d.h5", true, {}, false}, smallDataset(), {});
+  writeWeights(f, smallWeights(ModelKind::kFfnn));
+  const auto run = kt_common::runProcess("PYTHONPATH='" + fake + "':\"$PYTHONPATH\" '" + KT_EVALUATE_BINARY +
+                                             "' --data '" + kDir + "/d.h5' --model '" + f + "' --out-dir '" + out + "'",
+                                         "");
+  EXPECT_EQ(1, run.status) << run.err;
+  EXPECT_NE(std::string::npos, run.err.find("kt_plot_tip_scatter: cannot import matplotlib")) << run.err;
+  EXPECT_NE(std::string::npos, run.err.find("kt_evaluate: " + out + "/fig5_ffnn.png not drawn: ")) << run.err;
+  EXPECT_EQ(run.out, kt_common::readWholeFile(out + "/evaluation.md"));
+  EXPECT_EQ(0u, kt_common::readWholeFile(out + "/summary.csv").find("model_file,variant"));
+  EXPECT_EQ(0u, kt_common::readWholeFile(out + "/rollout_ffnn.csv").find("episode,step"));
+  EXPECT_EQ(11u, csvRows(kt_common::readWholeFile(out + "/fig5_ffnn.csv")).size());  // the first test episode
+  EXPECT_NE(0, ::access((out + "/fig5_ffnn.png").c_str(), F_OK));
+  kt_common::runProcess("rm -rf '" + kDir + "'", "");
 }
 
 // A mixture made with tendon friction, evaluated per protocol on its own limb, two KT-streams from two
@@ -713,16 +766,16 @@ TEST(KtEvaluateBinary, EvaluatesEachProtocolOnTheDatasetsFrictionAndTellsTwoMode
   writeWeights(a, smallWeights(ModelKind::kGptStream, 1));
   writeWeights(b, smallWeights(ModelKind::kGptStream, 2));
   const std::string base = bin + " --data '" + data + "' --model '" + a + "' --model '" + b + "' --no-refine";
-  const auto run = runProcess(base + " --out-dir '" + out + "'", "");
+  const auto run = kt_common::runProcess(base + " --out-dir '" + out + "'", "");
   ASSERT_EQ(0, run.status) << run.err;
   EXPECT_EQ(std::string::npos, run.err.find("another limb")) << run.err;
   EXPECT_NE(std::string::npos, run.out.find("Simulator of the closed loops: the dataset's limb (its limb_yaml), "
                                             "tendon friction mu = 0.2"))
       << run.out;
-  const std::string summary = readWholeFile(out + "/summary.csv");
+  const std::string summary = kt_common::readWholeFile(out + "/summary.csv");
   for (const char* name : {"stream_a", "stream_b"}) {
-    EXPECT_EQ(0u, readWholeFile(out + "/rollout_" + std::string(name) + ".csv").find("episode,step"));
-    EXPECT_EQ("\x89PNG", readWholeFile(out + "/fig5_" + std::string(name) + ".png").substr(0, 4));
+    EXPECT_EQ(0u, kt_common::readWholeFile(out + "/rollout_" + std::string(name) + ".csv").find("episode,step"));
+    EXPECT_EQ("\x89PNG", kt_common::readWholeFile(out + "/fig5_" + std::string(name) + ".png").substr(0, 4));
     for (const auto& [mode, count] : present) {
       const std::string protocol = toString(mode);
       EXPECT_NE(std::string::npos,
@@ -746,7 +799,7 @@ TEST(KtEvaluateBinary, EvaluatesEachProtocolOnTheDatasetsFrictionAndTellsTwoMode
   EXPECT_NE(row("stream_a"), row("stream_b"));
 
   // A flag against the dataset's friction wins, warned and reported.
-  const auto frictionless = runProcess(base + " --tendon-friction 0", "");
+  const auto frictionless = kt_common::runProcess(base + " --tendon-friction 0", "");
   EXPECT_EQ(0, frictionless.status) << frictionless.err;
   EXPECT_NE(std::string::npos, frictionless.err.find("tendon_friction: 0.2 (dataset) vs 0 (evaluated)"))
       << frictionless.err;
@@ -755,22 +808,23 @@ TEST(KtEvaluateBinary, EvaluatesEachProtocolOnTheDatasetsFrictionAndTellsTwoMode
 
   // One protocol; an unknown one; one the dataset does not have.
   const std::string one = toString(present.back().first);
-  const auto only = runProcess(base + " --protocol " + one, "");
+  const auto only = kt_common::runProcess(base + " --protocol " + one, "");
   EXPECT_EQ(0, only.status) << only.err;
   EXPECT_EQ(std::string::npos, only.out.find("| stream_a | " + std::string(toString(present.front().first)) + " |"))
       << only.out;
-  const auto unknown = runProcess(base + " --protocol iid,mixture", "");
+  const auto unknown = kt_common::runProcess(base + " --protocol iid,mixture", "");
   EXPECT_EQ(1, unknown.status);
   EXPECT_NE(std::string::npos, unknown.err.find("--protocol: unknown protocol 'mixture'")) << unknown.err;
   kt_cosserat_sim::cli::writeDatasetHdf5({kDir + "/iid.h5", true, {}, false}, smallDataset(), {});
-  const auto absent = runProcess(bin + " --data '" + kDir + "/iid.h5' --model '" + a + "' --protocol reversal", "");
+  const auto absent =
+      kt_common::runProcess(bin + " --data '" + kDir + "/iid.h5' --model '" + a + "' --protocol reversal", "");
   EXPECT_EQ(1, absent.status);
   EXPECT_NE(std::string::npos,
             absent.err.find("protocol reversal: no test episode of the dataset has it (test episodes by protocol: "
                             "iid 2)"))
       << absent.err;
   EXPECT_EQ("", absent.out);
-  runProcess("rm -rf '" + kDir + "'", "");
+  kt_common::runProcess("rm -rf '" + kDir + "'", "");
 }
 
 // Without --model, a dataset whose limb has tendon friction is evaluated with each variant's shipped model trained
@@ -780,14 +834,14 @@ TEST(KtEvaluateBinary, AFrictionDatasetRunsTheShippedModelsTrainedForItsFriction
   const auto made = makeDataset(path, "--mode walk --episodes 10 --steps 12 --seed 3 --tendon-friction 0.2");
   ASSERT_EQ(0, made.status) << made.err;
   const std::string base = std::string("'") + KT_EVALUATE_BINARY + "' --data '" + path + "' --episodes 1 --no-refine";
-  const auto run = runProcess(base, "");
+  const auto run = kt_common::runProcess(base, "");
   EXPECT_EQ(0, run.status) << run.err;
   for (const char* model : {"kt_window_mixture_mu02", "kt_stream_mixture_mu02", "ffnn_mixture_mu02"}) {
     EXPECT_NE(std::string::npos, run.err.find(std::string("kt_evaluate: model ") + model + " (")) << run.err;
     EXPECT_NE(std::string::npos, run.err.find(std::string(model) + ".ktw ...")) << run.err;  // the one evaluated
   }
-  const auto given = runProcess(base + " --model ffnn", "");
+  const auto given = kt_common::runProcess(base + " --model ffnn", "");
   EXPECT_EQ(0, given.status) << given.err;
   EXPECT_EQ(std::string::npos, given.err.find("mu02")) << given.err;
-  runProcess("rm -rf '" + kDir + "'", "");
+  kt_common::runProcess("rm -rf '" + kDir + "'", "");
 }

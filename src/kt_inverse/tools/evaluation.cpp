@@ -315,121 +315,154 @@ std::vector<std::string> outputNames(const std::vector<std::string>& variants, c
   return unique;
 }
 
-ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const std::string& model_file,
-                              const Dataset& data, const kt_cosserat_sim::cli::ModelFlags& flags,
-                              const EvaluationOptions& options) {
-  const std::vector<TensionMode> protocols = selectProtocols(data, options.protocols);
-  ModelEvaluation r;
-  r.variant = variantName(predictor->kind());
-  r.name = r.variant;
-  r.model_file = model_file;
-  const auto iid = std::find(protocols.begin(), protocols.end(), TensionMode::kIid);
-  r.tables_protocol = iid == protocols.end() ? 0 : static_cast<std::size_t>(iid - protocols.begin());
-  IkRollout rollout(std::move(predictor), flags, options.refine);
-  TensionPredictor& model = rollout.predictor();
-  std::vector<ProtocolAccumulator> acc(protocols.size());
-  int total = 0;
-  for (const auto& [mode, count] : testProtocols(data))
-    if (std::find(protocols.begin(), protocols.end(), mode) != protocols.end())
-      total += options.max_episodes > 0 ? std::min(count, options.max_episodes) : count;
-  const auto done = [&] {
-    if (options.progress) {
-      int n = 0;
-      for (const ProtocolAccumulator& a : acc) n += a.episodes + a.skipped + a.refused;
-      options.progress(n, total);
-    }
-  };
+namespace {
+
+// The runtime table's timings and the refiner's solves, over all protocols.
+struct RuntimeAccumulator {
   std::vector<double> predict_us, refine_us;
   double loop_us_sum = 0.0, solves_sum = 0.0;
   long loop_steps = 0;
-  int figure_episodes = 0;
-  for (int e = 0; e < data.episodes; ++e) {
-    if (data.split[static_cast<std::size_t>(e)] != 1) continue;
-    const auto it = std::find(protocols.begin(), protocols.end(), static_cast<TensionMode>(data.mode[e]));
-    if (it == protocols.end()) continue;
-    const std::size_t k = static_cast<std::size_t>(it - protocols.begin());
-    ProtocolAccumulator& p = acc[k];
-    if (options.max_episodes > 0 && p.episodes + p.skipped + p.refused >= options.max_episodes) continue;
-    if (!usableEpisode(data, e)) {
+};
+
+// evaluateModel's state: one pass over the test split, episode by episode, then the results.
+class ModelEvaluator {
+ public:
+  ModelEvaluator(std::unique_ptr<TensionPredictor> predictor, const std::string& model_file, const Dataset& data,
+                 const kt_cosserat_sim::cli::ModelFlags& flags, const EvaluationOptions& options)
+      : data_(data),
+        options_(options),
+        protocols_(selectProtocols(data, options.protocols)),
+        variant_(variantName(predictor->kind())),
+        rollout_(std::move(predictor), flags, options.refine),
+        acc_(protocols_.size()) {
+    r_.variant = variant_;
+    r_.name = r_.variant;
+    r_.model_file = model_file;
+    const auto iid = std::find(protocols_.begin(), protocols_.end(), TensionMode::kIid);
+    r_.tables_protocol = iid == protocols_.end() ? 0 : static_cast<std::size_t>(iid - protocols_.begin());
+  }
+
+  ModelEvaluation run() {
+    const int total = episodesToEvaluate();
+    for (int e = 0; e < data_.episodes; ++e) {
+      if (data_.split[static_cast<std::size_t>(e)] != 1) continue;
+      const auto it = std::find(protocols_.begin(), protocols_.end(), static_cast<TensionMode>(data_.mode[e]));
+      if (it == protocols_.end()) continue;
+      const std::size_t k = static_cast<std::size_t>(it - protocols_.begin());
+      if (options_.max_episodes > 0 && visited(acc_[k]) >= options_.max_episodes) continue;
+      evaluateEpisode(e, k);
+      if (options_.progress) {
+        int done = 0;
+        for (const ProtocolAccumulator& a : acc_) done += visited(a);
+        options_.progress(done, total);
+      }
+    }
+    for (std::size_t k = 0; k < protocols_.size(); ++k) r_.protocols.push_back(protocolResult(k));
+    setRuntimes();
+    return std::move(r_);
+  }
+
+ private:
+  static int visited(const ProtocolAccumulator& a) { return a.episodes + a.skipped + a.refused; }
+
+  // The test episodes the pass visits (evaluated, skipped or refused), for the progress callback.
+  int episodesToEvaluate() const {
+    int total = 0;
+    for (const auto& [mode, count] : testProtocols(data_))
+      if (std::find(protocols_.begin(), protocols_.end(), mode) != protocols_.end())
+        total += options_.max_episodes > 0 ? std::min(count, options_.max_episodes) : count;
+    return total;
+  }
+
+  // Episode e of protocol k: skipped, refused, or added to every table.
+  void evaluateEpisode(int e, std::size_t k) {
+    ProtocolAccumulator& p = acc_[k];
+    if (!usableEpisode(data_, e)) {
       ++p.skipped;
-      done();
-      continue;
+      return;
     }
     // The whole episode first: one input the model refuses (e.g. a tip of the dataset far beyond the model's range)
     // skips the episode, reported, and keeps its other steps out of every table.
     std::string problem;
-    const std::optional<std::vector<TeacherStep>> teacher = teacherForced(model, data, e, problem);
+    const std::optional<std::vector<TeacherStep>> teacher = teacherForced(rollout_.predictor(), data_, e, problem);
     std::optional<std::vector<LoopStep>> raw, refined;
-    if (teacher) raw = runLoop(rollout, false, data, e, problem);
-    if (raw && options.refine) refined = runLoop(rollout, true, data, e, problem);
-    if (!raw || (options.refine && !refined)) {
+    if (teacher) raw = runLoop(rollout_, false, data_, e, problem);
+    if (raw && options_.refine) refined = runLoop(rollout_, true, data_, e, problem);
+    if (!raw || (options_.refine && !refined)) {
       ++p.refused;
-      r.refusals.push_back("test episode " + std::to_string(e) + " (" + kt_cosserat_sim::cli::toString(protocols[k]) +
-                           "): " + problem);
-      if (p.first_refusal.empty()) p.first_refusal = r.refusals.back();
-      done();
-      continue;
+      r_.refusals.push_back("test episode " + std::to_string(e) + " (" + kt_cosserat_sim::cli::toString(protocols_[k]) +
+                            "): " + problem);
+      if (p.first_refusal.empty()) p.first_refusal = r_.refusals.back();
+      return;
     }
     ++p.episodes;
-    const bool in_figure = k == r.tables_protocol && figure_episodes < options.figure_episodes;
-    if (in_figure) ++figure_episodes;
+    const bool in_figure = k == r_.tables_protocol && figure_episodes_ < options_.figure_episodes;
+    if (in_figure) ++figure_episodes_;
+    addTeacherForced(*teacher, e, p);
+    addClosedLoop(*raw, e, protocols_[k], in_figure, p.raw);
+    if (refined) addRefinedLoop(*refined, p.refined);
+  }
 
-    // Table II: the dataset's states, the model's forces for the next tip.
-    for (int n = 0; n + 1 < data.steps; ++n) {
-      const TeacherStep& t = (*teacher)[static_cast<std::size_t>(n)];
-      predict_us.push_back(t.us);
-      const Eigen::Vector4d error = t.T_d - data.tension(e, n + 1);
+  // Table II: the dataset's states, the model's forces for the next tip.
+  void addTeacherForced(const std::vector<TeacherStep>& teacher, int e, ProtocolAccumulator& p) {
+    for (int n = 0; n + 1 < data_.steps; ++n) {
+      const TeacherStep& t = teacher[static_cast<std::size_t>(n)];
+      runtimes_.predict_us.push_back(t.us);
+      const Eigen::Vector4d error = t.T_d - data_.tension(e, n + 1);
       p.force.add(error);
       p.force_difference.add(Eigen::Vector2d(error(0) - error(2), error(1) - error(3)));
-      p.reference.add(data.tension(e, n + 1), data.tension(e, n));
+      p.reference.add(data_.tension(e, n + 1), data_.tension(e, n));
     }
+  }
 
-    // Table III: closed loop from the rest state.
-    for (const LoopStep& l : *raw) {
+  // Table III: closed loop from the rest state; its steps go into the rollout, the figure's into Fig. 5.
+  void addClosedLoop(const std::vector<LoopStep>& loop, int e, TensionMode protocol, bool in_figure,
+                     LoopAccumulator& raw) {
+    for (const LoopStep& l : loop) {
       const RolloutStep& s = l.step;
-      loop_us_sum += l.us;
-      ++loop_steps;
-      r.steps.push_back({e, protocols[k], l.n, l.goal, s.tip, s.predicted, s.tensions, s.solved});
+      runtimes_.loop_us_sum += l.us;
+      ++runtimes_.loop_steps;
+      r_.steps.push_back({e, protocol, l.n, l.goal, s.tip, s.predicted, s.tensions, s.solved});
       if (!s.solved) {
-        p.raw.position.fail();
+        raw.position.fail();
         continue;
       }
-      p.raw.position.add(s.tip, l.goal);
-      p.raw.tensions.add(s.tensions, l.previous);
+      raw.position.add(s.tip, l.goal);
+      raw.tensions.add(s.tensions, l.previous);
       if (in_figure) {
-        r.figure_desired.push_back(l.goal);
-        r.figure_achieved.push_back(s.tip);
+        r_.figure_desired.push_back(l.goal);
+        r_.figure_achieved.push_back(s.tip);
       }
     }
-
-    // The same closed loop, every step refined.
-    if (refined) {
-      for (const LoopStep& l : *refined) {
-        const RolloutStep& s = l.step;
-        refine_us.push_back(s.refine_us);
-        solves_sum += s.refined->solves;
-        if (!s.refined->reachable) ++p.refined.unreachable;
-        if (!s.solved) {
-          p.refined.position.fail();
-          continue;
-        }
-        p.refined.position.add(s.tip, l.goal);
-        p.refined.tensions.add(s.tensions, l.previous);
-      }
-    }
-    done();
   }
-  for (std::size_t k = 0; k < protocols.size(); ++k) {
-    const ProtocolAccumulator& a = acc[k];
-    const char* name = kt_cosserat_sim::cli::toString(protocols[k]);
-    if (a.episodes == 0) {
-      throw std::runtime_error(std::string("protocol ") + name + ": no usable test episode (" +
-                               std::to_string(a.skipped) + " with a step the dataset's solver did not solve, " +
-                               std::to_string(a.refused) + " with an input the model refuses" +
-                               (a.refused > 0 ? ", the first: " + a.first_refusal : "") + ")");
+
+  // The same closed loop, every step refined.
+  void addRefinedLoop(const std::vector<LoopStep>& loop, LoopAccumulator& refined) {
+    for (const LoopStep& l : loop) {
+      const RolloutStep& s = l.step;
+      runtimes_.refine_us.push_back(s.refine_us);
+      runtimes_.solves_sum += s.refined->solves;
+      if (!s.refined->reachable) ++refined.unreachable;
+      if (!s.solved) {
+        refined.position.fail();
+        continue;
+      }
+      refined.position.add(s.tip, l.goal);
+      refined.tensions.add(s.tensions, l.previous);
     }
-    ProtocolEvaluation& p = r.protocols.emplace_back();
-    p.protocol = protocols[k];
+  }
+
+  // Protocol k's figures; throws when none of its episodes was usable.
+  ProtocolEvaluation protocolResult(std::size_t k) const {
+    const ProtocolAccumulator& a = acc_[k];
+    if (a.episodes == 0) {
+      throw std::runtime_error(
+          std::string("protocol ") + kt_cosserat_sim::cli::toString(protocols_[k]) + ": no usable test episode (" +
+          std::to_string(a.skipped) + " with a step the dataset's solver did not solve, " + std::to_string(a.refused) +
+          " with an input the model refuses" + (a.refused > 0 ? ", the first: " + a.first_refusal : "") + ")");
+    }
+    ProtocolEvaluation p;
+    p.protocol = protocols_[k];
     p.episodes = a.episodes;
     p.skipped_episodes = a.skipped;
     p.refused_episodes = a.refused;
@@ -437,24 +470,47 @@ ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const
     p.force_difference = a.force_difference.stats();
     p.reference = a.reference.stats();
     p.closed_loop = a.raw.result();
-    if (options.refine) p.refined = a.refined.result();
+    if (options_.refine) p.refined = a.refined.result();
+    return p;
   }
-  r.loop_us_mean = loop_us_sum / static_cast<double>(loop_steps);
-  if (options.refine) {
-    ModelEvaluation::RefinementCost& c = r.refinement.emplace();
-    c.redundancy = redundancyName(*options.refine);
-    c.reach_tolerance = options.refine->reach_tolerance;
-    c.solves_mean = refine_us.empty() ? NAN : solves_sum / static_cast<double>(refine_us.size());
-    c.refine_us_median = quantile(refine_us, 0.5);
-    c.refine_us_p99 = quantile(refine_us, 0.99);
+
+  // The runtime table's figures over all protocols.
+  void setRuntimes() {
+    RuntimeAccumulator& t = runtimes_;
+    r_.loop_us_mean = t.loop_us_sum / static_cast<double>(t.loop_steps);
+    if (options_.refine) {
+      ModelEvaluation::RefinementCost& c = r_.refinement.emplace();
+      c.redundancy = redundancyName(*options_.refine);
+      c.reach_tolerance = options_.refine->reach_tolerance;
+      c.solves_mean = t.refine_us.empty() ? NAN : t.solves_sum / static_cast<double>(t.refine_us.size());
+      c.refine_us_median = quantile(t.refine_us, 0.5);
+      c.refine_us_p99 = quantile(t.refine_us, 0.99);
+    }
+    double sum = 0.0, sq = 0.0;
+    for (double us : t.predict_us) sum += us;
+    r_.predict_us_mean = sum / static_cast<double>(t.predict_us.size());
+    for (double us : t.predict_us) sq += (us - r_.predict_us_mean) * (us - r_.predict_us_mean);
+    r_.predict_us_std = std::sqrt(sq / static_cast<double>(t.predict_us.size()));
+    r_.predict_us_median = quantile(t.predict_us, 0.5);
   }
-  double sum = 0.0, sq = 0.0;
-  for (double t : predict_us) sum += t;
-  r.predict_us_mean = sum / static_cast<double>(predict_us.size());
-  for (double t : predict_us) sq += (t - r.predict_us_mean) * (t - r.predict_us_mean);
-  r.predict_us_std = std::sqrt(sq / static_cast<double>(predict_us.size()));
-  r.predict_us_median = quantile(predict_us, 0.5);
-  return r;
+
+  const Dataset& data_;
+  const EvaluationOptions& options_;
+  const std::vector<TensionMode> protocols_;
+  const std::string variant_;
+  IkRollout rollout_;
+  std::vector<ProtocolAccumulator> acc_;
+  RuntimeAccumulator runtimes_;
+  int figure_episodes_ = 0;
+  ModelEvaluation r_;
+};
+
+}  // namespace
+
+ModelEvaluation evaluateModel(std::unique_ptr<TensionPredictor> predictor, const std::string& model_file,
+                              const Dataset& data, const kt_cosserat_sim::cli::ModelFlags& flags,
+                              const EvaluationOptions& options) {
+  return ModelEvaluator(std::move(predictor), model_file, data, flags, options).run();
 }
 
 namespace {
@@ -471,11 +527,31 @@ std::string fixed(double value, int decimals) {
   return b;
 }
 
-}  // namespace
+using Results = std::vector<ModelEvaluation>;
 
-std::string formatEvaluationReport(const std::vector<ModelEvaluation>& results, const std::string& dataset,
-                                   const std::string& simulator) {
-  std::ostringstream o;
+// The force cells of a row: per tendon, then the pair differences (N).
+std::string forceCells(const ProtocolEvaluation& p) {
+  std::string cells;
+  for (int i = 0; i < 4; ++i) cells += " | " + pm(p.force.mean(i), p.force.std(i), 2);
+  for (int i = 0; i < 2; ++i) cells += " | " + pm(p.force_difference.mean(i), p.force_difference.std(i), 2);
+  return cells;
+}
+
+// The per-axis cells of a row (mm).
+std::string axisCells(const PositionStats& p, int decimals) {
+  std::string cells;
+  for (int i = 0; i < 3; ++i) cells += " | " + pm(1e3 * p.axes.mean(i), 1e3 * p.axes.std(i), decimals);
+  return cells;
+}
+
+// The first model evaluated with refinement (all of them are, or none).
+const ModelEvaluation* firstRefined(const Results& results) {
+  const auto refined =
+      std::find_if(results.begin(), results.end(), [](const ModelEvaluation& r) { return r.refinement; });
+  return refined == results.end() ? nullptr : &*refined;
+}
+
+void writeTitle(std::ostream& o, const Results& results, const std::string& dataset, const std::string& simulator) {
   o << "Evaluation on the test split of " << dataset << "\n\n";
   if (!simulator.empty()) o << simulator << "\n\n";
   if (!results.empty()) {
@@ -484,64 +560,62 @@ std::string formatEvaluationReport(const std::vector<ModelEvaluation>& results, 
       << (t.protocol == TensionMode::kIid ? " (the paper's)" : " (the dataset has no iid test episode)")
       << "; every protocol in the tables after the runtimes.\n\n";
   }
+}
+
+void writeTableTwo(std::ostream& o, const Results& results) {
   o << "Table II: tendon force error, MAE ± std (N); the model given the dataset's states.\n\n"
     << "| Model | T1 | T2 | T3 | T4 | T1 - T3 | T2 - T4 | episodes |\n|:--|--:|--:|--:|--:|--:|--:|--:|\n"
     << "| paper: FFNN | 0.81 ± 0.7 | 0.82 ± 0.7 | 0.82 ± 0.7 | 0.81 ± 0.7 | | | |\n"
     << "| paper: KT | 0.55 ± 0.2 | 0.55 ± 0.2 | 0.55 ± 0.2 | 0.55 ± 0.2 | | | |\n";
-  const auto forceCells = [&](const ProtocolEvaluation& p) {
-    std::string cells;
-    for (int i = 0; i < 4; ++i) cells += " | " + pm(p.force.mean(i), p.force.std(i), 2);
-    for (int i = 0; i < 2; ++i) cells += " | " + pm(p.force_difference.mean(i), p.force_difference.std(i), 2);
-    return cells;
-  };
   for (const ModelEvaluation& r : results)
     o << "| " << r.name << forceCells(r.tables()) << " | " << r.tables().episodes << " |\n";
+}
+
+void writeTableThree(std::ostream& o, const Results& results) {
   o << "\nTable III: positioning error, MAE ± std (mm); predicted forces applied by the simulator, closed loop.\n\n"
     << "| Model | x | y | z | mean distance | failed solves |\n|:--|--:|--:|--:|--:|--:|\n"
     << "| paper: FFNN | 6.1 ± 5.1 | 4.8 ± 3.7 | 4.9 ± 4.1 | | |\n"
     << "| paper: KT | 3.5 ± 3.1 | 2.5 ± 2.2 | 2.8 ± 2.5 | | |\n";
-  const auto axisCells = [](const PositionStats& p, int decimals) {
-    std::string cells;
-    for (int i = 0; i < 3; ++i) cells += " | " + pm(1e3 * p.axes.mean(i), 1e3 * p.axes.std(i), decimals);
-    return cells;
-  };
   for (const ModelEvaluation& r : results) {
     const PositionStats& p = r.tables().closed_loop.position;
     o << "| " << r.name << axisCells(p, 2) << " | " << fixed(1e3 * p.mean_distance, 2) << " | " << p.failed_solves
       << " |\n";
   }
-  const auto refined =
-      std::find_if(results.begin(), results.end(), [](const ModelEvaluation& r) { return r.refinement; });
-  if (refined != results.end()) {
-    o << "\nTable III with refinement: positioning error, MAE ± std (mm); each step's prediction refined on the limb "
-         "model (TipRefiner, "
-      << refined->refinement->redundancy << "), closed loop; unreachable: goals whose nearest reachable tip is farther "
-      << "than the reach tolerance of " << fixed(1e3 * refined->refinement->reach_tolerance, 4)
-      << " mm (nearer ones count as reached, at their distance).\n\n"
-      << "| Model | x | y | z | mean distance | max distance | unreachable | failed solves |\n"
-      << "|:--|--:|--:|--:|--:|--:|--:|--:|\n";
-    for (const ModelEvaluation& r : results) {
-      if (!r.refinement) continue;
-      const LoopEvaluation& f = *r.tables().refined;
-      o << "| " << r.name << " + refinement" << axisCells(f.position, 5) << " | "
-        << fixed(1e3 * f.position.mean_distance, 5) << " | " << fixed(1e3 * f.position.max_distance, 5) << " | "
-        << f.unreachable << " | " << f.position.failed_solves << " |\n";
-    }
-    o << "\nRefinement per goal (this machine, one thread; all protocols) and the applied tensions (N): mean tension, "
-         "mean co-contraction min(T1, T3) + min(T2, T4).\n\n"
-      << "| Model | median (µs) | p99 (µs) | solves | mean tension: raw | refined | co-contraction: raw | refined |\n"
-      << "|:--|--:|--:|--:|--:|--:|--:|--:|\n";
-    for (const ModelEvaluation& r : results) {
-      if (!r.refinement) continue;
-      const ModelEvaluation::RefinementCost& c = *r.refinement;
-      const TensionStats &raw = r.tables().closed_loop.tensions, &f = r.tables().refined->tensions;
-      char b[256];
-      std::snprintf(b, sizeof b, "| %s | %.0f | %.0f | %.1f | %.2f | %.2f | %.2f | %.2f |\n", r.name.c_str(),
-                    c.refine_us_median, c.refine_us_p99, c.solves_mean, raw.mean, f.mean, raw.co_contraction,
-                    f.co_contraction);
-      o << b;
-    }
+}
+
+// Table III with refinement and the refinement's cost per goal; `refined`: firstRefined's model.
+void writeRefinedTables(std::ostream& o, const Results& results, const ModelEvaluation& refined) {
+  o << "\nTable III with refinement: positioning error, MAE ± std (mm); each step's prediction refined on the limb "
+       "model (TipRefiner, "
+    << refined.refinement->redundancy << "), closed loop; unreachable: goals whose nearest reachable tip is farther "
+    << "than the reach tolerance of " << fixed(1e3 * refined.refinement->reach_tolerance, 4)
+    << " mm (nearer ones count as reached, at their distance).\n\n"
+    << "| Model | x | y | z | mean distance | max distance | unreachable | failed solves |\n"
+    << "|:--|--:|--:|--:|--:|--:|--:|--:|\n";
+  for (const ModelEvaluation& r : results) {
+    if (!r.refinement) continue;
+    const LoopEvaluation& f = *r.tables().refined;
+    o << "| " << r.name << " + refinement" << axisCells(f.position, 5) << " | "
+      << fixed(1e3 * f.position.mean_distance, 5) << " | " << fixed(1e3 * f.position.max_distance, 5) << " | "
+      << f.unreachable << " | " << f.position.failed_solves << " |\n";
   }
+  o << "\nRefinement per goal (this machine, one thread; all protocols) and the applied tensions (N): mean tension, "
+       "mean co-contraction min(T1, T3) + min(T2, T4).\n\n"
+    << "| Model | median (µs) | p99 (µs) | solves | mean tension: raw | refined | co-contraction: raw | refined |\n"
+    << "|:--|--:|--:|--:|--:|--:|--:|--:|\n";
+  for (const ModelEvaluation& r : results) {
+    if (!r.refinement) continue;
+    const ModelEvaluation::RefinementCost& c = *r.refinement;
+    const TensionStats &raw = r.tables().closed_loop.tensions, &f = r.tables().refined->tensions;
+    char b[256];
+    std::snprintf(b, sizeof b, "| %s | %.0f | %.0f | %.1f | %.2f | %.2f | %.2f | %.2f |\n", r.name.c_str(),
+                  c.refine_us_median, c.refine_us_p99, c.solves_mean, raw.mean, f.mean, raw.co_contraction,
+                  f.co_contraction);
+    o << b;
+  }
+}
+
+void writeRuntimes(std::ostream& o, const Results& results) {
   o << "\nRuntime per prediction, batch 1, this machine (µs; the paper: FFNN 115 ± 6.14, KT 5920 ± 189 on its GPU).\n\n"
     << "| Model | mean ± std | median | closed-loop step (model + simulator) |\n|:--|--:|--:|--:|\n";
   for (const ModelEvaluation& r : results) {
@@ -550,52 +624,62 @@ std::string formatEvaluationReport(const std::vector<ModelEvaluation>& results, 
                   r.predict_us_std, r.predict_us_median, r.loop_us_mean);
     o << b;
   }
+}
 
-  // Per protocol: the model's row for each of its protocols.
-  const auto eachProtocol = [&](const auto& row) {
-    for (const ModelEvaluation& r : results)
-      for (const ProtocolEvaluation& p : r.protocols) row(r, p, kt_cosserat_sim::cli::toString(p.protocol));
-  };
+// Calls row(model, protocol, protocol's name) for each model's row of each of its protocols.
+template <typename Row>
+void eachProtocol(const Results& results, const Row& row) {
+  for (const ModelEvaluation& r : results)
+    for (const ProtocolEvaluation& p : r.protocols) row(r, p, kt_cosserat_sim::cli::toString(p.protocol));
+}
+
+void writeProtocolForces(std::ostream& o, const Results& results) {
   o << "\nForce error per protocol, MAE ± std (N); the model given the dataset's states (teacher forced); skipped: "
        "test episodes with a step the dataset's solver did not solve; refused: test episodes with an input the model "
        "refuses (both in no table).\n\n"
     << "| Model | protocol | episodes | skipped | refused | T1 | T2 | T3 | T4 | T1 - T3 | T2 - T4 |\n"
     << "|:--|:--|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
-  eachProtocol([&](const ModelEvaluation& r, const ProtocolEvaluation& p, const char* name) {
+  eachProtocol(results, [&](const ModelEvaluation& r, const ProtocolEvaluation& p, const char* name) {
     o << "| " << r.name << " | " << name << " | " << p.episodes << " | " << p.skipped_episodes << " | "
       << p.refused_episodes << forceCells(p) << " |\n";
   });
-  const auto positionRow = [&](const std::string& model, const char* name, const LoopEvaluation& l, int decimals,
-                               bool refined_loop) {
-    const PositionStats& q = l.position;
-    o << "| " << model << " | " << name << axisCells(q, decimals) << " | " << fixed(1e3 * q.mean_distance, decimals)
-      << " | " << fixed(1e3 * q.p95_distance, decimals) << " | " << fixed(1e3 * q.max_distance, decimals);
-    if (refined_loop) o << " | " << l.unreachable;
-    o << " | " << q.failed_solves << " |\n";
-  };
+}
+
+void writePositionRow(std::ostream& o, const std::string& model, const char* protocol, const LoopEvaluation& l,
+                      int decimals, bool refined_loop) {
+  const PositionStats& q = l.position;
+  o << "| " << model << " | " << protocol << axisCells(q, decimals) << " | " << fixed(1e3 * q.mean_distance, decimals)
+    << " | " << fixed(1e3 * q.p95_distance, decimals) << " | " << fixed(1e3 * q.max_distance, decimals);
+  if (refined_loop) o << " | " << l.unreachable;
+  o << " | " << q.failed_solves << " |\n";
+}
+
+void writeProtocolPositions(std::ostream& o, const Results& results, bool refined) {
   o << "\nPositioning error per protocol, MAE ± std, mean, p95 and max distance (mm); closed loop through the "
        "simulator.\n\n"
     << "| Model | protocol | x | y | z | mean distance | p95 distance | max distance | failed solves |\n"
     << "|:--|:--|--:|--:|--:|--:|--:|--:|--:|\n";
-  eachProtocol([&](const ModelEvaluation& r, const ProtocolEvaluation& p, const char* name) {
-    positionRow(r.name, name, p.closed_loop, 2, false);
+  eachProtocol(results, [&](const ModelEvaluation& r, const ProtocolEvaluation& p, const char* name) {
+    writePositionRow(o, r.name, name, p.closed_loop, 2, false);
   });
-  if (refined != results.end()) {
-    o << "\nPositioning error per protocol with refinement (mm); closed loop.\n\n"
-      << "| Model | protocol | x | y | z | mean distance | p95 distance | max distance | unreachable | failed solves "
-         "|\n"
-      << "|:--|:--|--:|--:|--:|--:|--:|--:|--:|--:|\n";
-    eachProtocol([&](const ModelEvaluation& r, const ProtocolEvaluation& p, const char* name) {
-      if (p.refined) positionRow(r.name + " + refinement", name, *p.refined, 5, true);
-    });
-  }
+  if (!refined) return;
+  o << "\nPositioning error per protocol with refinement (mm); closed loop.\n\n"
+    << "| Model | protocol | x | y | z | mean distance | p95 distance | max distance | unreachable | failed solves "
+       "|\n"
+    << "|:--|:--|--:|--:|--:|--:|--:|--:|--:|--:|\n";
+  eachProtocol(results, [&](const ModelEvaluation& r, const ProtocolEvaluation& p, const char* name) {
+    if (p.refined) writePositionRow(o, r.name + " + refinement", name, *p.refined, 5, true);
+  });
+}
+
+void writeProtocolTensions(std::ostream& o, const Results& results) {
   o << "\nTensions per protocol (N): the mean tension and the smoothness, mean and max ΔT = |T(n) - T(n-1)| per step "
        "(pooled over the tendons), of the closed loop's applied tensions, the refined loop's and the dataset's own "
        "tensions of the same goals.\n\n"
     << "| Model | protocol | mean T: loop | refined | dataset | mean ΔT: loop | refined | dataset | max ΔT: loop | "
        "refined | dataset |\n"
     << "|:--|:--|--:|--:|--:|--:|--:|--:|--:|--:|--:|\n";
-  eachProtocol([&](const ModelEvaluation& r, const ProtocolEvaluation& p, const char* name) {
+  eachProtocol(results, [&](const ModelEvaluation& r, const ProtocolEvaluation& p, const char* name) {
     const TensionStats& l = p.closed_loop.tensions;
     const TensionStats* f = p.refined ? &p.refined->tensions : nullptr;
     const TensionStats& d = p.reference;
@@ -606,11 +690,27 @@ std::string formatEvaluationReport(const std::vector<ModelEvaluation>& results, 
       << fixed(l.changeMax(), 3) << " | " << refinedCell(f ? f->changeMax() : 0, 3) << " | " << fixed(d.changeMax(), 3)
       << " |\n";
   });
+}
+
+}  // namespace
+
+std::string formatEvaluationReport(const std::vector<ModelEvaluation>& results, const std::string& dataset,
+                                   const std::string& simulator) {
+  std::ostringstream o;
+  writeTitle(o, results, dataset, simulator);
+  writeTableTwo(o, results);
+  writeTableThree(o, results);
+  const ModelEvaluation* refined = firstRefined(results);
+  if (refined) writeRefinedTables(o, results, *refined);
+  writeRuntimes(o, results);
+  writeProtocolForces(o, results);
+  writeProtocolPositions(o, results, refined != nullptr);
+  writeProtocolTensions(o, results);
   return o.str();
 }
 
-void writeRolloutCsv(const kt_cosserat_sim::cli::OutputTarget& target, const ModelEvaluation& result) {
-  kt_cosserat_sim::cli::writeOutputStream(target, [&](std::ostream& out) {
+void writeRolloutCsv(const kt_common::OutputTarget& target, const ModelEvaluation& result) {
+  kt_common::writeOutputStream(target, [&](std::ostream& out) {
     out << "episode,step,goal_x,goal_y,goal_z,tip_x,tip_y,tip_z,pred_T1,pred_T2,pred_T3,pred_T4,T1,T2,T3,T4,solved,"
            "protocol\n";
     char line[512];
@@ -620,6 +720,21 @@ void writeRolloutCsv(const kt_cosserat_sim::cli::OutputTarget& target, const Mod
                     s.step, s.goal.x(), s.goal.y(), s.goal.z(), s.tip.x(), s.tip.y(), s.tip.z(), s.predicted(0),
                     s.predicted(1), s.predicted(2), s.predicted(3), s.applied(0), s.applied(1), s.applied(2),
                     s.applied(3), s.solved ? 1 : 0, kt_cosserat_sim::cli::toString(s.protocol));
+      out << line;
+    }
+  });
+}
+
+void writeTipScatterCsv(const kt_common::OutputTarget& target, const ModelEvaluation& result) {
+  if (result.figure_desired.size() != result.figure_achieved.size())
+    throw std::logic_error("writeTipScatterCsv: as many desired as achieved tips are needed");
+  kt_common::writeOutputStream(target, [&](std::ostream& out) {
+    out << "goal_x,goal_y,goal_z,tip_x,tip_y,tip_z,error\n";
+    char line[256];
+    for (std::size_t i = 0; i < result.figure_desired.size(); ++i) {
+      const Eigen::Vector3d &goal = result.figure_desired[i], &tip = result.figure_achieved[i];
+      std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", goal.x(), goal.y(), goal.z(), tip.x(),
+                    tip.y(), tip.z(), (tip - goal).norm());
       out << line;
     }
   });

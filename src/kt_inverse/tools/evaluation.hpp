@@ -10,7 +10,8 @@
 //   tensions  of the applied closed-loop tensions and of the dataset's own: mean, co-contraction, and smoothness,
 //             the mean and max |T(n) - T(n-1)| per step;
 //   runtime   the model's time per prediction (µs, the teacher-forced pass) and per closed-loop step;
-//   Fig. 5    desired and achieved tips of the first test episodes.
+//   Fig. 5    desired and achieved tips of the first test episodes (the points; scripts/kt_plot_tip_scatter draws
+//             them).
 #pragma once
 
 #include <Eigen/Core>
@@ -21,11 +22,11 @@
 #include <string>
 #include <vector>
 
-#include "dataset.hpp"
+#include "kt_common/output_file.hpp"
+#include "kt_cosserat_sim/dataset.hpp"
+#include "kt_cosserat_sim/model_flags.hpp"
 #include "kt_inverse/tension_predictor.hpp"
 #include "kt_inverse/tip_refiner.hpp"
-#include "model_flags.hpp"
-#include "output_file.hpp"
 
 namespace kt_inverse {
 
@@ -151,9 +152,9 @@ struct EvaluationSimulator {
 EvaluationSimulator resolveSimulator(const kt_cosserat_sim::cli::Dataset& data, const std::string& data_path,
                                      const kt_cosserat_sim::cli::ModelFlags& given);
 
-/// The output names of the models (report rows, rollout_<name>.csv, fig5_<name>.png): the variant when it is the only
-/// model of that variant, else <variant>_<file stem> (characters other than [A-Za-z0-9._-] as '_'), and where that
-/// still repeats, <variant>_<file stem>_<k> with k the model's position (1-based) in `files`. Throws
+/// The output names of the models (report rows, rollout_<name>.csv, fig5_<name>.csv and .png): the variant when it is
+/// the only model of that variant, else <variant>_<file stem> (characters other than [A-Za-z0-9._-] as '_'), and where
+/// that still repeats, <variant>_<file stem>_<k> with k the model's position (1-based) in `files`. Throws
 /// std::runtime_error in the contrived case that a name still repeats (a stem that ends in such a _<k>).
 std::vector<std::string> outputNames(const std::vector<std::string>& variants, const std::vector<std::string>& files);
 
@@ -171,7 +172,12 @@ std::string formatEvaluationReport(const std::vector<ModelEvaluation>& results, 
                                    const std::string& simulator = "");
 
 /// The closed-loop steps as CSV (header line first; m and N), written with output_file.hpp's rules.
-void writeRolloutCsv(const kt_cosserat_sim::cli::OutputTarget& target, const ModelEvaluation& result);
+void writeRolloutCsv(const kt_common::OutputTarget& target, const ModelEvaluation& result);
+
+/// Fig. 5's points as CSV (header line first; m), written with output_file.hpp's rules: per goal of
+/// ModelEvaluation::figure_desired, the goal, the tip reached and their distance (goal_x,goal_y,goal_z,tip_x,tip_y,
+/// tip_z,error). scripts/kt_plot_tip_scatter draws the figure from it.
+void writeTipScatterCsv(const kt_common::OutputTarget& target, const ModelEvaluation& result);
 
 /// Every figure of the evaluations in long format, one per line: model_file, variant, protocol (or "all" for the
 /// runtimes), loop (teacher_forced, closed_loop, refined), metric, value, unit (SI: m, N, s, or 1 for counts).

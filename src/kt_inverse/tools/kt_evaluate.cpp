@@ -7,7 +7,8 @@
 //               [simulator flags; default: the dataset's limb]
 //
 // Without --model: the three shipped models (window, stream, ffnn). The report (Markdown) goes to stdout and, with
-// --out-dir, to DIR/evaluation.md beside DIR/summary.csv, DIR/fig5_<name>.png and DIR/rollout_<name>.csv.
+// --out-dir, to DIR/evaluation.md beside DIR/summary.csv, DIR/rollout_<name>.csv and Fig. 5: its points
+// DIR/fig5_<name>.csv, drawn into DIR/fig5_<name>.png by the package's scripts/kt_plot_tip_scatter (matplotlib).
 #include <chrono>
 #include <exception>
 #include <iostream>
@@ -16,11 +17,11 @@
 #include <string>
 #include <vector>
 
-#include "dataset_hdf5.hpp"
 #include "evaluation.hpp"
+#include "figure_script.hpp"
 #include "ik_cli.hpp"
+#include "kt_cosserat_sim/dataset_hdf5.hpp"
 #include "kt_inverse/default_model.hpp"
-#include "kt_inverse/plot.hpp"
 
 namespace {
 
@@ -66,13 +67,26 @@ const char* const kUsage =
     "  --reach-tolerance M    a refined goal whose nearest reachable tip is within M metres counts as reached\n"
     "                         (default 5e-05, the model's accuracy; in [0, 0.001]); farther, unreachable\n"
     "  --out-dir DIR          also write DIR/evaluation.md, DIR/summary.csv (every figure, long format, SI),\n"
-    "                         DIR/fig5_<name>.png, DIR/rollout_<name>.csv\n"
+    "                         DIR/fig5_<name>.csv and .png, DIR/rollout_<name>.csv\n"
     "                         (DIR is created if missing; the files are checked before the evaluation starts,\n"
     "                         existing ones are refused without --force)\n";
 
-int usageError(const std::string& message) {
-  std::cerr << "kt_evaluate: " << message << "\nTry 'kt_evaluate --help'.\n";
-  return 1;
+// Fig. 5 of `r` from its fig5_<name>.csv, by the script (matplotlib); false, said on stderr, when it is not drawn.
+bool drawFigure(const Options& o, const ModelEvaluation& r) {
+  const std::string title = "desired vs achieved tip, " + r.name + " (" + std::to_string(o.evaluation.figure_episodes) +
+                            " test episode(s), " + sim::toString(r.tables().protocol) + ")";
+  const std::string csv = o.out_dir + "/fig5_" + r.name + ".csv", png = o.out_dir + "/fig5_" + r.name + ".png";
+  std::vector<std::string> arguments = {"--title", title, csv, png};
+  if (o.force) arguments.insert(arguments.begin(), "--force");
+  const std::string script = figureScriptPath("kt_plot_tip_scatter");
+  const std::optional<std::string> problem = runFigureScript(script, arguments);
+  if (!problem) {
+    std::cerr << "kt_evaluate: wrote " << png << '\n';
+    return true;
+  }
+  std::cerr << "kt_evaluate: " << png << " not drawn: " << *problem << "; its points are in " << csv
+            << " (the report and the other files are written)\n";
+  return false;
 }
 
 int run(const Options& o) {
@@ -120,16 +134,17 @@ int run(const Options& o) {
   std::vector<std::string> inputs = models;
   inputs.push_back(o.data);
   const auto target = [&](const std::string& name) {
-    return sim::OutputTarget{o.out_dir + "/" + name, o.force, inputs, true};
+    return kt_common::OutputTarget{o.out_dir + "/" + name, o.force, inputs, true};
   };
   if (!o.out_dir.empty()) {
     std::vector<std::string> files = {"evaluation.md", "summary.csv"};
     for (const std::string& name : names) {
       files.push_back("rollout_" + name + ".csv");
+      files.push_back("fig5_" + name + ".csv");
       files.push_back("fig5_" + name + ".png");
     }
     for (const std::string& file : files) {
-      if (auto problem = sim::outputProblem(target(file))) throw std::runtime_error("--out-dir: " + *problem);
+      if (auto problem = kt_common::outputProblem(target(file))) throw std::runtime_error("--out-dir: " + *problem);
     }
   }
 
@@ -144,18 +159,16 @@ int run(const Options& o) {
   const std::string report = formatEvaluationReport(results, o.data, simulator.description);
   std::cout << report << std::flush;
   if (o.out_dir.empty()) return 0;
-  sim::writeOutputBytes(target("evaluation.md"), report);
-  sim::writeOutputBytes(target("summary.csv"), formatSummaryCsv(results));
+  kt_common::writeOutputBytes(target("evaluation.md"), report);
+  kt_common::writeOutputBytes(target("summary.csv"), formatSummaryCsv(results));
   for (const ModelEvaluation& r : results) {
     writeRolloutCsv(target("rollout_" + r.name + ".csv"), r);
-    const std::string title = "desired vs achieved tip, " + r.name + " (" +
-                              std::to_string(o.evaluation.figure_episodes) + " test episode(s), " +
-                              sim::toString(r.tables().protocol) + ")";
-    sim::writeOutputBytes(target("fig5_" + r.name + ".png"),
-                          plot::encodePng(plot::renderTipScatter(r.figure_desired, r.figure_achieved, title)));
+    writeTipScatterCsv(target("fig5_" + r.name + ".csv"), r);
   }
-  std::cerr << "kt_evaluate: wrote " << o.out_dir << "/evaluation.md, summary.csv, fig5_*.png, rollout_*.csv\n";
-  return 0;
+  std::cerr << "kt_evaluate: wrote " << o.out_dir << "/evaluation.md, summary.csv, rollout_*.csv, fig5_*.csv\n";
+  bool drawn = true;
+  for (const ModelEvaluation& r : results) drawn = drawFigure(o, r) && drawn;
+  return drawn ? 0 : 1;
 }
 
 }  // namespace
@@ -164,77 +177,49 @@ int main(int argc, char** argv) {
   Options o;
   bool help = false;
   RefinerOptions redundancy;  // --redundancy and --reach-tolerance, applied to o.evaluation.refine unless --no-refine
-  const std::string error =
-      sim::parseToolArgs(std::vector<std::string>(argv + (argc > 0 ? 1 : 0), argv + argc), o.flags, help,
-                         [&](const std::string& flag, sim::ArgCursor& cursor, std::string& problem) {
-                           if (flag == "--force") {
-                             if (cursor.hasInlineValue()) {
-                               problem = "--force takes no value";
-                               return sim::FlagResult::kError;
-                             }
-                             o.force = true;
-                             return sim::FlagResult::kParsed;
-                           }
-                           if (flag == "--no-refine") {
-                             if (cursor.hasInlineValue()) {
-                               problem = "--no-refine takes no value";
-                               return sim::FlagResult::kError;
-                             }
-                             o.evaluation.refine.reset();
-                             return sim::FlagResult::kParsed;
-                           }
-                           if (flag != "--data" && flag != "--model" && flag != "--out-dir" && flag != "--episodes" &&
-                               flag != "--figure-episodes" && flag != "--redundancy" && flag != "--protocol" &&
-                               flag != "--reach-tolerance")
-                             return sim::FlagResult::kNotAModelFlag;
-                           const std::optional<std::string> value = cursor.value();
-                           if (!value || value->empty()) {
-                             problem = flag + " needs a value";
-                             return sim::FlagResult::kError;
-                           }
-                           if (flag == "--data") {
-                             o.data = *value;
-                           } else if (flag == "--model") {
-                             o.models.push_back(*value);
-                           } else if (flag == "--protocol") {
-                             const auto protocols = parseProtocols(*value, problem);
-                             if (!protocols) {
-                               problem = "--protocol: " + problem;
-                               return sim::FlagResult::kError;
-                             }
-                             o.evaluation.protocols = *protocols;
-                           } else if (flag == "--out-dir") {
-                             o.out_dir = *value;
-                           } else if (flag == "--reach-tolerance") {
-                             if (auto bad = cli::parseReachTolerance(*value, redundancy)) {
-                               problem = "--reach-tolerance: " + *bad;
-                               return sim::FlagResult::kError;
-                             }
-                           } else if (flag == "--redundancy") {
-                             if (auto bad = parseRedundancy(*value, redundancy)) {
-                               problem = "--redundancy: " + *bad;
-                               return sim::FlagResult::kError;
-                             }
-                           } else {
-                             const std::optional<int> n = sim::parseInt(*value);
-                             if (!n || *n < 0) {
-                               problem = flag + ": '" + *value + "' is not a non-negative integer";
-                               return sim::FlagResult::kError;
-                             }
-                             (flag == "--episodes" ? o.evaluation.max_episodes : o.evaluation.figure_episodes) = *n;
-                           }
-                           return sim::FlagResult::kParsed;
-                         });
+  const std::string error = sim::parseToolArgs(
+      std::vector<std::string>(argv + (argc > 0 ? 1 : 0), argv + argc), o.flags, help,
+      [&](kt_common::cli::ArgParser& parser) {
+        using kt_common::cli::nonEmpty;
+        using kt_common::cli::UsageError;
+        parser.flag("--force", o.force);
+        parser.flag("--no-refine", [&o] { o.evaluation.refine.reset(); });
+        parser.option("--data", nonEmpty("--data", [&o](const std::string& value) { o.data = value; }));
+        parser.option("--model", nonEmpty("--model", [&o](const std::string& value) { o.models.push_back(value); }));
+        parser.option("--out-dir", nonEmpty("--out-dir", [&o](const std::string& value) { o.out_dir = value; }));
+        parser.option("--protocol", nonEmpty("--protocol", [&o](const std::string& value) {
+                        std::string problem;
+                        const auto protocols = parseProtocols(value, problem);
+                        if (!protocols) throw UsageError("--protocol: " + problem);
+                        o.evaluation.protocols = *protocols;
+                      }));
+        parser.option("--reach-tolerance", nonEmpty("--reach-tolerance", [&redundancy](const std::string& value) {
+                        if (auto bad = cli::parseReachTolerance(value, redundancy))
+                          throw UsageError("--reach-tolerance: " + *bad);
+                      }));
+        parser.option("--redundancy", nonEmpty("--redundancy", [&redundancy](const std::string& value) {
+                        if (auto bad = parseRedundancy(value, redundancy)) throw UsageError("--redundancy: " + *bad);
+                      }));
+        const auto count = [&parser](const std::string& flag, int& target) {
+          parser.option(flag, nonEmpty(flag, [flag, &target](const std::string& value) {
+                          const std::optional<int> n = kt_common::parseInt(value);
+                          if (!n || *n < 0) throw UsageError(flag + ": '" + value + "' is not a non-negative integer");
+                          target = *n;
+                        }));
+        };
+        count("--episodes", o.evaluation.max_episodes);
+        count("--figure-episodes", o.evaluation.figure_episodes);
+      });
   if (help) {
-    std::cout << kUsage << sim::forceFlagHelp() << sim::modelFlagsHelp();
+    std::cout << kUsage << kt_common::forceFlagHelp() << sim::modelFlagsHelp();
     return 0;
   }
-  if (!error.empty()) return usageError(error);
-  if (o.data.empty()) return usageError("--data is required");
+  if (!error.empty()) return kt_common::cli::usageError(std::cerr, "kt_evaluate", error);
+  if (o.data.empty()) return kt_common::cli::usageError(std::cerr, "kt_evaluate", "--data is required");
   if (o.evaluation.refine) {
     *o.evaluation.refine = redundancy;
     if (auto problem = validate(redundancy, o.flags.model().max_tension))
-      return usageError("--redundancy: " + *problem);
+      return kt_common::cli::usageError(std::cerr, "kt_evaluate", "--redundancy: " + *problem);
   }
   try {
     return run(o);
