@@ -1,7 +1,7 @@
 # The limb file of the shipped limb: the limb model and its solver, read by every tool (--limb FILE: kt_forward,
 # kt_dataset, kt_ik, kt_evaluate, kt_calibrate) and, with the same reader, by limb_sim_node (~limb_yaml) and
-# kt_inverse_node (~model/limb_yaml), to which launch/limb_sim.launch and launch/bringup.launch (limb:=FILE) pass its
-# text. Every field, its symbol, SI unit, default and valid range: kt_cosserat_sim/docs/limb_file.md. The values are
+# kt_inverse_node (~model/limb_yaml), to which launch/limb_sim.launch and kt_bringup's bringup.launch (limb:=FILE) pass
+# its text. Every field, its symbol, SI unit, default and valid range: kt_cosserat_sim/docs/limb_file.md. The values are
 # the specification of the limb (kt_cosserat_sim/docs/limb_model.md) and equal the library's defaults (test/test_limb_yaml.py
 # and test_limb_file check it): a key left out keeps that default. An unknown key or a value of the wrong type stops
 # the tools and the nodes. Numbers as rosparam (YAML 1.1) reads them: exponent forms need a dot and a signed

@@ -12,7 +12,7 @@ markers:
   tube_sides: 16             # vertices around each ring of the rviz tube (/kt/markers)
 
 # Sensor-like outputs for the real-limb path (kt_bringup/docs/real_limb.md), off by default: what a motion-capture
-# system and load cells on a real limb would publish, for limb_state_assembler (launch/real_limb.launch).
+# system and load cells on a real limb would publish, for limb_state_assembler (kt_bringup's launch/real_limb.launch).
 mocap:
   enabled: false             # publish kt/mocap/tip (geometry_msgs/PoseStamped): the marker's pose, stamped when taken
   rate: 100.0                # Hz, samples per second

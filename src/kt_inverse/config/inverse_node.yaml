@@ -1,6 +1,7 @@
-# Parameters of kt_inverse_node (kt_inverse), loaded into its private namespace by launch/bringup.launch. Every key
-# is at the node's default: a key left out keeps it. Unknown keys are reported at start-up (typos); a key of the
-# wrong type, an unknown variant, an unreadable model file or a value out of range stops the node. SI units.
+# Parameters of kt_inverse_node (kt_inverse), loaded into its private namespace by launch/inverse_node.launch (and so
+# by kt_bringup's bringup.launch, which includes it). Every key is at the node's default: a key left out keeps it.
+# Unknown keys are reported at start-up (typos); a key of the wrong type, an unknown variant, an unreadable model
+# file or a value out of range stops the node. SI units.
 
 variant: stream            # stream (KT-stream, ALiBi; kt_inverse's default) | window (the paper's KT) | ffnn (baseline)
 model_file: ""             # weights file (.ktw) or a shipped model's name (kt_inverse/models/README.md), run with
@@ -35,6 +36,6 @@ feedback:
 maneuvers: true            # with tendon friction: approach maneuvers (several commands per goal); false: single ones
 # model: the IK model, the limb as this node believes it is: a limb file (kt_cosserat_sim/docs/limb_file.md; keys
 # geometry/..., material/..., environment/..., axial_law, max_tension >= the max_tension above, solver/... with
-# method two_stage). Absent keys keep the library's defaults, which are config/limb.yaml's; bringup.launch's
-# limb:=<file> loads a limb file there (and into the simulated limb), ik_model:=<file> there only, e.g. a limb
+# method two_stage). Absent keys keep the library's defaults, which are kt_cosserat_sim's config/limb.yaml's;
+# bringup.launch's limb:=<file> loads a limb file there (and into the simulated limb), ik_model:=<file> there only, e.g. a limb
 # with another Young's modulus to set up a model mismatch.

@@ -1,4 +1,4 @@
-# Limb file of kt_inverse's rostests (config/limb.yaml but for the values below): the IK model of the friction rostests: the default limb with tendon friction 0.2.
+# Limb file of kt_inverse's rostests (kt_cosserat_sim's config/limb.yaml but for the values below): the IK model of the friction rostests: the default limb with tendon friction 0.2.
 # The limb file of the shipped limb: the limb model and its solver, read by every tool (--limb FILE: kt_forward,
 # kt_dataset, kt_ik, kt_evaluate, kt_calibrate) and, with the same reader, by limb_sim_node (~limb_yaml) and
 # kt_inverse_node (~model/limb_yaml), to which launch/limb_sim.launch and launch/bringup.launch (limb:=FILE) pass its
