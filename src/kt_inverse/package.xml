@@ -13,11 +13,13 @@
   <buildtool_depend>catkin</buildtool_depend>
   <build_depend>eigen</build_depend>
   <build_export_depend>eigen</build_export_depend>
-  <!-- kt_inverse_plot writes its figures with libpng -->
-  <depend>libpng-dev</depend>
   <!-- kt_train only: the dataset file (libhdf5's C++ API) and libtorch (Debian's libtorch-dev) -->
   <build_depend>hdf5</build_depend>
   <build_depend>libtorch-dev</build_depend>
+  <!-- kt_train's configurations (config/train/*.yaml): rosdep key yaml-cpp, Debian libyaml-cpp-dev -->
+  <build_depend>yaml-cpp</build_depend>
+  <!-- the figure scripts (scripts/kt_plot_*) draw with matplotlib (Debian's python3-matplotlib) -->
+  <exec_depend>python3-matplotlib</exec_depend>
   <!-- kt_inverse_node -->
   <depend>roscpp</depend>
   <depend>kt_msgs</depend>

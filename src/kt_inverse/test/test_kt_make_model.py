@@ -362,7 +362,7 @@ class KtMakeModel(unittest.TestCase):
             (['--limb', self.tmp, '--out-dir', folder], 'not a regular file'),
             (['--limb', bad_limb, '--out-dir', folder], 'is refused by kt_forward'),
             (['--limb', self.limb, '--out-dir', folder, '--config', 'no_such_config'], 'no such configuration'),
-            (['--limb', self.limb, '--out-dir', folder, '--config', '/no/such.cfg'], 'no such file'),
+            (['--limb', self.limb, '--out-dir', folder, '--config', '/no/such.yaml'], 'no such file'),
             (['--limb', self.limb, '--out-dir', folder, '--episodes', '0'], '0 is not positive'),
             (['--limb', self.limb, '--out-dir', folder, '--episodes', 'many'], "'many' is not an integer"),
             (['--limb', self.limb, '--out-dir', folder, '--episodes', '2'], 'at least 3'),

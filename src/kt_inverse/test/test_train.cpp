@@ -17,11 +17,10 @@
 #include <utility>
 #include <vector>
 
-#include "dataset_hdf5.hpp"
+#include "kt_cosserat_sim/dataset_hdf5.hpp"
 #include "kt_cosserat_sim/limb_file.hpp"
 #include "kt_inverse/ffnn_runtime.hpp"
 #include "kt_inverse/gpt_runtime.hpp"
-#include "kt_inverse/plot.hpp"
 #include "kt_inverse/weights_file.hpp"
 #include "reference_forward.hpp"
 #include "tension_loss.hpp"
@@ -93,6 +92,19 @@ std::string readText(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+// (width, height) of a PNG file's IHDR chunk; (0, 0) when the file does not start with the PNG signature.
+std::pair<unsigned, unsigned> pngSize(const std::string& path) {
+  const std::string head = readText(path).substr(0, 24);
+  if (head.size() < 24 || head.compare(0, 8, "\x89PNG\r\n\x1a\n") != 0 || head.compare(12, 4, "IHDR") != 0)
+    return {0, 0};
+  auto be32 = [&](int at) {
+    unsigned v = 0;
+    for (int k = 0; k < 4; ++k) v = v << 8 | static_cast<unsigned char>(head[at + k]);
+    return v;
+  };
+  return {be32(16), be32(20)};
+}
+
 // The limb kt_dataset stored in the file (toLimbYaml text).
 std::string datasetLimb(const std::string& path) { return kt_cosserat_sim::cli::readDatasetHdf5(path).limb_yaml; }
 
@@ -120,18 +132,8 @@ TEST_F(Train, CiSmallTestLossFallsAndExportLoads) {
   EXPECT_EQ(rows.front()[0], 0.0);
   const double initial = rows.front()[2], last = rows.back()[2];
   EXPECT_LT(last, 0.5 * initial) << "test loss " << initial << " -> " << last;
-  // Fig. 4: the loss history figure, with ink of both series' colours (blue train, orange test) in it.
-  const kt_inverse::plot::Image fig = kt_inverse::plot::readPng(out + "/loss_history.png");
-  EXPECT_EQ(900, fig.width());
-  EXPECT_EQ(600, fig.height());
-  int train_ink = 0, test_ink = 0;
-  for (int y = 0; y < fig.height(); ++y)
-    for (int x = 0; x < fig.width(); ++x) {
-      train_ink += fig.pixel(x, y) == kt_inverse::plot::Rgb{31, 119, 180};
-      test_ink += fig.pixel(x, y) == kt_inverse::plot::Rgb{255, 127, 14};
-    }
-  EXPECT_GT(train_ink, 100);
-  EXPECT_GT(test_ink, 100);
+  // Fig. 4, drawn from the CSV by scripts/kt_plot_loss_history (its own test checks the ink of both series).
+  EXPECT_EQ(pngSize(out + "/loss_history.png"), std::make_pair(900u, 600u));
   kt_inverse::WeightsFile w = kt_inverse::readWeights(out + "/ci_small.ktw");
   EXPECT_EQ(w.kind, kt_inverse::ModelKind::kGptWindow);
   EXPECT_EQ(w.gpt.n_layer, 2);
@@ -276,25 +278,46 @@ TEST_F(Train, NeverWritesThroughALinkOrOntoAnInput) {
   EXPECT_EQ(kt_inverse::readWeights(dir + "/w2.ktw").kind, kt_inverse::ModelKind::kFfnn);
 
   ASSERT_EQ(::symlink(victim.c_str(), (dir + "/link.ktw").c_str()), 0);
-  std::ofstream(dir + "/tiny.cfg") << "model = ffnn\nhidden = 8\nepochs = 1\n";
-  const std::string base =
-      kTrain + " --config " + dir + "/tiny.cfg --data " + kDir + "/data.h5 --out-dir " + dir + "/o3 --force --weights ";
+  std::ofstream(dir + "/tiny.yaml") << "model: ffnn\nhidden: 8\nepochs: 1\n";
+  const std::string base = kTrain + " --config " + dir + "/tiny.yaml --data " + kDir + "/data.h5 --out-dir " + dir +
+                           "/o3 --force --weights ";
   for (const auto& [weights, refusal] : std::vector<std::pair<std::string, std::string>>{
            {dir + "/link.ktw", dir + "/link.ktw is a symbolic link; refusing"},
            {dir + "/o3/loss_history.csv",
             "the outputs " + dir + "/o3/loss_history.csv and " + dir + "/o3/loss_history.csv are the same file"},
-           {dir + "/tiny.cfg", dir + "/tiny.cfg is the input " + dir + "/tiny.cfg"}}) {
+           {dir + "/tiny.yaml", dir + "/tiny.yaml is the input " + dir + "/tiny.yaml"}}) {
     EXPECT_EQ(run(base + weights + " > " + log + " 2>&1"), 1) << weights;
     const std::string said = readText(log);
     EXPECT_NE(said.find(refusal), std::string::npos) << said;
     EXPECT_EQ(said.find("epoch"), std::string::npos) << "refused before training: " << said;
   }
   EXPECT_EQ(readText(victim), "precious\n");
-  EXPECT_EQ(readText(dir + "/tiny.cfg"), "model = ffnn\nhidden = 8\nepochs = 1\n");
+  EXPECT_EQ(readText(dir + "/tiny.yaml"), "model: ffnn\nhidden: 8\nepochs: 1\n");
   ASSERT_EQ(::lstat((dir + "/link.ktw").c_str(), &st), 0);
   EXPECT_TRUE(S_ISLNK(st.st_mode));
   EXPECT_EQ(run(base + dir + "/o3/tiny.ktw > " + log + " 2>&1"), 0) << readText(log);
   EXPECT_EQ(kt_inverse::readWeights(dir + "/o3/tiny.ktw").kind, kt_inverse::ModelKind::kFfnn);
+}
+
+// Without matplotlib the figure is not drawn: kt_train says so and exits 1, the training's files are written; a
+// --resume of the finished run then draws it.
+TEST_F(Train, AFigureNotDrawnKeepsTheTrainingsFiles) {
+  const std::string dir = kDir + "/nofigure", log = kDir + "/nofigure.log";
+  ASSERT_EQ(run("mkdir -p " + dir + "/fake/matplotlib"), 0);
+  std::ofstream(dir + "/fake/matplotlib/__init__.py") << "raise ImportError(\"No module named 'matplotlib'\")\n";
+  const char* path = std::getenv("PYTHONPATH");
+  const std::string train =
+      kTrain + " --config ffnn --set epochs=1 --set hidden=8 --data " + kDir + "/data.h5 --out-dir " + dir + "/o";
+  ASSERT_EQ(run("PYTHONPATH=" + dir + "/fake:" + (path ? path : "") + " " + train + " > " + log + " 2>&1"), 1);
+  const std::string said = readText(log);
+  EXPECT_NE(said.find("kt_train: " + dir + "/o/loss_history.png not drawn: "), std::string::npos) << said;
+  EXPECT_NE(said.find("cannot import matplotlib"), std::string::npos) << said;
+  EXPECT_NE(said.find("(the weights and the checkpoint are written)"), std::string::npos) << said;
+  EXPECT_EQ(kt_inverse::readWeights(dir + "/o/ffnn.ktw").kind, kt_inverse::ModelKind::kFfnn);
+  EXPECT_EQ(readCsv(dir + "/o/loss_history.csv").size(), 2u);
+  EXPECT_NE(::access((dir + "/o/loss_history.png").c_str(), F_OK), 0);
+  ASSERT_EQ(run(train + " --resume > " + log + " 2>&1"), 0) << readText(log);
+  EXPECT_EQ(pngSize(dir + "/o/loss_history.png"), std::make_pair(900u, 600u));
 }
 
 TEST_F(Train, StreamAndFfnnTrainExportAndMatchTheRuntime) {
@@ -374,21 +397,132 @@ TEST(TensionLoss, WeightsScaleThePairDifferencesAndTheCommonModesApart) {
 
 TEST(TensionLoss, ConfigurationKeysAreCheckedAndRoundTrip) {
   using kt_inverse::trainer::parseTrainConfig;
-  const kt_inverse::trainer::TrainConfig defaults = parseTrainConfig("model = ffnn\n", "t");
+  const kt_inverse::trainer::TrainConfig defaults = parseTrainConfig("model: ffnn\n", "t");
   EXPECT_EQ(defaults.loss_pair_weight, 1.0);
   EXPECT_EQ(defaults.loss_common_weight, 1.0);
   EXPECT_FALSE(kt_inverse::trainer::weightedLoss(defaults));
   const kt_inverse::trainer::TrainConfig c =
-      parseTrainConfig("model = ffnn\nloss_pair_weight = 1.6\nloss_common_weight = 0.4\n", "t");
+      parseTrainConfig("model: ffnn\nloss_pair_weight: 1.6\nloss_common_weight: 0.4\n", "t");
   EXPECT_TRUE(kt_inverse::trainer::weightedLoss(c));
   const kt_inverse::trainer::TrainConfig back = parseTrainConfig(kt_inverse::trainer::toConfigText(c), "metadata");
   EXPECT_EQ(back.loss_pair_weight, 1.6);
   EXPECT_EQ(back.loss_common_weight, 0.4);
-  for (const char* bad : {"loss_pair_weight = -1\n", "loss_common_weight = nan\n", "loss_pair_weight = inf\n",
-                          "loss_common_weight = 1e300\n", "loss_pair_weight = 1000.5\n",
-                          "loss_pair_weight = 0\nloss_common_weight = 0\n", "loss_pair_weight = 2x\n"}) {
-    EXPECT_THROW(parseTrainConfig(std::string("model = ffnn\n") + bad, "t"), std::runtime_error) << bad;
+  for (const char* bad :
+       {"loss_pair_weight: -1\n", "loss_common_weight: nan\n", "loss_pair_weight: inf\n", "loss_common_weight: 1e300\n",
+        "loss_pair_weight: 1000.5\n", "loss_pair_weight: 0\nloss_common_weight: 0\n", "loss_pair_weight: 2x\n"}) {
+    EXPECT_THROW(parseTrainConfig(std::string("model: ffnn\n") + bad, "t"), std::runtime_error) << bad;
   }
+}
+
+// The shipped configurations are YAML and load with their keys (values of the former key = value files).
+TEST(TrainConfig, ShippedConfigurationsLoad) {
+  using kt_inverse::trainer::loadTrainConfig;
+  using kt_inverse::trainer::resolveConfigPath;
+  const std::string dir = KT_TRAIN_CONFIG_DIR;
+  EXPECT_EQ(resolveConfigPath("ci_small", dir), dir + "/ci_small.yaml");
+  EXPECT_EQ(resolveConfigPath("mine.yaml", dir), "mine.yaml");
+  const kt_inverse::trainer::TrainConfig ci = loadTrainConfig(resolveConfigPath("ci_small", dir));
+  EXPECT_EQ(ci.name, "ci_small");
+  EXPECT_EQ(ci.model, "window");
+  EXPECT_EQ(ci.n_layer, 2);
+  EXPECT_EQ(ci.n_embd, 32);
+  EXPECT_EQ(ci.window_stride, 5);
+  EXPECT_EQ(ci.epochs, 15);
+  EXPECT_EQ(ci.lr, 3e-3);
+  EXPECT_EQ(ci.weight_decay, 0.01);
+  const kt_inverse::trainer::TrainConfig ffnn = loadTrainConfig(resolveConfigPath("ffnn", dir));
+  EXPECT_EQ(ffnn.model, "ffnn");
+  EXPECT_EQ(ffnn.hidden, 256);
+  EXPECT_EQ(ffnn.beta2, 0.999);
+  EXPECT_EQ(ffnn.grad_clip, 0.0);
+  const kt_inverse::trainer::TrainConfig stream = loadTrainConfig(resolveConfigPath("mixture_stream", dir));
+  EXPECT_EQ(stream.model, "stream");
+  EXPECT_EQ(stream.batch_size, 4);
+  EXPECT_EQ(stream.threads, 1);
+  for (const char* name : {"paper_window", "paper_stream"}) {
+    const kt_inverse::trainer::TrainConfig paper = loadTrainConfig(resolveConfigPath(name, dir));
+    EXPECT_EQ(paper.n_layer, 12) << name;
+    EXPECT_EQ(paper.n_head, 8) << name;
+    EXPECT_EQ(paper.n_embd, 128) << name;
+    EXPECT_EQ(paper.epochs, 200) << name;
+  }
+}
+
+// What a configuration may not be: each refusal names the origin, the line and the key where there is one; after
+// a refusal a good text still gives its values.
+TEST(TrainConfig, MalformedOrCraftedYamlIsRefusedClearly) {
+  using kt_inverse::trainer::parseTrainConfig;
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"model: ffnn\nhidden: [8, 16]\n", "t:2: hidden must be one value, not a list"},
+      {"model: ffnn\nepochs: {a: 1}\n", "t:2: epochs must be one value, not a map"},
+      {"model: ffnn\nepochs:\n", "t:2: epochs has no value"},
+      {"model: ffnn\nhidden: 8\nhidden: 16\n", "t:3: duplicate key 'hidden'"},
+      {"- model\n- ffnn\n", "t:1: expected a map of key: value lines, found a list"},
+      {"model = ffnn\n", "t:1: expected a map of key: value lines, found 'model = ffnn'"},
+      {",\n", "t:1: expected a map of key: value lines, found no value"},
+      {"model: ffnn\n---\nepochs: 3\n", "t: holds more than one YAML document"},
+      {"model: [ffnn\n", "t:2: malformed YAML: end of sequence flow not found"},
+      {"model: ffnn\nepochs: \"3\n", "t:2: epochs: not a number: '3 '"},
+      {"model: ffnn\nepochs: *nothing\n", "t:2: malformed YAML: the referenced anchor is not defined"},
+      {"model: ffnn\n\nbogus: 1\n", "t:3: unknown key 'bogus'"},
+      {"model: ffnn\nepochs: 1.5\n", "t:2: epochs: not a number: '1.5'"},
+      {"model: ffnn\nlr: 3e-4x\n", "t:2: lr: not a number: '3e-4x'"},
+      {"model: ffnn\nepochs: -1\n", "t:2: epochs must be >= 0"},
+      {"model: gpt\n", "t:1: model must be window, stream or ffnn, not 'gpt'"},
+      {"? [a, b]\n: 1\n", "t:1: a key must be a name, not a list"},
+      {std::string(60000, '['), "t:1: malformed YAML"},
+      {std::string(100000, '['), "t: more than 65536 bytes"},
+      {"model: ffnn\n" + std::string(70000, '#') + "\n", "t: more than 65536 bytes"},
+  };
+  for (const auto& [text, message] : cases) {
+    try {
+      parseTrainConfig(text, "t");
+      ADD_FAILURE() << "accepted: " << text.substr(0, 80);
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()).rfind(message, 0), 0u) << e.what() << " for " << text.substr(0, 80);
+    }
+  }
+  const kt_inverse::trainer::TrainConfig good = parseTrainConfig("model: ffnn  # a comment\nhidden: 8\n", "t");
+  EXPECT_EQ(good.hidden, 8);
+  // Comments only, or nothing: the defaults, as before.
+  EXPECT_EQ(parseTrainConfig("# nothing\n\n", "t").model, "window");
+  EXPECT_EQ(parseTrainConfig("", "t").n_layer, 12);
+  // Quoted scalars are values like any other.
+  EXPECT_EQ(parseTrainConfig("model: \"ffnn\"\nlr: '1e-3'\n", "t").lr, 1e-3);
+}
+
+// A file that is not a regular file is refused before it is read (a FIFO would block, a device fill the memory).
+TEST(TrainConfig, OnlyRegularFilesAreRead) {
+  using kt_inverse::trainer::loadTrainConfig;
+  const std::string dir = kDir + "_config";
+  ASSERT_EQ(run("rm -rf " + dir + " && mkdir -p " + dir), 0);
+  ASSERT_EQ(::mkfifo((dir + "/fifo.yaml").c_str(), 0600), 0);
+  for (const auto& [path, message] : std::vector<std::pair<std::string, std::string>>{
+           {dir + "/fifo.yaml", "cannot read configuration " + dir + "/fifo.yaml: not a regular file"},
+           {"/dev/zero", "cannot read configuration /dev/zero: not a regular file"},
+           {dir, "cannot read configuration " + dir + ": not a regular file"},
+           {dir + "/none.yaml", "cannot read configuration " + dir + "/none.yaml: No such file or directory"}}) {
+    try {
+      loadTrainConfig(path);
+      ADD_FAILURE() << "read " << path;
+    } catch (const std::runtime_error& e) {
+      EXPECT_EQ(std::string(e.what()), message);
+    }
+  }
+  std::ofstream(dir + "/bad.yaml") << "model: ffnn\nhidden: [8]\n";
+  EXPECT_THROW(
+      {
+        try {
+          loadTrainConfig(dir + "/bad.yaml");
+        } catch (const std::runtime_error& e) {
+          EXPECT_STREQ(e.what(), (dir + "/bad.yaml:2: hidden must be one value, not a list").c_str());
+          throw;
+        }
+      },
+      std::runtime_error);
+  std::ofstream(dir + "/tiny.yaml") << "model: ffnn\nhidden: 8\n";
+  EXPECT_EQ(loadTrainConfig(dir + "/tiny.yaml").name, "tiny");
+  run("rm -rf " + dir);
 }
 
 // A tiny training run with the weighted loss: it trains, says its plain test MSE, records its weights in the

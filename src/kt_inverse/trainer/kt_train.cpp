@@ -23,7 +23,7 @@ namespace {
 const char* kUsage =
     "usage: kt_train --config NAME|FILE --data DATASET.h5 --out-dir DIR [options]\n"
     "  --config NAME|FILE   a configuration: a name in " KT_TRAIN_CONFIG_DIR
-    " (paper_window, paper_stream, ffnn, ci_small) or a .cfg path\n"
+    " (paper_window, paper_stream, ffnn, ci_small) or a .yaml path\n"
     "  --data FILE          kt_dataset HDF5 file (train split for training, test split for the test loss)\n"
     "  --out-dir DIR        checkpoint.pt (each epoch), loss_history.csv, <config>.ktw\n"
     "  --weights FILE       export path instead of DIR/<config>.ktw\n"

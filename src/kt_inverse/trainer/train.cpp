@@ -8,11 +8,12 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 
-#include "kt_inverse/plot.hpp"
+#include "figure_script.hpp"
 #include "kt_inverse/weights_file.hpp"
 #include "tension_loss.hpp"
 #include "torch_models.hpp"
@@ -64,26 +65,272 @@ double lrAt(const TrainConfig& c, int64_t step, int64_t total) {
   return c.min_lr + 0.5 * (c.lr - c.min_lr) * (1.0 + std::cos(M_PI * std::min(1.0, progress)));
 }
 
-// The loss history as CSV and as the paper's Fig. 4 (train and test loss against epoch, log scale), both rewritten
-// after every epoch so that an interrupted run keeps its figure.
-void writeHistory(const TrainOptions& opt, const std::string& csv, const std::string& png, const std::string& title,
-                  const std::vector<EpochRecord>& history) {
+// The loss history as CSV, rewritten after every epoch so that an interrupted run keeps it.
+void writeHistory(const TrainOptions& opt, const std::string& csv, const std::vector<EpochRecord>& history) {
   std::string text = "epoch,train_loss,test_loss,seconds,lr\n";
   char line[256];
   for (const EpochRecord& r : history) {
     std::snprintf(line, sizeof line, "%d,%.9g,%.9g,%.3f,%.6g\n", r.epoch, r.train_loss, r.test_loss, r.seconds, r.lr);
     text += line;
   }
-  kt_cosserat_sim::cli::writeOutputBytes(trainOutput(opt, csv, true), text);
-  std::vector<int> epoch;
-  std::vector<double> train, test;
-  for (const EpochRecord& r : history) {
-    epoch.push_back(r.epoch);
-    train.push_back(r.train_loss);
-    test.push_back(r.test_loss);
+  kt_common::writeOutputBytes(trainOutput(opt, csv, true), text);
+}
+
+// The paper's Fig. 4 from the CSV, by scripts/kt_plot_loss_history (matplotlib) under the same file rules (the
+// run's own file: replaced). Throws when it is not drawn, once every other output is written.
+void drawHistory(const TrainOptions& opt, const std::string& csv, const std::string& png) {
+  const std::string script = figureScriptPath("kt_plot_loss_history");
+  if (const auto problem =
+          runFigureScript(script, {"--force", "--title", "loss history: " + opt.config.name, csv, png}))
+    throw std::runtime_error(png + " not drawn: " + *problem + "; its points are in " + csv +
+                             " (the weights and the checkpoint are written)");
+}
+
+// The progress lines on stdout (none with --quiet).
+struct Progress {
+  bool quiet = false;
+  void operator()(const std::string& s) const {
+    if (!quiet) std::printf("%s\n", s.c_str()), std::fflush(stdout);
   }
-  kt_cosserat_sim::cli::writeOutputBytes(trainOutput(opt, png, true),
-                                         plot::encodePng(plot::renderLossHistory(epoch, train, test, title)));
+};
+
+std::string threadsLine() {
+  std::string blas;
+  for (const auto& b : loadedBlasLibraries()) blas += (blas.empty() ? "" : ", ") + b;
+  const char* wait = std::getenv("OMP_WAIT_POLICY");
+  return "kt_train: libtorch threads " + std::to_string(torch::get_num_threads()) + ", OMP_WAIT_POLICY " +
+         (wait ? wait : "(unset)") + ", BLAS " + (blas.empty() ? std::string("(none mapped)") : blas);
+}
+
+ModelKind modelKind(const TrainConfig& c) {
+  if (c.model == "ffnn") return ModelKind::kFfnn;
+  return c.model == "stream" ? ModelKind::kGptStream : ModelKind::kGptWindow;
+}
+
+// One split's inputs and targets: samples [n, 3] -> [n, 4] (FFNN) or sequences [n, T, 14] -> [n, T, 4] (GPT).
+struct Split {
+  torch::Tensor x, y;
+};
+struct Splits {
+  Split train, test;
+};
+
+Splits buildSplits(const TrainConfig& c, ModelKind kind, const Episodes& episodes, const std::string& data) {
+  Splits s;
+  if (kind == ModelKind::kFfnn) {
+    Samples tr = buildSamples(episodes, 0, c.max_train_episodes), te = buildSamples(episodes, 1);
+    if (tr.count == 0 || te.count == 0) throw std::runtime_error(data + ": no train or no test samples");
+    s.train = {tensorOf(tr.inputs, {tr.count, 3}), tensorOf(tr.targets, {tr.count, 4})};
+    s.test = {tensorOf(te.inputs, {te.count, 3}), tensorOf(te.targets, {te.count, 4})};
+    return s;
+  }
+  int length = c.block_size, stride = c.window_stride;
+  if (kind == ModelKind::kGptStream) {
+    length = c.seq_len > 0 ? c.seq_len : episodes.steps - 1;
+    stride = length;
+  }
+  Sequences tr = buildSequences(episodes, 0, length, stride, c.max_train_episodes, c.max_train_windows);
+  Sequences te = buildSequences(episodes, 1, length, stride);
+  if (tr.count == 0 || te.count == 0)
+    throw std::runtime_error(data + ": no train or no test sequences of " + std::to_string(length) + " steps");
+  s.train = {tensorOf(tr.tokens, {tr.count, length, kTokenSize}),
+             tensorOf(tr.targets, {tr.count, length, kOutputSize})};
+  s.test = {tensorOf(te.tokens, {te.count, length, kTokenSize}), tensorOf(te.targets, {te.count, length, kOutputSize})};
+  return s;
+}
+
+// A fresh model (initialised from the torch seed) with the normalisation of the train split.
+TorchModel buildModel(const TrainConfig& c, ModelKind kind, const Split& train) {
+  GptConfig g;
+  g.block_size = c.block_size;
+  g.n_layer = c.n_layer;
+  g.n_head = c.n_head;
+  g.n_embd = c.n_embd;
+  FfnnConfig f;
+  f.hidden = c.hidden;
+  TorchModel model = TorchModel::create(kind, g, f);
+  const int in = kind == ModelKind::kFfnn ? 3 : kFeatureSize;
+  torch::Tensor feats = train.x.reshape({-1, train.x.size(-1)}).narrow(1, 0, in);
+  torch::Tensor outs = train.y.reshape({-1, 4});
+  model.input_mean = feats.mean(0);
+  model.input_std = feats.std(0, /*unbiased=*/false).clamp_min(1e-8);
+  model.output_mean = outs.mean(0);
+  model.output_std = outs.std(0, false).clamp_min(1e-8);
+  return model;
+}
+
+// AdamW with weight decay on the Linear weights only.
+std::unique_ptr<torch::optim::AdamW> makeOptimizer(const TrainConfig& c, const TorchModel& model) {
+  std::vector<torch::optim::OptimizerParamGroup> groups;
+  groups.emplace_back(model.decayParameters(),
+                      std::make_unique<torch::optim::AdamWOptions>(
+                          torch::optim::AdamWOptions(c.lr).betas({c.beta1, c.beta2}).weight_decay(c.weight_decay)));
+  groups.emplace_back(model.noDecayParameters(),
+                      std::make_unique<torch::optim::AdamWOptions>(
+                          torch::optim::AdamWOptions(c.lr).betas({c.beta1, c.beta2}).weight_decay(0.0)));
+  return std::make_unique<torch::optim::AdamW>(std::move(groups), torch::optim::AdamWOptions(c.lr));
+}
+
+// The test split's loss, and its plain MSE beside it when the loss is weighted (comparable with other runs).
+struct TestLoss {
+  double loss = 0.0, mse = 0.0;
+};
+
+TestLoss evaluateTest(const TrainConfig& c, const TorchModel& model, const Split& test) {
+  torch::NoGradGuard no_grad;
+  const bool weighted = weightedLoss(c);
+  double sum = 0.0, mse_sum = 0.0;
+  // Chunks of about 1600 tokens (64 windows of 25): a chunk of 64 whole-episode sequences made the stream's
+  // attention tensors ~80 MB per layer and its test loss cost as much as the epoch's training.
+  const int64_t tokens_per_item = test.x.dim() == 3 ? test.x.size(1) : 1;
+  const int64_t n = test.x.size(0), chunk = std::max<int64_t>(1, 1600 / tokens_per_item);
+  for (int64_t s = 0; s < n; s += chunk) {
+    const int64_t len = std::min(chunk, n - s);
+    torch::Tensor pred = model.forward(model.normaliseInputs(test.x.narrow(0, s, len)));
+    const torch::Tensor target = model.normaliseTargets(test.y.narrow(0, s, len));
+    sum += tensionLoss(pred, target, c.loss_pair_weight, c.loss_common_weight).item<double>() * len;
+    if (weighted) mse_sum += torch::mse_loss(pred, target).item<double>() * len;
+  }
+  const double loss = sum / static_cast<double>(n);
+  return {loss, weighted ? mse_sum / static_cast<double>(n) : loss};
+}
+
+std::string mseNote(const TrainConfig& c, const TestLoss& test) {
+  char note[64] = "";
+  if (weightedLoss(c)) std::snprintf(note, sizeof note, "  (test mse %.6f)", test.mse);
+  return note;
+}
+
+// Restores the model, the optimiser and the history from a checkpoint; returns the epoch it was written after.
+int readCheckpoint(const std::string& checkpoint, const TrainOptions& opt, const Episodes& episodes, TorchModel& model,
+                   torch::optim::AdamW& optimizer, std::vector<EpochRecord>& history) {
+  torch::serialize::InputArchive in;
+  try {
+    in.load_from(checkpoint);
+  } catch (const c10::Error& e) {
+    throw std::runtime_error("cannot resume: cannot read " + checkpoint + ": " + e.what_without_backtrace());
+  }
+  c10::IValue arch, ep;
+  in.read("architecture", arch);
+  if (arch.toStringRef() != architecture(model))
+    throw std::runtime_error("cannot resume: " + checkpoint + " holds a different architecture than config " +
+                             opt.config.name);
+  torch::NoGradGuard no_grad;
+  for (const auto& n : model.names) {
+    torch::Tensor t;
+    in.read("param." + n, t);
+    model.params.at(n).copy_(t);
+  }
+  in.read("norm.input_mean", model.input_mean);
+  in.read("norm.input_std", model.input_std);
+  in.read("norm.output_mean", model.output_mean);
+  in.read("norm.output_std", model.output_std);
+  torch::serialize::InputArchive opt_in;
+  in.read("optimizer", opt_in);
+  optimizer.load(opt_in);
+  in.read("epoch", ep);
+  c10::IValue limb;  // absent from checkpoints written before the weights file recorded the limb
+  if (in.try_read("limb", limb)) {
+    const std::string problem = resumeLimbProblem(limb.toStringRef(), opt.data, episodes);
+    if (!problem.empty()) throw std::runtime_error(problem);
+  }
+  torch::Tensor hist;
+  in.read("history", hist);
+  for (int64_t r = 0; r < hist.size(0); ++r) {
+    torch::Tensor row = hist[r].contiguous();
+    const double* a = row.data_ptr<double>();
+    history.push_back({static_cast<int>(a[0]), a[1], a[2], a[3], a[4]});
+  }
+  return static_cast<int>(ep.toInt());
+}
+
+// The checkpoint: parameters, statistics, optimizer state, epoch, history, the dataset's limb (through a temporary
+// file renamed when complete).
+void writeCheckpoint(const std::string& checkpoint, const TrainOptions& opt, const Episodes& episodes,
+                     const TorchModel& model, torch::optim::AdamW& optimizer, int epoch,
+                     const std::vector<EpochRecord>& history) {
+  torch::serialize::OutputArchive out;
+  out.write("architecture", c10::IValue(architecture(model)));
+  for (const auto& n : model.names) out.write("param." + n, model.params.at(n).detach());
+  out.write("norm.input_mean", model.input_mean);
+  out.write("norm.input_std", model.input_std);
+  out.write("norm.output_mean", model.output_mean);
+  out.write("norm.output_std", model.output_std);
+  torch::serialize::OutputArchive opt_out;
+  optimizer.save(opt_out);
+  out.write("optimizer", opt_out);
+  out.write("epoch", c10::IValue(static_cast<int64_t>(epoch)));
+  out.write("limb", c10::IValue(episodes.limb_yaml));
+  torch::Tensor hist = torch::empty({static_cast<int64_t>(history.size()), 5}, torch::kFloat64);
+  for (size_t k = 0; k < history.size(); ++k) {
+    const EpochRecord& h = history[k];
+    hist[k] =
+        torch::tensor({static_cast<double>(h.epoch), h.train_loss, h.test_loss, h.seconds, h.lr}, torch::kFloat64);
+  }
+  out.write("history", hist);
+  kt_common::writeOutputFile(trainOutput(opt, checkpoint, true),
+                             [&](const std::string& temporary) { out.save_to(temporary); });
+}
+
+// Epoch 0: the test loss before training.
+EpochRecord initialRecord(const TrainConfig& c, const TorchModel& model, const Split& test, const Progress& say) {
+  EpochRecord r;
+  r.epoch = 0;
+  r.train_loss = std::numeric_limits<double>::quiet_NaN();
+  const TestLoss t = evaluateTest(c, model, test);
+  r.test_loss = t.loss;
+  char line[200];
+  std::snprintf(line, sizeof line, "epoch %d/%d  test %.6f  (before training)", 0, c.epochs, r.test_loss);
+  say(line + mseNote(c, t));
+  return r;
+}
+
+// One epoch: the batches in this epoch's shuffled order, the learning rate per optimiser step, then the test loss.
+EpochRecord trainEpoch(const TrainConfig& c, TorchModel& model, torch::optim::AdamW& optimizer, const Splits& data,
+                       int epoch, const Progress& say) {
+  const int64_t n_train = data.train.x.size(0);
+  const int64_t batches = (n_train + c.batch_size - 1) / c.batch_size;
+  const int64_t total_steps = batches * std::max(1, c.epochs);
+  const auto t0 = std::chrono::steady_clock::now();
+  torch::Tensor order = torch::tensor(shuffledOrder(n_train, c.seed, epoch), torch::kInt64);
+  double sum = 0.0, lr = c.lr;
+  for (int64_t b = 0; b < batches; ++b) {
+    const int64_t s = b * c.batch_size, len = std::min<int64_t>(c.batch_size, n_train - s);
+    torch::Tensor idx = order.narrow(0, s, len);
+    torch::Tensor x = model.normaliseInputs(data.train.x.index_select(0, idx));
+    torch::Tensor y = model.normaliseTargets(data.train.y.index_select(0, idx));
+    lr = lrAt(c, (epoch - 1) * batches + b, total_steps);
+    for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
+    optimizer.zero_grad();
+    torch::Tensor batch_loss = tensionLoss(model.forward(x), y, c.loss_pair_weight, c.loss_common_weight);
+    batch_loss.backward();
+    if (c.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model.parameters(), c.grad_clip);
+    optimizer.step();
+    sum += batch_loss.item<double>() * len;
+  }
+  const auto t1 = std::chrono::steady_clock::now();
+  EpochRecord r;
+  r.epoch = epoch;
+  r.train_loss = sum / static_cast<double>(n_train);
+  const TestLoss test = evaluateTest(c, model, data.test);
+  r.test_loss = test.loss;
+  const double train_seconds = std::chrono::duration<double>(t1 - t0).count();
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.lr = lr;
+  char line[200];
+  std::snprintf(line, sizeof line, "epoch %d/%d  train %.6f  test %.6f  lr %.3g  time %.2f s (training %.2f s)", epoch,
+                c.epochs, r.train_loss, r.test_loss, lr, r.seconds, train_seconds);
+  say(line + mseNote(c, test));
+  return r;
+}
+
+std::string sizesLine(const TrainConfig& c, const TorchModel& model, const Splits& data) {
+  const int64_t n_train = data.train.x.size(0), batches = (n_train + c.batch_size - 1) / c.batch_size;
+  std::ostringstream o;
+  o << "model " << c.model << ": " << model.parameterCount() << " parameters; train " << n_train << " x "
+    << (c.model == "ffnn" ? std::string("samples") : std::to_string(data.train.x.size(1)) + "-step sequences")
+    << ", test " << data.test.x.size(0) << "; " << batches << " batches of " << c.batch_size << " per epoch";
+  return o.str();
 }
 
 }  // namespace
@@ -93,9 +340,8 @@ std::vector<std::string> trainOutputPaths(const TrainOptions& options) {
           options.out_dir + "/loss_history.png", weightsPath(options)};
 }
 
-kt_cosserat_sim::cli::OutputTarget trainOutput(const TrainOptions& options, const std::string& path, bool replace) {
-  kt_cosserat_sim::cli::OutputTarget target{
-      path, replace, {options.data, options.config_path}, true, trainOutputPaths(options)};
+kt_common::OutputTarget trainOutput(const TrainOptions& options, const std::string& path, bool replace) {
+  kt_common::OutputTarget target{path, replace, {options.data, options.config_path}, true, trainOutputPaths(options)};
   // The others: `path` itself once (--weights DIR/loss_history.csv leaves that name in twice, and is refused).
   std::vector<std::string>& others = target.other_outputs;
   if (const auto self = std::find(others.begin(), others.end(), path); self != others.end()) others.erase(self);
@@ -120,247 +366,43 @@ std::vector<std::string> loadedBlasLibraries() {
 
 std::vector<EpochRecord> runTraining(const TrainOptions& opt) {
   const TrainConfig& c = opt.config;
-  auto say = [&](const std::string& s) {
-    if (!opt.quiet) std::printf("%s\n", s.c_str()), std::fflush(stdout);
-  };
+  const Progress say{opt.quiet};
   torch::set_num_threads(c.threads);
-  torch::manual_seed(c.seed);
-  {
-    std::string blas;
-    for (const auto& b : loadedBlasLibraries()) blas += (blas.empty() ? "" : ", ") + b;
-    const char* wait = std::getenv("OMP_WAIT_POLICY");
-    say("kt_train: libtorch threads " + std::to_string(torch::get_num_threads()) + ", OMP_WAIT_POLICY " +
-        (wait ? wait : "(unset)") + ", BLAS " + (blas.empty() ? std::string("(none mapped)") : blas));
-  }
+  torch::manual_seed(c.seed);  // before the model's initialisation
+  say(threadsLine());
   say(describe(c));
-  const std::string checkpoint = opt.out_dir + "/checkpoint.pt";
-  const std::string history_csv = opt.out_dir + "/loss_history.csv", history_png = opt.out_dir + "/loss_history.png";
-  const std::string history_title = "loss history: " + c.name;
-  const std::string weights_path = weightsPath(opt);
+  const std::string checkpoint = opt.out_dir + "/checkpoint.pt", history_csv = opt.out_dir + "/loss_history.csv";
+  const std::string history_png = opt.out_dir + "/loss_history.png", weights_path = weightsPath(opt);
 
-  // ---- data ----
   const Episodes episodes = readEpisodes(opt.data);
   const std::map<std::string, std::string> metadata = trainingMetadata(c, opt.data, episodes);
-  const bool ffnn = c.model == "ffnn";
-  const ModelKind kind =
-      ffnn ? ModelKind::kFfnn : (c.model == "stream" ? ModelKind::kGptStream : ModelKind::kGptWindow);
-  torch::Tensor train_x, train_y, test_x, test_y;
-  if (ffnn) {
-    Samples tr = buildSamples(episodes, 0, c.max_train_episodes), te = buildSamples(episodes, 1);
-    if (tr.count == 0 || te.count == 0) throw std::runtime_error(opt.data + ": no train or no test samples");
-    train_x = tensorOf(tr.inputs, {tr.count, 3});
-    train_y = tensorOf(tr.targets, {tr.count, 4});
-    test_x = tensorOf(te.inputs, {te.count, 3});
-    test_y = tensorOf(te.targets, {te.count, 4});
-  } else {
-    int length = c.block_size, stride = c.window_stride;
-    if (kind == ModelKind::kGptStream) {
-      length = c.seq_len > 0 ? c.seq_len : episodes.steps - 1;
-      stride = length;
-    }
-    Sequences tr = buildSequences(episodes, 0, length, stride, c.max_train_episodes, c.max_train_windows);
-    Sequences te = buildSequences(episodes, 1, length, stride);
-    if (tr.count == 0 || te.count == 0)
-      throw std::runtime_error(opt.data + ": no train or no test sequences of " + std::to_string(length) + " steps");
-    train_x = tensorOf(tr.tokens, {tr.count, length, kTokenSize});
-    train_y = tensorOf(tr.targets, {tr.count, length, kOutputSize});
-    test_x = tensorOf(te.tokens, {te.count, length, kTokenSize});
-    test_y = tensorOf(te.targets, {te.count, length, kOutputSize});
-  }
-  const int64_t n_train = train_x.size(0);
+  const ModelKind kind = modelKind(c);
+  const Splits data = buildSplits(c, kind, episodes, opt.data);
+  TorchModel model = buildModel(c, kind, data.train);
+  const std::unique_ptr<torch::optim::AdamW> optimizer = makeOptimizer(c, model);
+  say(sizesLine(c, model, data));
 
-  // ---- model ----
-  GptConfig g;
-  g.block_size = c.block_size;
-  g.n_layer = c.n_layer;
-  g.n_head = c.n_head;
-  g.n_embd = c.n_embd;
-  FfnnConfig f;
-  f.hidden = c.hidden;
-  TorchModel model = TorchModel::create(kind, g, f);
-  {  // normalisation from the train split
-    const int in = ffnn ? 3 : kFeatureSize;
-    torch::Tensor feats = train_x.reshape({-1, train_x.size(-1)}).narrow(1, 0, in);
-    torch::Tensor outs = train_y.reshape({-1, 4});
-    model.input_mean = feats.mean(0);
-    model.input_std = feats.std(0, /*unbiased=*/false).clamp_min(1e-8);
-    model.output_mean = outs.mean(0);
-    model.output_std = outs.std(0, false).clamp_min(1e-8);
-  }
-  std::vector<torch::optim::OptimizerParamGroup> groups;
-  groups.emplace_back(model.decayParameters(),
-                      std::make_unique<torch::optim::AdamWOptions>(
-                          torch::optim::AdamWOptions(c.lr).betas({c.beta1, c.beta2}).weight_decay(c.weight_decay)));
-  groups.emplace_back(model.noDecayParameters(),
-                      std::make_unique<torch::optim::AdamWOptions>(
-                          torch::optim::AdamWOptions(c.lr).betas({c.beta1, c.beta2}).weight_decay(0.0)));
-  torch::optim::AdamW optimizer(std::move(groups), torch::optim::AdamWOptions(c.lr));
-
-  const int64_t batches = (n_train + c.batch_size - 1) / c.batch_size;
-  const int64_t total_steps = batches * std::max(1, c.epochs);
-  {
-    std::ostringstream o;
-    o << "model " << c.model << ": " << model.parameterCount() << " parameters; train " << n_train << " x "
-      << (ffnn ? std::string("samples") : std::to_string(train_x.size(1)) + "-step sequences") << ", test "
-      << test_x.size(0) << "; " << batches << " batches of " << c.batch_size << " per epoch";
-    say(o.str());
-  }
-
-  auto loss = [&](const torch::Tensor& prediction, const torch::Tensor& target) {
-    return tensionLoss(prediction, target, c.loss_pair_weight, c.loss_common_weight);
-  };
-  const bool weighted = weightedLoss(c);
-  // The test split's loss, and its plain MSE beside it when the loss is weighted (comparable with other runs).
-  double test_mse = 0.0;
-  auto evalTest = [&]() {
-    torch::NoGradGuard no_grad;
-    double sum = 0.0, mse_sum = 0.0;
-    // Chunks of about 1600 tokens (64 windows of 25): a chunk of 64 whole-episode sequences made the stream's
-    // attention tensors ~80 MB per layer and its test loss cost as much as the epoch's training.
-    const int64_t tokens_per_item = test_x.dim() == 3 ? test_x.size(1) : 1;
-    const int64_t n = test_x.size(0), chunk = std::max<int64_t>(1, 1600 / tokens_per_item);
-    for (int64_t s = 0; s < n; s += chunk) {
-      const int64_t len = std::min(chunk, n - s);
-      torch::Tensor pred = model.forward(model.normaliseInputs(test_x.narrow(0, s, len)));
-      const torch::Tensor target = model.normaliseTargets(test_y.narrow(0, s, len));
-      sum += loss(pred, target).item<double>() * len;
-      if (weighted) mse_sum += torch::mse_loss(pred, target).item<double>() * len;
-    }
-    test_mse = weighted ? mse_sum / static_cast<double>(n) : sum / static_cast<double>(n);
-    return sum / static_cast<double>(n);
-  };
-  auto mseNote = [&]() {
-    char note[64] = "";
-    if (weighted) std::snprintf(note, sizeof note, "  (test mse %.6f)", test_mse);
-    return std::string(note);
-  };
-
-  // ---- resume ----
   std::vector<EpochRecord> history;
   int start_epoch = 1;
   if (opt.resume) {
-    torch::serialize::InputArchive in;
-    try {
-      in.load_from(checkpoint);
-    } catch (const c10::Error& e) {
-      throw std::runtime_error("cannot resume: cannot read " + checkpoint + ": " + e.what_without_backtrace());
-    }
-    c10::IValue arch, ep;
-    in.read("architecture", arch);
-    if (arch.toStringRef() != architecture(model))
-      throw std::runtime_error("cannot resume: " + checkpoint + " holds a different architecture than config " +
-                               c.name);
-    torch::NoGradGuard no_grad;
-    for (const auto& n : model.names) {
-      torch::Tensor t;
-      in.read("param." + n, t);
-      model.params.at(n).copy_(t);
-    }
-    in.read("norm.input_mean", model.input_mean);
-    in.read("norm.input_std", model.input_std);
-    in.read("norm.output_mean", model.output_mean);
-    in.read("norm.output_std", model.output_std);
-    torch::serialize::InputArchive opt_in;
-    in.read("optimizer", opt_in);
-    optimizer.load(opt_in);
-    in.read("epoch", ep);
-    c10::IValue limb;  // absent from checkpoints written before the weights file recorded the limb
-    if (in.try_read("limb", limb)) {
-      const std::string problem = resumeLimbProblem(limb.toStringRef(), opt.data, episodes);
-      if (!problem.empty()) throw std::runtime_error(problem);
-    }
-    torch::Tensor hist;
-    in.read("history", hist);
-    for (int64_t r = 0; r < hist.size(0); ++r) {
-      torch::Tensor row = hist[r].contiguous();
-      const double* a = row.data_ptr<double>();
-      EpochRecord h;
-      h.epoch = static_cast<int>(a[0]);
-      h.train_loss = a[1];
-      h.test_loss = a[2];
-      h.seconds = a[3];
-      h.lr = a[4];
-      history.push_back(h);
-    }
-    start_epoch = static_cast<int>(ep.toInt()) + 1;
+    start_epoch = readCheckpoint(checkpoint, opt, episodes, model, *optimizer, history) + 1;
     say("resumed from " + checkpoint + " after epoch " + std::to_string(start_epoch - 1));
   } else {
-    EpochRecord r;
-    r.epoch = 0;
-    r.train_loss = std::numeric_limits<double>::quiet_NaN();
-    r.test_loss = evalTest();
-    history.push_back(r);
-    char line[200];
-    std::snprintf(line, sizeof line, "epoch %d/%d  test %.6f  (before training)", 0, c.epochs, r.test_loss);
-    say(line + mseNote());
-    writeHistory(opt, history_csv, history_png, history_title, history);
+    history.push_back(initialRecord(c, model, data.test, say));
+    writeHistory(opt, history_csv, history);
   }
-
-  int run_epochs = 0;
-  for (int epoch = start_epoch; epoch <= c.epochs; ++epoch) {
+  for (int epoch = start_epoch, run_epochs = 0; epoch <= c.epochs; ++epoch, ++run_epochs) {
     if (opt.max_epochs_this_run > 0 && run_epochs >= opt.max_epochs_this_run) break;
-    const auto t0 = std::chrono::steady_clock::now();
-    const std::vector<int64_t> order = shuffledOrder(n_train, c.seed, epoch);
-    torch::Tensor order_t = torch::tensor(order, torch::kInt64);
-    double sum = 0.0, lr = c.lr;
-    for (int64_t b = 0; b < batches; ++b) {
-      const int64_t s = b * c.batch_size, len = std::min<int64_t>(c.batch_size, n_train - s);
-      torch::Tensor idx = order_t.narrow(0, s, len);
-      torch::Tensor x = model.normaliseInputs(train_x.index_select(0, idx));
-      torch::Tensor y = model.normaliseTargets(train_y.index_select(0, idx));
-      lr = lrAt(c, (epoch - 1) * batches + b, total_steps);
-      for (auto& group : optimizer.param_groups()) static_cast<torch::optim::AdamWOptions&>(group.options()).lr(lr);
-      optimizer.zero_grad();
-      torch::Tensor batch_loss = loss(model.forward(x), y);
-      batch_loss.backward();
-      if (c.grad_clip > 0) torch::nn::utils::clip_grad_norm_(model.parameters(), c.grad_clip);
-      optimizer.step();
-      sum += batch_loss.item<double>() * len;
-    }
-    const auto t1 = std::chrono::steady_clock::now();
-    EpochRecord r;
-    r.epoch = epoch;
-    r.train_loss = sum / static_cast<double>(n_train);
-    r.test_loss = evalTest();
-    const double train_seconds = std::chrono::duration<double>(t1 - t0).count();
-    r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    r.lr = lr;
-    history.push_back(r);
-    ++run_epochs;
-    char line[200];
-    std::snprintf(line, sizeof line, "epoch %d/%d  train %.6f  test %.6f  lr %.3g  time %.2f s (training %.2f s)",
-                  epoch, c.epochs, r.train_loss, r.test_loss, lr, r.seconds, train_seconds);
-    say(line + mseNote());
-
-    // checkpoint: parameters, statistics, optimizer state, epoch, history (a temporary file renamed when complete)
-    torch::serialize::OutputArchive out;
-    out.write("architecture", c10::IValue(architecture(model)));
-    for (const auto& n : model.names) out.write("param." + n, model.params.at(n).detach());
-    out.write("norm.input_mean", model.input_mean);
-    out.write("norm.input_std", model.input_std);
-    out.write("norm.output_mean", model.output_mean);
-    out.write("norm.output_std", model.output_std);
-    torch::serialize::OutputArchive opt_out;
-    optimizer.save(opt_out);
-    out.write("optimizer", opt_out);
-    out.write("epoch", c10::IValue(static_cast<int64_t>(epoch)));
-    out.write("limb", c10::IValue(episodes.limb_yaml));
-    torch::Tensor hist = torch::empty({static_cast<int64_t>(history.size()), 5}, torch::kFloat64);
-    for (size_t k = 0; k < history.size(); ++k) {
-      const EpochRecord& h = history[k];
-      hist[k] =
-          torch::tensor({static_cast<double>(h.epoch), h.train_loss, h.test_loss, h.seconds, h.lr}, torch::kFloat64);
-    }
-    out.write("history", hist);
-    kt_cosserat_sim::cli::writeOutputFile(trainOutput(opt, checkpoint, true),
-                                          [&](const std::string& temporary) { out.save_to(temporary); });
-    writeHistory(opt, history_csv, history_png, history_title, history);
+    history.push_back(trainEpoch(c, model, *optimizer, data, epoch, say));
+    writeCheckpoint(checkpoint, opt, episodes, model, *optimizer, epoch, history);
+    writeHistory(opt, history_csv, history);
   }
 
   WeightsFile weights = model.toWeights();  // toWeights validates against expectedTensors()
   weights.metadata = metadata;
-  kt_cosserat_sim::cli::writeOutputBytes(trainOutput(opt, weights_path, true), encodeWeights(weights, weights_path));
-  writeHistory(opt, history_csv, history_png, history_title, history);
+  kt_common::writeOutputBytes(trainOutput(opt, weights_path, true), encodeWeights(weights, weights_path));
+  writeHistory(opt, history_csv, history);
+  drawHistory(opt, history_csv, history_png);
   say("wrote " + weights_path + ", " + history_csv + ", " + history_png + ", " + checkpoint);
   return history;
 }

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "output_file.hpp"
+#include "kt_common/output_file.hpp"
 #include "train_config.hpp"
 
 namespace kt_inverse {
@@ -33,7 +33,7 @@ std::vector<std::string> trainOutputPaths(const TrainOptions& options);
 // of a unique name, never a device, a FIFO, a symbolic link, the dataset, the configuration file or another of the
 // outputs; missing folders created; an existing file replaced only when `replace` (kt_train: --resume or --force;
 // during the run: always, the files are the run's own).
-kt_cosserat_sim::cli::OutputTarget trainOutput(const TrainOptions& options, const std::string& path, bool replace);
+kt_common::OutputTarget trainOutput(const TrainOptions& options, const std::string& path, bool replace);
 
 struct EpochRecord {
   int epoch = 0;            // 0: before training
@@ -46,7 +46,8 @@ struct EpochRecord {
 // The BLAS libraries mapped into this process (from /proc/self/maps), e.g. ".../openblas-openmp/libblas.so.3".
 std::vector<std::string> loadedBlasLibraries();
 
-// Trains (or resumes), writes the checkpoint each epoch, the loss history CSV and the weights file at the end.
+// Trains (or resumes), writes the checkpoint and the loss history CSV each epoch, the weights file at the end, then
+// has scripts/kt_plot_loss_history draw the loss history (a figure not drawn throws, after the rest is written).
 // Returns the whole history (resumed runs include the earlier epochs). Throws std::runtime_error on errors.
 std::vector<EpochRecord> runTraining(const TrainOptions& options);
 

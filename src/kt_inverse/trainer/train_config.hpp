@@ -1,4 +1,4 @@
-// kt_train's configuration: a key = value file (src/kt_inverse/config/*.cfg), no libtorch here.
+// kt_train's configuration: a YAML map of key: value (src/kt_inverse/config/*.yaml), no libtorch here.
 #pragma once
 
 #include <map>
@@ -42,21 +42,23 @@ struct TrainConfig {
   int threads = 2;
 };
 
-// Parses `key = value` lines ('#' comments, blank lines); unknown keys and bad values throw std::runtime_error
-// naming the file and line.
+// Parses one YAML document, a map of the keys below to single values (an empty document: the defaults); malformed
+// YAML, a document that is not a map, a duplicate or unknown key, a list, map or empty value and a bad value throw
+// std::runtime_error naming `origin` and the line. At most 64 KiB.
 TrainConfig parseTrainConfig(const std::string& text, const std::string& origin);
+// parseTrainConfig of a regular file (a FIFO, a device or a folder is refused); the name is the file's stem.
 TrainConfig loadTrainConfig(const std::string& path);
 // The checks across keys (n_embd a multiple of n_head, not both loss weights 0), after every --set too; throws
 // std::runtime_error naming `origin`.
 void validateTrainConfig(const TrainConfig& config, const std::string& origin);
 // Whether the loss is weighted (a loss weight other than 1), i.e. not the plain MSE.
 bool weightedLoss(const TrainConfig& config);
-// `name` without '/' and without ".cfg": the file <config_dir>/<name>.cfg; otherwise a path.
+// `name` without '/' and without ".yaml": the file <config_dir>/<name>.yaml; otherwise a path.
 std::string resolveConfigPath(const std::string& name_or_path, const std::string& config_dir);
 // Applies one "key=value" override (command line --set).
 void applyOverride(TrainConfig& config, const std::string& key_value);
 std::string describe(const TrainConfig& config);
-// Every key as `key = value` lines (the .cfg format; doubles with 17 significant digits), so that
+// Every key as `key: value` lines (the YAML of config/; doubles with 17 significant digits), so that
 // parseTrainConfig(toConfigText(c)) gives c back (all but the name): what kt_train stores in the weights file's
 // "training_config" metadata.
 std::string toConfigText(const TrainConfig& config);

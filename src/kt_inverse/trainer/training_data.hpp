@@ -2,7 +2,7 @@
 // from it, normalisation statistics from the train split. No libtorch here.
 #pragma once
 
-#include "dataset_hdf5.hpp"
+#include "kt_cosserat_sim/dataset_hdf5.hpp"
 #include "train_config.hpp"
 
 #include <array>
