@@ -12,6 +12,8 @@
   <license>BSD-3-Clause</license>
 
   <buildtool_depend>catkin</buildtool_depend>
+  <!-- png_image.cpp writes and reads PNG files with libpng -->
+  <depend>libpng-dev</depend>
   <!-- CLI11, header-only, inside the command-line parser (src/cli.cpp) only -->
   <build_depend>libcli11-dev</build_depend>
   <test_depend>gtest</test_depend>
