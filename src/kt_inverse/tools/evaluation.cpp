@@ -750,75 +750,94 @@ std::string csvField(const std::string& text) {
   return quoted + "\"";
 }
 
+const char* const kTendon[] = {"T1", "T2", "T3", "T4"};
+const char* const kPair[] = {"T1-T3", "T2-T4"};
+const char* const kAxis[] = {"x", "y", "z"};
+
+// The summary's rows of one model.
+class SummaryRows {
+ public:
+  SummaryRows(std::ostream& o, const ModelEvaluation& r)
+      : o_(o), prefix_(csvField(r.model_file) + "," + csvField(r.variant) + ",") {}
+
+  void row(const std::string& protocol, const char* loop, const std::string& metric, double value,
+           const char* unit) const {
+    char v[40];
+    std::snprintf(v, sizeof v, "%.9g", value);
+    o_ << prefix_ << protocol << "," << loop << "," << metric << "," << v << "," << unit << "\n";
+  }
+
+  void tensions(const std::string& protocol, const char* loop, const std::string& pre, const TensionStats& t) const {
+    row(protocol, loop, pre + "tension_mean", t.mean, "N");
+    row(protocol, loop, pre + "co_contraction_mean", t.co_contraction, "N");
+    row(protocol, loop, pre + "dT_mean", t.changeMean(), "N");
+    row(protocol, loop, pre + "dT_max", t.changeMax(), "N");
+    for (int i = 0; i < 4; ++i) {
+      row(protocol, loop, pre + "dT_mean_" + kTendon[i], t.change_mean(i), "N");
+      row(protocol, loop, pre + "dT_max_" + kTendon[i], t.change_max(i), "N");
+    }
+    row(protocol, loop, pre + "tension_steps", static_cast<double>(t.count), "1");
+  }
+
+  void loop(const std::string& protocol, const char* loop, const LoopEvaluation& l) const {
+    const PositionStats& q = l.position;
+    for (int i = 0; i < 3; ++i) {
+      row(protocol, loop, std::string("position_mae_") + kAxis[i], q.axes.mean(i), "m");
+      row(protocol, loop, std::string("position_std_") + kAxis[i], q.axes.std(i), "m");
+    }
+    row(protocol, loop, "distance_mean", q.mean_distance, "m");
+    row(protocol, loop, "distance_p95", q.p95_distance, "m");
+    row(protocol, loop, "distance_max", q.max_distance, "m");
+    row(protocol, loop, "solved_steps", static_cast<double>(q.axes.count), "1");
+    row(protocol, loop, "failed_solves", static_cast<double>(q.failed_solves), "1");
+    if (std::string(loop) == "refined") row(protocol, loop, "unreachable", static_cast<double>(l.unreachable), "1");
+    tensions(protocol, loop, "", l.tensions);
+  }
+
+  void protocol(const ProtocolEvaluation& p) const {
+    const std::string protocol = kt_cosserat_sim::cli::toString(p.protocol);
+    row(protocol, "teacher_forced", "episodes", p.episodes, "1");
+    row(protocol, "teacher_forced", "skipped_episodes", p.skipped_episodes, "1");
+    row(protocol, "teacher_forced", "refused_episodes", p.refused_episodes, "1");
+    for (int i = 0; i < 4; ++i) {
+      row(protocol, "teacher_forced", std::string("force_mae_") + kTendon[i], p.force.mean(i), "N");
+      row(protocol, "teacher_forced", std::string("force_std_") + kTendon[i], p.force.std(i), "N");
+    }
+    for (int i = 0; i < 2; ++i) {
+      row(protocol, "teacher_forced", std::string("force_mae_") + kPair[i], p.force_difference.mean(i), "N");
+      row(protocol, "teacher_forced", std::string("force_std_") + kPair[i], p.force_difference.std(i), "N");
+    }
+    tensions(protocol, "teacher_forced", "reference_", p.reference);
+    loop(protocol, "closed_loop", p.closed_loop);
+    if (p.refined) loop(protocol, "refined", *p.refined);
+  }
+
+  void runtimes(const ModelEvaluation& r) const {
+    row("all", "teacher_forced", "predict_time_mean", 1e-6 * r.predict_us_mean, "s");
+    row("all", "teacher_forced", "predict_time_std", 1e-6 * r.predict_us_std, "s");
+    row("all", "teacher_forced", "predict_time_median", 1e-6 * r.predict_us_median, "s");
+    row("all", "closed_loop", "step_time_mean", 1e-6 * r.loop_us_mean, "s");
+    if (!r.refinement) return;
+    row("all", "refined", "refine_time_median", 1e-6 * r.refinement->refine_us_median, "s");
+    row("all", "refined", "refine_time_p99", 1e-6 * r.refinement->refine_us_p99, "s");
+    row("all", "refined", "refine_solves_mean", r.refinement->solves_mean, "1");
+    row("all", "refined", "reach_tolerance", r.refinement->reach_tolerance, "m");
+  }
+
+ private:
+  std::ostream& o_;
+  const std::string prefix_;
+};
+
 }  // namespace
 
 std::string formatSummaryCsv(const std::vector<ModelEvaluation>& results) {
   std::ostringstream o;
   o << "model_file,variant,protocol,loop,metric,value,unit\n";
-  static const char* const kTendon[] = {"T1", "T2", "T3", "T4"};
-  static const char* const kPair[] = {"T1-T3", "T2-T4"};
-  static const char* const kAxis[] = {"x", "y", "z"};
   for (const ModelEvaluation& r : results) {
-    const std::string prefix = csvField(r.model_file) + "," + csvField(r.variant) + ",";
-    const auto row = [&](const std::string& protocol, const char* loop, const std::string& metric, double value,
-                         const char* unit) {
-      char v[40];
-      std::snprintf(v, sizeof v, "%.9g", value);
-      o << prefix << protocol << "," << loop << "," << metric << "," << v << "," << unit << "\n";
-    };
-    const auto tensionRows = [&](const std::string& protocol, const char* loop, const std::string& pre,
-                                 const TensionStats& t) {
-      row(protocol, loop, pre + "tension_mean", t.mean, "N");
-      row(protocol, loop, pre + "co_contraction_mean", t.co_contraction, "N");
-      row(protocol, loop, pre + "dT_mean", t.changeMean(), "N");
-      row(protocol, loop, pre + "dT_max", t.changeMax(), "N");
-      for (int i = 0; i < 4; ++i) {
-        row(protocol, loop, pre + "dT_mean_" + kTendon[i], t.change_mean(i), "N");
-        row(protocol, loop, pre + "dT_max_" + kTendon[i], t.change_max(i), "N");
-      }
-      row(protocol, loop, pre + "tension_steps", static_cast<double>(t.count), "1");
-    };
-    const auto loopRows = [&](const std::string& protocol, const char* loop, const LoopEvaluation& l) {
-      const PositionStats& q = l.position;
-      for (int i = 0; i < 3; ++i) {
-        row(protocol, loop, std::string("position_mae_") + kAxis[i], q.axes.mean(i), "m");
-        row(protocol, loop, std::string("position_std_") + kAxis[i], q.axes.std(i), "m");
-      }
-      row(protocol, loop, "distance_mean", q.mean_distance, "m");
-      row(protocol, loop, "distance_p95", q.p95_distance, "m");
-      row(protocol, loop, "distance_max", q.max_distance, "m");
-      row(protocol, loop, "solved_steps", static_cast<double>(q.axes.count), "1");
-      row(protocol, loop, "failed_solves", static_cast<double>(q.failed_solves), "1");
-      if (std::string(loop) == "refined") row(protocol, loop, "unreachable", static_cast<double>(l.unreachable), "1");
-      tensionRows(protocol, loop, "", l.tensions);
-    };
-    for (const ProtocolEvaluation& p : r.protocols) {
-      const std::string protocol = kt_cosserat_sim::cli::toString(p.protocol);
-      row(protocol, "teacher_forced", "episodes", p.episodes, "1");
-      row(protocol, "teacher_forced", "skipped_episodes", p.skipped_episodes, "1");
-      row(protocol, "teacher_forced", "refused_episodes", p.refused_episodes, "1");
-      for (int i = 0; i < 4; ++i) {
-        row(protocol, "teacher_forced", std::string("force_mae_") + kTendon[i], p.force.mean(i), "N");
-        row(protocol, "teacher_forced", std::string("force_std_") + kTendon[i], p.force.std(i), "N");
-      }
-      for (int i = 0; i < 2; ++i) {
-        row(protocol, "teacher_forced", std::string("force_mae_") + kPair[i], p.force_difference.mean(i), "N");
-        row(protocol, "teacher_forced", std::string("force_std_") + kPair[i], p.force_difference.std(i), "N");
-      }
-      tensionRows(protocol, "teacher_forced", "reference_", p.reference);
-      loopRows(protocol, "closed_loop", p.closed_loop);
-      if (p.refined) loopRows(protocol, "refined", *p.refined);
-    }
-    row("all", "teacher_forced", "predict_time_mean", 1e-6 * r.predict_us_mean, "s");
-    row("all", "teacher_forced", "predict_time_std", 1e-6 * r.predict_us_std, "s");
-    row("all", "teacher_forced", "predict_time_median", 1e-6 * r.predict_us_median, "s");
-    row("all", "closed_loop", "step_time_mean", 1e-6 * r.loop_us_mean, "s");
-    if (r.refinement) {
-      row("all", "refined", "refine_time_median", 1e-6 * r.refinement->refine_us_median, "s");
-      row("all", "refined", "refine_time_p99", 1e-6 * r.refinement->refine_us_p99, "s");
-      row("all", "refined", "refine_solves_mean", r.refinement->solves_mean, "1");
-      row("all", "refined", "reach_tolerance", r.refinement->reach_tolerance, "m");
-    }
+    const SummaryRows rows(o, r);
+    for (const ProtocolEvaluation& p : r.protocols) rows.protocol(p);
+    rows.runtimes(r);
   }
   return o.str();
 }

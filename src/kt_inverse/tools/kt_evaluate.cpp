@@ -11,6 +11,7 @@
 // DIR/fig5_<name>.csv, drawn into DIR/fig5_<name>.png by the package's scripts/kt_plot_tip_scatter (matplotlib).
 #include <chrono>
 #include <exception>
+#include <functional>
 #include <iostream>
 #include <memory>
 #include <stdexcept>
@@ -89,19 +90,17 @@ bool drawFigure(const Options& o, const ModelEvaluation& r) {
   return false;
 }
 
-int run(const Options& o) {
-  // Names resolved first: an unknown one is refused before the dataset is read.
-  std::vector<std::string> models;
-  for (const std::string& name_or_file : o.models) models.push_back(resolveModelPath(name_or_file));
-  const sim::Dataset data = sim::readDatasetHdf5(o.data);
-  const EvaluationSimulator simulator = resolveSimulator(data, o.data, o.flags);
-  // Without --model, the shipped model of each variant for the evaluated limb (its tendon friction).
-  if (models.empty())
-    for (ModelKind k : {ModelKind::kGptWindow, ModelKind::kGptStream, ModelKind::kFfnn}) {
-      const DefaultModel chosen = defaultModelFor(simulator.flags.model(), k);
-      if (!chosen.reason.empty()) std::cerr << "kt_evaluate: " << chosen.reason << "; --model chooses another\n";
-      models.push_back(chosen.path);
-    }
+// Without --model, the shipped model of each variant for the evaluated limb (its tendon friction).
+void addDefaultModels(std::vector<std::string>& models, const EvaluationSimulator& simulator) {
+  for (ModelKind k : {ModelKind::kGptWindow, ModelKind::kGptStream, ModelKind::kFfnn}) {
+    const DefaultModel chosen = defaultModelFor(simulator.flags.model(), k);
+    if (!chosen.reason.empty()) std::cerr << "kt_evaluate: " << chosen.reason << "; --model chooses another\n";
+    models.push_back(chosen.path);
+  }
+}
+
+// Refuses implausible data; warns about an inaccurate simulator and one that is not the dataset's.
+void checkData(const Options& o, const sim::Dataset& data, const EvaluationSimulator& simulator) {
   if (auto problem = sim::validateValues(data, simulator.flags.model().max_tension))
     throw std::runtime_error(o.data + ": " + *problem);
   if (auto warning = simulator.flags.accuracyWarning()) std::cerr << "kt_evaluate: warning: " << *warning << '\n';
@@ -112,31 +111,27 @@ int run(const Options& o) {
               << " was made with another limb than the one evaluated (--limb and the model flags):\n"
               << simulator.differences;
   }
-  EvaluationOptions evaluation = o.evaluation;
-  evaluation.protocols = selectProtocols(data, evaluation.protocols);
-  // A line every 30 s at most: the report comes only at the end.
+}
+
+// A line every 30 s at most: the report comes only at the end.
+std::function<void(int, int)> progressLines() {
   using Clock = std::chrono::steady_clock;
-  Clock::time_point last_progress = Clock::now();
-  evaluation.progress = [&](int done, int total) {
+  return [last_progress = Clock::now()](int done, int total) mutable {
     if (Clock::now() - last_progress < std::chrono::seconds(30) && done < total) return;
     last_progress = Clock::now();
     std::cerr << "kt_evaluate:   " << done << " of " << total << " test episodes\n";
   };
-  std::vector<std::unique_ptr<TensionPredictor>> predictors;
-  std::vector<std::string> variants;
-  for (const std::string& path : models) {
-    predictors.push_back(loadPredictor(path));
-    variants.push_back(variantName(predictors.back()->kind()));
-  }
-  const std::vector<std::string> names = outputNames(variants, models);
+}
 
-  // Every output is checked before the evaluation, which takes minutes: a refused file must not throw that away.
-  std::vector<std::string> inputs = models;
-  inputs.push_back(o.data);
-  const auto target = [&](const std::string& name) {
+// The files of --out-dir, the models and the dataset their inputs.
+struct OutputFolder {
+  const Options& o;
+  std::vector<std::string> inputs;
+  kt_common::OutputTarget target(const std::string& name) const {
     return kt_common::OutputTarget{o.out_dir + "/" + name, o.force, inputs, true};
-  };
-  if (!o.out_dir.empty()) {
+  }
+  // Every output is checked before the evaluation, which takes minutes: a refused file must not throw that away.
+  void check(const std::vector<std::string>& names) const {
     std::vector<std::string> files = {"evaluation.md", "summary.csv"};
     for (const std::string& name : names) {
       files.push_back("rollout_" + name + ".csv");
@@ -147,6 +142,42 @@ int run(const Options& o) {
       if (auto problem = kt_common::outputProblem(target(file))) throw std::runtime_error("--out-dir: " + *problem);
     }
   }
+  // The report, the CSVs, then the figures; false when a figure is not drawn (said on stderr).
+  bool write(const std::vector<ModelEvaluation>& results, const std::string& report) const {
+    kt_common::writeOutputBytes(target("evaluation.md"), report);
+    kt_common::writeOutputBytes(target("summary.csv"), formatSummaryCsv(results));
+    for (const ModelEvaluation& r : results) {
+      writeRolloutCsv(target("rollout_" + r.name + ".csv"), r);
+      writeTipScatterCsv(target("fig5_" + r.name + ".csv"), r);
+    }
+    std::cerr << "kt_evaluate: wrote " << o.out_dir << "/evaluation.md, summary.csv, rollout_*.csv, fig5_*.csv\n";
+    bool drawn = true;
+    for (const ModelEvaluation& r : results) drawn = drawFigure(o, r) && drawn;
+    return drawn;
+  }
+};
+
+int run(const Options& o) {
+  // Names resolved first: an unknown one is refused before the dataset is read.
+  std::vector<std::string> models;
+  for (const std::string& name_or_file : o.models) models.push_back(resolveModelPath(name_or_file));
+  const sim::Dataset data = sim::readDatasetHdf5(o.data);
+  const EvaluationSimulator simulator = resolveSimulator(data, o.data, o.flags);
+  if (models.empty()) addDefaultModels(models, simulator);
+  checkData(o, data, simulator);
+  EvaluationOptions evaluation = o.evaluation;
+  evaluation.protocols = selectProtocols(data, evaluation.protocols);
+  evaluation.progress = progressLines();
+  std::vector<std::unique_ptr<TensionPredictor>> predictors;
+  std::vector<std::string> variants;
+  for (const std::string& path : models) {
+    predictors.push_back(loadPredictor(path));
+    variants.push_back(variantName(predictors.back()->kind()));
+  }
+  const std::vector<std::string> names = outputNames(variants, models);
+  OutputFolder out{o, models};
+  out.inputs.push_back(o.data);
+  if (!o.out_dir.empty()) out.check(names);
 
   std::vector<ModelEvaluation> results;
   for (std::size_t i = 0; i < models.size(); ++i) {
@@ -159,16 +190,7 @@ int run(const Options& o) {
   const std::string report = formatEvaluationReport(results, o.data, simulator.description);
   std::cout << report << std::flush;
   if (o.out_dir.empty()) return 0;
-  kt_common::writeOutputBytes(target("evaluation.md"), report);
-  kt_common::writeOutputBytes(target("summary.csv"), formatSummaryCsv(results));
-  for (const ModelEvaluation& r : results) {
-    writeRolloutCsv(target("rollout_" + r.name + ".csv"), r);
-    writeTipScatterCsv(target("fig5_" + r.name + ".csv"), r);
-  }
-  std::cerr << "kt_evaluate: wrote " << o.out_dir << "/evaluation.md, summary.csv, rollout_*.csv, fig5_*.csv\n";
-  bool drawn = true;
-  for (const ModelEvaluation& r : results) drawn = drawFigure(o, r) && drawn;
-  return drawn ? 0 : 1;
+  return out.write(results, report) ? 0 : 1;
 }
 
 }  // namespace
