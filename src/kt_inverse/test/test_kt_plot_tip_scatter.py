@@ -53,7 +53,7 @@ class KtPlotTipScatter(unittest.TestCase):
         self.assertTrue(result.stderr.startswith('kt_plot_tip_scatter: '), result.stderr)
 
     def test_draws_the_figure_as_a_png(self):
-        result = plot('--title', 'desired vs achieved tip, ffnn', self.csv, self.png)
+        result = plot('--title', 'desired vs achieved tip, ffnn ($\\frac$)', self.csv, self.png)  # no mathtext
         self.assertEqual(result.returncode, 0, result.stderr)
         self.assertEqual(png_size(self.png), (900, 760))
         self.assertGreater(os.path.getsize(self.png), 10000)  # drawn, not an empty canvas
@@ -75,6 +75,8 @@ class KtPlotTipScatter(unittest.TestCase):
             'short.csv': (HEADER + '0.5,0.1,-0.1\n', 'short.csv line 2: 3 fields, expected 7'),
             'word.csv': (HEADER + ROWS + '0.5,0.1,x,0.5,0.1,0.1,0\n', 'word.csv line 5: not a number'),
             'nan.csv': (HEADER + '0.5,0.1,nan,0.5,0.1,0.1,0\n', 'nan.csv line 2: a value is not finite'),
+            'far.csv': (HEADER + ROWS + '1e308,0.1,0.1,0.5,0.1,0.1,0\n', 'far.csv line 5: a value beyond 1e+06 m'),
+            'long.csv': (HEADER + 'x' * 200000 + '\n', 'long.csv: malformed CSV: field larger than field limit'),
             'binary.csv': (None, 'binary.csv: malformed CSV'),
         }
         with open(os.path.join(self.tmp, 'binary.csv'), 'wb') as f:
@@ -105,6 +107,11 @@ class KtPlotTipScatter(unittest.TestCase):
         self.assertRefused(plot('--force', self.csv, self.csv), 'is the input')
         with open(self.csv) as f:
             self.assertEqual(f.read(), HEADER + ROWS)
+
+    def test_a_folder_that_does_not_exist_is_a_failed_write(self):
+        missing = os.path.join(self.tmp, 'missing', 'fig5.png')
+        result = plot(self.csv, missing)
+        self.assertRefused(result, 'cannot write %s: No such file or directory' % missing, status=1)
 
     def test_bad_arguments(self):
         self.assertEqual(plot().returncode, 2)
