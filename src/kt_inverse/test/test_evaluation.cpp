@@ -754,6 +754,30 @@ TEST(KtEvaluateBinary, WithoutMatplotlibWritesTheReportAndTheFiguresPointsAndSay
   kt_common::runProcess("rm -rf '" + kDir + "'", "");
 }
 
+// Installed, kt_evaluate runs the figure script beside it (lib/kt_inverse/ holds both), not the source tree's; a
+// script that fails is said with its status.
+TEST(KtEvaluateBinary, RunsTheFigureScriptBesideItselfAsInAnInstallSpace) {
+  const std::string bin = kDir + "/installed", out = kDir + "/installed_eval", f = kDir + "/f.ktw";
+  kt_common::runProcess("mkdir -p '" + bin + "' && cp '" + std::string(KT_EVALUATE_BINARY) + "' '" + bin +
+                            "/kt_evaluate' && printf '#!/bin/sh\\necho \"$@\" > \"$0.args\"\\nexit 3\\n' > '" + bin +
+                            "/kt_plot_tip_scatter' && chmod +x '" + bin + "/kt_plot_tip_scatter'",
+                        "");
+  kt_cosserat_sim::cli::writeDatasetHdf5({kDir + "/d.h5", true, {}, false}, smallDataset(), {});
+  writeWeights(f, smallWeights(ModelKind::kFfnn));
+  const auto run = kt_common::runProcess(
+      "'" + bin + "/kt_evaluate' --data '" + kDir + "/d.h5' --model '" + f + "' --no-refine --out-dir '" + out + "'",
+      "");
+  EXPECT_EQ(1, run.status) << run.err;
+  EXPECT_NE(std::string::npos,
+            run.err.find(out + "/fig5_ffnn.png not drawn: " + bin + "/kt_plot_tip_scatter exited with status 3"))
+      << run.err;
+  EXPECT_EQ("--title desired vs achieved tip, ffnn (1 test episode(s), iid) " + out + "/fig5_ffnn.csv " + out +
+                "/fig5_ffnn.png\n",
+            kt_common::readWholeFile(bin + "/kt_plot_tip_scatter.args"));
+  EXPECT_EQ(run.out, kt_common::readWholeFile(out + "/evaluation.md"));
+  kt_common::runProcess("rm -rf '" + kDir + "'", "");
+}
+
 // A mixture made with tendon friction, evaluated per protocol on its own limb, two KT-streams from two
 // files in one run; refusals of an unknown and of an absent protocol.
 TEST(KtEvaluateBinary, EvaluatesEachProtocolOnTheDatasetsFrictionAndTellsTwoModelsOfOneVariantApart) {
