@@ -3,7 +3,7 @@
 #
 # Configures the workspace a second time, in build-asan/ (devel space build-asan/devel, -DKT_SANITIZE=ON: every
 # translation unit with AddressSanitizer + UndefinedBehaviorSanitizer at -O1, -fno-sanitize-recover=all), builds only
-# the gtests of the ROS-free libraries (the Cosserat model, the command-line tools, the inverse runtime, the plots,
+# the gtests of the ROS-free libraries (the Cosserat model, the command-line tools, the inverse runtime, the PNG image,
 # the waypoint and tendon-sequence parsers; not the libtorch trainer, not the ROS nodes) and the fuzz drivers of
 # test/fuzz/, and runs them with ctest. Any sanitizer finding (leaks included) fails its test. The results are JUnit
 # XML under build-asan/test_results/ and build-asan/ctest-junit.xml, which tools/test.sh counts with the others.
@@ -22,7 +22,7 @@ fi
 
 # test_kt_inverse_no_allocation is left out: it replaces malloc, which ASan's allocator must own.
 gtests=(test_cosserat_model test_output_file test_forward_cli test_dataset test_kt_inverse_weights test_kt_inverse_runtime
-  test_kt_inverse_plot test_kt_inverse_refiner test_kt_inverse_closed_loop test_kt_ik test_kt_evaluate test_tendon_sequence
+  test_png_image test_kt_inverse_refiner test_kt_inverse_closed_loop test_kt_ik test_kt_evaluate test_tendon_sequence
   test_waypoints test_kt_weights_info test_limb_file test_limb_state_assembler)
 regex="^(fuzz_.*|_ctest_.*_gtest_($(IFS='|'; echo "${gtests[*]}")))\$"
 

@@ -7,7 +7,6 @@ kt_package_defaults()  # kt_common's CMake helpers
 # What this package links of the packages below it, all exported by their catkin_package().
 kt_import_package_libraries(kt_common kt_common)
 kt_import_package_libraries(kt_cosserat_sim kt_cosserat_model kt_limb_file kt_bag_input)
-kt_import_package_libraries(kt_inverse kt_inverse_plot)
 
 catkin_package(CATKIN_DEPENDS roscpp kt_msgs visualization_msgs std_srvs)
 
@@ -54,7 +53,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED osmesa)  # libosmesa6-dev; libOSMesa carries the GL entry points: no -lGL
 add_library(kt_marker_render STATIC src/render/offscreen_renderer.cpp src/render/shape_meshes.cpp)
 target_include_directories(kt_marker_render PUBLIC src/render ${OSMESA_INCLUDE_DIRS})
-target_link_libraries(kt_marker_render PUBLIC kt_inverse::kt_inverse_plot ${OSMESA_LIBRARIES})
+find_package(Eigen3 REQUIRED)  # the camera maths
+target_link_libraries(kt_marker_render PUBLIC kt_common::kt_common Eigen3::Eigen ${OSMESA_LIBRARIES})  # kt_common: the image, PNG
 
 add_library(kt_marker_conversion STATIC src/render/marker_conversion.cpp)
 target_include_directories(kt_marker_conversion PUBLIC src/render ${catkin_INCLUDE_DIRS})

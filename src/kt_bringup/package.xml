@@ -20,6 +20,8 @@
   <depend>visualization_msgs</depend>
   <depend>std_srvs</depend>
   <depend>kt_common</depend>
+  <!-- the renderer's camera maths -->
+  <build_depend>eigen</build_depend>
   <depend>kt_inverse</depend>
   <depend>libosmesa6-dev</depend>
   <exec_depend>rviz</exec_depend>

@@ -15,7 +15,7 @@ generate_dynamic_reconfigure_options(cfg/InverseNode.cfg)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES kt_inverse_runtime kt_inverse_refiner kt_inverse_plot
+  LIBRARIES kt_inverse_runtime kt_inverse_refiner
   CATKIN_DEPENDS kt_common kt_cosserat_sim roscpp kt_msgs geometry_msgs nav_msgs visualization_msgs diagnostic_msgs std_srvs tf2_ros
                  tf2_geometry_msgs actionlib
   DEPENDS EIGEN3
@@ -55,14 +55,6 @@ target_link_libraries(kt_inverse_refiner PUBLIC kt_cosserat_sim::kt_cosserat_mod
 # (include/kt_inverse/default_model.hpp; kt_ik, kt_evaluate, kt_inverse_node). No ROS.
 add_library(kt_inverse_default_model STATIC src/default_model.cpp)
 target_link_libraries(kt_inverse_default_model PUBLIC kt_inverse_runtime kt_cosserat_sim::kt_limb_file)
-
-# ---- plotting (libpng only) ----
-# kt_inverse_plot: PNG figures of the tools (kt_train's loss history, kt_evaluate's tip scatter) with an embedded
-# bitmap font; no ROS, no libtorch.
-find_package(PNG REQUIRED)
-add_library(kt_inverse_plot SHARED src/plot.cpp src/plot_font.cpp src/plot_chart.cpp src/plot_figures.cpp)
-target_include_directories(kt_inverse_plot PUBLIC include ${EIGEN3_INCLUDE_DIRS})
-target_link_libraries(kt_inverse_plot PUBLIC PNG::PNG PRIVATE kt_common::kt_common)  # writePng: the tools' file writer
 
 # ---- trainer (libtorch) ----
 # kt_train (trainer/): trains the GPT (window / stream) and the FFNN with Debian's libtorch on a kt_dataset HDF5 file
@@ -321,11 +313,9 @@ if(CATKIN_ENABLE_TESTING)
   kt_add_gtest(test_kt_inverse_runtime test/test_gpt_runtime.cpp LIBRARIES kt_inverse_runtime)
   # No heap allocation in step()/predict(): its own executable, it replaces malloc with a counting wrapper.
   kt_add_gtest(test_kt_inverse_no_allocation test/test_no_allocation.cpp LIBRARIES kt_inverse_runtime)
-  # PNG round trip, chart geometry (where a data point lands), log/NaN/empty data, colour bar, font, viridis.
-  kt_add_gtest(test_kt_inverse_plot test/test_plot.cpp LIBRARIES kt_inverse_plot)
 endif()
 
-install(TARGETS kt_inverse_runtime kt_inverse_refiner kt_inverse_plot
+install(TARGETS kt_inverse_runtime kt_inverse_refiner
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})

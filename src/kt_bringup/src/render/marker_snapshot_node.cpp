@@ -104,7 +104,7 @@ class SnapshotNode {
     try {
       const std::filesystem::path parent = std::filesystem::path(output_).parent_path();
       if (!parent.empty()) std::filesystem::create_directories(parent);
-      kt_inverse::plot::writePng(renderer_.render(store_.scene(), camera_), output_);
+      kt_common::writePng(renderer_.render(store_.scene(), camera_), output_);
       fresh_ = false;
       message = output_;
       ROS_DEBUG("marker_snapshot_node: wrote %s (%zu markers)", output_.c_str(), store_.size());

@@ -4,7 +4,7 @@
 
 #include "marker_scene.hpp"
 
-#include <kt_inverse/plot.hpp>
+#include <kt_common/png_image.hpp>
 
 #include <Eigen/Core>
 
@@ -32,12 +32,12 @@ void validate(const Camera& camera);
 Eigen::Matrix4d viewMatrix(const Camera& camera);
 // Camera frame to clip coordinates, as gluPerspective.
 Eigen::Matrix4d projectionMatrix(const Camera& camera);
-// Where `p` appears: pixel coordinates as in kt_inverse::plot::Image (x right, y down, pixel centres at integers);
+// Where `p` appears: pixel coordinates as in kt_common::Image (x right, y down, pixel centres at integers);
 // nullopt when p is not between the near and far planes.
 std::optional<Eigen::Vector2d> project(const Camera& camera, const Eigen::Vector3d& p);
 
 struct RenderOptions {
-  kt_inverse::plot::Rgb background{244, 244, 240};
+  kt_common::Rgb background{244, 244, 240};
   int supersample = 2;   // draws N times larger and averages N x N pixels: smooth edges (OSMesa has no multisampling)
   double ambient = 0.5;  // light that reaches every surface
   double diffuse = 0.6;  // a light near the eye: surfaces facing the camera are brightest
@@ -54,7 +54,7 @@ class OffscreenRenderer {
 
   // Opaque primitives first, then translucent ones (only their nearest surface, blended over what lies behind).
   // Throws std::invalid_argument for a bad camera, std::runtime_error when the image is too large for OSMesa.
-  kt_inverse::plot::Image render(const Scene& scene, const Camera& camera);
+  kt_common::Image render(const Scene& scene, const Camera& camera);
   // Primitives of the last render skipped for non-finite coordinates or a singular sphere.
   std::size_t skipped() const { return skipped_; }
 

@@ -229,16 +229,16 @@ TEST(MarkerStore, GoalAndTipTrailAreDrawnWhereTheyProject) {
   store.apply(trail);
   OffscreenRenderer renderer;
   const Camera camera;
-  const kt_inverse::plot::Image image = renderer.render(store.scene(), camera);
+  const kt_common::Image image = renderer.render(store.scene(), camera);
   if (const char* dir = std::getenv("KT_RENDER_PNG_DIR")) {
-    kt_inverse::plot::writePng(image, std::string(dir) + "/goal_and_trail.png");
+    kt_common::writePng(image, std::string(dir) + "/goal_and_trail.png");
   }
   auto at = [&](const geometry_msgs::Point& p) {
     const auto px = project(camera, Eigen::Vector3d(p.x, p.y, p.z));
     EXPECT_TRUE(px);
     return image.pixel(static_cast<int>(std::lround(px->x())), static_cast<int>(std::lround(px->y())));
   };
-  const kt_inverse::plot::Rgb centre = at(goal.pose.position);
+  const kt_common::Rgb centre = at(goal.pose.position);
   EXPECT_GT(centre.b, centre.r + 60) << "the goal is blue";
   EXPECT_GT(centre.b, 200) << "and lit where it faces the camera";
   for (std::size_t i = 0; i < trail.points.size(); ++i) {
@@ -246,7 +246,7 @@ TEST(MarkerStore, GoalAndTipTrailAreDrawnWhereTheyProject) {
                                                                       0.5 * (trail.points[i].y + trail.points[i + 1].y),
                                                                       0.5 * (trail.points[i].z + trail.points[i + 1].z))
                                                                  : trail.points[i];
-    const kt_inverse::plot::Rgb c = at(mid);
+    const kt_common::Rgb c = at(mid);
     EXPECT_GT(c.r, c.g + 60) << "the trail is purple at point " << i;
   }
 }

@@ -16,8 +16,8 @@
 #include <optional>
 
 using namespace kt_bringup::render;
-using kt_inverse::plot::Image;
-using kt_inverse::plot::Rgb;
+using kt_common::Image;
+using kt_common::Rgb;
 
 namespace {
 
@@ -61,7 +61,7 @@ Image takeSnapshot(const std::string& keep_as) {
   const std::filesystem::path copy = png.parent_path() / keep_as;
   std::filesystem::copy_file(png, copy, std::filesystem::copy_options::overwrite_existing);
   std::cout << "snapshot: " << copy.string() << std::endl;
-  return kt_inverse::plot::readPng(copy.string());
+  return kt_common::readPng(copy.string());
 }
 
 bool isBackground(Rgb c) {

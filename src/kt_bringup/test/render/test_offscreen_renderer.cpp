@@ -13,8 +13,8 @@
 #include <limits>
 
 using namespace kt_bringup::render;
-using kt_inverse::plot::Image;
-using kt_inverse::plot::Rgb;
+using kt_common::Image;
+using kt_common::Rgb;
 namespace ks = kt_cosserat_sim;
 
 namespace {
@@ -67,8 +67,7 @@ Rgb at(const Image& image, const Eigen::Vector2d& px) {
 }
 
 void maybeWrite(const Image& image, const std::string& name) {
-  if (const char* dir = std::getenv("KT_RENDER_PNG_DIR"))
-    kt_inverse::plot::writePng(image, std::string(dir) + "/" + name);
+  if (const char* dir = std::getenv("KT_RENDER_PNG_DIR")) kt_common::writePng(image, std::string(dir) + "/" + name);
 }
 
 // Backbone nodes, skipping those next to the base (hidden in the picture by nothing, but the base cap is flat).

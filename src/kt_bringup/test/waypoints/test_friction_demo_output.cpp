@@ -17,8 +17,8 @@
 
 using kt_bringup::render::Camera;
 using kt_bringup::render::RenderOptions;
-using kt_inverse::plot::Image;
-using kt_inverse::plot::Rgb;
+using kt_common::Image;
+using kt_common::Rgb;
 
 namespace {
 
@@ -106,7 +106,7 @@ TEST(FrictionDemo, ReportHasEveryGoalItsSummaryAndReachesTheGoals) {
 }
 
 TEST(FrictionDemo, PictureShowsTheLimbTheTipTrailAndTheGoals) {
-  const Image image = kt_inverse::plot::readPng(png_path);
+  const Image image = kt_common::readPng(png_path);
   const Camera camera;  // marker_snapshot_node's defaults, which the demo keeps
   ASSERT_EQ(image.width(), camera.width);
   ASSERT_EQ(image.height(), camera.height);
