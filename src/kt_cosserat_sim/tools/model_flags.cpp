@@ -55,16 +55,21 @@ void addModelFlags(kt_common::cli::ArgParser& parser, ModelFlags& flags) {
       *number.target = *value;
     });
   }
-  parser.option("--limb", [&flags](const std::string& path) {
-    if (path.empty()) throw UsageError("--limb needs a limb file");
-    if (!flags.limb_path.empty()) throw UsageError("--limb given twice ('" + flags.limb_path + "' and '" + path + "')");
-    try {
-      flags.limb = readLimbFile(path);
-    } catch (const LimbFileError& e) {
-      throw UsageError(e.what());
-    }
-    flags.limb_path = path;
-  });
+  const std::string no_limb = "--limb needs a limb file";
+  parser.option(
+      "--limb",
+      [&flags, no_limb](const std::string& path) {
+        if (path.empty()) throw UsageError(no_limb);
+        if (!flags.limb_path.empty())
+          throw UsageError("--limb given twice ('" + flags.limb_path + "' and '" + path + "')");
+        try {
+          flags.limb = readLimbFile(path);
+        } catch (const LimbFileError& e) {
+          throw UsageError(e.what());
+        }
+        flags.limb_path = path;
+      },
+      no_limb);
   parser.option("--nodes", [&flags](const std::string& text) {
     const auto value = kt_common::parseInt(text);
     if (!value || *value < 2 || *value > kMaxSolverNodes)

@@ -13,10 +13,7 @@ int main(int argc, char** argv) {
     std::cout << cli::ikUsage(program);
     return 0;
   }
-  if (!args.error.empty()) {
-    std::cerr << program << ": " << args.error << "\nTry '" << program << " --help'.\n";
-    return 1;
-  }
+  if (!args.error.empty()) return kt_common::cli::usageError(std::cerr, program, args.error);
   if (auto warning = args.options.model.accuracyWarning()) std::cerr << program << ": warning: " << *warning << '\n';
   try {
     std::string note;
