@@ -4,23 +4,19 @@
 - The README lists exactly the Debian packages that tools/setup.sh installs (tools/debian-packages.txt).
 - .ci/run runs README command (2), tools/test.sh.
 - tools/count_test_results.py counts right: run for real on a small ctest project whose tests pass, fail, crash,
-  leave no result or run nothing, through catkin's own run_tests.py, as tools/test.sh runs them.
+  leave no result or run nothing, through catkin's own run_tests.py, as tools/test.sh runs them, and on another
+  JUnit file (the isolated build's).
 """
 
 import os
 import re
 import shutil
 import subprocess
-import sys
 import tempfile
 import unittest
 import xml.etree.ElementTree as ET
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(REPO, 'tools'))
-
-import count_test_results  # noqa: E402
-
 RUN_TESTS_PY = '/usr/share/catkin/cmake/test/run_tests.py'
 
 GTEST_PASSED = """<?xml version="1.0" encoding="UTF-8"?>
@@ -71,6 +67,15 @@ ROSUNIT_STATE = """<?xml version="1.0" encoding="utf-8"?>
     <failure type="AssertionError">0.5 != 0.6 : tip x</failure>
   </testcase>
   <testcase classname="__main__.LimbState" name="test_converged" time="0.0" />
+</testsuite>
+"""
+
+# A JUnit file of another run (tools/isolated_build.sh's): its testcases count one by one.
+ISOLATED_STEPS = """<?xml version="1.0" encoding="UTF-8"?>
+<testsuite name="isolated_install" tests="3" failures="1" errors="0">
+  <testcase classname="isolated_install" name="libraries" />
+  <testcase classname="isolated_install" name="kt_ik"><failure message="kt_ik did not run" /></testcase>
+  <testcase classname="isolated_install" name="kt_forward" />
 </testsuite>
 """
 
@@ -173,7 +178,12 @@ class IsolatedBuild(unittest.TestCase):
 
 
 class Counting(unittest.TestCase):
-    """Builds a ctest project by hand (a CTestTestfile.cmake), runs it with ctest as tools/test.sh does, counts."""
+    """Builds a ctest project by hand (a CTestTestfile.cmake), runs it with ctest as tools/test.sh does, counts.
+
+    One count per ctest test (ctest's JUnit file), each testcase of another JUnit file, one failure per result file
+    that ran no testcase."""
+
+    COUNTER = ['/usr/bin/python3', os.path.join(REPO, 'tools', 'count_test_results.py')]
 
     def setUp(self):
         self.dir = tempfile.mkdtemp(prefix='kt_count_')
@@ -186,6 +196,7 @@ class Counting(unittest.TestCase):
 
     def fixture(self, name, text):
         path = os.path.join(self.dir, name)
+        os.makedirs(os.path.dirname(path), exist_ok=True)
         with open(path, 'w') as f:
             f.write(text)
         return path
@@ -199,22 +210,28 @@ class Counting(unittest.TestCase):
     def add_plain_test(self, name, command):
         self.tests.append('add_test(%s %s)' % (name, command))
 
-    def run_counter(self):
-        self.fixture('CTestTestfile.cmake', '\n'.join(self.tests) + '\n')
-        junit = os.path.join(self.dir, 'ctest-junit.xml')
-        subprocess.run(['ctest', '--output-junit', junit], cwd=self.dir, stdout=subprocess.DEVNULL,
-                       stderr=subprocess.DEVNULL)
-        done = subprocess.run(['/usr/bin/python3', os.path.join(REPO, 'tools', 'count_test_results.py'), self.dir,
-                               '--ctest-junit', junit], stdout=subprocess.PIPE, universal_newlines=True)
-        lines = done.stdout.strip().splitlines()
-        return done.returncode, lines[-1], done.stdout
+    def run_ctest(self, directory, tests, *ctest_args):
+        with open(os.path.join(directory, 'CTestTestfile.cmake'), 'w') as f:
+            f.write('\n'.join(tests) + '\n')
+        junit = os.path.join(directory, 'ctest-junit.xml')
+        subprocess.run(['ctest', '--output-junit', junit] + list(ctest_args), cwd=directory,
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        return junit
+
+    def count(self, *args):
+        done = subprocess.run(self.COUNTER + list(args), stdout=subprocess.PIPE, universal_newlines=True)
+        return done.returncode, done.stdout.strip().splitlines()[-1], done.stdout
+
+    def run_counter(self, *extra_junit):
+        junit = self.run_ctest(self.dir, self.tests)
+        return self.count('--results', os.path.join(self.dir, 'test_results'), junit, *extra_junit)
 
     def test_all_passing(self):
         ok = self.fixture('ok.xml', GTEST_PASSED)
         self.add_catkin_test('ok', 'cp %s {xml}' % ok)
         self.add_plain_test('plain_ok', '/bin/true')
         rc, last, out = self.run_counter()
-        self.assertEqual('3 passed, 0 failed', last, out)  # 2 gtest cases (one disabled) + 1 plain test
+        self.assertEqual('2 passed, 0 failed', last, out)
         self.assertEqual(0, rc, out)
 
     def test_failures_of_every_kind(self):
@@ -223,21 +240,27 @@ class Counting(unittest.TestCase):
         error = self.fixture('error.xml', ROSTEST_ERROR)
         empty = self.fixture('empty.xml', EMPTY_SUITE)
         garbage = self.fixture('garbage.xml', '<testsuites tests="1"')
-        self.add_catkin_test('ok', 'cp %s {xml}' % ok)  # 2 passed
-        self.add_catkin_test('failed', 'cp %s {xml}; false' % failed)  # 1 passed, 1 failed
-        self.add_catkin_test('error', 'cp %s {xml}' % error)  # 1 passed, 1 failed
-        self.add_catkin_test('crash_after_xml', 'cp %s {xml}; kill -SEGV $$' % ok)  # 2 passed, 1 failed
-        self.add_catkin_test('no_xml', 'true')  # 1 failed (catkin writes MISSING-<name>.xml instead)
-        self.add_catkin_test('nothing_ran', 'cp %s {xml}' % empty)  # 1 failed
-        self.add_catkin_test('garbage', 'cp %s {xml}' % garbage)  # 1 failed
-        self.add_plain_test('plain_fail', '/bin/false')  # 1 failed
+        self.add_catkin_test('ok', 'cp %s {xml}' % ok)  # passed
+        self.add_catkin_test('failed', 'cp %s {xml}; false' % failed)  # failed
+        self.add_catkin_test('failed_rc0', 'cp %s {xml}' % failed)  # failed: run_tests.py reads the XML
+        self.add_catkin_test('error', 'cp %s {xml}' % error)  # failed
+        self.add_catkin_test('crash_after_xml', 'cp %s {xml}; kill -SEGV $$' % ok)  # failed
+        self.add_catkin_test('no_xml', 'true')  # failed (catkin writes MISSING-<name>.xml instead)
+        self.add_catkin_test('nothing_ran', 'cp %s {xml}' % empty)  # its ctest test passed; its file: 1 failed
+        self.add_catkin_test('garbage', 'cp %s {xml}' % garbage)  # failed
+        self.add_plain_test('plain_fail', '/bin/false')  # failed
+        self.add_plain_test('not_built', '/nonexistent/test_binary')  # failed (ctest: not run)
         rc, last, out = self.run_counter()
-        self.assertEqual('6 passed, 7 failed', last, out)
+        self.assertEqual('2 passed, 9 failed', last, out)
         self.assertNotEqual(0, rc)
-        self.assertIn('Arc.Tip', out)
-        self.assertIn('node died', out)
+        for name in ('_ctest_pkg_gtest_failed', '_ctest_pkg_gtest_crash_after_xml', '_ctest_pkg_gtest_no_xml',
+                     '_ctest_pkg_gtest_garbage', 'plain_fail', 'not_built'):
+            self.assertRegex(out, r'failed: %s\n' % name)
+        self.assertIn('with failures: pkg/gtest-failed.xml', out)
+        self.assertIn('with failures: pkg/MISSING-gtest-no_xml.xml', out)
+        self.assertIn('failed: pkg/gtest-nothing_ran.xml ran no testcase', out)
 
-    def test_rostest_counts_the_testcases_of_its_test_nodes(self):
+    def test_rostest_failures_are_listed_by_their_result_files(self):
         summary = self.fixture('summary.xml', ROSTEST_SUMMARY)
         state = self.fixture('state.xml', ROSUNIT_STATE)
         rate = self.fixture('rate.xml', GTEST_PASSED)  # a C++ test node (add_rostest_gtest) writes gtest XML
@@ -245,57 +268,62 @@ class Counting(unittest.TestCase):
             summary, state, os.path.join(self.results, 'rosunit-limb_state.xml'),
             rate, os.path.join(self.results, 'rosunit-limb_rate.xml')))
         rc, last, out = self.run_counter()
-        # limb_state: 1 passed, 1 failed; limb_rate: 2 passed (1 disabled); limb_crashed: no results, 1 failed.
-        self.assertEqual('3 passed, 2 failed', last, out)
+        self.assertEqual('0 passed, 1 failed', last, out)
         self.assertNotEqual(0, rc)
-        self.assertIn('tip x', out)
-        self.assertIn('did not generate test results', out)
+        self.assertIn('with failures: pkg/rosunit-limb_state.xml', out)
+        self.assertIn('with failures: pkg/gtest-limb.xml', out)
+        self.assertNotIn('rosunit-limb_rate.xml', out)
 
-    def test_a_registered_test_without_result_is_a_failure(self):
-        # The XML is missing altogether (here: ctest never ran the test, as when ctest itself is interrupted).
-        tests = [('_ctest_pkg_gtest_gone', os.path.join(self.results, 'gtest-gone.xml'))]
-        total, lines = count_test_results.count(tests, {})
-        self.assertEqual((0, 1), (total.passed, total.failed))
-        self.assertIn('no result file', '\n'.join(lines))
+    def test_another_junit_file_counts_each_testcase(self):
+        # tools/isolated_build.sh's file, as tools/test.sh passes it.
+        self.add_plain_test('plain_ok', '/bin/true')
+        isolated = self.fixture(os.path.join('test_results', 'kt_soft_limb', 'isolated_install.xml'), ISOLATED_STEPS)
+        rc, last, out = self.run_counter(isolated)
+        self.assertEqual('3 passed, 1 failed', last, out)
+        self.assertRegex(out, r'failed: kt_ik\n')
+        self.assertNotEqual(0, rc)
+        with open(os.path.join(REPO, 'tools', 'test.sh')) as f:
+            self.assertIn('junit_files+=("$results/kt_soft_limb/isolated_install.xml")', f.read())
 
-    def test_stale_results_do_not_count(self):
-        # An XML lying in test_results that no registered test names is ignored.
+    def test_a_run_without_its_junit_file_is_a_failure(self):
+        # ctest interrupted, or a build that failed before ctest: no file to count.
+        rc, last, out = self.count(os.path.join(self.dir, 'missing.xml'))
+        self.assertEqual('0 passed, 1 failed', last, out)
+        self.assertIn('missing.xml: no results', out)
+        self.assertNotEqual(0, rc)
+
+    def test_results_that_no_test_wrote_do_not_count(self):
+        # An XML lying in test_results with failures counts for nothing: tools/test.sh clears the folder first.
         self.fixture(os.path.join('test_results', 'pkg', 'gtest-stale.xml'), GTEST_FAILED)
         self.add_plain_test('plain_ok', '/bin/true')
         rc, last, out = self.run_counter()
         self.assertEqual('1 passed, 0 failed', last, out)
         self.assertEqual(0, rc)
 
-    def test_also_counts_what_ctest_ran_in_a_second_build(self):
+    def test_counts_what_ctest_ran_in_a_second_build(self):
         # tools/sanitize.sh's build-asan/: registered are more tests than its ctest -R runs; only those count.
         other = os.path.join(self.dir, 'other')
         os.makedirs(os.path.join(other, 'test_results', 'pkg'))
         failed = self.fixture('failed.xml', GTEST_FAILED)
         xml = os.path.join(other, 'test_results', 'pkg', 'gtest-selected.xml')
-        with open(os.path.join(other, 'CTestTestfile.cmake'), 'w') as f:
-            f.write('add_test(_ctest_pkg_gtest_selected "/usr/bin/python3" "%s" "%s" "--return-code" "cp %s %s")\n'
-                    'add_test(fuzz_ok /bin/true)\nadd_test(not_selected /bin/false)\n'
-                    % (RUN_TESTS_PY, xml, failed, xml))
-        other_junit = os.path.join(other, 'ctest-junit.xml')
-        subprocess.run(['ctest', '-R', '^(_ctest|fuzz)', '--output-junit', other_junit], cwd=other,
-                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        other_junit = self.run_ctest(other, [
+            'add_test(_ctest_pkg_gtest_selected "/usr/bin/python3" "%s" "%s" "--return-code" "cp %s %s")'
+            % (RUN_TESTS_PY, xml, failed, xml), 'add_test(fuzz_ok /bin/true)', 'add_test(not_selected /bin/false)'],
+            '-R', '^(_ctest|fuzz)')
         self.add_plain_test('plain_ok', '/bin/true')
-        self.fixture('CTestTestfile.cmake', '\n'.join(self.tests) + '\n')
-        junit = os.path.join(self.dir, 'ctest-junit.xml')
-        subprocess.run(['ctest', '--output-junit', junit], cwd=self.dir, stdout=subprocess.DEVNULL,
-                       stderr=subprocess.DEVNULL)
-        counter = ['/usr/bin/python3', os.path.join(REPO, 'tools', 'count_test_results.py'), self.dir,
-                   '--ctest-junit', junit, '--also', other]
-        done = subprocess.run(counter + [other_junit], stdout=subprocess.PIPE, universal_newlines=True)
-        # plain_ok 1 passed; selected: 1 passed, 1 failed; fuzz_ok 1 passed; not_selected not counted.
-        self.assertEqual('3 passed, 1 failed', done.stdout.strip().splitlines()[-1], done.stdout)
-        self.assertNotIn('not_selected', done.stdout)
-        self.assertNotEqual(0, done.returncode)
+        junit = self.run_ctest(self.dir, self.tests)
+        rc, last, out = self.count('--results', os.path.join(other, 'test_results'), junit, other_junit)
+        # plain_ok and fuzz_ok passed; selected failed; not_selected not counted.
+        self.assertEqual('2 passed, 1 failed', last, out)
+        self.assertNotIn('not_selected', out)
+        self.assertIn('with failures: pkg/gtest-selected.xml', out)
+        self.assertNotEqual(0, rc)
         # Without its JUnit file (the build failed before ctest), the second build is one failure.
-        done = subprocess.run(counter + [os.path.join(other, 'missing.xml')], stdout=subprocess.PIPE,
-                              universal_newlines=True)
-        self.assertEqual('1 passed, 1 failed', done.stdout.strip().splitlines()[-1], done.stdout)
-        self.assertIn('no ctest results', done.stdout)
+        rc, last, out = self.count(junit, os.path.join(other, 'missing.xml'))
+        self.assertEqual('1 passed, 1 failed', last, out)
+        self.assertNotEqual(0, rc)
+        with open(os.path.join(REPO, 'tools', 'test.sh')) as f:
+            self.assertIn('junit_files+=("$repo/build-asan/ctest-junit.xml")', f.read())
 
     def test_no_test_at_all_fails(self):
         rc, last, out = self.run_counter()

@@ -49,5 +49,5 @@ ctest --test-dir "$build" -R "$regex" --output-on-failure --timeout "${KT_TEST_T
 echo "sanitize.sh: configure + build $((built - start)) s, tests and fuzz runs $((SECONDS - built)) s"
 
 if [ "$count" = 1 ]; then
-  /usr/bin/python3 "$repo/tools/count_test_results.py" "$build" --ctest-junit "$build/ctest-junit.xml" --only "$regex"
+  /usr/bin/python3 "$repo/tools/count_test_results.py" --results "$build/test_results" "$build/ctest-junit.xml"
 fi

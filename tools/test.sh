@@ -3,8 +3,9 @@
 #
 # Installs what is missing (tools/setup.sh), builds (tools/build.sh) including the test targets, runs every test
 # registered with ctest -- catkin gtests, rostests, Python unittests and plain add_test()s -- and counts the results
-# itself from the JUnit XML files (tools/count_test_results.py): a registered test that left no result counts as a
-# failure. Ends with the line `N passed, N failed`; exits non-zero on any failure.
+# from ctest's JUnit file, one per ctest test (tools/count_test_results.py; a catkin test that left no result fails its
+# ctest test), with catkin's reader listing the result files that failed. Ends with the line `N passed, N failed`;
+# exits non-zero on any failure.
 #
 # Environment: KT_TEST_JOBS (default 1) tests run at once; KT_TEST_TIMEOUT (default 900) seconds per test;
 # KT_TEST_REGEX, when set, runs only the ctest tests whose name matches (ctest -R); KT_SANITIZE=0 skips the sanitizer
@@ -42,17 +43,18 @@ fi
 # ctest's verdict is only one input of the count below, which decides the exit status.
 ctest "${ctest_args[@]}" || true
 
+# What ctest ran (its -R selection only), and each testcase of the other runs' JUnit files.
+junit_files=("$build/ctest-junit.xml")
+count_args=(--results "$results")
 if [ -z "${KT_TEST_REGEX:-}" ] && [ "${KT_ISOLATED:-1}" != 0 ]; then
   # Its failures are the testcases' of its JUnit file, not its exit status.
   bash "$repo/tools/isolated_build.sh" --run --junit "$results/kt_soft_limb/isolated_install.xml" || true
+  junit_files+=("$results/kt_soft_limb/isolated_install.xml")
 fi
-
-count_args=("$build" --ctest-junit "$build/ctest-junit.xml")
-if [ -n "${KT_TEST_REGEX:-}" ]; then
-  count_args+=(--only "$KT_TEST_REGEX")
-elif [ "${KT_SANITIZE:-1}" != 0 ]; then
+if [ -z "${KT_TEST_REGEX:-}" ] && [ "${KT_SANITIZE:-1}" != 0 ]; then
   # Its failures (a build that fails included: no results) are counted here, not by its exit status.
   bash "$repo/tools/sanitize.sh" --no-count || true
-  count_args+=(--also "$repo/build-asan" "$repo/build-asan/ctest-junit.xml")
+  junit_files+=("$repo/build-asan/ctest-junit.xml")
+  count_args+=(--results "$repo/build-asan/test_results")
 fi
-/usr/bin/python3 "$repo/tools/count_test_results.py" "${count_args[@]}"
+/usr/bin/python3 "$repo/tools/count_test_results.py" "${count_args[@]}" "${junit_files[@]}"
