@@ -1,13 +1,15 @@
 #include "tendon_sequence.hpp"
 
-#include <cerrno>
+#include "kt_common/csv_reader.hpp"
+#include "kt_common/numbers.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
-#include <limits>
+#include <optional>
 #include <sstream>
 
 namespace kt_bringup {
@@ -22,28 +24,20 @@ std::string trim(const std::string& s) {
   return s.substr(begin, end - begin + 1);
 }
 
-std::vector<std::string> splitCommas(const std::string& line) {
-  std::vector<std::string> fields;
-  std::string field;
-  std::istringstream in(line);
-  while (std::getline(in, field, ',')) fields.push_back(trim(field));
-  if (!line.empty() && line.back() == ',') fields.emplace_back();
-  return fields;
-}
-
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
 }
 
-// The whole field must be a number.
-bool parseNumber(const std::string& text, double& value) {
-  if (text.empty()) return false;
-  char* end = nullptr;
-  errno = 0;
-  value = std::strtod(text.c_str(), &end);
-  return end == text.c_str() + text.size() && errno != ERANGE;
+// A number of a record: any that parseDouble takes (the tip of a solve that did not converge may be nan).
+bool parseRecordNumber(const std::string& text, double& value) {
+  const std::optional<double> parsed = kt_common::parseDouble(text);
+  if (parsed) value = *parsed;
+  return parsed.has_value();
 }
+
+// A record line can be longer than a sequence line by its numbers, around a label of up to a sequence line's length.
+constexpr std::size_t kMaxRecordLineLength = 2 * kt_common::kDefaultMaxCsvLineLength;
 
 // Values that print as zero print as "0", not "-0".
 double withoutNegativeZero(double value, double resolution) { return std::abs(value) < resolution ? 0.0 : value; }
@@ -51,48 +45,45 @@ double withoutNegativeZero(double value, double resolution) { return std::abs(va
 }  // namespace
 
 std::vector<TendonStep> parseTendonSequence(std::istream& in, const std::string& source, double max_tension) {
-  std::vector<TendonStep> steps;
-  std::string raw;
-  int line_number = 0;
-  bool seen_content = false;
-  auto fail = [&](const std::string& problem) {
-    throw SequenceError(source + ":" + std::to_string(line_number) + ": " + problem);
+  kt_common::CsvFormat format;
+  format.comments = kt_common::CsvComments::kWholeLine;
+  format.is_header = [](const std::vector<std::string>& fields) {
+    return fields.size() == 5 && lower(fields[0]) == "label" && lower(fields[1]) == "t1";
   };
-  while (std::getline(in, raw)) {
-    ++line_number;
-    const std::string line = trim(raw);
-    if (line.empty() || line.front() == '#') continue;
-    const std::vector<std::string> fields = splitCommas(line);
-    if (!seen_content) {
-      seen_content = true;
-      if (fields.size() == 5 && lower(fields[0]) == "label" && lower(fields[1]) == "t1") continue;  // header
-    }
-    if (fields.size() != 5) {
-      fail("expected 5 comma-separated fields (label,T1,T2,T3,T4), got " + std::to_string(fields.size()));
-    }
-    TendonStep step;
-    step.label = fields[0];
-    step.line = line_number;
-    if (step.label.empty()) fail("empty label");
-    for (int i = 0; i < kTendonCount; ++i) {
-      double T = 0.0;
-      const std::string& text = fields[1 + i];
-      std::ostringstream problem;
-      if (!parseNumber(text, T)) {
-        problem << "T" << i + 1 << " = '" << text << "' is not a number";
-      } else if (!std::isfinite(T)) {
-        problem << "T" << i + 1 << " = " << text << " is not finite";
-      } else if (T < 0.0) {
-        problem << "T" << i + 1 << " = " << T << " N is negative; tendons can only pull";
-      } else if (T > max_tension) {
-        problem << "T" << i + 1 << " = " << T << " N is above the maximum of " << max_tension << " N";
+  kt_common::CsvReader reader(in, source, format);
+  std::vector<TendonStep> steps;
+  try {
+    while (reader.next()) {
+      const std::vector<std::string>& fields = reader.fields();
+      auto fail = [&](const std::string& problem) { throw SequenceError(reader.where() + ": " + problem); };
+      if (fields.size() != 5) {
+        fail("expected 5 comma-separated fields (label,T1,T2,T3,T4), got " + std::to_string(fields.size()));
       }
-      if (!problem.str().empty()) fail(problem.str());
-      step.tension[i] = T;
+      TendonStep step;
+      step.label = fields[0];
+      step.line = reader.line();
+      if (step.label.empty()) fail("empty label");
+      for (int i = 0; i < kTendonCount; ++i) {
+        const std::string& text = fields[1 + i];
+        const std::optional<double> T = kt_common::parseDouble(text);
+        std::ostringstream problem;
+        if (!T) {
+          problem << "T" << i + 1 << " = '" << text << "' is not a number";
+        } else if (!std::isfinite(*T)) {
+          problem << "T" << i + 1 << " = " << text << " is not finite";
+        } else if (*T < 0.0) {
+          problem << "T" << i + 1 << " = " << *T << " N is negative; tendons can only pull";
+        } else if (*T > max_tension) {
+          problem << "T" << i + 1 << " = " << *T << " N is above the maximum of " << max_tension << " N";
+        }
+        if (!problem.str().empty()) fail(problem.str());
+        step.tension[i] = *T;
+      }
+      steps.push_back(step);
     }
-    steps.push_back(step);
+  } catch (const kt_common::CsvError& e) {
+    throw SequenceError(e.what());
   }
-  if (in.bad()) throw SequenceError(source + ": read error");
   if (steps.empty()) throw SequenceError(source + ": no steps (expected lines 'label,T1,T2,T3,T4')");
   return steps;
 }
@@ -121,34 +112,35 @@ void writeTipCsv(std::ostream& out, const std::vector<TipRecord>& records) {
   }
 }
 
-kt_cosserat_sim::cli::OutputTarget tipCsvTarget(const std::string& path, const std::string& sequence_file) {
+kt_common::OutputTarget tipCsvTarget(const std::string& path, const std::string& sequence_file) {
   return {path, /*force=*/true, {sequence_file}, /*create_folders=*/true};
 }
 
-void writeTipCsvFile(const kt_cosserat_sim::cli::OutputTarget& target, const std::vector<TipRecord>& records) {
-  kt_cosserat_sim::cli::writeOutputStream(target, [&](std::ostream& out) { writeTipCsv(out, records); });
+void writeTipCsvFile(const kt_common::OutputTarget& target, const std::vector<TipRecord>& records) {
+  kt_common::writeOutputStream(target, [&](std::ostream& out) { writeTipCsv(out, records); });
 }
 
 std::vector<TipRecord> readTipCsvFile(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open");
-  std::string line;
-  if (!std::getline(in, line) || line.rfind("step,", 0) != 0) throw std::runtime_error(path + ": no header line");
+  kt_common::CsvFormat format;
+  format.comments = kt_common::CsvComments::kNone;
+  format.skip_blank_lines = false;
+  format.is_header = [](const std::vector<std::string>& fields) { return fields.size() > 1 && fields[0] == "step"; };
+  format.header_required = true;
+  format.max_line_length = kMaxRecordLineLength;
+  kt_common::CsvReader reader(in, path, format);
   std::vector<TipRecord> records;
-  int n = 1;
-  while (std::getline(in, line)) {
-    ++n;
-    const std::vector<std::string> f = splitCommas(line);
+  while (reader.next()) {
+    const std::vector<std::string>& f = reader.fields();
     TipRecord r;
-    double v = 0.0;
-    // The step must be a whole number within int: casting 1e10 or nan to int is undefined behaviour.
-    bool ok = f.size() == 10 && parseNumber(f[0], v) && v == std::floor(v) && v >= std::numeric_limits<int>::min() &&
-              v <= std::numeric_limits<int>::max();
-    r.step = ok ? static_cast<int>(v) : 0;
-    for (int i = 0; ok && i < kTendonCount; ++i) ok = parseNumber(f[1 + i], r.command.tension[i]);
-    for (int i = 0; ok && i < 3; ++i) ok = parseNumber(f[5 + i], r.tip[i]);
+    std::optional<int> step = f.size() == 10 ? kt_common::parseInt(f[0]) : std::nullopt;
+    bool ok = step.has_value();
+    r.step = ok ? *step : 0;
+    for (int i = 0; ok && i < kTendonCount; ++i) ok = parseRecordNumber(f[1 + i], r.command.tension[i]);
+    for (int i = 0; ok && i < 3; ++i) ok = parseRecordNumber(f[5 + i], r.tip[i]);
     ok = ok && (f[8] == "0" || f[8] == "1");
-    if (!ok) throw std::runtime_error(path + ":" + std::to_string(n) + ": malformed record line");
+    if (!ok) throw std::runtime_error(reader.where() + ": malformed record line");
     r.converged = f[8] == "1";
     r.command.label = f[9];
     records.push_back(r);

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "output_file.hpp"
+#include "kt_common/output_file.hpp"
 
 namespace kt_bringup {
 
@@ -30,7 +30,9 @@ class SequenceError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// Throws SequenceError on a malformed line, a non-finite, negative or above-max_tension tension, or no steps.
+// Lines "label,T1,T2,T3,T4" (N), an optional header "label,T1,..." first, '#' comment lines and blank lines skipped
+// (kt_common's CSV reader). Throws SequenceError on a malformed line or one longer than 4096 characters, a
+// non-finite, negative or above-max_tension tension, or no steps.
 std::vector<TendonStep> parseTendonSequence(std::istream& in, const std::string& source, double max_tension);
 std::vector<TendonStep> loadTendonSequence(const std::string& path, double max_tension);
 
@@ -45,10 +47,10 @@ void writeTipCsv(std::ostream& out, const std::vector<TipRecord>& records);
 // Where a record of `sequence_file` goes, under kt_cosserat_sim's file-writing rules (tools/output_file.hpp): the
 // parent folders created, a regular file at `path` replaced; never a device, a FIFO, a symbolic link or the sequence
 // file itself (outputProblem() says why before the sequence is played).
-kt_cosserat_sim::cli::OutputTarget tipCsvTarget(const std::string& path, const std::string& sequence_file);
+kt_common::OutputTarget tipCsvTarget(const std::string& path, const std::string& sequence_file);
 // Writes the record through that writer (a temporary file of a unique name renamed over the target when complete);
 // throws std::runtime_error.
-void writeTipCsvFile(const kt_cosserat_sim::cli::OutputTarget& target, const std::vector<TipRecord>& records);
+void writeTipCsvFile(const kt_common::OutputTarget& target, const std::vector<TipRecord>& records);
 // Reads a record written by writeTipCsv; throws std::runtime_error.
 std::vector<TipRecord> readTipCsvFile(const std::string& path);
 

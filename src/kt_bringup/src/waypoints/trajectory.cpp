@@ -1,10 +1,12 @@
 #include "waypoints/trajectory.hpp"
 
+#include "kt_common/csv_reader.hpp"
+#include "kt_common/numbers.hpp"
+
 #include <cctype>
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -29,14 +31,6 @@ void checkShape(const Point& centre, double radius, int count) {
     throw TrajectoryError("the radius must be finite and positive, got " + std::to_string(radius));
   }
   if (count < 1) throw TrajectoryError("count must be at least 1, got " + std::to_string(count));
-}
-
-// The whole token must be a finite number.
-bool parseNumber(const std::string& text, double& value) {
-  char* end = nullptr;
-  errno = 0;
-  value = std::strtod(text.c_str(), &end);
-  return !text.empty() && end == text.c_str() + text.size() && errno != ERANGE && std::isfinite(value);
 }
 
 }  // namespace
@@ -73,31 +67,29 @@ std::vector<Point> figureEight(const Point& centre, double radius, Plane plane, 
 }
 
 std::vector<Point> parseWaypoints(std::istream& in, const std::string& source) {
+  kt_common::CsvFormat format;
+  format.separator = kt_common::CsvSeparator::kCommaOrBlanks;
+  kt_common::CsvReader reader(in, source, format);
   std::vector<Point> points;
-  std::string raw;
-  int line_number = 0;
-  while (std::getline(in, raw)) {
-    ++line_number;
-    std::string line = raw.substr(0, raw.find('#'));
-    for (char& c : line) {
-      if (c == ',' || c == '\t' || c == '\r') c = ' ';
-    }
-    std::istringstream fields(line);
-    std::vector<std::string> tokens;
-    for (std::string token; fields >> token;) tokens.push_back(token);
-    if (tokens.empty()) continue;
-    const std::string where = source + ":" + std::to_string(line_number) + ": ";
-    if (tokens.size() != 3) {
-      throw TrajectoryError(where + "expected 3 numbers \"x y z\" (m), got " + std::to_string(tokens.size()) +
-                            " fields");
-    }
-    Point p;
-    for (int i = 0; i < 3; ++i) {
-      if (!parseNumber(tokens[i], p[i])) {
-        throw TrajectoryError(where + "'" + tokens[i] + "' is not a finite number");
+  try {
+    while (reader.next()) {
+      const std::vector<std::string>& fields = reader.fields();
+      const std::string where = reader.where() + ": ";
+      if (fields.size() != 3) {
+        throw TrajectoryError(where + "expected 3 numbers \"x y z\" (m), got " + std::to_string(fields.size()) +
+                              " fields");
       }
+      Point p;
+      for (int i = 0; i < 3; ++i) {
+        const std::optional<double> value = kt_common::parseFiniteDouble(fields[static_cast<std::size_t>(i)]);
+        if (!value)
+          throw TrajectoryError(where + "'" + fields[static_cast<std::size_t>(i)] + "' is not a finite number");
+        p[i] = *value;
+      }
+      points.push_back(p);
     }
-    points.push_back(p);
+  } catch (const kt_common::CsvError& e) {
+    throw TrajectoryError(e.what());
   }
   if (points.empty()) throw TrajectoryError(source + ": no waypoints (expected lines \"x y z\" in metres)");
   return points;

@@ -43,8 +43,9 @@ std::vector<Point> circle(const Point& centre, double radius, Plane plane, int c
 std::vector<Point> figureEight(const Point& centre, double radius, Plane plane, int count);
 
 // Waypoint file: one "x y z" per line (metres), separated by blanks, tabs or commas; '#' starts a comment (also
-// after the numbers); blank lines are skipped. Throws TrajectoryError "<source>:<line>: <problem>" for a line that
-// is not three finite numbers, and for a file without points.
+// after the numbers); blank lines are skipped (kt_common's CSV reader). Throws TrajectoryError "<source>:<line>:
+// <problem>" for a line that is not three finite numbers or is longer than 4096 characters, and for a file without
+// points.
 std::vector<Point> parseWaypoints(std::istream& in, const std::string& source);
 std::vector<Point> loadWaypointFile(const std::string& path);
 
