@@ -70,6 +70,11 @@ class KtPlotLossHistory(unittest.TestCase):
         self.assertGreater(pixels_of(self.png, (255, 127, 14)), 100)
         self.assertEqual([], [f for f in os.listdir(self.tmp) if f.startswith('.')])  # no temporary left
 
+    def test_the_title_is_drawn_as_given(self):
+        result = plot('--title', 'loss history: $\\frac$ 100 %', self.csv, self.png)  # no mathtext: no error
+        self.assertEqual(result.returncode, 0, result.stderr)
+        self.assertEqual(png_size(self.png), (900, 600))
+
     def test_a_history_of_epoch_0_alone_is_drawn(self):
         only = self.write('only.csv', HEADER + ROWS.splitlines(True)[0])
         result = plot(only, self.png)
@@ -89,9 +94,10 @@ class KtPlotLossHistory(unittest.TestCase):
             'word.csv': (HEADER + ROWS + '4,0.1,x,1,0\n', "word.csv line 6: test_loss is not a number: 'x'"),
             'epoch.csv': (HEADER + '0.5,nan,0.9,0,0\n', "epoch.csv line 2: epoch is not a whole number: '0.5'"),
             'order.csv': (HEADER + ROWS + '2,0.1,0.1,1,0\n', 'order.csv line 6: epoch 2 does not follow 3'),
-            'nan.csv': (HEADER + '0,nan,nan,0,0\n', 'nan.csv line 2: test_loss is nan, not a finite loss >= 0'),
-            'inf.csv': (HEADER + '0,inf,0.5,0,0\n', 'inf.csv line 2: train_loss is inf, not a finite loss >= 0'),
+            'nan.csv': (HEADER + '0,nan,nan,0,0\n', 'nan.csv line 2: test_loss is nan, not a finite number >= 0'),
+            'inf.csv': (HEADER + '0,inf,0.5,0,0\n', 'inf.csv line 2: train_loss is inf, not a finite number >= 0'),
             'negative.csv': (HEADER + '0,nan,-1,0,0\n', 'negative.csv line 2: test_loss is -1'),
+            'lr.csv': (HEADER + '0,nan,0.5,0,fast\n', "lr.csv line 2: lr is not a number: 'fast'"),
             'binary.csv': (None, 'binary.csv: malformed CSV'),
         }
         with open(os.path.join(self.tmp, 'binary.csv'), 'wb') as f:

@@ -448,6 +448,27 @@ TEST(TrainConfig, ShippedConfigurationsLoad) {
   }
 }
 
+// Every key sets its field, and the metadata text (toConfigText) gives the same configuration back.
+TEST(TrainConfig, EveryKeySetsItsFieldAndRoundTrips) {
+  using kt_inverse::trainer::parseTrainConfig;
+  const kt_inverse::trainer::TrainConfig c = parseTrainConfig(
+      "model: stream\nn_layer: 3\nn_head: 4\nn_embd: 48\nblock_size: 7\nseq_len: 9\nwindow_stride: 2\nhidden: 5\n"
+      "epochs: 6\nbatch_size: 11\nlr: 0.1\nmin_lr: 0.01\nwarmup_fraction: 0.3\nweight_decay: 0.2\nbeta1: 0.8\n"
+      "beta2: 0.7\ngrad_clip: 0.5\nloss_pair_weight: 2.5\nloss_common_weight: 0.25\nmax_train_episodes: 12\n"
+      "max_train_windows: 13\nseed: 14\nthreads: 3\n",
+      "t");
+  for (const kt_inverse::trainer::TrainConfig& k : {c, parseTrainConfig(toConfigText(c), "metadata")}) {
+    EXPECT_EQ(k.model, "stream");
+    EXPECT_EQ(std::vector<int>({k.n_layer, k.n_head, k.n_embd, k.block_size, k.seq_len, k.window_stride, k.hidden,
+                                k.epochs, k.batch_size, k.max_train_episodes, k.max_train_windows, k.threads}),
+              std::vector<int>({3, 4, 48, 7, 9, 2, 5, 6, 11, 12, 13, 3}));
+    EXPECT_EQ(std::vector<double>({k.lr, k.min_lr, k.warmup_fraction, k.weight_decay, k.beta1, k.beta2, k.grad_clip,
+                                   k.loss_pair_weight, k.loss_common_weight}),
+              std::vector<double>({0.1, 0.01, 0.3, 0.2, 0.8, 0.7, 0.5, 2.5, 0.25}));
+    EXPECT_EQ(k.seed, 14u);
+  }
+}
+
 // What a configuration may not be: each refusal names the origin, the line and the key where there is one; after
 // a refusal a good text still gives its values.
 TEST(TrainConfig, MalformedOrCraftedYamlIsRefusedClearly) {

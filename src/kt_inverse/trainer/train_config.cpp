@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -85,66 +86,41 @@ T parseNumber(const std::string& key, const std::string& value, const std::strin
 }
 
 void setKey(TrainConfig& c, const std::string& key, const std::string& value, const std::string& where) {
-  auto i = [&](int& field, int lo) {
-    field = parseNumber<int>(key, value, where);
-    if (field < lo) throw std::runtime_error(where + ": " + key + " must be >= " + std::to_string(lo));
-  };
-  auto d = [&](double& field) { field = parseNumber<double>(key, value, where); };
-  auto weight = [&](double& field) {
-    d(field);
+  // The whole-number keys with their least value, the real ones; each key is a field of `c`.
+  const std::map<std::string, std::pair<int*, int>> integers = {
+      {"n_layer", {&c.n_layer, 1}},       {"n_head", {&c.n_head, 1}},
+      {"n_embd", {&c.n_embd, 1}},         {"block_size", {&c.block_size, 1}},
+      {"seq_len", {&c.seq_len, 0}},       {"window_stride", {&c.window_stride, 1}},
+      {"hidden", {&c.hidden, 1}},         {"epochs", {&c.epochs, 0}},
+      {"batch_size", {&c.batch_size, 1}}, {"max_train_episodes", {&c.max_train_episodes, 0}},
+      {"threads", {&c.threads, 1}},       {"max_train_windows", {&c.max_train_windows, 0}}};
+  const std::map<std::string, double*> reals = {{"lr", &c.lr},
+                                                {"min_lr", &c.min_lr},
+                                                {"warmup_fraction", &c.warmup_fraction},
+                                                {"beta1", &c.beta1},
+                                                {"beta2", &c.beta2},
+                                                {"weight_decay", &c.weight_decay},
+                                                {"grad_clip", &c.grad_clip}};
+  if (const auto it = integers.find(key); it != integers.end()) {
+    const auto [field, least] = it->second;
+    *field = parseNumber<int>(key, value, where);
+    if (*field < least) throw std::runtime_error(where + ": " + key + " must be >= " + std::to_string(least));
+  } else if (const auto real = reals.find(key); real != reals.end()) {
+    *real->second = parseNumber<double>(key, value, where);
+  } else if (key == "loss_pair_weight" || key == "loss_common_weight") {
+    double& field = key == "loss_pair_weight" ? c.loss_pair_weight : c.loss_common_weight;
+    field = parseNumber<double>(key, value, where);
     // Bounded: a huge weight overflows the float loss, and the training would go on with NaN gradients.
     if (!(field >= 0.0 && field <= 1000.0)) throw std::runtime_error(where + ": " + key + " must be in [0, 1000]");
-  };
-  if (key == "model") {
+  } else if (key == "model") {
     if (value != "window" && value != "stream" && value != "ffnn")
       throw std::runtime_error(where + ": model must be window, stream or ffnn, not '" + value + "'");
     c.model = value;
-  } else if (key == "n_layer")
-    i(c.n_layer, 1);
-  else if (key == "n_head")
-    i(c.n_head, 1);
-  else if (key == "n_embd")
-    i(c.n_embd, 1);
-  else if (key == "block_size")
-    i(c.block_size, 1);
-  else if (key == "seq_len")
-    i(c.seq_len, 0);
-  else if (key == "window_stride")
-    i(c.window_stride, 1);
-  else if (key == "hidden")
-    i(c.hidden, 1);
-  else if (key == "epochs")
-    i(c.epochs, 0);
-  else if (key == "batch_size")
-    i(c.batch_size, 1);
-  else if (key == "lr")
-    d(c.lr);
-  else if (key == "min_lr")
-    d(c.min_lr);
-  else if (key == "warmup_fraction")
-    d(c.warmup_fraction);
-  else if (key == "weight_decay")
-    d(c.weight_decay);
-  else if (key == "beta1")
-    d(c.beta1);
-  else if (key == "beta2")
-    d(c.beta2);
-  else if (key == "grad_clip")
-    d(c.grad_clip);
-  else if (key == "loss_pair_weight")
-    weight(c.loss_pair_weight);
-  else if (key == "loss_common_weight")
-    weight(c.loss_common_weight);
-  else if (key == "max_train_episodes")
-    i(c.max_train_episodes, 0);
-  else if (key == "max_train_windows")
-    i(c.max_train_windows, 0);
-  else if (key == "seed")
+  } else if (key == "seed") {
     c.seed = parseNumber<unsigned long long>(key, value, where);
-  else if (key == "threads")
-    i(c.threads, 1);
-  else
+  } else {
     throw std::runtime_error(where + ": unknown key '" + key + "'");
+  }
 }
 
 }  // namespace
