@@ -11,7 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "output_file.hpp"
+#include "kt_common/cli.hpp"
+#include "kt_common/output_file.hpp"
 #include "train.hpp"
 
 #ifndef KT_TRAIN_CONFIG_DIR
@@ -57,55 +58,32 @@ int main(int argc, char** argv) {
   std::vector<std::string> overrides;
   TrainOptions opt;
   bool force = false;
-  for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i], value;
-    const auto eq = a.find('=');
-    bool has_inline = a.rfind("--", 0) == 0 && eq != std::string::npos;
-    if (has_inline) {
-      value = a.substr(eq + 1);
-      a = a.substr(0, eq);
-    }
-    auto next = [&](std::string& out) {
-      if (has_inline) {
-        out = value;
-        return true;
-      }
-      if (i + 1 >= argc) return false;
-      out = argv[++i];
-      return true;
-    };
-    if (a == "--help" || a == "-h") {
-      std::printf("%s", kUsage);
-      return 0;
-    } else if (a == "--resume")
-      opt.resume = true;
-    else if (a == "--force")
-      force = true;
-    else if (a == "--quiet")
-      opt.quiet = true;
-    else if (a == "--config") {
-      if (!next(config_name)) return usageError("--config needs a value");
-    } else if (a == "--data") {
-      if (!next(opt.data)) return usageError("--data needs a value");
-    } else if (a == "--out-dir") {
-      if (!next(opt.out_dir)) return usageError("--out-dir needs a value");
-    } else if (a == "--weights") {
-      if (!next(opt.weights)) return usageError("--weights needs a value");
-    } else if (a == "--threads") {
-      if (!next(threads)) return usageError("--threads needs a value");
-    } else if (a == "--epochs-this-run") {
-      std::string v;
-      if (!next(v)) return usageError("--epochs-this-run needs a value");
-      opt.max_epochs_this_run = std::atoi(v.c_str());
-      if (opt.max_epochs_this_run <= 0) return usageError("--epochs-this-run must be positive");
-    } else if (a == "--set") {
-      std::string v;
-      if (!next(v)) return usageError("--set needs key=value");
-      overrides.push_back(v);
-    } else {
-      return usageError("unknown argument '" + std::string(argv[i]) + "'");
-    }
+  kt_common::cli::ArgParser parser;
+  parser.flag("--resume", opt.resume);
+  parser.flag("--force", force);
+  parser.flag("--quiet", opt.quiet);
+  const auto text = [&parser](const std::string& flag, std::string& target) {
+    parser.option(flag, [&target](const std::string& value) { target = value; });
+  };
+  text("--config", config_name);
+  text("--data", opt.data);
+  text("--out-dir", opt.out_dir);
+  text("--weights", opt.weights);
+  text("--threads", threads);
+  parser.option("--epochs-this-run", [&opt](const std::string& value) {
+    opt.max_epochs_this_run = std::atoi(value.c_str());
+    if (opt.max_epochs_this_run <= 0) throw kt_common::cli::UsageError("--epochs-this-run must be positive");
+  });
+  parser.option(
+      "--set", [&overrides](const std::string& value) { overrides.push_back(value); }, "--set needs key=value");
+  parser.unknownMessage([](const std::string& argument) { return "unknown argument '" + argument + "'"; });
+  bool help = false;
+  const std::string problem = parser.parse(std::vector<std::string>(argv + (argc > 0 ? 1 : 0), argv + argc), help);
+  if (help) {
+    std::printf("%s", kUsage);
+    return 0;
   }
+  if (!problem.empty()) return usageError(problem);
   if (config_name.empty()) return usageError("--config is required");
   if (opt.data.empty()) return usageError("--data is required");
   if (opt.out_dir.empty()) return usageError("--out-dir is required");
@@ -122,7 +100,7 @@ int main(int argc, char** argv) {
   // continues them) or --force, and no output may be a device, a FIFO, a symbolic link, the dataset, the
   // configuration file or another output (output_file.hpp's rules; train.cpp writes each through that writer).
   for (const std::string& path : trainOutputPaths(opt)) {
-    if (auto problem = kt_cosserat_sim::cli::outputProblem(trainOutput(opt, path, force || opt.resume))) {
+    if (auto problem = kt_common::outputProblem(trainOutput(opt, path, force || opt.resume))) {
       std::fprintf(stderr, "kt_train: %s\n", problem->c_str());
       return 1;
     }
