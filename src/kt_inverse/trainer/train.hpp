@@ -29,7 +29,7 @@ inline std::string weightsPath(const TrainOptions& options) {
 // The files a run writes: <out_dir>/checkpoint.pt, loss_history.csv, loss_history.png and weightsPath().
 std::vector<std::string> trainOutputPaths(const TrainOptions& options);
 
-// One of them under kt_cosserat_sim's file-writing rules (tools/output_file.hpp): written through a temporary file
+// One of them under the tools' file-writing rules (kt_common/output_file.hpp): written through a temporary file
 // of a unique name, never a device, a FIFO, a symbolic link, the dataset, the configuration file or another of the
 // outputs; missing folders created; an existing file replaced only when `replace` (kt_train: --resume or --force;
 // during the run: always, the files are the run's own).
