@@ -27,6 +27,34 @@ Twist twistOf(const SectionStrain& strain) {
 // [xi_a, xi_b] of se(3) in (v, w) coordinates.
 Twist bracket(const Twist& a, const Twist& b) { return {a.w.cross(b.v) - b.w.cross(a.v), a.w.cross(b.w)}; }
 
+// Anderson mixing's history: the differences of the last kAndersonHistory residuals (columns of dF) and of their
+// images (dG), the newest last.
+constexpr int kAndersonHistory = 5;
+
+void remember(Eigen::MatrixXd& dF, Eigen::MatrixXd& dG, const Eigen::VectorXd& df, const Eigen::VectorXd& dg) {
+  if (dF.cols() == kAndersonHistory) {
+    dF.leftCols(kAndersonHistory - 1) = dF.rightCols(kAndersonHistory - 1).eval();
+    dG.leftCols(kAndersonHistory - 1) = dG.rightCols(kAndersonHistory - 1).eval();
+  } else {
+    dF.conservativeResize(Eigen::NoChange, dF.cols() + 1);
+    dG.conservativeResize(Eigen::NoChange, dG.cols() + 1);
+  }
+  dF.rightCols<1>() = df;
+  dG.rightCols<1>() = dg;
+}
+
+// The next iterate: y - dG gamma with gamma the least squares min |f - dF gamma| (y = G(x), f = y - x), by its normal
+// equations (at most kAndersonHistory unknowns), lightly regularised against nearly parallel columns; y itself
+// without a history.
+Eigen::VectorXd mixed(const Eigen::MatrixXd& dF, const Eigen::MatrixXd& dG, const Eigen::VectorXd& y,
+                      const Eigen::VectorXd& f) {
+  if (dF.cols() == 0) return y;
+  Eigen::MatrixXd normal = dF.transpose() * dF;
+  normal.diagonal().array() += 1e-12 * normal.trace();
+  const Eigen::VectorXd gamma = normal.ldlt().solve(dF.transpose() * f);
+  return y - dG * gamma;
+}
+
 }  // namespace
 
 TwoStageSolver::TwoStageSolver(const LimbModel& model, const SolverOptions& options)
@@ -227,7 +255,6 @@ RodSolution TwoStageSolver::solveValid(const Tensions& tensions, const FrictionS
 bool TwoStageSolver::iterateFixedPoint(const Tensions& tensions, const FrictionState& previous,
                                        const SlidingDirections& sliding, State& state, std::vector<SectionLoad>& loads,
                                        std::vector<Tensions>& tension, RodSolution& solution) {
-  constexpr int kHistory = 5;
   const std::size_t points = sections_.size();
   const bool extensible = rod_.model().axial_law == AxialLaw::kExtensible;
   const bool gravity = rod_.model().environment.hasGravity() && weight_beyond_.front() != 0.0;
@@ -301,29 +328,10 @@ bool TwoStageSolver::iterateFixedPoint(const Tensions& tensions, const FrictionS
       x += 0.5 * f;
       continue;
     }
-    if (iteration > 1) {
-      if (dF.cols() == kHistory) {
-        dF.leftCols(kHistory - 1) = dF.rightCols(kHistory - 1).eval();
-        dG.leftCols(kHistory - 1) = dG.rightCols(kHistory - 1).eval();
-      } else {
-        dF.conservativeResize(Eigen::NoChange, dF.cols() + 1);
-        dG.conservativeResize(Eigen::NoChange, dG.cols() + 1);
-      }
-      dF.rightCols<1>() = f - f_previous;
-      dG.rightCols<1>() = y - y_previous;
-    }
+    if (iteration > 1) remember(dF, dG, f - f_previous, y - y_previous);
     y_previous = y;
     f_previous = f;
-    if (dF.cols() > 0) {
-      // Least squares min |f - dF gamma| by its normal equations (at most kHistory unknowns), lightly regularised
-      // against nearly parallel columns.
-      Eigen::MatrixXd normal = dF.transpose() * dF;
-      normal.diagonal().array() += 1e-12 * normal.trace();
-      const Eigen::VectorXd gamma = normal.ldlt().solve(dF.transpose() * f);
-      x = y - dG * gamma;
-    } else {
-      x = y;
-    }
+    x = mixed(dF, dG, y, f);
   }
   solution.status = SolveStatus::kNotConverged;
   std::ostringstream out;

@@ -237,62 +237,62 @@ std::string calibratedUrdf(const Eigen::Isometry3d& mount, double length, const 
   return xml.str();
 }
 
-int runCalibrate(const CalibrateOptions& options, std::ostream& out, std::ostream& err) {
-  // Each output may be neither an input (the samples, the start limb file) nor another output.
+namespace {
+
+// The tool's output files (--out, --urdf-out, --report; empty where not asked for), each neither an input (the
+// samples, the start limb file) nor another output.
+std::vector<kt_common::OutputTarget> outputTargets(const CalibrateOptions& options) {
   const std::string input = options.csv.empty() ? options.bag : options.csv;
   const std::vector<std::string> outputs = {options.out, options.urdf_out, options.report};
-  const auto target = [&](std::size_t k) {
+  std::vector<kt_common::OutputTarget> targets;
+  for (std::size_t k = 0; k < outputs.size(); ++k) {
     kt_common::OutputTarget t{outputs[k], options.force, {input}};
     if (!options.model.limb_path.empty()) t.inputs.push_back(options.model.limb_path);
     for (std::size_t other = 0; other < outputs.size(); ++other) {
       if (other != k && !outputs[other].empty()) t.other_outputs.push_back(outputs[other]);
     }
-    return t;
-  };
-  for (std::size_t k = 0; k < outputs.size(); ++k) {
-    if (outputs[k].empty()) continue;
-    if (auto problem = kt_common::outputProblem(target(k))) {
-      err << "kt_calibrate: " << *problem << '\n';
-      return 1;
-    }
+    targets.push_back(t);
   }
+  return targets;
+}
 
-  std::vector<calibration::Sample> samples;
-  std::string tip_frame;
-  try {
-    if (!options.csv.empty()) {
-      std::ifstream file(options.csv);
-      if (!file) throw calibration::SampleError(options.csv + ": cannot be read");
-      samples = calibration::readSamplesCsv(file, options.csv);
-    } else {
-      const calibration::BagSeries series =
-          calibration::readCalibrationBag(options.bag, options.tension_topic, options.tip_topic);
-      const calibration::Pairing pairing = calibration::pairQuasiStatic(series.tensions, series.tips, options.pairing);
-      err << "kt_calibrate: " << options.bag << ": " << series.tensions.size() << " tension and " << series.tips.size()
-          << " tip messages (frame '" << series.tip_frame << "'), " << pairing.holds << " holds, "
-          << pairing.samples.size() << " samples (" << pairing.holds_unsettled << " holds without "
-          << options.pairing.min_tips << " tips after " << options.pairing.settle << " s)\n";
-      if (pairing.samples.empty()) throw calibration::SampleError(options.bag + ": no hold gave a sample");
-      // With friction the unsettled holds are commands the limb went through: replayed, without a residual.
-      samples = calibration::replaysInTimeOrder(options.model.effectiveLimb(), options.fit.fit) ? pairing.sequence
-                                                                                                : pairing.samples;
-      tip_frame = series.tip_frame;
-    }
-  } catch (const calibration::SampleError& e) {
-    err << "kt_calibrate: " << e.what() << '\n';
-    return 2;
+// The samples of the CSV file or of the bag's holds (with friction, the unsettled holds too: commands the limb went
+// through, replayed without a residual); `tip_frame` gets the bag's tip frame. Throws SampleError.
+std::vector<calibration::Sample> readSamples(const CalibrateOptions& options, std::ostream& err,
+                                             std::string& tip_frame) {
+  if (!options.csv.empty()) {
+    std::ifstream file(options.csv);
+    if (!file) throw calibration::SampleError(options.csv + ": cannot be read");
+    return calibration::readSamplesCsv(file, options.csv);
   }
+  const calibration::BagSeries series =
+      calibration::readCalibrationBag(options.bag, options.tension_topic, options.tip_topic);
+  const calibration::Pairing pairing = calibration::pairQuasiStatic(series.tensions, series.tips, options.pairing);
+  err << "kt_calibrate: " << options.bag << ": " << series.tensions.size() << " tension and " << series.tips.size()
+      << " tip messages (frame '" << series.tip_frame << "'), " << pairing.holds << " holds, " << pairing.samples.size()
+      << " samples (" << pairing.holds_unsettled << " holds without " << options.pairing.min_tips << " tips after "
+      << options.pairing.settle << " s)\n";
+  if (pairing.samples.empty()) throw calibration::SampleError(options.bag + ": no hold gave a sample");
+  tip_frame = series.tip_frame;
+  return calibration::replaysInTimeOrder(options.model.effectiveLimb(), options.fit.fit) ? pairing.sequence
+                                                                                         : pairing.samples;
+}
 
-  calibration::CalibrationOptions fit = options.fit;
-  fit.warning = [&](const std::string& message) { err << "kt_calibrate: warning: " << message << '\n'; };
-  fit.progress = [&](const calibration::Progress& p) {
+// The fit's options with the warnings and the progress lines on `err`.
+calibration::CalibrationOptions reportingOptions(const calibration::CalibrationOptions& options, std::ostream& err) {
+  calibration::CalibrationOptions fit = options;
+  fit.warning = [&err](const std::string& message) { err << "kt_calibrate: warning: " << message << '\n'; };
+  fit.progress = [&err](const calibration::Progress& p) {
     err << "iteration " << std::setw(3) << p.iteration << ": cost " << std::setprecision(6) << p.cost
         << ", mean tip error " << millimetres(p.mean_tip_error) << " mm, " << std::fixed << std::setprecision(1)
         << p.seconds << " s" << std::defaultfloat << '\n';
   };
-  const LimbFile start = options.model.effectiveLimb();
-  const auto untipped = std::count_if(samples.begin(), samples.end(), [](const auto& s) { return !s.has_tip; });
-  const std::size_t measured = samples.size() - static_cast<std::size_t>(untipped);
+  return fit;
+}
+
+// What is fitted to what, before the fit.
+void announceFit(const CalibrateOptions& options, const LimbFile& start, const calibration::CalibrationOptions& fit,
+                 std::size_t measured, std::ptrdiff_t untipped, std::ostream& err) {
   err << "kt_calibrate: " << measured << " samples";
   if (untipped > 0) err << " and " << untipped << " unsettled holds replayed as commands";
   err << ", fitting";
@@ -303,14 +303,10 @@ int runCalibrate(const CalibrateOptions& options, std::ostream& out, std::ostrea
     err << "kt_calibrate: tendon friction: the " << (options.csv.empty() ? "holds" : "lines")
         << " are replayed in time order from rest, the friction state carried from each to the next\n";
   }
-  calibration::CalibrationResult result;
-  try {
-    result = calibration::calibrate(start, samples, fit);
-  } catch (const calibration::CalibrationError& e) {
-    err << "kt_calibrate: refused: " << e.what() << '\n';
-    return 2;
-  }
+}
 
+void printResult(const calibration::CalibrationResult& result, std::size_t measured, const std::string& parent,
+                 std::ostream& out) {
   printValues(out, result);
   printStats(out, "tip error before: ", result.before);
   printStats(out, "tip error after:  ", result.after);
@@ -320,29 +316,71 @@ int runCalibrate(const CalibrateOptions& options, std::ostream& out, std::ostrea
       << result.reciprocal_condition << "\n"
       << result.iterations << " iterations, " << std::fixed << std::setprecision(2) << result.seconds << " s; "
       << std::defaultfloat << result.termination << '\n';
-  const std::string parent = !options.mount_frame.empty() ? options.mount_frame
-                             : !tip_frame.empty()         ? tip_frame
-                                                          : "world";
   if (result.mount) {
     out << "mount (" << parent
         << " -> limb_base): " << calibration::formatUrdfOrigin(calibration::toUrdfOrigin(*result.mount)) << '\n';
   }
+}
+
+// The fitted limb file, the URDF and the report, where asked for. The URDF is made (and checked) before any file is
+// written: a bad parent link leaves no half of the outputs. Throws.
+void writeOutputs(const CalibrateOptions& options, const std::vector<kt_common::OutputTarget>& targets,
+                  const std::vector<calibration::Sample>& samples, const calibration::CalibrationResult& result,
+                  const std::string& parent, std::ostream& out) {
+  const std::string urdf =
+      options.urdf_out.empty() ? "" : calibratedUrdf(*result.mount, result.limb.model.geometry.length, parent);
+  if (!options.out.empty()) {
+    kt_common::writeOutputBytes(targets[0], toLimbYaml(result.limb));
+    out << "wrote " << options.out << '\n';
+  }
+  if (!options.urdf_out.empty()) {
+    kt_common::writeOutputBytes(targets[1], urdf);
+    out << "wrote " << options.urdf_out << '\n';
+  }
+  if (!options.report.empty()) {
+    kt_common::writeOutputStream(targets[2], [&](std::ostream& file) { writeReport(file, samples, result); });
+    out << "wrote " << options.report << '\n';
+  }
+}
+
+}  // namespace
+
+int runCalibrate(const CalibrateOptions& options, std::ostream& out, std::ostream& err) {
+  const std::vector<kt_common::OutputTarget> targets = outputTargets(options);
+  for (const kt_common::OutputTarget& target : targets) {
+    if (target.path.empty()) continue;
+    if (auto problem = kt_common::outputProblem(target)) {
+      err << "kt_calibrate: " << *problem << '\n';
+      return 1;
+    }
+  }
+  std::vector<calibration::Sample> samples;
+  std::string tip_frame;
   try {
-    // The URDF is made (and checked) before any file is written: a bad parent link leaves no half of the outputs.
-    const std::string urdf =
-        options.urdf_out.empty() ? "" : calibratedUrdf(*result.mount, result.limb.model.geometry.length, parent);
-    if (!options.out.empty()) {
-      kt_common::writeOutputBytes(target(0), toLimbYaml(result.limb));
-      out << "wrote " << options.out << '\n';
-    }
-    if (!options.urdf_out.empty()) {
-      kt_common::writeOutputBytes(target(1), urdf);
-      out << "wrote " << options.urdf_out << '\n';
-    }
-    if (!options.report.empty()) {
-      kt_common::writeOutputStream(target(2), [&](std::ostream& file) { writeReport(file, samples, result); });
-      out << "wrote " << options.report << '\n';
-    }
+    samples = readSamples(options, err, tip_frame);
+  } catch (const calibration::SampleError& e) {
+    err << "kt_calibrate: " << e.what() << '\n';
+    return 2;
+  }
+
+  const calibration::CalibrationOptions fit = reportingOptions(options.fit, err);
+  const LimbFile start = options.model.effectiveLimb();
+  const auto untipped = std::count_if(samples.begin(), samples.end(), [](const auto& s) { return !s.has_tip; });
+  const std::size_t measured = samples.size() - static_cast<std::size_t>(untipped);
+  announceFit(options, start, fit, measured, untipped, err);
+  calibration::CalibrationResult result;
+  try {
+    result = calibration::calibrate(start, samples, fit);
+  } catch (const calibration::CalibrationError& e) {
+    err << "kt_calibrate: refused: " << e.what() << '\n';
+    return 2;
+  }
+  const std::string parent = !options.mount_frame.empty() ? options.mount_frame
+                             : !tip_frame.empty()         ? tip_frame
+                                                          : "world";
+  printResult(result, measured, parent, out);
+  try {
+    writeOutputs(options, targets, samples, result, parent, out);
   } catch (const std::exception& e) {
     err << "kt_calibrate: " << e.what() << '\n';
     return 2;

@@ -1,6 +1,6 @@
-#include "calibration.hpp"
+#include "kt_cosserat_sim/calibration.hpp"
 
-#include "model_flags.hpp"
+#include "kt_cosserat_sim/model_flags.hpp"
 
 #include "kt_cosserat_sim/forward_solver.hpp"
 
@@ -579,7 +579,7 @@ Loss parseLoss(const std::string& text) {
     throw std::invalid_argument("unknown loss '" + text + "' (squared, huber:A or cauchy:A with A in metres)");
   }
   const std::string scale = colon == std::string::npos ? std::string() : text.substr(colon + 1);
-  const std::optional<double> value = cli::parseFiniteDouble(scale);
+  const std::optional<double> value = kt_common::parseFiniteDouble(scale);
   if (!value || *value <= 0.0) {
     throw std::invalid_argument("loss '" + text + "': the scale after ':' must be a positive number of metres");
   }
@@ -622,25 +622,19 @@ ResidualStats residualStats(const std::vector<double>& errors) {
   return stats;
 }
 
-CalibrationResult calibrate(const LimbFile& start, const std::vector<Sample>& samples,
-                            const CalibrationOptions& options) {
-  if (auto problem = validate(options)) throw std::invalid_argument(*problem);
-  if (auto problem = validate(start.model)) throw std::invalid_argument("start limb: " + *problem);
-  checkSamples(start, samples, options);
-  // A robust loss weighs each sample's |e|^2; with friction all samples are one residual block, one rho.
-  if (replaysInTimeOrder(start, options.fit) && options.loss.kind != LossKind::kSquared) {
-    throw CalibrationError(
-        "a robust loss is not available with tendon friction (all samples are one residual block "
-        "of the replay); use the squared loss");
-  }
-  const ParameterMap map(start, options.fit);
-  const auto clock_start = std::chrono::steady_clock::now();
+namespace {
 
-  // The start limb's tips (independent solves, or one replay in time order with friction); samples with a tip that
-  // it cannot solve are dropped.
-  const bool in_time_order = replaysInTimeOrder(start, options.fit);
-  CalibrationResult result;
-  std::vector<Eigen::Vector3d> start_tips;
+// The start limb's tips of the measured samples (independent solves, or one replay in time order with friction),
+// which samples they leave in the fit and which are dropped (the start limb cannot solve them), refused when too
+// many are dropped.
+struct StartTips {
+  std::vector<std::size_t> used, dropped;
+  std::vector<Eigen::Vector3d> tips;  // of the used samples
+};
+
+StartTips solveStartTips(const LimbFile& start, const std::vector<Sample>& samples, const CalibrationOptions& options,
+                         bool in_time_order) {
+  StartTips out;
   std::vector<std::string> messages;
   const Tips replayed = in_time_order ? replayTips(start, samples, &messages) : Tips();
   std::size_t measured = 0;
@@ -651,77 +645,102 @@ CalibrationResult calibrate(const LimbFile& start, const std::vector<Sample>& sa
     const std::optional<Eigen::Vector3d> tip =
         in_time_order ? replayed[k] : solveTip(start, samples[k].tensions, &message);
     if (tip) {
-      result.used.push_back(k);
-      start_tips.push_back(*tip);
+      out.used.push_back(k);
+      out.tips.push_back(*tip);
     } else {
-      result.dropped.push_back(k);
+      out.dropped.push_back(k);
       if (in_time_order) message = messages[k];
       if (options.warning) options.warning(samples[k].where + ": the start limb does not solve it (" + message + ")");
     }
   }
-  const double failed = static_cast<double>(result.dropped.size()) / static_cast<double>(measured);
+  const double failed = static_cast<double>(out.dropped.size()) / static_cast<double>(measured);
   if (failed > options.max_failed_fraction) {
-    std::ostringstream out;
-    out << "the start limb does not solve " << result.dropped.size() << " of " << measured
-        << " samples, more than the share " << options.max_failed_fraction << " that may be dropped";
-    throw CalibrationError(out.str());
+    std::ostringstream message;
+    message << "the start limb does not solve " << out.dropped.size() << " of " << measured
+            << " samples, more than the share " << options.max_failed_fraction << " that may be dropped";
+    throw CalibrationError(message.str());
   }
-  if (result.used.size() < static_cast<std::size_t>(kSamplesPerParameter * scalarCount(options.fit))) {
+  if (out.used.size() < static_cast<std::size_t>(kSamplesPerParameter * scalarCount(options.fit))) {
     throw CalibrationError("too few samples left after dropping those the start limb does not solve");
   }
+  return out;
+}
 
-  // The mount's start: the rigid alignment (Umeyama without scale) of the start tips onto the measured ones.
-  Eigen::Isometry3d mount_start = Eigen::Isometry3d::Identity();
-  if (map.hasMount()) {
-    Eigen::Matrix3Xd from(3, static_cast<Eigen::Index>(result.used.size()));
-    Eigen::Matrix3Xd to(3, from.cols());
-    for (std::size_t i = 0; i < result.used.size(); ++i) {
-      from.col(static_cast<Eigen::Index>(i)) = start_tips[i];
-      to.col(static_cast<Eigen::Index>(i)) = samples[result.used[i]].tip;
+// The mount's start: the rigid alignment (Umeyama without scale) of the start tips onto the measured ones; the
+// identity when the mount is not fitted.
+Eigen::Isometry3d startMount(const ParameterMap& map, const StartTips& start, const std::vector<Sample>& samples) {
+  Eigen::Isometry3d mount = Eigen::Isometry3d::Identity();
+  if (!map.hasMount()) return mount;
+  Eigen::Matrix3Xd from(3, static_cast<Eigen::Index>(start.used.size()));
+  Eigen::Matrix3Xd to(3, from.cols());
+  for (std::size_t i = 0; i < start.used.size(); ++i) {
+    from.col(static_cast<Eigen::Index>(i)) = start.tips[i];
+    to.col(static_cast<Eigen::Index>(i)) = samples[start.used[i]].tip;
+  }
+  mount.matrix() = Eigen::umeyama(from, to, false);
+  return mount;
+}
+
+ceres::Problem::Options problemOptions() {
+  ceres::Problem::Options options;
+  options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;  // `loss` is FitProblem's
+  return options;
+}
+
+// The problem: scaled variables at 1, bounds, one residual block per used sample (all in one with friction). Its
+// residual blocks point into its own members: it is neither copied nor moved.
+class FitProblem {
+ public:
+  FitProblem(const ParameterMap& map, const Eigen::Isometry3d& mount_start, const std::vector<Sample>& samples,
+             const std::vector<std::size_t>& used, const CalibrationOptions& options, bool in_time_order)
+      : model_x(map.model().size(), 1.0),
+        mount_x(map.hasMount() ? 6 : 0, 1.0),
+        loss(makeLoss(options.loss)),
+        current_errors_mm(used.size(), 0.0) {
+    if (!model_x.empty()) blocks.push_back(model_x.data());
+    if (!mount_x.empty()) blocks.push_back(mount_x.data());
+    if (in_time_order) {
+      auto cost = std::make_unique<ReplayCost>(map, mount_start, samples, used, options.threads);
+      problem.AddResidualBlock(new RecordingCost(std::move(cost), current_errors_mm.data()), nullptr, blocks);
     }
-    mount_start.matrix() = Eigen::umeyama(from, to, false);
+    ceres::NumericDiffOptions diff_options;
+    diff_options.relative_step_size = kRelativeStep;
+    for (std::size_t i = 0; !in_time_order && i < used.size(); ++i) {
+      auto cost = std::make_unique<ceres::DynamicNumericDiffCostFunction<TipResidual, ceres::CENTRAL>>(
+          new TipResidual(map, mount_start, samples[used[i]]), ceres::TAKE_OWNERSHIP, diff_options);
+      if (!model_x.empty()) cost->AddParameterBlock(static_cast<int>(model_x.size()));
+      if (!mount_x.empty()) cost->AddParameterBlock(6);
+      cost->SetNumResiduals(3);
+      problem.AddResidualBlock(new RecordingCost(std::move(cost), &current_errors_mm[i]), loss.get(), blocks);
+    }
+    setBounds(map);
   }
-  for (std::size_t i = 0; i < result.used.size(); ++i) {
-    result.errors_before.push_back((mount_start * start_tips[i] - samples[result.used[i]].tip).norm());
-  }
-  result.before = residualStats(result.errors_before);
+  FitProblem(const FitProblem&) = delete;
+  FitProblem& operator=(const FitProblem&) = delete;
 
-  // The problem: scaled variables at 1, bounds, one residual block per used sample (all in one with friction).
-  std::vector<double> model_x(map.model().size(), 1.0);
-  std::vector<double> mount_x(map.hasMount() ? 6 : 0, 1.0);
+  std::vector<double> model_x, mount_x;
   std::vector<double*> blocks;
-  if (!model_x.empty()) blocks.push_back(model_x.data());
-  if (!mount_x.empty()) blocks.push_back(mount_x.data());
-  ceres::Problem::Options problem_options;
-  problem_options.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(problem_options);
-  const std::unique_ptr<ceres::LossFunction> loss = makeLoss(options.loss);
-  std::vector<double> current_errors_mm(result.used.size(), 0.0);
-  ceres::NumericDiffOptions diff_options;
-  diff_options.relative_step_size = kRelativeStep;
-  if (in_time_order) {
-    auto cost = std::make_unique<ReplayCost>(map, mount_start, samples, result.used, options.threads);
-    problem.AddResidualBlock(new RecordingCost(std::move(cost), current_errors_mm.data()), nullptr, blocks);
-  }
-  for (std::size_t i = 0; !in_time_order && i < result.used.size(); ++i) {
-    auto cost = std::make_unique<ceres::DynamicNumericDiffCostFunction<TipResidual, ceres::CENTRAL>>(
-        new TipResidual(map, mount_start, samples[result.used[i]]), ceres::TAKE_OWNERSHIP, diff_options);
-    if (!model_x.empty()) cost->AddParameterBlock(static_cast<int>(model_x.size()));
-    if (!mount_x.empty()) cost->AddParameterBlock(6);
-    cost->SetNumResiduals(3);
-    problem.AddResidualBlock(new RecordingCost(std::move(cost), &current_errors_mm[i]), loss.get(), blocks);
-  }
-  for (std::size_t k = 0; k < map.model().size(); ++k) {
-    const ModelEntry& e = map.model()[k];
-    problem.SetParameterLowerBound(model_x.data(), static_cast<int>(k), e.variable(e.lower));
-    problem.SetParameterUpperBound(model_x.data(), static_cast<int>(k), e.variable(e.upper));
-  }
-  for (int k = 0; k < static_cast<int>(mount_x.size()); ++k) {
-    const double range = k < 3 ? kMountTranslationRange : kMountRotationRange;
-    problem.SetParameterLowerBound(mount_x.data(), k, 1.0 - range);
-    problem.SetParameterUpperBound(mount_x.data(), k, 1.0 + range);
-  }
+  std::unique_ptr<ceres::LossFunction> loss;  // declared before `problem`, which uses it until destroyed
+  std::vector<double> current_errors_mm;      // |e| of each used sample at the current point (RecordingCost)
+  ceres::Problem problem{problemOptions()};
 
+ private:
+  void setBounds(const ParameterMap& map) {
+    for (std::size_t k = 0; k < map.model().size(); ++k) {
+      const ModelEntry& e = map.model()[k];
+      problem.SetParameterLowerBound(model_x.data(), static_cast<int>(k), e.variable(e.lower));
+      problem.SetParameterUpperBound(model_x.data(), static_cast<int>(k), e.variable(e.upper));
+    }
+    for (int k = 0; k < static_cast<int>(mount_x.size()); ++k) {
+      const double range = k < 3 ? kMountTranslationRange : kMountRotationRange;
+      problem.SetParameterLowerBound(mount_x.data(), k, 1.0 - range);
+      problem.SetParameterUpperBound(mount_x.data(), k, 1.0 + range);
+    }
+  }
+};
+
+// Levenberg-Marquardt on the problem, reporting each iteration to options.progress; refuses an unusable solution.
+ceres::Solver::Summary solve(FitProblem& fit, const CalibrationOptions& options, CalibrationResult& result) {
   ceres::Solver::Options solver_options;
   solver_options.minimizer_type = ceres::TRUST_REGION;
   solver_options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -731,22 +750,26 @@ CalibrationResult calibrate(const LimbFile& start, const std::vector<Sample>& sa
   solver_options.logging_type = ceres::SILENT;
   std::unique_ptr<ProgressCallback> callback;
   if (options.progress) {
-    callback = std::make_unique<ProgressCallback>(current_errors_mm, options.progress);
+    callback = std::make_unique<ProgressCallback>(fit.current_errors_mm, options.progress);
     solver_options.callbacks.push_back(callback.get());
   }
   ceres::Solver::Summary summary;
-  ceres::Solve(solver_options, &problem, &summary);
+  ceres::Solve(solver_options, &fit.problem, &summary);
   result.iterations = static_cast<int>(summary.iterations.size()) - 1;
   result.termination = summary.message;
   if (!summary.IsSolutionUsable()) throw CalibrationError("the fit failed: " + summary.message);
+  return summary;
+}
 
-  // Residuals and Jacobian at the solution, without the loss: the tip errors and the identifiability check.
+// Residuals and Jacobian at the solution, without the loss: the tip errors and the identifiability check.
+void checkSolution(FitProblem& fit, const ParameterMap& map, const CalibrationOptions& options,
+                   CalibrationResult& result) {
   ceres::Problem::EvaluateOptions evaluate_options;
   evaluate_options.apply_loss_function = false;
   evaluate_options.num_threads = options.threads;
   std::vector<double> residuals;
   ceres::CRSMatrix crs;
-  if (!problem.Evaluate(evaluate_options, nullptr, &residuals, nullptr, &crs)) {
+  if (!fit.problem.Evaluate(evaluate_options, nullptr, &residuals, nullptr, &crs)) {
     throw CalibrationError("the fitted limb does not solve every sample");
   }
   for (std::size_t i = 0; i < result.used.size(); ++i) {
@@ -754,26 +777,35 @@ CalibrationResult calibrate(const LimbFile& start, const std::vector<Sample>& sa
   }
   result.after = residualStats(result.errors_after);
   result.reciprocal_condition = checkIdentifiable(denseJacobian(crs), variableNames(map));
+}
 
-  // Covariance of the scaled variables, times the residual variance s^2 = 2 cost / (3N - P) (mm^2).
+// Covariance of the scaled variables, times the residual variance s^2 = 2 cost / (3N - P) (mm^2).
+Eigen::MatrixXd covariance(FitProblem& fit, const ceres::Solver::Summary& summary, const CalibrationOptions& options,
+                           std::size_t used) {
   ceres::Covariance::Options covariance_options;
   covariance_options.algorithm_type = ceres::DENSE_SVD;
   covariance_options.num_threads = options.threads;
   ceres::Covariance covariance(covariance_options);
   std::vector<std::pair<const double*, const double*>> pairs;
-  for (std::size_t a = 0; a < blocks.size(); ++a) {
-    for (std::size_t b = a; b < blocks.size(); ++b) pairs.emplace_back(blocks[a], blocks[b]);  // (b, a) is a duplicate
+  for (std::size_t a = 0; a < fit.blocks.size(); ++a) {
+    for (std::size_t b = a; b < fit.blocks.size(); ++b) {
+      pairs.emplace_back(fit.blocks[a], fit.blocks[b]);  // (b, a) is a duplicate
+    }
   }
   const int unknowns = scalarCount(options.fit);
-  const std::vector<const double*> const_blocks(blocks.begin(), blocks.end());
+  const std::vector<const double*> const_blocks(fit.blocks.begin(), fit.blocks.end());
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> C_row(unknowns, unknowns);
-  if (!covariance.Compute(pairs, &problem) || !covariance.GetCovarianceMatrix(const_blocks, C_row.data())) {
+  if (!covariance.Compute(pairs, &fit.problem) || !covariance.GetCovarianceMatrix(const_blocks, C_row.data())) {
     throw CalibrationError("the covariance of the fitted parameters cannot be computed (rank-deficient Jacobian)");
   }
-  const double dof = static_cast<double>(3 * result.used.size()) - unknowns;
-  const Eigen::MatrixXd C = C_row * (2.0 * summary.final_cost / std::max(dof, 1.0));
+  const double dof = static_cast<double>(3 * used) - unknowns;
+  return C_row * (2.0 * summary.final_cost / std::max(dof, 1.0));
+}
 
-  result.limb = map.limb(model_x.data());
+// The fitted model parameters with their standard errors (C: the covariance of all scaled variables).
+std::vector<FittedValue> modelValues(const ParameterMap& map, const std::vector<double>& model_x,
+                                     const Eigen::MatrixXd& C) {
+  std::vector<FittedValue> values;
   for (std::size_t k = 0; k < map.model().size(); ++k) {
     const ModelEntry& e = map.model()[k];
     FittedValue v;
@@ -787,27 +819,36 @@ CalibrationResult calibrate(const LimbFile& start, const std::vector<Sample>& sa
     v.standard_error = e.scale * std::sqrt(C(static_cast<Eigen::Index>(k), static_cast<Eigen::Index>(k)));
     v.lower = e.lower;
     v.upper = e.upper;
-    result.values.push_back(v);
+    values.push_back(v);
   }
-  if (map.hasMount()) {
-    result.mount = map.mount(mount_start, mount_x.data());
-    const Eigen::Index offset = static_cast<Eigen::Index>(map.model().size());
-    const char* keys[] = {"mount/x", "mount/y", "mount/z", "mount/rotation_x", "mount/rotation_y", "mount/rotation_z"};
-    for (int k = 0; k < 6; ++k) {
-      const double scale = k < 3 ? map.length() : 1.0;
-      const double range = (k < 3 ? kMountTranslationRange : kMountRotationRange) * scale;
-      FittedValue v;
-      v.key = keys[k];
-      v.unit = k < 3 ? "m" : "rad";
-      v.start = k < 3 ? mount_start.translation()(k) : 0.0;
-      v.value = v.start + scale * (mount_x[static_cast<std::size_t>(k)] - 1.0);
-      v.standard_error = scale * std::sqrt(C(offset + k, offset + k));
-      v.lower = v.start - range;
-      v.upper = v.start + range;
-      result.values.push_back(v);
-    }
+  return values;
+}
+
+// The fitted mount's six values (translation in m, rotation in rad from its start) with their standard errors.
+std::vector<FittedValue> mountValues(const ParameterMap& map, const Eigen::Isometry3d& mount_start,
+                                     const std::vector<double>& mount_x, const Eigen::MatrixXd& C) {
+  std::vector<FittedValue> values;
+  const Eigen::Index offset = static_cast<Eigen::Index>(map.model().size());
+  const char* keys[] = {"mount/x", "mount/y", "mount/z", "mount/rotation_x", "mount/rotation_y", "mount/rotation_z"};
+  for (int k = 0; k < 6; ++k) {
+    const double scale = k < 3 ? map.length() : 1.0;
+    const double range = (k < 3 ? kMountTranslationRange : kMountRotationRange) * scale;
+    FittedValue v;
+    v.key = keys[k];
+    v.unit = k < 3 ? "m" : "rad";
+    v.start = k < 3 ? mount_start.translation()(k) : 0.0;
+    v.value = v.start + scale * (mount_x[static_cast<std::size_t>(k)] - 1.0);
+    v.standard_error = scale * std::sqrt(C(offset + k, offset + k));
+    v.lower = v.start - range;
+    v.upper = v.start + range;
+    values.push_back(v);
   }
-  for (FittedValue& v : result.values) {
+  return values;
+}
+
+// Marks the values that ended at a bound, with a warning for each.
+void flagBounds(std::vector<FittedValue>& values, const CalibrationOptions& options) {
+  for (FittedValue& v : values) {
     const double margin = 1e-6 * (v.upper - v.lower);
     v.at_bound = v.value <= v.lower + margin || v.value >= v.upper - margin;
     if (v.at_bound && options.warning) {
@@ -815,6 +856,51 @@ CalibrationResult calibrate(const LimbFile& start, const std::vector<Sample>& sa
                       ", " + std::to_string(v.upper) + "] " + v.unit);
     }
   }
+}
+
+void checkInputs(const LimbFile& start, const std::vector<Sample>& samples, const CalibrationOptions& options) {
+  if (auto problem = validate(options)) throw std::invalid_argument(*problem);
+  if (auto problem = validate(start.model)) throw std::invalid_argument("start limb: " + *problem);
+  checkSamples(start, samples, options);
+  // A robust loss weighs each sample's |e|^2; with friction all samples are one residual block, one rho.
+  if (replaysInTimeOrder(start, options.fit) && options.loss.kind != LossKind::kSquared) {
+    throw CalibrationError(
+        "a robust loss is not available with tendon friction (all samples are one residual block "
+        "of the replay); use the squared loss");
+  }
+}
+
+}  // namespace
+
+CalibrationResult calibrate(const LimbFile& start, const std::vector<Sample>& samples,
+                            const CalibrationOptions& options) {
+  checkInputs(start, samples, options);
+  const ParameterMap map(start, options.fit);
+  const auto clock_start = std::chrono::steady_clock::now();
+  const bool in_time_order = replaysInTimeOrder(start, options.fit);
+  const StartTips start_tips = solveStartTips(start, samples, options, in_time_order);
+  CalibrationResult result;
+  result.used = start_tips.used;
+  result.dropped = start_tips.dropped;
+  const Eigen::Isometry3d mount_start = startMount(map, start_tips, samples);
+  for (std::size_t i = 0; i < result.used.size(); ++i) {
+    result.errors_before.push_back((mount_start * start_tips.tips[i] - samples[result.used[i]].tip).norm());
+  }
+  result.before = residualStats(result.errors_before);
+
+  FitProblem fit(map, mount_start, samples, result.used, options, in_time_order);
+  const ceres::Solver::Summary summary = solve(fit, options, result);
+  checkSolution(fit, map, options, result);
+  const Eigen::MatrixXd C = covariance(fit, summary, options, result.used.size());
+
+  result.limb = map.limb(fit.model_x.data());
+  result.values = modelValues(map, fit.model_x, C);
+  if (map.hasMount()) {
+    result.mount = map.mount(mount_start, fit.mount_x.data());
+    const std::vector<FittedValue> mount = mountValues(map, mount_start, fit.mount_x, C);
+    result.values.insert(result.values.end(), mount.begin(), mount.end());
+  }
+  flagBounds(result.values, options);
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - clock_start).count();
   return result;
 }

@@ -17,7 +17,6 @@ std::vector<Sample> readSamplesCsv(std::istream& in, const std::string& source) 
     return std::none_of(fields.begin(), fields.end(),
                         [](const std::string& f) { return f.empty() || kt_common::parseDouble(f).has_value(); });
   };
-  format.max_line_length = kMaxCsvLineLength;
   kt_common::CsvReader reader(in, source, format);
   std::vector<Sample> samples;
   try {

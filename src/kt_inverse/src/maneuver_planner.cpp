@@ -338,6 +338,37 @@ struct ManeuverPlanner::Impl {
     }
   }
 
+  // The indices of the memory's entries, the `count` whose tips are nearest the goal first, in that order.
+  std::vector<std::size_t> nearestFirst(const Eigen::Vector3d& r_d, std::size_t count) const {
+    std::vector<std::size_t> order(memory.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(count), order.end(),
+                      [&](std::size_t a, std::size_t b) {
+                        return (memory[a].tip - r_d).squaredNorm() < (memory[b].tip - r_d).squaredNorm();
+                      });
+    return order;
+  }
+
+  // The commands of the maneuver ending at `best`: back to rest first unless there already, then its pull, then the
+  // release onto its final tensions (none when it releases nothing).
+  RefineResult maneuverAnswer(const Point& best, double distance, bool from_rest) const {
+    RefineResult r;
+    const Vector4d F = best.x.head<4>(), P = pull(best.x);
+    if (!from_rest) r.approach.push_back(Vector4d::Zero());
+    if (best.x.tail<4>().isZero(0.0)) {
+      r.tensions = P;
+    } else {
+      r.approach.push_back(P);
+      r.tensions = F;
+    }
+    r.tip = best.tip;
+    r.distance = distance;
+    r.reachable = withinReach(o, distance);
+    r.status = r.reachable ? RefineStatus::kReached : RefineStatus::kNearest;
+    r.friction_state = best.after;
+    return r;
+  }
+
   RefineResult maneuver(const Eigen::Vector3d& r_d, const Eigen::Vector4d& T0, const Eigen::Vector4d& T_prev,
                         const FrictionState& state) {
     Goal goal;
@@ -367,13 +398,8 @@ struct ManeuverPlanner::Impl {
       return singleAnswer();
     }
     // Starts: the solved maneuvers nearest the goal, then the single command pulled from rest.
-    std::vector<std::size_t> order(memory.size());
-    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-    const std::size_t nearest = std::min<std::size_t>(order.size(), static_cast<std::size_t>(m.memory_starts));
-    std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(nearest), order.end(),
-                      [&](std::size_t a, std::size_t b) {
-                        return (memory[a].tip - r_d).squaredNorm() < (memory[b].tip - r_d).squaredNorm();
-                      });
+    const std::size_t nearest = std::min<std::size_t>(memory.size(), static_cast<std::size_t>(m.memory_starts));
+    const std::vector<std::size_t> order = nearestFirst(r_d, nearest);
     std::optional<Point> best;
     Jacobian best_J = Jacobian::Zero();
     const auto keep = [&](const std::pair<Point, Jacobian>& end) {
@@ -430,20 +456,7 @@ struct ManeuverPlanner::Impl {
           return nearest_single;
         }
       }
-      RefineResult r;
-      const Vector4d F = best->x.head<4>(), P = pull(best->x);
-      if (!from_rest) r.approach.push_back(Vector4d::Zero());
-      if (best->x.tail<4>().isZero(0.0)) {
-        r.tensions = P;
-      } else {
-        r.approach.push_back(P);
-        r.tensions = F;
-      }
-      r.tip = best->tip;
-      r.distance = distance;
-      r.reachable = withinReach(o, distance);
-      r.status = r.reachable ? RefineStatus::kReached : RefineStatus::kNearest;
-      r.friction_state = best->after;
+      RefineResult r = maneuverAnswer(*best, distance, from_rest);
       r.direction_passes = answer.direction_passes;
       r.iterations = iterations;
       r.solves = solves;

@@ -734,6 +734,68 @@ bool better(const RefinerOptions& o, const RefineResult& a, const RefineResult& 
   return a.distance < b.distance;
 }
 
+// Every piece of sliding directions from `state`: the tendons with tension may slide either way, from zero tension a
+// tendon can only be pulled.
+std::vector<kt_cosserat_sim::SlidingDirections> slidingPieces(const kt_cosserat_sim::FrictionState& state) {
+  using kt_cosserat_sim::TendonSliding;
+  std::vector<kt_cosserat_sim::SlidingDirections> pieces;
+  for (int mask = 0; mask < 16; ++mask) {
+    kt_cosserat_sim::SlidingDirections sliding = state.sliding;
+    bool valid = true;
+    for (int i = 0; i < 4; ++i) {
+      if (!(mask & (1 << i))) continue;
+      valid = valid && state.base_tensions(i) > 0.0;
+      auto& direction = sliding[static_cast<std::size_t>(i)];
+      direction = direction == TendonSliding::kPulled ? TendonSliding::kReleased : TendonSliding::kPulled;
+    }
+    if (valid) pieces.push_back(sliding);
+  }
+  return pieces;
+}
+
+struct RankedPiece {
+  double predicted;  // m, |f(b) + J_sigma D - r_d|
+  kt_cosserat_sim::SlidingDirections sliding;
+  Box box;
+  Vector4d start;  // b + D
+};
+
+// The pieces ranked by the linearised answer of each at the state, f(b) + J_sigma D = r_d with D on the piece's side
+// of b (the box QP of step (2)); J_sigma's column i is tendon i's one-sided difference on its side of b_i (pulling
+// on, or releasing, which first only slides the tendon near the base): 1 + up to 8 solves for all pieces. Nothing
+// when the state's own tip f(b) does not solve.
+std::optional<std::vector<RankedPiece>> rankPieces(const kt_cosserat_sim::FrictionState& state, const Vector3d& r_d,
+                                                   const TipFunction& tip, double max_tension) {
+  using kt_cosserat_sim::TendonSliding;
+  const Vector4d& b = state.base_tensions;
+  const std::optional<Vector3d> f_b = tip(b);
+  if (!f_b) return std::nullopt;
+  Jacobian J_pull = Jacobian::Zero(), J_release = Jacobian::Zero();
+  for (int i = 0; i < 4; ++i) {
+    for (const double h : {kStepTension, -kStepTension}) {
+      if (b(i) + h < 0.0 || b(i) + h > max_tension) continue;
+      Vector4d T = b;
+      T(i) += h;
+      const std::optional<Vector3d> f = tip(T);
+      if (f) (h > 0.0 ? J_pull : J_release).col(i) = (*f - *f_b) / h;
+    }
+  }
+  std::vector<RankedPiece> ranked;
+  for (kt_cosserat_sim::SlidingDirections sliding : slidingPieces(state)) {
+    const Box box = frictionPiece(state, sliding, max_tension);
+    Jacobian J;
+    for (int i = 0; i < 4; ++i)
+      J.col(i) = sliding[static_cast<std::size_t>(i)] == TendonSliding::kPulled ? J_pull.col(i) : J_release.col(i);
+    const double mu = kInitialDamping * (J.transpose() * J).trace() / 4.0;
+    const Vector3d e = r_d - *f_b;
+    const Vector4d D = boxLeastSquares<4>(J, e, mu, Vector4d(box.lower - b), Vector4d(box.upper - b));
+    ranked.push_back({(J * D - e).norm(), sliding, box, b + D});
+  }
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const RankedPiece& x, const RankedPiece& y) { return x.predicted < y.predicted; });
+  return ranked;
+}
+
 }  // namespace
 
 TipRefiner::TipRefiner(const kt_cosserat_sim::LimbModel& model, const kt_cosserat_sim::SolverOptions& solver,
@@ -789,60 +851,15 @@ RefineResult TipRefiner::refineWithFriction(const Vector3d& r_d, const Vector4d&
                                             const kt_cosserat_sim::FrictionState& state) {
   using kt_cosserat_sim::SlidingDirections;
   using kt_cosserat_sim::TendonSliding;
-  const Vector4d& b = state.base_tensions;
   // Every trial from `state` itself: on a piece, nextFrictionState gives the piece's directions.
   const TipFunction tip = [this, &state](const Vector4d& T) { return solver_->tipFrom(T, state); };
   RefineResult failed;
   failed.tensions = T0.cwiseMax(0.0).cwiseMin(max_tension_);
   failed.tip.setConstant(std::numeric_limits<double>::quiet_NaN());
   failed.distance = std::numeric_limits<double>::quiet_NaN();
-  // Every piece: the tendons with tension may slide either way, from zero tension a tendon can only be pulled.
-  std::vector<SlidingDirections> pieces;
-  for (int mask = 0; mask < 16; ++mask) {
-    SlidingDirections sliding = state.sliding;
-    bool valid = true;
-    for (int i = 0; i < 4; ++i) {
-      if (!(mask & (1 << i))) continue;
-      valid = valid && b(i) > 0.0;
-      auto& direction = sliding[static_cast<std::size_t>(i)];
-      direction = direction == TendonSliding::kPulled ? TendonSliding::kReleased : TendonSliding::kPulled;
-    }
-    if (valid) pieces.push_back(sliding);
-  }
-  // Ranking: the linearised answer of each piece at the state, f(b) + J_sigma D = r_d with D on the piece's side of b
-  // (the box QP of step (2)); J_sigma's column i is tendon i's one-sided difference on its side of b_i (pulling on,
-  // or releasing, which first only slides the tendon near the base): 1 + up to 8 solves for all pieces.
-  const std::optional<Vector3d> f_b = tip(b);
-  if (!f_b) return failed;
-  Jacobian J_pull = Jacobian::Zero(), J_release = Jacobian::Zero();
-  for (int i = 0; i < 4; ++i) {
-    for (const double h : {kStepTension, -kStepTension}) {
-      if (b(i) + h < 0.0 || b(i) + h > max_tension_) continue;
-      Vector4d T = b;
-      T(i) += h;
-      const std::optional<Vector3d> f = tip(T);
-      if (f) (h > 0.0 ? J_pull : J_release).col(i) = (*f - *f_b) / h;
-    }
-  }
-  struct Ranked {
-    double predicted;  // m, |f(b) + J_sigma D - r_d|
-    SlidingDirections sliding;
-    Box box;
-    Vector4d start;  // b + D
-  };
-  std::vector<Ranked> ranked;
-  for (SlidingDirections sliding : pieces) {
-    const Box box = frictionPiece(state, sliding, max_tension_);
-    Jacobian J;
-    for (int i = 0; i < 4; ++i)
-      J.col(i) = sliding[static_cast<std::size_t>(i)] == TendonSliding::kPulled ? J_pull.col(i) : J_release.col(i);
-    const double mu = kInitialDamping * (J.transpose() * J).trace() / 4.0;
-    const Vector3d e = r_d - *f_b;
-    const Vector4d D = boxLeastSquares<4>(J, e, mu, Vector4d(box.lower - b), Vector4d(box.upper - b));
-    ranked.push_back({(J * D - e).norm(), sliding, box, b + D});
-  }
-  std::stable_sort(ranked.begin(), ranked.end(),
-                   [](const Ranked& x, const Ranked& y) { return x.predicted < y.predicted; });
+  const std::optional<std::vector<RankedPiece>> ranked_pieces = rankPieces(state, r_d, tip, max_tension_);
+  if (!ranked_pieces) return failed;
+  const std::vector<RankedPiece>& ranked = *ranked_pieces;
 
   // Round 1: the pieces in that order without restarts, until one reaches the goal; a reached answer held at an edge
   // next to a base tension is also tried across it (the secondary objective may be lower there). Round 2, when none
@@ -852,9 +869,9 @@ RefineResult TipRefiner::refineWithFriction(const Vector3d& r_d, const Vector4d&
   first_round.restarts = 0;
   int iterations = 0, passes = 0;
   std::optional<RefineResult> best;
-  std::optional<Ranked> best_piece;
+  std::optional<RankedPiece> best_piece;
   std::vector<SlidingDirections> tried;
-  const auto searchPiece = [&](const Ranked& piece, const RefinerOptions& options, const Vector4d& start) {
+  const auto searchPiece = [&](const RankedPiece& piece, const RefinerOptions& options, const Vector4d& start) {
     ++passes;
     RefineResult pass = search(options, max_tension_, piece.box, r_d, start, T_prev, tip);
     iterations += pass.iterations;
@@ -864,7 +881,7 @@ RefineResult TipRefiner::refineWithFriction(const Vector3d& r_d, const Vector4d&
     }
     return pass;
   };
-  for (const Ranked& piece : ranked) {
+  for (const RankedPiece& piece : ranked) {
     if (passes >= options_.max_pieces) break;
     if (std::find(tried.begin(), tried.end(), piece.sliding) != tried.end()) continue;
     tried.push_back(piece.sliding);
@@ -881,14 +898,14 @@ RefineResult TipRefiner::refineWithFriction(const Vector3d& r_d, const Vector4d&
     const Box across_box = frictionPiece(state, across, max_tension_);
     if (std::find(tried.begin(), tried.end(), across) == tried.end()) {
       tried.push_back(across);
-      searchPiece(Ranked{0.0, across, across_box, pass.tensions}, first_round, pass.tensions);
+      searchPiece(RankedPiece{0.0, across, across_box, pass.tensions}, first_round, pass.tensions);
     }
     break;
   }
   if (best && !hit(options_, *best) && options_.restarts > 0) {
-    const Ranked nearest = *best_piece;
+    const RankedPiece nearest = *best_piece;
     searchPiece(nearest, options_, best->tensions);
-    for (const Ranked& piece : ranked) {
+    for (const RankedPiece& piece : ranked) {
       if (hit(options_, *best)) break;
       if (piece.sliding != nearest.sliding) searchPiece(piece, options_, piece.start);
     }

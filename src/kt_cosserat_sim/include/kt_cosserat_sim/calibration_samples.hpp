@@ -23,8 +23,8 @@ class SampleError : public std::runtime_error {
 // field is a number, e.g. "T1,T2,T3,T4,x,y,z"; a line with a mistyped number is an error, not a header). `source` names
 // the input in messages ("samples.csv"); samples' `where` is "source:line". Throws SampleError for a line of another
 // field count, a field that is not a number or not finite, or no samples.
-// Bounds: at most kMaxSamples (calibration.hpp) samples and kMaxCsvLineLength characters a line, else SampleError.
-constexpr std::size_t kMaxCsvLineLength = 4096;
+// Bounds: at most kMaxSamples (calibration.hpp) samples and 4096 characters a line (kt_common's CSV reader), else
+// SampleError.
 std::vector<Sample> readSamplesCsv(std::istream& in, const std::string& source);
 
 struct TimedTensions {
