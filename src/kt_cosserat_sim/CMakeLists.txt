@@ -181,6 +181,8 @@ target_include_directories(kt_calibrate_cli PUBLIC tools)
 add_executable(kt_calibrate tools/kt_calibrate.cpp)
 target_link_libraries(kt_calibrate kt_calibrate_cli)
 install(TARGETS kt_calibrate RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# Synthetic measurements for kt_calibrate (docs/calibration.md); rosrun finds the source script in the devel space.
+install(PROGRAMS scripts/make_calibration_samples DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
   # The fit (recovery, mount, every refusal), the CSV reader and the pairing rule: test_calibration; the tool end to

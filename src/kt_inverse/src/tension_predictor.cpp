@@ -1,5 +1,7 @@
 #include "kt_inverse/tension_predictor.hpp"
 
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -82,9 +84,27 @@ std::optional<ModelKind> parseVariant(const std::string& name) {
   return std::nullopt;
 }
 
+namespace {
+
+// An install space has the models at <prefix>/share/kt_inverse/models beside the <prefix>/lib/ this library was loaded
+// from, wherever the prefix was moved (DESTDIR, a copied folder); a devel space has no such folder and uses the
+// source tree's models/ (KT_INVERSE_MODEL_DIR, set at compile time).
+std::string packageModelDir() {
+  Dl_info info;
+  if (dladdr(reinterpret_cast<void*>(&packageModelDir), &info) != 0 && info.dli_fname != nullptr) {
+    const std::filesystem::path installed =
+        std::filesystem::path(info.dli_fname).parent_path().parent_path() / "share" / "kt_inverse" / "models";
+    std::error_code error;
+    if (std::filesystem::is_directory(installed, error)) return installed.string();
+  }
+  return KT_INVERSE_MODEL_DIR;
+}
+
+}  // namespace
+
 std::string shippedModelDir() {
   const char* env = std::getenv("KT_INVERSE_MODEL_DIR");
-  return env && *env ? env : KT_INVERSE_MODEL_DIR;
+  return env && *env ? env : packageModelDir();
 }
 
 std::string shippedModelPath(ModelKind kind) {

@@ -1,30 +1,32 @@
 // kt_ik's contract (tools/ik_cli.hpp): goal lines in, "T1 T2 T3 T4 x y z" out, "line N:" errors and exit 2; the
 // closed loop carries the applied tensions and the achieved tip into the next step; the process with --model,
-// --variant and simulator flags; the shipped models load and run. Refinement: the flags, refined tips on
-// the goal, unreachable goals answered with their nearest reachable tip (stderr line, exit 3), --nearest.
+// --variant and simulator flags; the shipped models load and run, an install space's from its share/ folder.
+// Refinement: the flags, refined tips on the goal, unreachable goals answered with their nearest reachable tip (stderr
+// line, exit 3), --nearest.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
 
+#include <dlfcn.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "ik_cli.hpp"
+#include "kt_common/testing/run_process.hpp"
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "kt_inverse/random_weights.hpp"
 #include "kt_inverse/tension_predictor.hpp"
-#include "run_process.hpp"
 
 using namespace kt_inverse;
 using kt_cosserat_sim::cli::ModelFlags;
-using kt_cosserat_sim::cli::runProcess;
 
 namespace {
 
@@ -271,10 +273,10 @@ TEST(ModelNames, ResolveInTheModelFolderAndAnUnknownNameListsThem) {
   EXPECT_THROW(resolveModelPath(""), std::invalid_argument);
 
   const std::string bin = std::string("'") + KT_IK_BINARY + "'";
-  const auto named = runProcess(bin + " --model ffnn_mixture --no-refine", kGoals);
+  const auto named = kt_common::runProcess(bin + " --model ffnn_mixture --no-refine", kGoals);
   EXPECT_EQ(0, named.status) << named.err;
   EXPECT_EQ(3u, lines(named.out).size()) << named.out;
-  const auto unknown = runProcess(bin + " --model kt_stream_mixture_mu2", kGoals);
+  const auto unknown = kt_common::runProcess(bin + " --model kt_stream_mixture_mu2", kGoals);
   EXPECT_EQ(1, unknown.status);
   EXPECT_NE(std::string::npos, unknown.err.find("are: ffnn_mixture, kt_stream_mixture_mu02")) << unknown.err;
   EXPECT_TRUE(unknown.out.empty());
@@ -283,6 +285,40 @@ TEST(ModelNames, ResolveInTheModelFolderAndAnUnknownNameListsThem) {
     std::remove((dir + file).c_str());
   ::rmdir(dir.c_str());
   EXPECT_TRUE(shippedModelNames().size() >= 3u);  // the package's kt_stream, kt_window, ffnn at least
+}
+
+// An install space: kt_ik loading libkt_inverse_runtime.so from PREFIX/lib runs the models of
+// PREFIX/share/kt_inverse/models, not the source tree's; without that folder, the source tree's.
+TEST(ModelNames, AnInstallSpaceRunsTheModelsInstalledBesideItsLibrary) {
+  Dl_info info;
+  ASSERT_NE(0, dladdr(reinterpret_cast<void*>(&shippedModelDir), &info));
+  const std::string library = info.dli_fname;
+  ASSERT_NE(std::string::npos, library.find("libkt_inverse_runtime.so")) << library;
+  char tmp[] = "/tmp/test_kt_ik_prefix_XXXXXX";
+  ASSERT_NE(nullptr, ::mkdtemp(tmp));
+  const std::filesystem::path prefix = tmp;
+  const std::filesystem::path models = prefix / "share" / "kt_inverse" / "models";
+  std::filesystem::create_directories(prefix / "lib");
+  std::filesystem::create_directories(models);
+  std::filesystem::copy_file(library, prefix / "lib" / std::filesystem::path(library).filename());
+  writeWeights((models / "ffnn_installed.ktw").string(), smallWeights(ModelKind::kFfnn));
+
+  const std::string bin =
+      "env -u KT_INVERSE_MODEL_DIR LD_LIBRARY_PATH='" + (prefix / "lib").string() + "' '" + KT_IK_BINARY + "'";
+  const auto installed = kt_common::runProcess(bin + " --model no_such_model", kGoals);
+  EXPECT_EQ(1, installed.status);
+  EXPECT_NE(std::string::npos, installed.err.find("the models in " + models.string() + " are: ffnn_installed ("))
+      << installed.err;
+  const auto named = kt_common::runProcess(bin + " --model ffnn_installed --no-refine", kGoals);
+  EXPECT_EQ(0, named.status) << named.err;
+  EXPECT_EQ(3u, lines(named.out).size()) << named.out;
+
+  std::filesystem::remove_all(prefix / "share");
+  const auto source = kt_common::runProcess(bin + " --model no_such_model", kGoals);
+  EXPECT_EQ(1, source.status);
+  EXPECT_EQ(std::string::npos, source.err.find(prefix.string())) << source.err;
+  EXPECT_NE(std::string::npos, source.err.find("/models are: ffnn, ")) << source.err;
+  std::filesystem::remove_all(prefix);
 }
 
 TEST(ParseIkArgs, AcceptsModelVariantAndSimulatorFlagsAndRejectsTheRest) {
@@ -308,7 +344,7 @@ TEST(KtIkBinary, RunsAGivenModelWithSimulatorFlags) {
   const std::string bin = std::string("'") + KT_IK_BINARY + "'";
   // The raw model output (--no-refine): without gravity the goals (tips in water) are not on the limb's surface.
   const auto run =
-      runProcess(bin + " --model '" + model + "' --no-refine --gravity 0 --nodes 13", kGoals + "0.5 x 0\n");
+      kt_common::runProcess(bin + " --model '" + model + "' --no-refine --gravity 0 --nodes 13", kGoals + "0.5 x 0\n");
   EXPECT_EQ(2, run.status) << run.err;
   EXPECT_EQ(3u, lines(run.out).size()) << run.out;
   EXPECT_EQ(std::string(KT_IK_BINARY) + ": warning: --nodes 13 is below 22: tips may be off by more than 0.05 mm " +
@@ -316,19 +352,19 @@ TEST(KtIkBinary, RunsAGivenModelWithSimulatorFlags) {
             run.err);
   for (const std::string& l : lines(run.out)) EXPECT_EQ(7u, numbers(l).size()) << l;
 
-  const auto wrong_kind = runProcess(bin + " --model '" + model + "' --variant ffnn", kGoals);
+  const auto wrong_kind = kt_common::runProcess(bin + " --model '" + model + "' --variant ffnn", kGoals);
   EXPECT_EQ(1, wrong_kind.status);
   EXPECT_NE(std::string::npos, wrong_kind.err.find(model + ": holds a window model, not the ffnn model"))
       << wrong_kind.err;
   EXPECT_TRUE(wrong_kind.out.empty());
   std::remove(model.c_str());
 
-  const auto missing = runProcess(bin + " --model /nonexistent/model.ktw", kGoals);
+  const auto missing = kt_common::runProcess(bin + " --model /nonexistent/model.ktw", kGoals);
   EXPECT_EQ(1, missing.status);
   EXPECT_NE(std::string::npos, missing.err.find("/nonexistent/model.ktw")) << missing.err;
-  const auto usage = runProcess(bin + " --nodes 1", kGoals);
+  const auto usage = kt_common::runProcess(bin + " --nodes 1", kGoals);
   EXPECT_EQ(1, usage.status);
-  const auto help = runProcess(bin + " --help", "");
+  const auto help = kt_common::runProcess(bin + " --help", "");
   EXPECT_EQ(0, help.status);
   EXPECT_NE(std::string::npos, help.out.find("--variant")) << help.out;
 }
@@ -336,7 +372,7 @@ TEST(KtIkBinary, RunsAGivenModelWithSimulatorFlags) {
 TEST(KtIkBinary, TheShippedModelsLoadAndReachGoalsFromTheRestState) {
   const std::string bin = std::string("'") + KT_IK_BINARY + "'";
   for (const char* variant : {"", " --variant window", " --variant stream", " --variant ffnn"}) {
-    const auto run = runProcess(bin + variant, kGoals);
+    const auto run = kt_common::runProcess(bin + variant, kGoals);
     ASSERT_EQ(0, run.status) << variant << ": " << run.err;
     const std::vector<std::string> out = lines(run.out);
     ASSERT_EQ(3u, out.size());
@@ -375,19 +411,19 @@ TEST(KtIkBinary, AFrictionLimbRunsTheShippedModelTrainedForItsFriction) {
                                "/kt_stream_mixture_mu02.ktw), the shipped stream model trained for tendon_friction "
                                "0.2, the limb's; --model chooses another\n";
   for (const std::string& flags : {std::string(" --tendon-friction 0.2"), " --limb '" + limb + "'"}) {
-    const auto run = runProcess(bin + flags, "");
+    const auto run = kt_common::runProcess(bin + flags, "");
     EXPECT_EQ(0, run.status) << flags << ": " << run.err;
     EXPECT_EQ(std::string(KT_IK_BINARY) + expected, run.err) << flags;
   }
   std::remove(limb.c_str());
-  const auto nearest = runProcess(bin + " --tendon-friction 0.3 --variant window", "");
+  const auto nearest = kt_common::runProcess(bin + " --tendon-friction 0.3 --variant window", "");
   EXPECT_EQ(0, nearest.status) << nearest.err;
   EXPECT_NE(std::string::npos, nearest.err.find("model kt_window_mixture_mu02 ("));
   EXPECT_NE(std::string::npos, nearest.err.find("the nearest to the limb's 0.3")) << nearest.err;
-  const auto given = runProcess(bin + " --tendon-friction 0.2 --model kt_stream", "");
+  const auto given = kt_common::runProcess(bin + " --tendon-friction 0.2 --model kt_stream", "");
   EXPECT_EQ(0, given.status) << given.err;
   EXPECT_EQ("", given.err);
-  const auto frictionless = runProcess(bin, "");
+  const auto frictionless = kt_common::runProcess(bin, "");
   EXPECT_EQ(0, frictionless.status) << frictionless.err;
   EXPECT_EQ("", frictionless.err);
 }
@@ -512,7 +548,8 @@ TEST(KtIkBinary, AGoalWithinTheReachToleranceIsReachedAndItsDistanceReported) {
   std::snprintf(line, sizeof line, "%.12g %.12g %.12g\n", goal.x(), goal.y(), goal.z());
 
   const std::string bin = std::string("'") + KT_IK_BINARY + "'";
-  const auto reached = runProcess(bin, line), strict = runProcess(bin + " --reach-tolerance 1e-6", line);
+  const auto reached = kt_common::runProcess(bin, line),
+             strict = kt_common::runProcess(bin + " --reach-tolerance 1e-6", line);
   EXPECT_EQ(0, reached.status) << reached.err;
   EXPECT_EQ(3, strict.status) << strict.err;
   EXPECT_EQ(reached.out, strict.out);
@@ -528,7 +565,7 @@ TEST(KtIkBinary, AGoalWithinTheReachToleranceIsReachedAndItsDistanceReported) {
   EXPECT_NEAR(1e3 * distance, std::stod(reached.err.substr(at + 4)), 1e-3) << reached.err;
   EXPECT_EQ(0u, strict.err.find("line 1: unreachable, nearest reachable tip ")) << strict.err;
 
-  const auto nearest = runProcess(bin + " --nearest", line);
+  const auto nearest = kt_common::runProcess(bin + " --nearest", line);
   EXPECT_EQ(0, nearest.status) << nearest.err;
   const std::vector<double> n = numbers(nearest.out);
   ASSERT_EQ(4u, n.size()) << nearest.out;
@@ -538,7 +575,7 @@ TEST(KtIkBinary, AGoalWithinTheReachToleranceIsReachedAndItsDistanceReported) {
 
 TEST(KtIkBinary, MinimalTensionPullsLessThanTheRawModel) {
   const std::string bin = std::string("'") + KT_IK_BINARY + "'";
-  const auto refined = runProcess(bin, kGoals), raw = runProcess(bin + " --no-refine", kGoals);
+  const auto refined = kt_common::runProcess(bin, kGoals), raw = kt_common::runProcess(bin + " --no-refine", kGoals);
   ASSERT_EQ(0, refined.status) << refined.err;
   ASSERT_EQ(0, raw.status) << raw.err;
   const auto total = [](const std::string& out) {
@@ -550,7 +587,7 @@ TEST(KtIkBinary, MinimalTensionPullsLessThanTheRawModel) {
     return sum;
   };
   EXPECT_LT(total(refined.out), total(raw.out)) << refined.out << raw.out;
-  const auto unreachable = runProcess(bin, "0.3 0 0\n");
+  const auto unreachable = kt_common::runProcess(bin, "0.3 0 0\n");
   EXPECT_EQ(3, unreachable.status);
   EXPECT_NE(std::string::npos, unreachable.err.find("line 1: unreachable, nearest reachable tip")) << unreachable.err;
   EXPECT_EQ(1u, lines(unreachable.out).size());
@@ -561,7 +598,8 @@ TEST(KtIkBinary, MinimalTensionPullsLessThanTheRawModel) {
 TEST(KtIkBinary, AFarGoalIsSkippedAndTheNextGoalGetsItsNormalAnswer) {
   const std::string bin = std::string("'") + KT_IK_BINARY + "'";
   const std::string goal = lines(kGoals)[0] + "\n";
-  const auto noisy = runProcess(bin, goal + "1e7 0 0\n" + goal), clean = runProcess(bin, goal + goal);
+  const auto noisy = kt_common::runProcess(bin, goal + "1e7 0 0\n" + goal),
+             clean = kt_common::runProcess(bin, goal + goal);
   ASSERT_EQ(0, clean.status) << clean.err;
   EXPECT_EQ(2, noisy.status) << noisy.err;
   EXPECT_EQ(2u, lines(noisy.out).size()) << noisy.out;
@@ -576,7 +614,7 @@ TEST(KtIkBinary, AFarGoalIsSkippedAndTheNextGoalGetsItsNormalAnswer) {
 TEST(KtIkBinary, RunsTheLimbOfALimbFile) {
   const std::string bin = std::string("'") + KT_IK_BINARY + "'";
   const std::string limb = "/tmp/test_kt_ik_" + std::to_string(::getpid()) + "_stiff.yaml";
-  runProcess("printf 'material:\\n  youngs_modulus: 87500.0\\n' > '" + limb + "'", "");
+  kt_common::runProcess("printf 'material:\\n  youngs_modulus: 87500.0\\n' > '" + limb + "'", "");
   kt_cosserat_sim::LimbModel stiff_model;
   stiff_model.material.youngs_modulus = 87500.0;
   auto solver = kt_cosserat_sim::makeForwardSolver(stiff_model, kt_cosserat_sim::SolverOptions{});
@@ -589,8 +627,8 @@ TEST(KtIkBinary, RunsTheLimbOfALimbFile) {
     std::snprintf(line, sizeof line, "%.9f %.9f %.9f\n", tips.back().x(), tips.back().y(), tips.back().z());
     goals += line;
   }
-  const auto base = runProcess(bin + " --variant ffnn", goals);
-  const auto stiff = runProcess(bin + " --variant ffnn --limb '" + limb + "'", goals);
+  const auto base = kt_common::runProcess(bin + " --variant ffnn", goals);
+  const auto stiff = kt_common::runProcess(bin + " --variant ffnn --limb '" + limb + "'", goals);
   EXPECT_EQ(3, base.status) << base.err;
   EXPECT_NE(std::string::npos, base.err.find("line 1: unreachable")) << base.err;
   ASSERT_EQ(0, stiff.status) << stiff.err;
@@ -602,7 +640,7 @@ TEST(KtIkBinary, RunsTheLimbOfALimbFile) {
     EXPECT_LT((Eigen::Vector3d(v[4], v[5], v[6]) - tips[i]).norm(), 1e-5) << "goal " << i;
   }
   std::remove(limb.c_str());
-  const auto bad = runProcess(bin + " --limb '" + limb + "'", goals);  // removed: cannot open
+  const auto bad = kt_common::runProcess(bin + " --limb '" + limb + "'", goals);  // removed: cannot open
   EXPECT_EQ(1, bad.status);
   EXPECT_NE(std::string::npos, bad.err.find(limb + ": cannot open: No such file or directory")) << bad.err;
   EXPECT_TRUE(bad.out.empty());

@@ -50,7 +50,8 @@ std::optional<ModelKind> parseVariant(const std::string& name);
 /// evaluation (README, "Tables II-III").
 constexpr ModelKind kDefaultVariant = ModelKind::kGptStream;
 
-/// The folder of the shipped models: $KT_INVERSE_MODEL_DIR when set, otherwise the package's models/ directory.
+/// The folder of the shipped models: $KT_INVERSE_MODEL_DIR when set, otherwise the installed share/kt_inverse/models
+/// beside the lib/ folder of this library (an install space), otherwise the package's source models/ directory.
 std::string shippedModelDir();
 
 /// The paper's trained model of a variant, shipped with the package: <model dir>/kt_window.ktw, kt_stream.ktw,
