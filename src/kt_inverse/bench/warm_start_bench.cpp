@@ -88,6 +88,43 @@ int usage(const std::string& program, const std::string& problem) {
 
 std::string stem(const std::string& path) { return path.substr(path.rfind('/') + 1); }
 
+// The lines of each goal file; throws std::runtime_error for a file that is not a regular file or cannot be read, or
+// has more than 100000 lines.
+std::vector<std::vector<std::string>> readGoalLines(const std::vector<std::string>& goal_files) {
+  constexpr std::size_t kMaxLines = 100000;
+  std::vector<std::vector<std::string>> goal_lines;
+  for (const std::string& file : goal_files) {
+    struct stat st {};
+    if (::stat(file.c_str(), &st) != 0 || !S_ISREG(st.st_mode)) throw std::runtime_error(file + ": not a regular file");
+    std::ifstream in(file);
+    if (!in) throw std::runtime_error("cannot read " + file);
+    goal_lines.emplace_back();
+    for (std::string line; std::getline(in, line);) {
+      if (goal_lines.back().size() == kMaxLines)
+        throw std::runtime_error(file + ": more than " + std::to_string(kMaxLines) + " lines");
+      goal_lines.back().push_back(line);
+    }
+  }
+  return goal_lines;
+}
+
+// The predictor of each warm start: "previous", "zeros" or a model file (loaded as kt_ik loads its --model).
+std::vector<std::unique_ptr<TensionPredictor>> loadGuesses(const std::vector<std::string>& warm_starts,
+                                                           const kt_inverse::cli::IkOptions& options) {
+  std::vector<std::unique_ptr<TensionPredictor>> guesses;
+  for (const std::string& warm_start : warm_starts) {
+    if (warm_start == "previous" || warm_start == "zeros") {
+      guesses.push_back(std::make_unique<FixedGuess>(warm_start == "previous"));
+    } else {
+      kt_inverse::cli::IkOptions with_model = options;
+      with_model.model_file = warm_start;
+      const auto [path, kind] = kt_inverse::cli::resolveModel(with_model);
+      guesses.push_back(kt_inverse::loadPredictor(path, kind));
+    }
+  }
+  return guesses;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -111,32 +148,8 @@ int main(int argc, char** argv) {
     return usage(program, "the bench measures the refinement; give the models as --warm-start");
   try {
     // Everything read and loaded before the first row: a bad file or model stops the bench at once.
-    constexpr std::size_t kMaxLines = 100000;
-    std::vector<std::vector<std::string>> goal_lines;
-    for (const std::string& file : goal_files) {
-      struct stat st {};
-      if (::stat(file.c_str(), &st) != 0 || !S_ISREG(st.st_mode))
-        throw std::runtime_error(file + ": not a regular file");
-      std::ifstream in(file);
-      if (!in) throw std::runtime_error("cannot read " + file);
-      goal_lines.emplace_back();
-      for (std::string line; std::getline(in, line);) {
-        if (goal_lines.back().size() == kMaxLines)
-          throw std::runtime_error(file + ": more than " + std::to_string(kMaxLines) + " lines");
-        goal_lines.back().push_back(line);
-      }
-    }
-    std::vector<std::unique_ptr<TensionPredictor>> guesses;
-    for (const std::string& warm_start : warm_starts) {
-      if (warm_start == "previous" || warm_start == "zeros") {
-        guesses.push_back(std::make_unique<FixedGuess>(warm_start == "previous"));
-      } else {
-        cli::IkOptions with_model = args.options;
-        with_model.model_file = warm_start;
-        const auto [path, kind] = cli::resolveModel(with_model);
-        guesses.push_back(kt_inverse::loadPredictor(path, kind));
-      }
-    }
+    const std::vector<std::vector<std::string>> goal_lines = readGoalLines(goal_files);
+    std::vector<std::unique_ptr<TensionPredictor>> guesses = loadGuesses(warm_starts, args.options);
     std::printf(
         "| file | warm start | goals | within 0.05 mm | unreachable | commands | solves median / mean / p99 "
         "| ms median / mean / p99 | CPU ms median / mean / p99 | guess to answer | as the first |\n"

@@ -33,6 +33,44 @@ struct Received {
   std::vector<std::pair<ros::Time, diagnostic_msgs::DiagnosticStatus>> reports;
 };
 
+// limb_base in world, as a static transform.
+geometry_msgs::TransformStamped mountTransform(const Eigen::Isometry3d& world_T_base) {
+  geometry_msgs::TransformStamped mount;
+  mount.header.stamp = ros::Time::now();
+  mount.header.frame_id = "world";
+  mount.child_frame_id = "limb_base";
+  mount.transform.translation.x = world_T_base.translation().x();
+  mount.transform.translation.y = world_T_base.translation().y();
+  mount.transform.translation.z = world_T_base.translation().z();
+  const Eigen::Quaterniond q(world_T_base.linear());
+  mount.transform.rotation.w = q.w();
+  mount.transform.rotation.x = q.x();
+  mount.transform.rotation.y = q.y();
+  mount.transform.rotation.z = q.z();
+  return mount;
+}
+
+// One sample, tensions and a tip in world of one stamp: the tensions carry `index` in tendon 4, so that a state
+// shows which sample it paired. Returns the stamp.
+ros::Time publishSample(ros::Publisher& tension_pub, ros::Publisher& tip_pub, const Eigen::Vector3d& marker_in_world,
+                        double index) {
+  const ros::Time stamp = ros::Time::now();
+  kt_msgs::TendonForces forces;
+  forces.header.stamp = stamp;
+  forces.tension = {1.0, 2.0, 3.0, index};
+  tension_pub.publish(forces);
+  geometry_msgs::PoseStamped tip;
+  tip.header.stamp = stamp;
+  tip.header.frame_id = "world";
+  tip.pose.position.x = marker_in_world.x();
+  tip.pose.position.y = marker_in_world.y();
+  tip.pose.position.z = marker_in_world.z();
+  tip.pose.orientation.w = 1.0;
+  tip_pub.publish(tip);
+  ros::Duration(0.01).sleep();
+  return stamp;
+}
+
 TEST(AssemblerNode, PairsTendonForcesWithTipsFromAnotherFrame) {
   ros::NodeHandle nh;
   Received received;
@@ -54,41 +92,14 @@ TEST(AssemblerNode, PairsTendonForcesWithTipsFromAnotherFrame) {
   const Eigen::Isometry3d world_T_base =
       Eigen::Translation3d(0.0, 0.0, 1.0) * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ());
   tf2_ros::StaticTransformBroadcaster broadcaster;
-  geometry_msgs::TransformStamped mount;
-  mount.header.stamp = ros::Time::now();
-  mount.header.frame_id = "world";
-  mount.child_frame_id = "limb_base";
-  mount.transform.translation.z = 1.0;
-  const Eigen::Quaterniond q(world_T_base.linear());
-  mount.transform.rotation.w = q.w();
-  mount.transform.rotation.x = q.x();
-  mount.transform.rotation.y = q.y();
-  mount.transform.rotation.z = q.z();
-  broadcaster.sendTransform(mount);
+  broadcaster.sendTransform(mountTransform(world_T_base));
 
   ASSERT_TRUE(waitFor([&] { return tip_pub.getNumSubscribers() > 0 && tension_pub.getNumSubscribers() > 0; }, 30.0));
 
   const Eigen::Vector3d marker_in_world(0.2, 0.1, 0.5);  // marker axes = world axes (identity orientation)
   const Eigen::Vector3d offset(0.0, 0.0, 0.01);          // ~tip_offset of the test file
   const Eigen::Vector3d expected = world_T_base.inverse() * (marker_in_world + offset);
-  // One sample: the tensions carry `index` in tendon 4, so that a state shows which sample it paired.
-  auto publish = [&](double index) {
-    const ros::Time stamp = ros::Time::now();
-    kt_msgs::TendonForces forces;
-    forces.header.stamp = stamp;
-    forces.tension = {1.0, 2.0, 3.0, index};
-    tension_pub.publish(forces);
-    geometry_msgs::PoseStamped tip;
-    tip.header.stamp = stamp;
-    tip.header.frame_id = "world";
-    tip.pose.position.x = marker_in_world.x();
-    tip.pose.position.y = marker_in_world.y();
-    tip.pose.position.z = marker_in_world.z();
-    tip.pose.orientation.w = 1.0;
-    tip_pub.publish(tip);
-    ros::Duration(0.01).sleep();
-    return stamp;
-  };
+  auto publish = [&](double index) { return publishSample(tension_pub, tip_pub, marker_in_world, index); };
   auto states = [&] {
     std::lock_guard<std::mutex> lock(received.mutex);
     return received.states.size();
