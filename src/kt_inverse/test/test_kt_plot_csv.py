@@ -67,7 +67,7 @@ class SeriesChecks:
         columns, rows, lines = t
         self.assertEqual(7, len(rows))
         self.assertEqual(6, lines[3])  # the blank line 5 skipped, the numbering kept
-        self.assertEqual('0.6', rows[2][3])  # the '\r' of line 4 dropped
+        self.assertEqual('0,down,0,0.6', rows[2])  # the '\r' of line 4 dropped
 
         s = kt_plot_csv.series_of(t, options(y_scale=1000.0, colour_by='mu', style_by='branch'), 'loops.csv')
         self.assertEqual(4, len(s))
@@ -97,6 +97,21 @@ class SeriesChecks:
         self.assertEqual("loops.csv line 2: x ('inf') is not a finite number", error_of('mu,branch,T1,x\n0,up,0,inf\n'))
         self.assertEqual("loops.csv: --colour-by 'friction' is not a column; the columns are mu, branch, T1, x",
                          error_of(LOOPS, colour_by='friction'))
+        self.assertEqual("loops.csv line 3: x ('1e306') times its scale is not a finite number",
+                         error_of('mu,branch,T1,x\n0,up,0,0.6\n0,up,1,1e306\n', y_scale=1000.0))
+        self.assertEqual('loops.csv: the x values span more than a double holds',
+                         error_of('mu,branch,T1,x\n0,up,0,-1e308\n0,up,1,1e308\n'))
+        many = 'mu,branch,T1,x\n' + ''.join('%d,up,0,1\n' % i for i in range(kt_plot_csv.MAX_SERIES + 1))
+        self.assertEqual('loops.csv line %d: more than %d series' % (kt_plot_csv.MAX_SERIES + 2, kt_plot_csv.MAX_SERIES),
+                         error_of(many, colour_by='mu'))
+        for text, message in (('T1,x\n' + '1,1\n' * (kt_plot_csv.MAX_ROWS + 1),
+                               'loops.csv: more than %d rows' % kt_plot_csv.MAX_ROWS),
+                              (',' * kt_plot_csv.MAX_COLUMNS + '\n',
+                               'loops.csv line 1: %d columns, more than %d' % (kt_plot_csv.MAX_COLUMNS + 1,
+                                                                              kt_plot_csv.MAX_COLUMNS))):
+            with self.assertRaises(kt_plot_csv.BadInput) as caught:
+                table(text)
+            self.assertEqual(message, str(caught.exception))
         for text, message in (('a,b\n1,2\n3\n', 'loops.csv line 3: 1 fields, the header has 2'),
                               ('', 'loops.csv: empty (no header line)'),
                               ('a,b\n\n', 'loops.csv: no rows after the header')):
