@@ -48,9 +48,10 @@ if(KT_NATIVE)
 endif()
 
 # -DKT_SANITIZE=ON: every package with AddressSanitizer + UndefinedBehaviorSanitizer, any finding fatal, and the
-# fuzz drivers of test/fuzz/. tools/sanitize.sh configures such a build in build-asan/ (build type "Sanitize", whose
-# only optimisation is the -O1 here) and runs the ROS-free libraries' gtests and the fuzz runs in it. GCC's
-# -fsanitize=undefined leaves out float-cast-overflow (a double out of an integer's range cast to it): added.
+# packages' fuzz runs (kt_add_fuzz_target, each package's test/fuzz/). tools/sanitize.sh configures such a build in
+# build-asan/ (build type "Sanitize", whose only optimisation is the -O1 here) and runs the ROS-free libraries' gtests
+# and the fuzz runs in it. GCC's -fsanitize=undefined leaves out float-cast-overflow (a double out of an integer's
+# range cast to it): added.
 option(KT_SANITIZE "build with -fsanitize=address,undefined and the fuzz drivers (tools/sanitize.sh)" OFF)
 if(KT_SANITIZE)
   set(kt_sanitizers -fsanitize=address,undefined,float-cast-overflow)
@@ -81,10 +82,6 @@ if(CATKIN_ENABLE_TESTING)
   # The shell blocks of README.md's tour and docs/your_own_limb.md run as pasted, with the output lines they mark
   # (tools/run_doc_blocks.py; masters of their own on free ports), and the runner fails on broken documents.
   kt_add_pyunit(test/test_doc_walkthroughs.py)
-
-  if(KT_SANITIZE)
-    add_subdirectory(test/fuzz)
-  endif()
 
   # Workspace-level rostests (test/*.test: launch the nodes of several packages together).
   # Register each file here, with DEPENDENCIES on the executables it launches, e.g.

@@ -123,9 +123,6 @@ if(CATKIN_ENABLE_TESTING)
   # a topic of the wrong type.
   kt_add_gtest(test_kt_bag_report test/waypoints/test_kt_bag_report.cpp LIBRARIES kt_common::kt_common
                ${catkin_LIBRARIES} INCLUDE_DIRS ${catkin_INCLUDE_DIRS} TOOLS kt_bag_report)
-  if(TARGET test_kt_bag_report)
-    add_dependencies(test_kt_bag_report ${catkin_EXPORTED_TARGETS})
-  endif()
   # Record a session (record.launch + waypoint_player), count its goals, kt_bag_report on it and on bad bags,
   # replay its goals twice (replay.launch): the same goals give the same commands.
   add_test(NAME kt_bringup_record_replay
@@ -177,9 +174,6 @@ if(CATKIN_ENABLE_TESTING)
   kt_add_gtest(test_limb_state_assembler test/sensors/test_limb_state_assembler.cpp
                test/sensors/test_tip_tension_pairing.cpp LIBRARIES kt_limb_state_assembler ${catkin_LIBRARIES}
                INCLUDE_DIRS ${catkin_INCLUDE_DIRS})
-  if(TARGET test_limb_state_assembler)
-    add_dependencies(test_limb_state_assembler ${catkin_EXPORTED_TARGETS})
-  endif()
 endif()
 
 if(CATKIN_ENABLE_TESTING)
@@ -217,4 +211,11 @@ if(CATKIN_ENABLE_TESTING)
     add_dependencies(tests clicked_goal_relay)
   endif()
   add_rostest(test/two_limbs/two_limbs.test DEPENDENCIES clicked_goal_relay test_two_limbs)
+endif()
+
+# ---- fuzz runs (sanitizer build only: tools/sanitize.sh, docs/sanitizers_and_fuzzing.md) ----
+if(KT_SANITIZE AND CATKIN_ENABLE_TESTING)
+  kt_add_fuzz_target(waypoints 300000 LIBRARIES kt_waypoints)
+  kt_add_fuzz_target(tendon_sequence 100000 LIBRARIES kt_tendon_sequence)
+  kt_add_fuzz_target(session_bag 3000 LIBRARIES kt_session_bag)
 endif()

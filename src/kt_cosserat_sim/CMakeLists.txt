@@ -15,6 +15,8 @@ catkin_python_setup()
 # after catkin_python_setup, before catkin_package (dynamic_reconfigure's rule).
 generate_dynamic_reconfigure_options(cfg/LimbSim.cfg)
 
+find_package(HDF5 REQUIRED COMPONENTS C CXX)  # before catkin_package, which exports it
+
 # The libraries other packages link (shared; their headers in include/kt_cosserat_sim/): the model, the limb file,
 # the tools' flags and dataset (kt_cli_tools), the dataset's HDF5 file, the calibration, the checked bag input and
 # the simulated limb's ROS pieces (parameters, sensor outputs, tendon joint states).
@@ -22,8 +24,10 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES kt_cosserat_model kt_limb_file kt_cli_tools kt_dataset_hdf5 kt_calibration kt_bag_input kt_limb_sim_adapter
   CATKIN_DEPENDS kt_common kt_msgs geometry_msgs roscpp sensor_msgs visualization_msgs rosbag
-  DEPENDS EIGEN3
-  CFG_EXTRAS kt_cosserat_sim-extras.cmake  # kt_cosserat_sim_LIMB_YAML: the shipped limb file, for other packages' tests
+  DEPENDS EIGEN3 HDF5
+  # CFG_EXTRAS: what each exported library is built on; kt_cosserat_sim_LIMB_YAML, the shipped limb file, for
+  # other packages' tests
+  CFG_EXTRAS kt_cosserat_sim-libraries.cmake kt_cosserat_sim-extras.cmake
 )
 
 # ---- ROS-free model library (Eigen only) ----
@@ -50,7 +54,6 @@ target_link_libraries(kt_limb_file PUBLIC kt_cosserat_model PRIVATE yaml-cpp)
 # kt_forward (tensions on stdin, tip on stdout) and kt_dataset (the paper's dataset to HDF5), over small testable
 # units: kt_cli_tools (flags, line parsing, dataset generation, Table I) and kt_dataset_hdf5 (the HDF5 writer).
 find_package(Threads REQUIRED)
-find_package(HDF5 REQUIRED COMPONENTS C CXX)
 # Every tool writes its outputs with kt_common's output-file rules (kt_common/output_file.hpp).
 add_library(kt_cli_tools SHARED
   tools/model_flags.cpp
@@ -62,9 +65,10 @@ add_library(kt_cli_tools SHARED
 target_include_directories(kt_cli_tools PRIVATE tools)
 target_link_libraries(kt_cli_tools PUBLIC kt_cosserat_model kt_limb_file kt_common::kt_common PRIVATE Threads::Threads)
 add_library(kt_dataset_hdf5 SHARED tools/dataset_hdf5.cpp)
-target_include_directories(kt_dataset_hdf5 SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(kt_dataset_hdf5 PRIVATE ${HDF5_DEFINITIONS} ${HDF5_CXX_DEFINITIONS})
-target_link_libraries(kt_dataset_hdf5 PUBLIC kt_cli_tools PRIVATE ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
+# HDF5 public: the dataset's readers use its C++ API too (exported with the package: catkin_package(DEPENDS HDF5)).
+target_include_directories(kt_dataset_hdf5 SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(kt_dataset_hdf5 PUBLIC ${HDF5_DEFINITIONS} ${HDF5_CXX_DEFINITIONS})
+target_link_libraries(kt_dataset_hdf5 PUBLIC kt_cli_tools ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
 
 add_executable(kt_forward tools/kt_forward.cpp)
 target_link_libraries(kt_forward kt_cli_tools)
@@ -218,3 +222,18 @@ install(TARGETS kt_cosserat_model kt_limb_file kt_cli_tools kt_dataset_hdf5 kt_c
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+
+# ---- fuzz runs (sanitizer build only: tools/sanitize.sh, docs/sanitizers_and_fuzzing.md) ----
+if(KT_SANITIZE AND CATKIN_ENABLE_TESTING)
+  kt_add_fuzz_target(limb_file 30000 LIBRARIES kt_limb_file)
+  kt_add_fuzz_target(calibration_csv 100000 LIBRARIES kt_calibration)
+  # libhdf5 1.10 asks malloc for sizes read from a damaged file before checking them against the file's end (a local
+  # heap of 8 EiB) and leaks small blocks on some error paths: for this target malloc returns NULL above 64 MiB, as
+  # such a request fails (or only reserves address space) outside the sanitizer too, and libhdf5 reports the error;
+  # its leaks are suppressed. A C++ allocation above 64 MiB (operator new) and a leak of the reader stay findings.
+  kt_add_fuzz_target(dataset_file 5000 LIBRARIES kt_dataset_hdf5 ENVIRONMENT
+    "ASAN_OPTIONS=allocator_may_return_null=1:max_allocation_size_mb=64:hard_rss_limit_mb=2048:detect_leaks=1"
+    "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/test/fuzz/lsan_libhdf5.supp"
+    "UBSAN_OPTIONS=print_stacktrace=1:abort_on_error=1")
+  kt_add_fuzz_target(calibration_bag 3000 LIBRARIES kt_calibration_bag)
+endif()

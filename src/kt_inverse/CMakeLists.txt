@@ -62,11 +62,16 @@ target_link_libraries(kt_inverse_default_model PUBLIC kt_inverse_runtime kt_coss
 # train.cpp, about 30 s each to compile, and tension_loss.cpp); configuration parsing and data preparation
 # (kt_trainer_data) do not include it.
 find_package(Torch REQUIRED)  # libtorch-dev: /usr/share/cmake/Torch
+# The dataset file is read with HDF5's C++ API here too (the trainer, kt_evaluate): kt_inverse_hdf5.
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
+add_library(kt_inverse_hdf5 INTERFACE)
+target_include_directories(kt_inverse_hdf5 SYSTEM INTERFACE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(kt_inverse_hdf5 INTERFACE ${HDF5_DEFINITIONS} ${HDF5_CXX_DEFINITIONS})
+target_link_libraries(kt_inverse_hdf5 INTERFACE kt_cosserat_sim::kt_dataset_hdf5 ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
 add_library(kt_trainer_data STATIC trainer/train_config.cpp trainer/training_data.cpp)
 target_include_directories(kt_trainer_data PUBLIC trainer)
 find_package(yaml-cpp REQUIRED)  # the configurations (config/train/*.yaml)
-target_link_libraries(kt_trainer_data PUBLIC kt_cosserat_sim::kt_dataset_hdf5 kt_cosserat_sim::kt_limb_file kt_inverse_runtime PRIVATE yaml-cpp)
+target_link_libraries(kt_trainer_data PUBLIC kt_inverse_hdf5 kt_cosserat_sim::kt_limb_file kt_inverse_runtime PRIVATE yaml-cpp)
 # Its loss-history figure (Fig. 4) is drawn by scripts/kt_plot_loss_history (matplotlib), found as kt_evaluate finds
 # its figure script (tools/figure_script.hpp).
 add_library(kt_trainer STATIC trainer/torch_models.cpp trainer/tension_loss.cpp trainer/train.cpp
@@ -98,7 +103,7 @@ target_link_libraries(kt_ik kt_ik_tools)
 # Its Fig. 5 is drawn by scripts/kt_plot_tip_scatter (matplotlib), found beside the executable when installed, else
 # in the source scripts/ (devel space).
 add_executable(kt_evaluate tools/kt_evaluate.cpp tools/figure_script.cpp)
-target_link_libraries(kt_evaluate kt_ik_tools kt_cosserat_sim::kt_dataset_hdf5)
+target_link_libraries(kt_evaluate kt_ik_tools kt_inverse_hdf5)
 target_compile_definitions(kt_evaluate PRIVATE KT_INVERSE_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
 # scripts/kt_plot_csv (matplotlib): a line chart of two columns of a CSV file (the hysteresis figure of
 # kt_cosserat_sim's limb_model.md).
@@ -121,7 +126,7 @@ if(CATKIN_ENABLE_TESTING)
                DEFINITIONS KT_LIMB_YAML="${kt_cosserat_sim_LIMB_YAML}"
                KT_INVERSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data" TOOLS kt_weights_info)
   # The evaluation's statistics and closed loop on a small dataset, kt_evaluate's outputs.
-  kt_add_gtest(test_kt_evaluate test/test_evaluation.cpp LIBRARIES kt_ik_tools kt_cosserat_sim::kt_dataset_hdf5
+  kt_add_gtest(test_kt_evaluate test/test_evaluation.cpp LIBRARIES kt_ik_tools kt_inverse_hdf5
                TOOLS kt_evaluate kt_cosserat_sim/kt_dataset)
 endif()
 
@@ -319,3 +324,10 @@ install(TARGETS kt_inverse_runtime kt_inverse_refiner
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+
+# ---- fuzz runs (sanitizer build only: tools/sanitize.sh, docs/sanitizers_and_fuzzing.md) ----
+if(KT_SANITIZE AND CATKIN_ENABLE_TESTING)
+  kt_add_fuzz_target(weights_file 30000 LIBRARIES kt_inverse_runtime)
+  kt_add_fuzz_target(tool_lines 200000 LIBRARIES kt_ik_tools)
+  kt_add_fuzz_target(tool_flags 200000 LIBRARIES kt_ik_tools)
+endif()

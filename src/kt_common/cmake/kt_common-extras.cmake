@@ -19,7 +19,9 @@ endmacro()
 # (its catkin_package(LIBRARIES ...); <package> found as a catkin component), an imported target <package>::<library>
 # to link: the library with the package's include directories. It stands for the library's target when the workspace
 # is one CMake tree and for its file in a per-package build. A library the package does not export is an error, so
-# that no package links another's internals.
+# that no package links another's internals. In a per-package build the library file alone does not bring the
+# libraries it is built on; the package lists them as <package>_<library>_DEPENDS (<package>::<library> names, in
+# its CFG_EXTRAS), and they are imported and linked with it.
 function(kt_import_package_libraries package)
   foreach(library IN LISTS ARGN)
     set(found "")
@@ -36,7 +38,13 @@ function(kt_import_package_libraries package)
     endif()
     if(NOT TARGET ${package}::${library})
       add_library(${package}::${library} INTERFACE IMPORTED)
-      set_target_properties(${package}::${library} PROPERTIES INTERFACE_LINK_LIBRARIES "${found}"
+      set(link ${found})
+      foreach(dependency IN LISTS ${package}_${library}_DEPENDS)
+        string(REPLACE "::" ";" names "${dependency}")
+        kt_import_package_libraries(${names})
+        list(APPEND link ${dependency})
+      endforeach()
+      set_target_properties(${package}::${library} PROPERTIES INTERFACE_LINK_LIBRARIES "${link}"
                             INTERFACE_INCLUDE_DIRECTORIES "${${package}_INCLUDE_DIRS}")
     endif()
   endforeach()
@@ -57,6 +65,9 @@ function(_kt_test_target_settings target)
   cmake_parse_arguments(arg "" "" "LIBRARIES;INCLUDE_DIRS;DEFINITIONS;TOOLS" ${ARGN})
   target_link_libraries(${target} ${arg_LIBRARIES})
   target_include_directories(${target} PRIVATE ${arg_INCLUDE_DIRS})
+  if(catkin_EXPORTED_TARGETS)  # the generated headers (messages) of the packages it uses
+    add_dependencies(${target} ${catkin_EXPORTED_TARGETS})
+  endif()
   if(arg_DEFINITIONS)
     target_compile_definitions(${target} PRIVATE ${arg_DEFINITIONS})
   endif()
@@ -95,9 +106,6 @@ function(kt_add_rostest_node name)
   _kt_test_target_settings(${name} LIBRARIES ${arg_LIBRARIES} ${catkin_LIBRARIES} GTest::gtest
                            INCLUDE_DIRS ${arg_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS} DEFINITIONS ${arg_DEFINITIONS}
                            TOOLS ${arg_TOOLS})
-  if(catkin_EXPORTED_TARGETS)
-    add_dependencies(${name} ${catkin_EXPORTED_TARGETS})
-  endif()
   if(TARGET tests)
     add_dependencies(tests ${name})
   endif()
@@ -125,4 +133,30 @@ function(kt_add_pyunit script)
   catkin_run_tests_target("pyunit" ${_name} "pyunit-${_name}.xml"
     COMMAND "${PYTHON_EXECUTABLE} ${_path} --gtest_output=xml:${_xml}"
     WORKING_DIRECTORY ${_pyunit_WORKING_DIRECTORY})
+endfunction()
+
+# kt_add_fuzz_target(<name> <iterations> [LIBRARIES <library>...] [ENVIRONMENT <VAR=value>...]): in a sanitizer
+# build (-DKT_SANITIZE=ON, tools/sanitize.sh), the fuzz run fuzz_<name> of the package: test/fuzz/fuzz_<name>.cpp
+# over kt_common's fuzz driver (kt_common/testing/fuzz_driver.hpp), the seeds of test/fuzz/corpus/<name>/ and a fixed
+# number of mutations from a fixed seed, as a ctest test that any finding fails; built by the kt_fuzz_targets target.
+# ENVIRONMENT replaces the sanitizers' default options: a single block over 64 MiB is an ASan error (a report, not a
+# nullptr), leaks are findings, UBSan reports through abort() so that the driver can name the input.
+function(kt_add_fuzz_target name iterations)
+  cmake_parse_arguments(arg "" "" "LIBRARIES;ENVIRONMENT" ${ARGN})
+  if(NOT arg_ENVIRONMENT)
+    set(arg_ENVIRONMENT
+        "ASAN_OPTIONS=allocator_may_return_null=0:max_allocation_size_mb=64:hard_rss_limit_mb=2048:detect_leaks=1"
+        "UBSAN_OPTIONS=print_stacktrace=1:abort_on_error=1")
+  endif()
+  if(NOT TARGET kt_fuzz_targets)
+    add_custom_target(kt_fuzz_targets)
+  endif()
+  set(folder ${CMAKE_CURRENT_SOURCE_DIR}/test/fuzz)
+  add_executable(fuzz_${name} EXCLUDE_FROM_ALL ${folder}/fuzz_${name}.cpp)
+  target_link_libraries(fuzz_${name} ${arg_LIBRARIES} kt_common::kt_common)
+  add_dependencies(kt_fuzz_targets fuzz_${name})
+  add_test(NAME fuzz_${name}
+           COMMAND fuzz_${name} --corpus ${folder}/corpus/${name} --iterations ${iterations} --seed 1 --timeout-ms 5000
+                   --max-alloc-mb 64 --findings ${CMAKE_BINARY_DIR}/fuzz_findings)
+  set_tests_properties(fuzz_${name} PROPERTIES ENVIRONMENT "${arg_ENVIRONMENT}")
 endfunction()

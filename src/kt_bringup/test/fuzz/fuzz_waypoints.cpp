@@ -4,11 +4,11 @@
 #include <sstream>
 #include <string>
 
-#include "fuzz_driver.hpp"
+#include "kt_common/testing/fuzz_driver.hpp"
 #include "waypoints/trajectory.hpp"
 
 int main(int argc, char** argv) {
-  kt_fuzz::Target target;
+  kt_common::fuzz::Target target;
   target.name = "waypoints";
   target.dictionary = {"nan",   "inf",    "-inf",  "1e308", "1e309",
                        "-0",    "1e-320", "0x1p3", "#",     ",",
@@ -22,11 +22,11 @@ int main(int argc, char** argv) {
     } catch (const kt_bringup::TrajectoryError&) {
       return false;
     }
-    if (points.empty()) throw kt_fuzz::Finding("parseWaypoints returned no points without an error");
+    if (points.empty()) throw kt_common::fuzz::Finding("parseWaypoints returned no points without an error");
     for (const auto& p : points) {
-      if (!p.allFinite()) throw kt_fuzz::Finding("parseWaypoints accepted a non-finite point");
+      if (!p.allFinite()) throw kt_common::fuzz::Finding("parseWaypoints accepted a non-finite point");
     }
     return true;
   };
-  return kt_fuzz::fuzzMain(argc, argv, target);
+  return kt_common::fuzz::fuzzMain(argc, argv, target);
 }

@@ -5,7 +5,7 @@
 
 #include "kt_cosserat_sim/dataset_cli.hpp"
 #include "kt_cosserat_sim/forward_cli.hpp"
-#include "fuzz_driver.hpp"
+#include "kt_common/testing/fuzz_driver.hpp"
 #include "ik_cli.hpp"
 #include "kt_cosserat_sim/forward_solver.hpp"
 
@@ -13,14 +13,14 @@ namespace {
 
 // The solver kt_forward / kt_ik / kt_dataset build from accepted flags.
 void buildSolver(const kt_cosserat_sim::cli::ModelFlags& flags) {
-  if (auto problem = flags.validate()) throw kt_fuzz::Finding("flags accepted although invalid: " + *problem);
+  if (auto problem = flags.validate()) throw kt_common::fuzz::Finding("flags accepted although invalid: " + *problem);
   kt_cosserat_sim::makeForwardSolver(flags.model(), flags.solverOptions());
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  kt_fuzz::Target target;
+  kt_common::fuzz::Target target;
   target.name = "tool_flags";
   target.dictionary = {"--nodes",
                        "--nodes=",
@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
                        "stream",
                        "ffnn"};
   target.run = [](const std::string& input) {
-    const std::vector<std::string> args = kt_fuzz::splitLines(input);
+    const std::vector<std::string> args = kt_common::fuzz::splitLines(input);
     bool accepted = false;
     const auto forward = kt_cosserat_sim::cli::parseForwardArgs(args);
     if (forward.error.empty() && !forward.options.help) {
@@ -71,10 +71,10 @@ int main(int argc, char** argv) {
     if (dataset.error.empty() && !dataset.options.help) {
       accepted = true;
       if (auto problem = kt_cosserat_sim::cli::validate(dataset.options.config))
-        throw kt_fuzz::Finding("kt_dataset flags accepted although invalid: " + *problem);
+        throw kt_common::fuzz::Finding("kt_dataset flags accepted although invalid: " + *problem);
       buildSolver(dataset.options.config.model);
     }
     return accepted;
   };
-  return kt_fuzz::fuzzMain(argc, argv, target);
+  return kt_common::fuzz::fuzzMain(argc, argv, target);
 }

@@ -7,7 +7,7 @@
 // A finding ends the run with a non-zero exit status after writing the input to the findings folder and printing
 // its path and bytes: a sanitizer report (ASan's death callback, UBSan's abort()), an exception that escapes the
 // target (it catches only the errors its parser documents), a property the target checks that fails (thrown as
-// kt_fuzz::Finding), an input that runs longer than --timeout-ms, or one that allocates more than --max-alloc-mb
+// kt_common::fuzz::Finding), an input that runs longer than --timeout-ms, or one that allocates more than --max-alloc-mb
 // in total (a malloc hook of the sanitizer's allocator; ASan's max_allocation_size_mb bounds single blocks).
 //
 //   fuzz_<target> --corpus DIR --iterations N [--seed S] [--timeout-ms T] [--max-alloc-mb M] [--findings DIR]
@@ -18,7 +18,8 @@
 #include <string>
 #include <vector>
 
-namespace kt_fuzz {
+namespace kt_common {
+namespace fuzz {
 
 // A property of an accepted input that does not hold (e.g. a parsed tension that is not finite).
 class Finding : public std::logic_error {
@@ -38,8 +39,12 @@ struct Target {
 // Splits at '\n', keeping empty pieces (the line parsers see each line as the tools read them).
 std::vector<std::string> splitLines(const std::string& text);
 
+// Writes `input` as the whole of the file `path` (for the readers of files); throws std::runtime_error if it cannot.
+void writeScratchFile(const std::string& path, const std::string& input);
+
 // The fuzzer's main(): parses the arguments above, runs the seeds and the mutations, prints one summary line.
 // Returns 0 when nothing was found, 1 on a finding or a usage error.
 int fuzzMain(int argc, char** argv, const Target& target);
 
-}  // namespace kt_fuzz
+}  // namespace fuzz
+}  // namespace kt_common

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "fuzz_driver.hpp"
+#include "kt_common/testing/fuzz_driver.hpp"
 #include "tendon_sequence.hpp"
 
 namespace {
@@ -31,10 +31,10 @@ bool parseSequence(const std::string& input) {
   } catch (const kt_bringup::SequenceError&) {
     return false;
   }
-  if (steps.empty()) throw kt_fuzz::Finding("parseTendonSequence returned no steps without an error");
+  if (steps.empty()) throw kt_common::fuzz::Finding("parseTendonSequence returned no steps without an error");
   for (const auto& step : steps) {
     for (double t : step.tension) {
-      if (!(t >= 0.0 && t <= kMaxTension)) throw kt_fuzz::Finding("a tension outside [0, max_tension] accepted");
+      if (!(t >= 0.0 && t <= kMaxTension)) throw kt_common::fuzz::Finding("a tension outside [0, max_tension] accepted");
     }
   }
   return true;
@@ -57,7 +57,7 @@ bool readRecord(const std::string& input) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  kt_fuzz::Target target;
+  kt_common::fuzz::Target target;
   target.name = "tendon_sequence";
   target.dictionary = {"label,T1,T2,T3,T4", "step,", "nan", "inf", "1e308", "-0", "1e-320", "10",
                        "10.0000001",        "#",     ",",   ",,",  "\r\n",  " ",  "\"",     "-1",
@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
     const bool sequence = parseSequence(input);
     return readRecord(input) || sequence;
   };
-  const int status = kt_fuzz::fuzzMain(argc, argv, target);
+  const int status = kt_common::fuzz::fuzzMain(argc, argv, target);
   std::filesystem::remove(scratchPath());
   return status;
 }

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "kt_cosserat_sim/dataset_hdf5.hpp"
-#include "fuzz_driver.hpp"
+#include "kt_common/testing/fuzz_driver.hpp"
 
 namespace {
 
@@ -36,10 +36,10 @@ bool readInput(const std::string& input) {
       dataset.converged.size() != steps || dataset.iterations.size() != steps || dataset.residual.size() != steps ||
       dataset.split.size() != static_cast<std::size_t>(dataset.episodes) ||
       dataset.mode.size() != static_cast<std::size_t>(dataset.episodes)) {
-    throw kt_fuzz::Finding("a dataset read with arrays of another size than its extent");
+    throw kt_common::fuzz::Finding("a dataset read with arrays of another size than its extent");
   }
   for (std::uint8_t code : dataset.mode) {
-    if (code >= kt_cosserat_sim::cli::kEpisodeModeCount) throw kt_fuzz::Finding("a /mode code out of range read");
+    if (code >= kt_cosserat_sim::cli::kEpisodeModeCount) throw kt_common::fuzz::Finding("a /mode code out of range read");
   }
   return true;
 }
@@ -47,11 +47,11 @@ bool readInput(const std::string& input) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  kt_fuzz::Target target;
+  kt_common::fuzz::Target target;
   target.name = "dataset_file";
   target.dictionary = {"HEAP", "TREE", "SNOD", "GCOL", "tensions", "limb_yaml", "rest_tip", "mode", "units"};
   target.run = readInput;
-  const int status = kt_fuzz::fuzzMain(argc, argv, target);
+  const int status = kt_common::fuzz::fuzzMain(argc, argv, target);
   std::filesystem::remove(scratchPath());
   return status;
 }

@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "fuzz_driver.hpp"
+#include "kt_common/testing/fuzz_driver.hpp"
 #include "kt_inverse/tension_predictor.hpp"
 #include "kt_inverse/weights_file.hpp"
 
@@ -47,7 +47,7 @@ bool load(const std::string& bytes) {
     } catch (const std::runtime_error&) {
       return true;
     }
-    if (!tensions.allFinite()) throw kt_fuzz::Finding("predict() returned non-finite tensions without an error");
+    if (!tensions.allFinite()) throw kt_common::fuzz::Finding("predict() returned non-finite tensions without an error");
     tip = goal;
   }
   return true;
@@ -56,7 +56,7 @@ bool load(const std::string& bytes) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  kt_fuzz::Target target;
+  kt_common::fuzz::Target target;
   target.name = "weights_file";
   target.dictionary = {"KTWEIGHT",       "tok_emb.weight", "pos_emb", "blocks.0.",
                        "norm.input_std", "fc.0.weight",    "limb",    "created_by"};
@@ -70,7 +70,7 @@ int main(int argc, char** argv) {
     }
     return accepted;
   };
-  const int status = kt_fuzz::fuzzMain(argc, argv, target);
+  const int status = kt_common::fuzz::fuzzMain(argc, argv, target);
   std::filesystem::remove(scratchPath());
   return status;
 }

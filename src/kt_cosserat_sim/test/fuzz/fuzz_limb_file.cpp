@@ -3,12 +3,12 @@
 // parse again: the same text) and whose solver can be made within the driver's memory bound.
 #include <string>
 
-#include "fuzz_driver.hpp"
+#include "kt_common/testing/fuzz_driver.hpp"
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "kt_cosserat_sim/limb_file.hpp"
 
 int main(int argc, char** argv) {
-  kt_fuzz::Target target;
+  kt_common::fuzz::Target target;
   target.name = "limb_file";
   target.dictionary = {"geometry:\n",
                        "material:\n",
@@ -65,12 +65,12 @@ int main(int argc, char** argv) {
     } catch (const kt_cosserat_sim::LimbFileError&) {
       return false;
     }
-    if (auto problem = kt_cosserat_sim::validate(limb)) throw kt_fuzz::Finding("accepted an invalid limb: " + *problem);
+    if (auto problem = kt_cosserat_sim::validate(limb)) throw kt_common::fuzz::Finding("accepted an invalid limb: " + *problem);
     const std::string written = kt_cosserat_sim::toLimbYaml(limb);
     const std::string again = kt_cosserat_sim::toLimbYaml(kt_cosserat_sim::parseLimbYaml(written, "written"));
-    if (again != written) throw kt_fuzz::Finding("the written limb does not read back:\n" + written + "---\n" + again);
+    if (again != written) throw kt_common::fuzz::Finding("the written limb does not read back:\n" + written + "---\n" + again);
     kt_cosserat_sim::makeForwardSolver(limb.model, limb.solver, limb.solver_kind);
     return true;
   };
-  return kt_fuzz::fuzzMain(argc, argv, target);
+  return kt_common::fuzz::fuzzMain(argc, argv, target);
 }

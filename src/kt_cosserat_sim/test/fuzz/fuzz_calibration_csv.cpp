@@ -6,11 +6,11 @@
 #include <string>
 
 #include "kt_cosserat_sim/calibration_samples.hpp"
-#include "fuzz_driver.hpp"
+#include "kt_common/testing/fuzz_driver.hpp"
 
 int main(int argc, char** argv) {
   namespace calibration = kt_cosserat_sim::calibration;
-  kt_fuzz::Target target;
+  kt_common::fuzz::Target target;
   target.name = "calibration_csv";
   target.dictionary = {",",     " ", "\t", "\r",  "\n",  "#", "T1,T2,T3,T4,x,y,z", "nan", "inf", "-", "1e400", "1e-320",
                        "0x1p3", ".", "e",  "0.6", "1.5", ",,"};
@@ -23,13 +23,13 @@ int main(int argc, char** argv) {
       return false;
     }
     if (samples.empty() || samples.size() > calibration::kMaxSamples) {
-      throw kt_fuzz::Finding("accepted " + std::to_string(samples.size()) + " samples");
+      throw kt_common::fuzz::Finding("accepted " + std::to_string(samples.size()) + " samples");
     }
     for (const calibration::Sample& s : samples) {
-      if (!s.tensions.allFinite() || !s.tip.allFinite()) throw kt_fuzz::Finding(s.where + ": a non-finite value");
-      if (s.where.rfind("fuzz:", 0) != 0) throw kt_fuzz::Finding("a sample without its line: " + s.where);
+      if (!s.tensions.allFinite() || !s.tip.allFinite()) throw kt_common::fuzz::Finding(s.where + ": a non-finite value");
+      if (s.where.rfind("fuzz:", 0) != 0) throw kt_common::fuzz::Finding("a sample without its line: " + s.where);
     }
     return true;
   };
-  return kt_fuzz::fuzzMain(argc, argv, target);
+  return kt_common::fuzz::fuzzMain(argc, argv, target);
 }

@@ -1,4 +1,4 @@
-#include "fuzz_driver.hpp"
+#include "kt_common/testing/fuzz_driver.hpp"
 
 #include <fcntl.h>
 #include <sanitizer/common_interface_defs.h>
@@ -25,7 +25,14 @@
 extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
                                                          void (*free_hook)(const volatile void*));
 
-namespace kt_fuzz {
+namespace kt_common {
+namespace fuzz {
+
+void writeScratchFile(const std::string& path, const std::string& input) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(input.data(), static_cast<std::streamsize>(input.size()));
+  if (!out) throw std::runtime_error("fuzz: cannot write " + path);
+}
 
 std::vector<std::string> splitLines(const std::string& text) {
   std::vector<std::string> lines;
@@ -407,4 +414,5 @@ int fuzzMain(int argc, char** argv, const Target& target) {
   return 0;
 }
 
-}  // namespace kt_fuzz
+}  // namespace fuzz
+}  // namespace kt_common

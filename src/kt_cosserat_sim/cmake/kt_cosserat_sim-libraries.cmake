@@ -1,0 +1,7 @@
+# What each library kt_cosserat_sim exports is built on (kt_common's kt_import_package_libraries links these with it).
+set(kt_cosserat_sim_kt_limb_file_DEPENDS kt_cosserat_sim::kt_cosserat_model)
+set(kt_cosserat_sim_kt_cli_tools_DEPENDS kt_cosserat_sim::kt_limb_file kt_common::kt_common)
+set(kt_cosserat_sim_kt_dataset_hdf5_DEPENDS kt_cosserat_sim::kt_cli_tools)
+set(kt_cosserat_sim_kt_calibration_DEPENDS kt_cosserat_sim::kt_cli_tools)
+set(kt_cosserat_sim_kt_bag_input_DEPENDS kt_cosserat_sim::kt_cosserat_model)
+set(kt_cosserat_sim_kt_limb_sim_adapter_DEPENDS kt_cosserat_sim::kt_limb_file)
