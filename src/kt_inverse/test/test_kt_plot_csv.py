@@ -153,6 +153,9 @@ class KtPlotCsv(SeriesChecks, unittest.TestCase):
         with open(self.png, 'w') as f:
             f.write('mine')
         self.assertRefused(plot(*self.run_args, '--out', self.png), '%s exists (use --force to replace it)' % self.png)
+        # Said before the input is read: no work is done for an output that cannot be written.
+        missing = os.path.join(self.tmp, 'missing.csv')
+        self.assertRefused(plot('--csv', missing, '--x', 'T1', '--y', 'x', '--out', self.png), 'exists (use --force')
         with open(self.png) as f:
             self.assertEqual('mine', f.read())
         result = plot(*self.run_args, '--out', self.png, '--force')
