@@ -13,10 +13,9 @@
 #include "kt_inverse/random_weights.hpp"
 #include "kt_inverse/tension_predictor.hpp"
 #include "kt_inverse/weights_file.hpp"
-#include "run_process.hpp"
+#include "kt_common/testing/run_process.hpp"
 
 using namespace kt_inverse;
-using kt_cosserat_sim::cli::runProcess;
 
 namespace {
 
@@ -58,7 +57,7 @@ TEST_F(WeightsInfo, ReportsAVersion2FileWithItsLimb) {
   w.metadata = {{kLimbMetadataKey, kt_cosserat_sim::toLimbYaml(limb)}, {"created_by", "kt_train --config ffnn"}};
   const std::string p = kDir + "/v2.ktw";
   writeWeights(p, w);
-  const auto r = runProcess(kInfo + " " + p, "");
+  const auto r = kt_common::runProcess(kInfo + " " + p, "");
   EXPECT_EQ(r.status, 0) << r.err;
   for (const char* part :
        {"format version   2", "kind             ffnn", "input_dim 3, hidden 8, hidden_layers 2, output_dim 4",
@@ -70,7 +69,7 @@ TEST_F(WeightsInfo, ReportsAVersion2FileWithItsLimb) {
 }
 
 TEST_F(WeightsInfo, ReportsAVersion1FileWithoutALimb) {
-  const auto r = runProcess(kInfo + " " + KT_INVERSE_TEST_DATA_DIR "/weights_v1_ffnn_tiny.ktw", "");
+  const auto r = kt_common::runProcess(kInfo + " " + KT_INVERSE_TEST_DATA_DIR "/weights_v1_ffnn_tiny.ktw", "");
   EXPECT_EQ(r.status, 0) << r.err;
   for (const char* part : {"format version   1", "metadata         0 entries (format version 1 has none)",
                            "limb             not recorded: kt_inverse_node cannot check"})
@@ -83,20 +82,20 @@ TEST_F(WeightsInfo, RefusesBrokenFilesAndBadArguments) {
   std::string b = slurp(p);
   b[b.size() / 2] ^= 0x01;
   std::ofstream(p, std::ios::binary | std::ios::trunc) << b;
-  auto r = runProcess(kInfo + " " + p, "");
+  auto r = kt_common::runProcess(kInfo + " " + p, "");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("CRC-32 mismatch"), std::string::npos) << r.err;
-  r = runProcess(kInfo, "");
+  r = kt_common::runProcess(kInfo, "");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("expected one weights file, got 0"), std::string::npos) << r.err;
-  r = runProcess(kInfo + " --set-limb " + stiffLimbFile() + " " + p, "");
+  r = kt_common::runProcess(kInfo + " --set-limb " + stiffLimbFile() + " " + p, "");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("--set-limb needs --out OUT"), std::string::npos) << r.err;
   // A limb recorded that does not parse: reported, exit status 1.
   WeightsFile w = randomFfnn();
   w.metadata = {{kLimbMetadataKey, "material:\n  youngs_modulus: soft\n"}};
   writeWeights(p, w);
-  r = runProcess(kInfo + " " + p, "");
+  r = kt_common::runProcess(kInfo + " " + p, "");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.out.find("limb             cannot be read"), std::string::npos) << r.out;
 }
@@ -106,7 +105,7 @@ TEST_F(WeightsInfo, SetLimbKeepsTheTensorsAndReplacesTheLimb) {
   WeightsFile w = randomFfnn();
   w.metadata = {{kLimbMetadataKey, kt_cosserat_sim::toLimbYaml(kt_cosserat_sim::LimbFile{})}, {"dataset", "d.h5"}};
   writeWeights(in, w);
-  auto r = runProcess(kInfo + " --set-limb " + limb + " " + in + " --out " + out, "");
+  auto r = kt_common::runProcess(kInfo + " --set-limb " + limb + " " + in + " --out " + out, "");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("replaces the limb"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("material/youngs_modulus: 70000 (recorded) vs 84000"), std::string::npos) << r.out;
@@ -120,22 +119,22 @@ TEST_F(WeightsInfo, SetLimbKeepsTheTensorsAndReplacesTheLimb) {
 
   // An existing output only with --force; never an input, never a device.
   const std::string before = slurp(out);
-  r = runProcess(kInfo + " --set-limb " + limb + " " + in + " --out " + out, "");
+  r = kt_common::runProcess(kInfo + " --set-limb " + limb + " " + in + " --out " + out, "");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("exists (use --force to replace it)"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(out), before);
-  EXPECT_EQ(runProcess(kInfo + " --set-limb " + limb + " " + in + " --out " + out + " --force", "").status, 0);
+  EXPECT_EQ(kt_common::runProcess(kInfo + " --set-limb " + limb + " " + in + " --out " + out + " --force", "").status, 0);
   for (const std::string& target : {in, limb}) {
-    r = runProcess(kInfo + " --set-limb " + limb + " " + in + " --out " + target + " --force", "");
+    r = kt_common::runProcess(kInfo + " --set-limb " + limb + " " + in + " --out " + target + " --force", "");
     EXPECT_EQ(r.status, 1) << target;
     EXPECT_NE(r.err.find("is the input"), std::string::npos) << r.err;
   }
-  r = runProcess(kInfo + " --set-limb " + limb + " " + in + " --out /dev/null --force", "");
+  r = kt_common::runProcess(kInfo + " --set-limb " + limb + " " + in + " --out /dev/null --force", "");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("/dev/null is a character device"), std::string::npos) << r.err;
   // A limb file that cannot be read: named, nothing written.
   std::ofstream(kDir + "/typo.yaml") << "material:\n  youngs_modulous: 1.0e+5\n";
-  r = runProcess(kInfo + " --set-limb " + kDir + "/typo.yaml " + in + " --out " + kDir + "/typo.ktw", "");
+  r = kt_common::runProcess(kInfo + " --set-limb " + kDir + "/typo.yaml " + in + " --out " + kDir + "/typo.ktw", "");
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.err.find("typo.yaml"), std::string::npos) << r.err;
   EXPECT_FALSE(std::ifstream(kDir + "/typo.ktw").good());
