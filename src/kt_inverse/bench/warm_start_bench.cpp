@@ -130,20 +130,14 @@ std::vector<std::unique_ptr<TensionPredictor>> loadGuesses(const std::vector<std
 int main(int argc, char** argv) {
   namespace cli = kt_inverse::cli;
   const std::string program = argc > 0 ? argv[0] : "kt_warm_start_bench";
-  std::vector<std::string> rest, goal_files, warm_starts;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if ((a == "--goals" || a == "--warm-start") && i + 1 < argc) {
-      (a == "--goals" ? goal_files : warm_starts).push_back(argv[++i]);
-    } else if (a == "--goals" || a == "--warm-start") {
-      return usage(program, a + " needs a value");
-    } else {
-      rest.push_back(a);
-    }
-  }
-  if (goal_files.empty() || warm_starts.empty()) return usage(program, "--goals and --warm-start are required");
-  const cli::IkArgs args = cli::parseIkArgs(rest);
+  std::vector<std::string> goal_files, warm_starts;
+  const cli::IkArgs args = cli::parseIkArgs(
+      std::vector<std::string>(argv + (argc > 0 ? 1 : 0), argv + argc), [&](kt_common::cli::ArgParser& parser) {
+        parser.option("--goals", [&](const std::string& file) { goal_files.push_back(file); });
+        parser.option("--warm-start", [&](const std::string& guess) { warm_starts.push_back(guess); });
+      });
   if (!args.error.empty()) return usage(program, args.error);
+  if (goal_files.empty() || warm_starts.empty()) return usage(program, "--goals and --warm-start are required");
   if (!args.options.refine || args.options.nearest || !args.options.model_file.empty())
     return usage(program, "the bench measures the refinement; give the models as --warm-start");
   try {

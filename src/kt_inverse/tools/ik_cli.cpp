@@ -11,10 +11,11 @@
 namespace kt_inverse {
 namespace cli {
 
-IkArgs parseIkArgs(const std::vector<std::string>& args) {
+IkArgs parseIkArgs(const std::vector<std::string>& args, const std::function<void(kt_common::cli::ArgParser&)>& extra) {
   IkArgs result;
   IkOptions& o = result.options;
   result.error = kt_cosserat_sim::cli::parseToolArgs(args, o.model, o.help, [&](kt_common::cli::ArgParser& parser) {
+    if (extra) extra(parser);
     using kt_common::cli::nonEmpty;
     using kt_common::cli::UsageError;
     parser.flag("--nearest", o.nearest);

@@ -39,15 +39,16 @@
 
 #include <Eigen/Core>
 
+#include <functional>
 #include <iosfwd>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "ik_rollout.hpp"
+#include "kt_cosserat_sim/model_flags.hpp"
 #include "kt_inverse/model_config.hpp"
 #include "kt_inverse/tip_refiner.hpp"
-#include "kt_cosserat_sim/model_flags.hpp"
 
 namespace kt_inverse {
 namespace cli {
@@ -75,8 +76,9 @@ struct IkArgs {
   std::string error;  ///< non-empty: usage error, exit status 1
 };
 
-/// argv without the program name.
-IkArgs parseIkArgs(const std::vector<std::string>& args);
+/// argv without the program name; `extra` declares the options of a tool built on kt_ik's (the warm-start bench).
+IkArgs parseIkArgs(const std::vector<std::string>& args,
+                   const std::function<void(kt_common::cli::ArgParser&)>& extra = {});
 /// --reach-tolerance's value (m, a finite number within [0, kMaxReachTolerance]) into options.reach_tolerance; the
 /// problem otherwise (options unchanged). kt_ik's and kt_evaluate's flag.
 std::optional<std::string> parseReachTolerance(const std::string& text, RefinerOptions& options);
