@@ -28,6 +28,10 @@ extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(con
 namespace kt_common {
 namespace fuzz {
 
+std::string scratchPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() / ("kt_fuzz_" + std::to_string(::getpid()) + "_" + name)).string();
+}
+
 void writeScratchFile(const std::string& path, const std::string& input) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(input.data(), static_cast<std::streamsize>(input.size()));

@@ -355,7 +355,7 @@ class FileReader {
     static const std::set<std::string> node_keys = {"publish_rate", "world_frame", "base_frame", "tip_frame",
                                                     "markers"};
     if (node_keys.count(key.substr(0, key.find('/')))) {
-      return "unknown key: a parameter of limb_sim_node, not of the limb (it belongs in kt_bringup's "
+      return "unknown key: a parameter of limb_sim_node, not of the limb (it belongs in kt_cosserat_sim's "
              "config/limb_sim.yaml)";
     }
     return "unknown key (a typo? the keys are listed in kt_cosserat_sim/docs/limb_file.md)";

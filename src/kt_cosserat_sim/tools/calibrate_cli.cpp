@@ -209,7 +209,7 @@ std::string calibratedUrdf(const Eigen::Isometry3d& mount, double length, const 
   xml << std::setprecision(17) << "<?xml version=\"1.0\"?>\n"
       << "<!-- Written by kt_calibrate: the fitted mount (" << parent
       << " -> limb_base) and the nominal shape (limb_base -> limb_tip, floating: limb_sim_node publishes the solved\n"
-      << "     tip). Frames and conventions as in kt_bringup/urdf/limb.urdf. -->\n"
+      << "     tip). Frames and conventions as in kt_cosserat_sim/urdf/limb.urdf. -->\n"
       << "<robot name=\"kt_soft_limb\">\n"
       << "  <link name=\"" << parent << "\"/>\n"
       << "  <link name=\"limb_base\"/>\n"

@@ -2,7 +2,6 @@
 // kind, uncompressed, bz2 and lz4. Each input is refused with the reader's error (BagError) or read; nothing else may
 // escape, and kt_cosserat_sim's structure and message checks before rosbag and roscpp see the bytes must keep them
 // from crashing or allocating beyond the input's size (--max-alloc-mb).
-#include <unistd.h>
 
 #include <filesystem>
 #include <string>
@@ -13,9 +12,7 @@
 namespace {
 
 const std::string& scratchPath() {
-  static const std::string path =
-      (std::filesystem::temp_directory_path() / ("kt_fuzz_session_bag_" + std::to_string(::getpid()) + ".bag"))
-          .string();
+  static const std::string path = kt_common::fuzz::scratchPath("session.bag");
   return path;
 }
 

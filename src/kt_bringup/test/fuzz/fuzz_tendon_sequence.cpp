@@ -2,10 +2,8 @@
 // (parseTendonSequence), which must accept only steps of four finite tensions in [0, max_tension] or throw its
 // SequenceError naming the line, and the demo's tip record (readTipCsvFile, on the input as a file), which accepts
 // its own format or throws std::runtime_error.
-#include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -18,8 +16,7 @@ namespace {
 constexpr double kMaxTension = 10.0;  // N, the tools' default --max-tension
 
 const std::string& scratchPath() {
-  static const std::string path =
-      (std::filesystem::temp_directory_path() / ("kt_fuzz_tip_record_" + std::to_string(::getpid()) + ".csv")).string();
+  static const std::string path = kt_common::fuzz::scratchPath("tip_record.csv");
   return path;
 }
 
@@ -34,18 +31,15 @@ bool parseSequence(const std::string& input) {
   if (steps.empty()) throw kt_common::fuzz::Finding("parseTendonSequence returned no steps without an error");
   for (const auto& step : steps) {
     for (double t : step.tension) {
-      if (!(t >= 0.0 && t <= kMaxTension)) throw kt_common::fuzz::Finding("a tension outside [0, max_tension] accepted");
+      if (!(t >= 0.0 && t <= kMaxTension))
+        throw kt_common::fuzz::Finding("a tension outside [0, max_tension] accepted");
     }
   }
   return true;
 }
 
 bool readRecord(const std::string& input) {
-  {
-    std::ofstream out(scratchPath(), std::ios::binary | std::ios::trunc);
-    out.write(input.data(), static_cast<std::streamsize>(input.size()));
-    if (!out) throw std::runtime_error("fuzz_tendon_sequence: cannot write " + scratchPath());
-  }
+  kt_common::fuzz::writeScratchFile(scratchPath(), input);
   try {
     kt_bringup::readTipCsvFile(scratchPath());
   } catch (const std::runtime_error&) {

@@ -8,9 +8,9 @@
 namespace kt_common {
 
 // Parses the whole of `text` (no trailing characters) as strtod does, "inf" and "nan" included; nullopt for anything
-// else. Rule for magnitudes outside the normal range: a subnormal (1e-320) is accepted as the finite value it is, a number below the smallest
-// subnormal (1e-400) is 0, a number above the largest double (1e400) is infinite (rejected by parseFiniteDouble and
-// by the tensions' check).
+// else. Rule for magnitudes outside the normal range: a subnormal (1e-320) is accepted as the finite value it is, a
+// number below the smallest subnormal (1e-400) is 0, a number above the largest double (1e400) is infinite (rejected by
+// parseFiniteDouble and by the tensions' check).
 std::optional<double> parseDouble(const std::string& text);
 // parseDouble, and finite; nullopt otherwise.
 std::optional<double> parseFiniteDouble(const std::string& text);

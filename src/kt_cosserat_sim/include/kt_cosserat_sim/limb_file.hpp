@@ -1,4 +1,4 @@
-// The limb description file: one YAML layout (kt_bringup/config/limb.yaml, documented field by field in
+// The limb description file: one YAML layout (kt_cosserat_sim/config/limb.yaml, documented field by field in
 // kt_cosserat_sim/docs/limb_file.md) for the limb model and its solver. Every tool reads it (--limb FILE), the nodes
 // load it as parameters (limb_sim_node's ~, kt_inverse_node's ~model/), kt_calibrate writes it, kt_dataset stores
 // it in the HDF5 file and kt_train in the weights file's metadata. ROS-free (yaml-cpp).

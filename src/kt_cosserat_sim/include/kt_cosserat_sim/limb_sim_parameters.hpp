@@ -55,7 +55,7 @@ inline constexpr const char* kLimbYamlParameter = "limb_yaml";
 void readLimbModel(ros_params::Reader& r, const ros::NodeHandle& private_nh, const std::string& prefix,
                    LimbModel& model, SolverOptions& solver, SolverKind& solver_kind);
 
-// The parameter set as YAML (exact decimal values): the limb file (toLimbYaml, kt_bringup/config/limb.yaml's layout),
+// The parameter set as YAML (exact decimal values): the limb file (toLimbYaml, kt_cosserat_sim/config/limb.yaml's layout),
 // then the node's own keys (config/limb_sim.yaml's), e.g. to print the defaults: `limb_sim_node --print-defaults`.
 std::string toYaml(const LimbSimParameters& parameters);
 

@@ -267,7 +267,7 @@ LimbDescription loadDescription(ros::NodeHandle& nh, const LimbSimParameters& pa
   std::string urdf_xml;
   if (!nh.getParam("robot_description", urdf_xml)) {
     throw DescriptionError("parameter " + nh.resolveName("robot_description") +
-                           " is not set (or not a string); load the limb's URDF, e.g. kt_bringup/urdf/limb.urdf");
+                           " is not set (or not a string); load the limb's URDF, e.g. kt_cosserat_sim/urdf/limb.urdf");
   }
   LimbDescription description = parseLimbDescription(urdf_xml, params.world_frame, params.base_frame, params.tip_frame);
   checkNominalShape(description, params.model.geometry.length);

@@ -3,11 +3,8 @@
 // Each input is refused with the reader's error (SampleError) or read; nothing else may escape, and the structure
 // check and the message checks before rosbag and roscpp see the bytes must keep them from crashing or allocating
 // beyond the input's size (--max-alloc-mb).
-#include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
-#include <stdexcept>
 #include <string>
 
 #include "kt_common/testing/fuzz_driver.hpp"
@@ -16,9 +13,7 @@
 namespace {
 
 const std::string& scratchPath() {
-  static const std::string path =
-      (std::filesystem::temp_directory_path() / ("kt_fuzz_calibration_bag_" + std::to_string(::getpid()) + ".bag"))
-          .string();
+  static const std::string path = kt_common::fuzz::scratchPath("calibration.bag");
   return path;
 }
 

@@ -5,8 +5,8 @@
 #include <sstream>
 #include <string>
 
-#include "kt_cosserat_sim/calibration_samples.hpp"
 #include "kt_common/testing/fuzz_driver.hpp"
+#include "kt_cosserat_sim/calibration_samples.hpp"
 
 int main(int argc, char** argv) {
   namespace calibration = kt_cosserat_sim::calibration;
@@ -26,7 +26,8 @@ int main(int argc, char** argv) {
       throw kt_common::fuzz::Finding("accepted " + std::to_string(samples.size()) + " samples");
     }
     for (const calibration::Sample& s : samples) {
-      if (!s.tensions.allFinite() || !s.tip.allFinite()) throw kt_common::fuzz::Finding(s.where + ": a non-finite value");
+      if (!s.tensions.allFinite() || !s.tip.allFinite())
+        throw kt_common::fuzz::Finding(s.where + ": a non-finite value");
       if (s.where.rfind("fuzz:", 0) != 0) throw kt_common::fuzz::Finding("a sample without its line: " + s.where);
     }
     return true;

@@ -1,30 +1,23 @@
 // Fuzzes the dataset reader (readDatasetHdf5: kt_train's and kt_evaluate's --data) on each input written to a file;
 // the seed is a small file of kt_dataset. Each input is refused with std::runtime_error or read; a read dataset has
 // the arrays of its extent, /mode codes in range and a limb that parses (the reader checks it).
-#include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 
-#include "kt_cosserat_sim/dataset_hdf5.hpp"
 #include "kt_common/testing/fuzz_driver.hpp"
+#include "kt_cosserat_sim/dataset_hdf5.hpp"
 
 namespace {
 
 const std::string& scratchPath() {
-  static const std::string path =
-      (std::filesystem::temp_directory_path() / ("kt_fuzz_dataset_" + std::to_string(::getpid()) + ".h5")).string();
+  static const std::string path = kt_common::fuzz::scratchPath("dataset.h5");
   return path;
 }
 
 bool readInput(const std::string& input) {
-  {
-    std::ofstream out(scratchPath(), std::ios::binary | std::ios::trunc);
-    out.write(input.data(), static_cast<std::streamsize>(input.size()));
-    if (!out) throw std::runtime_error("fuzz_dataset_file: cannot write " + scratchPath());
-  }
+  kt_common::fuzz::writeScratchFile(scratchPath(), input);
   kt_cosserat_sim::cli::Dataset dataset;
   try {
     dataset = kt_cosserat_sim::cli::readDatasetHdf5(scratchPath());
@@ -39,7 +32,8 @@ bool readInput(const std::string& input) {
     throw kt_common::fuzz::Finding("a dataset read with arrays of another size than its extent");
   }
   for (std::uint8_t code : dataset.mode) {
-    if (code >= kt_cosserat_sim::cli::kEpisodeModeCount) throw kt_common::fuzz::Finding("a /mode code out of range read");
+    if (code >= kt_cosserat_sim::cli::kEpisodeModeCount)
+      throw kt_common::fuzz::Finding("a /mode code out of range read");
   }
   return true;
 }

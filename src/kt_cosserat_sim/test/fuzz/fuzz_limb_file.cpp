@@ -65,10 +65,12 @@ int main(int argc, char** argv) {
     } catch (const kt_cosserat_sim::LimbFileError&) {
       return false;
     }
-    if (auto problem = kt_cosserat_sim::validate(limb)) throw kt_common::fuzz::Finding("accepted an invalid limb: " + *problem);
+    if (auto problem = kt_cosserat_sim::validate(limb))
+      throw kt_common::fuzz::Finding("accepted an invalid limb: " + *problem);
     const std::string written = kt_cosserat_sim::toLimbYaml(limb);
     const std::string again = kt_cosserat_sim::toLimbYaml(kt_cosserat_sim::parseLimbYaml(written, "written"));
-    if (again != written) throw kt_common::fuzz::Finding("the written limb does not read back:\n" + written + "---\n" + again);
+    if (again != written)
+      throw kt_common::fuzz::Finding("the written limb does not read back:\n" + written + "---\n" + again);
     kt_cosserat_sim::makeForwardSolver(limb.model, limb.solver, limb.solver_kind);
     return true;
   };

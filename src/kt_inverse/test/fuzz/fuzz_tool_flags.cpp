@@ -3,10 +3,10 @@
 // must stay within the driver's memory bound (a huge --nodes once overflowed in TwoStageSolver's reserve()).
 #include <string>
 
+#include "ik_cli.hpp"
+#include "kt_common/testing/fuzz_driver.hpp"
 #include "kt_cosserat_sim/dataset_cli.hpp"
 #include "kt_cosserat_sim/forward_cli.hpp"
-#include "kt_common/testing/fuzz_driver.hpp"
-#include "ik_cli.hpp"
 #include "kt_cosserat_sim/forward_solver.hpp"
 
 namespace {

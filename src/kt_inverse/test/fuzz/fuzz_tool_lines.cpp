@@ -3,9 +3,9 @@
 // (tensions within [0, max_tension]) or rejected with a message; nothing is thrown.
 #include <string>
 
-#include "kt_cosserat_sim/forward_cli.hpp"
-#include "kt_common/testing/fuzz_driver.hpp"
 #include "ik_cli.hpp"
+#include "kt_common/testing/fuzz_driver.hpp"
+#include "kt_cosserat_sim/forward_cli.hpp"
 
 namespace {
 constexpr double kMaxTension = 10.0;  // N, the tools' default --max-tension

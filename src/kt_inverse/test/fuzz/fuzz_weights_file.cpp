@@ -3,10 +3,8 @@
 // behind the CRC (a 300-byte file with a valid CRC made the old loader allocate gigabytes) and the metadata section
 // of version 2 (corpus: *_v2*.ktw). An accepted file is turned into its predictor, which must predict finite
 // tensions or refuse with an error.
-#include <unistd.h>
 
 #include <filesystem>
-#include <fstream>
 #include <stdexcept>
 #include <string>
 
@@ -17,19 +15,14 @@
 namespace {
 
 const std::string& scratchPath() {
-  static const std::string path =
-      (std::filesystem::temp_directory_path() / ("kt_fuzz_weights_" + std::to_string(::getpid()) + ".ktw")).string();
+  static const std::string path = kt_common::fuzz::scratchPath("weights.ktw");
   return path;
 }
 
 // Loads `bytes` as a weights file; true when accepted. Errors the loader and the runtimes document
 // (std::runtime_error for the file, std::invalid_argument for a prediction they refuse) are a rejection.
 bool load(const std::string& bytes) {
-  {
-    std::ofstream out(scratchPath(), std::ios::binary | std::ios::trunc);
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!out) throw std::runtime_error("fuzz_weights_file: cannot write " + scratchPath());
-  }
+  kt_common::fuzz::writeScratchFile(scratchPath(), bytes);
   std::unique_ptr<kt_inverse::TensionPredictor> predictor;
   try {
     predictor = kt_inverse::makePredictor(kt_inverse::readWeights(scratchPath()), "fuzz");
@@ -47,7 +40,8 @@ bool load(const std::string& bytes) {
     } catch (const std::runtime_error&) {
       return true;
     }
-    if (!tensions.allFinite()) throw kt_common::fuzz::Finding("predict() returned non-finite tensions without an error");
+    if (!tensions.allFinite())
+      throw kt_common::fuzz::Finding("predict() returned non-finite tensions without an error");
     tip = goal;
   }
   return true;

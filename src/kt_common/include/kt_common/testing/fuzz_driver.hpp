@@ -7,8 +7,9 @@
 // A finding ends the run with a non-zero exit status after writing the input to the findings folder and printing
 // its path and bytes: a sanitizer report (ASan's death callback, UBSan's abort()), an exception that escapes the
 // target (it catches only the errors its parser documents), a property the target checks that fails (thrown as
-// kt_common::fuzz::Finding), an input that runs longer than --timeout-ms, or one that allocates more than --max-alloc-mb
-// in total (a malloc hook of the sanitizer's allocator; ASan's max_allocation_size_mb bounds single blocks).
+// kt_common::fuzz::Finding), an input that runs longer than --timeout-ms, or one that allocates more than
+// --max-alloc-mb in total (a malloc hook of the sanitizer's allocator; ASan's max_allocation_size_mb bounds single
+// blocks).
 //
 //   fuzz_<target> --corpus DIR --iterations N [--seed S] [--timeout-ms T] [--max-alloc-mb M] [--findings DIR]
 #pragma once
@@ -39,7 +40,9 @@ struct Target {
 // Splits at '\n', keeping empty pieces (the line parsers see each line as the tools read them).
 std::vector<std::string> splitLines(const std::string& text);
 
-// Writes `input` as the whole of the file `path` (for the readers of files); throws std::runtime_error if it cannot.
+// For the readers of files: a path of this process's own in the temporary folder (kt_fuzz_<pid>_<name>), and the
+// input written as the whole of such a file (std::runtime_error if it cannot be).
+std::string scratchPath(const std::string& name);
 void writeScratchFile(const std::string& path, const std::string& input);
 
 // The fuzzer's main(): parses the arguments above, runs the seeds and the mutations, prints one summary line.

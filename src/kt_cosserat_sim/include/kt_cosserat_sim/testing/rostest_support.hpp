@@ -1,5 +1,6 @@
 // Shared pieces of the rostest nodes of the packages (here, kt_inverse, kt_bringup): the harnesses' callbacks run
-// on an AsyncSpinner, so the test thread only polls a condition until it holds or the timeout passes; and the main of a rostest node whose tests share one harness.
+// on an AsyncSpinner, so the test thread only polls a condition until it holds or the timeout passes; and the main of a
+// rostest node whose tests share one harness.
 #pragma once
 
 #include <gtest/gtest.h>
