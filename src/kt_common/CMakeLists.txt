@@ -38,5 +38,4 @@ if(CATKIN_ENABLE_TESTING)
   kt_add_gtest(test_cli test/test_cli.cpp LIBRARIES kt_common)
 endif()
 
-install(TARGETS kt_common LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+kt_install_package_libraries(kt_common)

@@ -218,10 +218,8 @@ if(CATKIN_ENABLE_TESTING)
                test/test_worked_examples.cpp LIBRARIES kt_cosserat_model)
 endif()
 
-install(TARGETS kt_cosserat_model kt_limb_file kt_cli_tools kt_dataset_hdf5 kt_calibration kt_bag_input kt_limb_sim_adapter
-  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+kt_install_package_libraries(kt_cosserat_model kt_limb_file kt_cli_tools kt_dataset_hdf5 kt_calibration kt_bag_input
+                             kt_limb_sim_adapter)
 
 # ---- fuzz runs (sanitizer build only: tools/sanitize.sh, docs/sanitizers_and_fuzzing.md) ----
 if(KT_SANITIZE AND CATKIN_ENABLE_TESTING)

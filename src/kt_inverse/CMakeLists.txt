@@ -320,10 +320,7 @@ if(CATKIN_ENABLE_TESTING)
   kt_add_gtest(test_kt_inverse_no_allocation test/test_no_allocation.cpp LIBRARIES kt_inverse_runtime)
 endif()
 
-install(TARGETS kt_inverse_runtime kt_inverse_refiner
-  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
-install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+kt_install_package_libraries(kt_inverse_runtime kt_inverse_refiner)
 
 # ---- fuzz runs (sanitizer build only: tools/sanitize.sh, docs/sanitizers_and_fuzzing.md) ----
 if(KT_SANITIZE AND CATKIN_ENABLE_TESTING)

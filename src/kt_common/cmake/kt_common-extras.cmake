@@ -57,6 +57,14 @@ function(kt_package_executable variable package executable)
   set(${variable} ${path} PARENT_SCOPE)
 endfunction()
 
+# kt_install_package_libraries(<library>...): installs the libraries the package exports and its headers,
+# include/<package>/, where catkin's configuration of an installed package looks for them.
+function(kt_install_package_libraries)
+  install(TARGETS ${ARGN} ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+          LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+  install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+endfunction()
+
 # Shared by the test helpers below: LIBRARIES linked, INCLUDE_DIRS (the package's private headers), DEFINITIONS
 # compiled in, and TOOLS: executables the test runs
 # as processes, each passed as the definition KT_<NAME>_BINARY="<path>" (kt_forward -> KT_FORWARD_BINARY); a tool of
