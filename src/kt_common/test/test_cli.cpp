@@ -42,6 +42,8 @@ TEST(ArgParser, ReadsValuesInBothSpellingsAndFlags) {
   EXPECT_EQ("--gravity: '--force' is not a finite number", parse({"--gravity", "--force"}).error);
   EXPECT_EQ("--gravity: '' is not a finite number", parse({"--gravity="}).error);
   EXPECT_EQ("--gravity: '1=2' is not a finite number", parse({"--gravity=1=2"}).error);
+  EXPECT_EQ("--gravity: '-h' is not a finite number", parse({"--gravity", "-h"}).error);
+  EXPECT_EQ("--gravity: '--frobnicate=3' is not a finite number", parse({"--gravity", "--frobnicate=3"}).error);
 }
 
 TEST(ArgParser, ReportsTheFirstProblemInTheOrderOfTheArguments) {
@@ -54,6 +56,17 @@ TEST(ArgParser, ReportsTheFirstProblemInTheOrderOfTheArguments) {
   EXPECT_EQ("unknown option '--'", parse({"--", "--gravity", "1"}).error);
   EXPECT_EQ("unexpected argument 'stray'", parse({"stray", "--force=1"}).error);
   EXPECT_EQ("unknown option '-1'", parse({"-1"}).error);
+}
+
+TEST(ArgParser, SaysAMissingValueInTheOptionsOwnWords) {
+  ArgParser parser;
+  parser.option(
+      "--limb", [](const std::string&) {}, "--limb needs a limb file");
+  bool help = false;
+  EXPECT_EQ("--limb needs a limb file", parser.parse({"--limb"}, help));
+  ArgParser other;
+  other.option("--csv", kt_common::cli::nonEmpty("--csv", [](const std::string&) {}));
+  EXPECT_EQ("--csv needs a value", other.parse({"--csv="}, help));
 }
 
 TEST(ArgParser, HelpWinsOverLaterProblemsOnly) {
