@@ -8,7 +8,8 @@ kt_import_package_libraries(kt_common kt_common)
 find_package(Eigen3 REQUIRED)
 
 # The Python package kt_cosserat_sim (setup.py, python/): output_file, how the Python tools (make_calibration_samples
-# here, kt_inverse's kt_make_model) write files, with kt_output_file's rules (docs/tools.md).
+# here, kt_inverse's kt_make_model) write files, with kt_output_file's rules (docs/tools.md); input_file, how
+# kt_inverse's figure scripts read theirs.
 catkin_python_setup()
 
 # limb_sim_node's live parameters (cfg/LimbSim.cfg -> kt_cosserat_sim/LimbSimConfig.h, limb_sim_reconfigure.hpp);

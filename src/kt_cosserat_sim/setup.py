@@ -1,5 +1,6 @@
-# The Python package kt_cosserat_sim (python/kt_cosserat_sim/: output_file, the Python tools' file writer), for
-# catkin_python_setup(): importable from the devel space after `source devel/setup.bash`, installed with the package.
+# The Python package kt_cosserat_sim (python/kt_cosserat_sim/: output_file, the Python tools' file writer, input_file,
+# their reader), for catkin_python_setup(): importable from the devel space after `source devel/setup.bash`, installed
+# with the package.
 # Not for running by hand (catkin calls it).
 from setuptools import setup
 
