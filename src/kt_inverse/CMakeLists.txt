@@ -106,9 +106,10 @@ add_executable(kt_evaluate tools/kt_evaluate.cpp tools/figure_script.cpp)
 target_link_libraries(kt_evaluate kt_ik_tools kt_inverse_hdf5)
 target_compile_definitions(kt_evaluate PRIVATE KT_INVERSE_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
 # scripts/kt_plot_csv (matplotlib): a line chart of two columns of a CSV file (the hysteresis figure of
-# kt_cosserat_sim's limb_model.md).
+# kt_cosserat_sim's limb_model.md). The three import scripts/figure_tool.py from their own folder: installed beside them.
 install(PROGRAMS scripts/kt_plot_tip_scatter scripts/kt_plot_loss_history scripts/kt_plot_csv
         DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(FILES scripts/figure_tool.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # kt_weights_info: a weights file's version, kind, configuration, parameters, CRC and metadata (the limb it was
 # trained for); --set-limb stamps a file with a limb file's limb (docs/kt_weights_format.md).
 add_executable(kt_weights_info tools/kt_weights_info.cpp)
