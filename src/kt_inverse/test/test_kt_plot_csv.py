@@ -2,18 +2,11 @@
 """kt_plot_csv (scripts/kt_plot_csv): the CSV is read row by row with its line numbers, every (colour, style) pair is
 one series with its colour and style, the values are scaled, bad input names the line and the column; the script
 writes a PNG of the requested size and refuses (exit 1, nothing written) what it cannot draw or must not write."""
-import importlib.machinery
-import importlib.util
 import os
-import shutil
-import struct
-import subprocess
-import tempfile
 import unittest
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-SCRIPT = os.path.join(HERE, '..', 'scripts', 'kt_plot_csv')
-PNG_SIGNATURE = b'\x89PNG\r\n\x1a\n'
+from figure_script_checks import FigureScriptChecks, load_script, png_size
+
 # Two mu values, each up and back down: the layout of kt_cosserat_sim/docs/tendon_friction_hysteresis.csv.
 LOOPS = ('mu,branch,T1,x\n'
          '0,up,0,0.6\n'
@@ -26,14 +19,7 @@ LOOPS = ('mu,branch,T1,x\n'
          '0.2,down,0,0.6\n')
 
 
-def load_script():
-    loader = importlib.machinery.SourceFileLoader('kt_plot_csv', SCRIPT)
-    module = importlib.util.module_from_spec(importlib.util.spec_from_loader('kt_plot_csv', loader))
-    loader.exec_module(module)
-    return module
-
-
-kt_plot_csv = load_script()
+kt_plot_csv = load_script('kt_plot_csv')
 
 
 def table(text):
@@ -44,19 +30,6 @@ def options(**given):
     o = kt_plot_csv.parse_arguments(['--csv', 'loops.csv', '--x', 'T1', '--y', 'x', '--out', 'loops.png'])
     o.update(given)
     return o
-
-
-def plot(*args, env=None):
-    return subprocess.run([SCRIPT] + list(args), capture_output=True, text=True, timeout=120, env=env)
-
-
-def png_size(path):
-    """(width, height) of a PNG's IHDR chunk, after checking the signature."""
-    with open(path, 'rb') as f:
-        head = f.read(24)
-    if head[:8] != PNG_SIGNATURE or head[12:16] != b'IHDR':
-        raise AssertionError('%s is not a PNG: %r' % (path, head))
-    return struct.unpack('>II', head[16:24])
 
 
 class SeriesChecks:
@@ -120,45 +93,43 @@ class SeriesChecks:
             self.assertEqual(message, str(caught.exception))
 
 
-class KtPlotCsv(SeriesChecks, unittest.TestCase):
+class KtPlotCsv(SeriesChecks, FigureScriptChecks, unittest.TestCase):
+    PROG = 'kt_plot_csv'
+    REFUSED_STATUS = 1
+
     def setUp(self):
-        self.tmp = tempfile.mkdtemp(prefix='kt_plot_csv_test.')
-        self.csv = os.path.join(self.tmp, 'loops.csv')
-        with open(self.csv, 'w', newline='') as f:
-            f.write(LOOPS)
+        super().setUp()
+        self.csv = self.write('loops.csv', LOOPS)
         self.png = os.path.join(self.tmp, 'loops.png')
         self.run_args = ['--csv', self.csv, '--x', 'T1', '--y', 'x', '--colour-by', 'mu', '--style-by', 'branch',
                          '--width', '640']
 
-    def tearDown(self):
-        shutil.rmtree(self.tmp, ignore_errors=True)
-
-    def assertRefused(self, result, message):
-        self.assertEqual(result.returncode, 1, result.stderr)
-        self.assertIn(message, result.stderr)
-        self.assertTrue(result.stderr.startswith('kt_plot_csv: '), result.stderr)
+    def args(self, csv, png):
+        return ['--csv', csv] + self.run_args[2:] + ['--out', png]
 
     def test_writes_the_png_of_the_requested_size(self):
-        result = plot(*self.run_args, '--out', self.png)
+        result = self.plot(*self.run_args, '--out', self.png)
         self.assertEqual(0, result.returncode, result.stderr)
         self.assertEqual((640, 600), png_size(self.png))
         self.assertGreater(os.path.getsize(self.png), 10000)  # drawn, not an empty canvas
         self.assertEqual([], [f for f in os.listdir(self.tmp) if f.startswith('.')])  # no temporary left
-        result = plot('--csv=' + self.csv, '--x', 'T1', '--y', 'x', '--width=333', '--height', '4000',
-                      '--out', os.path.join(self.tmp, 'odd.png'))
+        result = self.plot('--csv=' + self.csv, '--x', 'T1', '--y', 'x', '--width=333', '--height', '4000',
+                           '--out', os.path.join(self.tmp, 'odd.png'))
         self.assertEqual(0, result.returncode, result.stderr)
         self.assertEqual((333, 4000), png_size(os.path.join(self.tmp, 'odd.png')))
 
     def test_keeps_an_existing_output_unless_forced(self):
         with open(self.png, 'w') as f:
             f.write('mine')
-        self.assertRefused(plot(*self.run_args, '--out', self.png), '%s exists (use --force to replace it)' % self.png)
+        self.assertRefused(self.plot(*self.run_args, '--out', self.png),
+                           '%s exists (use --force to replace it)' % self.png)
         # Said before the input is read: no work is done for an output that cannot be written.
         missing = os.path.join(self.tmp, 'missing.csv')
-        self.assertRefused(plot('--csv', missing, '--x', 'T1', '--y', 'x', '--out', self.png), 'exists (use --force')
+        self.assertRefused(self.plot('--csv', missing, '--x', 'T1', '--y', 'x', '--out', self.png),
+                           'exists (use --force')
         with open(self.png) as f:
             self.assertEqual('mine', f.read())
-        result = plot(*self.run_args, '--out', self.png, '--force')
+        result = self.plot(*self.run_args, '--out', self.png, '--force')
         self.assertEqual(0, result.returncode, result.stderr)
         self.assertEqual((640, 600), png_size(self.png))
 
@@ -168,14 +139,14 @@ class KtPlotCsv(SeriesChecks, unittest.TestCase):
             f.write('other')
         link = os.path.join(self.tmp, 'link.png')
         os.symlink(target, link)
-        self.assertRefused(plot(*self.run_args, '--out', link, '--force'), 'is a symbolic link')
+        self.assertRefused(self.plot(*self.run_args, '--out', link, '--force'), 'is a symbolic link')
         with open(target) as f:
             self.assertEqual('other', f.read())
         fifo = os.path.join(self.tmp, 'fifo.png')
         os.mkfifo(fifo)
-        self.assertRefused(plot(*self.run_args, '--out', fifo, '--force'), 'fifo.png')
-        self.assertRefused(plot(*self.run_args, '--out', '/dev/null', '--force'), '/dev/null')
-        self.assertRefused(plot(*self.run_args, '--out', self.csv, '--force'), 'is the input')
+        self.assertRefused(self.plot(*self.run_args, '--out', fifo, '--force'), 'fifo.png')
+        self.assertRefused(self.plot(*self.run_args, '--out', '/dev/null', '--force'), '/dev/null')
+        self.assertRefused(self.plot(*self.run_args, '--out', self.csv, '--force'), 'is the input')
         with open(self.csv, newline='') as f:
             self.assertEqual(LOOPS, f.read())
 
@@ -187,9 +158,7 @@ class KtPlotCsv(SeriesChecks, unittest.TestCase):
             f.write('mu,branch,T1,x\n0,up,0,nan\n')
         empty = os.path.join(self.tmp, 'empty.csv')
         open(empty, 'w').close()
-        huge = os.path.join(self.tmp, 'huge.csv')
-        with open(huge, 'w') as f:
-            f.truncate(kt_plot_csv.MAX_BYTES + 1)  # sparse: no disk used
+        huge = self.sparse('huge.csv', kt_plot_csv.MAX_BYTES + 1)
         cases = {
             os.path.join(self.tmp, 'missing.csv'): 'No such file or directory',
             fifo: 'not a regular file',
@@ -200,9 +169,9 @@ class KtPlotCsv(SeriesChecks, unittest.TestCase):
         }
         for csv, message in cases.items():
             with self.subTest(csv):
-                self.assertRefused(plot('--csv', csv, '--x', 'T1', '--y', 'x', '--out', self.png), message)
+                self.assertRefused(self.plot('--csv', csv, '--x', 'T1', '--y', 'x', '--out', self.png), message)
                 self.assertFalse(os.path.lexists(self.png))
-        self.assertRefused(plot('--csv', self.csv, '--x', 'T1', '--y', 'tip', '--out', self.png),
+        self.assertRefused(self.plot('--csv', self.csv, '--x', 'T1', '--y', 'tip', '--out', self.png),
                            "--y 'tip' is not a column")
         self.assertFalse(os.path.lexists(self.png))
 
@@ -220,25 +189,14 @@ class KtPlotCsv(SeriesChecks, unittest.TestCase):
                               (self.run_args + ['--out'], '--out needs a value'),
                               (self.run_args + ['--title='] + out, '--title needs a value')):
             with self.subTest(args):
-                result = plot(*args)
+                result = self.plot(*args)
                 self.assertRefused(result, message)
                 self.assertIn("Try 'kt_plot_csv --help'.", result.stderr)
                 self.assertFalse(os.path.lexists(self.png))
-        result = plot('--help')
+        result = self.plot('--help')
         self.assertEqual(0, result.returncode)
         self.assertTrue(result.stdout.startswith('usage: kt_plot_csv --csv FILE'), result.stdout)
         self.assertIn('--force', result.stdout)
-
-    def test_without_matplotlib_says_so_and_writes_nothing(self):
-        fake = os.path.join(self.tmp, 'fake')
-        os.makedirs(os.path.join(fake, 'matplotlib'))
-        with open(os.path.join(fake, 'matplotlib', '__init__.py'), 'w') as f:
-            f.write('raise ImportError("No module named \'matplotlib\'")\n')
-        env = dict(os.environ)
-        env['PYTHONPATH'] = fake + os.pathsep + env.get('PYTHONPATH', '')
-        result = plot(*self.run_args, '--out', self.png, env=env)
-        self.assertRefused(result, "cannot import matplotlib (Debian's python3-matplotlib)")
-        self.assertFalse(os.path.lexists(self.png))
 
 
 if __name__ == '__main__':
