@@ -96,7 +96,7 @@ target_link_libraries(kt_tracking PUBLIC kt_common::kt_common)  # the tools' fil
 
 # kt_session_bag: kt_bag_report's reader of a session bag, over kt_cosserat_sim's checked bag input.
 add_library(kt_session_bag STATIC src/bag_report/session_bag.cpp)
-target_link_libraries(kt_session_bag PUBLIC kt_tracking kt_cosserat_sim::kt_bag_input)
+target_link_libraries(kt_session_bag PUBLIC kt_tracking kt_cosserat_sim::kt_bag_input ${catkin_LIBRARIES})  # rosbag itself too
 
 add_executable(waypoint_player src/waypoints/waypoint_player.cpp)
 add_executable(tracking_report_node src/bag_report/tracking_report_node.cpp)

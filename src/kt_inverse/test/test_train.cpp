@@ -215,6 +215,19 @@ TEST_F(Train, ADatasetWithoutALimbIsRefusedBeforeTraining) {
   EXPECT_NE(::access((out + "/loss_history.csv").c_str(), F_OK), 0);
 }
 
+TEST_F(Train, AnEpochCountThatIsNotAPositiveWholeNumberIsRefused) {
+  const std::string out = kDir + "/bad_epochs";
+  for (const std::string bad : {"3abc", "0", "-1", "1.5", "", "99999999999"}) {
+    EXPECT_EQ(run(kTrain + " --config ci_small --data " + kDir + "/data.h5 --out-dir " + out + " --epochs-this-run '" +
+                  bad + "' > " + out + ".log 2>&1"),
+              1)
+        << bad;
+    const std::string said = readText(out + ".log");
+    EXPECT_NE(said.find("--epochs-this-run must be a positive whole number"), std::string::npos) << bad << ": " << said;
+    EXPECT_NE(::access(out.c_str(), F_OK), 0) << bad;
+  }
+}
+
 TEST_F(Train, ResumeWithADifferentArchitectureFails) {
   const std::string out = kDir + "/mismatch";
   const std::string base =

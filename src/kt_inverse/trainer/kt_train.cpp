@@ -8,10 +8,12 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "kt_common/cli.hpp"
+#include "kt_common/numbers.hpp"
 #include "kt_common/output_file.hpp"
 #include "train.hpp"
 
@@ -71,8 +73,9 @@ int main(int argc, char** argv) {
   text("--weights", opt.weights);
   text("--threads", threads);
   parser.option("--epochs-this-run", [&opt](const std::string& value) {
-    opt.max_epochs_this_run = std::atoi(value.c_str());
-    if (opt.max_epochs_this_run <= 0) throw kt_common::cli::UsageError("--epochs-this-run must be positive");
+    const std::optional<int> epochs = kt_common::parseInt(value);
+    if (!epochs || *epochs <= 0) throw kt_common::cli::UsageError("--epochs-this-run must be a positive whole number");
+    opt.max_epochs_this_run = *epochs;
   });
   parser.option(
       "--set", [&overrides](const std::string& value) { overrides.push_back(value); }, "--set needs key=value");
