@@ -72,13 +72,16 @@ add_library(kt_trainer_data STATIC trainer/train_config.cpp trainer/training_dat
 target_include_directories(kt_trainer_data PUBLIC trainer)
 find_package(yaml-cpp REQUIRED)  # the configurations (config/train/*.yaml)
 target_link_libraries(kt_trainer_data PUBLIC kt_inverse_hdf5 kt_cosserat_sim::kt_limb_file kt_inverse_runtime PRIVATE yaml-cpp)
-# Its loss-history figure (Fig. 4) is drawn by scripts/kt_plot_loss_history (matplotlib), found as kt_evaluate finds
-# its figure script (tools/figure_script.hpp).
-add_library(kt_trainer STATIC trainer/torch_models.cpp trainer/tension_loss.cpp trainer/train.cpp
-            tools/figure_script.cpp)
-target_include_directories(kt_trainer PRIVATE tools)
-target_compile_definitions(kt_trainer PRIVATE KT_INVERSE_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
-target_link_libraries(kt_trainer PUBLIC kt_trainer_data kt_inverse_runtime kt_common::kt_common ${TORCH_LIBRARIES})
+# kt_inverse_package_files: the package's figure scripts and files as its tools find them, installed or in the
+# source folder (tools/figure_script.hpp).
+add_library(kt_inverse_package_files STATIC tools/figure_script.cpp)
+target_include_directories(kt_inverse_package_files PUBLIC tools)
+target_compile_definitions(kt_inverse_package_files PRIVATE
+                           KT_INVERSE_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
+# Its loss-history figure (Fig. 4) is drawn by scripts/kt_plot_loss_history (matplotlib).
+add_library(kt_trainer STATIC trainer/torch_models.cpp trainer/tension_loss.cpp trainer/train.cpp)
+target_link_libraries(kt_trainer PUBLIC kt_trainer_data kt_inverse_runtime kt_inverse_package_files kt_common::kt_common
+                      ${TORCH_LIBRARIES})
 add_executable(kt_train trainer/kt_train.cpp)
 target_compile_definitions(kt_train PRIVATE KT_TRAIN_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/config/train")
 target_link_libraries(kt_train kt_trainer)
@@ -102,9 +105,8 @@ add_executable(kt_ik tools/kt_ik.cpp)
 target_link_libraries(kt_ik kt_ik_tools)
 # Its Fig. 5 is drawn by scripts/kt_plot_tip_scatter (matplotlib), found beside the executable when installed, else
 # in the source scripts/ (devel space).
-add_executable(kt_evaluate tools/kt_evaluate.cpp tools/figure_script.cpp)
-target_link_libraries(kt_evaluate kt_ik_tools kt_inverse_hdf5)
-target_compile_definitions(kt_evaluate PRIVATE KT_INVERSE_SCRIPTS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scripts")
+add_executable(kt_evaluate tools/kt_evaluate.cpp)
+target_link_libraries(kt_evaluate kt_ik_tools kt_inverse_hdf5 kt_inverse_package_files)
 # scripts/kt_plot_csv (matplotlib): a line chart of two columns of a CSV file (the hysteresis figure of
 # kt_cosserat_sim's limb_model.md). The three import scripts/figure_tool.py from their own folder: installed beside them.
 install(PROGRAMS scripts/kt_plot_tip_scatter scripts/kt_plot_loss_history scripts/kt_plot_csv

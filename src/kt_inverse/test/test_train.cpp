@@ -526,6 +526,24 @@ TEST(TrainConfig, MalformedOrCraftedYamlIsRefusedClearly) {
 }
 
 // A file that is not a regular file is refused before it is read (a FIFO would block, a device fill the memory).
+// An installed kt_train (<prefix>/lib/kt_inverse/kt_train) takes a configuration name from the install space's
+// share/kt_inverse/config/train/, not from the source folder it was built in.
+TEST(TrainConfig, AnInstalledKtTrainReadsTheInstalledConfigurations) {
+  const std::string prefix = kDir + "/installed";
+  ASSERT_EQ(run("mkdir -p " + prefix + "/lib/kt_inverse " + prefix + "/share/kt_inverse/config/train && cp " +
+                std::string(KT_TRAIN_BINARY) + " " + prefix + "/lib/kt_inverse/kt_train"),
+            0);
+  std::ofstream(prefix + "/share/kt_inverse/config/train/ci_small.yaml") << "installed_only_key: 1\n";
+  const std::string log = prefix + "/run.log";
+  EXPECT_EQ(run(prefix + "/lib/kt_inverse/kt_train --config ci_small --data " + kDir + "/none.h5 --out-dir " + prefix +
+                "/out > " + log + " 2>&1"),
+            1);
+  const std::string said = readText(log);
+  EXPECT_NE(said.find("/share/kt_inverse/config/train/ci_small.yaml:1: unknown key 'installed_only_key'"),
+            std::string::npos)
+      << said;
+}
+
 TEST(TrainConfig, OnlyRegularFilesAreRead) {
   using kt_inverse::trainer::loadTrainConfig;
   const std::string dir = kDir + "_config";

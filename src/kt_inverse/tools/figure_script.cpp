@@ -12,15 +12,19 @@ extern char** environ;
 
 namespace kt_inverse {
 
-std::string figureScriptPath(const std::string& name) {
+std::string installedOrSource(const std::string& relative, const std::string& source) {
   char self[PATH_MAX];
   const ssize_t n = ::readlink("/proc/self/exe", self, sizeof self - 1);
   if (n > 0) {
     const std::string exe(self, static_cast<std::size_t>(n));
-    const std::string beside = exe.substr(0, exe.find_last_of('/') + 1) + name;
-    if (::access(beside.c_str(), X_OK) == 0) return beside;
+    const std::string beside = exe.substr(0, exe.find_last_of('/') + 1) + relative;
+    if (::access(beside.c_str(), F_OK) == 0) return beside;
   }
-  return std::string(KT_INVERSE_SCRIPTS_DIR) + "/" + name;
+  return source;
+}
+
+std::string figureScriptPath(const std::string& name) {
+  return installedOrSource(name, std::string(KT_INVERSE_SCRIPTS_DIR) + "/" + name);
 }
 
 std::optional<std::string> runFigureScript(const std::string& script, const std::vector<std::string>& arguments) {

@@ -15,6 +15,7 @@
 #include "kt_common/cli.hpp"
 #include "kt_common/numbers.hpp"
 #include "kt_common/output_file.hpp"
+#include "figure_script.hpp"
 #include "train.hpp"
 
 #ifndef KT_TRAIN_CONFIG_DIR
@@ -91,7 +92,9 @@ int main(int argc, char** argv) {
   if (opt.data.empty()) return usageError("--data is required");
   if (opt.out_dir.empty()) return usageError("--out-dir is required");
   try {
-    opt.config_path = resolveConfigPath(config_name, KT_TRAIN_CONFIG_DIR);
+    // The shipped configurations: the install space's share/kt_inverse/config/train/ for an installed kt_train.
+    opt.config_path = resolveConfigPath(
+        config_name, kt_inverse::installedOrSource("../../share/kt_inverse/config/train", KT_TRAIN_CONFIG_DIR));
     opt.config = loadTrainConfig(opt.config_path);
     for (const auto& o : overrides) applyOverride(opt.config, o);
     if (!threads.empty()) applyOverride(opt.config, "threads=" + threads);
