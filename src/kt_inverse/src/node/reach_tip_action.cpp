@@ -6,13 +6,15 @@
 namespace kt_inverse {
 namespace inverse_node {
 
-// One status code for both messages: a client compares either with the same constants.
-static_assert(kt_msgs::ReachTipResult::REACHED == kt_msgs::IkResult::REACHED &&
-                  kt_msgs::ReachTipResult::NOT_REACHED == kt_msgs::IkResult::NOT_REACHED &&
-                  kt_msgs::ReachTipResult::UNREACHABLE == kt_msgs::IkResult::UNREACHABLE &&
-                  kt_msgs::ReachTipResult::FAILED == kt_msgs::IkResult::FAILED &&
-                  kt_msgs::ReachTipResult::REJECTED == kt_msgs::IkResult::REJECTED &&
-                  kt_msgs::ReachTipResult::PREEMPTED == kt_msgs::IkResult::PREEMPTED,
+// One status code for both messages: a client compares either with the same constants. (As ints: the two messages'
+// constants are enumerators of different types.)
+constexpr bool sameCode(int reach_tip, int ik_result) { return reach_tip == ik_result; }
+static_assert(sameCode(kt_msgs::ReachTipResult::REACHED, kt_msgs::IkResult::REACHED) &&
+                  sameCode(kt_msgs::ReachTipResult::NOT_REACHED, kt_msgs::IkResult::NOT_REACHED) &&
+                  sameCode(kt_msgs::ReachTipResult::UNREACHABLE, kt_msgs::IkResult::UNREACHABLE) &&
+                  sameCode(kt_msgs::ReachTipResult::FAILED, kt_msgs::IkResult::FAILED) &&
+                  sameCode(kt_msgs::ReachTipResult::REJECTED, kt_msgs::IkResult::REJECTED) &&
+                  sameCode(kt_msgs::ReachTipResult::PREEMPTED, kt_msgs::IkResult::PREEMPTED),
               "ReachTip's status codes are kt_msgs/IkResult's");
 
 std::optional<ReachTipOptions> reachTipOptions(const kt_msgs::ReachTipGoal& goal, const RefinerOptions& node_refiner,
