@@ -1,8 +1,9 @@
 cmake_minimum_required(VERSION 3.16)
 project(kt_bringup)
 
-find_package(catkin REQUIRED COMPONENTS kt_common kt_cosserat_sim roscpp kt_msgs visualization_msgs std_srvs kt_inverse geometry_msgs rosbag
-             sensor_msgs diagnostic_msgs tf2_ros tf2_eigen message_filters)
+# kt_inverse is a run dependency only (its node and nodelets in the launch files): no library of it is linked here.
+find_package(catkin REQUIRED COMPONENTS kt_common kt_cosserat_sim roscpp kt_msgs visualization_msgs std_srvs
+             geometry_msgs rosbag sensor_msgs diagnostic_msgs tf2_ros tf2_eigen message_filters)
 kt_package_defaults()  # kt_common's CMake helpers
 # What this package links of the packages below it, all exported by their catkin_package().
 kt_import_package_libraries(kt_common kt_common)
@@ -32,8 +33,8 @@ if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   find_package(roslaunch REQUIRED)
 
-  kt_add_gtest(test_tendon_sequence test/test_tendon_sequence.cpp LIBRARIES kt_tendon_sequence DEFINITIONS
-               KT_DEMO_SEQUENCE="${CMAKE_CURRENT_SOURCE_DIR}/config/demo_sequence.csv")
+  kt_add_gtest(test_tendon_sequence test/test_tendon_sequence.cpp LIBRARIES kt_tendon_sequence
+               DEFINITIONS KT_DEMO_SEQUENCE="${CMAKE_CURRENT_SOURCE_DIR}/config/demo_sequence.csv")
 
   # The launch files parse and name existing packages, nodes and files.
   roslaunch_add_file_check(launch)
@@ -54,7 +55,8 @@ pkg_check_modules(OSMESA REQUIRED osmesa)  # libosmesa6-dev; libOSMesa carries t
 add_library(kt_marker_render STATIC src/render/offscreen_renderer.cpp src/render/shape_meshes.cpp)
 target_include_directories(kt_marker_render PUBLIC src/render ${OSMESA_INCLUDE_DIRS})
 find_package(Eigen3 REQUIRED)  # the camera maths
-target_link_libraries(kt_marker_render PUBLIC kt_common::kt_common Eigen3::Eigen ${OSMESA_LIBRARIES})  # kt_common: the image, PNG
+# kt_common: the image and its PNG file.
+target_link_libraries(kt_marker_render PUBLIC kt_common::kt_common Eigen3::Eigen ${OSMESA_LIBRARIES})
 
 add_library(kt_marker_conversion STATIC src/render/marker_conversion.cpp)
 target_include_directories(kt_marker_conversion PUBLIC src/render ${catkin_INCLUDE_DIRS})
@@ -96,7 +98,8 @@ target_link_libraries(kt_tracking PUBLIC kt_common::kt_common)  # the tools' fil
 
 # kt_session_bag: kt_bag_report's reader of a session bag, over kt_cosserat_sim's checked bag input.
 add_library(kt_session_bag STATIC src/bag_report/session_bag.cpp)
-target_link_libraries(kt_session_bag PUBLIC kt_tracking kt_cosserat_sim::kt_bag_input ${catkin_LIBRARIES})  # rosbag itself too
+# rosbag too: the reader uses it itself, beside the checked input.
+target_link_libraries(kt_session_bag PUBLIC kt_tracking kt_cosserat_sim::kt_bag_input ${catkin_LIBRARIES})
 
 add_executable(waypoint_player src/waypoints/waypoint_player.cpp)
 add_executable(tracking_report_node src/bag_report/tracking_report_node.cpp)
@@ -117,8 +120,8 @@ install(TARGETS play_to_end RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION
 
 if(CATKIN_ENABLE_TESTING)
   # Shapes, the reachable shell, the waypoint file's errors, random points as simulator tips; the pairing.
-  kt_add_gtest(test_waypoints test/waypoints/test_trajectory.cpp test/waypoints/test_tracking.cpp LIBRARIES
-               kt_waypoints kt_tracking)
+  kt_add_gtest(test_waypoints test/waypoints/test_trajectory.cpp test/waypoints/test_tracking.cpp
+               LIBRARIES kt_waypoints kt_tracking)
   # kt_bag_report as a process on bags written by the test (no master): --csv's refusals, a failed write, NaN goals,
   # a topic of the wrong type.
   kt_add_gtest(test_kt_bag_report test/waypoints/test_kt_bag_report.cpp LIBRARIES kt_common::kt_common
@@ -150,7 +153,8 @@ if(CATKIN_ENABLE_TESTING)
   # bringup_nodelet.launch: both nodes in one nodelet manager, nodelets with refused parameters not started (the
   # manager runs on), a goal reached.
   kt_add_rostest_node(test_bringup_nodelet test/nodelet/test_bringup_nodelet.cpp)
-  add_rostest(test/nodelet/bringup_nodelet.test DEPENDENCIES test_bringup_nodelet kt_inverse_nodelets kt_limb_sim_nodelet)
+  # The nodelet libraries it loads come from the normal build of the workspace (kt_inverse, kt_cosserat_sim).
+  add_rostest(test/nodelet/bringup_nodelet.test DEPENDENCIES test_bringup_nodelet)
   # bringup_nodelet.launch against bringup.launch and limb_sim.launch: the same arguments and parameters (offline).
   kt_add_pyunit(test/nodelet/test_nodelet_launch.py)
 endif()

@@ -149,7 +149,8 @@ if(CATKIN_ENABLE_TESTING)
 
   # The node under rostest: commands in, the library's state out; NaN/negative/clamped commands; tip_pose and tf;
   # a failed solve (extensible law under co-contraction) keeps the last good shape; the republishing rate (hztest).
-  kt_add_rostest_node(test_limb_sim_node test/test_limb_sim_node.cpp LIBRARIES kt_limb_sim_adapter INCLUDE_DIRS src/node)
+  kt_add_rostest_node(test_limb_sim_node test/test_limb_sim_node.cpp LIBRARIES kt_limb_sim_adapter
+                      INCLUDE_DIRS src/node)
   add_rostest(test/limb_sim_node.test DEPENDENCIES limb_sim_node test_limb_sim_node)
   add_rostest(test/limb_sim_failed_solve.test DEPENDENCIES limb_sim_node test_limb_sim_node)
   add_rostest(test/limb_sim_rate.test DEPENDENCIES limb_sim_node)
@@ -175,7 +176,8 @@ find_package(BZip2 REQUIRED)
 find_package(roslz4 REQUIRED)
 add_library(kt_bag_input SHARED src/bag/bag_file_check.cpp src/bag/bag_messages.cpp)
 target_include_directories(kt_bag_input PUBLIC include ${catkin_INCLUDE_DIRS} PRIVATE ${roslz4_INCLUDE_DIRS})
-target_link_libraries(kt_bag_input PUBLIC kt_cosserat_model ${catkin_LIBRARIES} PRIVATE BZip2::BZip2 ${roslz4_LIBRARIES})
+target_link_libraries(kt_bag_input PUBLIC kt_cosserat_model ${catkin_LIBRARIES}
+                      PRIVATE BZip2::BZip2 ${roslz4_LIBRARIES})
 add_dependencies(kt_bag_input ${catkin_EXPORTED_TARGETS})
 add_library(kt_calibration_bag STATIC tools/calibration_bag.cpp)
 target_link_libraries(kt_calibration_bag PUBLIC kt_calibration kt_bag_input)

@@ -67,11 +67,13 @@ find_package(HDF5 REQUIRED COMPONENTS C CXX)
 add_library(kt_inverse_hdf5 INTERFACE)
 target_include_directories(kt_inverse_hdf5 SYSTEM INTERFACE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(kt_inverse_hdf5 INTERFACE ${HDF5_DEFINITIONS} ${HDF5_CXX_DEFINITIONS})
-target_link_libraries(kt_inverse_hdf5 INTERFACE kt_cosserat_sim::kt_dataset_hdf5 ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
+target_link_libraries(kt_inverse_hdf5 INTERFACE kt_cosserat_sim::kt_dataset_hdf5 ${HDF5_CXX_LIBRARIES}
+                      ${HDF5_LIBRARIES})
 add_library(kt_trainer_data STATIC trainer/train_config.cpp trainer/training_data.cpp)
 target_include_directories(kt_trainer_data PUBLIC trainer)
 find_package(yaml-cpp REQUIRED)  # the configurations (config/train/*.yaml)
-target_link_libraries(kt_trainer_data PUBLIC kt_inverse_hdf5 kt_cosserat_sim::kt_limb_file kt_inverse_runtime PRIVATE yaml-cpp)
+target_link_libraries(kt_trainer_data PUBLIC kt_inverse_hdf5 kt_cosserat_sim::kt_limb_file kt_inverse_runtime
+                      PRIVATE yaml-cpp)
 # kt_inverse_package_files: the package's figure scripts and files as its tools find them, installed or in the
 # source folder (tools/figure_script.hpp).
 add_library(kt_inverse_package_files STATIC tools/figure_script.cpp)
@@ -100,7 +102,8 @@ endif()
 # Fig. 5). They reuse kt_cosserat_sim's command-line pieces (simulator flags, the dataset reader).
 add_library(kt_ik_tools STATIC tools/ik_rollout.cpp tools/ik_cli.cpp tools/evaluation.cpp)
 target_include_directories(kt_ik_tools PUBLIC tools)
-target_link_libraries(kt_ik_tools PUBLIC kt_inverse_runtime kt_inverse_refiner kt_inverse_default_model kt_cosserat_sim::kt_cli_tools)
+target_link_libraries(kt_ik_tools PUBLIC kt_inverse_runtime kt_inverse_refiner kt_inverse_default_model
+                      kt_cosserat_sim::kt_cli_tools)
 add_executable(kt_ik tools/kt_ik.cpp)
 target_link_libraries(kt_ik kt_ik_tools)
 # Its Fig. 5 is drawn by scripts/kt_plot_tip_scatter (matplotlib), found beside the executable when installed, else
@@ -166,7 +169,8 @@ add_library(kt_inverse_closed_loop STATIC src/node/closed_loop_corrector.cpp src
             src/node/model_adaptation.cpp)
 target_include_directories(kt_inverse_closed_loop PUBLIC src/node)
 # model_adaptation.cpp refits the IK model with kt_cosserat_sim's calibration (Ceres).
-target_link_libraries(kt_inverse_closed_loop PUBLIC kt_inverse_runtime kt_inverse_refiner PRIVATE kt_cosserat_sim::kt_calibration)
+target_link_libraries(kt_inverse_closed_loop PUBLIC kt_inverse_runtime kt_inverse_refiner
+                      PRIVATE kt_cosserat_sim::kt_calibration)
 add_library(kt_inverse_node_adapter STATIC src/node/inverse_node_parameters.cpp src/node/ik_markers.cpp
             src/node/ik_result.cpp src/node/reach_tip_action.cpp src/node/live_inverse_model.cpp src/node/inverse_node_live_settings.cpp)
 # kt_inverse_model_limb: the model file's limb against the IK model (model_limb_check.hpp); ROS-free.
@@ -224,8 +228,8 @@ if(CATKIN_ENABLE_TESTING)
   # No master: the bounded newest-wins queue, the sequence-gap count, the executor's steps/tolerance/queue over
   # small random models, the goal range, the parameters' validation, the markers and the model limb check.
   kt_add_gtest(test_kt_inverse_node_units test/test_goal_queue.cpp test/test_sequence_gaps.cpp
-               test/test_waypoint_executor.cpp test/ros/test_node_units.cpp test/test_model_limb_check.cpp LIBRARIES
-               kt_inverse_node_adapter)
+               test/test_waypoint_executor.cpp test/ros/test_node_units.cpp test/test_model_limb_check.cpp
+               LIBRARIES kt_inverse_node_adapter)
   # No master: the live parameters (dynamic_reconfigure): a requested set accepted or refused (the node's validation),
   # the inverse model's settings replaced between waypoints (learned model and friction state kept), the executor's
   # steps and tolerance.
@@ -314,8 +318,8 @@ if(CATKIN_ENABLE_TESTING)
   kt_add_gtest(test_kt_inverse_default_model test/test_default_model.cpp LIBRARIES kt_inverse_default_model)
   # The container: round trip with metadata, version 1 files (test/data/weights_v1_ffnn_tiny.ktw), every bound of
   # the configuration and the metadata, hostile sizes, non-regular files.
-  kt_add_gtest(test_kt_inverse_weights test/test_weights_file.cpp LIBRARIES kt_inverse_runtime DEFINITIONS
-               KT_INVERSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
+  kt_add_gtest(test_kt_inverse_weights test/test_weights_file.cpp LIBRARIES kt_inverse_runtime
+               DEFINITIONS KT_INVERSE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/test/data")
   # Token assembly and masking, causality, window KV cache / sliding recompute and stream rolling cache against
   # full recomputes, FFNN, loader errors.
   kt_add_gtest(test_kt_inverse_runtime test/test_gpt_runtime.cpp LIBRARIES kt_inverse_runtime)

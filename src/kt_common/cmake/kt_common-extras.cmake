@@ -66,9 +66,9 @@ function(kt_install_package_libraries)
 endfunction()
 
 # Shared by the test helpers below: LIBRARIES linked, INCLUDE_DIRS (the package's private headers), DEFINITIONS
-# compiled in, and TOOLS: executables the test runs
-# as processes, each passed as the definition KT_<NAME>_BINARY="<path>" (kt_forward -> KT_FORWARD_BINARY); a tool of
-# this package is its target, built before the test; <package>/<executable> names another package's executable.
+# compiled in, and TOOLS: executables the test runs as processes, each passed as the definition
+# KT_<NAME>_BINARY="<path>" (kt_forward -> KT_FORWARD_BINARY); a tool of this package is its target, built before the
+# test; <package>/<executable> names another package's executable.
 function(_kt_test_target_settings target)
   cmake_parse_arguments(arg "" "" "LIBRARIES;INCLUDE_DIRS;DEFINITIONS;TOOLS" ${ARGN})
   target_link_libraries(${target} ${arg_LIBRARIES})
@@ -106,8 +106,9 @@ function(kt_add_gtest name)
                            DEFINITIONS ${arg_DEFINITIONS} TOOLS ${arg_TOOLS})
 endfunction()
 
-# kt_add_rostest_node(<name> <source>... [LIBRARIES ...] [INCLUDE_DIRS ...] [DEFINITIONS ...] [TOOLS ...]): the gtest node of a rostest
-# (it has its own main(), which starts ROS): built by the `tests` target only, with the package's catkin libraries.
+# kt_add_rostest_node(<name> <source>... [LIBRARIES ...] [INCLUDE_DIRS ...] [DEFINITIONS ...] [TOOLS ...]): the gtest
+# node of a rostest (it has its own main(), which starts ROS): built by the `tests` target only, with the package's
+# catkin libraries.
 function(kt_add_rostest_node name)
   cmake_parse_arguments(arg "" "" "LIBRARIES;INCLUDE_DIRS;DEFINITIONS;TOOLS" ${ARGN})
   add_executable(${name} EXCLUDE_FROM_ALL ${arg_UNPARSED_ARGUMENTS})

@@ -17,6 +17,7 @@
 #include <iostream>
 #include <iterator>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <typeinfo>
 
@@ -28,8 +29,21 @@ extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(con
 namespace kt_common {
 namespace fuzz {
 
+namespace {
+
+// The scratch files handed out, removed when fuzzMain returns.
+std::set<std::string>& scratchFiles() {
+  static std::set<std::string> files;
+  return files;
+}
+
+}  // namespace
+
 std::string scratchPath(const std::string& name) {
-  return (std::filesystem::temp_directory_path() / ("kt_fuzz_" + std::to_string(::getpid()) + "_" + name)).string();
+  std::string path =
+      (std::filesystem::temp_directory_path() / ("kt_fuzz_" + std::to_string(::getpid()) + "_" + name)).string();
+  scratchFiles().insert(path);
+  return path;
 }
 
 void writeScratchFile(const std::string& path, const std::string& input) {
@@ -340,9 +354,7 @@ std::vector<std::string> readCorpus(const std::string& dir) {
 
 std::string describe(const std::exception& e) { return std::string(typeid(e).name()) + ": " + e.what(); }
 
-}  // namespace
-
-int fuzzMain(int argc, char** argv, const Target& target) {
+int runTarget(int argc, char** argv, const Target& target) {
   std::string error;
   const std::optional<Options> options = parseOptions(argc, argv, error);
   if (!options) {
@@ -416,6 +428,14 @@ int fuzzMain(int argc, char** argv, const Target& target) {
           << (g_current.max_allocated + 1023) / 1024 << " KiB allocated per input, " << seconds << " s\n";
   std::cout << summary.str();
   return 0;
+}
+
+}  // namespace
+
+int fuzzMain(int argc, char** argv, const Target& target) {
+  const int status = runTarget(argc, argv, target);
+  for (const std::string& path : scratchFiles()) std::filesystem::remove(path);
+  return status;
 }
 
 }  // namespace fuzz

@@ -3,7 +3,6 @@
 // escape, and kt_cosserat_sim's structure and message checks before rosbag and roscpp see the bytes must keep them
 // from crashing or allocating beyond the input's size (--max-alloc-mb).
 
-#include <filesystem>
 #include <string>
 
 #include "bag_report/session_bag.hpp"
@@ -34,7 +33,5 @@ int main(int argc, char** argv) {
   target.dictionary = {"op=",        "conn=", "size=", "count=", "compression=none", "compression=lz4", "index_pos=",
                        "chunk_pos=", "ver=",  "time=", "topic=", "/kt/limb_state",   "tendon1"};
   target.run = readInput;
-  const int status = kt_common::fuzz::fuzzMain(argc, argv, target);
-  std::filesystem::remove(scratchPath());
-  return status;
+  return kt_common::fuzz::fuzzMain(argc, argv, target);
 }

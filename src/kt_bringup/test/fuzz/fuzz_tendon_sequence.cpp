@@ -3,7 +3,6 @@
 // SequenceError naming the line, and the demo's tip record (readTipCsvFile, on the input as a file), which accepts
 // its own format or throws std::runtime_error.
 
-#include <filesystem>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -60,7 +59,5 @@ int main(int argc, char** argv) {
     const bool sequence = parseSequence(input);
     return readRecord(input) || sequence;
   };
-  const int status = kt_common::fuzz::fuzzMain(argc, argv, target);
-  std::filesystem::remove(scratchPath());
-  return status;
+  return kt_common::fuzz::fuzzMain(argc, argv, target);
 }

@@ -4,7 +4,6 @@
 // check and the message checks before rosbag and roscpp see the bytes must keep them from crashing or allocating
 // beyond the input's size (--max-alloc-mb).
 
-#include <filesystem>
 #include <string>
 
 #include "kt_common/testing/fuzz_driver.hpp"
@@ -46,7 +45,5 @@ int main(int argc, char** argv) {
   target.dictionary = {"op=",        "conn=", "size=", "count=", "compression=none", "compression=lz4", "index_pos=",
                        "chunk_pos=", "ver=",  "time=", "topic=", "/kt/limb_state",   "tendon1"};
   target.run = readInput;
-  const int status = kt_common::fuzz::fuzzMain(argc, argv, target);
-  std::filesystem::remove(scratchPath());
-  return status;
+  return kt_common::fuzz::fuzzMain(argc, argv, target);
 }

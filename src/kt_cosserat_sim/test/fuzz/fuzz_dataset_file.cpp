@@ -2,7 +2,6 @@
 // the seed is a small file of kt_dataset. Each input is refused with std::runtime_error or read; a read dataset has
 // the arrays of its extent, /mode codes in range and a limb that parses (the reader checks it).
 
-#include <filesystem>
 #include <stdexcept>
 #include <string>
 
@@ -45,7 +44,5 @@ int main(int argc, char** argv) {
   target.name = "dataset_file";
   target.dictionary = {"HEAP", "TREE", "SNOD", "GCOL", "tensions", "limb_yaml", "rest_tip", "mode", "units"};
   target.run = readInput;
-  const int status = kt_common::fuzz::fuzzMain(argc, argv, target);
-  std::filesystem::remove(scratchPath());
-  return status;
+  return kt_common::fuzz::fuzzMain(argc, argv, target);
 }

@@ -4,7 +4,6 @@
 // of version 2 (corpus: *_v2*.ktw). An accepted file is turned into its predictor, which must predict finite
 // tensions or refuse with an error.
 
-#include <filesystem>
 #include <stdexcept>
 #include <string>
 
@@ -64,7 +63,5 @@ int main(int argc, char** argv) {
     }
     return accepted;
   };
-  const int status = kt_common::fuzz::fuzzMain(argc, argv, target);
-  std::filesystem::remove(scratchPath());
-  return status;
+  return kt_common::fuzz::fuzzMain(argc, argv, target);
 }

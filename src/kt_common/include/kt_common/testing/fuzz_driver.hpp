@@ -40,8 +40,8 @@ struct Target {
 // Splits at '\n', keeping empty pieces (the line parsers see each line as the tools read them).
 std::vector<std::string> splitLines(const std::string& text);
 
-// For the readers of files: a path of this process's own in the temporary folder (kt_fuzz_<pid>_<name>), and the
-// input written as the whole of such a file (std::runtime_error if it cannot be).
+// For the readers of files: a path of this process's own in the temporary folder (kt_fuzz_<pid>_<name>), removed when
+// fuzzMain returns, and the input written as the whole of such a file (std::runtime_error if it cannot be).
 std::string scratchPath(const std::string& name);
 void writeScratchFile(const std::string& path, const std::string& input);
 
