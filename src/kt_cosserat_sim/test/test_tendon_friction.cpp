@@ -316,3 +316,35 @@ TEST(FrictionSolver, EveryStepOfAWalkConverges) {
     ASSERT_TRUE(solution.converged) << "step " << k << ": " << solution.message;
   }
 }
+
+// Trial solves that alternate between two commands far apart, each from a saved state (the pull from rest and the
+// release of a maneuver search): each one warm-starts from the earlier solve of its own command, so after its first
+// solve each converges at once (the kept shape is already in equilibrium), and the tips are those of cold solves.
+TEST(FrictionSolver, AlternatingTrialSolvesEachWarmStartFromTheirOwn) {
+  const LimbModel model = withFriction(LimbModel{}, 0.2);
+  auto solver = makeForwardSolver(model, SolverOptions{});
+  const FrictionState rest;
+  const Tensions P(6.5, 1.0, 0.0, 4.0), F(2.0, 1.0, 0.0, 0.5);
+  solver->solve(P);
+  const FrictionState pulled = solver->frictionState();
+  auto cold = makeForwardSolver(model, SolverOptions{});
+  const auto coldTip = [&](const FrictionState& from, const Tensions& T) {
+    cold->resetWarmStart();
+    cold->setFrictionState(from);
+    return cold->solve(T).tipPosition();
+  };
+  const Eigen::Vector3d pull_tip = coldTip(rest, P), release_tip = coldTip(pulled, F);
+  for (int k = 0; k < 3; ++k) {
+    solver->setFrictionState(rest);
+    const RodSolution pull = solver->solve(P);
+    solver->setFrictionState(pulled);
+    const RodSolution release = solver->solve(F);
+    ASSERT_TRUE(pull.converged && release.converged) << pull.message << release.message;
+    EXPECT_EQ(pull.iterations, 1) << "round " << k;
+    if (k > 0) {
+      EXPECT_EQ(release.iterations, 1) << "round " << k;
+    }
+    EXPECT_LT((pull.tipPosition() - pull_tip).norm(), 1e-8);
+    EXPECT_LT((release.tipPosition() - release_tip).norm(), 1e-8);
+  }
+}

@@ -84,8 +84,8 @@ std::string modelFlagsHelp() {
   std::ostringstream out;
   out << "  --limb FILE            the limb file: geometry, material, environment, axial law, max tension, solver\n"
       << "                         (kt_cosserat_sim/docs/limb_file.md); default: the library's limb, which is\n"
-      << "                         kt_bringup/config/limb.yaml. The defaults below are the library's; each flag below\n"
-      << "                         that is given replaces the file's value, whatever the order of the two\n"
+      << "                         kt_cosserat_sim/config/limb.yaml. The defaults below are the library's; each flag\n"
+      << "                         below that is given replaces the file's value, whatever the order of the two\n"
       << "  --fluid-density KG_M3  density of the surrounding fluid (default "
       << defaults.model.environment.fluid_density << "; 0 = in air; at most " << ModelFlagLimits::kMaxFluidDensity
       << ")\n"

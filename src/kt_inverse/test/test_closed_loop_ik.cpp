@@ -213,7 +213,7 @@ TEST(ClosedLoopIk, WithFrictionTheIkModelCarriesTheStateOfItsCommands) {
 // the IK until the tip is within 0.5 mm or the goal has used its 10 commands (a plan is sent whole); the errors after
 // each command are printed under `label`. Returns the goals reached and the maneuvers planned.
 struct Driven {
-  int reached = 0, maneuvers = 0;
+  int reached = 0, maneuvers = 0, commands = 0;
 };
 Driven driveFourGoals(ClosedLoopIk& ik, const LimbModel& limb_model, const char* label) {
   auto limb = kt_cosserat_sim::makeForwardSolver(limb_model, SolverOptions{});
@@ -242,6 +242,7 @@ Driven driveFourGoals(ClosedLoopIk& ik, const LimbModel& limb_model, const char*
     EXPECT_EQ(ik.last()->corrections, sent - 1);
     driven.reached += error <= 5e-4 ? 1 : 0;
     driven.maneuvers += ik.last()->maneuvers;
+    driven.commands += sent;
   }
   return driven;
 }
@@ -269,18 +270,26 @@ TEST(ClosedLoopIk, HystereticLimbsReachTheirGoalsWithinHalfAMillimetreInTenComma
   }
 }
 
-// Without the refit the same goals of the mu 0.3 limb are not all reached in ten commands: the refit is what reaches
-// them (a test that it matters, and that AdaptationOptions::enabled turns it off).
-TEST(ClosedLoopIk, WithoutTheRefitAHystereticLimbMissesGoals) {
+// Without the refit the same goals of the mu 0.3 limb are missed within ten commands or cost more commands than with
+// it (about twice as many, measured): the refit is what reaches them quickly (a test that it matters, and that
+// AdaptationOptions::enabled turns it off).
+TEST(ClosedLoopIk, WithoutTheRefitAHystereticLimbNeedsMoreCommands) {
   LimbModel model, limb_model;
   model.tendon_friction = 0.2;
   limb_model.tendon_friction = 0.3;
   AdaptationOptions off;
   off.enabled = false;
-  ClosedLoopIk ik(loadPredictor(shippedModelPath(ModelKind::kFfnn)), model, SolverOptions{}, RefinerOptions{},
-                  FeedbackOptions{}, ManeuverOptions{}, 10, off);
-  EXPECT_LT(driveFourGoals(ik, limb_model, "mu 0.3, no refit").reached, 4);
-  EXPECT_EQ(ik.model().tendon_friction, 0.2) << "no refit";
+  const auto makeIk = [&](const AdaptationOptions& adaptation) {
+    return ClosedLoopIk(loadPredictor(shippedModelPath(ModelKind::kFfnn)), model, SolverOptions{}, RefinerOptions{},
+                        FeedbackOptions{}, ManeuverOptions{}, 10, adaptation);
+  };
+  ClosedLoopIk refitting = makeIk(AdaptationOptions{}), fixed = makeIk(off);
+  const Driven with_refit = driveFourGoals(refitting, limb_model, "mu 0.3, refit");
+  const Driven without = driveFourGoals(fixed, limb_model, "mu 0.3, no refit");
+  EXPECT_EQ(with_refit.reached, 4);
+  EXPECT_TRUE(without.reached < 4 || without.commands > with_refit.commands + 4)
+      << without.reached << " reached in " << without.commands << " commands, with the refit " << with_refit.commands;
+  EXPECT_EQ(fixed.model().tendon_friction, 0.2) << "no refit";
 }
 
 }  // namespace

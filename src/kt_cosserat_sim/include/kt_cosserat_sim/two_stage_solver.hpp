@@ -28,6 +28,7 @@
 
 #include <Eigen/Core>
 
+#include <cstdint>
 #include <vector>
 
 namespace kt_cosserat_sim {
@@ -71,21 +72,39 @@ class TwoStageSolver final : public ForwardSolver {
   RodSolution assemble(const Tensions& tensions, const State& state, const std::vector<SectionLoad>& loads,
                        const std::vector<Tensions>& tension) const;
 
+  struct AndersonHistory {
+    Eigen::MatrixXd dF;  // differences of the residuals G(x) - x of successive iterates
+    Eigen::MatrixXd dG;  // differences of G(x)
+  };
+  // A converged solve kept as a start for later ones: its shape, the tensions and sliding directions it was solved
+  // for, and the fixed-point history that holds near it.
+  struct WarmStart {
+    State state;
+    Tensions tensions;
+    SlidingDirections sliding;
+    AndersonHistory anderson;
+    std::uint64_t last_used = 0;
+  };
+  // The kept solve whose tensions lie nearest `tensions` (within kWarmStartTensionChange), or nullptr.
+  WarmStart* nearestWarmStart(const Tensions& tensions);
+  // Where a converged solve is kept: the start it began from (now superseded), else a free or the least recently
+  // used place.
+  WarmStart& warmStartSlot(WarmStart* start);
+
   TaperedRod rod_;
   SolverOptions options_;
   double h_;  // node spacing
   std::vector<CrossSection> sections_;
   std::vector<double> weight_beyond_;  // W(s_j)
-  State warm_;
-  Tensions warm_tensions_ = Tensions::Zero();                 // the tensions warm_ was solved for
-  SlidingDirections warm_sliding_ = FrictionState{}.sliding;  // and the sliding directions
+  // The last few converged solves (with friction; two_stage_solver.cpp): interleaved sequences of commands, such as
+  // the pulls and releases of a maneuver search, each warm-start from their own.
+  std::vector<WarmStart> warm_;
+  std::size_t warm_starts_;  // how many are kept
+  std::uint64_t solve_count_ = 0;
   // The tension profile enters the fixed point scaled by the largest tendon offset, as the moment (N m) that a
   // tension error makes: Anderson's least squares and the tolerance then weigh it like the loads.
   double tension_scale_;
-  struct AndersonHistory {
-    Eigen::MatrixXd dF;  // differences of the residuals G(x) - x of successive iterates
-    Eigen::MatrixXd dG;  // differences of G(x)
-  } anderson_;
+  AndersonHistory anderson_;  // the history of the solve under way
 };
 
 }  // namespace kt_cosserat_sim
