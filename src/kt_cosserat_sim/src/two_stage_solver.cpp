@@ -103,11 +103,12 @@ void TwoStageSolver::resetWarmStart() {
 
 TwoStageSolver::WarmStart* TwoStageSolver::nearestWarmStart(const Tensions& tensions) {
   WarmStart* nearest = nullptr;
-  double nearest_change = kWarmStartTensionChange;
+  double nearest_change = 0.0;
   for (WarmStart& start : warm_) {
     const double change = (tensions - start.tensions).lpNorm<Eigen::Infinity>();
+    if (change > kWarmStartTensionChange) continue;
     // Ties go to the most recent, the one a sequence of nearby commands continues.
-    if (change < nearest_change || (change == nearest_change && (!nearest || start.last_used > nearest->last_used))) {
+    if (!nearest || change < nearest_change || (change == nearest_change && start.last_used > nearest->last_used)) {
       nearest = &start;
       nearest_change = change;
     }
@@ -257,7 +258,7 @@ RodSolution TwoStageSolver::solveValid(const Tensions& tensions, const FrictionS
   // its history still holds, after a jump it does not. A tendon that turned round has another fixed-point map: the
   // history of the old one does not hold.
   const bool friction = rod_.model().tendon_friction > 0.0;
-  if (start && !(friction && sliding != start->sliding)) {
+  if (start && (!friction || sliding == start->sliding)) {
     anderson_ = std::move(start->anderson);
   } else {
     anderson_ = AndersonHistory{};

@@ -207,11 +207,11 @@ TEST(ClosedLoopIk, WithFrictionTheIkModelCarriesTheStateOfItsCommands) {
 // pulls, jumps, walk steps) are reached within 0.5 mm in at most 10 commands, approach maneuvers included, driven as
 // the executor drives the IK (a plan is sent whole, each command answered by the limb's tip). The IK model is refitted
 // to the limb on the way (ModelAdaptation), so that from the second goal on a goal takes its one plan; without the
-// refit (adaptation off) the goal-by-goal offset correction misses some of them within the commands. The full
+// refit (adaptation off) the goal-by-goal offset correction needs more commands or misses some of them. The full
 // measurement is kt_inverse_closed_loop_bench (inverse_node.md).
 // Four goals of `limb_model` after other histories (friction_goals.hpp, seed 1), each driven as the executor drives
 // the IK until the tip is within 0.5 mm or the goal has used its 10 commands (a plan is sent whole); the errors after
-// each command are printed under `label`. Returns the goals reached and the maneuvers planned.
+// each command are printed under `label`. Returns the goals reached, the maneuvers planned and the commands sent.
 struct Driven {
   int reached = 0, maneuvers = 0, commands = 0;
 };
