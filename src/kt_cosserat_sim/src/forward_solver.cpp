@@ -42,6 +42,13 @@ void ForwardSolver::setFrictionState(const FrictionState& state) {
   friction_state_ = state;
 }
 
+void ForwardSolver::setTolerance(double tolerance) {
+  SolverOptions options;
+  options.tolerance = tolerance;
+  if (auto problem = validate(options)) throw std::invalid_argument("solver " + *problem);
+  applyTolerance(tolerance);
+}
+
 std::unique_ptr<ForwardSolver> makeForwardSolver(const LimbModel& model, const SolverOptions& options,
                                                  SolverKind kind) {
   if (kind == SolverKind::kShooting) return std::make_unique<ShootingSolver>(model, options);

@@ -348,3 +348,42 @@ TEST(FrictionSolver, AlternatingTrialSolvesEachWarmStartFromTheirOwn) {
     EXPECT_LT((release.tipPosition() - release_tip).norm(), 1e-8);
   }
 }
+
+// A solve at a loose tolerance, then the same command at the limb's from the start it left (a search's trial, then
+// its answer solved again): the tip of a cold solve at the limb's tolerance, in fewer iterations than that cold solve.
+// The loose tip itself is farther off.
+TEST(FrictionSolver, ALooseSolveThenTheLimbsToleranceGivesTheLimbsTip) {
+  const LimbModel model = withFriction(LimbModel{}, 0.2);
+  const SolverOptions limb;
+  auto solver = makeForwardSolver(model, limb);
+  auto cold = makeForwardSolver(model, limb);
+  const Tensions P(6.5, 1.0, 0.0, 4.0);
+  const RodSolution exact = cold->solve(P);
+  ASSERT_TRUE(exact.converged) << exact.message;
+  solver->setTolerance(1e-6);
+  const RodSolution loose = solver->solve(P);
+  solver->setFrictionState(FrictionState{});
+  solver->setTolerance(limb.tolerance);
+  const RodSolution again = solver->solve(P);
+  ASSERT_TRUE(loose.converged && again.converged) << loose.message << again.message;
+  EXPECT_GT((loose.tipPosition() - exact.tipPosition()).norm(), 1e-8);
+  EXPECT_LT((again.tipPosition() - exact.tipPosition()).norm(), 5e-9);
+  EXPECT_LT(again.iterations, exact.iterations);
+  EXPECT_EQ(solver->frictionState().base_tensions, P);
+}
+
+TEST(FrictionSolver, SetToleranceRejectsToleranceOutsideItsRangeAndKeepsTheOld) {
+  for (const SolverKind kind : {SolverKind::kTwoStage, SolverKind::kShooting}) {
+    // The shooting solver is frictionless only.
+    const LimbModel model = kind == SolverKind::kShooting ? LimbModel{} : withFriction(LimbModel{}, 0.2);
+    auto solver = makeForwardSolver(model, SolverOptions{}, kind);
+    const Tensions T(2.0, 0.0, 0.0, 1.0);
+    const Eigen::Vector3d before = solver->solve(T).tipPosition();
+    for (const double bad : {0.0, -1e-9, 1e-2, std::nan("")}) {
+      EXPECT_THROW(solver->setTolerance(bad), std::invalid_argument) << bad;
+    }
+    solver->resetWarmStart();
+    solver->setFrictionState(FrictionState{});
+    EXPECT_LT((solver->solve(T).tipPosition() - before).norm(), 1e-9);
+  }
+}

@@ -41,6 +41,16 @@
 // solves. A trial costs 2 solves (the zero command is solved once per goal: the rest state the pulls start from). Ends:
 // |e| <= tip_tolerance (reached), max_iterations, less than tip_tolerance gained by a step on a fresh Jacobian, or the
 // radius below kMinRadius (stationary: this start's nearest tip).
+//
+// The search's tolerance. Every solve of the search above (the single command's, the maneuvers' trials and
+// Jacobians, the nearest command's) stops at ManeuverOptions::search_tolerance, looser than the limb's: the fixed
+// point of a solve with friction converges about tenfold per iteration, so 1e-7 N m against the limb's 1e-9 saves
+// about two of its five to eight iterations, and the tips move by about 1e-7 m (at most 1e-6 m measured), a hundredth
+// of what a Gauss-Newton step or a forward difference (1e-3 N) needs to be right. The answer is then solved again at
+// the limb's tolerance (the maneuver's pull and release from the rest state, or the single command from the state):
+// its tip, distance and friction state are the limb's. Where the search reached the goal and that tip is not within
+// tip_tolerance of it, the same start goes on at the limb's tolerance (the maneuver's Gauss-Newton with its Jacobian,
+// the single command's refinement from its answer).
 #include "kt_inverse/maneuver_planner.hpp"
 
 #include <Eigen/Dense>
@@ -51,6 +61,7 @@
 #include <limits>
 #include <random>
 #include <stdexcept>
+#include <tuple>
 
 namespace kt_inverse {
 namespace {
@@ -109,6 +120,8 @@ std::optional<std::string> validate(const ManeuverOptions& o) {
     return "memory_starts must be within [0, starts] (got " + std::to_string(o.memory_starts) + ")";
   if (o.max_solves < 1) return "max_solves must be at least 1 (got " + std::to_string(o.max_solves) + ")";
   if (o.memory < 0) return "memory must not be negative (got " + std::to_string(o.memory) + ")";
+  if (!(o.search_tolerance >= 0.0) || !std::isfinite(o.search_tolerance))
+    return "search_tolerance must be non-negative and finite (got " + std::to_string(o.search_tolerance) + " N m)";
   return std::nullopt;
 }
 
@@ -119,9 +132,16 @@ struct ManeuverPlanner::Impl {
         m(maneuver_options),
         max_tension(model.max_tension),
         friction(model.tendon_friction > 0.0),
+        limb_tolerance(solver.tolerance),
+        search_tolerance(std::max(solver.tolerance, maneuver_options.search_tolerance)),
         full(model, solver, refiner_options),
-        single(model, solver, singleOptions(refiner_options, maneuver_options)),
-        bounded(model, solver, nearestOptions(refiner_options)) {}
+        single(model, searchOptions(solver, maneuver_options), singleOptions(refiner_options, maneuver_options)),
+        bounded(model, searchOptions(solver, maneuver_options), nearestOptions(refiner_options)) {}
+
+  static kt_cosserat_sim::SolverOptions searchOptions(kt_cosserat_sim::SolverOptions s, const ManeuverOptions& m) {
+    s.tolerance = std::max(s.tolerance, m.search_tolerance);
+    return s;
+  }
 
   static RefinerOptions singleOptions(RefinerOptions o, const ManeuverOptions& m) {
     o.max_pieces = m.single_pieces;
@@ -369,6 +389,42 @@ struct ManeuverPlanner::Impl {
     return r;
   }
 
+  // The single command's refiner at the limb's tolerance while it lives (the search's again after, also when a
+  // deadline throws).
+  struct AtLimbTolerance {
+    explicit AtLimbTolerance(Impl& impl) : impl(impl) { impl.single.setSolverTolerance(impl.limb_tolerance); }
+    ~AtLimbTolerance() { impl.single.setSolverTolerance(impl.search_tolerance); }
+    AtLimbTolerance(const AtLimbTolerance&) = delete;
+    AtLimbTolerance& operator=(const AtLimbTolerance&) = delete;
+    Impl& impl;
+  };
+  bool verifies() const { return search_tolerance > limb_tolerance; }
+
+  // A single command's answer of the search solved again from `state` at the limb's tolerance: the tip, distance,
+  // reach and friction state it reports are then the limb's.
+  void solveExactly(const Vector3d& r_d, const FrictionState& state, RefineResult& r, int& solves) {
+    if (!verifies() || r.status == RefineStatus::kSolverFailed) return;
+    ++solves;
+    FrictionState after;
+    const AtLimbTolerance exact(*this);
+    const std::optional<Vector3d> tip = single.tip(r.tensions, state, &after);
+    if (!tip) {
+      r.status = RefineStatus::kSolverFailed;
+      r.tip.setConstant(std::numeric_limits<double>::quiet_NaN());
+      r.distance = std::numeric_limits<double>::quiet_NaN();
+      r.reachable = false;
+      r.friction_state = kt_cosserat_sim::nextFrictionState(state, r.tensions);
+      r.message = "the forward model failed at the limb's tolerance for the answer's tensions";
+      return;
+    }
+    r.tip = *tip;
+    r.distance = (r_d - *tip).norm();
+    r.reachable = withinReach(o, r.distance);
+    if (r.status == RefineStatus::kReached || r.status == RefineStatus::kNearest)
+      r.status = r.reachable ? RefineStatus::kReached : RefineStatus::kNearest;
+    r.friction_state = std::move(after);
+  }
+
   RefineResult maneuver(const Eigen::Vector3d& r_d, const Eigen::Vector4d& T0, const Eigen::Vector4d& T_prev,
                         const FrictionState& state) {
     Goal goal;
@@ -377,12 +433,25 @@ struct ManeuverPlanner::Impl {
     RefineResult answer;
     bool single_tried = false;
     int solves = 0, iterations = 0;
+    const auto reachedByOne = [&](const RefineResult& r) {
+      return r.status == RefineStatus::kReached && r.distance <= o.tip_tolerance;
+    };
     const auto trySingle = [&] {
       answer = single.refine(r_d, T0, T_prev, state);
       single_tried = true;
       solves += answer.solves;
       iterations += answer.iterations;
-      return answer.status == RefineStatus::kReached && answer.distance <= o.tip_tolerance;
+      const bool searched_onto_goal = reachedByOne(answer);
+      solveExactly(r_d, state, answer, solves);
+      if (searched_onto_goal && !reachedByOne(answer)) {
+        // Within tip_tolerance at the search's tolerance only: on from its answer at the limb's.
+        const AtLimbTolerance exact(*this);
+        RefineResult on = single.refine(r_d, answer.tensions, T_prev, state);
+        solves += on.solves;
+        iterations += on.iterations;
+        if (on.status != RefineStatus::kSolverFailed && on.distance < answer.distance) answer = std::move(on);
+      }
+      return reachedByOne(answer);
     };
     const auto singleAnswer = [&] {
       answer.solves = solves + goal.solves;
@@ -439,17 +508,34 @@ struct ManeuverPlanner::Impl {
       }
       reached = startFrom(goal, P.cwiseMax(F), F, iterations, keep);
     }
+    if (best && verifies()) {
+      // The best maneuver solved again at the limb's tolerance; one the search put onto the goal that is not within
+      // tip_tolerance there is searched on from there at the limb's tolerance.
+      const AtLimbTolerance exact(*this);
+      const bool searched_onto_goal = withinReach(o, (r_d - best->tip).norm());
+      if (std::optional<Point> p = evaluate(goal, best->x)) {
+        best = std::move(p);
+        if (searched_onto_goal && (r_d - best->tip).norm() > o.tip_tolerance) {
+          const std::pair<Point, Jacobian> end = run(goal, *best, best_J, true, iterations);
+          if ((r_d - end.first.tip).norm() < (r_d - best->tip).norm()) std::tie(best, best_J) = end;
+        }
+      } else {
+        best.reset();
+      }
+    }
+    if (!best && !single_tried) trySingle();
     solves += goal.solves;
     if (best) {
       const double distance = (r_d - best->tip).norm();
       // A start that stalls within reach_tolerance counts as reaching the goal (TipRefiner's rule, withinReach).
-      reached = reached || withinReach(o, distance);
+      reached = withinReach(o, distance);
       if (reached) remember(*best, best_J);
       if (!reached && distance > kFarFromGoal) {
         // The nearest tip of a single command (a bounded search), against the nearest maneuver.
         RefineResult nearest_single = bounded.refine(r_d, T0, T_prev, state);
         solves += nearest_single.solves;
         iterations += nearest_single.iterations;
+        solveExactly(r_d, state, nearest_single, solves);
         if (nearest_single.status != RefineStatus::kSolverFailed && nearest_single.distance <= distance) {
           nearest_single.solves = solves;
           nearest_single.iterations = iterations;
@@ -471,6 +557,10 @@ struct ManeuverPlanner::Impl {
   ManeuverOptions m;
   double max_tension;
   bool friction;
+  // N m: the limb's tolerance and the search's (ManeuverOptions::search_tolerance, never tighter).
+  double limb_tolerance, search_tolerance;
+  // The refiner at the limb's tolerance (no maneuvers), and the single command's and the nearest command's of the
+  // search (the single command's also solves the answers again at the limb's tolerance).
   TipRefiner full, single, bounded;
   std::vector<Memory> memory;
   std::size_t next_slot = 0;

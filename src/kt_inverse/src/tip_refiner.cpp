@@ -821,6 +821,7 @@ void TipRefiner::setRedundancy(Redundancy redundancy, double pretension) {
 TipRefiner::~TipRefiner() = default;
 
 void TipRefiner::setDeadline(const Deadline& deadline) { solver_->deadline = deadline; }
+void TipRefiner::setSolverTolerance(double tolerance) { solver_->forward->setTolerance(tolerance); }
 TipRefiner::TipRefiner(TipRefiner&&) noexcept = default;
 TipRefiner& TipRefiner::operator=(TipRefiner&&) noexcept = default;
 

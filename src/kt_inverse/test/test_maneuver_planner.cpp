@@ -233,7 +233,9 @@ TEST(ManeuverPlanner, RejectsBadOptionsAndInput) {
            {"memory_starts", with([](ManeuverOptions& o) { o.memory_starts = o.starts + 1; })},
            {"memory_starts", with([](ManeuverOptions& o) { o.memory_starts = -1; })},
            {"max_solves", with([](ManeuverOptions& o) { o.max_solves = 0; })},
-           {"memory", with([](ManeuverOptions& o) { o.memory = -1; })}}) {
+           {"memory", with([](ManeuverOptions& o) { o.memory = -1; })},
+           {"search_tolerance", with([](ManeuverOptions& o) { o.search_tolerance = -1e-7; })},
+           {"search_tolerance", with([](ManeuverOptions& o) { o.search_tolerance = std::nan(""); })}}) {
     try {
       ManeuverPlanner planner(model, kSolver, RefinerOptions{}, bad);
       ADD_FAILURE() << field << " accepted";

@@ -37,6 +37,10 @@ class ForwardSolver {
   void setFrictionState(const FrictionState& state);
   // How many points a recorded friction profile has (the solver's grid; 0: this solver records none).
   std::size_t profilePoints() const { return profile_points_; }
+  // The equilibrium residual (N m) at which the next solves stop, SolverOptions::tolerance's meaning: a search may
+  // solve loosely and then solve its answer again at the limb's tolerance, from the warm start its loose solve left.
+  // Throws std::invalid_argument, changing nothing, for a tolerance that validate(SolverOptions) refuses.
+  void setTolerance(double tolerance);
 
  protected:
   ForwardSolver(double max_tension, std::size_t profile_points)
@@ -44,6 +48,8 @@ class ForwardSolver {
   // Solves for tensions already validated from the friction state `previous`, with each tendon sliding as
   // `next.sliding` says; a converged solve with friction stores its tension profile in `next.profile`.
   virtual RodSolution solveValid(const Tensions& tensions, const FrictionState& previous, FrictionState& next) = 0;
+  // Sets a tolerance already validated.
+  virtual void applyTolerance(double tolerance) = 0;
 
  private:
   double max_tension_;

@@ -27,6 +27,7 @@ class ShootingSolver final : public ForwardSolver {
 
  protected:
   RodSolution solveValid(const Tensions& tensions, const FrictionState& previous, FrictionState& next) override;
+  void applyTolerance(double tolerance) override { options_.tolerance = tolerance; }
 
  private:
   using Unknowns = Eigen::Matrix<double, 6, 1>;

@@ -41,6 +41,7 @@ class TwoStageSolver final : public ForwardSolver {
 
  protected:
   RodSolution solveValid(const Tensions& tensions, const FrictionState& previous, FrictionState& next) override;
+  void applyTolerance(double tolerance) override { options_.tolerance = tolerance; }
 
  private:
   // Everything on the fine grid of 2 (N - 1) + 1 points: nodes at even, midpoints at odd indices.

@@ -11,7 +11,8 @@
 // Gauss-Newton with Broyden updates in a trust region with an active set on the bounds, warm-started from the
 // maneuvers it solved before (the function is the same for every goal, so a solved maneuver and its Jacobian are a
 // start for any later goal), then from the single command's answer, then from starts spread over the box, within a
-// budget of solves per goal (ManeuverOptions::max_solves). Method, choice and measured
+// budget of solves per goal (ManeuverOptions::max_solves). The search solves at a looser tolerance than the limb's and
+// solves its answer again at the limb's (ManeuverOptions::search_tolerance). Method, choice and measured
 // figures: docs/exact_ik.md ("Approach maneuvers"); equations: maneuver_planner.cpp. Eigen and kt_cosserat_sim only.
 #pragma once
 
@@ -52,6 +53,13 @@ struct ManeuverOptions {
   int max_solves = 1200;
   /// Solved maneuvers kept as starts for later goals.
   int memory = 512;
+  /// N m, the equilibrium residual at which the forward solves of the search stop (SolverOptions::tolerance) when it
+  /// is looser than the limb's: a search solve then takes about two fixed-point iterations fewer, and its tip lies
+  /// within about 1e-6 m of the limb's. The answer's commands are solved again at the limb's tolerance, which gives
+  /// the tip, the distance and the friction state reported, and a goal whose tip is then not within tip_tolerance is
+  /// searched on at the limb's tolerance from there. At most the limb's tolerance (0 for instance): every solve at the
+  /// limb's tolerance, the answers those of such a search.
+  double search_tolerance = 1e-7;
 };
 
 /// The problem with the options, or nothing.

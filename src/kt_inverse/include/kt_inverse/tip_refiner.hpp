@@ -151,6 +151,9 @@ class TipRefiner {
   /// From now on each forward solve of refine() and tip() first throws DeadlinePassed once `deadline` has passed;
   /// nothing (the default) never does, and the answers are then those without a deadline.
   void setDeadline(const Deadline& deadline);
+  /// ForwardSolver::setTolerance for the forward solves from now on (SolverOptions::tolerance at construction); the
+  /// warm starts stay.
+  void setSolverTolerance(double tolerance);
 
  private:
   struct Solver;
