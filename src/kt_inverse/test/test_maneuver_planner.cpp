@@ -1,7 +1,8 @@
 // ManeuverPlanner (maneuver_planner.hpp): the law it relies on (the zero command puts the limb at rest whatever its
 // history), goals made by other histories reached by approach maneuvers, every answer replayed command by command on
 // an independent solver carrying the friction state, maneuvers off and mu = 0 giving TipRefiner's answers, the nearest
-// tip of an unreachable goal, bad options. The default limb in water, tendon friction 0.2.
+// tip of an unreachable goal, a loose search whose answers are still the limb's, bad options. The default limb in
+// water, tendon friction 0.2.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -198,6 +199,33 @@ TEST(ManeuverPlanner, WithoutManeuversOrFrictionTheAnswerIsTheRefiners) {
     EXPECT_EQ(a.tip, b.tip) << mu;
     EXPECT_EQ(a.solves, b.solves) << mu;
     EXPECT_EQ(a.commands(), 1) << mu;
+  }
+}
+
+// A search far looser than the limb (tips about 1e-5 m off, ten times tip_tolerance): every answer is still the limb's
+// at its own tolerance, its replayed tip the one reported and within tip_tolerance of the goal, since an answer the
+// search put onto the goal is searched on at the limb's tolerance.
+TEST(ManeuverPlanner, ALooseSearchStillGivesAnswersWithinTipToleranceAtTheLimbsTolerance) {
+  const kt_cosserat_sim::LimbModel model = withFriction(0.2);
+  Limb history(model);
+  std::vector<Vector3d> goals;
+  for (const Vector4d& T :
+       {Vector4d(4, 1, 0, 2), Vector4d(4.5, 1, 0.5, 2), Vector4d(1, 6, 2, 0), Vector4d(1, 5, 2, 0.5)})
+    goals.push_back(history.apply(T));
+  const RefinerOptions o;
+  ManeuverOptions loose;
+  loose.search_tolerance = 1e-5;
+  ManeuverPlanner planner(model, kSolver, o, loose);
+  Limb limb(model);
+  Vector4d previous = Vector4d::Zero();
+  for (std::size_t k = 0; k < goals.size(); ++k) {
+    const RefineResult r = planner.plan(goals[k], previous, previous, limb.state());
+    EXPECT_EQ(r.status, RefineStatus::kReached) << "goal " << k << ": " << r.message;
+    EXPECT_LE(r.distance, o.tip_tolerance) << "goal " << k;
+    const Vector3d tip = limb.apply(r);
+    EXPECT_LE((tip - r.tip).norm(), 1e-8) << "goal " << k;
+    EXPECT_LE((tip - goals[k]).norm(), o.tip_tolerance + 1e-8) << "goal " << k;
+    previous = r.tensions;
   }
 }
 
