@@ -60,6 +60,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <sstream>
 #include <stdexcept>
 #include <tuple>
 
@@ -120,8 +121,14 @@ std::optional<std::string> validate(const ManeuverOptions& o) {
     return "memory_starts must be within [0, starts] (got " + std::to_string(o.memory_starts) + ")";
   if (o.max_solves < 1) return "max_solves must be at least 1 (got " + std::to_string(o.max_solves) + ")";
   if (o.memory < 0) return "memory must not be negative (got " + std::to_string(o.memory) + ")";
-  if (!(o.search_tolerance >= 0.0) || !std::isfinite(o.search_tolerance))
-    return "search_tolerance must be non-negative and finite (got " + std::to_string(o.search_tolerance) + " N m)";
+  // 0 (or anything up to the limb's tolerance) solves everything at the limb's; above the solver's range no solve
+  // would iterate.
+  if (!(o.search_tolerance >= 0.0 && o.search_tolerance <= kt_cosserat_sim::kMaxSolverTolerance)) {
+    std::ostringstream out;
+    out << "search_tolerance must be within [0, " << kt_cosserat_sim::kMaxSolverTolerance << "] N m (got "
+        << o.search_tolerance << ")";
+    return out.str();
+  }
   return std::nullopt;
 }
 

@@ -263,7 +263,8 @@ TEST(ManeuverPlanner, RejectsBadOptionsAndInput) {
            {"max_solves", with([](ManeuverOptions& o) { o.max_solves = 0; })},
            {"memory", with([](ManeuverOptions& o) { o.memory = -1; })},
            {"search_tolerance", with([](ManeuverOptions& o) { o.search_tolerance = -1e-7; })},
-           {"search_tolerance", with([](ManeuverOptions& o) { o.search_tolerance = std::nan(""); })}}) {
+           {"search_tolerance", with([](ManeuverOptions& o) { o.search_tolerance = std::nan(""); })},
+           {"search_tolerance", with([](ManeuverOptions& o) { o.search_tolerance = 1.0; })}}) {
     try {
       ManeuverPlanner planner(model, kSolver, RefinerOptions{}, bad);
       ADD_FAILURE() << field << " accepted";

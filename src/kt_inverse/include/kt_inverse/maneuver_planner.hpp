@@ -58,7 +58,7 @@ struct ManeuverOptions {
   /// within about 1e-6 m of the limb's. The answer's commands are solved again at the limb's tolerance, which gives
   /// the tip, the distance and the friction state reported, and a goal whose tip is then not within tip_tolerance is
   /// searched on at the limb's tolerance from there. At most the limb's tolerance (0 for instance): every solve at the
-  /// limb's tolerance, the answers those of such a search.
+  /// limb's tolerance, the answers those of such a search. Within [0, kt_cosserat_sim::kMaxSolverTolerance].
   double search_tolerance = 1e-7;
 };
 
