@@ -142,11 +142,11 @@ struct ManeuverPlanner::Impl {
         limb_tolerance(solver.tolerance),
         search_tolerance(std::max(solver.tolerance, maneuver_options.search_tolerance)),
         full(model, solver, refiner_options),
-        single(model, searchOptions(solver, maneuver_options), singleOptions(refiner_options, maneuver_options)),
-        bounded(model, searchOptions(solver, maneuver_options), nearestOptions(refiner_options)) {}
+        single(model, atTolerance(solver, search_tolerance), singleOptions(refiner_options, maneuver_options)),
+        bounded(model, atTolerance(solver, search_tolerance), nearestOptions(refiner_options)) {}
 
-  static kt_cosserat_sim::SolverOptions searchOptions(kt_cosserat_sim::SolverOptions s, const ManeuverOptions& m) {
-    s.tolerance = std::max(s.tolerance, m.search_tolerance);
+  static kt_cosserat_sim::SolverOptions atTolerance(kt_cosserat_sim::SolverOptions s, double tolerance) {
+    s.tolerance = tolerance;
     return s;
   }
 
@@ -424,11 +424,7 @@ struct ManeuverPlanner::Impl {
       r.message = "the forward model failed at the limb's tolerance for the answer's tensions";
       return;
     }
-    r.tip = *tip;
-    r.distance = (r_d - *tip).norm();
-    r.reachable = withinReach(o, r.distance);
-    if (r.status == RefineStatus::kReached || r.status == RefineStatus::kNearest)
-      r.status = r.reachable ? RefineStatus::kReached : RefineStatus::kNearest;
+    setTip(r, r_d, *tip, o);
     r.friction_state = std::move(after);
   }
 

@@ -820,6 +820,14 @@ void TipRefiner::setRedundancy(Redundancy redundancy, double pretension) {
 
 TipRefiner::~TipRefiner() = default;
 
+void setTip(RefineResult& r, const Eigen::Vector3d& r_d, const Eigen::Vector3d& tip, const RefinerOptions& options) {
+  r.tip = tip;
+  r.distance = (r_d - tip).norm();
+  r.reachable = withinReach(options, r.distance);
+  if (r.status == RefineStatus::kReached || r.status == RefineStatus::kNearest)
+    r.status = r.reachable ? RefineStatus::kReached : RefineStatus::kNearest;
+}
+
 void TipRefiner::setDeadline(const Deadline& deadline) { solver_->deadline = deadline; }
 void TipRefiner::setSolverTolerance(double tolerance) { solver_->forward->setTolerance(tolerance); }
 TipRefiner::TipRefiner(TipRefiner&&) noexcept = default;
@@ -941,11 +949,7 @@ RefineResult TipRefiner::refine(const Eigen::Vector3d& r_d, const Eigen::Vector4
     // The state the answer leaves, with the tension profile its solve records (tendon_friction.hpp): one more solve
     // from `state`, whose tip is the one reported.
     if (const std::optional<Vector3d> f = solver_->tipFrom(result.tensions, state)) {
-      result.tip = *f;
-      result.distance = (r_d - *f).norm();
-      result.reachable = withinReach(options_, result.distance);
-      if (result.status == RefineStatus::kReached || result.status == RefineStatus::kNearest)
-        result.status = result.reachable ? RefineStatus::kReached : RefineStatus::kNearest;
+      setTip(result, r_d, *f, options_);
       result.friction_state = solver_->forward->frictionState();
     }
   } else {

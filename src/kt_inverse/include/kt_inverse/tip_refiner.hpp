@@ -115,6 +115,10 @@ struct RefineResult {
   bool maneuver() const { return !approach.empty(); }
 };
 
+/// `r` with the tip `tip` (m), a solve of r.tensions, for the goal r_d: its distance and reach, and a kReached or
+/// kNearest status made the one that reach says (other statuses kept).
+void setTip(RefineResult& r, const Eigen::Vector3d& r_d, const Eigen::Vector3d& tip, const RefinerOptions& options);
+
 class TipRefiner {
  public:
   /// Throws std::invalid_argument for an invalid model, solver options or refiner options (the problem named).
