@@ -47,14 +47,17 @@ target_link_libraries(kt_inverse_runtime PRIVATE ${CMAKE_DL_LIBS})
 # kt_inverse_refiner: TipRefiner (include/kt_inverse/tip_refiner.hpp, docs/exact_ik.md), the model-based refinement
 # of a learned guess: bounded Gauss-Newton with the redundancy resolved in the Jacobian's null space, nearest
 # reachable tip for unreachable goals. No ROS.
-# ManeuverPlanner (include/kt_inverse/maneuver_planner.hpp): approach maneuvers under tendon friction.
-add_library(kt_inverse_refiner SHARED src/tip_refiner.cpp src/maneuver_planner.cpp)
+# ManeuverPlanner (include/kt_inverse/maneuver_planner.hpp): approach maneuvers under tendon friction; its
+# experience, the solved maneuvers, as a file (maneuver_experience.hpp, read by kt_common's CSV reader).
+add_library(kt_inverse_refiner SHARED src/tip_refiner.cpp src/maneuver_planner.cpp src/maneuver_experience.cpp)
 target_include_directories(kt_inverse_refiner PUBLIC include ${EIGEN3_INCLUDE_DIRS})
-target_link_libraries(kt_inverse_refiner PUBLIC kt_cosserat_sim::kt_cosserat_model)
-# kt_inverse_default_model: the shipped model run when none is given, chosen for the limb's tendon friction
-# (include/kt_inverse/default_model.hpp; kt_ik, kt_evaluate, kt_inverse_node). No ROS.
+target_link_libraries(kt_inverse_refiner PUBLIC kt_cosserat_sim::kt_cosserat_model PRIVATE kt_common::kt_common)
+# kt_inverse_default_model: the shipped model run when none is given, chosen for the limb's tendon friction, and the
+# shipped maneuver experience of the limb (include/kt_inverse/default_model.hpp; kt_ik, kt_evaluate,
+# kt_inverse_node). No ROS.
 add_library(kt_inverse_default_model STATIC src/default_model.cpp)
-target_link_libraries(kt_inverse_default_model PUBLIC kt_inverse_runtime kt_cosserat_sim::kt_limb_file)
+target_link_libraries(kt_inverse_default_model PUBLIC kt_inverse_runtime kt_inverse_refiner
+                      kt_cosserat_sim::kt_limb_file)
 
 # ---- trainer (libtorch) ----
 # kt_train (trainer/): trains the GPT (window / stream) and the FFNN with Debian's libtorch on a kt_dataset HDF5 file
@@ -114,6 +117,9 @@ target_link_libraries(kt_evaluate kt_ik_tools kt_inverse_hdf5 kt_inverse_package
 # kt_cosserat_sim's limb_model.md). The three import scripts/figure_tool.py from their own folder: installed beside them.
 install(PROGRAMS scripts/kt_plot_tip_scatter scripts/kt_plot_loss_history scripts/kt_plot_csv
         DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+# scripts/kt_tension_histories: tension histories (walks, jumps, pulls from rest) for kt_forward to turn into goals
+# made by another history (models/README.md, the maneuver experience).
+install(PROGRAMS scripts/kt_tension_histories DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(FILES scripts/figure_tool.py DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 # kt_weights_info: a weights file's version, kind, configuration, parameters, CRC and metadata (the limb it was
 # trained for); --set-limb stamps a file with a limb file's limb (docs/kt_weights_format.md).
@@ -153,6 +159,8 @@ if(CATKIN_ENABLE_TESTING)
   # kt_plot_csv: its CSV reading and series, the PNG of the requested size, its refusals (bad CSV or arguments,
   # existing output, links, FIFOs, devices, the input).
   kt_add_pyunit(test/test_kt_plot_csv.py)
+  # kt_tension_histories: the same lines for a seed, walks within the box, pulled sets after a release, refusals.
+  kt_add_pyunit(test/test_kt_tension_histories.py)
 endif()
 
 # ---- ROS node ----
@@ -239,9 +247,9 @@ if(CATKIN_ENABLE_TESTING)
   kt_add_gtest(test_kt_inverse_closed_loop test/test_closed_loop_corrector.cpp test/test_closed_loop_ik.cpp
                test/test_model_adaptation.cpp LIBRARIES kt_inverse_closed_loop)
   # The closed loop on hysteretic limbs, measured (inverse_node.md, "Tendon friction"):
-  #   devel/lib/kt_inverse/kt_inverse_closed_loop_bench --limb stiff|mu03 --goals 40
+  #   devel/lib/kt_inverse/kt_inverse_closed_loop_bench --limb stiff|mu03 --goals 40 [--experience 1]
   add_executable(kt_inverse_closed_loop_bench EXCLUDE_FROM_ALL test/bench_closed_loop_friction.cpp)
-  target_link_libraries(kt_inverse_closed_loop_bench kt_inverse_closed_loop)
+  target_link_libraries(kt_inverse_closed_loop_bench kt_inverse_closed_loop kt_inverse_default_model)
   set_target_properties(kt_inverse_closed_loop_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                         ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
   # No master: the status and reason of kt/ik_result (makeIkResult), the exact-IK parameters' validation.
@@ -296,7 +304,8 @@ endif()
 find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(kt_inverse_bench bench/kt_inverse_bench.cpp)
-  target_link_libraries(kt_inverse_bench kt_inverse_runtime kt_inverse_refiner benchmark::benchmark)
+  target_link_libraries(kt_inverse_bench kt_inverse_runtime kt_inverse_refiner kt_inverse_default_model
+                        benchmark::benchmark)
 else()
   message(STATUS "kt_inverse: Google Benchmark (libbenchmark-dev) not found, kt_inverse_bench not built")
 endif()
@@ -311,8 +320,10 @@ if(CATKIN_ENABLE_TESTING)
   # grid, bad input.
   kt_add_gtest(test_kt_inverse_refiner test/test_tip_refiner.cpp LIBRARIES kt_inverse_refiner)
   # Approach maneuvers under friction: goals of other histories reached, every answer replayed on an independent
-  # solver carrying the friction state; maneuvers off and mu = 0 give TipRefiner's answers.
-  kt_add_gtest(test_kt_inverse_maneuver test/test_maneuver_planner.cpp LIBRARIES kt_inverse_refiner)
+  # solver carrying the friction state; maneuvers off and mu = 0 give TipRefiner's answers; the planner's experience
+  # saved, read back and learned, refused for another limb, the reader's refusals.
+  kt_add_gtest(test_kt_inverse_maneuver test/test_maneuver_planner.cpp test/test_maneuver_experience.cpp
+               LIBRARIES kt_inverse_refiner)
   # The default model for a limb: frictionless -> the variant's paper model without reading a file, friction -> the
   # shipped model trained for it (exact or nearest), over a folder of small stamped models and the package's own.
   kt_add_gtest(test_kt_inverse_default_model test/test_default_model.cpp LIBRARIES kt_inverse_default_model)
@@ -332,6 +343,7 @@ kt_install_package_libraries(kt_inverse_runtime kt_inverse_refiner)
 # ---- fuzz runs (sanitizer build only: tools/sanitize.sh, docs/sanitizers_and_fuzzing.md) ----
 if(KT_SANITIZE AND CATKIN_ENABLE_TESTING)
   kt_add_fuzz_target(weights_file 30000 LIBRARIES kt_inverse_runtime)
+  kt_add_fuzz_target(maneuver_experience 20000 LIBRARIES kt_inverse_refiner)
   kt_add_fuzz_target(tool_lines 200000 LIBRARIES kt_ik_tools)
   kt_add_fuzz_target(tool_flags 200000 LIBRARIES kt_ik_tools)
 endif()

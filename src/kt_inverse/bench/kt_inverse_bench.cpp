@@ -6,13 +6,15 @@
 //   BM_RefineGoal:   TipRefiner (exact IK) on one goal, the default limb in water, warm-started from the shipped
 //                    KT-stream model's prediction in closed loop, on goals as the test split has them (tips of
 //                    uniform random tensions); counters median_us, p99_us (per goal), solves (mean per goal)
-//   BM_ManeuverGoal/K/S/L: ManeuverPlanner (approach maneuvers) at tendon friction 0.2 on goals made by another
+//   BM_ManeuverGoal/K/S/L/X: ManeuverPlanner (approach maneuvers) at tendon friction 0.2 on goals made by another
 //                    history, from rest, each answer's commands applied in order by a simulator carrying the friction
 //                    state; K = 0: a 300-step walk of all four tensions (N(0, 0.4 N) steps clipped to [0, 10] N), 1:
 //                    100 random jumps (uniform tensions applied in sequence), 2: 100 tips of uniform tensions pulled
 //                    from rest; the guess is the previous command; S = 0: the single command after the solved
 //                    maneuvers' starts (kt_ik's order), 1: before them (ManeuverOptions' default); L = 1: the search
-//                    at ManeuverOptions' search_tolerance (the default), 0: at the limb's tolerance. Counters:
+//                    at ManeuverOptions' search_tolerance (the default), 0: at the limb's tolerance; X = 1: the
+//                    planner starts from the shipped maneuver experience of the limb (learnShippedExperience,
+//                    models/maneuvers_mu02.csv, made from other seeds' goals), 0: without solved maneuvers. Counters:
 //                    within_50um and unreachable (shares of goals), err_mean_mm, err_p95_mm, err_max_mm (on the
 //                    simulator), median_us, p99_us, mean_us, solves and commands (mean per goal)
 // Targets: <= 1000 us, <= 150 us, <= 5 us; refinement <= 1000 us median, <= 3000 us p99; maneuvers <= 2000 us median,
@@ -26,6 +28,7 @@
 #include <random>
 #include <vector>
 
+#include "kt_inverse/default_model.hpp"
 #include "kt_inverse/ffnn_runtime.hpp"
 #include "kt_inverse/gpt_runtime.hpp"
 #include "kt_inverse/maneuver_planner.hpp"
@@ -153,6 +156,13 @@ void BM_ManeuverGoal(benchmark::State& state) {
   order.single_first = state.range(1) != 0;
   if (state.range(2) == 0) order.search_tolerance = 0.0;  // third argument 0: every solve at the limb's tolerance
   ManeuverPlanner planner(model, options, RefinerOptions{}, order);
+  if (state.range(3) != 0) {
+    const std::string note = learnShippedExperience(planner, model).note;
+    if (planner.experience().empty()) {
+      state.SkipWithError(note.c_str());
+      return;
+    }
+  }
   auto limb = kt_cosserat_sim::makeForwardSolver(model, options);  // applies the answers, from rest
   Eigen::Vector4d previous = Eigen::Vector4d::Zero();
   std::vector<double> us, errors;
@@ -191,18 +201,24 @@ void BM_ManeuverGoal(benchmark::State& state) {
 
 BENCHMARK(BM_ManeuverGoal)
     ->Unit(benchmark::kMicrosecond)
-    ->Args({0, 0, 1})
-    ->Args({0, 1, 1})
-    ->Args({0, 0, 0})
+    ->Args({0, 0, 1, 1})
+    ->Args({0, 0, 1, 0})
+    ->Args({0, 1, 1, 1})
+    ->Args({0, 1, 1, 0})
+    ->Args({0, 0, 0, 0})
     ->Iterations(300);
 BENCHMARK(BM_ManeuverGoal)
     ->Unit(benchmark::kMicrosecond)
-    ->Args({1, 0, 1})
-    ->Args({2, 0, 1})
-    ->Args({1, 1, 1})
-    ->Args({2, 1, 1})
-    ->Args({1, 0, 0})
-    ->Args({2, 0, 0})
+    ->Args({1, 0, 1, 1})
+    ->Args({2, 0, 1, 1})
+    ->Args({1, 0, 1, 0})
+    ->Args({2, 0, 1, 0})
+    ->Args({1, 1, 1, 1})
+    ->Args({2, 1, 1, 1})
+    ->Args({1, 1, 1, 0})
+    ->Args({2, 1, 1, 0})
+    ->Args({1, 0, 0, 0})
+    ->Args({2, 0, 0, 0})
     ->Iterations(100);
 BENCHMARK(BM_RefineGoal)->Unit(benchmark::kMicrosecond)->Iterations(1000);
 BENCHMARK(BM_KtWindowStep)->Unit(benchmark::kMicrosecond);

@@ -34,6 +34,7 @@ feedback:
   gain: 1.0                # fraction of each correction step taken, (0, 1]
   max_step: 1.0            # N, largest change of the pair differences (T1 - T3, T2 - T4) per correction step
 maneuvers: true            # with tendon friction: approach maneuvers (several commands per goal); false: single ones
+maneuver_experience: ""    # solved maneuvers to start from: "" the shipped ones of the IK model's limb, "none", or a file
 # model: the IK model, the limb as this node believes it is: a limb file (kt_cosserat_sim/docs/limb_file.md; keys
 # geometry/..., material/..., environment/..., axial_law, max_tension >= the max_tension above, solver/... with
 # method two_stage). Absent keys keep the library's defaults, which are kt_cosserat_sim's config/limb.yaml's;

@@ -1,11 +1,14 @@
 #include "kt_inverse/default_model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
+#include <filesystem>
 #include <optional>
 #include <vector>
 
 #include "kt_cosserat_sim/limb_file.hpp"
+#include "kt_inverse/maneuver_experience.hpp"
 #include "kt_inverse/tension_predictor.hpp"
 #include "kt_inverse/weights_file.hpp"
 
@@ -59,6 +62,42 @@ DefaultModel defaultModelFor(const kt_cosserat_sim::LimbModel& limb, ModelKind v
                        " model trained for tendon_friction " + yamlNumber(best->friction);
   reason += exact ? ", the limb's" : ", the nearest to the limb's " + mu + " (no shipped model was trained for it)";
   return {best->path, reason, exact};
+}
+
+std::vector<std::string> shippedExperiencePaths() {
+  std::vector<std::string> paths;
+  std::error_code error;
+  for (std::filesystem::directory_iterator entry(shippedModelDir(), error), end; !error && entry != end;
+       entry.increment(error)) {
+    const std::string name = entry->path().filename().string();
+    if (name.size() > 14 && name.rfind("maneuvers_", 0) == 0 && name.compare(name.size() - 4, 4, ".csv") == 0)
+      paths.push_back(entry->path().string());
+  }
+  std::sort(paths.begin(), paths.end());
+  return paths;
+}
+
+ShippedExperience learnShippedExperience(ManeuverPlanner& planner, const kt_cosserat_sim::LimbModel& limb) {
+  if (limb.tendon_friction == 0.0 || !planner.options().enabled) return {};
+  std::string problems;
+  for (const std::string& path : shippedExperiencePaths()) {
+    std::optional<std::string> problem;
+    try {
+      std::vector<SolvedManeuver> maneuvers = readExperienceFile(path);
+      problem = planner.learn(maneuvers);
+      if (!problem) {
+        std::string note =
+            "maneuver experience " + path + ": " + std::to_string(maneuvers.size()) + " solved maneuvers of this limb";
+        return {std::move(maneuvers), std::move(note)};
+      }
+    } catch (const ExperienceError& e) {
+      problem = e.what();
+    }
+    problems += (problems.empty() ? "" : "; ") + path + ": " + *problem;
+  }
+  return {{},
+          "no shipped maneuver experience is of this limb (" +
+              (problems.empty() ? "none in " + shippedModelDir() : problems) + "): the planner starts without"};
 }
 
 }  // namespace kt_inverse

@@ -354,9 +354,8 @@ struct ManeuverPlanner::Impl {
     return p && keep(run(goal, *p, Jacobian::Zero(), false, iterations));
   }
 
-  void remember(const Point& p, const Jacobian& J) {
+  void remember(const Memory& entry) {
     if (m.memory == 0) return;
-    const Memory entry{p.x, p.tip, J};
     if (static_cast<int>(memory.size()) < m.memory) {
       memory.push_back(entry);
     } else {
@@ -532,7 +531,7 @@ struct ManeuverPlanner::Impl {
       const double distance = (r_d - best->tip).norm();
       // A start that stalls within reach_tolerance counts as reaching the goal (TipRefiner's rule, withinReach).
       reached = withinReach(o, distance);
-      if (reached) remember(*best, best_J);
+      if (reached) remember(Memory{best->x, best->tip, best_J});
       if (!reached && distance > kFarFromGoal) {
         // The nearest tip of a single command (a bounded search), against the nearest maneuver.
         RefineResult nearest_single = bounded.refine(r_d, T0, T_prev, state);
@@ -568,6 +567,66 @@ struct ManeuverPlanner::Impl {
   std::vector<Memory> memory;
   std::size_t next_slot = 0;
 };
+
+std::vector<SolvedManeuver> ManeuverPlanner::experience() const {
+  const std::vector<Memory>& memory = impl_->memory;
+  std::vector<SolvedManeuver> maneuvers;
+  maneuvers.reserve(memory.size());
+  // The ring's oldest entry is the next one to be replaced.
+  for (std::size_t k = 0; k < memory.size(); ++k) {
+    const Memory& entry = memory[(impl_->next_slot + k) % memory.size()];
+    SolvedManeuver m;
+    m.release = entry.x.head<4>();
+    m.overshoot = entry.x.tail<4>();
+    m.tip = entry.tip;
+    m.jacobian = entry.J;
+    maneuvers.push_back(m);
+  }
+  return maneuvers;
+}
+
+std::optional<std::string> ManeuverPlanner::learn(const std::vector<SolvedManeuver>& maneuvers) {
+  Impl& impl = *impl_;
+  if (!impl.friction) return std::string("the limb has no tendon friction: it makes no maneuvers");
+  if (!options_.enabled) return std::string("maneuvers are off");
+  std::vector<Memory> entries;
+  entries.reserve(maneuvers.size());
+  for (std::size_t k = 0; k < maneuvers.size(); ++k) {
+    const SolvedManeuver& m = maneuvers[k];
+    Memory entry;
+    entry.x << m.release, m.overshoot;
+    entry.tip = m.tip;
+    entry.J = m.jacobian;
+    // Within the bounds exactly when clamping leaves it as it is (the planner's own maneuvers are clamped).
+    const bool finite = entry.x.allFinite() && entry.tip.allFinite() && entry.J.allFinite();
+    if (!finite || impl.clamp(entry.x) != entry.x) {
+      std::ostringstream out;
+      out << "maneuver " << k + 1 << " is not within the limb's bounds (release F and overshoot O at least 0 N, "
+          << "F + O at most " << impl.max_tension << " N, every number finite)";
+      return out.str();
+    }
+    entries.push_back(entry);
+  }
+  const std::size_t checked = std::min<std::size_t>(entries.size(), kCheckedManeuvers);
+  for (std::size_t c = 0; c < checked; ++c) {
+    const std::size_t k = checked == 1 ? 0 : c * (entries.size() - 1) / (checked - 1);
+    Impl::Goal goal;  // pulled from rest, as every maneuver is
+    const std::optional<Impl::Point> p = impl.evaluate(goal, entries[k].x);
+    const double off = p ? (p->tip - entries[k].tip).norm() : std::numeric_limits<double>::infinity();
+    if (!(off <= kExperienceTipTolerance)) {
+      std::ostringstream out;
+      out << "maneuver " << k + 1 << " is not of this limb: ";
+      if (p)
+        out << "its tip solved on this limb is " << 1e3 * off << " mm from the tip it gives";
+      else
+        out << "this limb's solver fails for it";
+      out << " (another limb, tendon friction or solver)";
+      return out.str();
+    }
+  }
+  for (const Memory& entry : entries) impl.remember(entry);
+  return std::nullopt;
+}
 
 ManeuverPlanner::ManeuverPlanner(const kt_cosserat_sim::LimbModel& model, const kt_cosserat_sim::SolverOptions& solver,
                                  const RefinerOptions& refiner, const ManeuverOptions& options)

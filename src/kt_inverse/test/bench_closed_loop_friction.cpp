@@ -4,10 +4,13 @@
 // has used its commands (an approach maneuver is always sent to its end). The goals are tips of the same limb after
 // tension histories (friction_goals.hpp). Prints one line per goal and the summary.
 //   kt_inverse_closed_loop_bench [--limb stiff|mu03] [--goals N] [--seed S] [--commands C] [--tolerance M]
-//                                [--single-first 0|1]
-// stiff: the limb at mu 0.2 with Young's modulus x1.2; mu03: the limb at mu 0.3, nominal modulus.
+//                                [--single-first 0|1] [--experience 0|1]
+// stiff: the limb at mu 0.2 with Young's modulus x1.2; mu03: the limb at mu 0.3, nominal modulus. --experience 1 (the
+// node's default): the planner starts from the shipped maneuver experience of the IK model's limb.
 #include "closed_loop_ik.hpp"
 #include "friction_goals.hpp"
+
+#include "kt_inverse/default_model.hpp"
 
 #include "kt_cosserat_sim/forward_solver.hpp"
 
@@ -28,10 +31,13 @@ int main(int argc, char** argv) {
   unsigned seed = 1;
   double tolerance = 5e-4;
   ManeuverOptions maneuver_options;
+  bool experience = false;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string flag = argv[i], value = argv[i + 1];
     if (flag == "--single-first")
       maneuver_options.single_first = value == "1";
+    else if (flag == "--experience")
+      experience = value == "1";
     else if (flag == "--limb")
       limb_name = value;
     else if (flag == "--goals")
@@ -58,6 +64,12 @@ int main(int argc, char** argv) {
   }
   ClosedLoopIk ik(loadPredictor(shippedModelPath(ModelKind::kFfnn)), model, kt_cosserat_sim::SolverOptions{},
                   RefinerOptions{}, FeedbackOptions{}, maneuver_options, commands);
+  if (experience) {
+    ManeuverPlanner checker(model, kt_cosserat_sim::SolverOptions{}, RefinerOptions{}, maneuver_options);
+    const ShippedExperience shipped = learnShippedExperience(checker, model);
+    std::printf("%s\n", shipped.note.c_str());
+    if (shipped.maneuvers.empty() || ik.setExperience(shipped.maneuvers)) return 1;
+  }
   auto solver = kt_cosserat_sim::makeForwardSolver(limb, kt_cosserat_sim::SolverOptions{});
   test::FrictionGoals source(limb, seed);
   Eigen::Vector4d T = Eigen::Vector4d::Zero();

@@ -19,9 +19,12 @@
 #include <utility>
 #include <vector>
 
+#include "friction_goals.hpp"
 #include "ik_cli.hpp"
 #include "kt_common/testing/run_process.hpp"
 #include "kt_cosserat_sim/forward_solver.hpp"
+#include "kt_inverse/default_model.hpp"
+#include "kt_inverse/maneuver_experience.hpp"
 #include "kt_inverse/random_weights.hpp"
 #include "kt_inverse/tension_predictor.hpp"
 
@@ -388,7 +391,7 @@ TEST(KtIkBinary, TheShippedModelsLoadAndReachGoalsFromTheRestState) {
 
 // Without --model, a limb with tendon friction (--tendon-friction or --limb) runs the variant's shipped model trained
 // for it, named on stderr with the reason; a frictionless limb runs the paper model as before, silently; --model
-// wins.
+// wins. The planner of a limb with friction starts from the shipped maneuver experience of its limb, also named.
 TEST(KtIkBinary, AFrictionLimbRunsTheShippedModelTrainedForItsFriction) {
   const auto resolved = [](const std::vector<std::string>& args) {
     std::string note;
@@ -407,22 +410,30 @@ TEST(KtIkBinary, AFrictionLimbRunsTheShippedModelTrainedForItsFriction) {
   ASSERT_NE(nullptr, f);
   std::fputs("tendon_friction: 0.2\n", f);
   std::fclose(f);
-  const std::string expected = ": model kt_stream_mixture_mu02 (" + shippedModelDir() +
+  // ... and the planner starts from the shipped maneuver experience of that limb.
+  const std::string experience = shippedModelDir() + "/maneuvers_mu02.csv";
+  const std::string expected = std::string(KT_IK_BINARY) + ": model kt_stream_mixture_mu02 (" + shippedModelDir() +
                                "/kt_stream_mixture_mu02.ktw), the shipped stream model trained for tendon_friction "
-                               "0.2, the limb's; --model chooses another\n";
+                               "0.2, the limb's; --model chooses another\n" +
+                               KT_IK_BINARY + ": maneuver experience " + experience + ": " +
+                               std::to_string(readExperienceFile(experience).size()) +
+                               " solved maneuvers of this limb\n";
   for (const std::string& flags : {std::string(" --tendon-friction 0.2"), " --limb '" + limb + "'"}) {
     const auto run = kt_common::runProcess(bin + flags, "");
     EXPECT_EQ(0, run.status) << flags << ": " << run.err;
-    EXPECT_EQ(std::string(KT_IK_BINARY) + expected, run.err) << flags;
+    EXPECT_EQ(expected, run.err) << flags;
   }
   std::remove(limb.c_str());
   const auto nearest = kt_common::runProcess(bin + " --tendon-friction 0.3 --variant window", "");
   EXPECT_EQ(0, nearest.status) << nearest.err;
   EXPECT_NE(std::string::npos, nearest.err.find("model kt_window_mixture_mu02 ("));
   EXPECT_NE(std::string::npos, nearest.err.find("the nearest to the limb's 0.3")) << nearest.err;
+  EXPECT_NE(std::string::npos, nearest.err.find(": no shipped maneuver experience is of this limb (" + experience +
+                                                ": maneuver 1 is not of this limb: its tip solved on this limb is "))
+      << nearest.err;
   const auto given = kt_common::runProcess(bin + " --tendon-friction 0.2 --model kt_stream", "");
   EXPECT_EQ(0, given.status) << given.err;
-  EXPECT_EQ("", given.err);
+  EXPECT_EQ(expected.substr(expected.find('\n') + 1), given.err);  // the experience is the limb's
   const auto frictionless = kt_common::runProcess(bin, "");
   EXPECT_EQ(0, frictionless.status) << frictionless.err;
   EXPECT_EQ("", frictionless.err);
@@ -644,6 +655,73 @@ TEST(KtIkBinary, RunsTheLimbOfALimbFile) {
   EXPECT_EQ(1, bad.status);
   EXPECT_NE(std::string::npos, bad.err.find(limb + ": cannot open: No such file or directory")) << bad.err;
   EXPECT_TRUE(bad.out.empty());
+}
+
+// The planner's experience as a process: a run saves it (--save-experience), a later run starts from it
+// (--experience, named on stderr) and saves it with its own maneuvers after; an existing output, an output that is
+// the input, a missing file, another limb's file and the flags without friction or maneuvers are refused before any
+// goal is answered (exit 1, nothing on stdout).
+TEST(KtIkBinary, SavesTheManeuverExperienceAndStartsFromASavedOne) {
+  const std::string bin = std::string("'") + KT_IK_BINARY + "' --variant ffnn";
+  const std::string dir = ::testing::TempDir() + "test_kt_ik_experience_" + std::to_string(::getpid());
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string first = dir + "/first.csv", second = dir + "/second.csv";
+  kt_cosserat_sim::LimbModel limb;
+  limb.tendon_friction = 0.2;
+  test::FrictionGoals source(limb, 11);
+  std::string goals;
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector3d goal = source.next();
+    char line[128];
+    std::snprintf(line, sizeof line, "%.12g %.12g %.12g\n", goal.x(), goal.y(), goal.z());
+    goals += line;
+  }
+  const auto saved =
+      kt_common::runProcess(bin + " --tendon-friction 0.2 --no-experience --save-experience '" + first + "'", goals);
+  ASSERT_EQ(0, saved.status) << saved.err;
+  EXPECT_EQ(std::string::npos, saved.err.find("maneuver experience")) << saved.err;
+  EXPECT_EQ(4u, lines(saved.out).size());
+  const std::vector<SolvedManeuver> mine = readExperienceFile(first);
+  ASSERT_GE(mine.size(), 1u);
+  ASSERT_LE(mine.size(), 4u);
+
+  const auto again = kt_common::runProcess(
+      bin + " --tendon-friction 0.2 --experience '" + first + "' --save-experience '" + second + "'", goals);
+  ASSERT_EQ(0, again.status) << again.err;
+  EXPECT_NE(std::string::npos, again.err.find(": maneuver experience " + first + ": " + std::to_string(mine.size()) +
+                                              " solved maneuvers of this limb\n"))
+      << again.err;
+  const std::vector<SolvedManeuver> both = readExperienceFile(second);
+  ASSERT_GT(both.size(), mine.size());
+  for (std::size_t k = 0; k < mine.size(); ++k) {  // the loaded ones first, as they were
+    EXPECT_EQ(mine[k].release, both[k].release) << k;
+    EXPECT_EQ(mine[k].overshoot, both[k].overshoot) << k;
+    EXPECT_EQ(mine[k].tip, both[k].tip) << k;
+    EXPECT_EQ(mine[k].jacobian, both[k].jacobian) << k;
+  }
+
+  const auto refused = [&](const std::string& flags, const std::string& message) {
+    const auto run = kt_common::runProcess(bin + " " + flags, goals);
+    EXPECT_EQ(1, run.status) << flags << ": " << run.err;
+    EXPECT_EQ("", run.out) << flags;
+    EXPECT_NE(std::string::npos, run.err.find(message)) << flags << ": " << run.err;
+  };
+  refused("--tendon-friction 0.2 --save-experience '" + first + "'", "--save-experience: ");
+  refused("--tendon-friction 0.2 --experience '" + first + "' --save-experience '" + first + "'",
+          "--save-experience: ");
+  refused("--tendon-friction 0.2 --save-experience /dev/null", "--save-experience: ");
+  refused("--tendon-friction 0.2 --experience '" + dir + "/none.csv'",
+          "--experience " + dir + "/none.csv: no such file");
+  refused("--tendon-friction 0.3 --experience '" + first + "'", "--experience " + first + ": maneuver ");
+  refused("--tendon-friction 0.2 --experience '" + dir + "'", "not a regular file");
+  refused("--experience '" + first + "'", "--experience needs tendon friction");
+  refused("--save-experience '" + dir + "/x.csv'", "--save-experience needs tendon friction");
+  refused("--tendon-friction 0.2 --no-maneuvers --experience '" + first + "'", "(drop --no-maneuvers)");
+  refused("--tendon-friction 0.2 --no-refine --save-experience '" + dir + "/x.csv'", "(drop --no-refine)");
+  refused("--tendon-friction 0.2 --experience '" + first + "' --no-experience", "exclude each other");
+  EXPECT_FALSE(std::filesystem::exists(dir + "/x.csv"));
+  std::filesystem::remove_all(dir);
 }
 
 // With tendon friction (mu = 0.2) the rollout refines each step from the simulator's friction state and carries that

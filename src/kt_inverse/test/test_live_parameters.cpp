@@ -8,6 +8,7 @@
 #include "waypoint_executor.hpp"
 
 #include "kt_cosserat_sim/forward_solver.hpp"
+#include "kt_inverse/default_model.hpp"
 
 #include <gtest/gtest.h>
 
@@ -175,6 +176,56 @@ TEST(LiveInverseModel, TheIkModelsFrictionStateCarriesOverToANewSet) {
   EXPECT_EQ(model.closedLoop()->frictionState().base_tensions, state.base_tensions);
   EXPECT_EQ(model.closedLoop()->frictionState().sliding, state.sliding);
   EXPECT_EQ(model.closedLoop()->frictionState().profile.size(), state.profile.size());
+}
+
+// ~maneuver_experience: empty, the shipped experience of the IK model's limb (at friction 0.2 there is one; at 0.3
+// none, and the note says why); "none" and a frictionless model, nothing; a file that cannot be read or is not of the
+// IK model's limb, an error naming it. The planner starts from it, and a new set carries what the set in use solved.
+TEST(LiveInverseModel, ThePlannerStartsFromTheManeuverExperienceAndANewSetCarriesIt) {
+  InverseNodeParameters p;
+  p.model.tendon_friction = 0.2;
+  const ShippedExperience shipped = loadManeuverExperience(p);
+  ASSERT_FALSE(shipped.maneuvers.empty()) << shipped.note;
+  EXPECT_EQ(0u, shipped.note.find("maneuver experience " + shippedExperiencePaths().front() + ": ")) << shipped.note;
+  InverseNodeParameters q = p;
+  q.maneuver_experience = "none";
+  EXPECT_TRUE(loadManeuverExperience(q).maneuvers.empty());
+  EXPECT_EQ("", loadManeuverExperience(q).note);
+  q = p;
+  q.model.tendon_friction = 0.0;
+  EXPECT_TRUE(loadManeuverExperience(q).maneuvers.empty());
+  q = p;
+  q.model.tendon_friction = 0.3;
+  const ShippedExperience none = loadManeuverExperience(q);
+  EXPECT_TRUE(none.maneuvers.empty());
+  EXPECT_EQ(0u, none.note.find("no shipped maneuver experience is of this limb (")) << none.note;
+  q.maneuver_experience = shippedExperiencePaths().front();
+  try {
+    loadManeuverExperience(q);
+    ADD_FAILURE() << "another limb's experience accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string::npos, std::string(e.what()).find("is not of this limb")) << e.what();
+  }
+  q.maneuver_experience = "/nonexistent/maneuvers.csv";
+  try {
+    loadManeuverExperience(q);
+    ADD_FAILURE() << "a missing file accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ("~maneuver_experience /nonexistent/maneuvers.csv: no such file", std::string(e.what()));
+  }
+
+  int steps = 0;
+  p.steps_per_waypoint = 10;
+  LiveInverseModel model(std::make_unique<CountingModel>(steps), p, shipped.maneuvers);
+  ASSERT_EQ(shipped.maneuvers.size(), model.closedLoop()->experience().size());
+  model.predict(Eigen::Vector3d(0.6, 0, 0), Eigen::Vector4d::Zero(), kGoal);
+  const std::vector<SolvedManeuver> solved = model.closedLoop()->experience();
+  p.feedback.max_step = 0.5;
+  model.stage(p);
+  ASSERT_TRUE(model.apply());
+  const std::vector<SolvedManeuver> carried = model.closedLoop()->experience();
+  ASSERT_EQ(solved.size(), carried.size());
+  for (std::size_t k = 0; k < solved.size(); ++k) EXPECT_EQ(solved[k].tip, carried[k].tip) << k;
 }
 
 TEST(WaypointExecutorLive, StepOptionsChangeWhileItRunsAndAreChecked) {

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "friction_limb.hpp"
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "kt_inverse/maneuver_planner.hpp"
 #include "kt_inverse/tip_refiner.hpp"
@@ -23,13 +24,8 @@ using kt_cosserat_sim::FrictionState;
 
 namespace {
 
-const kt_cosserat_sim::SolverOptions kSolver{};
-
-kt_cosserat_sim::LimbModel withFriction(double mu) {
-  kt_cosserat_sim::LimbModel model;
-  model.tendon_friction = mu;
-  return model;
-}
+using test::kSolver;
+using test::withFriction;
 
 // The limb: a solver of its own that applies commands in order, carrying its friction state.
 class Limb {

@@ -5,6 +5,8 @@
 #include "solve_tip_service.hpp"
 
 #include "kt_cosserat_sim/forward_solver.hpp"
+#include "kt_inverse/default_model.hpp"
+#include "kt_inverse/maneuver_experience.hpp"
 
 #include <gtest/gtest.h>
 
@@ -56,6 +58,30 @@ TipQuery seeded(const Eigen::Vector3d& target, const Eigen::Vector4d& seed = Eig
   query.target = target;
   query.seed = seed;
   return query;
+}
+
+// The shipped maneuver experience of the limb at friction 0.2: a solver of that IK model starts from it and still
+// answers with commands that reach the target; one of another friction refuses it and stays as it was.
+TEST(SolveTip, StartsFromAManeuverExperienceOfItsIkModelOnly) {
+  const std::vector<std::string> shipped = shippedExperiencePaths();
+  ASSERT_FALSE(shipped.empty());
+  const std::vector<SolvedManeuver> experience = readExperienceFile(shipped.front());
+  TipSolver other = makeSolver(limbModel(0.3));
+  const std::optional<std::string> refused = other.setExperience(experience);
+  ASSERT_TRUE(refused.has_value());
+  EXPECT_NE(std::string::npos, refused->find("is not of this limb")) << *refused;
+
+  const LimbModel model = limbModel(0.2);
+  TipSolver solver = makeSolver(model);
+  ASSERT_EQ(std::nullopt, solver.setExperience(experience));
+  Limb limb(model);
+  for (const std::size_t k : {std::size_t{0}, experience.size() / 2, experience.size() - 1}) {
+    const Eigen::Vector3d target = experience[k].tip;
+    const TipAnswer answer = solver.solve(seeded(target), LimbSnapshot{});
+    ASSERT_EQ(TipStatus::kReached, answer.status) << k << ": " << answer.message;
+    EXPECT_LT((limb.replay(Eigen::Vector4d::Zero(), answer) - target).norm(), RefinerOptions{}.tip_tolerance + 1e-8)
+        << k;
+  }
 }
 
 TEST(SolveTip, AReachableTargetGivesTensionsWhoseTipIsOnIt) {

@@ -6,7 +6,9 @@
 #include <sstream>
 #include <utility>
 
+#include "kt_common/output_file.hpp"
 #include "kt_inverse/default_model.hpp"
+#include "kt_inverse/maneuver_experience.hpp"
 
 namespace kt_inverse {
 namespace cli {
@@ -22,6 +24,10 @@ IkArgs parseIkArgs(const std::vector<std::string>& args, const std::function<voi
     parser.flag("--print-commands", o.print_commands);
     parser.flag("--maneuvers", [&o] { o.maneuvers.enabled = true; });
     parser.flag("--no-maneuvers", [&o] { o.maneuvers.enabled = false; });
+    parser.flag("--no-experience", o.no_experience);
+    parser.option("--experience", nonEmpty("--experience", [&o](const std::string& value) { o.experience = value; }));
+    parser.option("--save-experience",
+                  nonEmpty("--save-experience", [&o](const std::string& value) { o.save_experience = value; }));
     parser.flag("--refine", [&o] { o.refine = true; });
     parser.flag("--no-refine", [&o] { o.refine = false; });
     parser.option("--model", nonEmpty("--model", [&o](const std::string& value) { o.model_file = value; }));
@@ -42,6 +48,16 @@ IkArgs parseIkArgs(const std::vector<std::string>& args, const std::function<voi
       result.error = "--nearest needs the refinement (drop --no-refine)";
     } else if (auto problem = validate(o.refiner, o.model.model().max_tension)) {
       result.error = "--redundancy: " + *problem;
+    } else if (!o.experience.empty() && o.no_experience) {
+      result.error = "--experience and --no-experience exclude each other";
+    } else if (!o.experience.empty() || !o.save_experience.empty()) {
+      const char* flag = o.experience.empty() ? "--save-experience" : "--experience";
+      if (o.model.model().tendon_friction == 0.0)
+        result.error = std::string(flag) + " needs tendon friction (--tendon-friction, or a --limb with it): a " +
+                       "frictionless limb makes no maneuvers";
+      else if (!o.refine || !o.maneuvers.enabled)
+        result.error = std::string(flag) + " needs the refinement's maneuvers (drop " +
+                       (o.refine ? "--no-maneuvers" : "--no-refine") + ")";
     }
   }
   return result;
@@ -83,6 +99,12 @@ std::string ikUsage(const std::string& program) {
       << "  --no-maneuvers         one command per goal (no intermediate motion)\n"
       << "  --print-commands       before a goal's line, one line \"approach T1 T2 T3 T4 x y z\" per earlier\n"
       << "                         command of its maneuver, in order: the command and the tip it left\n"
+      << "  --experience FILE      with maneuvers: the solved maneuvers the planner starts from (a file of\n"
+      << "                         --save-experience, of this limb); default: the shipped experience of the limb\n"
+      << "                         when there is one (models/README.md), named on stderr\n"
+      << "  --no-experience        with maneuvers: start without solved maneuvers (the first goals are slower)\n"
+      << "  --save-experience FILE with maneuvers: after the last line, write the planner's solved maneuvers (the\n"
+      << "                         ones it started from and this run's) to FILE, which must not exist\n"
       << kt_cosserat_sim::cli::modelFlagsHelp() << "  --help                 print this help and exit\n"
       << "\n"
       << "A malformed line, a non-finite coordinate, a goal the model refuses (beyond the range of its inputs, e.g.\n"
@@ -104,6 +126,49 @@ std::optional<std::string> parseReachTolerance(const std::string& text, RefinerO
   if (auto problem = validateReachTolerance(*value)) return problem;
   options.reach_tolerance = *value;
   return std::nullopt;
+}
+
+namespace {
+
+// --save-experience's file, which may not be --experience's.
+kt_common::OutputTarget experienceTarget(const IkOptions& options) {
+  kt_common::OutputTarget target;
+  target.path = options.save_experience;
+  if (!options.experience.empty()) target.inputs.push_back(options.experience);
+  return target;
+}
+
+}  // namespace
+
+std::optional<std::string> saveExperienceProblem(const IkOptions& options) {
+  if (options.save_experience.empty()) return std::nullopt;
+  if (auto problem = kt_common::outputProblem(experienceTarget(options))) return "--save-experience: " + *problem;
+  return std::nullopt;
+}
+
+std::optional<std::string> learnExperience(IkRollout& rollout, const IkOptions& options, std::string& note) {
+  note.clear();
+  ManeuverPlanner* planner = rollout.planner();
+  const kt_cosserat_sim::LimbModel limb = options.model.model();
+  if (!planner || limb.tendon_friction == 0.0 || !planner->options().enabled) return std::nullopt;
+  if (options.experience.empty()) {
+    if (!options.no_experience) note = learnShippedExperience(*planner, limb).note;
+    return std::nullopt;
+  }
+  try {
+    const std::vector<SolvedManeuver> maneuvers = readExperienceFile(options.experience);
+    if (auto problem = planner->learn(maneuvers)) return "--experience " + options.experience + ": " + *problem;
+    note = "maneuver experience " + options.experience + ": " + std::to_string(maneuvers.size()) +
+           " solved maneuvers of this limb";
+  } catch (const ExperienceError& e) {
+    return std::string("--experience ") + e.what();
+  }
+  return std::nullopt;
+}
+
+void saveExperience(IkRollout& rollout, const IkOptions& options) {
+  if (options.save_experience.empty() || !rollout.planner()) return;
+  kt_common::writeOutputBytes(experienceTarget(options), formatExperience(rollout.planner()->experience()));
 }
 
 std::pair<std::string, std::optional<ModelKind>> resolveModel(const IkOptions& options, std::string* note) {

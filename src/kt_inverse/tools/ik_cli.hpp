@@ -34,7 +34,10 @@
 //           --reach-tolerance M (m, in [0, kMaxReachTolerance]), --nearest,
 //           kt_forward's limb-model and simulator flags (--limb FILE, --fluid-density, --gravity, --nodes,
 //           --extensible, --max-tension, --tendon-friction MU: the simulator and the refinement then carry the
-//           friction state from line to line, IkRollout).
+//           friction state from line to line, IkRollout); with friction --maneuvers (default) / --no-maneuvers,
+//           --print-commands, and the planner's experience: --experience FILE (default: the shipped one of the limb,
+//           named on stderr), --no-experience, --save-experience FILE (written after the last line; exit 1 when it
+//           cannot be, stdout complete).
 #pragma once
 
 #include <Eigen/Core>
@@ -68,6 +71,11 @@ struct IkOptions {
     return o;
   }();
   bool print_commands = false;  ///< --print-commands: every command of a maneuver on stdout
+  /// --experience FILE: the planner's maneuver experience to start from (maneuver_experience.hpp); empty: the shipped
+  /// one of the limb (learnShippedExperience), unless --no-experience
+  std::string experience;
+  bool no_experience = false;   ///< --no-experience: the planner starts without solved maneuvers
+  std::string save_experience;  ///< --save-experience FILE: the planner's experience written there at the end
   bool help = false;
 };
 
@@ -104,6 +112,16 @@ std::string formatIkResult(const Eigen::Vector4d& tensions, const Eigen::Vector3
 
 /// The rollout kt_ik runs for `options`: refining unless --no-refine.
 IkRollout makeIkRollout(std::unique_ptr<TensionPredictor> predictor, const IkOptions& options);
+
+/// Why `options.save_experience` cannot be written (an existing file, a device, a link, --experience's file), checked
+/// before the run; nothing when it can or is not given.
+std::optional<std::string> saveExperienceProblem(const IkOptions& options);
+/// Gives the rollout's planner its starting experience: --experience's file (its problem is returned: the tool then
+/// stops with status 1), or without --no-experience the shipped one of the limb (`note` says which, or why none).
+/// Nothing for a rollout that makes no maneuvers (no refinement, no friction, --no-maneuvers).
+std::optional<std::string> learnExperience(IkRollout& rollout, const IkOptions& options, std::string& note);
+/// Writes the planner's experience to options.save_experience (when given); throws std::runtime_error.
+void saveExperience(IkRollout& rollout, const IkOptions& options);
 
 /// The tool on streams, from the rollout's current state; returns the exit status (0, 2 or 3). `nearest`: the
 /// --nearest output (the rollout must refine).

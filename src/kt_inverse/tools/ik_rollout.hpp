@@ -15,10 +15,10 @@
 #include <vector>
 
 #include "kt_cosserat_sim/forward_solver.hpp"
+#include "kt_cosserat_sim/model_flags.hpp"
 #include "kt_inverse/maneuver_planner.hpp"
 #include "kt_inverse/tension_predictor.hpp"
 #include "kt_inverse/tip_refiner.hpp"
-#include "kt_cosserat_sim/model_flags.hpp"
 
 namespace kt_inverse {
 
@@ -74,6 +74,8 @@ class IkRollout {
   /// The refinement's options (the constructor's; RefinerOptions{} without refinement).
   const RefinerOptions& refinerOptions() const { return refiner_options_; }
   TensionPredictor& predictor() { return *predictor_; }
+  /// The refinement's planner (its experience: ManeuverPlanner::learn, experience()); null without refinement.
+  ManeuverPlanner* planner() { return refiner_ ? &*refiner_ : nullptr; }
 
  private:
   std::unique_ptr<TensionPredictor> predictor_;

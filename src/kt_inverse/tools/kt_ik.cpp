@@ -19,8 +19,20 @@ int main(int argc, char** argv) {
     std::string note;
     const auto [path, kind] = cli::resolveModel(args.options, &note);
     if (!note.empty()) std::cerr << program << ": " << note << "; --model chooses another\n";
+    if (auto problem = cli::saveExperienceProblem(args.options)) {
+      std::cerr << program << ": " << *problem << '\n';
+      return 1;
+    }
     kt_inverse::IkRollout rollout = cli::makeIkRollout(kt_inverse::loadPredictor(path, kind), args.options);
-    return cli::runIk(rollout, std::cin, std::cout, std::cerr, args.options.nearest, args.options.print_commands);
+    if (auto problem = cli::learnExperience(rollout, args.options, note)) {
+      std::cerr << program << ": " << *problem << '\n';
+      return 1;
+    }
+    if (!note.empty()) std::cerr << program << ": " << note << '\n';
+    const int status =
+        cli::runIk(rollout, std::cin, std::cout, std::cerr, args.options.nearest, args.options.print_commands);
+    cli::saveExperience(rollout, args.options);
+    return status;
   } catch (const std::exception& e) {
     std::cerr << program << ": " << e.what() << '\n';
     return 1;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "kt_cosserat_sim/limb_parameters.hpp"
+#include "kt_inverse/maneuver_planner.hpp"
 #include "kt_inverse/model_config.hpp"
 
 namespace kt_inverse {
@@ -25,5 +26,19 @@ struct DefaultModel {
 /// shippedModelPath(variant), and the reason says so. Only the friction is compared: the node's model limb check
 /// reports every other parameter that differs.
 DefaultModel defaultModelFor(const kt_cosserat_sim::LimbModel& limb, ModelKind variant);
+
+/// The shipped maneuver experiences (maneuver_experience.hpp): every maneuvers_<NAME>.csv of shippedModelDir(),
+/// sorted; empty when the folder cannot be read (models/README.md lists them and how they were made).
+std::vector<std::string> shippedExperiencePaths();
+
+struct ShippedExperience {
+  std::vector<SolvedManeuver> maneuvers;  ///< what the planner learned; empty when no file is of its limb
+  std::string note;                       ///< for the log: the file and the number of maneuvers, or why none
+};
+
+/// Gives `planner` the first shipped experience that it learns (ManeuverPlanner::learn takes only one of its limb);
+/// the note names it, or says why none was taken (each file's problem). Reads nothing for a limb without tendon
+/// friction or with maneuvers off (an empty note).
+ShippedExperience learnShippedExperience(ManeuverPlanner& planner, const kt_cosserat_sim::LimbModel& limb);
 
 }  // namespace kt_inverse

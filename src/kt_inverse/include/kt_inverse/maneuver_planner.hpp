@@ -25,6 +25,7 @@
 
 #include "kt_cosserat_sim/forward_solver.hpp"
 #include "kt_cosserat_sim/limb_parameters.hpp"
+#include "kt_inverse/maneuver_experience.hpp"
 #include "kt_inverse/tip_refiner.hpp"
 
 namespace kt_inverse {
@@ -51,8 +52,8 @@ struct ManeuverOptions {
   /// Forward solves of the maneuver search of one goal after which no further start is begun (a goal that no start
   /// reaches within it is answered with the nearest tip found).
   int max_solves = 1200;
-  /// Solved maneuvers kept as starts for later goals.
-  int memory = 512;
+  /// Solved maneuvers kept as starts for later goals (the oldest dropped beyond it; learn() counts too).
+  int memory = 4096;
   /// N m, the equilibrium residual at which the forward solves of the search stop (SolverOptions::tolerance) when it
   /// is looser than the limb's: a search solve then takes about two fixed-point iterations fewer, and its tip lies
   /// within about 1e-6 m of the limb's. The answer's commands are solved again at the limb's tolerance, which gives
@@ -64,6 +65,12 @@ struct ManeuverOptions {
 
 /// The problem with the options, or nothing.
 std::optional<std::string> validate(const ManeuverOptions& options);
+
+/// ManeuverPlanner::learn solves this many of the maneuvers it is given on its limb, spread over the list...
+constexpr int kCheckedManeuvers = 8;
+/// ...and refuses them when a tip it solves is farther than this (m) from the tip the maneuver gives (the search's
+/// tolerance moves a tip by about 1e-6 m; another limb, friction or solver by far more).
+constexpr double kExperienceTipTolerance = 1e-5;
 
 class ManeuverPlanner {
  public:
@@ -86,6 +93,16 @@ class ManeuverPlanner {
   RefineResult plan(const Eigen::Vector3d& r_d, const Eigen::Vector4d& T0, const Eigen::Vector4d& T_prev,
                     const kt_cosserat_sim::FrictionState& state = kt_cosserat_sim::FrictionState{});
 
+  /// The solved maneuvers kept as starts (at most ManeuverOptions::memory), oldest first: what learn() of a planner of
+  /// the same limb takes (maneuver_experience.hpp saves them).
+  std::vector<SolvedManeuver> experience() const;
+  /// Adds `maneuvers`, in their order, as if this planner had solved them last (beyond ManeuverOptions::memory the
+  /// oldest are dropped). They must be of this limb: within its bounds (F_i >= 0, O_i >= 0, F_i + O_i <= max_tension)
+  /// and, for kCheckedManeuvers of them spread over the list (all when fewer), the tip solved on this limb within
+  /// kExperienceTipTolerance of the maneuver's. Otherwise, and for a limb without tendon friction or with maneuvers
+  /// off, returns the problem and adds nothing. The answers do not depend on the experience's being right, only their
+  /// cost: every start is solved afresh, and an unchecked tip or a wrong Jacobian only makes a start a poorer one.
+  std::optional<std::string> learn(const std::vector<SolvedManeuver>& maneuvers);
   /// Forgets the solved maneuvers (a new limb or model; the answers do not depend on it, only their cost).
   void forget();
   /// TipRefiner::setDeadline for every forward solve of plan() (its refiners'): DeadlinePassed once it has passed.

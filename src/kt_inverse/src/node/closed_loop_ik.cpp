@@ -50,7 +50,16 @@ void ClosedLoopIk::reset() {
     adapted_ = false;
     model_ = configured_model_;
     planner_ = ManeuverPlanner(model_, solver_, refiner_options_, maneuver_options_);
+    if (!experience_.empty()) planner_.learn(experience_);  // the configured model's, accepted before
   }
+}
+
+std::optional<std::string> ClosedLoopIk::setExperience(const std::vector<SolvedManeuver>& maneuvers) {
+  ManeuverPlanner planner(model_, solver_, refiner_options_, maneuver_options_);
+  if (auto problem = planner.learn(maneuvers)) return problem;
+  planner_ = std::move(planner);
+  if (!adapted_) experience_ = maneuvers;
+  return std::nullopt;
 }
 
 void ClosedLoopIk::setRedundancy(Redundancy redundancy, double pretension) {

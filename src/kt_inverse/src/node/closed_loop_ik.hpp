@@ -95,6 +95,12 @@ class ClosedLoopIk : public TensionPredictor {
   const kt_cosserat_sim::FrictionState& frictionState() const { return friction_; }
   /// Continues from `state` (another ClosedLoopIk's, whose settings this one replaces while the limb runs).
   void setFrictionState(const kt_cosserat_sim::FrictionState& state) { friction_ = state; }
+  /// The planner starts from `maneuvers` (ManeuverPlanner::learn on the IK model: its problem is returned and nothing
+  /// changes when it refuses them), in place of what it has solved so far; they are also the start of the planner
+  /// made again for the configured IK model after a refit (reset()). A refit's planner starts without.
+  std::optional<std::string> setExperience(const std::vector<SolvedManeuver>& maneuvers);
+  /// The planner's solved maneuvers, oldest first (ManeuverPlanner::experience).
+  std::vector<SolvedManeuver> experience() const { return planner_.experience(); }
 
  private:
   // Tension step of the Jacobian's finite differences, N (tip steps of 0.05 to 0.15 mm, far above the solver's
@@ -137,7 +143,8 @@ class ClosedLoopIk : public TensionPredictor {
   kt_cosserat_sim::SolverOptions solver_;
   RefinerOptions refiner_options_;  // with the redundancy of setRedundancy
   ManeuverOptions maneuver_options_;
-  ManeuverPlanner planner_;  // TipRefiner's answers without friction
+  std::vector<SolvedManeuver> experience_;  // setExperience's, for the configured IK model's planner
+  ManeuverPlanner planner_;                 // TipRefiner's answers without friction
   ModelAdaptation adaptation_;
   ClosedLoopCorrector corrector_;
   bool friction_on_;  // the IK model has tendon friction

@@ -42,12 +42,12 @@
 #include "ik_result.hpp"
 #include "inverse_node_parameters.hpp"
 #include "inverse_node_reconfigure.hpp"
+#include "kt_cosserat_sim/tendon_joint_state.hpp"
 #include "live_inverse_model.hpp"
 #include "reach_tip_action.hpp"
 #include "reach_tip_server.hpp"
 #include "sequence_gaps.hpp"
 #include "solve_tip_adapter.hpp"
-#include "kt_cosserat_sim/tendon_joint_state.hpp"
 #include "waypoint_executor.hpp"
 
 #include <diagnostic_msgs/DiagnosticArray.h>
@@ -111,9 +111,10 @@ class InverseNode::Impl {
  public:
   Impl(ros::NodeHandle& nh, ros::NodeHandle& private_nh, const InverseNodeParameters& params)
       : params_(params),
-        executor_(makeInverseModel(params, live_, limb_check_), params.executorOptions(),
-                  [this] { return closed_loop_ ? closed_loop_->pending() : 0; },
-                  [this](const Waypoint& waypoint) { startWaypoint(waypoint); }),
+        executor_(
+            makeInverseModel(params, live_, limb_check_, experience_), params.executorOptions(),
+            [this] { return closed_loop_ ? closed_loop_->pending() : 0; },
+            [this](const Waypoint& waypoint) { startWaypoint(waypoint); }),
         tf_listener_(tf_buffer_) {
     closed_loop_ = live_->closedLoop();
     node_name_ = private_nh.getNamespace();
@@ -137,6 +138,11 @@ class InverseNode::Impl {
         nh, "kt/reach_tip", [this](const kt_msgs::ReachTipGoal& goal, std::uint64_t r) { onReachTip(goal, r); },
         [this](std::uint64_t r, const std::string& why) { preempt(r, why); });
     tip_solver_ = makeTipSolver(params_);
+    if (!experience_.maneuvers.empty()) {
+      if (auto problem = tip_solver_->setExperience(experience_.maneuvers))
+        ROS_WARN("kt_inverse_node: kt/solve_tip starts without the maneuver experience: %s", problem->c_str());
+      experience_.maneuvers = {};  // the planners hold their own
+    }
     solve_tip_srv_ = nh.advertiseService("kt/solve_tip", &Impl::onSolveTip, this);
     diagnostics_timer_ = nh.createTimer(ros::Duration(1.0), &Impl::onDiagnostics, this);
     marker_timer_ = nh.createTimer(ros::Duration(0.1), &Impl::onMarkerTimer, this);
@@ -150,6 +156,7 @@ class InverseNode::Impl {
       ROS_INFO("kt_inverse_node: %s", limb_check_.message.c_str());
     else
       ROS_WARN("kt_inverse_node: %s", limb_check_.message.c_str());
+    if (!experience_.note.empty()) ROS_INFO("kt_inverse_node: %s", experience_.note.c_str());
     model_limb_status_ = modelLimbStatus();
     reconfigure_ = std::make_unique<InverseNodeReconfigure>(
         private_nh, params_, [this](const InverseNodeParameters& next) { return acceptLiveParameters(next); });
@@ -608,6 +615,7 @@ class InverseNode::Impl {
   ClosedLoopIk* closed_loop_ = nullptr;  // live_'s when ~refine is on
   bool live_staged_ = false;             // live parameters wait for the next waypoint
   ModelLimbCheck limb_check_;            // set by executor_'s initialiser
+  ShippedExperience experience_;         // the planners' start (~maneuver_experience), set there too
   WaypointExecutor executor_;
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;

@@ -1,9 +1,10 @@
 #include "inverse_node_parameters.hpp"
 
 #include "closed_loop_ik.hpp"
-#include "kt_inverse/default_model.hpp"
-#include "kt_inverse/weights_file.hpp"
 #include "kt_cosserat_sim/limb_sim_parameters.hpp"
+#include "kt_inverse/default_model.hpp"
+#include "kt_inverse/maneuver_experience.hpp"
+#include "kt_inverse/weights_file.hpp"
 #include "live_inverse_model.hpp"
 
 #include <ros/console.h>
@@ -153,11 +154,31 @@ std::optional<std::string> adoptModelVariant(InverseNodeParameters& p) {
   return note;
 }
 
+ShippedExperience loadManeuverExperience(const InverseNodeParameters& p) {
+  const kt_cosserat_sim::LimbModel limb = p.ikModel();
+  if (!p.refine || !p.maneuvers || limb.tendon_friction == 0.0 || p.maneuver_experience == "none") return {};
+  ManeuverPlanner planner(limb, p.solver, p.refiner, p.maneuverOptions());  // checks the maneuvers on the IK model
+  if (p.maneuver_experience.empty()) return learnShippedExperience(planner, limb);
+  ShippedExperience given;
+  try {
+    given.maneuvers = readExperienceFile(p.maneuver_experience);
+  } catch (const ExperienceError& e) {
+    throw std::runtime_error(std::string("~maneuver_experience ") + e.what());
+  }
+  if (auto problem = planner.learn(given.maneuvers))
+    throw std::runtime_error("~maneuver_experience " + p.maneuver_experience + ": " + *problem);
+  given.note = "maneuver experience " + p.maneuver_experience + ": " + std::to_string(given.maneuvers.size()) +
+               " solved maneuvers of the IK model's limb";
+  return given;
+}
+
 std::unique_ptr<TensionPredictor> makeInverseModel(const InverseNodeParameters& p, LiveInverseModel*& live,
-                                                   ModelLimbCheck& limb_check) {
+                                                   ModelLimbCheck& limb_check, ShippedExperience& experience) {
   const WeightsFile weights = readWeights(p.modelPath());
   limb_check = checkModelLimb(weights.metadata, p.model, p.modelPath());
-  auto model = std::make_unique<LiveInverseModel>(makePredictor(weights, p.modelPath(), p.variant), p);
+  experience = loadManeuverExperience(p);
+  auto model =
+      std::make_unique<LiveInverseModel>(makePredictor(weights, p.modelPath(), p.variant), p, experience.maneuvers);
   live = model.get();
   return model;
 }
@@ -208,6 +229,7 @@ InverseNodeParameters loadFromROS(const ros::NodeHandle& private_nh) {
   r.get("feedback/adapt", p.adaptation.enabled);
   r.get("feedback/adapt_samples", p.adaptation.max_samples);
   r.get("maneuvers", p.maneuvers);
+  r.get("maneuver_experience", p.maneuver_experience);
   kt_cosserat_sim::SolverKind solver_kind = kt_cosserat_sim::SolverKind::kTwoStage;
   kt_cosserat_sim::limb_sim::readLimbModel(r, private_nh, "model/", p.model, p.solver, solver_kind);
   if (solver_kind != kt_cosserat_sim::SolverKind::kTwoStage) {

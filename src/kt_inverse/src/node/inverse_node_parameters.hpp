@@ -7,6 +7,7 @@
 #include "model_limb_check.hpp"
 #include "waypoint_executor.hpp"
 
+#include "kt_inverse/default_model.hpp"
 #include "kt_inverse/maneuver_planner.hpp"
 #include "kt_inverse/model_config.hpp"
 #include "kt_inverse/tip_refiner.hpp"
@@ -54,6 +55,9 @@ struct InverseNodeParameters {
   // With tendon friction: approach maneuvers (several commands per goal, ManeuverPlanner); off where intermediate
   // motion is not allowed (every goal then gets single commands).
   bool maneuvers = true;
+  // With maneuvers: the solved maneuvers the planners start from (kt_ik --save-experience's file, which must be of
+  // the IK model's limb); empty: the shipped experience of the IK model's limb, if there is one; "none": without.
+  std::string maneuver_experience;
   // The IK model: the limb as kt_inverse_node believes it is, read from ~model/ with limb.yaml's keys (absent ones:
   // the library's defaults, which are limb.yaml's); apart from limb_sim_node's, so that a mismatch can be set up.
   // Its max_tension is the node's max_tension (the box of the refinement).
@@ -83,12 +87,20 @@ std::optional<std::string> chooseDefaultModel(InverseNodeParameters& parameters)
 /// note for the log when that changed it; nothing without model_file. loadFromROS calls it after validate().
 std::optional<std::string> adoptModelVariant(InverseNodeParameters& parameters);
 
+/// The solved maneuvers the planners start from (maneuver_experience): for a planner that makes maneuvers (refine,
+/// maneuvers, an IK model with tendon friction) the file's, or with maneuver_experience empty the shipped one of the
+/// IK model's limb (learnShippedExperience: none when none is of it); none otherwise or for "none". The note is for
+/// the log (empty when nothing was looked for). Throws std::runtime_error naming the file when it cannot be read or
+/// is not of the IK model's limb (ManeuverPlanner::learn).
+ShippedExperience loadManeuverExperience(const InverseNodeParameters& parameters);
+
 /// The inverse model the parameters describe, a LiveInverseModel (live_inverse_model.hpp: ClosedLoopIk over the
 /// learned model when `refine`, else the learned model alone; its settings change while the node runs). `live` is set
 /// to it (owned by the result); `limb_check` to the comparison of the limb the model file records with the IK model
-/// (`model`). Throws what the loaders and constructors throw.
+/// (`model`); `experience` to loadManeuverExperience's, which the planner starts from. Throws what the loaders and
+/// constructors throw.
 std::unique_ptr<TensionPredictor> makeInverseModel(const InverseNodeParameters& parameters, LiveInverseModel*& live,
-                                                   ModelLimbCheck& limb_check);
+                                                   ModelLimbCheck& limb_check, ShippedExperience& experience);
 
 // The shared exception of the nodes' parameter reading (wrong type, unknown variant, failed validation).
 using ParameterError = kt_cosserat_sim::ros_params::ParameterError;

@@ -24,8 +24,9 @@ class BorrowedPredictor : public TensionPredictor {
 
 }  // namespace
 
-LiveInverseModel::LiveInverseModel(std::unique_ptr<TensionPredictor> learned, const InverseNodeParameters& p)
-    : learned_(std::move(learned)) {
+LiveInverseModel::LiveInverseModel(std::unique_ptr<TensionPredictor> learned, const InverseNodeParameters& p,
+                                   std::vector<SolvedManeuver> experience)
+    : learned_(std::move(learned)), experience_(std::move(experience)) {
   if (!learned_) throw std::invalid_argument("LiveInverseModel needs a learned model");
   closed_loop_ = makeClosedLoop(p);
 }
@@ -34,8 +35,13 @@ LiveInverseModel::~LiveInverseModel() = default;
 
 std::unique_ptr<ClosedLoopIk> LiveInverseModel::makeClosedLoop(const InverseNodeParameters& p) {
   if (!p.refine) return nullptr;
-  return std::make_unique<ClosedLoopIk>(std::make_unique<BorrowedPredictor>(*learned_), p.ikModel(), p.solver,
-                                        p.refiner, p.feedback, p.maneuverOptions(), p.steps_per_waypoint, p.adaptation);
+  auto closed_loop =
+      std::make_unique<ClosedLoopIk>(std::make_unique<BorrowedPredictor>(*learned_), p.ikModel(), p.solver, p.refiner,
+                                     p.feedback, p.maneuverOptions(), p.steps_per_waypoint, p.adaptation);
+  if (!experience_.empty() && p.maneuvers && p.model.tendon_friction > 0.0)
+    if (auto problem = closed_loop->setExperience(experience_))
+      throw std::invalid_argument("the maneuver experience: " + *problem);
+  return closed_loop;
 }
 
 void LiveInverseModel::reset() {
@@ -59,7 +65,11 @@ bool LiveInverseModel::apply() {
   staged_.reset();
   // The IK model's friction state is the limb's history of commands: a new set keeps it. (Switching refinement on or
   // off with friction is refused before it gets here: the raw commands would not be in it.)
-  if (next && closed_loop_) next->setFrictionState(closed_loop_->frictionState());
+  if (next && closed_loop_) {
+    next->setFrictionState(closed_loop_->frictionState());
+    // What the set in use has solved, unless it is a refit's (the new set plans on the configured model).
+    next->setExperience(closed_loop_->experience());
+  }
   closed_loop_ = std::move(next);
   return true;
 }

@@ -61,6 +61,7 @@ ManeuverPlanner& TipSolver::planner(const RefinerOptions& options) {
   if (!other_planner_ || other_redundancy_ != name) {
     other_planner_.reset();
     other_planner_.emplace(model_, solver_, options, maneuvers_);
+    learnExperience(*other_planner_);
     other_redundancy_ = name;
   }
   return *other_planner_;
@@ -71,6 +72,23 @@ void TipSolver::useModel(const kt_cosserat_sim::LimbModel& model) {
   default_planner_ = ManeuverPlanner(model, solver_, refiner_, maneuvers_);
   other_planner_.reset();
   model_ = model;
+  learnExperience(default_planner_);
+}
+
+void TipSolver::learnExperience(ManeuverPlanner& planner) const {
+  // Only the IK model's that setExperience checked: another model's planner starts without.
+  if (!experience_.empty() && kt_cosserat_sim::compareLimbModels(model_, experience_model_).empty())
+    planner.learn(experience_);
+}
+
+std::optional<std::string> TipSolver::setExperience(const std::vector<SolvedManeuver>& maneuvers) {
+  ManeuverPlanner planner(model_, solver_, refiner_, maneuvers_);
+  if (auto problem = planner.learn(maneuvers)) return problem;
+  default_planner_ = std::move(planner);
+  other_planner_.reset();
+  experience_ = maneuvers;
+  experience_model_ = model_;
+  return std::nullopt;
 }
 
 TipAnswer TipSolver::solve(const TipQuery& query, const LimbSnapshot& limb) {

@@ -78,12 +78,17 @@ class TipSolver {
   TipAnswer solve(const TipQuery& query, const LimbSnapshot& limb);
 
   double maxTension() const { return model_.max_tension; }
+  /// Its planners start from `maneuvers` (ManeuverPlanner::learn on the IK model: its problem is returned and nothing
+  /// changes when it refuses them), also the ones it makes later for another redundancy or the same IK model.
+  std::optional<std::string> setExperience(const std::vector<SolvedManeuver>& maneuvers);
 
  private:
   // The planner of `options`: the default one, or one made for another redundancy (kept until another is asked).
   ManeuverPlanner& planner(const RefinerOptions& options);
   // The planners made again for `model` when it is another than model_.
   void useModel(const kt_cosserat_sim::LimbModel& model);
+  // setExperience's maneuvers into a planner of model_ made afresh.
+  void learnExperience(ManeuverPlanner& planner) const;
   TipAnswer plan(ManeuverPlanner& planner, const TipQuery& query, const LimbSnapshot& limb);
 
   std::unique_ptr<TensionPredictor> guess_;
@@ -91,6 +96,8 @@ class TipSolver {
   kt_cosserat_sim::SolverOptions solver_;
   RefinerOptions refiner_;
   ManeuverOptions maneuvers_;
+  std::vector<SolvedManeuver> experience_;  // setExperience's, of the IK model model_ started as
+  kt_cosserat_sim::LimbModel experience_model_;
   ManeuverPlanner default_planner_;
   std::optional<ManeuverPlanner> other_planner_;
   std::string other_redundancy_;  // redundancyName of other_planner_'s options
