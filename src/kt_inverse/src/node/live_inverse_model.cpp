@@ -67,8 +67,10 @@ bool LiveInverseModel::apply() {
   // off with friction is refused before it gets here: the raw commands would not be in it.)
   if (next && closed_loop_) {
     next->setFrictionState(closed_loop_->frictionState());
-    // What the set in use has solved, unless it is a refit's (the new set plans on the configured model).
-    next->setExperience(closed_loop_->experience());
+    // What the set in use has solved, unless it is a refit's (the new set plans on the configured model: refused, or
+    // nothing solved yet, and the new set keeps the configured experience).
+    const std::vector<SolvedManeuver> solved = closed_loop_->experience();
+    if (!solved.empty()) next->setExperience(solved);
   }
   closed_loop_ = std::move(next);
   return true;
