@@ -157,9 +157,9 @@ void BM_ManeuverGoal(benchmark::State& state) {
   if (state.range(2) == 0) order.search_tolerance = 0.0;  // third argument 0: every solve at the limb's tolerance
   ManeuverPlanner planner(model, options, RefinerOptions{}, order);
   if (state.range(3) != 0) {
-    const std::string note = learnShippedExperience(planner, model).note;
-    if (planner.experience().empty()) {
-      state.SkipWithError(note.c_str());
+    const LearnedExperience shipped = learnShippedExperience(planner, model);
+    if (shipped.maneuvers.empty()) {
+      state.SkipWithError(shipped.note.c_str());
       return;
     }
   }

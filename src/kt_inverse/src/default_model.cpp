@@ -77,23 +77,23 @@ std::vector<std::string> shippedExperiencePaths() {
   return paths;
 }
 
-ShippedExperience learnShippedExperience(ManeuverPlanner& planner, const kt_cosserat_sim::LimbModel& limb) {
+LearnedExperience learnExperienceFile(ManeuverPlanner& planner, const std::string& path) {
+  std::vector<SolvedManeuver> maneuvers = readExperienceFile(path);
+  if (auto problem = planner.learn(maneuvers)) throw ExperienceError(path + ": " + *problem);
+  std::string note =
+      "maneuver experience " + path + ": " + std::to_string(maneuvers.size()) + " solved maneuvers of this limb";
+  return {std::move(maneuvers), std::move(note)};
+}
+
+LearnedExperience learnShippedExperience(ManeuverPlanner& planner, const kt_cosserat_sim::LimbModel& limb) {
   if (limb.tendon_friction == 0.0 || !planner.options().enabled) return {};
   std::string problems;
   for (const std::string& path : shippedExperiencePaths()) {
-    std::optional<std::string> problem;
     try {
-      std::vector<SolvedManeuver> maneuvers = readExperienceFile(path);
-      problem = planner.learn(maneuvers);
-      if (!problem) {
-        std::string note =
-            "maneuver experience " + path + ": " + std::to_string(maneuvers.size()) + " solved maneuvers of this limb";
-        return {std::move(maneuvers), std::move(note)};
-      }
+      return learnExperienceFile(planner, path);
     } catch (const ExperienceError& e) {
-      problem = e.what();
+      problems += (problems.empty() ? "" : "; ") + std::string(e.what());
     }
-    problems += (problems.empty() ? "" : "; ") + path + ": " + *problem;
   }
   return {{},
           "no shipped maneuver experience is of this limb (" +

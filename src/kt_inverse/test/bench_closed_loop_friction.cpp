@@ -66,7 +66,7 @@ int main(int argc, char** argv) {
                   RefinerOptions{}, FeedbackOptions{}, maneuver_options, commands);
   if (experience) {
     ManeuverPlanner checker(model, kt_cosserat_sim::SolverOptions{}, RefinerOptions{}, maneuver_options);
-    const ShippedExperience shipped = learnShippedExperience(checker, model);
+    const LearnedExperience shipped = learnShippedExperience(checker, model);
     std::printf("%s\n", shipped.note.c_str());
     if (shipped.maneuvers.empty() || ik.setExperience(shipped.maneuvers)) return 1;
   }

@@ -184,7 +184,7 @@ TEST(LiveInverseModel, TheIkModelsFrictionStateCarriesOverToANewSet) {
 TEST(LiveInverseModel, ThePlannerStartsFromTheManeuverExperienceAndANewSetCarriesIt) {
   InverseNodeParameters p;
   p.model.tendon_friction = 0.2;
-  const ShippedExperience shipped = loadManeuverExperience(p);
+  const LearnedExperience shipped = loadManeuverExperience(p);
   ASSERT_FALSE(shipped.maneuvers.empty()) << shipped.note;
   EXPECT_EQ(0u, shipped.note.find("maneuver experience " + shippedExperiencePaths().front() + ": ")) << shipped.note;
   InverseNodeParameters q = p;
@@ -196,7 +196,7 @@ TEST(LiveInverseModel, ThePlannerStartsFromTheManeuverExperienceAndANewSetCarrie
   EXPECT_TRUE(loadManeuverExperience(q).maneuvers.empty());
   q = p;
   q.model.tendon_friction = 0.3;
-  const ShippedExperience none = loadManeuverExperience(q);
+  const LearnedExperience none = loadManeuverExperience(q);
   EXPECT_TRUE(none.maneuvers.empty());
   EXPECT_EQ(0u, none.note.find("no shipped maneuver experience is of this limb (")) << none.note;
   q.maneuver_experience = shippedExperiencePaths().front();

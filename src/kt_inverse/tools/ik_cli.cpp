@@ -149,17 +149,14 @@ std::optional<std::string> saveExperienceProblem(const IkOptions& options) {
 std::optional<std::string> learnExperience(IkRollout& rollout, const IkOptions& options, std::string& note) {
   note.clear();
   ManeuverPlanner* planner = rollout.planner();
-  const kt_cosserat_sim::LimbModel limb = options.model.model();
-  if (!planner || limb.tendon_friction == 0.0 || !planner->options().enabled) return std::nullopt;
+  if (!planner) return std::nullopt;
+  // Without friction or maneuvers the shipped experience is not read, and parseIkArgs refused --experience.
   if (options.experience.empty()) {
-    if (!options.no_experience) note = learnShippedExperience(*planner, limb).note;
+    if (!options.no_experience) note = learnShippedExperience(*planner, options.model.model()).note;
     return std::nullopt;
   }
   try {
-    const std::vector<SolvedManeuver> maneuvers = readExperienceFile(options.experience);
-    if (auto problem = planner->learn(maneuvers)) return "--experience " + options.experience + ": " + *problem;
-    note = "maneuver experience " + options.experience + ": " + std::to_string(maneuvers.size()) +
-           " solved maneuvers of this limb";
+    note = learnExperienceFile(*planner, options.experience).note;
   } catch (const ExperienceError& e) {
     return std::string("--experience ") + e.what();
   }

@@ -31,14 +31,19 @@ DefaultModel defaultModelFor(const kt_cosserat_sim::LimbModel& limb, ModelKind v
 /// sorted; empty when the folder cannot be read (models/README.md lists them and how they were made).
 std::vector<std::string> shippedExperiencePaths();
 
-struct ShippedExperience {
+struct LearnedExperience {
   std::vector<SolvedManeuver> maneuvers;  ///< what the planner learned; empty when no file is of its limb
   std::string note;                       ///< for the log: the file and the number of maneuvers, or why none
 };
 
+/// Reads the experience file `path` (readExperienceFile) and gives its maneuvers to `planner` (ManeuverPlanner::
+/// learn); the note names the file and the number of maneuvers. Throws ExperienceError for a file that cannot be read
+/// or whose maneuvers the planner refuses ("<path>: <problem>"; nothing learned then).
+LearnedExperience learnExperienceFile(ManeuverPlanner& planner, const std::string& path);
+
 /// Gives `planner` the first shipped experience that it learns (ManeuverPlanner::learn takes only one of its limb);
 /// the note names it, or says why none was taken (each file's problem). Reads nothing for a limb without tendon
 /// friction or with maneuvers off (an empty note).
-ShippedExperience learnShippedExperience(ManeuverPlanner& planner, const kt_cosserat_sim::LimbModel& limb);
+LearnedExperience learnShippedExperience(ManeuverPlanner& planner, const kt_cosserat_sim::LimbModel& limb);
 
 }  // namespace kt_inverse

@@ -615,7 +615,7 @@ class InverseNode::Impl {
   ClosedLoopIk* closed_loop_ = nullptr;  // live_'s when ~refine is on
   bool live_staged_ = false;             // live parameters wait for the next waypoint
   ModelLimbCheck limb_check_;            // set by executor_'s initialiser
-  ShippedExperience experience_;         // the planners' start (~maneuver_experience), set there too
+  LearnedExperience experience_;         // the planners' start (~maneuver_experience), set there too
   WaypointExecutor executor_;
   tf2_ros::Buffer tf_buffer_;
   tf2_ros::TransformListener tf_listener_;

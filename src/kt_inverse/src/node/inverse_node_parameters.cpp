@@ -154,26 +154,20 @@ std::optional<std::string> adoptModelVariant(InverseNodeParameters& p) {
   return note;
 }
 
-ShippedExperience loadManeuverExperience(const InverseNodeParameters& p) {
+LearnedExperience loadManeuverExperience(const InverseNodeParameters& p) {
   const kt_cosserat_sim::LimbModel limb = p.ikModel();
   if (!p.refine || !p.maneuvers || limb.tendon_friction == 0.0 || p.maneuver_experience == "none") return {};
   ManeuverPlanner planner(limb, p.solver, p.refiner, p.maneuverOptions());  // checks the maneuvers on the IK model
   if (p.maneuver_experience.empty()) return learnShippedExperience(planner, limb);
-  ShippedExperience given;
   try {
-    given.maneuvers = readExperienceFile(p.maneuver_experience);
+    return learnExperienceFile(planner, p.maneuver_experience);
   } catch (const ExperienceError& e) {
     throw std::runtime_error(std::string("~maneuver_experience ") + e.what());
   }
-  if (auto problem = planner.learn(given.maneuvers))
-    throw std::runtime_error("~maneuver_experience " + p.maneuver_experience + ": " + *problem);
-  given.note = "maneuver experience " + p.maneuver_experience + ": " + std::to_string(given.maneuvers.size()) +
-               " solved maneuvers of the IK model's limb";
-  return given;
 }
 
 std::unique_ptr<TensionPredictor> makeInverseModel(const InverseNodeParameters& p, LiveInverseModel*& live,
-                                                   ModelLimbCheck& limb_check, ShippedExperience& experience) {
+                                                   ModelLimbCheck& limb_check, LearnedExperience& experience) {
   const WeightsFile weights = readWeights(p.modelPath());
   limb_check = checkModelLimb(weights.metadata, p.model, p.modelPath());
   experience = loadManeuverExperience(p);

@@ -92,7 +92,7 @@ std::optional<std::string> adoptModelVariant(InverseNodeParameters& parameters);
 /// IK model's limb (learnShippedExperience: none when none is of it); none otherwise or for "none". The note is for
 /// the log (empty when nothing was looked for). Throws std::runtime_error naming the file when it cannot be read or
 /// is not of the IK model's limb (ManeuverPlanner::learn).
-ShippedExperience loadManeuverExperience(const InverseNodeParameters& parameters);
+LearnedExperience loadManeuverExperience(const InverseNodeParameters& parameters);
 
 /// The inverse model the parameters describe, a LiveInverseModel (live_inverse_model.hpp: ClosedLoopIk over the
 /// learned model when `refine`, else the learned model alone; its settings change while the node runs). `live` is set
@@ -100,7 +100,7 @@ ShippedExperience loadManeuverExperience(const InverseNodeParameters& parameters
 /// (`model`); `experience` to loadManeuverExperience's, which the planner starts from. Throws what the loaders and
 /// constructors throw.
 std::unique_ptr<TensionPredictor> makeInverseModel(const InverseNodeParameters& parameters, LiveInverseModel*& live,
-                                                   ModelLimbCheck& limb_check, ShippedExperience& experience);
+                                                   ModelLimbCheck& limb_check, LearnedExperience& experience);
 
 // The shared exception of the nodes' parameter reading (wrong type, unknown variant, failed validation).
 using ParameterError = kt_cosserat_sim::ros_params::ParameterError;
