@@ -13,18 +13,22 @@
 // single_pieces, no restarts). Reached within tip_tolerance: that is the answer (one command). It is tried first with
 // single_first or an empty memory, else after the memory's starts (on a walk the previous maneuver, Broyden-updated,
 // reaches the next goal in about 15 solves, the single command's search costs 40-90 and mostly fails). (2) The
-// maneuver: solve g(F + O, F) = r_d for x = (F, O) in R^8 (O = P - F >= 0 the overshoot), bounds F_i in [0, T_max],
-// O_i in [0, T_max - F_i]. O_i is not bounded further: beyond the overshoot at which tendon i's own release slides it
+// maneuver: solve g(F + O, F) = r_d for x = (F, O) in R^8 (O = P - F >= 0 the overshoot), bounds F_i in [0, T_max], O_i
+// in [0, T_max - F_i]. O_i is not bounded further: beyond the overshoot at which tendon i's own release slides it
 // fully, its pull still moves the tip through the pulled shape that the other tendons' stuck profiles keep (a bound
 // there cut off most of the jumps' goals, 70-87 mm away). Starts, cheapest first, at most `starts`: the solved
-// maneuvers whose tips lie nearest the goal (memory_starts, each with the Jacobian it ended with); the single command's
-// answer T released onto from a pull past T and the state's stuck profiles (P = max(T, the profiles' largest
-// tensions)); then, while the goal's solves stay below max_solves, pulls and releases spread over the box as a jump
-// leaves them (P = max(a, b), F = b for uniform a, b, from a generator seeded afresh for every goal). (3) When no start
-// reaches the goal and the best maneuver is more than kFarFromGoal away, a bounded TipRefiner search (kNearestPieces
-// pieces, kNearestRestarts restarts) gives the nearest single command, and the nearer of it and the best maneuver is
-// the answer (kNearest beyond reach_tolerance). The cost of a goal is so bounded: about max_solves plus one start (at
-// most max_iterations fresh Jacobians) plus the bounded search.
+// maneuvers whose tips lie nearest the goal (memory_starts, each with the Jacobian it ended with; one whose tip starts
+// within kNearStart of the goal is cut after kNearStartIterations, and goes on at once when it ended within
+// kContinueNear); the pull from rest [0, T] (P = F = T, T by TipRefiner from the rest state: every pulled tendon
+// slides, so the tip is the plain capstan law's, smooth in T, and one sliding piece reaches any goal that some pull
+// from rest reaches); the cut start that is still the best maneuver, continued; the single command (when not tried
+// yet); the single command's answer T released onto from a pull past T and the state's stuck profiles (P = max(T, the
+// profiles' largest tensions)); then, while the goal's solves stay below max_solves, pulls and releases spread over the
+// box as a jump leaves them (P = max(a, b), F = b for uniform a, b, from a generator seeded afresh for every goal). (3)
+// When no start reaches the goal and the best maneuver is more than kFarFromGoal away, a bounded TipRefiner search
+// (kNearestPieces pieces, kNearestRestarts restarts) gives the nearest single command, and the nearer of it and the
+// best maneuver is the answer (kNearest beyond reach_tolerance). The cost of a goal is so bounded: about max_solves
+// plus one start (at most max_iterations fresh Jacobians) plus the bounded search.
 //
 // One start. Damped Gauss-Newton (Levenberg-Marquardt) with the minimum-norm step
 //   Delta = J_f^T (J_f J_f^T + lambda I)^{-1} e,   e = r_d - g(x),
@@ -93,6 +97,15 @@ constexpr int kActiveSetPasses = 8;
 constexpr int kNearestPieces = 2;
 constexpr int kNearestRestarts = 2;
 constexpr unsigned kSeed = 20261223;  // the spread starts' generator
+// m and iterations: a solved maneuver whose tip starts within kNearStart of the goal converges within a few
+// iterations when it converges at all, while one that stalls against a bound ends only once its radius has been
+// quartered below kMinRadius, each time on a fresh Jacobian (12 solves): so a near start is cut after
+// kNearStartIterations, and the next start is tried. A far one, which converges from hundreds of millimetres while the
+// memory is young, is not cut.
+constexpr double kNearStart = 0.03;
+constexpr int kNearStartIterations = 8;
+// m: a cut start that ended this near the goal was converging: it goes on at once (max_iterations, its Jacobian).
+constexpr double kContinueNear = 1e-4;
 
 // The limb at rest: every base tension 0 and no tension in any profile (tendon_friction.hpp).
 bool atRest(const FrictionState& state) {
@@ -143,7 +156,8 @@ struct ManeuverPlanner::Impl {
         search_tolerance(std::max(solver.tolerance, maneuver_options.search_tolerance)),
         full(model, solver, refiner_options),
         single(model, atTolerance(solver, search_tolerance), singleOptions(refiner_options, maneuver_options)),
-        bounded(model, atTolerance(solver, search_tolerance), nearestOptions(refiner_options)) {}
+        bounded(model, atTolerance(solver, search_tolerance), nearestOptions(refiner_options)),
+        rest_pull(model, atTolerance(solver, search_tolerance), pullOptions(refiner_options)) {}
 
   static kt_cosserat_sim::SolverOptions atTolerance(kt_cosserat_sim::SolverOptions s, double tolerance) {
     s.tolerance = tolerance;
@@ -154,6 +168,15 @@ struct ManeuverPlanner::Impl {
     o.max_pieces = m.single_pieces;
     o.restarts = 0;
     o.max_iterations = std::min(o.max_iterations, m.single_iterations);
+    return o;
+  }
+
+  // The single command from rest: one sliding-direction piece is all there is (every pulled tendon slides), the
+  // refiner's iterations (the single attempt's few end most such goals 1 to 30 um short, and the maneuver's
+  // Gauss-Newton from there raises an overshoot: three commands for a goal that two reach).
+  static RefinerOptions pullOptions(RefinerOptions o) {
+    o.max_pieces = 1;
+    o.restarts = 0;
     return o;
   }
 
@@ -296,7 +319,8 @@ struct ManeuverPlanner::Impl {
 
   // One start (file comment). `J` is the start's Jacobian, measured here when none is given. Returns the end point
   // and its Jacobian (Broyden-updated).
-  std::pair<Point, Jacobian> run(Goal& goal, Point p, Jacobian J, bool have_jacobian, int& iterations) {
+  std::pair<Point, Jacobian> run(Goal& goal, Point p, Jacobian J, bool have_jacobian, int& iterations,
+                                 int max_iterations) {
     bool fresh = false;
     if (!have_jacobian) {
       if (!freshJacobian(goal, p, J)) return {p, J};
@@ -304,7 +328,7 @@ struct ManeuverPlanner::Impl {
     }
     const double lambda = kInitialDamping * (J * J.transpose()).trace() / 3.0;
     double radius = kInitialRadius;
-    for (int k = 0; k < m.max_iterations; ++k, ++iterations) {
+    for (int k = 0; k < max_iterations; ++k, ++iterations) {
       const Vector3d e = goal.r_d - p.tip;
       const double distance = e.norm();
       if (distance <= o.tip_tolerance) break;
@@ -351,7 +375,7 @@ struct ManeuverPlanner::Impl {
     Vector8d x;
     x << F, P - F;
     const std::optional<Point> p = evaluate(goal, clamp(x));
-    return p && keep(run(goal, *p, Jacobian::Zero(), false, iterations));
+    return p && keep(run(goal, *p, Jacobian::Zero(), false, iterations, m.max_iterations));
   }
 
   void remember(const Memory& entry) {
@@ -482,12 +506,35 @@ struct ManeuverPlanner::Impl {
     };
     bool reached = false;
     int used = 0;
+    // The maneuver where a near start was cut goes on once, while it is the best one (file comment).
+    std::optional<Vector8d> cut;
+    const auto continueCut = [&] {
+      if (reached || !cut || best->x != *cut) return;
+      cut.reset();
+      reached = keep(run(goal, *best, best_J, true, iterations, m.max_iterations));
+    };
     for (std::size_t k = 0; k < nearest && !reached && used < m.starts; ++k, ++used) {
       const Memory& start = memory[order[k]];
       const std::optional<Point> p = evaluate(goal, start.x);
       if (!p) continue;
-      reached = keep(run(goal, *p, start.J, true, iterations));
+      const bool near = (r_d - p->tip).norm() <= kNearStart;
+      const std::pair<Point, Jacobian> end =
+          run(goal, *p, start.J, true, iterations, near ? kNearStartIterations : m.max_iterations);
+      reached = keep(end);
+      if (near && best->x == end.first.x) cut = end.first.x;
+      if ((r_d - best->tip).norm() <= kContinueNear) continueCut();
     }
+    if (!reached && used < m.starts) {
+      ++used;
+      // The single command from rest (P = F, nothing released): every tendon slides, the tip is the plain capstan
+      // law's, smooth in F, so TipRefiner's single piece reaches any goal that a pull from rest reaches.
+      const RefineResult pulled = rest_pull.refine(r_d, T0, T_prev, FrictionState{});
+      solves += pulled.solves;
+      iterations += pulled.iterations;
+      if (pulled.status != RefineStatus::kSolverFailed)
+        reached = startFrom(goal, pulled.tensions, pulled.tensions, iterations, keep);
+    }
+    continueCut();
     if (!reached && !single_tried && trySingle()) return singleAnswer();
     if (!reached && used < m.starts) {
       ++used;
@@ -518,7 +565,7 @@ struct ManeuverPlanner::Impl {
       if (std::optional<Point> p = evaluate(goal, best->x)) {
         best = std::move(p);
         if (searched_onto_goal && (r_d - best->tip).norm() > o.tip_tolerance) {
-          const std::pair<Point, Jacobian> end = run(goal, *best, best_J, true, iterations);
+          const std::pair<Point, Jacobian> end = run(goal, *best, best_J, true, iterations, m.max_iterations);
           if ((r_d - end.first.tip).norm() < (r_d - best->tip).norm()) std::tie(best, best_J) = end;
         }
       } else {
@@ -561,9 +608,9 @@ struct ManeuverPlanner::Impl {
   bool friction;
   // N m: the limb's tolerance and the search's (ManeuverOptions::search_tolerance, never tighter).
   double limb_tolerance, search_tolerance;
-  // The refiner at the limb's tolerance (no maneuvers), and the single command's and the nearest command's of the
-  // search (the single command's also solves the answers again at the limb's tolerance).
-  TipRefiner full, single, bounded;
+  // The refiner at the limb's tolerance (no maneuvers), and the single command's, the nearest command's and the pull
+  // from rest's of the search (the single command's also solves the answers again at the limb's tolerance).
+  TipRefiner full, single, bounded, rest_pull;
   std::vector<Memory> memory;
   std::size_t next_slot = 0;
 };
@@ -646,6 +693,7 @@ void ManeuverPlanner::setRedundancy(Redundancy redundancy, double pretension) {
   impl_->full.setRedundancy(redundancy, pretension);  // validates first: a refused set changes nothing
   impl_->single.setRedundancy(redundancy, pretension);
   impl_->bounded.setRedundancy(redundancy, pretension);
+  impl_->rest_pull.setRedundancy(redundancy, pretension);
   impl_->o.redundancy = redundancy;
   impl_->o.pretension = pretension;
 }
@@ -654,6 +702,7 @@ void ManeuverPlanner::setDeadline(const Deadline& deadline) {
   impl_->full.setDeadline(deadline);
   impl_->single.setDeadline(deadline);
   impl_->bounded.setDeadline(deadline);
+  impl_->rest_pull.setDeadline(deadline);
 }
 
 void ManeuverPlanner::forget() {

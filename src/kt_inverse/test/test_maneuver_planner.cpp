@@ -1,8 +1,8 @@
 // ManeuverPlanner (maneuver_planner.hpp): the law it relies on (the zero command puts the limb at rest whatever its
-// history), goals made by other histories reached by approach maneuvers, every answer replayed command by command on
-// an independent solver carrying the friction state, maneuvers off and mu = 0 giving TipRefiner's answers, the nearest
-// tip of an unreachable goal, a loose search whose answers are still the limb's, bad options. The default limb in
-// water, tendon friction 0.2.
+// history), goals made by other histories reached by approach maneuvers, every answer replayed command by command on an
+// independent solver carrying the friction state, goals of a pull from rest answered by two commands, maneuvers off and
+// mu = 0 giving TipRefiner's answers, the nearest tip of an unreachable goal, a loose search whose answers are still
+// the limb's, bad options. The default limb in water, tendon friction 0.2.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -154,6 +154,36 @@ TEST(ManeuverPlanner, TheTipOfAManeuverIsReachedFromAnotherState) {
   EXPECT_LE((limb.apply(r) - goal).norm(), o.reach_tolerance + 1e-8);
 }
 
+// Goals that a pull from rest reaches (each tendon pulled from 0 N: the plain capstan law, nothing released), from a
+// state whose stuck profiles keep every single command 3.5-43 mm off them, with no memory of solved maneuvers: each
+// is reached by the release to rest and one pull, two commands.
+TEST(ManeuverPlanner, AGoalOfAPullFromRestIsReachedByTheReleaseAndOnePull) {
+  const kt_cosserat_sim::LimbModel model = withFriction(0.2);
+  const RefinerOptions o;
+  RefinerOptions every_piece = o;
+  every_piece.restarts = 0;
+  TipRefiner single(model, kSolver, every_piece);
+  // The pull from rest, and the history of the limb that is to reach its tip.
+  const std::vector<std::pair<Vector4d, std::vector<Vector4d>>> cases{
+      {Vector4d(0.5, 7, 2, 0), {Vector4d(0, 6, 9, 1), Vector4d(4, 0.5, 1, 0)}},
+      {Vector4d(3, 3, 6, 6), {Vector4d(9, 9, 9, 9), Vector4d(2, 2, 2, 2)}},
+      {Vector4d(8, 2, 0, 0), {Vector4d(0, 6, 9, 1), Vector4d(4, 0.5, 1, 0)}}};
+  for (const auto& [P, history] : cases) {
+    Limb other(model);
+    const Vector3d goal = other.apply(P);
+    Limb limb(model);
+    for (const Vector4d& T : history) limb.apply(T);
+    const FrictionState state = limb.state();
+    EXPECT_GT(single.refine(goal, state.base_tensions, state.base_tensions, state).distance, 1e-3) << P.transpose();
+    ManeuverPlanner planner(model, kSolver, o, ManeuverOptions{});
+    const RefineResult r = planner.plan(goal, state.base_tensions, state.base_tensions, state);
+    EXPECT_EQ(r.status, RefineStatus::kReached) << P.transpose() << ": " << r.distance;
+    ASSERT_EQ(r.commands(), 2) << P.transpose();
+    EXPECT_TRUE(r.approach[0].isZero(0.0)) << r.approach[0].transpose();
+    EXPECT_LE((limb.apply(r) - goal).norm(), o.tip_tolerance + 1e-8);
+  }
+}
+
 // Goals of co-contracted jumps, [0, max(A, B), B] in effect, whose overshoot exceeds the one at which a tendon's own
 // release slides it fully (tendon 2 pulled to 4.3 N and released to 0.1 N, tendon 4 from 9.6 N to 0.6 N): the pull
 // still moves the tip through the other tendons' stuck profiles, so such a goal is reached, from rest and from another
@@ -239,7 +269,7 @@ TEST(ManeuverPlanner, AnUnreachableGoalGetsItsNearestTip) {
   EXPECT_GT(r.distance, 0.1);
   EXPECT_NEAR((limb.apply(r) - goal).norm(), r.distance, 1e-8);
   // The search is bounded: max_solves, the start under way and the bounded search for the nearest single command
-  // (measured: 2750 solves).
+  // (measured: 2560 solves).
   EXPECT_LE(r.solves, 3 * ManeuverOptions{}.max_solves) << r.solves;
 }
 

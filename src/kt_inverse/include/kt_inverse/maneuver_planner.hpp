@@ -8,12 +8,13 @@
 // is a function of the 8 tensions (P, F) alone, history-free and smooth on 0 <= F <= P <= T_max: the overshoot P - F
 // is the third coordinate that a single command, whose reach is fixed by the stuck profile it starts from, lacks.
 // The planner tries the single command first (TipRefiner, with a bounded search), then solves for (P, F) by damped
-// Gauss-Newton with Broyden updates in a trust region with an active set on the bounds, warm-started from the
-// maneuvers it solved before (the function is the same for every goal, so a solved maneuver and its Jacobian are a
-// start for any later goal), then from the single command's answer, then from starts spread over the box, within a
-// budget of solves per goal (ManeuverOptions::max_solves). The search solves at a looser tolerance than the limb's and
-// solves its answer again at the limb's (ManeuverOptions::search_tolerance). Method, choice and measured
-// figures: docs/exact_ik.md ("Approach maneuvers"); equations: maneuver_planner.cpp. Eigen and kt_cosserat_sim only.
+// Gauss-Newton with Broyden updates in a trust region with an active set on the bounds, warm-started from the maneuvers
+// it solved before (the function is the same for every goal, so a solved maneuver and its Jacobian are a start for any
+// later goal), then from the pull from rest that TipRefiner finds, then from the single command's answer, then from
+// starts spread over the box, within a budget of solves per goal (ManeuverOptions::max_solves). The search solves at a
+// looser tolerance than the limb's and solves its answer again at the limb's (ManeuverOptions::search_tolerance).
+// Method, choice and measured figures: docs/exact_ik.md ("Approach maneuvers"); equations: maneuver_planner.cpp. Eigen
+// and kt_cosserat_sim only.
 #pragma once
 
 #include <Eigen/Core>
@@ -46,8 +47,8 @@ struct ManeuverOptions {
   int max_iterations = 40;
   /// Solved maneuvers nearest to the goal tried as starts (the first starts).
   int memory_starts = 3;
-  /// Maneuver starts tried before giving up: the memory's, the single command's answer pulled from rest, then starts
-  /// spread over the box.
+  /// Maneuver starts tried before giving up: the memory's, the pull from rest, the single command's answer pulled
+  /// past the state's profiles, then starts spread over the box.
   int starts = 12;
   /// Forward solves of the maneuver search of one goal after which no further start is begun (a goal that no start
   /// reaches within it is answered with the nearest tip found).

@@ -10,7 +10,10 @@
 #include <ros/ros.h>
 
 #include <algorithm>
+#include <chrono>
+#include <condition_variable>
 #include <cstdio>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -104,11 +107,33 @@ int exitStatus(unsigned status) {
   return 1;
 }
 
-void printFeedback(const kt_msgs::ReachTipFeedback::ConstPtr& f) {
-  std::printf("feedback: commands %d, measured tip %.6f %.6f %.6f m, error %.6f m\n", f->commands, f->measured_tip.x,
-              f->measured_tip.y, f->measured_tip.z, f->error);
-  std::fflush(stdout);
-}
+// Prints each feedback (on the client's spin thread) and lets the result wait for the feedback of its last command:
+// actionlib sends feedback and results on separate topics, so the result can arrive first.
+class FeedbackPrinter {
+ public:
+  void print(const kt_msgs::ReachTipFeedback::ConstPtr& f) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    std::printf("feedback: commands %d, measured tip %.6f %.6f %.6f m, error %.6f m\n", f->commands, f->measured_tip.x,
+                f->measured_tip.y, f->measured_tip.z, f->error);
+    std::fflush(stdout);
+    commands_ = std::max(commands_, static_cast<int>(f->commands));
+    printed_.notify_all();
+  }
+  /// Returns once the feedback of command `commands` is printed, or after `patience`.
+  void awaitCommand(int commands, std::chrono::milliseconds patience) {
+    std::unique_lock<std::mutex> lock(mutex_);
+    printed_.wait_for(lock, patience, [&] { return commands_ >= commands; });
+  }
+
+ private:
+  std::mutex mutex_;
+  std::condition_variable printed_;
+  int commands_ = 0;
+};
+
+// The longest wait for the last command's feedback after the result (it is published before the result, so it is
+// in flight; a goal that ended before its last command's limb state has none).
+constexpr std::chrono::milliseconds kLateFeedback(500);
 
 void printResult(const kt_msgs::ReachTipResult& r) {
   std::printf("status: %s\n", statusName(r.status));
@@ -132,13 +157,14 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "kt_reach: %s\n%s", problem.c_str(), kUsage);
     return kBadArguments;
   }
+  FeedbackPrinter feedback;  // outlives the client's spin thread
   actionlib::SimpleActionClient<kt_msgs::ReachTipAction> client("kt/reach_tip", true);
   const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(a->timeout);
   if (!client.waitForServer(ros::Duration(a->timeout))) {
     std::fprintf(stderr, "kt_reach: no action server kt/reach_tip within %g s\n", a->timeout);
     return kTimedOut;
   }
-  client.sendGoal(a->goal, {}, {}, &printFeedback);
+  client.sendGoal(a->goal, {}, {}, [&feedback](const kt_msgs::ReachTipFeedback::ConstPtr& f) { feedback.print(f); });
   const double left = (deadline - ros::WallTime::now()).toSec();
   if (!client.waitForResult(ros::Duration(std::max(left, 1e-3)))) {
     if (!ros::ok()) return 1;  // interrupted
@@ -153,6 +179,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "kt_reach: the goal ended %s without a result of kt_inverse_node\n", state.toString().c_str());
     return 1;
   }
+  feedback.awaitCommand(result->commands, kLateFeedback);
   printResult(*result);
   return exitStatus(result->status);
 }
