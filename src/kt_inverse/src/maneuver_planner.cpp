@@ -526,8 +526,7 @@ struct ManeuverPlanner::Impl {
     }
     if (!reached && used < m.starts) {
       ++used;
-      // The single command from rest (P = F, nothing released): every tendon slides, the tip is the plain capstan
-      // law's, smooth in F, so TipRefiner's single piece reaches any goal that a pull from rest reaches.
+      // The pull from rest [0, T] (file comment).
       const RefineResult pulled = rest_pull.refine(r_d, T0, T_prev, FrictionState{});
       solves += pulled.solves;
       iterations += pulled.iterations;
