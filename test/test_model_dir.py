@@ -43,9 +43,14 @@ class ModelDir(unittest.TestCase):
         with open(cls.limb, 'w') as f:
             f.write(stiff)
         cls.dir = os.path.join(cls.tmp, 'model')
-        cls.made = subprocess.run([KT_MAKE_MODEL, '--limb', cls.limb, '--out-dir', cls.dir, '--config', 'ffnn',
-                                   '--episodes', '30', '--steps', '20', '--set', 'epochs=3', '--eval-episodes', '2'],
+        tiny = ['--config', 'ffnn', '--episodes', '30', '--steps', '20', '--set', 'epochs=3', '--eval-episodes', '2']
+        cls.made = subprocess.run([KT_MAKE_MODEL, '--limb', cls.limb, '--out-dir', cls.dir] + tiny,
                                   capture_output=True, text=True, timeout=300)
+        # The stiff limb with tendon friction: the folder holds its maneuver experience too.
+        cls.friction_dir = os.path.join(cls.tmp, 'friction_model')
+        cls.made_friction = subprocess.run([KT_MAKE_MODEL, '--limb', cls.limb, '--out-dir', cls.friction_dir,
+                                            '--tendon-friction', '0.2', '--experience-goals', '4'] + tiny,
+                                           capture_output=True, text=True, timeout=300)
         os.environ['ROS_HOME'] = os.path.join(cls.tmp, 'ros_home')
 
     @classmethod
@@ -53,7 +58,8 @@ class ModelDir(unittest.TestCase):
         shutil.rmtree(cls.tmp, ignore_errors=True)
 
     def setUp(self):
-        self.assertEqual(self.made.returncode, 0, self.made.stdout + self.made.stderr)
+        for made in (self.made, self.made_friction):
+            self.assertEqual(made.returncode, 0, made.stdout + made.stderr)
 
     def dump_params(self, *args, launch='bringup.launch'):
         out = subprocess.run(['roslaunch', '--dump-params', 'kt_bringup', launch] + list(args),
@@ -73,10 +79,15 @@ class ModelDir(unittest.TestCase):
         self.assertEqual(params['/kt_inverse_node/variant'], 'ffnn')
         self.assertEqual(self.youngs_modulus(params, 'kt_inverse_node'), STIFF_E)
         self.assertEqual(self.youngs_modulus(params, 'limb_sim_node'), STIFF_E)
-        # limb:= wins over the folder's limb for the IK model (and the simulated limb).
+        # The folder's maneuver experience goes with its limb (the node reads it for a limb with friction only).
+        experience = os.path.join(self.dir, 'maneuvers.csv')
+        self.assertEqual(params['/kt_inverse_node/maneuver_experience'], experience)
+        # limb:= wins over the folder's limb for the IK model (and the simulated limb), and the folder's experience
+        # is not that limb's: the config's (the shipped lookup).
         params = self.dump_params('model_dir:=' + self.dir, 'limb:=' + LIMB_YAML)
         self.assertEqual(params['/kt_inverse_node/model_file'], os.path.join(self.dir, 'model.ktw'))
         self.assertEqual(self.youngs_modulus(params, 'kt_inverse_node'), 70000.0)
+        self.assertEqual(params['/kt_inverse_node/maneuver_experience'], '')
         # Without model_dir: the shipped model of the variant, config/limb.yaml.
         params = self.dump_params()
         self.assertEqual(params['/kt_inverse_node/variant'], 'stream')
@@ -89,17 +100,50 @@ class ModelDir(unittest.TestCase):
             params = self.dump_params('model_dir:=' + self.dir, 'model:=kt_stream', launch=launch)
             self.assertEqual(params['/kt_inverse_node/model_file'], 'kt_stream', launch)
             self.assertEqual(self.youngs_modulus(params, 'kt_inverse_node'), STIFF_E, launch)
+            self.assertEqual(params['/kt_inverse_node/maneuver_experience'], experience, launch)
+        params = self.dump_params('model_dir:=' + self.dir, launch='bringup_nodelet.launch')
+        self.assertEqual(params['/kt_inverse_node/maneuver_experience'], experience)
         self.assertEqual(self.dump_params(launch='real_limb.launch')['/kt_inverse_node/model_file'], '')
 
     def test_node_runs_the_installed_model(self):
+        self.run_bringup(self.dir, 'launch.log', lambda env, _launch: self.check_running_node(env, self.dir))
+
+    def test_node_starts_from_the_folders_maneuver_experience(self):
+        """A folder of a limb with friction: the node reads its maneuvers.csv (the note it logs) and runs on."""
+        with open(os.path.join(self.friction_dir, 'manifest.yaml')) as f:
+            maneuvers = yaml.safe_load(f)['experience']['maneuvers']
+        note = 'maneuver experience %s/maneuvers.csv: %d solved maneuvers of this limb' % (self.friction_dir,
+                                                                                           maneuvers)
+        log_path = os.path.join(self.tmp, 'launch_friction.log')
+
+        def noted(_env, launch):
+            deadline = time.monotonic() + 60
+            while True:
+                with open(log_path) as f:
+                    if note in f.read():
+                        break
+                self.assertIsNone(launch.poll(), 'the launch ended before the note')
+                self.assertLess(time.monotonic(), deadline, 'no note "%s"' % note)
+                time.sleep(0.2)
+            time.sleep(2.0)
+            self.assertIsNone(launch.poll(), 'the launch ended after the note (the node is required)')
+
+        self.run_bringup(self.friction_dir, 'launch_friction.log', noted)
+
+    def run_bringup(self, folder, log_name, check):
+        """bringup.launch model_dir:=folder on a master of its own while check(env, launch) runs; the launch's
+        output."""
         port = free_port()
-        env = dict(os.environ, ROS_MASTER_URI='http://localhost:%d' % port, ROS_HOSTNAME='localhost')
-        log = open(os.path.join(self.tmp, 'launch.log'), 'w')
+        # The nodes' lines reach the log as they are logged (rosconsole buffers a stdout that is a file).
+        env = dict(os.environ, ROS_MASTER_URI='http://localhost:%d' % port, ROS_HOSTNAME='localhost',
+                   ROSCONSOLE_STDOUT_LINE_BUFFERED='1')
+        log_path = os.path.join(self.tmp, log_name)
+        log = open(log_path, 'w')
         launch = subprocess.Popen(['roslaunch', '-p', str(port), 'kt_bringup', 'bringup.launch',
-                                   'model_dir:=' + self.dir], stdout=log, stderr=subprocess.STDOUT, env=env,
+                                   'model_dir:=' + folder], stdout=log, stderr=subprocess.STDOUT, env=env,
                                   start_new_session=True)
         try:
-            self.check_running_node(env)
+            check(env, launch)
         finally:
             os.killpg(launch.pid, signal.SIGINT)
             try:
@@ -108,8 +152,10 @@ class ModelDir(unittest.TestCase):
                 os.killpg(launch.pid, signal.SIGKILL)
                 launch.wait()
             log.close()
+        with open(log_path) as f:
+            return f.read()
 
-    def check_running_node(self, env):
+    def check_running_node(self, env, folder):
         os.environ.update(ROS_MASTER_URI=env['ROS_MASTER_URI'], ROS_HOSTNAME='localhost')
         import rospy
         from diagnostic_msgs.msg import DiagnosticArray
@@ -140,19 +186,19 @@ class ModelDir(unittest.TestCase):
         def ready():
             for status in list(reports):
                 values = {v.key: v.value for v in status.values}
-                if values.get('model_file') == os.path.join(self.dir, 'model.ktw') and 'no limb state' not in (
+                if values.get('model_file') == os.path.join(folder, 'model.ktw') and 'no limb state' not in (
                         status.message):
                     self.assertEqual(values.get('variant'), 'ffnn')
                     return goal_pub.get_num_connections() > 0
             return False
 
-        wait_for(ready, 'kt_inverse_node with %s/model.ktw and a limb state' % self.dir)
+        wait_for(ready, 'kt_inverse_node with %s/model.ktw and a limb state' % folder)
         # The model records the limb it was trained for (kt_dataset -> kt_train), the folder's: no mismatch.
         wait_for(lambda: limb_reports, 'the model limb diagnostics')
         self.assertEqual(limb_reports[-1].level, 0, limb_reports[-1].message)
         self.assertIn("was trained for the IK model's limb", limb_reports[-1].message)
         # A tip of the stiff limb (its dataset's test split): reached by the node on the simulated stiff limb.
-        with h5py.File(os.path.join(self.dir, 'work', 'dataset.h5'), 'r') as f:
+        with h5py.File(os.path.join(folder, 'work', 'dataset.h5'), 'r') as f:
             episode = list(f['split'][:]).index(1)
             tip = f['tip_position'][episode, 3, :]
         goal = PointStamped()

@@ -161,6 +161,8 @@ if(CATKIN_ENABLE_TESTING)
   kt_add_pyunit(test/test_kt_plot_csv.py)
   # kt_tension_histories: the same lines for a seed, walks within the box, pulled sets after a release, refusals.
   kt_add_pyunit(test/test_kt_tension_histories.py)
+  # models/maneuvers_mu02.csv is what its recipe makes with today's planner (the recipe's first goals, its first rows).
+  kt_add_pyunit(test/test_shipped_experience.py)
 endif()
 
 # ---- ROS node ----

@@ -25,7 +25,7 @@
        doc="a shipped model's name (kt_stream_mixture_mu02, ...: kt_inverse/models/README.md) or a weights file, run with the variant it holds (overrides the config and variant); config: the config's model_file (its &quot;&quot;: the variant's shipped model for the limb's tendon friction)"/>
   <arg name="steps_per_waypoint" default="1" doc="model steps per waypoint (overrides the config)"/>
   <arg name="model_dir" default=""
-       doc="a kt_make_model folder: DIR/model.ktw with the variant of DIR/inverse_node.yaml (over variant and the config's model_file; model:= still replaces the file), DIR/limb.yaml as the default limb"/>
+       doc="a kt_make_model folder: DIR/model.ktw with the variant of DIR/inverse_node.yaml (over variant and the config's model_file; model:= still replaces the file), DIR/limb.yaml as the default limb and, with it, DIR/maneuvers.csv as the maneuver experience"/>
   <arg name="limb" default="$(eval str(model_dir) + '/limb.yaml' if model_dir else find('kt_cosserat_sim') + '/config/limb.yaml')"
        doc="limb file of the IK model (kt_inverse_node's ~model/) and, unless sim_limb is given, of the simulated limb (default: model_dir's limb.yaml, else kt_cosserat_sim's config/limb.yaml)"/>
   <arg name="sim_limb" default="$(arg limb)" doc="limb file of the simulated limb (default: limb)"/>

@@ -16,7 +16,7 @@
 <launch>
   <arg name="simulate" default="true" doc="run limb_sim_node as the limb; false: your sensor drivers and actuators"/>
   <arg name="model_dir" default=""
-       doc="a model folder of kt_make_model (kt_inverse/docs/pipeline.md): its model.ktw, variant and limb.yaml; empty: the config's model"/>
+       doc="a model folder of kt_make_model (kt_inverse/docs/pipeline.md): its model.ktw, variant, limb.yaml and (with that limb) maneuvers.csv; empty: the config's model"/>
   <arg name="model" default="config"
        doc="a shipped model's name (kt_inverse/models/README.md) or a weights file, run with the variant it holds (over model_dir's model.ktw); config: model_dir's, else the config's model"/>
   <arg name="limb" default="$(eval str(model_dir) + '/limb.yaml' if model_dir else find('kt_cosserat_sim') + '/config/limb.yaml')"
@@ -67,6 +67,9 @@
     <rosparam command="load" file="$(arg config)"/>
     <rosparam if="$(eval model_dir != '')" command="load" file="$(arg model_dir)/inverse_node.yaml"/>
     <param if="$(eval model_dir != '')" name="model_file" value="$(arg model_dir)/model.ktw"/>
+    <!-- model_dir with its own limb: its maneuver experience (read for a limb with tendon friction only) -->
+    <param if="$(eval model_dir != '' and limb == model_dir + '/limb.yaml')" name="maneuver_experience"
+           value="$(arg model_dir)/maneuvers.csv"/>
     <param if="$(eval model != 'config')" name="model_file" value="$(arg model)"/>
     <param name="model/limb_yaml" type="str" textfile="$(arg limb)"/>
     <param name="refine" value="true"/>

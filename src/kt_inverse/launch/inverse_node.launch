@@ -15,7 +15,7 @@
        doc="a shipped model's name (kt_stream_mixture_mu02, ...: models/README.md) or a weights file, run with the variant it holds (overrides the config and variant); config: the config's model_file (its &quot;&quot;: the variant's shipped model for the limb's tendon friction)"/>
   <arg name="steps_per_waypoint" default="1" doc="model steps per waypoint (overrides the config)"/>
   <arg name="model_dir" default=""
-       doc="a kt_make_model folder: DIR/model.ktw with the variant of DIR/inverse_node.yaml (over variant and the config's model_file; model:= still replaces the file), DIR/limb.yaml as the default ik_model"/>
+       doc="a kt_make_model folder: DIR/model.ktw with the variant of DIR/inverse_node.yaml (over variant and the config's model_file; model:= still replaces the file), DIR/limb.yaml as the default ik_model and, with it, DIR/maneuvers.csv as the maneuver experience"/>
   <arg name="ik_model" default="$(eval str(model_dir) + '/limb.yaml' if model_dir else find('kt_cosserat_sim') + '/config/limb.yaml')"
        doc="limb file of the IK model (~model/; default: model_dir's limb.yaml, else kt_cosserat_sim's config/limb.yaml); none: the library's defaults"/>
   <arg name="respawn" default="false" doc="restart kt_inverse_node whenever it exits (a crash, rosnode kill)"/>
@@ -32,6 +32,9 @@
     <param unless="$(eval model_dir != '')" name="variant" value="$(arg variant)"/>
     <rosparam if="$(eval model_dir != '')" command="load" file="$(arg model_dir)/inverse_node.yaml"/>
     <param if="$(eval model_dir != '')" name="model_file" value="$(arg model_dir)/model.ktw"/>
+    <!-- model_dir with its own limb: its maneuver experience (read for a limb with tendon friction only) -->
+    <param if="$(eval model_dir != '' and ik_model == model_dir + '/limb.yaml')" name="maneuver_experience"
+           value="$(arg model_dir)/maneuvers.csv"/>
     <param if="$(eval model != 'config')" name="model_file" value="$(arg model)"/>
     <param name="steps_per_waypoint" value="$(arg steps_per_waypoint)"/>
     <param if="$(eval ik_model != 'none')" name="model/limb_yaml" type="str" textfile="$(arg ik_model)"/>

@@ -108,6 +108,9 @@ class KtMakeModel(unittest.TestCase):
         self.assertLess(manifest['evaluation']['refined_mm']['mean_distance'], 0.1)
         self.assertLess(manifest['check']['tip_error_mm'], 0.1)
         self.assertEqual(manifest['inputs']['dataset']['limb_sha256'], sha256(self.limb))
+        # A limb without tendon friction makes no maneuvers: no experience.
+        self.assertIsNone(manifest['experience'])
+        self.assertFalse(os.path.exists(os.path.join(self.complete, 'maneuvers.csv')))
         # The installed model runs in kt_ik with the installed limb (what the node loads): a tip the limb reaches
         # (the dataset's, at the tensions 3 9 1 4 N of the README's example) within 0.01 mm.
         kt_ik = find_tool('kt_inverse', 'kt_ik')
@@ -310,13 +313,22 @@ class KtMakeModel(unittest.TestCase):
 
     def test_trajectory_mode_and_tendon_friction(self):
         """--mode and --tendon-friction reach kt_dataset and kt_evaluate, the dataset records them, the installed
-        limb.yaml is the limb file with that tendon_friction (what the node's IK model loads); another mu is a changed
+        limb.yaml is the limb file with that tendon_friction (what the node's IK model loads), the installed
+        maneuvers.csv is the maneuver experience of that limb (kt_ik takes it with that limb) solved for
+        --experience-goals goals of each kind, a changed --experience-goals remakes it; another mu is a changed
         dataset input."""
         import h5py
         folder = os.path.join(self.tmp, 'friction')
         args = ['--limb', self.limb, '--out-dir', folder, '--config', 'ffnn', '--episodes', '10', '--steps', '10',
                 '--eval-episodes', '1', '--set', 'epochs=1', '--mode', 'walk', '--step-range', '0.2:0.5']
-        self.assertRun(make_model(*(args + ['--tendon-friction', '0.1'])), 0, '(walk)', '[4/4 install]')
+        self.assertRun(make_model(*(args + ['--tendon-friction', '0.1', '--experience-goals', '4'])), 0, '(walk)',
+                       '[4/4 install] the maneuver experience: kt_ik solves 12 goals', '[4/4 install]')
+        self.check_experience(folder, 4)
+        # Another --experience-goals: installed again (the dataset and the model kept).
+        self.assertRun(make_model(*(args + ['--tendon-friction', '0.1', '--experience-goals', '3'])), 0,
+                       "--experience-goals 3, the installed experience's 4: installing again", '[1/4 dataset] kept',
+                       'kt_ik solves 9 goals')
+        self.check_experience(folder, 3)
         with h5py.File(os.path.join(folder, 'work', 'dataset.h5'), 'r') as f:
             self.assertEqual(str(f.attrs['mode']), 'walk')
             self.assertEqual(float(f.attrs['tendon_friction']), 0.1)
@@ -337,7 +349,8 @@ class KtMakeModel(unittest.TestCase):
                 command = next(line for line in f if line.startswith('# '))
             for needle in needles:
                 self.assertIn(needle, command)
-        self.assertRun(make_model(*(args + ['--tendon-friction', '0.2'])), 1, 'dataset tendon_friction: 0.1 -> 0.2')
+        self.assertRun(make_model(*(args + ['--tendon-friction', '0.2', '--experience-goals', '3'])), 1,
+                       'dataset tendon_friction: 0.1 -> 0.2')
         # A limb file without the key gets it appended; 'uniform' is iid (what kt_dataset records for it).
         bare = os.path.join(self.tmp, 'bare_limb.yaml')
         with open(bare, 'w') as f:
@@ -345,10 +358,31 @@ class KtMakeModel(unittest.TestCase):
         folder = os.path.join(self.tmp, 'friction_iid')
         self.assertRun(make_model('--limb', bare, '--out-dir', folder, '--config', 'ffnn', '--episodes', '10',
                                   '--steps', '10', '--eval-episodes', '1', '--set', 'epochs=1', '--mode', 'uniform',
-                                  '--tendon-friction', '0.00001'), 0, '(iid)', '[4/4 install]')
+                                  '--tendon-friction', '0.00001', '--experience-goals', '2'), 0, '(iid)',
+                                  '[4/4 install]')
         with open(os.path.join(folder, 'limb.yaml')) as f:
             self.assertEqual(f.read(), 'material:\n  youngs_modulus: 70000.0\n'
                                        'tendon_friction: 0.00001  # kt_make_model --tendon-friction\n')
+
+    def check_experience(self, folder, goals_per_kind):
+        """folder's maneuvers.csv: what the manifest records, rows of solved maneuvers, taken by kt_ik with the
+        folder's limb (the install check ran kt_ik with it)."""
+        path = os.path.join(folder, 'maneuvers.csv')
+        with open(os.path.join(folder, 'manifest.yaml')) as f:
+            experience = yaml.safe_load(f)['experience']
+        with open(path) as f:
+            rows = [line.split(',') for line in f if not line.startswith('#')][1:]
+        self.assertEqual(experience['file'], 'maneuvers.csv')
+        self.assertEqual(experience['goals_per_kind'], goals_per_kind)
+        self.assertEqual(experience['goals'], 3 * goals_per_kind)
+        self.assertGreater(experience['reached'], 0)
+        self.assertLessEqual(experience['reached'], 3 * goals_per_kind)
+        self.assertEqual(experience['maneuvers'], len(rows))
+        self.assertGreater(len(rows), 0)
+        self.assertTrue(all(len(row) == 8 + 3 + 24 for row in rows))
+        self.assertEqual(experience['sha256'], sha256(path))
+        with open(os.path.join(folder, 'logs', 'check.log')) as f:
+            self.assertIn('--experience ' + path, f.read().split('# ')[-1].splitlines()[0])
 
     def test_bad_arguments_are_refused_before_writing(self):
         folder = os.path.join(self.tmp, 'never')
@@ -364,6 +398,7 @@ class KtMakeModel(unittest.TestCase):
             (['--limb', self.limb, '--out-dir', folder, '--config', 'no_such_config'], 'no such configuration'),
             (['--limb', self.limb, '--out-dir', folder, '--config', '/no/such.yaml'], 'no such file'),
             (['--limb', self.limb, '--out-dir', folder, '--episodes', '0'], '0 is not positive'),
+            (['--limb', self.limb, '--out-dir', folder, '--experience-goals', '0'], '0 is not positive'),
             (['--limb', self.limb, '--out-dir', folder, '--episodes', 'many'], "'many' is not an integer"),
             (['--limb', self.limb, '--out-dir', folder, '--episodes', '2'], 'at least 3'),
             (['--limb', self.limb, '--out-dir', folder, '--steps', '1'], 'at least 2'),
