@@ -24,7 +24,8 @@
 // from rest reaches); the cut start that is still the best maneuver, continued; the single command (when not tried
 // yet); the single command's answer T released onto from a pull past T and the state's stuck profiles (P = max(T, the
 // profiles' largest tensions)); then, while the goal's solves stay below max_solves, pulls and releases spread over the
-// box as a jump leaves them (P = max(a, b), F = b for uniform a, b, from a generator seeded afresh for every goal). (3)
+// box as a jump leaves them (P = max(a, b), F = b for uniform a, b, from a generator seeded afresh for every goal),
+// each the one of kSpreadDraws such draws whose tip lies nearest the goal. (3)
 // When no start reaches the goal and the best maneuver is more than kFarFromGoal away, a bounded TipRefiner search
 // (kNearestPieces pieces, kNearestRestarts restarts) gives the nearest single command, and the nearer of it and the
 // best maneuver is the answer (kNearest beyond reach_tolerance). The cost of a goal is so bounded: about max_solves
@@ -97,6 +98,10 @@ constexpr int kActiveSetPasses = 8;
 constexpr int kNearestPieces = 2;
 constexpr int kNearestRestarts = 2;
 constexpr unsigned kSeed = 20261223;  // the spread starts' generator
+// Draws evaluated per spread start (2 solves each), the start the one whose tip is nearest the goal: a uniform draw
+// mostly lies hundreds of millimetres off and many end, stationary, far from the goal (measured on 3000 jumps with
+// the shipped experience: 24 goals missed against 28 with one draw, 23 with 16; solves per goal 69 against 73).
+constexpr int kSpreadDraws = 4;
 // m and iterations: a solved maneuver whose tip starts within kNearStart of the goal converges within a few
 // iterations when it converges at all, while one that stalls against a bound ends only once its radius has been
 // quartered below kMinRadius, each time on a fresh Jacobian (12 solves): so a near start is cut after
@@ -545,16 +550,23 @@ struct ManeuverPlanner::Impl {
       reached = startFrom(goal, P.cwiseMin(max_tension), T.cwiseMax(0.0).cwiseMin(max_tension), iterations, keep);
     }
     // Starts spread over the box, as a jump would leave them (a pull past, a release onto a uniform draw; seeded per
-    // goal, so that the answer depends on the goal and the memory only), while the budget lasts.
+    // goal, so that the answer depends on the goal and the memory only), while the budget lasts: each the draw nearest
+    // the goal of kSpreadDraws (file comment).
     std::mt19937 random(kSeed);
     std::uniform_real_distribution<double> uniform(0.0, max_tension);
     for (; !reached && used < m.starts && goal.solves < m.max_solves; ++used) {
-      Vector4d P, F;
-      for (int i = 0; i < 4; ++i) {
-        P(i) = uniform(random);
-        F(i) = uniform(random);
+      std::optional<Point> start;
+      for (int draw = 0; draw < kSpreadDraws; ++draw) {
+        Vector8d x;
+        for (int i = 0; i < 4; ++i) {
+          const double P = uniform(random), F = uniform(random);
+          x(i) = F;
+          x(4 + i) = std::max(P, F) - F;
+        }
+        std::optional<Point> p = evaluate(goal, clamp(x));
+        if (p && (!start || (r_d - p->tip).norm() < (r_d - start->tip).norm())) start = std::move(p);
       }
-      reached = startFrom(goal, P.cwiseMax(F), F, iterations, keep);
+      if (start) reached = keep(run(goal, *start, Jacobian::Zero(), false, iterations, m.max_iterations));
     }
     if (best && verifies()) {
       // The best maneuver solved again at the limb's tolerance; one the search put onto the goal that is not within

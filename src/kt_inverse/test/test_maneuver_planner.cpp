@@ -269,7 +269,7 @@ TEST(ManeuverPlanner, AnUnreachableGoalGetsItsNearestTip) {
   EXPECT_GT(r.distance, 0.1);
   EXPECT_NEAR((limb.apply(r) - goal).norm(), r.distance, 1e-8);
   // The search is bounded: max_solves, the start under way and the bounded search for the nearest single command
-  // (measured: 2560 solves).
+  // (measured: 2783 solves).
   EXPECT_LE(r.solves, 3 * ManeuverOptions{}.max_solves) << r.solves;
 }
 

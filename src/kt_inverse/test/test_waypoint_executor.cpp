@@ -49,6 +49,21 @@ class FakePredictor : public TensionPredictor {
   FakeState& s_;
 };
 
+// FakePredictor whose every step takes `step_ns` on the clock `now` (a refit and a maneuver search may take seconds).
+class SlowPredictor : public FakePredictor {
+ public:
+  SlowPredictor(FakeState& s, std::int64_t& now, std::int64_t step_ns)
+      : FakePredictor(s), now_(now), step_ns_(step_ns) {}
+  Eigen::Vector4d predict(const Eigen::Vector3d& r, const Eigen::Vector4d& T, const Eigen::Vector3d& r_d) override {
+    now_ += step_ns_;
+    return FakePredictor::predict(r, T, r_d);
+  }
+
+ private:
+  std::int64_t& now_;
+  std::int64_t step_ns_;
+};
+
 Waypoint waypoint(double x, std::int64_t stamp) {
   Waypoint w;
   w.target = Eigen::Vector3d(x, 0.0, 0.0);
@@ -299,6 +314,27 @@ TEST(WaypointExecutor, AfterTheStateTimeoutAnyNewerStateAnswers) {
   const auto r = f.executor.onMeasurement(measurement(0.3, 13), 10 + 600000000);    // 0.6 s later
   ASSERT_TRUE(r.finished_error);
   EXPECT_NEAR(*r.finished_error, 0.2, 1e-12);
+}
+
+// A step longer than state_timeout: the command is issued when the predictor has answered, so the states the limb
+// republished meanwhile (stamped before it) and after it within the timeout do not answer it; the commanded state does.
+TEST(WaypointExecutor, ACommandIsTimedFromWhenThePredictorAnswered) {
+  ExecutorOptions o;
+  o.state_timeout = 0.5;
+  FakeState state;
+  std::int64_t now = 10;
+  WaypointExecutor executor(std::make_unique<SlowPredictor>(state, now, 2000000000), o, {}, {}, [&] { return now; });
+  executor.onMeasurement(measurement(0.6, 5), 6);
+  const auto first = executor.addWaypoints({waypoint(0.1, 1)}, now);
+  ASSERT_TRUE(first && first->command);
+  const std::int64_t issued = now;  // 2 s after the call
+  EXPECT_FALSE(executor.onMeasurement(measurement(0.6, 1000000000), issued).finished_error) << "republished meanwhile";
+  EXPECT_FALSE(executor.onMeasurement(measurement(0.6, issued + 1), issued + 400000000).finished_error) << "in time";
+  Measurement answer = measurement(0.12, issued + 2);
+  answer.tension = first->command->tension;
+  const auto r = executor.onMeasurement(answer, issued + 450000000);
+  ASSERT_TRUE(r.finished_error);
+  EXPECT_NEAR(*r.finished_error, 0.02, 1e-12);
 }
 
 TEST(WaypointExecutor, FullQueueDropsTheOldest) {

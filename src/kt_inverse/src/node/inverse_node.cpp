@@ -114,7 +114,7 @@ class InverseNode::Impl {
         executor_(
             makeInverseModel(params, live_, limb_check_, experience_), params.executorOptions(),
             [this] { return closed_loop_ ? closed_loop_->pending() : 0; },
-            [this](const Waypoint& waypoint) { startWaypoint(waypoint); }),
+            [this](const Waypoint& waypoint) { startWaypoint(waypoint); }, &nowNs),
         tf_listener_(tf_buffer_) {
     closed_loop_ = live_->closedLoop();
     node_name_ = private_nh.getNamespace();

@@ -56,11 +56,12 @@ std::optional<std::string> goalProblem(const Eigen::Vector3d& target, double max
 }
 
 WaypointExecutor::WaypointExecutor(std::unique_ptr<TensionPredictor> predictor, const ExecutorOptions& options,
-                                   PendingCommands pending, WaypointStarts starts)
+                                   PendingCommands pending, WaypointStarts starts, Clock clock)
     : predictor_(std::move(predictor)),
       options_(checked(options)),
       pending_(std::move(pending)),
       starts_(std::move(starts)),
+      clock_(std::move(clock)),
       queue_(options.queue_size) {
   if (!predictor_) throw std::invalid_argument("WaypointExecutor needs a predictor");
   answers_.reserve(static_cast<std::size_t>(options_.average_samples));
@@ -184,7 +185,7 @@ void WaypointExecutor::step(std::int64_t now_ns, Result& result) {
     const Eigen::Vector4d T = predictor_->predict(latest_->tip, latest_->tension, active_->target);
     if (!T.allFinite()) throw std::runtime_error("the model predicted non-finite tensions");
     ++steps_done_;
-    command_ns_ = now_ns;
+    command_ns_ = clock_ ? clock_() : now_ns;
     answers_.clear();
     command_tension_ = clampTensions(T, options_.max_tension);
     result.command = Command{command_tension_, *active_, steps_done_};

@@ -6,13 +6,16 @@
 // queued), runs in order, and a request into a full queue drops the oldest queued request whole, never a part of a
 // path. The queue holds at most queue_size requests, so at most queue_size x max_path_poses waypoints.
 //
-// Timing: a step's command is issued at `now_ns`; a measurement describes the limb after the command only when it
-// is stamped later than that and reports the commanded tensions (within command_match_tolerance): a limb that
+// Timing: a step's command is issued once the predictor has answered, at the time `clock` (a function given at
+// construction) reads then, else at the `now_ns` of the call; a measurement describes the limb after the command only
+// when it is stamped later than that and reports the commanded tensions (within command_match_tolerance): a limb that
 // republishes its state periodically (limb_sim_node does) may send a later-stamped state of the old shape between
 // the command and its answer, and stepping from that one would make the history depend on timing. A limb that
 // never reports the commanded tensions (measured ones, or its own clamping) is taken at its word after
-// state_timeout. Other measurements update the state but do not end or repeat a step. All stamps are nanoseconds
-// on the clock of the measurements (ros::Time in the node).
+// state_timeout. A step may take seconds (under tendon friction a refit of the IK model and a maneuver search): timed
+// from before it, a state of the old shape republished meanwhile would be stamped after the command and already
+// overdue, and would answer it. Other measurements update the state but do not end or repeat a step. All stamps are
+// nanoseconds on the clock of the measurements (ros::Time in the node).
 //
 // Noise: a measured tip (motion capture, ~1 mm) must not be chased. With average_samples = N > 1 a command is
 // judged, and the next step computed, from the first N states that answer it and are stamped at least
@@ -107,11 +110,14 @@ class WaypointExecutor {
   using PendingCommands = std::function<int()>;
   /// Called with each waypoint before its first step.
   using WaypointStarts = std::function<void(const Waypoint&)>;
+  /// Now, in nanoseconds on the clock of the measurements.
+  using Clock = std::function<std::int64_t()>;
 
   /// Throws std::invalid_argument for a null predictor or options out of range. `pending` (may be empty: none ever)
-  /// is asked after each answered command; `starts` (may be empty) is called before each waypoint's first step.
+  /// is asked after each answered command; `starts` (may be empty) is called before each waypoint's first step;
+  /// `clock` (may be empty: the now_ns of the call) stamps each command after the predictor has answered.
   WaypointExecutor(std::unique_ptr<TensionPredictor> predictor, const ExecutorOptions& options,
-                   PendingCommands pending = {}, WaypointStarts starts = {});
+                   PendingCommands pending = {}, WaypointStarts starts = {}, Clock clock = {});
 
   /// The state that answered a command (the median of average_samples states): a waypoint's progress.
   struct Progress {
@@ -180,6 +186,7 @@ class WaypointExecutor {
   ExecutorOptions options_;
   PendingCommands pending_;
   WaypointStarts starts_;
+  Clock clock_;
   GoalQueue<std::vector<Waypoint>> queue_;  // requests
   std::deque<Waypoint> current_;            // the current request's waypoints after active_
   std::size_t queued_ = 0;                  // waypoints in current_ and queue_
