@@ -374,13 +374,24 @@ struct ManeuverPlanner::Impl {
     return {p, J};
   }
 
-  // A start from the commands [0, P, F] (x = (F, P - F), clamped into the bounds).
-  template <class Keep>
-  bool startFrom(Goal& goal, const Vector4d& P, const Vector4d& F, int& iterations, const Keep& keep) {
+  // The commands [0, P, F] evaluated (x = (F, P - F), clamped into the bounds).
+  std::optional<Point> evaluate(Goal& goal, const Vector4d& P, const Vector4d& F) {
     Vector8d x;
     x << F, P - F;
-    const std::optional<Point> p = evaluate(goal, clamp(x));
-    return p && keep(run(goal, *p, Jacobian::Zero(), false, iterations, m.max_iterations));
+    return evaluate(goal, clamp(x));
+  }
+
+  // A start from an evaluated maneuver without a Jacobian (measured at the start).
+  template <class Keep>
+  bool startAt(Goal& goal, const Point& p, int& iterations, const Keep& keep) {
+    return keep(run(goal, p, Jacobian::Zero(), false, iterations, m.max_iterations));
+  }
+
+  // A start from the commands [0, P, F].
+  template <class Keep>
+  bool startFrom(Goal& goal, const Vector4d& P, const Vector4d& F, int& iterations, const Keep& keep) {
+    const std::optional<Point> p = evaluate(goal, P, F);
+    return p && startAt(goal, *p, iterations, keep);
   }
 
   void remember(const Memory& entry) {
@@ -557,16 +568,15 @@ struct ManeuverPlanner::Impl {
     for (; !reached && used < m.starts && goal.solves < m.max_solves; ++used) {
       std::optional<Point> start;
       for (int draw = 0; draw < kSpreadDraws; ++draw) {
-        Vector8d x;
+        Vector4d P, F;
         for (int i = 0; i < 4; ++i) {
-          const double P = uniform(random), F = uniform(random);
-          x(i) = F;
-          x(4 + i) = std::max(P, F) - F;
+          P(i) = uniform(random);
+          F(i) = uniform(random);
         }
-        std::optional<Point> p = evaluate(goal, clamp(x));
+        std::optional<Point> p = evaluate(goal, P.cwiseMax(F), F);
         if (p && (!start || (r_d - p->tip).norm() < (r_d - start->tip).norm())) start = std::move(p);
       }
-      if (start) reached = keep(run(goal, *start, Jacobian::Zero(), false, iterations, m.max_iterations));
+      if (start) reached = startAt(goal, *start, iterations, keep);
     }
     if (best && verifies()) {
       // The best maneuver solved again at the limb's tolerance; one the search put onto the goal that is not within
