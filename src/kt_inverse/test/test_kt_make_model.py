@@ -20,6 +20,8 @@ import unittest
 import rospkg
 import yaml
 
+from built_tools import find_tool
+
 HERE = os.path.dirname(os.path.abspath(__file__))
 KT_MAKE_MODEL = os.path.join(HERE, '..', 'scripts', 'kt_make_model')
 # The shipped limb: kt_cosserat_sim's, where $(find kt_cosserat_sim) has it.
@@ -30,12 +32,6 @@ TINY = TINY_DATA + ['--set', 'epochs=3']
 INSTALLED = ['model.ktw', 'limb.yaml', 'inverse_node.yaml', 'evaluation.md', 'fig5_ffnn.png', 'loss_history.csv',
              'loss_history.png', 'manifest.yaml', 'logs/dataset.log', 'logs/train.log', 'logs/evaluate.log',
              'logs/check.log']
-
-
-def find_tool(package, name):
-    from catkin.find_in_workspaces import find_in_workspaces
-    found = find_in_workspaces(['libexec'], project=package, path=name, first_match_only=True)
-    return found[0] if found else None
 
 
 def make_model(*args, timeout=300):

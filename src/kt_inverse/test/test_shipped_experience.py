@@ -9,7 +9,7 @@ import sys
 import tempfile
 import unittest
 
-from catkin.find_in_workspaces import find_in_workspaces
+from built_tools import find_tool
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SHIPPED = os.path.join(HERE, '..', 'models', 'maneuvers_mu02.csv')
@@ -17,24 +17,17 @@ HISTORIES = os.path.join(HERE, '..', 'scripts', 'kt_tension_histories')
 GOALS = 60
 
 
-def tool(package, name):
-    found = find_in_workspaces(['libexec'], project=package, path=name, first_match_only=True)
-    if not found:
-        raise unittest.SkipTest('%s (%s) is not built' % (name, package))
-    return found[0]
-
-
 class ShippedExperience(unittest.TestCase):
 
     def test_the_recipes_first_goals_give_the_files_first_rows(self):
         tensions = subprocess.run([sys.executable, HISTORIES, '--kind', 'walk', '--count', str(GOALS), '--seed',
                                    '4000'], capture_output=True, text=True, check=True).stdout
-        goals = subprocess.run([tool('kt_cosserat_sim', 'kt_forward'), '--tendon-friction', '0.2'], input=tensions,
+        goals = subprocess.run([find_tool('kt_cosserat_sim', 'kt_forward'), '--tendon-friction', '0.2'], input=tensions,
                                capture_output=True, text=True, check=True).stdout
         self.assertEqual(len(goals.splitlines()), GOALS)
         with tempfile.TemporaryDirectory() as tmp:
             made = os.path.join(tmp, 'maneuvers.csv')
-            ik = subprocess.run([tool('kt_inverse', 'kt_ik'), '--tendon-friction', '0.2', '--no-experience',
+            ik = subprocess.run([find_tool('kt_inverse', 'kt_ik'), '--tendon-friction', '0.2', '--no-experience',
                                  '--save-experience', made], input=goals, capture_output=True, text=True, timeout=120)
             self.assertEqual(ik.returncode, 0, ik.stderr)
             with open(made) as f:
