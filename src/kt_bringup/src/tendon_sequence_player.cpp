@@ -10,6 +10,9 @@
 //                     limb_sim_node/max_tension when set, else 10)
 //   ~hold             s to stay at each step after its state arrived, for whoever watches (default 0)
 //   ~startup_timeout  s to wait for the simulator (default 30)
+//   ~subscribers      subscribers of kt/tendon_command to wait for before the first step (default 1: the simulator);
+//                     a recorder that must hold every command is one more (a connection is made asynchronously
+//                     after the player advertises, so a step published earlier never reaches it)
 //   ~step_timeout     s to wait for the state of one step (default 10)
 //   ~end_launch       once every step is answered and the record written, end the roslaunch that started the
 //                     player as Ctrl-C does (end_parent_launch.hpp), then exit 0 when roslaunch stops it (default
@@ -22,6 +25,7 @@
 #include <ros/ros.h>
 
 #include <cmath>
+#include <cstdint>
 #include <iostream>
 #include <optional>
 #include <stdexcept>
@@ -39,12 +43,12 @@ class Player {
     state_sub_ = nh.subscribe("kt/limb_state", 50, &Player::onState, this, ros::TransportHints().tcpNoDelay());
   }
 
-  // True once the simulator listens to our commands and has published a state.
-  bool waitForSimulator(double timeout) {
+  // True once `subscribers` nodes (the simulator among them) listen to our commands and a state has arrived.
+  bool waitForSimulator(int subscribers, double timeout) {
     const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(timeout);
     while (ros::ok() && ros::WallTime::now() < end) {
       ros::spinOnce();
-      if (command_pub_.getNumSubscribers() > 0 && have_state_) return true;
+      if (command_pub_.getNumSubscribers() >= static_cast<std::uint32_t>(subscribers) && have_state_) return true;
       ros::WallDuration(0.01).sleep();
     }
     return false;
@@ -105,6 +109,8 @@ int run(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
   if (!pnh.getParam("max_tension", max_tension)) nh.getParam("limb_sim_node/max_tension", max_tension);
   const double hold = pnh.param("hold", 0.0);
   const double startup_timeout = pnh.param("startup_timeout", 30.0);
+  const int subscribers = pnh.param("subscribers", 1);
+  if (subscribers < 1) throw std::runtime_error("~subscribers must be at least 1 (the simulator)");
   const double step_timeout = pnh.param("step_timeout", 10.0);
   const bool end_launch = pnh.param("end_launch", false);
 
@@ -117,11 +123,12 @@ int run(ros::NodeHandle& nh, ros::NodeHandle& pnh) {
   ROS_INFO("tendon_sequence_player: %zu steps from %s", steps.size(), sequence_file.c_str());
 
   Player player(nh);
-  if (!player.waitForSimulator(startup_timeout)) {
+  if (!player.waitForSimulator(subscribers, startup_timeout)) {
     ROS_ERROR(
-        "tendon_sequence_player: no simulator within %.0f s (nobody subscribes to %s or nothing on %s); "
+        "tendon_sequence_player: no simulator within %.0f s (fewer than %d subscribers of %s or nothing on %s); "
         "is limb_sim_node running?",
-        startup_timeout, nh.resolveName("kt/tendon_command").c_str(), nh.resolveName("kt/limb_state").c_str());
+        startup_timeout, subscribers, nh.resolveName("kt/tendon_command").c_str(),
+        nh.resolveName("kt/limb_state").c_str());
     return 1;
   }
 

@@ -1,9 +1,11 @@
 // rostest node for demo.test (tendon_demo.launch): waits for the CSV that tendon_sequence_player writes, then checks it
-// against the sequence, against the kt/limb_state messages it saw, and against what the hanging limb must do.
+// against the sequence, against the kt/limb_state messages it saw, and against what the hanging limb must do. It
+// subscribes ~subscribe_delay s late (default 0), as a recorder may, and checks that it saw every step's command.
 #include "tendon_sequence.hpp"
 
 #include <gtest/gtest.h>
 #include <kt_msgs/LimbState.h>
+#include <kt_msgs/TendonForces.h>
 #include <ros/ros.h>
 
 #include <cmath>
@@ -18,11 +20,17 @@ namespace {
 
 std::mutex mutex;
 std::vector<kt_msgs::LimbState> states;
+std::vector<kt_msgs::TendonForces> commands;
 std::string output_file, sequence_file;
 
 void onState(const kt_msgs::LimbState& s) {
   std::lock_guard<std::mutex> lock(mutex);
   states.push_back(s);
+}
+
+void onCommand(const kt_msgs::TendonForces& c) {
+  std::lock_guard<std::mutex> lock(mutex);
+  commands.push_back(c);
 }
 
 bool waitForFile(const std::string& path, double timeout) {
@@ -78,6 +86,16 @@ TEST(DemoOutput, RecordMatchesSequenceStatesAndPhysics) {
   }
   EXPECT_GE(matched, records.size() / 2) << "saw too few of the states to compare";
 
+  // The player waited for this node too: every step's command reached it, once and in order.
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    ASSERT_EQ(commands.size(), steps.size()) << "the player did not wait for its second subscriber";
+    for (std::size_t k = 0; k < steps.size(); ++k) {
+      EXPECT_TRUE(std::equal(steps[k].tension.begin(), steps[k].tension.end(), commands[k].tension.begin()))
+          << steps[k].label;
+    }
+  }
+
   // The hanging limb: straight at rest, bends toward the pulled tendon, symmetric, straight under co-contraction.
   const double eps = 1e-9;
   const TipRecord& rest = byLabel(records, "relax");
@@ -117,7 +135,9 @@ int main(int argc, char** argv) {
   ros::NodeHandle pnh("~");
   pnh.getParam("output_file", output_file);
   pnh.getParam("sequence_file", sequence_file);
+  ros::WallDuration(pnh.param("subscribe_delay", 0.0)).sleep();
   ros::Subscriber sub = nh.subscribe("kt/limb_state", 1000, onState);
+  ros::Subscriber command_sub = nh.subscribe("kt/tendon_command", 1000, onCommand);
   ros::AsyncSpinner spinner(1);
   spinner.start();
   const int result = RUN_ALL_TESTS();
