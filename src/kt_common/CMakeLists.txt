@@ -36,6 +36,7 @@ if(CATKIN_ENABLE_TESTING)
   kt_add_gtest(test_png_image test/test_png_image.cpp LIBRARIES kt_common ZLIB::ZLIB)
   kt_add_gtest(test_csv_reader test/test_csv_reader.cpp LIBRARIES kt_common)
   kt_add_gtest(test_cli test/test_cli.cpp LIBRARIES kt_common)
+  kt_add_gtest(test_quantile test/test_quantile.cpp LIBRARIES kt_common)
 endif()
 
 kt_install_package_libraries(kt_common)

@@ -106,7 +106,7 @@ endif()
 add_library(kt_ik_tools STATIC tools/ik_rollout.cpp tools/ik_cli.cpp tools/evaluation.cpp)
 target_include_directories(kt_ik_tools PUBLIC tools)
 target_link_libraries(kt_ik_tools PUBLIC kt_inverse_runtime kt_inverse_refiner kt_inverse_default_model
-                      kt_cosserat_sim::kt_cli_tools)
+                      kt_cosserat_sim::kt_cli_tools kt_common::kt_common)
 add_executable(kt_ik tools/kt_ik.cpp)
 target_link_libraries(kt_ik kt_ik_tools)
 # Its Fig. 5 is drawn by scripts/kt_plot_tip_scatter (matplotlib), found beside the executable when installed, else
@@ -209,7 +209,7 @@ add_executable(kt_inverse_node src/node/inverse_node_main.cpp)
 target_link_libraries(kt_inverse_node kt_inverse_node_core)
 add_library(kt_inverse_latency_probe STATIC src/node/latency_probe.cpp)
 target_include_directories(kt_inverse_latency_probe PUBLIC src/node ${catkin_INCLUDE_DIRS})
-target_link_libraries(kt_inverse_latency_probe PUBLIC ${catkin_LIBRARIES})
+target_link_libraries(kt_inverse_latency_probe PUBLIC ${catkin_LIBRARIES} PRIVATE kt_common::kt_common)
 add_dependencies(kt_inverse_latency_probe ${catkin_EXPORTED_TARGETS})
 add_executable(kt_inverse_latency src/node/latency_tool.cpp)
 target_link_libraries(kt_inverse_latency kt_inverse_latency_probe)
@@ -251,7 +251,7 @@ if(CATKIN_ENABLE_TESTING)
   # The closed loop on hysteretic limbs, measured (inverse_node.md, "Tendon friction"):
   #   devel/lib/kt_inverse/kt_inverse_closed_loop_bench --limb stiff|mu03 --goals 40 [--experience 1]
   add_executable(kt_inverse_closed_loop_bench EXCLUDE_FROM_ALL test/bench_closed_loop_friction.cpp)
-  target_link_libraries(kt_inverse_closed_loop_bench kt_inverse_closed_loop kt_inverse_default_model)
+  target_link_libraries(kt_inverse_closed_loop_bench kt_inverse_closed_loop kt_inverse_default_model kt_common::kt_common)
   set_target_properties(kt_inverse_closed_loop_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY
                         ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_BIN_DESTINATION})
   # No master: the status and reason of kt/ik_result (makeIkResult), the exact-IK parameters' validation.
@@ -307,7 +307,7 @@ find_package(benchmark QUIET)
 if(benchmark_FOUND)
   add_executable(kt_inverse_bench bench/kt_inverse_bench.cpp)
   target_link_libraries(kt_inverse_bench kt_inverse_runtime kt_inverse_refiner kt_inverse_default_model
-                        benchmark::benchmark)
+                        kt_common::kt_common benchmark::benchmark)
 else()
   message(STATUS "kt_inverse: Google Benchmark (libbenchmark-dev) not found, kt_inverse_bench not built")
 endif()

@@ -2,6 +2,7 @@
 
 #include "kt_cosserat_sim/model_flags.hpp"
 
+#include "kt_common/quantile.hpp"
 #include "kt_cosserat_sim/forward_solver.hpp"
 
 #include <ceres/ceres.h>
@@ -613,12 +614,10 @@ ResidualStats residualStats(const std::vector<double>& errors) {
   ResidualStats stats;
   stats.count = sorted.size();
   if (sorted.empty()) return stats;
-  std::sort(sorted.begin(), sorted.end());
   for (double e : sorted) stats.mean += e;
   stats.mean /= static_cast<double>(sorted.size());
-  const auto rank = static_cast<std::size_t>(std::ceil(0.95 * static_cast<double>(sorted.size())));
-  stats.p95 = sorted[std::max<std::size_t>(rank, 1) - 1];
-  stats.max = sorted.back();
+  stats.p95 = kt_common::quantile(sorted, 0.95);
+  stats.max = *std::max_element(sorted.begin(), sorted.end());
   return stats;
 }
 

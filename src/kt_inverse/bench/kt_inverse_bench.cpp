@@ -28,6 +28,7 @@
 #include <random>
 #include <vector>
 
+#include "kt_common/quantile.hpp"
 #include "kt_inverse/default_model.hpp"
 #include "kt_inverse/ffnn_runtime.hpp"
 #include "kt_inverse/gpt_runtime.hpp"
@@ -37,6 +38,7 @@
 #include "kt_inverse/tip_refiner.hpp"
 
 using namespace kt_inverse;
+using kt_common::quantile;
 
 namespace {
 
@@ -121,15 +123,9 @@ void BM_RefineGoal(benchmark::State& state) {
     r = result.tip;
     T = result.tensions;
   }
-  std::sort(us.begin(), us.end());
-  state.counters["median_us"] = us[us.size() / 2];
-  state.counters["p99_us"] = us[std::min(us.size() - 1, us.size() * 99 / 100)];
+  state.counters["median_us"] = quantile(us, 0.5);
+  state.counters["p99_us"] = quantile(us, 0.99);
   state.counters["solves"] = solves / static_cast<double>(us.size());
-}
-
-double percentile(std::vector<double> v, double q) {
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size())))];
 }
 
 void BM_ManeuverGoal(benchmark::State& state) {
@@ -188,10 +184,10 @@ void BM_ManeuverGoal(benchmark::State& state) {
       static_cast<double>(std::count_if(errors.begin(), errors.end(), [](double e) { return e <= 0.05; })) / n;
   state.counters["unreachable"] = unreachable / n;
   state.counters["err_mean_mm"] = std::accumulate(errors.begin(), errors.end(), 0.0) / n;
-  state.counters["err_p95_mm"] = percentile(errors, 0.95);
+  state.counters["err_p95_mm"] = quantile(errors, 0.95);
   state.counters["err_max_mm"] = *std::max_element(errors.begin(), errors.end());
-  state.counters["median_us"] = percentile(us, 0.5);
-  state.counters["p99_us"] = percentile(us, 0.99);
+  state.counters["median_us"] = quantile(us, 0.5);
+  state.counters["p99_us"] = quantile(us, 0.99);
   state.counters["mean_us"] = std::accumulate(us.begin(), us.end(), 0.0) / n;
   state.counters["solves"] = solves / n;
   state.counters["commands"] = commands / n;

@@ -24,9 +24,11 @@
 #include <vector>
 
 #include "ik_cli.hpp"
+#include "kt_common/quantile.hpp"
 
 namespace {
 
+using kt_common::quantile;
 using kt_inverse::ModelKind;
 using kt_inverse::TensionPredictor;
 
@@ -66,13 +68,6 @@ double threadCpuMs() {
   timespec t{};
   ::clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
   return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
-}
-
-double percentile(std::vector<double> v, double q) {  // nearest rank
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
-  return v[std::min(v.size() - 1, rank == 0 ? 0 : rank - 1)];
 }
 
 double mean(const std::vector<double>& v) {
@@ -187,9 +182,8 @@ int main(int argc, char** argv) {
             "| %s | %s | %zu | %.1f %% | %d | %.2f | %.0f / %.0f / %.0f | %.1f / %.1f / %.0f | "
             "%.1f / %.1f / %.0f | %.2f N | %d |\n",
             stem(goal_files[f]).c_str(), stem(warm_start).c_str(), answers.size(), 100.0 * within / goals, unreachable,
-            commands / goals, percentile(solves, 0.5), mean(solves), percentile(solves, 0.99), percentile(ms, 0.5),
-            mean(ms), percentile(ms, 0.99), percentile(cpu_ms, 0.5), mean(cpu_ms), percentile(cpu_ms, 0.99),
-            guess_error / goals, same);
+            commands / goals, quantile(solves, 0.5), mean(solves), quantile(solves, 0.99), quantile(ms, 0.5), mean(ms),
+            quantile(ms, 0.99), quantile(cpu_ms, 0.5), mean(cpu_ms), quantile(cpu_ms, 0.99), guess_error / goals, same);
         std::fflush(stdout);
       }
     }

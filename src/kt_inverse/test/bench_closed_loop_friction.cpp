@@ -12,6 +12,7 @@
 
 #include "kt_inverse/default_model.hpp"
 
+#include "kt_common/quantile.hpp"
 #include "kt_cosserat_sim/forward_solver.hpp"
 
 #include <algorithm>
@@ -103,13 +104,13 @@ int main(int argc, char** argv) {
     errors.push_back(error);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::sort(errors.begin(), errors.end());
   double mean = 0.0;
   for (const double e : errors) mean += e / errors.size();
   std::printf(
       "limb %s: %d of %d goals within %.2f mm (%.1f %%), %.2f commands per goal, %d with a maneuver; final error mean "
       "%.4f mm, median %.4f mm, max %.4f mm; %.3f s per goal (IK and limb)\n",
       limb_name.c_str(), within, goals, 1e3 * tolerance, 100.0 * within / goals, double(total_commands) / goals,
-      with_maneuver, 1e3 * mean, 1e3 * errors[errors.size() / 2], 1e3 * errors.back(), seconds / goals);
+      with_maneuver, 1e3 * mean, 1e3 * kt_common::quantile(errors, 0.5), 1e3 * kt_common::quantile(errors, 1.0),
+      seconds / goals);
   return 0;
 }

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "ik_rollout.hpp"
+#include "kt_common/quantile.hpp"
 
 namespace kt_inverse {
 namespace {
@@ -71,13 +72,7 @@ class TensionAccumulator {
   long count_ = 0;
 };
 
-// The q-quantile (0..1) of `values` (reordered), nearest rank.
-double quantile(std::vector<double>& values, double q) {
-  if (values.empty()) return NAN;
-  const std::size_t k = std::min(values.size() - 1, static_cast<std::size_t>(q * static_cast<double>(values.size())));
-  std::nth_element(values.begin(), values.begin() + static_cast<long>(k), values.end());
-  return values[k];
-}
+using kt_common::quantile;
 
 class PositionAccumulator {
  public:

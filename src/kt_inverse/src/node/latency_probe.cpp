@@ -13,6 +13,8 @@
 #include <set>
 #include <vector>
 
+#include "kt_common/quantile.hpp"
+
 namespace kt_inverse {
 namespace latency {
 namespace {
@@ -106,16 +108,14 @@ LatencyReport measureLatency(ros::NodeHandle& nh, const LatencyRun& run, const s
     std::snprintf(line, sizeof line, "sent %d goals, received no matching command", sent);
     return {false, line};
   }
-  std::sort(us.begin(), us.end());
   double sum = 0.0;
   for (double v : us) sum += v;
-  auto quantile = [&](double q) {
-    return us[std::min(us.size() - 1, static_cast<std::size_t>(std::ceil(q * us.size())) - 1)];
-  };
+  const auto quantile = [&](double q) { return kt_common::quantile(us, q); };
   std::snprintf(line, sizeof line,
                 "sent %d, matched %zu; latency goal stamp -> command received, us: mean %.1f, median %.1f, p99 %.1f, "
                 "max %.1f",
-                sent, us.size(), sum / us.size(), quantile(0.5), quantile(0.99), us.back());
+                sent, us.size(), sum / us.size(), quantile(0.5), quantile(0.99),
+                *std::max_element(us.begin(), us.end()));
   return {true, line};
 }
 
