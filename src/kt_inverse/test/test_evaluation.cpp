@@ -20,6 +20,8 @@
 #include "ik_rollout.hpp"
 #include "kt_common/testing/run_process.hpp"
 #include "kt_cosserat_sim/dataset_hdf5.hpp"
+#include "kt_inverse/default_model.hpp"
+#include "kt_inverse/maneuver_experience.hpp"
 #include "kt_inverse/random_weights.hpp"
 
 using namespace kt_inverse;
@@ -247,6 +249,7 @@ TEST(Evaluation, RefinedRowsReachEveryTestGoalAndReportTimeAndTensions) {
   EXPECT_GT(c.refine_us_median, 0.0);
   EXPECT_GE(c.refine_us_p99, c.refine_us_median);
   EXPECT_GT(c.solves_mean, 1.0);
+  EXPECT_FALSE(c.experience.has_value());  // a frictionless limb makes no maneuvers
   // Tension statistics of both loops: the raw ones recomputed from the rollout CSV's applied tensions.
   double mean = 0.0, co = 0.0;
   for (const ModelEvaluation::Step& s : r.steps) {
@@ -497,6 +500,61 @@ TEST(Evaluation, SimulatesTheDatasetsLimbWithItsFrictionUnlessTheFlagsSayOtherwi
     }
   }
   EXPECT_TRUE(differs) << "friction 0.2 and 0 gave the same closed loop";
+}
+
+// With tendon friction the refinement's planner starts as kt_ik's does: from the limb's shipped experience, from the
+// maneuvers given (checked against the limb), or from an empty memory.
+TEST(Evaluation, WithFrictionTheRefinementStartsFromTheShippedTheGivenOrNoExperience) {
+  const std::string path = kDir + "/mu_experience.h5";
+  const auto made = makeDataset(path, "--mode walk --episodes 10 --steps 12 --seed 3 --tendon-friction 0.2");
+  ASSERT_EQ(0, made.status) << made.err;
+  const Dataset d = kt_cosserat_sim::cli::readDatasetHdf5(path);
+  const ModelFlags flags = resolveSimulator(d, path, ModelFlags{}).flags;
+  ASSERT_EQ(0.2, flags.model().tendon_friction);
+  const auto evaluate = [&](const EvaluationOptions& options) {
+    return evaluateModel(makePredictor(smallWeights(ModelKind::kFfnn), "f"), "f", d, flags, options);
+  };
+  const std::vector<std::string> files = shippedExperiencePaths();
+  ASSERT_FALSE(files.empty());
+  const std::vector<SolvedManeuver> shipped = readExperienceFile(files.front());
+
+  const ModelEvaluation by_default = evaluate(EvaluationOptions{});
+  ASSERT_TRUE(by_default.refinement && by_default.refinement->experience);
+  EXPECT_EQ(shipped.size(), *by_default.refinement->experience);
+  EXPECT_EQ(0u, by_default.refinement->experience_note.find("maneuver experience " + files.front() + ": "))
+      << by_default.refinement->experience_note;
+  EXPECT_EQ(0, by_default.tables().refined->unreachable);
+
+  EvaluationOptions none;
+  none.shipped_experience = false;
+  const ModelEvaluation from_nothing = evaluate(none);
+  EXPECT_EQ(0u, *from_nothing.refinement->experience);
+  EXPECT_EQ("", from_nothing.refinement->experience_note);
+  // The memory changes the cost, not whether the goals are reached.
+  EXPECT_EQ(0, from_nothing.tables().refined->unreachable);
+  EXPECT_LE(from_nothing.tables().refined->position.max_distance, RefinerOptions{}.tip_tolerance + 1e-8);
+
+  EvaluationOptions given;
+  given.experience.assign(shipped.begin(), shipped.begin() + 100);
+  const ModelEvaluation from_given = evaluate(given);
+  EXPECT_EQ(100u, *from_given.refinement->experience);
+  EXPECT_EQ("100 given solved maneuvers", from_given.refinement->experience_note);
+  EXPECT_NE(std::string::npos, formatEvaluationReport({from_given}, path, "")
+                                   .find("the approach-maneuver planner started from 100 solved maneuvers"));
+
+  // Maneuvers whose tips are not this limb's are refused, not learned.
+  EvaluationOptions wrong = given;
+  for (SolvedManeuver& m : wrong.experience) m.tip.x() += 1e-3;
+  try {
+    evaluate(wrong);
+    ADD_FAILURE() << "another limb's maneuvers were learned";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(0u, std::string(e.what()).find("the maneuver experience is not of the evaluated limb: ")) << e.what();
+  }
+  // Without the refinement there is no planner, and nothing is learned.
+  EvaluationOptions raw = wrong;
+  raw.refine.reset();
+  EXPECT_FALSE(evaluate(raw).refinement.has_value());
 }
 
 TEST(Evaluation, OutputNamesAreTheVariantUnlessSeveralModelsShareIt) {
@@ -848,6 +906,45 @@ TEST(KtEvaluateBinary, EvaluatesEachProtocolOnTheDatasetsFrictionAndTellsTwoMode
                             "iid 2)"))
       << absent.err;
   EXPECT_EQ("", absent.out);
+  kt_common::runProcess("rm -rf '" + kDir + "'", "");
+}
+
+// The refinement of a friction dataset starts from the limb's shipped experience, named on stderr and in the report;
+// --experience FILE and --no-experience choose otherwise, and what cannot be used is refused before any evaluation.
+TEST(KtEvaluateBinary, AFrictionDatasetsRefinementStartsFromTheShippedExperienceUnlessToldOtherwise) {
+  const std::string path = kDir + "/mu_refined.h5", file = kDir + "/experience.csv";
+  const auto made = makeDataset(path, "--mode walk --episodes 10 --steps 12 --seed 3 --tendon-friction 0.2");
+  ASSERT_EQ(0, made.status) << made.err;
+  const std::vector<SolvedManeuver> shipped = readExperienceFile(shippedExperiencePaths().front());
+  std::ofstream(file) << formatExperience({shipped.begin(), shipped.begin() + 50});
+  const std::string base =
+      std::string("'") + KT_EVALUATE_BINARY + "' --data '" + path + "' --episodes 1 --model ffnn_mixture_mu02";
+  const std::string caption = "the approach-maneuver planner started from ";
+
+  const auto run = kt_common::runProcess(base, "");
+  ASSERT_EQ(0, run.status) << run.err;
+  EXPECT_NE(std::string::npos, run.err.find("kt_evaluate: maneuver experience " + shippedExperiencePaths().front()))
+      << run.err;
+  EXPECT_NE(std::string::npos, run.out.find(caption + std::to_string(shipped.size()) + " solved maneuvers")) << run.out;
+  const auto none = kt_common::runProcess(base + " --no-experience", "");
+  ASSERT_EQ(0, none.status) << none.err;
+  EXPECT_EQ(std::string::npos, none.err.find("maneuver experience")) << none.err;
+  EXPECT_NE(std::string::npos, none.out.find(caption + "0 solved maneuvers")) << none.out;
+  const auto given = kt_common::runProcess(base + " --experience '" + file + "'", "");
+  ASSERT_EQ(0, given.status) << given.err;
+  EXPECT_NE(std::string::npos, given.err.find("kt_evaluate: 50 given solved maneuvers")) << given.err;
+  EXPECT_NE(std::string::npos, given.out.find(caption + "50 solved maneuvers")) << given.out;
+
+  const auto refused = [&](const std::string& arguments, const std::string& message) {
+    const auto r = kt_common::runProcess(base + " " + arguments, "");
+    EXPECT_EQ(1, r.status) << arguments;
+    EXPECT_NE(std::string::npos, r.err.find(message)) << arguments << "\n" << r.err;
+    EXPECT_EQ("", r.out) << arguments;
+  };
+  refused("--experience '" + file + "' --no-experience", "--experience and --no-experience exclude each other");
+  refused("--experience '" + file + "' --no-refine", "--experience needs the refinement (drop --no-refine)");
+  refused("--experience '" + file + "' --tendon-friction 0", "--experience needs tendon friction");
+  refused("--experience '" + kDir + "/absent.csv'", "--experience " + kDir + "/absent.csv");
   kt_common::runProcess("rm -rf '" + kDir + "'", "");
 }
 

@@ -10,6 +10,7 @@
 
 #include "ik_rollout.hpp"
 #include "kt_common/quantile.hpp"
+#include "kt_inverse/default_model.hpp"
 
 namespace kt_inverse {
 namespace {
@@ -330,6 +331,7 @@ class ModelEvaluator {
         variant_(variantName(predictor->kind())),
         rollout_(std::move(predictor), flags, options.refine),
         acc_(protocols_.size()) {
+    learnExperience(flags.model());
     r_.variant = variant_;
     r_.name = r_.variant;
     r_.model_file = model_file;
@@ -469,6 +471,20 @@ class ModelEvaluator {
     return p;
   }
 
+  // EvaluationOptions::experience, for a planner (tendon friction and maneuvers).
+  void learnExperience(const kt_cosserat_sim::LimbModel& limb) {
+    ManeuverPlanner* planner = rollout_.planner();
+    if (!planner || !planner->options().enabled || limb.tendon_friction == 0.0) return;
+    if (!options_.experience.empty()) {
+      if (auto problem = planner->learn(options_.experience))
+        throw std::runtime_error("the maneuver experience is not of the evaluated limb: " + *problem);
+      experience_note_ = std::to_string(options_.experience.size()) + " given solved maneuvers";
+    } else if (options_.shipped_experience) {
+      experience_note_ = learnShippedExperience(*planner, limb).note;
+    }
+    experience_ = planner->experience().size();
+  }
+
   // The runtime table's figures over all protocols.
   void setRuntimes() {
     RuntimeAccumulator& t = runtimes_;
@@ -480,6 +496,8 @@ class ModelEvaluator {
       c.solves_mean = t.refine_us.empty() ? NAN : t.solves_sum / static_cast<double>(t.refine_us.size());
       c.refine_us_median = quantile(t.refine_us, 0.5);
       c.refine_us_p99 = quantile(t.refine_us, 0.99);
+      c.experience = experience_;
+      c.experience_note = experience_note_;
     }
     double sum = 0.0, sq = 0.0;
     for (double us : t.predict_us) sum += us;
@@ -497,6 +515,8 @@ class ModelEvaluator {
   std::vector<ProtocolAccumulator> acc_;
   RuntimeAccumulator runtimes_;
   int figure_episodes_ = 0;
+  std::optional<std::size_t> experience_;
+  std::string experience_note_;
   ModelEvaluation r_;
 };
 
@@ -594,8 +614,10 @@ void writeRefinedTables(std::ostream& o, const Results& results, const ModelEval
       << fixed(1e3 * f.position.mean_distance, 5) << " | " << fixed(1e3 * f.position.max_distance, 5) << " | "
       << f.unreachable << " | " << f.position.failed_solves << " |\n";
   }
-  o << "\nRefinement per goal (this machine, one thread; all protocols) and the applied tensions (N): mean tension, "
-       "mean co-contraction min(T1, T3) + min(T2, T4).\n\n"
+  o << "\nRefinement per goal (this machine, one thread; all protocols";
+  if (refined.refinement->experience)
+    o << "; the approach-maneuver planner started from " << *refined.refinement->experience << " solved maneuvers";
+  o << ") and the applied tensions (N): mean tension, mean co-contraction min(T1, T3) + min(T2, T4).\n\n"
     << "| Model | median (µs) | p99 (µs) | solves | mean tension: raw | refined | co-contraction: raw | refined |\n"
     << "|:--|--:|--:|--:|--:|--:|--:|--:|\n";
   for (const ModelEvaluation& r : results) {
@@ -817,6 +839,8 @@ class SummaryRows {
     row("all", "refined", "refine_time_p99", 1e-6 * r.refinement->refine_us_p99, "s");
     row("all", "refined", "refine_solves_mean", r.refinement->solves_mean, "1");
     row("all", "refined", "reach_tolerance", r.refinement->reach_tolerance, "m");
+    if (r.refinement->experience)
+      row("all", "refined", "experience_maneuvers", static_cast<double>(*r.refinement->experience), "1");
   }
 
  private:

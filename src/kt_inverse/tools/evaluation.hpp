@@ -25,6 +25,7 @@
 #include "kt_common/output_file.hpp"
 #include "kt_cosserat_sim/dataset.hpp"
 #include "kt_cosserat_sim/model_flags.hpp"
+#include "kt_inverse/maneuver_experience.hpp"
 #include "kt_inverse/tension_predictor.hpp"
 #include "kt_inverse/tip_refiner.hpp"
 
@@ -45,8 +46,14 @@ struct EvaluationOptions {
   std::vector<TensionMode> protocols;
   /// The refiner of the "with refinement" rows; none: those rows are not evaluated.
   std::optional<RefinerOptions> refine = RefinerOptions{};
-  /// Called after each evaluated or skipped test episode with the episodes done and the total (an evaluation takes
-  /// minutes, with refinement on a friction dataset tens of minutes).
+  /// With tendon friction, what the refinement's approach-maneuver planner starts from, as kt_ik's: these solved
+  /// maneuvers when there are any (ManeuverPlanner::learn; not of the evaluated limb: the evaluation throws), else
+  /// the limb's shipped experience (learnShippedExperience) unless `shipped_experience` is false, else an empty
+  /// memory. Every model's planner starts from the same.
+  std::vector<SolvedManeuver> experience;
+  bool shipped_experience = true;
+  /// Called after each evaluated or skipped test episode with the episodes done and the total (a whole test split
+  /// takes minutes).
   std::function<void(int done, int total)> progress;
 };
 
@@ -109,6 +116,10 @@ struct ModelEvaluation {
     std::string redundancy;  ///< redundancyName of the refiner's options
     double refine_us_median = 0, refine_us_p99 = 0, solves_mean = 0;
     double reach_tolerance = 0;  ///< m, RefinerOptions::reach_tolerance: farther goals are counted unreachable
+    /// With tendon friction: the solved maneuvers the planner started from (EvaluationOptions::experience) and the
+    /// note of where they came from ("" when none were asked for).
+    std::optional<std::size_t> experience;
+    std::string experience_note;
   };
   std::optional<RefinementCost> refinement;
   std::vector<Eigen::Vector3d> figure_desired, figure_achieved;

@@ -3,7 +3,7 @@
 //
 //   kt_evaluate --data kt_dataset.h5 [--model NAME|FILE ...] [--protocol LIST|all] [--episodes N]
 //               [--figure-episodes N] [--out-dir DIR] [--force] [--no-refine] [--redundancy R]
-//               [--reach-tolerance M]
+//               [--reach-tolerance M] [--experience FILE | --no-experience]
 //               [simulator flags; default: the dataset's limb]
 //
 // Without --model: the three shipped models (window, stream, ffnn). The report (Markdown) goes to stdout and, with
@@ -23,6 +23,7 @@
 #include "ik_cli.hpp"
 #include "kt_cosserat_sim/dataset_hdf5.hpp"
 #include "kt_inverse/default_model.hpp"
+#include "kt_inverse/maneuver_experience.hpp"
 
 namespace {
 
@@ -30,7 +31,7 @@ namespace sim = kt_cosserat_sim::cli;
 using namespace kt_inverse;
 
 struct Options {
-  std::string data, out_dir;
+  std::string data, out_dir, experience;
   std::vector<std::string> models;
   bool force = false;
   EvaluationOptions evaluation;
@@ -65,6 +66,10 @@ const char* const kUsage =
     "  --figure-episodes N    test episodes drawn in Fig. 5 (default 1; of iid, else of the first protocol)\n"
     "  --no-refine            skip the rows with refinement\n"
     "  --redundancy R         the refinement's min_tension (default), min_change or pretension[=N]\n"
+    "  --experience FILE      with tendon friction: the solved maneuvers the refinement's planner starts from\n"
+    "                         (a file of kt_ik --save-experience, of the evaluated limb); default: the limb's\n"
+    "                         shipped experience when there is one (models/README.md), named on stderr\n"
+    "  --no-experience        with tendon friction: the planner starts without solved maneuvers\n"
     "  --reach-tolerance M    a refined goal whose nearest reachable tip is within M metres counts as reached\n"
     "                         (default 5e-05, the model's accuracy; in [0, 0.001]); farther, unreachable\n"
     "  --out-dir DIR          also write DIR/evaluation.md, DIR/summary.csv (every figure, long format, SI),\n"
@@ -166,6 +171,18 @@ int run(const Options& o) {
   if (models.empty()) addDefaultModels(models, simulator);
   checkData(o, data, simulator);
   EvaluationOptions evaluation = o.evaluation;
+  if (!o.experience.empty()) {
+    if (simulator.flags.model().tendon_friction == 0.0)
+      throw std::runtime_error(
+          "--experience needs tendon friction (the evaluated limb has none): a frictionless "
+          "limb makes no maneuvers");
+    try {
+      evaluation.experience = readExperienceFile(o.experience);
+    } catch (const ExperienceError& e) {
+      throw std::runtime_error(std::string("--experience ") + e.what());
+    }
+    evaluation.shipped_experience = false;  // an empty file: an empty memory
+  }
   evaluation.protocols = selectProtocols(data, evaluation.protocols);
   evaluation.progress = progressLines();
   std::vector<std::unique_ptr<TensionPredictor>> predictors;
@@ -177,6 +194,7 @@ int run(const Options& o) {
   const std::vector<std::string> names = outputNames(variants, models);
   OutputFolder out{o, models};
   out.inputs.push_back(o.data);
+  if (!o.experience.empty()) out.inputs.push_back(o.experience);
   if (!o.out_dir.empty()) out.check(names);
 
   std::vector<ModelEvaluation> results;
@@ -184,6 +202,8 @@ int run(const Options& o) {
     std::cerr << "kt_evaluate: " << models[i] << " ...\n";
     results.push_back(evaluateModel(std::move(predictors[i]), models[i], data, simulator.flags, evaluation));
     results.back().name = names[i];
+    if (results.back().refinement && !results.back().refinement->experience_note.empty())
+      std::cerr << "kt_evaluate: " << results.back().refinement->experience_note << '\n';
     for (const std::string& refusal : results.back().refusals)
       std::cerr << "kt_evaluate: warning: " << models[i] << ": skipped " << refusal << '\n';
   }
@@ -206,6 +226,9 @@ int main(int argc, char** argv) {
         using kt_common::cli::UsageError;
         parser.flag("--force", o.force);
         parser.flag("--no-refine", [&o] { o.evaluation.refine.reset(); });
+        parser.flag("--no-experience", [&o] { o.evaluation.shipped_experience = false; });
+        parser.option("--experience",
+                      nonEmpty("--experience", [&o](const std::string& value) { o.experience = value; }));
         parser.option("--data", nonEmpty("--data", [&o](const std::string& value) { o.data = value; }));
         parser.option("--model", nonEmpty("--model", [&o](const std::string& value) { o.models.push_back(value); }));
         parser.option("--out-dir", nonEmpty("--out-dir", [&o](const std::string& value) { o.out_dir = value; }));
@@ -238,6 +261,10 @@ int main(int argc, char** argv) {
   }
   if (!error.empty()) return kt_common::cli::usageError(std::cerr, "kt_evaluate", error);
   if (o.data.empty()) return kt_common::cli::usageError(std::cerr, "kt_evaluate", "--data is required");
+  if (!o.experience.empty() && !o.evaluation.shipped_experience)
+    return kt_common::cli::usageError(std::cerr, "kt_evaluate", "--experience and --no-experience exclude each other");
+  if (!o.experience.empty() && !o.evaluation.refine)
+    return kt_common::cli::usageError(std::cerr, "kt_evaluate", "--experience needs the refinement (drop --no-refine)");
   if (o.evaluation.refine) {
     *o.evaluation.refine = redundancy;
     if (auto problem = validate(redundancy, o.flags.model().max_tension))
