@@ -607,17 +607,17 @@ std::optional<std::string> validate(const CalibrationOptions& options) {
 }
 
 ResidualStats residualStats(const std::vector<double>& errors) {
-  std::vector<double> sorted;
+  std::vector<double> finite;
   for (double e : errors) {
-    if (std::isfinite(e)) sorted.push_back(e);
+    if (std::isfinite(e)) finite.push_back(e);
   }
   ResidualStats stats;
-  stats.count = sorted.size();
-  if (sorted.empty()) return stats;
-  for (double e : sorted) stats.mean += e;
-  stats.mean /= static_cast<double>(sorted.size());
-  stats.p95 = kt_common::quantile(sorted, 0.95);
-  stats.max = *std::max_element(sorted.begin(), sorted.end());
+  stats.count = finite.size();
+  if (finite.empty()) return stats;
+  for (double e : finite) stats.mean += e;
+  stats.mean /= static_cast<double>(finite.size());
+  stats.p95 = kt_common::quantile(finite, 0.95);
+  stats.max = *std::max_element(finite.begin(), finite.end());
   return stats;
 }
 

@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
       "limb %s: %d of %d goals within %.2f mm (%.1f %%), %.2f commands per goal, %d with a maneuver; final error mean "
       "%.4f mm, median %.4f mm, max %.4f mm; %.3f s per goal (IK and limb)\n",
       limb_name.c_str(), within, goals, 1e3 * tolerance, 100.0 * within / goals, double(total_commands) / goals,
-      with_maneuver, 1e3 * mean, 1e3 * kt_common::quantile(errors, 0.5), 1e3 * kt_common::quantile(errors, 1.0),
-      seconds / goals);
+      with_maneuver, 1e3 * mean, 1e3 * kt_common::quantile(errors, 0.5),
+      1e3 * *std::max_element(errors.begin(), errors.end()), seconds / goals);
   return 0;
 }

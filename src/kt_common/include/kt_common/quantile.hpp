@@ -11,7 +11,7 @@
 namespace kt_common {
 
 // The q-quantile (q in [0, 1]) of `values` by nearest rank: the value of rank ceil(q n) of the n values sorted, the
-// smallest for q = 0. p99 of 100 values is the second largest; of 1000, the tenth largest. NaN for no values.
+// smallest for q = 0. p99 of 100 values is the second largest; of 1000, the eleventh largest. NaN for no values.
 inline double quantile(std::vector<double> values, double q) {
   if (values.empty()) return std::numeric_limits<double>::quiet_NaN();
   // Less a rounding error's worth: 0.07 * 100 is 7.000000000000001 in doubles, and its rank is 7, not 8.
